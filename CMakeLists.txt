@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.22)
+project(exmo VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(EXMO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(EXMO_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(EXMO_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+
+set(EXMO_WARNINGS -Wall -Wextra -Wpedantic)
+if(EXMO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Presets are found first in the source tree (for a build tree), then where they are installed.
+set(EXMO_PRESET_DIRS "${PROJECT_SOURCE_DIR}/machines:${CMAKE_INSTALL_FULL_DATADIR}/exmo/machines")
+
+file(GLOB_RECURSE EXMO_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+add_library(exmo ${EXMO_SOURCES})
+add_library(exmo::exmo ALIAS exmo)
+target_include_directories(exmo PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(exmo PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt)
+target_compile_definitions(exmo PRIVATE EXMO_PRESET_DIRS="${EXMO_PRESET_DIRS}")
+target_compile_options(exmo PRIVATE ${EXMO_WARNINGS})
+
+file(GLOB_RECURSE EXMO_APP_SOURCES CONFIGURE_DEPENDS apps/exmo/*.cpp)
+add_executable(exmo_cli ${EXMO_APP_SOURCES})
+set_target_properties(exmo_cli PROPERTIES OUTPUT_NAME exmo RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(exmo_cli PRIVATE exmo::exmo CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_options(exmo_cli PRIVATE ${EXMO_WARNINGS})
+
+install(TARGETS exmo exmo_cli)
+install(DIRECTORY include/exmo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY machines/ DESTINATION ${CMAKE_INSTALL_DATADIR}/exmo/machines FILES_MATCHING PATTERN "*.yaml")
+
+if(EXMO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB_RECURSE EXMO_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+  add_executable(exmo_tests ${EXMO_TEST_SOURCES})
+  target_link_libraries(exmo_tests PRIVATE exmo::exmo GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+  target_compile_options(exmo_tests PRIVATE ${EXMO_WARNINGS})
+  target_compile_definitions(exmo_tests PRIVATE
+    EXMO_CLI_PATH="$<TARGET_FILE:exmo_cli>"
+    EXMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(exmo_tests exmo_cli)
+  include(GoogleTest)
+  gtest_discover_tests(exmo_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(EXMO_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB_RECURSE EXMO_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+  add_executable(exmo_bench ${EXMO_BENCH_SOURCES})
+  target_link_libraries(exmo_bench PRIVATE exmo::exmo benchmark::benchmark_main)
+  target_compile_options(exmo_bench PRIVATE ${EXMO_WARNINGS})
+endif()

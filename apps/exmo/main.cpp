@@ -1,0 +1,250 @@
+// exmo's command line: thin, calling only the public API (DESIGN.md "Command line").
+#include "exmo/kinematics.hpp"
+#include "exmo/machine.hpp"
+#include "exmo/units.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace {
+
+using exmo::Dimension;
+using exmo::Vec3;
+using nlohmann::json;
+
+//! Bad input from the user: printed as one line on stderr, exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    parts.push_back(text.substr(start, comma - start));
+    if (comma == std::string::npos) return parts;
+    start = comma + 1;
+  }
+}
+
+//! "b,a,k" or "x,y" with optional units on each value.
+std::vector<double> parse_list(const std::string& option, const std::string& text,
+                               std::size_t count, Dimension dimension) {
+  const auto parts = split(text);
+  if (parts.size() != count) {
+    throw UsageError(fmt::format("{}: expected {} comma-separated values, got {} in '{}'", option,
+                                 count, parts.size(), text));
+  }
+  std::vector<double> values;
+  for (const auto& part : parts) {
+    try {
+      values.push_back(exmo::parse_quantity(part, dimension));
+    } catch (const std::invalid_argument& error) {
+      throw UsageError(fmt::format("{}: {}", option, error.what()));
+    }
+  }
+  return values;
+}
+
+json pose_json(const exmo::Kinematics& kinematics, const Vec3& joints) {
+  Vec3 lengths;
+  const auto result = kinematics.cylinders_from_joints(joints, lengths);
+  if (!result.ok()) throw UsageError(exmo::describe(result));
+  const exmo::ToolPose pose = kinematics.tool_from_joints(joints);
+  return {{"joints", {joints[0], joints[1], joints[2]}},
+          {"tip", {pose.x, pose.y}},
+          {"bucket_angle", pose.phi},
+          {"cylinders", {lengths[0], lengths[1], lengths[2]}}};
+}
+
+void print_pose(const json& pose, bool as_json) {
+  if (as_json) {
+    std::cout << pose.dump(2) << "\n";
+    return;
+  }
+  const auto& c = pose["cylinders"];
+  const auto& j = pose["joints"];
+  fmt::print("cylinders    boom {:.6f} m   arm {:.6f} m   bucket {:.6f} m\n", c[0].get<double>(),
+             c[1].get<double>(), c[2].get<double>());
+  fmt::print("joints       boom {:.9f} rad   arm {:.9f} rad   bucket {:.9f} rad\n",
+             j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+  fmt::print("tip          x {:.9f} m   y {:.9f} m\n", pose["tip"][0].get<double>(),
+             pose["tip"][1].get<double>());
+  fmt::print("bucket angle {:.9f} rad\n", pose["bucket_angle"].get<double>());
+}
+
+json machine_json(const exmo::Kinematics& kinematics) {
+  const exmo::Machine& m = kinematics.machine();
+  const exmo::WorkspaceSummary workspace = kinematics.summarize_workspace();
+  json cylinders = json::object(), joints = json::object();
+  for (const auto drive : exmo::drives) {
+    const auto& cylinder = m.cylinder(drive);
+    const int i = exmo::index(drive);
+    cylinders[std::string(exmo::name(drive))] = {
+        {"min_length", cylinder.min_length}, {"max_length", cylinder.max_length},
+        {"bore", cylinder.bore},             {"rod", cylinder.rod},
+        {"count", cylinder.count},           {"piston_area", cylinder.piston_area()},
+        {"annulus_area", cylinder.annulus_area()}};
+    joints[std::string(exmo::name(drive))] = {{"min", kinematics.min_joints()[i]},
+                                              {"max", kinematics.max_joints()[i]}};
+  }
+  json out = {{"name", m.name},
+              {"source", m.source},
+              {"file", m.file.string()},
+              {"ground_y", m.ground_y},
+              {"lengths", {{"boom", m.boom_length}, {"arm", m.arm_length}, {"bucket", m.bucket_length}}},
+              {"cylinders", cylinders},
+              {"joints", joints},
+              {"reach",
+               {{"max_reach", workspace.max_reach},
+                {"max_x", workspace.max_x},
+                {"min_y", workspace.min_y},
+                {"max_y", workspace.max_y},
+                {"max_depth_below_ground", m.ground_y - workspace.min_y}}},
+              {"bucket_angle", {{"min", workspace.min_phi}, {"max", workspace.max_phi}}}};
+  if (m.hydraulics.given) {
+    const auto& h = m.hydraulics;
+    out["hydraulics"] = {
+        {"pump_flow", h.pump_flow_m3s},
+        {"max_speed", {h.max_speed[0], h.max_speed[1], h.max_speed[2]}},
+        {"max_acceleration", {h.max_acceleration[0], h.max_acceleration[1], h.max_acceleration[2]}}};
+  }
+  return out;
+}
+
+void print_machine(const json& m) {
+  fmt::print("{}\n", m["name"].get<std::string>());
+  if (!m["source"].get<std::string>().empty()) fmt::print("  source: {}\n", m["source"].get<std::string>());
+  fmt::print("  file:   {}\n", m["file"].get<std::string>());
+  fmt::print("  lengths: boom {:.3f} m, arm {:.3f} m, bucket {:.3f} m; ground at y = {:.3f} m\n",
+             m["lengths"]["boom"].get<double>(), m["lengths"]["arm"].get<double>(),
+             m["lengths"]["bucket"].get<double>(), m["ground_y"].get<double>());
+  fmt::print("  {:<7} {:>20} {:>24}\n", "drive", "cylinder [m]", "joint angle [rad]");
+  for (const char* drive : {"boom", "arm", "bucket"}) {
+    const auto& c = m["cylinders"][drive];
+    const auto& j = m["joints"][drive];
+    fmt::print("  {:<7} {:>9.3f} .. {:<8.3f} {:>10.4f} .. {:<10.4f}\n", drive,
+               c["min_length"].get<double>(), c["max_length"].get<double>(),
+               j["min"].get<double>(), j["max"].get<double>());
+  }
+  const auto& r = m["reach"];
+  fmt::print("  reach: {:.3f} m from the boom foot; tip x up to {:.3f} m, y from {:.3f} to {:.3f} m "
+             "({:.3f} m below ground)\n",
+             r["max_reach"].get<double>(), r["max_x"].get<double>(), r["min_y"].get<double>(),
+             r["max_y"].get<double>(), r["max_depth_below_ground"].get<double>());
+  fmt::print("  bucket angle: {:.4f} .. {:.4f} rad\n", m["bucket_angle"]["min"].get<double>(),
+             m["bucket_angle"]["max"].get<double>());
+  if (m.contains("hydraulics")) {
+    const auto& h = m["hydraulics"];
+    fmt::print("  pump flow {:.1f} l/min; max speed {} m/s; max acceleration {} m/s2\n",
+               h["pump_flow"].get<double>() * 60e3, h["max_speed"].dump(), h["max_acceleration"].dump());
+  }
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"exmo: programs the work motions of a hydraulic excavator's fixture"};
+  app.require_subcommand(1);
+  bool as_json = false;
+  std::string machine_name = "exact";
+
+  auto* fk = app.add_subcommand("fk", "forward kinematics: cylinder lengths or joint angles to the tool pose");
+  std::string cylinders_text, joints_text;
+  fk->add_option("--machine", machine_name, "preset name or machine file")->capture_default_str();
+  auto* cylinders_option = fk->add_option("--cylinders", cylinders_text, "b,a,k cylinder lengths (m, or with units)");
+  auto* joints_option = fk->add_option("--joints", joints_text, "b,a,k joint angles (rad, or with units)");
+  cylinders_option->excludes(joints_option);
+  fk->add_flag("--json", as_json, "print JSON");
+
+  auto* ik = app.add_subcommand("ik", "inverse kinematics: tool pose to joint angles and cylinder lengths");
+  std::string tip_text, bucket_angle_text;
+  ik->add_option("--machine", machine_name, "preset name or machine file")->capture_default_str();
+  ik->add_option("--tip", tip_text, "x,y of the teeth tip (m, or with units)")->required();
+  ik->add_option("--bucket-angle", bucket_angle_text, "bucket angle phi (rad, or with units)")->required();
+  ik->add_flag("--json", as_json, "print JSON");
+
+  auto* machine = app.add_subcommand("machine", "list or show the machines");
+  machine->require_subcommand(1);
+  auto* list = machine->add_subcommand("list", "list the bundled presets");
+  list->add_flag("--json", as_json, "print JSON");
+  auto* show = machine->add_subcommand("show", "geometry, ranges, reach and bucket-angle range");
+  show->add_option("machine", machine_name, "preset name or machine file")->required();
+  show->add_flag("--json", as_json, "print JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    if (error.get_exit_code() == 0) return app.exit(error);
+    std::cerr << "exmo: " << error.what() << "\n";
+    return 2;
+  }
+
+  if (*fk) {
+    if (cylinders_text.empty() == joints_text.empty()) {
+      throw UsageError("fk: give exactly one of --cylinders b,a,k or --joints b,a,k");
+    }
+    const exmo::Kinematics kinematics(exmo::load_machine(machine_name));
+    Vec3 joints;
+    if (!cylinders_text.empty()) {
+      const auto values = parse_list("--cylinders", cylinders_text, 3, Dimension::Length);
+      const auto result = kinematics.joints_from_cylinders({values[0], values[1], values[2]}, joints);
+      if (!result.ok()) throw UsageError("--cylinders: " + exmo::describe(result));
+    } else {
+      const auto values = parse_list("--joints", joints_text, 3, Dimension::Angle);
+      joints = {values[0], values[1], values[2]};
+      Vec3 lengths;
+      const auto result = kinematics.cylinders_from_joints(joints, lengths);
+      if (!result.ok()) throw UsageError("--joints: " + exmo::describe(result));
+    }
+    print_pose(pose_json(kinematics, joints), as_json);
+  } else if (*ik) {
+    const exmo::Kinematics kinematics(exmo::load_machine(machine_name));
+    const auto tip = parse_list("--tip", tip_text, 2, Dimension::Length);
+    const auto phi = parse_list("--bucket-angle", bucket_angle_text, 1, Dimension::Angle);
+    Vec3 joints;
+    const auto result = kinematics.joints_from_tool({tip[0], tip[1], phi[0]}, joints);
+    if (!result.ok()) {
+      throw UsageError(fmt::format("--tip {} --bucket-angle {}: {}", tip_text, bucket_angle_text,
+                                   exmo::describe(result)));
+    }
+    print_pose(pose_json(kinematics, joints), as_json);
+  } else if (*list) {
+    const auto names = exmo::preset_names();
+    if (as_json) {
+      std::cout << json(names).dump(2) << "\n";
+    } else {
+      for (const auto& preset : names) fmt::print("{}\n", preset);
+    }
+  } else if (*show) {
+    const json description = machine_json(exmo::Kinematics(exmo::load_machine(machine_name)));
+    if (as_json) {
+      std::cout << description.dump(2) << "\n";
+    } else {
+      print_machine(description);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& error) {
+    std::cerr << "exmo: " << error.what() << "\n";
+    return 2;
+  } catch (const exmo::MachineError& error) {
+    std::cerr << "exmo: " << error.what() << "\n";
+    return 2;
+  } catch (const std::exception& error) {
+    std::cerr << "exmo: internal error: " << error.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,140 @@
+// Linkage kinematics in closed form: cylinder lengths <-> joint angles (with the bucket's
+// four-bar) <-> tool pose, their Jacobians, and workspace queries. Nothing here allocates
+// except the workspace queries at the end, so the solves can run inside a 10 ms control loop.
+#pragma once
+
+#include "exmo/machine.hpp"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace exmo {
+
+using Mat3 = Eigen::Matrix3d;
+
+//! The tip of the bucket teeth and the bucket angle φ = θ_boom + θ_arm + θ_bucket.
+struct ToolPose {
+  double x{0.0};    //!< m, machine frame
+  double y{0.0};    //!< m, machine frame
+  double phi{0.0};  //!< rad, direction of the line from the bucket pin to the tip
+};
+
+//! Why a solve failed. Ok means it did not.
+enum class KinematicsStatus {
+  Ok,
+  OutOfReach,          //!< the bucket pin is farther or nearer than boom and arm can place it
+  CylinderOutOfRange,  //!< a cylinder would leave [min_length, max_length]
+  JointOutOfRange,     //!< a joint angle lies on the mirror side of the linkage's assembly
+  LinkageOpen          //!< the bucket four-bar cannot close at this position
+};
+
+//! A typed result: on failure it names the drive, the value and the range it broke.
+struct KinematicsResult {
+  KinematicsStatus status{KinematicsStatus::Ok};
+  Drive drive{Drive::Boom};  //!< the drive whose limit broke
+  double value{0.0};         //!< m or rad, the offending value
+  double low{0.0};           //!< the allowed range of `value`
+  double high{0.0};
+  bool ok() const { return status == KinematicsStatus::Ok; }
+};
+
+//! One line for a user: what broke, by name and value, and the limit.
+std::string describe(const KinematicsResult& result);
+
+//! Every pin of the fixture in the machine frame, for drawing.
+struct FixturePoints {
+  Vec2 boom_foot{Vec2::Zero()};
+  Vec2 arm_pin{Vec2::Zero()};
+  Vec2 bucket_pin{Vec2::Zero()};
+  Vec2 tip{Vec2::Zero()};
+  Vec2 boom_cylinder_base{Vec2::Zero()}, boom_cylinder_rod{Vec2::Zero()};
+  Vec2 arm_cylinder_base{Vec2::Zero()}, arm_cylinder_rod{Vec2::Zero()};
+  Vec2 bucket_cylinder_base{Vec2::Zero()};
+  Vec2 rocker_pivot{Vec2::Zero()};
+  Vec2 rod_eye{Vec2::Zero()};   //!< H: bucket cylinder rod, rocker and link meet here
+  Vec2 link_pin{Vec2::Zero()};  //!< K, on the bucket
+};
+
+//! An interval of bucket angles [low, high], rad; `high` may exceed π when it wraps.
+struct AngleInterval {
+  double low{0.0};
+  double high{0.0};
+};
+
+//! What the machine can reach, sampled over its cylinder strokes.
+struct WorkspaceSummary {
+  double max_reach{0.0};     //!< m, largest distance from the boom foot to the tip
+  double max_x{0.0};         //!< m
+  double min_y{0.0};         //!< m, deepest tip position
+  double max_y{0.0};         //!< m, highest tip position
+  double min_phi{0.0};       //!< rad, bucket angle range over the strokes
+  double max_phi{0.0};
+};
+
+class Kinematics {
+ public:
+  explicit Kinematics(Machine machine);
+
+  const Machine& machine() const { return machine_; }
+
+  //! Joint angles θ from cylinder lengths L (the four-bar for the bucket).
+  KinematicsResult joints_from_cylinders(const Vec3& lengths, Vec3& joints) const;
+  //! Cylinder lengths L from joint angles θ; fails outside the strokes.
+  KinematicsResult cylinders_from_joints(const Vec3& joints, Vec3& lengths) const;
+  //! The tool pose of joint angles θ. Always defined.
+  ToolPose tool_from_joints(const Vec3& joints) const;
+  //! Inverse kinematics: a tool pose to joint angles that the cylinders can reach.
+  KinematicsResult joints_from_tool(const ToolPose& pose, Vec3& joints) const;
+  //! Inverse kinematics all the way to cylinder lengths.
+  KinematicsResult cylinders_from_tool(const ToolPose& pose, Vec3& lengths) const;
+
+  //! dL/dθ. Diagonal: each cylinder moves one joint.
+  Mat3 cylinder_jacobian(const Vec3& joints) const;
+  //! dθ/dL, the inverse of cylinder_jacobian.
+  Mat3 joint_jacobian(const Vec3& joints) const;
+  //! d(x, y, φ)/dθ.
+  Mat3 tool_jacobian(const Vec3& joints) const;
+
+  //! Joint angle ranges implied by the cylinder strokes (each joint is monotonic in its length).
+  const Vec3& min_joints() const { return min_joints_; }
+  const Vec3& max_joints() const { return max_joints_; }
+
+  //! The pins of the fixture at joint angles θ that the cylinders can reach.
+  KinematicsResult fixture_points(const Vec3& joints, FixturePoints& points) const;
+
+  //! The bucket angles φ at which the tip can be at (x, y), found by sampling φ at 0.5° and
+  //! refining each boundary to 1e-10 rad (from inside). Empty when the point is out of reach.
+  std::vector<AngleInterval> bucket_angle_intervals(double x, double y) const;
+
+  //! Reach, depth, height and bucket-angle range, sampled on a grid over the strokes.
+  WorkspaceSummary summarize_workspace(int samples_per_cylinder = 41) const;
+
+ private:
+  //! One of the two law-of-cosines joints (boom at its foot, arm at the arm pin).
+  struct TriangleJoint {
+    double base_norm{0.0}, rod_norm{0.0};
+    double base_angle{0.0}, rod_angle{0.0};
+    double sign{1.0};  //!< +1 ccw, −1 cw assembly
+  };
+  static double angle_from_length(const TriangleJoint& joint, double length);
+  static double included_angle(const TriangleJoint& joint, double angle);
+
+  //! The bucket four-bar, forward: rod eye H and link pin K (arm frame) from the cylinder length.
+  bool bucket_forward(double length, Vec2& rod_eye, Vec2& link_pin) const;
+  //! The bucket four-bar, inverse: rod eye H (arm frame) from the bucket joint angle.
+  bool bucket_inverse(double bucket_angle, Vec2& rod_eye, Vec2& link_pin) const;
+  KinematicsResult check_length(Drive drive, double length) const;
+  KinematicsResult solve_elbow(const ToolPose& pose, const Vec2& bucket_pin, double elbow_sign,
+                               Vec3& joints) const;
+
+  Machine machine_;
+  TriangleJoint boom_joint_, arm_joint_;
+  Vec2 bucket_pin_in_arm_{Vec2::Zero()};
+  double link_pin_norm_{0.0}, link_pin_angle_{0.0};
+  double rocker_side_{-1.0}, link_side_{-1.0};  //!< +1 ccw (left), −1 cw (right)
+  Vec3 min_joints_{Vec3::Zero()}, max_joints_{Vec3::Zero()};
+};
+
+}  // namespace exmo

@@ -1,0 +1,28 @@
+// Quantities in files and on the command line: a bare number is SI, a string may carry a unit.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace exmo {
+
+//! The physical kind of a quantity, which decides the units it accepts.
+enum class Dimension {
+  Length,        //!< m; accepts mm, cm, m
+  Angle,         //!< rad; accepts deg, rad
+  Time,          //!< s; accepts ms, s
+  Flow,          //!< m³/s; accepts l/min, m3/s
+  Pressure,      //!< Pa; accepts bar, MPa, kPa, Pa
+  Speed,         //!< m/s; accepts mm/s, m/s
+  Acceleration,  //!< m/s²; accepts mm/s2, m/s2
+  Dimensionless  //!< a plain number
+};
+
+//! Human-readable name and accepted units, for error messages ("a length (mm, cm, m)").
+std::string describe(Dimension dimension);
+
+//! Parses "2650 mm", "30 deg", "120 l/min" or "1.2" to SI. Throws std::invalid_argument with a
+//! message naming the text and the accepted units; rejects NaN and Inf.
+double parse_quantity(std::string_view text, Dimension dimension);
+
+}  // namespace exmo
