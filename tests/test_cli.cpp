@@ -1,0 +1,118 @@
+// The command-line contract of DESIGN.md, run against the built binary.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct CliRun {
+  int exit_code{-1};
+  std::string out;  //!< stdout
+  std::string err;  //!< stderr
+};
+
+CliRun exmo_cli(const std::string& arguments) {
+  const std::string err_file = testing::TempDir() + "exmo_cli_stderr.txt";
+  const std::string command = std::string(EXMO_CLI_PATH) + " " + arguments + " 2>" + err_file;
+  CliRun run;
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) run.out += buffer.data();
+  const int status = pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (FILE* err = std::fopen(err_file.c_str(), "r")) {
+    while (std::fgets(buffer.data(), buffer.size(), err)) run.err += buffer.data();
+    std::fclose(err);
+  }
+  return run;
+}
+
+TEST(Cli, FkJsonHasTheContractKeys) {
+  const CliRun run = exmo_cli("fk --machine exact --cylinders 1.2,1.2,1.2 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto out = nlohmann::json::parse(run.out);
+  EXPECT_NEAR(out["joints"][0].get<double>(), 0.571757665, 1e-8);
+  EXPECT_NEAR(out["tip"][0].get<double>(), 2.207879386, 1e-8);
+  EXPECT_NEAR(out["tip"][1].get<double>(), 0.127089697, 1e-8);
+  EXPECT_NEAR(out["bucket_angle"].get<double>(), -2.340554838, 1e-8);
+  EXPECT_NEAR(out["cylinders"][2].get<double>(), 1.2, 1e-12);
+}
+
+TEST(Cli, FkFromJointsAndIkWithUnitsRoundTrip) {
+  const CliRun fk = exmo_cli("fk --joints \"0.5 rad,-70 deg,-1.2\" --json");
+  ASSERT_EQ(fk.exit_code, 0) << fk.err;
+  const auto pose = nlohmann::json::parse(fk.out);
+  const double x_mm = pose["tip"][0].get<double>() * 1000, y_mm = pose["tip"][1].get<double>() * 1000;
+  const CliRun ik = exmo_cli("ik --machine exact --tip \"" + std::to_string(x_mm) + " mm," +
+                          std::to_string(y_mm) + " mm\" --bucket-angle " +
+                          std::to_string(pose["bucket_angle"].get<double>()) + " --json");
+  ASSERT_EQ(ik.exit_code, 0) << ik.err;
+  const auto solved = nlohmann::json::parse(ik.out);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(solved["cylinders"][i].get<double>(), pose["cylinders"][i].get<double>(), 1e-5);
+  }
+}
+
+TEST(Cli, TextOutputIsReadable) {
+  const CliRun run = exmo_cli("fk --cylinders 1.2,1.2,1.2");
+  ASSERT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.out.find("tip          x 2.207879386 m   y 0.127089697 m"), std::string::npos)
+      << run.out;
+}
+
+TEST(Cli, UnreachablePoseExitsTwoNamingTheArgumentAndTheReach) {
+  const CliRun run = exmo_cli("ik --tip 5,0 --bucket-angle 0");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_TRUE(run.out.empty());
+  EXPECT_EQ(run.err,
+            "exmo: --tip 5,0 --bucket-angle 0: out of reach: the bucket pin would be 4.433000 m "
+            "from the boom foot, and boom and arm reach only [1.000000, 3.100000] m\n");
+}
+
+TEST(Cli, CylinderOutsideStrokeExitsTwo) {
+  const CliRun run = exmo_cli("fk --cylinders 1.2,1.2,2.0");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err,
+            "exmo: --cylinders: bucket cylinder would be 2.000000 m, outside its stroke "
+            "[0.840000, 1.260000] m\n");
+}
+
+TEST(Cli, MalformedArgumentsExitTwo) {
+  CliRun run = exmo_cli("fk --cylinders 1.2,abc,1.2");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--cylinders: 'abc' is not a length"), std::string::npos) << run.err;
+  run = exmo_cli("fk --cylinders 1.2,1.2");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--cylinders: expected 3 comma-separated values, got 2"), std::string::npos);
+  run = exmo_cli("ik --tip 2,0");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--bucket-angle is required"), std::string::npos) << run.err;
+  run = exmo_cli("fk --machine bagger --cylinders 1,1,1");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("unknown machine 'bagger'"), std::string::npos) << run.err;
+}
+
+TEST(Cli, MachineListAndShow) {
+  CliRun run = exmo_cli("machine list --json");
+  ASSERT_EQ(run.exit_code, 0);
+  const auto names = nlohmann::json::parse(run.out);
+  EXPECT_NE(std::find(names.begin(), names.end(), "exact"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "mid20t"), names.end());
+  run = exmo_cli("machine show exact --json");
+  ASSERT_EQ(run.exit_code, 0);
+  const auto machine = nlohmann::json::parse(run.out);
+  EXPECT_EQ(machine["name"], "eXact arm");
+  EXPECT_NEAR(machine["joints"]["boom"]["max"].get<double>(), 1.0923, 1e-4);
+  EXPECT_GT(machine["reach"]["max_reach"].get<double>(), 3.5);
+  EXPECT_LT(machine["bucket_angle"]["min"].get<double>(), machine["bucket_angle"]["max"].get<double>());
+  run = exmo_cli("machine show mid20t");
+  ASSERT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.out.find("reach: 9.6"), std::string::npos) << run.out;
+}
+
+}  // namespace
