@@ -38,8 +38,9 @@ void BM_FkCylindersToTool(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     exmo::Vec3 joints;
-    w.kinematics.joints_from_cylinders(w.lengths[i++ & 1023], joints);
-    benchmark::DoNotOptimize(w.kinematics.tool_from_joints(joints));
+    exmo::ToolPose pose;
+    benchmark::DoNotOptimize(w.kinematics.tool_from_cylinders(w.lengths[i++ & 1023], joints, pose));
+    benchmark::DoNotOptimize(pose);
   }
 }
 BENCHMARK(BM_FkCylindersToTool);

@@ -21,10 +21,16 @@ double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(
 Vec2 perp(const Vec2& v) { return {-v.y(), v.x()}; }
 Vec2 unit(double angle) { return {std::cos(angle), std::sin(angle)}; }
 double angle_of(const Vec2& v) { return std::atan2(v.y(), v.x()); }
+//! `v` turned by the rotation whose direction is `turn` (a product of complex numbers).
+Vec2 rotate(const Vec2& turn, const Vec2& v) {
+  return {turn.x() * v.x() - turn.y() * v.y(), turn.y() * v.x() + turn.x() * v.y()};
+}
+//! The direction of the opposite rotation.
+Vec2 reverse(const Vec2& turn) { return {turn.x(), -turn.y()}; }
 double side_sign(Assembly assembly) { return assembly == Assembly::Ccw ? 1.0 : -1.0; }
 //! The representative of `angle` (mod 2π) nearest to `centre`.
 double wrap_near(double angle, double centre) {
-  return centre + std::remainder(angle - centre, two_pi);
+  return angle - two_pi * std::floor((angle - centre) / two_pi + 0.5);
 }
 
 //! Intersection of circle(c0, r0) and circle(c1, r1) on the given side of the directed line
@@ -84,7 +90,7 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
                              const std::string& base_key, const std::string& rod_key) {
     if (base.norm() <= 0.0) throw MachineError(base_key, base_key + ": must not lie on the joint pin");
     if (rod.norm() <= 0.0) throw MachineError(rod_key, rod_key + ": must not lie on the joint pin");
-    return TriangleJoint{base.norm(), rod.norm(), angle_of(base), angle_of(rod),
+    return TriangleJoint{base.norm(), rod.norm(), base.normalized(), rod.normalized(),
                          side_sign(assembly)};
   };
   boom_joint_ = make_joint(m.boom_cylinder_base, m.boom_cylinder_rod, m.assembly[0],
@@ -93,10 +99,12 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
                           m.assembly[1], "boom.arm_cylinder_base", "arm.arm_cylinder_rod");
   bucket_pin_in_arm_ = Vec2(m.arm_length, 0.0);
   link_pin_norm_ = m.link_pin.norm();
-  link_pin_angle_ = angle_of(m.link_pin);
   rocker_side_ = side_sign(m.assembly[2]);
   link_side_ = side_sign(m.assembly[3]);
-  if (link_pin_norm_ <= 0.0) throw MachineError("bucket.link_pin", "bucket.link_pin: must not lie on the bucket pin");
+  if (link_pin_norm_ <= 0.0) {
+    throw MachineError("bucket.link_pin", "bucket.link_pin: must not lie on the bucket pin");
+  }
+  link_pin_direction_ = m.link_pin / link_pin_norm_;
 
   // Boom and arm: the triangle of the two pin vectors and the cylinder must exist at both stroke
   // ends (the angle is monotonic in the length in between).
@@ -116,8 +124,8 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
                              key, length, name(drives[i]), shortest, longest));
       }
     }
-    const double at_min = angle_from_length(joint, cylinder.min_length);
-    const double at_max = angle_from_length(joint, cylinder.max_length);
+    const double at_min = angle_of(direction_from_length(joint, cylinder.min_length));
+    const double at_max = angle_of(direction_from_length(joint, cylinder.max_length));
     min_joints_[i] = std::min(at_min, at_max);
     max_joints_[i] = std::max(at_min, at_max);
   }
@@ -138,8 +146,8 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
                       "arm.rocker_pivot and bucket.link_pin)",
                       length));
     }
-    double angle = angle_of(link_pin - bucket_pin_in_arm_) - link_pin_angle_;
-    angle = i == 0 ? std::remainder(angle, two_pi) : wrap_near(angle, previous);
+    double angle = angle_of(rotate(reverse(link_pin_direction_), link_pin - bucket_pin_in_arm_));
+    if (i > 0) angle = wrap_near(angle, previous);
     if (i == 0) first = angle;
     if (i == 1) direction = angle > previous ? 1.0 : -1.0;
     if (i > 0 && (angle - previous) * direction <= 0.0) {
@@ -153,18 +161,27 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
   }
   min_joints_[2] = std::min(first, previous);
   max_joints_[2] = std::max(first, previous);
+  mid_joints_ = 0.5 * (min_joints_ + max_joints_);
 }
 
-double Kinematics::angle_from_length(const TriangleJoint& joint, double length) {
-  const double cosine = (joint.base_norm * joint.base_norm + joint.rod_norm * joint.rod_norm -
-                         length * length) /
-                        (2.0 * joint.base_norm * joint.rod_norm);
-  const double included = std::acos(std::clamp(cosine, -1.0, 1.0));
-  return joint.base_angle + joint.sign * included - joint.rod_angle;
+Vec2 Kinematics::direction_from_length(const TriangleJoint& joint, double length) {
+  // Law of cosines for the included angle γ at the joint, then θ = ∠base ± γ − ∠rod.
+  const double cosine = std::clamp((joint.base_norm * joint.base_norm +
+                                    joint.rod_norm * joint.rod_norm - length * length) /
+                                       (2.0 * joint.base_norm * joint.rod_norm),
+                                   -1.0, 1.0);
+  const Vec2 included(cosine, joint.sign * std::sqrt(1.0 - cosine * cosine));
+  return rotate(rotate(joint.base_direction, included), reverse(joint.rod_direction));
 }
 
-double Kinematics::included_angle(const TriangleJoint& joint, double angle) {
-  return std::remainder(joint.sign * (angle + joint.rod_angle - joint.base_angle), two_pi);
+bool Kinematics::length_from_direction(const TriangleJoint& joint, const Vec2& direction,
+                                       double& length) {
+  const Vec2 base = joint.base_norm * joint.base_direction;
+  const Vec2 rod = joint.rod_norm * rotate(direction, joint.rod_direction);
+  // The rod pin must be on the assembly's side of the base pin, seen from the joint.
+  if (joint.sign * cross(base, rod) <= 0.0) return false;
+  length = (base - rod).norm();
+  return true;
 }
 
 bool Kinematics::bucket_forward(double length, Vec2& rod_eye, Vec2& link_pin) const {
@@ -175,9 +192,10 @@ bool Kinematics::bucket_forward(double length, Vec2& rod_eye, Vec2& link_pin) co
                            link_pin);
 }
 
-bool Kinematics::bucket_inverse(double bucket_angle, Vec2& rod_eye, Vec2& link_pin) const {
+bool Kinematics::bucket_inverse(const Vec2& bucket_direction, Vec2& rod_eye,
+                                Vec2& link_pin) const {
   const Machine& m = machine_;
-  link_pin = bucket_pin_in_arm_ + link_pin_norm_ * unit(bucket_angle + link_pin_angle_);
+  link_pin = bucket_pin_in_arm_ + link_pin_norm_ * rotate(bucket_direction, link_pin_direction_);
   // H is on the rocker circle and the link circle; of the two crossings, the one built in is on
   // the assembly's side of J→G (rocker) with K on the assembly's side of P→H (link).
   for (const double side : {1.0, -1.0}) {
@@ -186,8 +204,8 @@ bool Kinematics::bucket_inverse(double bucket_angle, Vec2& rod_eye, Vec2& link_p
                            candidate)) {
       return false;
     }
-    const bool rocker_ok =
-        cross(m.bucket_cylinder_base - m.rocker_pivot, candidate - m.rocker_pivot) * rocker_side_ > 0.0;
+    const bool rocker_ok = cross(m.bucket_cylinder_base - m.rocker_pivot,
+                                 candidate - m.rocker_pivot) * rocker_side_ > 0.0;
     const bool link_ok =
         cross(candidate - bucket_pin_in_arm_, link_pin - bucket_pin_in_arm_) * link_side_ > 0.0;
     if (rocker_ok && link_ok) {
@@ -209,6 +227,12 @@ KinematicsResult Kinematics::check_length(Drive drive, double length) const {
 }
 
 KinematicsResult Kinematics::joints_from_cylinders(const Vec3& lengths, Vec3& joints) const {
+  ToolPose pose;
+  return tool_from_cylinders(lengths, joints, pose);
+}
+
+KinematicsResult Kinematics::tool_from_cylinders(const Vec3& lengths, Vec3& joints,
+                                                 ToolPose& pose) const {
   for (const Drive drive : drives) {
     if (const KinematicsResult result = check_length(drive, lengths[index(drive)]); !result.ok()) {
       return result;
@@ -220,26 +244,35 @@ KinematicsResult Kinematics::joints_from_cylinders(const Vec3& lengths, Vec3& jo
     return {KinematicsStatus::LinkageOpen, Drive::Bucket, clamped[2],
             machine_.cylinders[2].min_length, machine_.cylinders[2].max_length};
   }
-  const double mid_bucket = 0.5 * (min_joints_[2] + max_joints_[2]);
-  joints = {angle_from_length(boom_joint_, clamped[0]), angle_from_length(arm_joint_, clamped[1]),
-            wrap_near(angle_of(link_pin - bucket_pin_in_arm_) - link_pin_angle_, mid_bucket)};
+  const Vec2 boom_turn = direction_from_length(boom_joint_, clamped[0]);
+  const Vec2 arm_turn = direction_from_length(arm_joint_, clamped[1]);
+  const Vec2 bucket_turn =
+      rotate(reverse(link_pin_direction_), link_pin - bucket_pin_in_arm_) / link_pin_norm_;
+  joints = {wrap_near(angle_of(boom_turn), mid_joints_[0]),
+            wrap_near(angle_of(arm_turn), mid_joints_[1]),
+            wrap_near(angle_of(bucket_turn), mid_joints_[2])};
+  const Vec2 arm_direction = rotate(boom_turn, arm_turn);
+  const Vec2 tip = machine_.boom_length * boom_turn + machine_.arm_length * arm_direction +
+                   machine_.bucket_length * rotate(arm_direction, bucket_turn);
+  pose = {tip.x(), tip.y(), joints.sum()};
   return {};
 }
 
-KinematicsResult Kinematics::cylinders_from_joints(const Vec3& joints, Vec3& lengths) const {
-  const std::array<const TriangleJoint*, 2> triangles{&boom_joint_, &arm_joint_};
-  for (int i = 0; i < 2; ++i) {
-    const TriangleJoint& joint = *triangles[i];
-    const double included = included_angle(joint, joints[i]);
-    if (included <= 0.0) {
-      return {KinematicsStatus::JointOutOfRange, drives[i], joints[i], min_joints_[i],
-              max_joints_[i]};
-    }
-    lengths[i] = std::sqrt(joint.base_norm * joint.base_norm + joint.rod_norm * joint.rod_norm -
-                           2.0 * joint.base_norm * joint.rod_norm * std::cos(included));
+KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints,
+                                                     const Vec2& boom_direction,
+                                                     const Vec2& arm_direction,
+                                                     const Vec2& bucket_direction,
+                                                     Vec3& lengths) const {
+  if (!length_from_direction(boom_joint_, boom_direction, lengths[0])) {
+    return {KinematicsStatus::JointOutOfRange, Drive::Boom, joints[0], min_joints_[0],
+            max_joints_[0]};
+  }
+  if (!length_from_direction(arm_joint_, arm_direction, lengths[1])) {
+    return {KinematicsStatus::JointOutOfRange, Drive::Arm, joints[1], min_joints_[1],
+            max_joints_[1]};
   }
   Vec2 rod_eye, link_pin;
-  if (!bucket_inverse(joints[2], rod_eye, link_pin)) {
+  if (!bucket_inverse(bucket_direction, rod_eye, link_pin)) {
     return {KinematicsStatus::LinkageOpen, Drive::Bucket, joints[2], min_joints_[2],
             max_joints_[2]};
   }
@@ -252,75 +285,77 @@ KinematicsResult Kinematics::cylinders_from_joints(const Vec3& joints, Vec3& len
   return {};
 }
 
+KinematicsResult Kinematics::cylinders_from_joints(const Vec3& joints, Vec3& lengths) const {
+  return lengths_from_directions(joints, unit(joints[0]), unit(joints[1]), unit(joints[2]),
+                                 lengths);
+}
+
 ToolPose Kinematics::tool_from_joints(const Vec3& joints) const {
-  const double arm_direction = joints[0] + joints[1];
-  const double phi = arm_direction + joints[2];
-  const Vec2 tip = machine_.boom_length * unit(joints[0]) +
-                   machine_.arm_length * unit(arm_direction) + machine_.bucket_length * unit(phi);
-  return {tip.x(), tip.y(), phi};
+  const Vec2 boom = unit(joints[0]);
+  const Vec2 arm = rotate(boom, unit(joints[1]));
+  const Vec2 bucket = rotate(arm, unit(joints[2]));
+  const Vec2 tip = machine_.boom_length * boom + machine_.arm_length * arm +
+                   machine_.bucket_length * bucket;
+  return {tip.x(), tip.y(), joints[0] + joints[1] + joints[2]};
 }
 
 KinematicsResult Kinematics::solve_elbow(const ToolPose& pose, const Vec2& bucket_pin,
-                                         double elbow_sign, Vec3& joints) const {
+                                         double elbow_sign, Vec3& joints, Vec3& lengths) const {
+  // Two-link solve for the bucket pin: cos θ_arm by the law of cosines; then the boom direction
+  // is the pin's direction turned back by the arm's contribution k = (l_b + l_a cos θ_a, l_a sin θ_a).
   const double boom = machine_.boom_length, arm = machine_.arm_length;
+  const double distance_squared = bucket_pin.squaredNorm();
   const double cosine =
-      (bucket_pin.squaredNorm() - boom * boom - arm * arm) / (2.0 * boom * arm);
-  const double arm_angle = elbow_sign * std::acos(std::clamp(cosine, -1.0, 1.0));
-  const double boom_angle =
-      angle_of(bucket_pin) -
-      std::atan2(arm * std::sin(arm_angle), boom + arm * std::cos(arm_angle));
-  const Vec3 mid = 0.5 * (min_joints_ + max_joints_);
-  joints[0] = wrap_near(boom_angle, mid[0]);
-  joints[1] = wrap_near(arm_angle, mid[1]);
-  joints[2] = wrap_near(pose.phi - joints[0] - joints[1], mid[2]);
-  Vec3 lengths;
-  return cylinders_from_joints(joints, lengths);
+      std::clamp((distance_squared - boom * boom - arm * arm) / (2.0 * boom * arm), -1.0, 1.0);
+  const Vec2 arm_turn(cosine, elbow_sign * std::sqrt(1.0 - cosine * cosine));
+  const Vec2 reach(boom + arm * arm_turn.x(), arm * arm_turn.y());
+  const Vec2 boom_turn = rotate(bucket_pin, reverse(reach)) / distance_squared;
+  const Vec2 bucket_turn = rotate(unit(pose.phi), reverse(rotate(boom_turn, arm_turn)));
+  joints[0] = wrap_near(angle_of(boom_turn), mid_joints_[0]);
+  joints[1] = wrap_near(angle_of(arm_turn), mid_joints_[1]);
+  joints[2] = wrap_near(pose.phi - joints[0] - joints[1], mid_joints_[2]);
+  return lengths_from_directions(joints, boom_turn, arm_turn, bucket_turn, lengths);
 }
 
-KinematicsResult Kinematics::joints_from_tool(const ToolPose& pose, Vec3& joints) const {
+KinematicsResult Kinematics::solve_tool(const ToolPose& pose, Vec3& joints, Vec3& lengths) const {
   const Vec2 bucket_pin = Vec2(pose.x, pose.y) - machine_.bucket_length * unit(pose.phi);
   const double distance = bucket_pin.norm();
   const double nearest = std::abs(machine_.boom_length - machine_.arm_length);
   const double farthest = machine_.boom_length + machine_.arm_length;
-  if (!(distance >= nearest && distance <= farthest)) {
+  if (!(distance >= nearest && distance <= farthest && distance > 0.0)) {
     return {KinematicsStatus::OutOfReach, Drive::Arm, distance, nearest, farthest};
   }
   // Of the two elbows, try first the one on the side where the arm's stroke mostly lies.
-  const double preferred = min_joints_[1] + max_joints_[1] > 0.0 ? 1.0 : -1.0;
-  Vec3 candidate;
-  const KinematicsResult first = solve_elbow(pose, bucket_pin, preferred, candidate);
-  if (first.ok()) {
-    joints = candidate;
-    return first;
-  }
-  if (solve_elbow(pose, bucket_pin, -preferred, candidate).ok()) {
-    joints = candidate;
-    return {};
-  }
+  const double preferred = mid_joints_[1] > 0.0 ? 1.0 : -1.0;
+  const KinematicsResult first = solve_elbow(pose, bucket_pin, preferred, joints, lengths);
+  if (first.ok()) return first;
+  if (solve_elbow(pose, bucket_pin, -preferred, joints, lengths).ok()) return {};
   return first;
+}
+
+KinematicsResult Kinematics::joints_from_tool(const ToolPose& pose, Vec3& joints) const {
+  Vec3 lengths;
+  return solve_tool(pose, joints, lengths);
 }
 
 KinematicsResult Kinematics::cylinders_from_tool(const ToolPose& pose, Vec3& lengths) const {
   Vec3 joints;
-  const KinematicsResult result = joints_from_tool(pose, joints);
-  if (!result.ok()) return result;
-  return cylinders_from_joints(joints, lengths);
+  return solve_tool(pose, joints, lengths);
 }
 
 Mat3 Kinematics::cylinder_jacobian(const Vec3& joints) const {
-  // Boom and arm: L² = a² + b² − 2ab·cos γ with γ = ±(θ + const), so dL/dθ = ±ab·sin γ / L.
+  // Boom and arm: L² = a² + b² − 2ab·cos γ with γ = ±(θ + const), so dL/dθ = ±ab·sin γ / L,
+  // and ab·sin γ = ±(base × rod).
   const auto triangle_rate = [](const TriangleJoint& joint, double angle) {
-    const double included = included_angle(joint, angle);
-    const double ab = joint.base_norm * joint.rod_norm;
-    const double length = std::sqrt(joint.base_norm * joint.base_norm +
-                                    joint.rod_norm * joint.rod_norm - 2.0 * ab * std::cos(included));
-    return joint.sign * ab * std::sin(included) / length;
+    const Vec2 base = joint.base_norm * joint.base_direction;
+    const Vec2 rod = joint.rod_norm * rotate(unit(angle), joint.rod_direction);
+    return cross(base, rod) / (base - rod).norm();
   };
   // Bucket: turn the bucket at unit rate, so K̇ = ⊥(K − P); H stays on the rocker circle,
   // (H − J)·Ḣ = 0, and on the link circle, (H − K)·(Ḣ − K̇) = 0; then L̇ = (H − G)·Ḣ / L.
   double bucket_rate = 0.0;
   Vec2 rod_eye, link_pin;
-  if (bucket_inverse(joints[2], rod_eye, link_pin)) {
+  if (bucket_inverse(unit(joints[2]), rod_eye, link_pin)) {
     const Vec2 link_pin_rate = perp(link_pin - bucket_pin_in_arm_);
     Eigen::Matrix2d constraints;
     constraints.row(0) = (rod_eye - machine_.rocker_pivot).transpose();
@@ -363,7 +398,7 @@ KinematicsResult Kinematics::fixture_points(const Vec3& joints, FixturePoints& p
   const Eigen::Rotation2Dd arm_rotation(joints[0] + joints[1]);
   const Eigen::Rotation2Dd bucket_rotation(joints[0] + joints[1] + joints[2]);
   Vec2 rod_eye, link_pin;
-  bucket_inverse(joints[2], rod_eye, link_pin);
+  bucket_inverse(unit(joints[2]), rod_eye, link_pin);
   points.boom_foot = Vec2::Zero();
   points.arm_pin = boom_rotation * Vec2(m.boom_length, 0.0);
   points.bucket_pin = points.arm_pin + arm_rotation * bucket_pin_in_arm_;

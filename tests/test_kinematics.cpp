@@ -1,5 +1,7 @@
 #include "exmo/kinematics.hpp"
 
+#include "allocation_counter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -50,6 +52,21 @@ TEST_P(PresetKinematics, CylindersJointsRoundTrip) {
     ASSERT_TRUE(kinematics.joints_from_cylinders(lengths, joints).ok());
     ASSERT_TRUE(kinematics.cylinders_from_joints(joints, back).ok()) << lengths.transpose();
     ASSERT_LT((back - lengths).cwiseAbs().maxCoeff(), identity_tolerance) << lengths.transpose();
+  }
+}
+
+TEST_P(PresetKinematics, FusedForwardSolveMatchesTheTwoSteps) {
+  for (int n = 0; n < random_configurations; ++n) {
+    const Vec3 lengths = random_lengths();
+    Vec3 joints, fused_joints;
+    exmo::ToolPose fused;
+    ASSERT_TRUE(kinematics.joints_from_cylinders(lengths, joints).ok());
+    ASSERT_TRUE(kinematics.tool_from_cylinders(lengths, fused_joints, fused).ok());
+    const exmo::ToolPose pose = kinematics.tool_from_joints(joints);
+    ASSERT_EQ(fused_joints, joints);
+    ASSERT_NEAR(fused.x, pose.x, 1e-12);
+    ASSERT_NEAR(fused.y, pose.y, 1e-12);
+    ASSERT_NEAR(fused.phi, pose.phi, 1e-12);
   }
 }
 
@@ -148,6 +165,25 @@ TEST_P(PresetKinematics, BucketAngleIntervalsContainReachedAnglesAndEndAtLimits)
     }
     EXPECT_TRUE(contained) << pose.phi;
   }
+}
+
+TEST_P(PresetKinematics, SolvesAndJacobiansDoNotAllocate) {
+  std::vector<Vec3> lengths;
+  for (int n = 0; n < 1000; ++n) lengths.push_back(random_lengths());
+  const std::size_t before = exmo::testing::allocations();
+  double checksum = 0.0;
+  for (const Vec3& l : lengths) {
+    Vec3 joints, back;
+    exmo::ToolPose pose;
+    kinematics.tool_from_cylinders(l, joints, pose);
+    kinematics.cylinders_from_tool(pose, back);
+    kinematics.joints_from_tool(pose, joints);
+    kinematics.cylinders_from_joints(joints, back);
+    checksum += kinematics.cylinder_jacobian(joints).sum() + kinematics.tool_jacobian(joints).sum() +
+                kinematics.joint_jacobian(joints).sum() + back.sum();
+  }
+  EXPECT_EQ(exmo::testing::allocations(), before);
+  EXPECT_TRUE(std::isfinite(checksum));
 }
 
 INSTANTIATE_TEST_SUITE_P(Presets, PresetKinematics, ::testing::ValuesIn(exmo::preset_names()));

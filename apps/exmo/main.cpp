@@ -53,11 +53,7 @@ std::vector<double> parse_list(const std::string& option, const std::string& tex
   return values;
 }
 
-json pose_json(const exmo::Kinematics& kinematics, const Vec3& joints) {
-  Vec3 lengths;
-  const auto result = kinematics.cylinders_from_joints(joints, lengths);
-  if (!result.ok()) throw UsageError(exmo::describe(result));
-  const exmo::ToolPose pose = kinematics.tool_from_joints(joints);
+json pose_json(const Vec3& joints, const exmo::ToolPose& pose, const Vec3& lengths) {
   return {{"joints", {joints[0], joints[1], joints[2]}},
           {"tip", {pose.x, pose.y}},
           {"bucket_angle", pose.phi},
@@ -130,7 +126,7 @@ void print_machine(const json& m) {
   for (const char* drive : {"boom", "arm", "bucket"}) {
     const auto& c = m["cylinders"][drive];
     const auto& j = m["joints"][drive];
-    fmt::print("  {:<7} {:>9.3f} .. {:<8.3f} {:>10.4f} .. {:<10.4f}\n", drive,
+    fmt::print("  {:<7} {:>9.3f} .. {:<8.3f} {:>10.4f} .. {:.4f}\n", drive,
                c["min_length"].get<double>(), c["max_length"].get<double>(),
                j["min"].get<double>(), j["max"].get<double>());
   }
@@ -190,30 +186,34 @@ int run(int argc, char** argv) {
       throw UsageError("fk: give exactly one of --cylinders b,a,k or --joints b,a,k");
     }
     const exmo::Kinematics kinematics(exmo::load_machine(machine_name));
-    Vec3 joints;
+    Vec3 joints, lengths;
+    exmo::ToolPose pose;
     if (!cylinders_text.empty()) {
       const auto values = parse_list("--cylinders", cylinders_text, 3, Dimension::Length);
-      const auto result = kinematics.joints_from_cylinders({values[0], values[1], values[2]}, joints);
+      lengths = {values[0], values[1], values[2]};
+      const auto result = kinematics.tool_from_cylinders(lengths, joints, pose);
       if (!result.ok()) throw UsageError("--cylinders: " + exmo::describe(result));
     } else {
       const auto values = parse_list("--joints", joints_text, 3, Dimension::Angle);
       joints = {values[0], values[1], values[2]};
-      Vec3 lengths;
       const auto result = kinematics.cylinders_from_joints(joints, lengths);
       if (!result.ok()) throw UsageError("--joints: " + exmo::describe(result));
+      pose = kinematics.tool_from_joints(joints);
     }
-    print_pose(pose_json(kinematics, joints), as_json);
+    print_pose(pose_json(joints, pose, lengths), as_json);
   } else if (*ik) {
     const exmo::Kinematics kinematics(exmo::load_machine(machine_name));
     const auto tip = parse_list("--tip", tip_text, 2, Dimension::Length);
     const auto phi = parse_list("--bucket-angle", bucket_angle_text, 1, Dimension::Angle);
-    Vec3 joints;
-    const auto result = kinematics.joints_from_tool({tip[0], tip[1], phi[0]}, joints);
+    const exmo::ToolPose pose{tip[0], tip[1], phi[0]};
+    Vec3 joints, lengths;
+    const auto result = kinematics.joints_from_tool(pose, joints);
     if (!result.ok()) {
       throw UsageError(fmt::format("--tip {} --bucket-angle {}: {}", tip_text, bucket_angle_text,
                                    exmo::describe(result)));
     }
-    print_pose(pose_json(kinematics, joints), as_json);
+    kinematics.cylinders_from_joints(joints, lengths);
+    print_pose(pose_json(joints, pose, lengths), as_json);
   } else if (*list) {
     const auto names = exmo::preset_names();
     if (as_json) {

@@ -85,6 +85,8 @@ class Kinematics {
   KinematicsResult cylinders_from_joints(const Vec3& joints, Vec3& lengths) const;
   //! The tool pose of joint angles θ. Always defined.
   ToolPose tool_from_joints(const Vec3& joints) const;
+  //! Forward kinematics all the way from cylinder lengths: joints and tool pose in one solve.
+  KinematicsResult tool_from_cylinders(const Vec3& lengths, Vec3& joints, ToolPose& pose) const;
   //! Inverse kinematics: a tool pose to joint angles that the cylinders can reach.
   KinematicsResult joints_from_tool(const ToolPose& pose, Vec3& joints) const;
   //! Inverse kinematics all the way to cylinder lengths.
@@ -112,29 +114,43 @@ class Kinematics {
   WorkspaceSummary summarize_workspace(int samples_per_cylinder = 41) const;
 
  private:
+  // Internally a rotation by θ is carried as its unit direction (cos θ, sin θ): composing
+  // rotations is then a product of directions, and the solves need almost no trigonometry.
+
   //! One of the two law-of-cosines joints (boom at its foot, arm at the arm pin).
   struct TriangleJoint {
     double base_norm{0.0}, rod_norm{0.0};
-    double base_angle{0.0}, rod_angle{0.0};
+    Vec2 base_direction{1.0, 0.0}, rod_direction{1.0, 0.0};
     double sign{1.0};  //!< +1 ccw, −1 cw assembly
   };
-  static double angle_from_length(const TriangleJoint& joint, double length);
-  static double included_angle(const TriangleJoint& joint, double angle);
+  //! The joint's direction (cos θ, sin θ) at a cylinder length inside the stroke.
+  static Vec2 direction_from_length(const TriangleJoint& joint, double length);
+  //! The cylinder length at a joint direction; false when the rod pin is on the mirror side.
+  static bool length_from_direction(const TriangleJoint& joint, const Vec2& direction,
+                                    double& length);
 
   //! The bucket four-bar, forward: rod eye H and link pin K (arm frame) from the cylinder length.
   bool bucket_forward(double length, Vec2& rod_eye, Vec2& link_pin) const;
-  //! The bucket four-bar, inverse: rod eye H (arm frame) from the bucket joint angle.
-  bool bucket_inverse(double bucket_angle, Vec2& rod_eye, Vec2& link_pin) const;
+  //! The bucket four-bar, inverse: H and K (arm frame) from the bucket joint direction.
+  bool bucket_inverse(const Vec2& bucket_direction, Vec2& rod_eye, Vec2& link_pin) const;
+  //! Cylinder lengths from the three joint directions, with the failure named by `joints`.
+  KinematicsResult lengths_from_directions(const Vec3& joints, const Vec2& boom_direction,
+                                           const Vec2& arm_direction,
+                                           const Vec2& bucket_direction, Vec3& lengths) const;
   KinematicsResult check_length(Drive drive, double length) const;
+  //! IK for one elbow (+1 or −1), giving both the joints and the lengths.
   KinematicsResult solve_elbow(const ToolPose& pose, const Vec2& bucket_pin, double elbow_sign,
-                               Vec3& joints) const;
+                               Vec3& joints, Vec3& lengths) const;
+  KinematicsResult solve_tool(const ToolPose& pose, Vec3& joints, Vec3& lengths) const;
 
   Machine machine_;
   TriangleJoint boom_joint_, arm_joint_;
   Vec2 bucket_pin_in_arm_{Vec2::Zero()};
-  double link_pin_norm_{0.0}, link_pin_angle_{0.0};
+  double link_pin_norm_{0.0};
+  Vec2 link_pin_direction_{1.0, 0.0};  //!< of K in the bucket frame
   double rocker_side_{-1.0}, link_side_{-1.0};  //!< +1 ccw (left), −1 cw (right)
   Vec3 min_joints_{Vec3::Zero()}, max_joints_{Vec3::Zero()};
+  Vec3 mid_joints_{Vec3::Zero()};  //!< solved angles are wrapped to within π of these
 };
 
 }  // namespace exmo

@@ -1,0 +1,13 @@
+#include "allocation_counter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+TEST(AllocationCounter, CountsAnAllocation) {
+  const std::size_t before = exmo::testing::allocations();
+  auto value = std::make_unique<std::vector<int>>(16, 0);
+  EXPECT_GE(exmo::testing::allocations(), before + 2);  // the vector object and its buffer
+  EXPECT_EQ(value->size(), 16u);
+}
