@@ -343,6 +343,33 @@ KinematicsResult Kinematics::cylinders_from_tool(const ToolPose& pose, Vec3& len
   return solve_tool(pose, joints, lengths);
 }
 
+void Kinematics::bucket_rates(double bucket_angle, double& first, double& second) const {
+  first = second = 0.0;
+  Vec2 rod_eye, link_pin;
+  if (!bucket_inverse(unit(bucket_angle), rod_eye, link_pin)) return;
+  // Turn the bucket at unit rate: K̇ = ⊥(K − P), K̈ = −(K − P). H stays on the rocker circle,
+  // (H − J)·Ḣ = 0, and on the link circle, (H − K)·(Ḣ − K̇) = 0; differentiating once more gives
+  // (H − J)·Ḧ = −|Ḣ|² and (H − K)·Ḧ = (H − K)·K̈ − |Ḣ − K̇|². Then L² = |H − G|² gives
+  // L̇ = (H − G)·Ḣ / L and L̈ = (|Ḣ|² + (H − G)·Ḧ − L̇²) / L.
+  const Vec2 crank = link_pin - bucket_pin_in_arm_;
+  const Vec2 link_pin_rate = perp(crank);
+  const Vec2 link_pin_acceleration = -crank;
+  Eigen::Matrix2d constraints;
+  constraints.row(0) = (rod_eye - machine_.rocker_pivot).transpose();
+  constraints.row(1) = (rod_eye - link_pin).transpose();
+  const Eigen::Matrix2d inverse = constraints.inverse();
+  const Vec2 rod_eye_rate = inverse * Vec2(0.0, (rod_eye - link_pin).dot(link_pin_rate));
+  const Vec2 relative_rate = rod_eye_rate - link_pin_rate;
+  const Vec2 rod_eye_acceleration =
+      inverse * Vec2(-rod_eye_rate.squaredNorm(), (rod_eye - link_pin).dot(link_pin_acceleration) -
+                                                      relative_rate.squaredNorm());
+  const Vec2 cylinder = rod_eye - machine_.bucket_cylinder_base;
+  const double length = cylinder.norm();
+  first = cylinder.dot(rod_eye_rate) / length;
+  second = (rod_eye_rate.squaredNorm() + cylinder.dot(rod_eye_acceleration) - first * first) /
+           length;
+}
+
 Mat3 Kinematics::cylinder_jacobian(const Vec3& joints) const {
   // Boom and arm: L² = a² + b² − 2ab·cos γ with γ = ±(θ + const), so dL/dθ = ±ab·sin γ / L,
   // and ab·sin γ = ±(base × rod).
@@ -351,22 +378,25 @@ Mat3 Kinematics::cylinder_jacobian(const Vec3& joints) const {
     const Vec2 rod = joint.rod_norm * rotate(unit(angle), joint.rod_direction);
     return cross(base, rod) / (base - rod).norm();
   };
-  // Bucket: turn the bucket at unit rate, so K̇ = ⊥(K − P); H stays on the rocker circle,
-  // (H − J)·Ḣ = 0, and on the link circle, (H − K)·(Ḣ − K̇) = 0; then L̇ = (H − G)·Ḣ / L.
-  double bucket_rate = 0.0;
-  Vec2 rod_eye, link_pin;
-  if (bucket_inverse(unit(joints[2]), rod_eye, link_pin)) {
-    const Vec2 link_pin_rate = perp(link_pin - bucket_pin_in_arm_);
-    Eigen::Matrix2d constraints;
-    constraints.row(0) = (rod_eye - machine_.rocker_pivot).transpose();
-    constraints.row(1) = (rod_eye - link_pin).transpose();
-    const Vec2 rhs(0.0, (rod_eye - link_pin).dot(link_pin_rate));
-    const Vec2 rod_eye_rate = constraints.inverse() * rhs;
-    const Vec2 cylinder = rod_eye - machine_.bucket_cylinder_base;
-    bucket_rate = cylinder.dot(rod_eye_rate) / cylinder.norm();
-  }
-  return diagonal(triangle_rate(boom_joint_, joints[0]),
-                                triangle_rate(arm_joint_, joints[1]), bucket_rate);
+  double bucket_first = 0.0, bucket_second = 0.0;
+  bucket_rates(joints[2], bucket_first, bucket_second);
+  return diagonal(triangle_rate(boom_joint_, joints[0]), triangle_rate(arm_joint_, joints[1]),
+                  bucket_first);
+}
+
+Vec3 Kinematics::cylinder_second_derivatives(const Vec3& joints) const {
+  // Boom and arm: d²(L²)/dθ² = 2·base·rod, so L'' = (base·rod − L'²) / L.
+  const auto triangle_curvature = [](const TriangleJoint& joint, double angle) {
+    const Vec2 base = joint.base_norm * joint.base_direction;
+    const Vec2 rod = joint.rod_norm * rotate(unit(angle), joint.rod_direction);
+    const double length = (base - rod).norm();
+    const double rate = cross(base, rod) / length;
+    return (base.dot(rod) - rate * rate) / length;
+  };
+  double bucket_first = 0.0, bucket_second = 0.0;
+  bucket_rates(joints[2], bucket_first, bucket_second);
+  return {triangle_curvature(boom_joint_, joints[0]), triangle_curvature(arm_joint_, joints[1]),
+          bucket_second};
 }
 
 Mat3 Kinematics::joint_jacobian(const Vec3& joints) const {
@@ -386,6 +416,19 @@ Mat3 Kinematics::tool_jacobian(const Vec3& joints) const {
   jacobian.block<2, 1>(0, 2) = perp(tip - bucket_pin);
   jacobian.row(2).setOnes();
   return jacobian;
+}
+
+Vec3 Kinematics::tool_acceleration_bias(const Vec3& joints, const Vec3& joint_rates) const {
+  // Each link vector r turns at the absolute rate Ω of its body: −Ω²·r per link.
+  const double boom_rate = joint_rates[0];
+  const double arm_rate = boom_rate + joint_rates[1];
+  const double bucket_rate = arm_rate + joint_rates[2];
+  const Vec2 boom = machine_.boom_length * unit(joints[0]);
+  const Vec2 arm = machine_.arm_length * unit(joints[0] + joints[1]);
+  const Vec2 bucket = machine_.bucket_length * unit(joints[0] + joints[1] + joints[2]);
+  const Vec2 centripetal = -(boom_rate * boom_rate * boom + arm_rate * arm_rate * arm +
+                             bucket_rate * bucket_rate * bucket);
+  return {centripetal.x(), centripetal.y(), 0.0};
 }
 
 KinematicsResult Kinematics::fixture_points(const Vec3& joints, FixturePoints& points) const {

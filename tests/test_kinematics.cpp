@@ -132,6 +132,35 @@ TEST_P(PresetKinematics, JacobiansAgreeWithFiniteDifferences) {
   }
 }
 
+TEST_P(PresetKinematics, SecondDerivativesAgreeWithFiniteDifferencesOfTheJacobians) {
+  constexpr double step = 1e-6;
+  for (int n = 0; n < random_configurations; ++n) {
+    Vec3 joints;
+    ASSERT_TRUE(kinematics.joints_from_cylinders(random_lengths(), joints).ok());
+    const Vec3 curvature = kinematics.cylinder_second_derivatives(joints);
+    Vec3 rates = Vec3::Random();
+    // Tool acceleration bias: d/dt of tool_jacobian(θ)·θ̇ at constant θ̇.
+    const Vec3 numeric_bias = (kinematics.tool_jacobian(joints + step * rates) * rates -
+                               kinematics.tool_jacobian(joints - step * rates) * rates) /
+                              (2 * step);
+    ASSERT_LT((numeric_bias - kinematics.tool_acceleration_bias(joints, rates)).cwiseAbs().maxCoeff(),
+              1e-6);
+    for (int j = 0; j < 3; ++j) {
+      Vec3 plus = joints, minus = joints, lengths;
+      plus[j] += step;
+      minus[j] -= step;
+      if (!kinematics.cylinders_from_joints(plus, lengths).ok() ||
+          !kinematics.cylinders_from_joints(minus, lengths).ok()) {
+        continue;
+      }
+      const double numeric = (kinematics.cylinder_jacobian(plus)(j, j) -
+                              kinematics.cylinder_jacobian(minus)(j, j)) /
+                             (2 * step);
+      ASSERT_NEAR(numeric, curvature[j], 1e-6) << "d2L/dtheta2 of drive " << j;
+    }
+  }
+}
+
 TEST_P(PresetKinematics, JointRangesAreTheStrokeEnds) {
   const auto& m = kinematics.machine();
   for (const Vec3& lengths : {m.min_lengths(), m.max_lengths()}) {

@@ -94,10 +94,15 @@ class Kinematics {
 
   //! dL/dθ. Diagonal: each cylinder moves one joint.
   Mat3 cylinder_jacobian(const Vec3& joints) const;
+  //! d²L_i/dθ_i², the curvature of each cylinder length in its joint angle.
+  Vec3 cylinder_second_derivatives(const Vec3& joints) const;
   //! dθ/dL, the inverse of cylinder_jacobian.
   Mat3 joint_jacobian(const Vec3& joints) const;
   //! d(x, y, φ)/dθ.
   Mat3 tool_jacobian(const Vec3& joints) const;
+  //! The velocity-product part of the tool's acceleration, Σᵢⱼ ∂²(x, y, φ)/∂θᵢ∂θⱼ·θ̇ᵢθ̇ⱼ, so
+  //! that (ẍ, ÿ, φ̈) = tool_jacobian·θ̈ + this. It is the links' centripetal terms.
+  Vec3 tool_acceleration_bias(const Vec3& joints, const Vec3& joint_rates) const;
 
   //! Joint angle ranges implied by the cylinder strokes (each joint is monotonic in its length).
   const Vec3& min_joints() const { return min_joints_; }
@@ -138,6 +143,8 @@ class Kinematics {
                                            const Vec2& arm_direction,
                                            const Vec2& bucket_direction, Vec3& lengths) const;
   KinematicsResult check_length(Drive drive, double length) const;
+  //! dL/dθ and d²L/dθ² of the bucket cylinder, by the four-bar's velocity and acceleration loops.
+  void bucket_rates(double bucket_angle, double& first, double& second) const;
   //! IK for one elbow (+1 or −1), giving both the joints and the lengths.
   KinematicsResult solve_elbow(const ToolPose& pose, const Vec2& bucket_pin, double elbow_sign,
                                Vec3& joints, Vec3& lengths) const;
