@@ -1,0 +1,233 @@
+#include "exmo/path.hpp"
+
+#include <Eigen/LU>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace exmo {
+
+CubicCoefficients cubic_coefficients(double q_start, double q_end, double dq_start, double dq_end,
+                                     double segment_length) {
+  // Eq. (3) of the paper.
+  const double l = segment_length;
+  const double rise = q_end - q_start;
+  return {q_start, dq_start, 3.0 / (l * l) * rise - 2.0 / l * dq_start - 1.0 / l * dq_end,
+          -2.0 / (l * l * l) * rise + 1.0 / (l * l) * (dq_end + dq_start)};
+}
+
+ConfigurationPath::ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes)
+    : interpolation_(interpolation), nodes_(std::move(nodes)) {
+  if (nodes_.size() < 2) {
+    throw std::invalid_argument(
+        fmt::format("a path needs at least 2 nodal points, got {}", nodes_.size()));
+  }
+  for (std::size_t k = 0; k < nodes_.size(); ++k) {
+    if (!nodes_[k].allFinite()) {
+      throw std::invalid_argument(fmt::format("nodal point {} is not finite", k));
+    }
+  }
+}
+
+ConfigurationPath ConfigurationPath::linear(std::vector<Vec3> nodes) {
+  return ConfigurationPath(Interpolation::Linear, std::move(nodes));
+}
+
+ConfigurationPath ConfigurationPath::blend(std::vector<Vec3> nodes, double half_width) {
+  if (!(half_width > 0.0 && half_width <= 0.5)) {
+    throw std::invalid_argument(
+        fmt::format("blend half-width {} is outside (0, 0.5] of a segment", half_width));
+  }
+  ConfigurationPath path(Interpolation::Blend, std::move(nodes));
+  path.blend_ = half_width;
+  return path;
+}
+
+ConfigurationPath ConfigurationPath::cubic(std::vector<Vec3> nodes, std::vector<Vec3> derivatives) {
+  ConfigurationPath path(Interpolation::Cubic, std::move(nodes));
+  const std::vector<Vec3>& q = path.nodes_;
+  const std::size_t n = q.size();
+  if (derivatives.empty()) {
+    derivatives.assign(n, Vec3::Zero());
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      for (int i = 0; i < 3; ++i) {
+        const double before = q[k][i] - q[k - 1][i], after = q[k + 1][i] - q[k][i];
+        if (before * after <= 0.0) continue;  // the coordinate turns back (or rests): stop it
+        const double mean = 0.5 * (before + after);
+        const double limit = 3.0 * std::min(std::abs(before), std::abs(after));
+        derivatives[k][i] = std::clamp(mean, -limit, limit);
+      }
+    }
+  } else if (derivatives.size() != n) {
+    throw std::invalid_argument(fmt::format(
+        "derivatives: {} given for {} nodal points; give one per node", derivatives.size(), n));
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!derivatives[k].allFinite()) {
+      throw std::invalid_argument(fmt::format("derivatives: node {} is not finite", k));
+    }
+  }
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    std::array<CubicCoefficients, 3> segment;
+    for (int i = 0; i < 3; ++i) {
+      segment[i] = cubic_coefficients(q[k][i], q[k + 1][i], derivatives[k][i],
+                                      derivatives[k + 1][i], 1.0);
+    }
+    path.cubics_.push_back(segment);
+  }
+  path.derivatives_ = std::move(derivatives);
+  return path;
+}
+
+int ConfigurationPath::segment_at(double s) const {
+  const int last = segments() - 1;
+  if (!(s > 0.0)) return 0;
+  return std::min(static_cast<int>(std::floor(s)), last);
+}
+
+PathPoint ConfigurationPath::at(double s) const {
+  s = std::clamp(s, 0.0, length());
+  const int k = segment_at(s);
+  const double l = s - k;
+  const Vec3 chord = nodes_[k + 1] - nodes_[k];
+  PathPoint point;
+  switch (interpolation_) {
+    case Interpolation::Linear:
+      point.q = nodes_[k] + l * chord;
+      point.dq = chord;
+      return point;
+    case Interpolation::Blend: {
+      // Near interior node j, u = s − j ∈ [−b, b] runs on the parabola that leaves the incoming
+      // chord at u = −b and joins the outgoing one at u = b.
+      int node = -1;
+      if (l < blend_ && k > 0) node = k;
+      if (l > 1.0 - blend_ && k + 1 < segments()) node = k + 1;
+      if (node < 0) {
+        point.q = nodes_[k] + l * chord;
+        point.dq = chord;
+        return point;
+      }
+      const Vec3 incoming = nodes_[node] - nodes_[node - 1];
+      const Vec3 outgoing = nodes_[node + 1] - nodes_[node];
+      const double u = s - node, from_start = u + blend_;
+      const Vec3 bend = (outgoing - incoming) / (2.0 * blend_);
+      point.q = nodes_[node] + u * incoming + 0.5 * bend * from_start * from_start;
+      point.dq = incoming + bend * from_start;
+      point.ddq = bend;
+      return point;
+    }
+    case Interpolation::Cubic:
+      for (int i = 0; i < 3; ++i) {
+        const CubicCoefficients& c = cubics_[k][i];
+        point.q[i] = c.a0 + l * (c.a1 + l * (c.a2 + l * c.a3));
+        point.dq[i] = c.a1 + l * (2.0 * c.a2 + 3.0 * l * c.a3);
+        point.ddq[i] = 2.0 * c.a2 + 6.0 * l * c.a3;
+      }
+      return point;
+  }
+  return point;
+}
+
+ToolPath ToolPath::polyline(std::vector<Vec2> points) {
+  if (points.size() < 2) {
+    throw std::invalid_argument(
+        fmt::format("a polyline needs at least 2 points, got {}", points.size()));
+  }
+  ToolPath path;
+  path.cumulative_.push_back(0.0);
+  for (std::size_t k = 0; k + 1 < points.size(); ++k) {
+    const double length = (points[k + 1] - points[k]).norm();
+    if (!(length > 0.0)) {
+      throw std::invalid_argument(
+          fmt::format("path points {} and {} coincide: a segment needs a length", k, k + 1));
+    }
+    path.cumulative_.push_back(path.cumulative_.back() + length);
+  }
+  path.vertices_ = std::move(points);
+  return path;
+}
+
+ToolPath ToolPath::line(const Vec2& from, const Vec2& to) { return polyline({from, to}); }
+
+ToolPath ToolPath::arc(const Vec2& center, double radius, double from_angle, double to_angle) {
+  if (!(radius > 0.0) || !std::isfinite(radius)) {
+    throw std::invalid_argument(fmt::format("arc radius {} must be positive", radius));
+  }
+  if (!(std::abs(to_angle - from_angle) > 0.0)) {
+    throw std::invalid_argument("arc from_angle and to_angle are equal: the arc has no length");
+  }
+  ToolPath path;
+  path.is_arc_ = true;
+  path.center_ = center;
+  path.radius_ = radius;
+  path.from_angle_ = from_angle;
+  path.direction_ = to_angle > from_angle ? 1.0 : -1.0;
+  path.cumulative_ = {0.0, radius * std::abs(to_angle - from_angle)};
+  return path;
+}
+
+ToolPath::Point ToolPath::at(double l) const {
+  l = std::clamp(l, 0.0, length());
+  Point point;
+  if (is_arc_) {
+    const double angle = from_angle_ + direction_ * l / radius_;
+    const Vec2 radial(std::cos(angle), std::sin(angle));
+    point.position = center_ + radius_ * radial;
+    point.tangent = direction_ * Vec2(-radial.y(), radial.x());
+    point.curvature = direction_ / radius_;
+    return point;
+  }
+  const auto after = std::upper_bound(cumulative_.begin() + 1, cumulative_.end() - 1, l);
+  const std::size_t k = static_cast<std::size_t>(after - cumulative_.begin()) - 1;
+  const Vec2 chord = vertices_[k + 1] - vertices_[k];
+  const double segment_length = cumulative_[k + 1] - cumulative_[k];
+  point.tangent = chord / segment_length;
+  point.position = vertices_[k] + (l - cumulative_[k]) * point.tangent;
+  return point;
+}
+
+std::vector<double> ToolPath::corners() const {
+  std::vector<double> lengths;
+  for (std::size_t k = 1; k + 1 < vertices_.size(); ++k) {
+    const Vec2 before = vertices_[k] - vertices_[k - 1], after = vertices_[k + 1] - vertices_[k];
+    const double turn = before.x() * after.y() - before.y() * after.x();
+    if (std::abs(turn) > 1e-12 * before.norm() * after.norm() || before.dot(after) < 0.0) {
+      lengths.push_back(cumulative_[k]);
+    }
+  }
+  return lengths;
+}
+
+KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const PathPoint& joints,
+                                            PathPoint& cylinders) {
+  if (const KinematicsResult result = kinematics.cylinders_from_joints(joints.q, cylinders.q);
+      !result.ok()) {
+    return result;
+  }
+  const Vec3 rate = kinematics.cylinder_jacobian(joints.q).diagonal();
+  const Vec3 curvature = kinematics.cylinder_second_derivatives(joints.q);
+  cylinders.dq = rate.cwiseProduct(joints.dq);
+  cylinders.ddq = rate.cwiseProduct(joints.ddq) + curvature.cwiseProduct(joints.dq.cwiseAbs2());
+  return {};
+}
+
+KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
+                                            PathPoint& cylinders, Vec3& joints) {
+  if (const KinematicsResult result = kinematics.joints_from_tool(motion.pose, joints);
+      !result.ok()) {
+    return result;
+  }
+  // θ' = J⁻¹·p' and θ'' = J⁻¹·(p'' − bias(θ, θ')), J = d(x, y, φ)/dθ, regular inside the strokes
+  // (its determinant is l_boom·l_arm·sin θ_arm).
+  const Eigen::PartialPivLU<Mat3> tool_jacobian(kinematics.tool_jacobian(joints));
+  PathPoint joint_point;
+  joint_point.q = joints;
+  joint_point.dq = tool_jacobian.solve(motion.rate);
+  joint_point.ddq = tool_jacobian.solve(
+      motion.acceleration - kinematics.tool_acceleration_bias(joints, joint_point.dq));
+  return cylinders_from_joint_point(kinematics, joint_point, cylinders);
+}
+
+}  // namespace exmo
