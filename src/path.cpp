@@ -28,6 +28,10 @@ ConfigurationPath::ConfigurationPath(Interpolation interpolation, std::vector<Ve
     if (!nodes_[k].allFinite()) {
       throw std::invalid_argument(fmt::format("nodal point {} is not finite", k));
     }
+    if (k > 0 && nodes_[k] == nodes_[k - 1]) {
+      throw std::invalid_argument(
+          fmt::format("nodal points {} and {} coincide: a segment needs a length", k - 1, k));
+    }
   }
 }
 
@@ -213,6 +217,19 @@ KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const 
   return {};
 }
 
+KinematicsResult joints_from_cylinder_point(const Kinematics& kinematics,
+                                            const PathPoint& cylinders, PathPoint& joints) {
+  if (const KinematicsResult result = kinematics.joints_from_cylinders(cylinders.q, joints.q);
+      !result.ok()) {
+    return result;
+  }
+  const Vec3 rate = kinematics.cylinder_jacobian(joints.q).diagonal();
+  const Vec3 curvature = kinematics.cylinder_second_derivatives(joints.q);
+  joints.dq = cylinders.dq.cwiseQuotient(rate);
+  joints.ddq = (cylinders.ddq - curvature.cwiseProduct(joints.dq.cwiseAbs2())).cwiseQuotient(rate);
+  return {};
+}
+
 KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
                                             PathPoint& cylinders, Vec3& joints) {
   if (const KinematicsResult result = kinematics.joints_from_tool(motion.pose, joints);
@@ -228,6 +245,27 @@ KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const 
   joint_point.ddq = tool_jacobian.solve(
       motion.acceleration - kinematics.tool_acceleration_bias(joints, joint_point.dq));
   return cylinders_from_joint_point(kinematics, joint_point, cylinders);
+}
+
+ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics,
+                                               ConfigurationPath path, Space space)
+    : kinematics_(kinematics), path_(std::move(path)), space_(space) {}
+
+KinematicsResult ConfigurationDrivePath::evaluate(double s, DrivePoint& point) const {
+  if (space_ == Space::Cylinders) {
+    point.cylinders = path_.at(s);
+    return joints_from_cylinder_point(kinematics_, point.cylinders, point.joints);
+  }
+  point.joints = path_.at(s);
+  return cylinders_from_joint_point(kinematics_, point.joints, point.cylinders);
+}
+
+std::vector<double> ConfigurationDrivePath::stops() const {
+  std::vector<double> stops;
+  if (path_.stops_at_nodes()) {
+    for (int k = 1; k < path_.segments(); ++k) stops.push_back(k);
+  }
+  return stops;
 }
 
 }  // namespace exmo

@@ -22,6 +22,16 @@ YamlReader YamlReader::open(const std::filesystem::path& file, Thrower thrower) 
   throw std::logic_error("YamlReader thrower returned");
 }
 
+YamlReader YamlReader::parse(const std::string& text, const std::string& origin,
+                             Thrower thrower) {
+  try {
+    return YamlReader(origin, YAML::Load(text), thrower);
+  } catch (const YAML::ParserException& error) {
+    thrower(fmt::format("{}:{}: malformed YAML: {}", origin, error.mark.line + 1, error.msg));
+  }
+  throw std::logic_error("YamlReader thrower returned");
+}
+
 void YamlReader::fail(const YAML::Node& node, const std::string& key,
                       const std::string& message) const {
   int line = 0;
@@ -85,6 +95,18 @@ int YamlReader::positive_integer(const YAML::Node& node, const std::string& key)
 std::string YamlReader::string(const YAML::Node& node, const std::string& key) const {
   if (!node.IsScalar()) fail(node, key, "expected a string");
   return node.Scalar();
+}
+
+std::vector<double> YamlReader::list(const YAML::Node& node, const std::string& key,
+                                     std::size_t count, Dimension dimension) const {
+  if (!node.IsSequence() || node.size() != count) {
+    fail(node, key, fmt::format("expected a list of {} values, each {}", count, describe(dimension)));
+  }
+  std::vector<double> values;
+  for (std::size_t i = 0; i < count; ++i) {
+    values.push_back(quantity(node[i], fmt::format("{}[{}]", key, i), dimension));
+  }
+  return values;
 }
 
 Eigen::Vector2d YamlReader::point(const YAML::Node& node, const std::string& key) const {

@@ -11,6 +11,7 @@
 #include <functional>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 namespace exmo {
 
@@ -21,6 +22,8 @@ class YamlReader {
 
   //! Parses `file`; a missing file or malformed YAML is reported through `thrower`.
   static YamlReader open(const std::filesystem::path& file, Thrower thrower);
+  //! Parses YAML (or JSON) text; `origin` stands for the file name in messages.
+  static YamlReader parse(const std::string& text, const std::string& origin, Thrower thrower);
 
   const YAML::Node& root() const { return root_; }
   const std::filesystem::path& file() const { return file_; }
@@ -34,6 +37,9 @@ class YamlReader {
   double positive(const YAML::Node& node, const std::string& key, Dimension dimension) const;
   int positive_integer(const YAML::Node& node, const std::string& key) const;
   std::string string(const YAML::Node& node, const std::string& key) const;
+  //! A sequence of exactly `count` quantities.
+  std::vector<double> list(const YAML::Node& node, const std::string& key, std::size_t count,
+                           Dimension dimension) const;
   //! A two-element sequence of lengths, [x, y].
   Eigen::Vector2d point(const YAML::Node& node, const std::string& key) const;
 

@@ -1,6 +1,8 @@
 // exmo's command line: thin, calling only the public API (DESIGN.md "Command line").
 #include "exmo/kinematics.hpp"
 #include "exmo/machine.hpp"
+#include "exmo/plan.hpp"
+#include "exmo/program.hpp"
 #include "exmo/units.hpp"
 
 #include <CLI/CLI.hpp>
@@ -173,6 +175,14 @@ int run(int argc, char** argv) {
   show->add_option("machine", machine_name, "preset name or machine file")->required();
   show->add_flag("--json", as_json, "print JSON");
 
+  auto* plan = app.add_subcommand("plan", "plan a program into a validated set-point table");
+  std::string program_file, out_directory, current_text;
+  plan->add_option("program", program_file, "program YAML file")->required();
+  plan->add_option("--out", out_directory, "directory for setpoints.csv and summary.json")->required();
+  plan->add_option("--current", current_text,
+                   "the fixture's present position b,a,k, for start: current");
+  plan->add_flag("--json", as_json, "print the summary as JSON");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -214,6 +224,35 @@ int run(int argc, char** argv) {
     }
     kinematics.cylinders_from_joints(joints, lengths);
     print_pose(pose_json(joints, pose, lengths), as_json);
+  } else if (*plan) {
+    const exmo::Program program = exmo::load_program(program_file);
+    std::optional<Vec3> current;
+    if (!current_text.empty()) {
+      const auto values = parse_list("--current", current_text, 3,
+                                     program.ptp2.space == exmo::Space::Cylinders
+                                         ? Dimension::Length
+                                         : Dimension::Angle);
+      current = Vec3(values[0], values[1], values[2]);
+    }
+    const exmo::Plan result = exmo::plan(program, current);
+    exmo::write_plan(result, out_directory);
+    if (as_json) {
+      std::cout << exmo::summary_json(result.summary) << "\n";
+    } else {
+      const auto& s = result.summary;
+      fmt::print("{} on {}: {} nodal points, timing {}\n", s.method, s.machine, s.nodal_points,
+                 s.timing);
+      fmt::print("  {:.3f} s, {} set points every {:.0f} ms -> {}/setpoints.csv\n", s.duration,
+                 s.samples, s.sample_time * 1e3, out_directory);
+      fmt::print("  peak speeds boom {:.3f}, arm {:.3f}, bucket {:.3f} m/s; peak pump flow {:.1f} "
+                 "of {:.1f} l/min\n",
+                 s.peak_speeds[0], s.peak_speeds[1], s.peak_speeds[2], s.peak_pump_flow * 60e3,
+                 s.limits.pump_flow_m3s * 60e3);
+      fmt::print("  tool path: {:.1f} mm from the start-end line at most, {:.1f} mm from the "
+                 "polyline through the nodes\n",
+                 s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
+      for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
+    }
   } else if (*list) {
     const auto names = exmo::preset_names();
     if (as_json) {
@@ -241,6 +280,12 @@ int main(int argc, char** argv) {
     std::cerr << "exmo: " << error.what() << "\n";
     return 2;
   } catch (const exmo::MachineError& error) {
+    std::cerr << "exmo: " << error.what() << "\n";
+    return 2;
+  } catch (const exmo::ProgramError& error) {
+    std::cerr << "exmo: " << error.what() << "\n";
+    return 2;
+  } catch (const exmo::PlanError& error) {
     std::cerr << "exmo: " << error.what() << "\n";
     return 2;
   } catch (const std::exception& error) {

@@ -119,9 +119,50 @@ struct ToolMotion {
 KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
                                             PathPoint& cylinders, Vec3& joints);
 
+//! Cylinder-space derivatives mapped to joint space: θ' = L' / (dL/dθ),
+//! θ'' = (L'' − (d²L/dθ²)·θ'²) / (dL/dθ). Fails outside the strokes.
+KinematicsResult joints_from_cylinder_point(const Kinematics& kinematics,
+                                            const PathPoint& cylinders, PathPoint& joints);
+
 //! Joint-space derivatives mapped to cylinder space: L' = (dL/dθ)·θ', L'' = (dL/dθ)·θ'' +
 //! (d²L/dθ²)·θ'². Fails outside the strokes.
 KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const PathPoint& joints,
                                             PathPoint& cylinders);
+
+//! A point of a path seen both ways: in cylinder lengths and in joint angles.
+struct DrivePoint {
+  PathPoint cylinders;
+  PathPoint joints;
+};
+
+//! Any path as the time parametrization and the sampler see it: cylinder lengths and joint
+//! angles with their derivatives along s ∈ [0, length()].
+class DrivePath {
+ public:
+  virtual ~DrivePath() = default;
+  virtual double length() const = 0;
+  //! The point at s. No allocation.
+  virtual KinematicsResult evaluate(double s, DrivePoint& point) const = 0;
+  //! Interior values of s where the motion must come to rest (corners), ascending.
+  virtual std::vector<double> stops() const = 0;
+  //! What the program's generalized coordinates are.
+  virtual Space space() const = 0;
+};
+
+//! A configuration-space path in cylinder lengths or joint angles, on a machine.
+class ConfigurationDrivePath final : public DrivePath {
+ public:
+  ConfigurationDrivePath(const Kinematics& kinematics, ConfigurationPath path, Space space);
+  double length() const override { return path_.length(); }
+  KinematicsResult evaluate(double s, DrivePoint& point) const override;
+  std::vector<double> stops() const override;
+  Space space() const override { return space_; }
+  const ConfigurationPath& path() const { return path_; }
+
+ private:
+  const Kinematics& kinematics_;
+  ConfigurationPath path_;
+  Space space_;
+};
 
 }  // namespace exmo

@@ -341,39 +341,6 @@ double largest_limit_ratio(const PathGrid& path, const CylinderLimits& limits,
 
 }  // namespace
 
-CylinderLimits CylinderLimits::from(const Machine& machine) {
-  if (!machine.hydraulics.given) {
-    throw std::invalid_argument(fmt::format(
-        "machine '{}' has no hydraulics: no cylinder limits to plan against", machine.name));
-  }
-  CylinderLimits limits;
-  limits.max_speed = machine.hydraulics.max_speed;
-  limits.max_acceleration = machine.hydraulics.max_acceleration;
-  limits.pump_flow_m3s = machine.hydraulics.pump_flow_m3s;
-  for (int i = 0; i < 3; ++i) {
-    limits.extend_area[i] = machine.cylinders[i].piston_area();
-    limits.retract_area[i] = machine.cylinders[i].annulus_area();
-  }
-  return limits;
-}
-
-TimeLaw::Sample TimeLaw::evaluate(double t) const {
-  const std::size_t intervals = sddot_.size();
-  const double clamped = std::clamp(t, 0.0, duration());
-  const auto after = std::upper_bound(times_.begin(), times_.end(), clamped);
-  std::size_t k =
-      after == times_.begin() ? 0 : static_cast<std::size_t>(after - times_.begin()) - 1;
-  k = std::min(k, intervals - 1);
-  const double tau = clamped - times_[k];
-  const double u = sddot_[k];
-  const double sdot_start = std::sqrt(sdot_squared_[k]);
-  Sample sample;
-  sample.s = std::clamp(grid_[k] + sdot_start * tau + 0.5 * u * tau * tau, grid_[k], grid_[k + 1]);
-  sample.sdot = std::max(0.0, sdot_start + u * tau);
-  sample.sddot = u;
-  return sample;
-}
-
 TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double start_sdot,
                      double end_sdot) {
   validate(path, limits, start_sdot, end_sdot);

@@ -36,21 +36,9 @@
 #include <cstddef>
 #include <vector>
 
-#include "exmo/machine.hpp"
+#include "exmo/timing.hpp"
 
 namespace exmo {
-
-//! Cylinder limits the time law must respect (SI). Speeds and accelerations must be > 0.
-struct CylinderLimits {
-  Vec3 max_speed{Vec3::Zero()};         //!< m/s per cylinder
-  Vec3 max_acceleration{Vec3::Zero()};  //!< m/s² per cylinder
-  double pump_flow_m3s{0.0};            //!< m³/s, the pump's output; 0 = no pump limit
-  Vec3 extend_area{Vec3::Zero()};       //!< m², oil-fed area when extending (piston side)
-  Vec3 retract_area{Vec3::Zero()};      //!< m², oil-fed area when retracting (annulus side)
-
-  //! The machine's `hydraulics` and cylinder areas. Throws std::invalid_argument without them.
-  static CylinderLimits from(const Machine& machine);
-};
 
 //! A path in cylinder-length space sampled on a grid along its parameter s.
 //! A corner of a linear path is two grid points with the same s (incoming then outgoing
@@ -60,37 +48,6 @@ struct PathGrid {
   std::vector<Vec3> first;               //!< m per unit s, dL/ds at each grid point
   std::vector<Vec3> second;              //!< m per unit s², d²L/ds² at each grid point
   std::vector<double> max_sdot_squared;  //!< extra upper bound on ṡ² per point; empty = none
-};
-
-//! A time law s(t) on a grid: ṡ² at every grid point, constant s̈ within every interval.
-class TimeLaw {
- public:
-  //! The state of the path parameter at one time.
-  struct Sample {
-    double s{0.0};      //!< path parameter
-    double sdot{0.0};   //!< ds/dt, 1/s
-    double sddot{0.0};  //!< d²s/dt², 1/s², that of the interval containing t
-  };
-
-  //! s, ṡ, s̈ at time t, clamped to [0, duration()]. O(log n), no allocation.
-  Sample evaluate(double t) const;
-  //! s, total time from the first to the last grid point.
-  double duration() const { return times_.empty() ? 0.0 : times_.back(); }
-  //! The grid s_k.
-  const std::vector<double>& grid() const { return grid_; }
-  //! ṡ² at each grid point, 1/s².
-  const std::vector<double>& sdot_squared() const { return sdot_squared_; }
-  //! s̈ within each interval [s_k, s_k+1], 1/s²; one fewer than grid points.
-  const std::vector<double>& sddot() const { return sddot_; }
-  //! s, the time at which each grid point is reached.
-  const std::vector<double>& times() const { return times_; }
-  //! The uniform time dilation c ≥ 1 the safety check applied (1 when none was needed).
-  double dilation() const { return dilation_; }
-
- private:
-  friend TimeLaw time_optimal(const PathGrid&, const CylinderLimits&, double, double);
-  std::vector<double> grid_, sdot_squared_, sddot_, times_;
-  double dilation_{1.0};
 };
 
 //! The shortest time law along `path` under `limits`, from ṡ = start_sdot to ṡ = end_sdot

@@ -1,0 +1,68 @@
+// Program files (DESIGN.md "Program file"): what to plan, on which machine, under which limits.
+#pragma once
+
+#include "exmo/machine.hpp"
+#include "exmo/path.hpp"
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace exmo {
+
+//! How a path is parametrized in time (DESIGN.md "timing modes").
+enum class TimingMode {
+  Proportional,   //!< s ∝ t over total_time
+  Conventional,   //!< total_time shared by the segments by their conventional speeds at the nodes
+  Trapezoid,      //!< rectangular acceleration, trapezoidal velocity in s
+  CylinderSpeed,  //!< each segment as fast as its slowest cylinder allows, all arriving together
+  Pump,           //!< online: each sampling period the permissible advance under the pump output
+  TimeOptimal     //!< the shortest time under speed, acceleration and pump-flow limits
+};
+std::string_view name(TimingMode mode);
+
+struct TimingSpec {
+  TimingMode mode{TimingMode::TimeOptimal};
+  std::optional<double> total_time;  //!< s; required by proportional and conventional
+  std::vector<double> node_speeds;   //!< conventional speeds at the nodes, coordinate units/s
+  double ramp_fraction{0.25};        //!< trapezoid with total_time: share of it spent ramping up
+  int grid_points{1000};             //!< time_optimal: grid size along s
+};
+
+//! A PTP2 program: nodal points in configuration space (the paper's 4.1, Fig. 3–4).
+struct Ptp2Program {
+  Space space{Space::Cylinders};
+  std::vector<Vec3> points;             //!< m or rad
+  Interpolation interpolation{Interpolation::Linear};
+  std::vector<Vec3> derivatives;        //!< cubic: dq/dl at the nodes; empty = chosen
+  double blend{ConfigurationPath::default_blend};  //!< blend half-width, share of a segment
+  bool start_current{false};            //!< the fixture's present position is the first node
+  TimingSpec timing;
+};
+
+//! A program as loaded: its machine, its limits and its method's content.
+struct Program {
+  std::filesystem::path file;  //!< where it came from; empty for one given as text
+  std::string method;          //!< "ptp2"
+  Machine machine;
+  double sample_time{0.01};  //!< s
+  Hydraulics limits;         //!< the machine's hydraulics, tightened by the program's `limits`
+  Ptp2Program ptp2;
+};
+
+//! A program that breaks the contract: names the file, the line and the key.
+class ProgramError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+//! Loads a program file; a `machine` path is relative to the file. Throws ProgramError (and
+//! MachineError for its machine).
+Program load_program(const std::filesystem::path& file);
+//! Loads a program from YAML or JSON text; a `machine` path is relative to `base_directory`.
+Program parse_program(const std::string& text, const std::filesystem::path& base_directory,
+                      const std::string& origin = "program");
+
+}  // namespace exmo

@@ -1,0 +1,152 @@
+#include "exmo/methods/ptp2.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace exmo {
+namespace {
+
+//! How far a law's sampled table goes past the limits: the largest of |v|/v_max, √(|a|/a_max)
+//! and Q/Q_max. A law stretched in time by this factor just meets them.
+double limit_ratio(const SetPointTable& table, const CylinderLimits& limits) {
+  double ratio = 0.0;
+  for (const SetPoint& row : table.rows) {
+    for (int i = 0; i < 3; ++i) {
+      ratio = std::max(ratio, std::abs(row.cylinder_rates[i]) / limits.max_speed[i]);
+      ratio = std::max(ratio, std::sqrt(std::abs(row.cylinder_accelerations[i]) /
+                                        limits.max_acceleration[i]));
+    }
+    if (limits.pump_flow_m3s > 0.0) ratio = std::max(ratio, row.pump_flow / limits.pump_flow_m3s);
+  }
+  return ratio;
+}
+
+std::string validation_hint(const Ptp2Program& program, const ValidationError& error) {
+  if (error.quantity != "acceleration") return "";
+  if (program.timing.mode == TimingMode::Proportional) {
+    return " (proportional timing moves at one pace from start to end, so the path itself must "
+           "start and end at rest and be smooth: use interpolation: cubic without derivatives, "
+           "or another timing mode)";
+  }
+  if (program.timing.mode == TimingMode::Conventional) {
+    return " (with conventional timing the velocity jumps where the chord speed or direction "
+           "changes abruptly: give speed 0 at the ends and at the corners of a linear path)";
+  }
+  return "";
+}
+
+}  // namespace
+
+Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
+  const Ptp2Program& ptp2 = program.ptp2;
+  const Kinematics kinematics(program.machine);
+  const CylinderLimits limits = limits_of(program);
+  std::vector<Vec3> nodes = ptp2.points;
+  if (ptp2.start_current) {
+    if (!current) {
+      throw PlanError(
+          "start: current needs the fixture's present position (exmo plan --current b,a,k)");
+    }
+    Vec3 other;
+    const KinematicsResult result = ptp2.space == Space::Cylinders
+                                        ? kinematics.joints_from_cylinders(*current, other)
+                                        : kinematics.cylinders_from_joints(*current, other);
+    if (!result.ok()) throw PlanError("current position: " + describe(result));
+    nodes.insert(nodes.begin(), *current);
+  }
+
+  Plan plan;
+  PlanSummary& summary = plan.summary;
+  summary.method = "ptp2";
+  summary.machine = program.machine.name;
+  summary.timing = std::string(name(ptp2.timing.mode));
+  summary.space = ptp2.space;
+  summary.interpolation = ptp2.interpolation;
+  summary.nodal_points = static_cast<int>(nodes.size());
+  summary.sample_time = program.sample_time;
+  summary.limits = limits;
+  if (ptp2.start_current) summary.warnings.push_back("the first nodal point is the fixture's present position");
+
+  try {
+    const ConfigurationPath path = [&] {
+      switch (ptp2.interpolation) {
+        case Interpolation::Blend:
+          return ConfigurationPath::blend(nodes, ptp2.blend);
+        case Interpolation::Cubic:
+          return ConfigurationPath::cubic(nodes, ptp2.derivatives);
+        case Interpolation::Linear:
+          break;
+      }
+      return ConfigurationPath::linear(nodes);
+    }();
+    const ConfigurationDrivePath drive(kinematics, path, ptp2.space);
+    const TimingSpec& timing = ptp2.timing;
+    if (timing.mode == TimingMode::Pump) {
+      OnlineStepper stepper(limits, program.sample_time);
+      std::vector<TimeLaw::Sample> states{TimeLaw::Sample{}};
+      if (stepper.start(nodes.front(), std::span(nodes).subspan(1)) == StepperResult::Error) {
+        throw PlanError(fmt::format("the online stepper holds at most {} nodal points, got {}",
+                                    OnlineStepper::max_nodes, nodes.size()));
+      }
+      StepperOutput output;
+      while (stepper.step(output) == StepperResult::Working) states.push_back(output.state);
+      states.push_back(output.state);
+      plan.table = sample_table(kinematics, drive, states, program.sample_time);
+    } else {
+      const TimeLaw law = [&] {
+        switch (timing.mode) {
+          case TimingMode::Proportional:
+            return proportional_law(drive, *timing.total_time);
+          case TimingMode::Conventional:
+            return conventional_law(path, *timing.total_time, timing.node_speeds);
+          case TimingMode::Trapezoid:
+            return trapezoid_law(drive, limits, timing.total_time, timing.ramp_fraction);
+          case TimingMode::CylinderSpeed:
+            return cylinder_speed_law(drive, limits);
+          default:
+            break;
+        }
+        return time_optimal_law(drive, limits, timing.grid_points);
+      }();
+      summary.dilation = law.dilation();
+      if (law.dilation() > 1.001) {
+        summary.warnings.push_back(fmt::format(
+            "time_optimal slowed its law by {:.6f} so that no limit is broken between grid points",
+            law.dilation()));
+      }
+      plan.table = sample_table(kinematics, drive, law, program.sample_time);
+      if (timing.total_time) {
+        const double ratio = limit_ratio(plan.table, limits);
+        if (ratio > 1.0 + validation_tolerance) {
+          throw PlanError(fmt::format(
+              "timing.total_time {:.3f} s is shorter than the limits allow for timing mode {}: "
+              "the minimum feasible time is {:.3f} s",
+              *timing.total_time, name(timing.mode), *timing.total_time * ratio));
+        }
+      }
+    }
+  } catch (const std::invalid_argument& error) {
+    throw PlanError(error.what());
+  }
+
+  try {
+    validate(plan.table, program.machine, limits);
+  } catch (const ValidationError& error) {
+    throw PlanError(fmt::format("the {} timing breaks a limit: {}{}", name(ptp2.timing.mode),
+                                error.what(), validation_hint(ptp2, error)));
+  }
+  std::vector<Vec2> node_tips;
+  for (const Vec3& node : nodes) {
+    Vec3 joints = node, lengths;
+    if (ptp2.space == Space::Cylinders) kinematics.joints_from_cylinders(node, joints);
+    kinematics.cylinders_from_joints(joints, lengths);
+    const ToolPose tip = kinematics.tool_from_joints(joints);
+    node_tips.emplace_back(tip.x, tip.y);
+  }
+  summarize_table(plan.table, node_tips, summary);
+  return plan;
+}
+
+}  // namespace exmo

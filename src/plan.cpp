@@ -1,0 +1,116 @@
+#include "exmo/plan.hpp"
+
+#include "exmo/methods/ptp2.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <fstream>
+
+namespace exmo {
+namespace {
+
+double distance_to_segment(const Vec2& point, const Vec2& start, const Vec2& end) {
+  const Vec2 chord = end - start;
+  const double squared = chord.squaredNorm();
+  const double along = squared > 0.0 ? std::clamp((point - start).dot(chord) / squared, 0.0, 1.0) : 0.0;
+  return (point - (start + along * chord)).norm();
+}
+
+nlohmann::json triple(const Vec3& value) {
+  return {{"boom", value[0]}, {"arm", value[1]}, {"bucket", value[2]}};
+}
+
+std::string_view name(Interpolation interpolation) {
+  switch (interpolation) {
+    case Interpolation::Blend:
+      return "blend";
+    case Interpolation::Cubic:
+      return "cubic";
+    case Interpolation::Linear:
+      break;
+  }
+  return "linear";
+}
+
+}  // namespace
+
+CylinderLimits limits_of(const Program& program) {
+  CylinderLimits limits = CylinderLimits::areas_of(program.machine);
+  limits.max_speed = program.limits.max_speed;
+  limits.max_acceleration = program.limits.max_acceleration;
+  limits.pump_flow_m3s = program.limits.pump_flow_m3s;
+  return limits;
+}
+
+Plan plan(const Program& program, const std::optional<Vec3>& current) {
+  if (program.method == "ptp2") return plan_ptp2(program, current);
+  throw PlanError(fmt::format("method '{}' cannot be planned by this version", program.method));
+}
+
+void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_tips,
+                     PlanSummary& summary) {
+  summary.duration = table.duration();
+  summary.samples = static_cast<int>(table.rows.size());
+  summary.peak_speeds.setZero();
+  summary.peak_accelerations.setZero();
+  summary.peak_pump_flow = 0.0;
+  summary.tool_deviation_from_chord = summary.tool_deviation_from_nodes = 0.0;
+  Vec3 previous = Vec3::Zero();
+  for (const SetPoint& row : table.rows) {
+    summary.peak_speeds = summary.peak_speeds.cwiseMax(row.cylinder_rates.cwiseAbs());
+    summary.peak_accelerations = summary.peak_accelerations.cwiseMax(
+        (row.cylinder_rates - previous).cwiseAbs() / table.sample_time);
+    previous = row.cylinder_rates;
+    summary.peak_pump_flow = std::max(summary.peak_pump_flow, row.pump_flow);
+    if (node_tips.size() >= 2) {
+      const Vec2 tip(row.tool.x, row.tool.y);
+      summary.tool_deviation_from_chord = std::max(
+          summary.tool_deviation_from_chord,
+          distance_to_segment(tip, node_tips.front(), node_tips.back()));
+      double nearest = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k + 1 < node_tips.size(); ++k) {
+        nearest = std::min(nearest, distance_to_segment(tip, node_tips[k], node_tips[k + 1]));
+      }
+      summary.tool_deviation_from_nodes = std::max(summary.tool_deviation_from_nodes, nearest);
+    }
+  }
+}
+
+std::string summary_json(const PlanSummary& s) {
+  const nlohmann::json json = {
+      {"method", s.method},
+      {"machine", s.machine},
+      {"timing", s.timing},
+      {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
+      {"interpolation", name(s.interpolation)},
+      {"nodal_points", s.nodal_points},
+      {"sample_time", s.sample_time},
+      {"duration", s.duration},
+      {"samples", s.samples},
+      {"peak_speeds", triple(s.peak_speeds)},
+      {"peak_accelerations", triple(s.peak_accelerations)},
+      {"peak_pump_flow", s.peak_pump_flow},
+      {"peak_pump_flow_l_min", s.peak_pump_flow * 60e3},
+      {"limits",
+       {{"pump_flow", s.limits.pump_flow_m3s},
+        {"max_speed", triple(s.limits.max_speed)},
+        {"max_acceleration", triple(s.limits.max_acceleration)}}},
+      {"tool_path",
+       {{"deviation_from_chord_max", s.tool_deviation_from_chord},
+        {"deviation_from_nodes_max", s.tool_deviation_from_nodes}}},
+      {"dilation", s.dilation},
+      {"warnings", s.warnings}};
+  return json.dump(2);
+}
+
+void write_plan(const Plan& plan, const std::filesystem::path& directory) {
+  std::filesystem::create_directories(directory);
+  std::ofstream csv(directory / "setpoints.csv");
+  write_csv(plan.table, csv);
+  std::ofstream(directory / "summary.json") << summary_json(plan.summary) << "\n";
+  if (!csv) throw std::runtime_error(fmt::format("cannot write {}", (directory / "setpoints.csv").string()));
+}
+
+}  // namespace exmo

@@ -1,0 +1,285 @@
+#include "exmo/program.hpp"
+
+#include "exmo/kinematics.hpp"
+#include "yaml_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+
+namespace exmo {
+
+std::string_view name(TimingMode mode) {
+  constexpr std::array<std::string_view, 6> names{"proportional", "conventional",  "trapezoid",
+                                                  "cylinder_speed", "pump", "time_optimal"};
+  return names[static_cast<int>(mode)];
+}
+
+namespace {
+
+constexpr std::array<TimingMode, 6> timing_modes{
+    TimingMode::Proportional, TimingMode::Conventional, TimingMode::Trapezoid,
+    TimingMode::CylinderSpeed, TimingMode::Pump, TimingMode::TimeOptimal};
+
+TimingSpec read_timing(const YamlReader& reader, const YAML::Node& node, std::size_t nodes) {
+  reader.expect_keys(node, "timing", {"mode"},
+                     {"total_time", "speeds", "ramp_fraction", "grid_points"});
+  TimingSpec timing;
+  const std::string mode = reader.string(node["mode"], "timing.mode");
+  std::string known;
+  bool found = false;
+  for (const TimingMode candidate : timing_modes) {
+    known += (known.empty() ? "" : ", ") + std::string(name(candidate));
+    if (mode == name(candidate)) {
+      timing.mode = candidate;
+      found = true;
+    }
+  }
+  if (!found) {
+    reader.fail(node["mode"], "timing.mode",
+                fmt::format("unknown timing mode '{}' (expected one of: {})", mode, known));
+  }
+  if (node["total_time"]) {
+    timing.total_time = reader.positive(node["total_time"], "timing.total_time", Dimension::Time);
+  }
+  const bool needs_total = timing.mode == TimingMode::Proportional ||
+                           timing.mode == TimingMode::Conventional;
+  if (needs_total && !timing.total_time) {
+    reader.fail(node, "timing.total_time", fmt::format("required by timing mode {}", mode));
+  }
+  const bool takes_total = needs_total || timing.mode == TimingMode::Trapezoid;
+  if (timing.total_time && !takes_total) {
+    reader.fail(node["total_time"], "timing.total_time",
+                fmt::format("timing mode {} finds its own duration; remove total_time", mode));
+  }
+  if (timing.mode == TimingMode::Conventional) {
+    if (!node["speeds"]) {
+      reader.fail(node, "timing.speeds", "required by timing mode conventional, one per node");
+    }
+    timing.node_speeds =
+        reader.list(node["speeds"], "timing.speeds", nodes, Dimension::Dimensionless);
+    for (std::size_t k = 0; k < nodes; ++k) {
+      if (timing.node_speeds[k] < 0.0) {
+        reader.fail(node["speeds"][k], fmt::format("timing.speeds[{}]", k),
+                    fmt::format("a speed cannot be negative, got {}", timing.node_speeds[k]));
+      }
+    }
+  } else if (node["speeds"]) {
+    reader.fail(node["speeds"], "timing.speeds", "only timing mode conventional takes speeds");
+  }
+  if (node["ramp_fraction"]) {
+    timing.ramp_fraction =
+        reader.quantity(node["ramp_fraction"], "timing.ramp_fraction", Dimension::Dimensionless);
+    if (!(timing.ramp_fraction > 0.0 && timing.ramp_fraction <= 0.5)) {
+      reader.fail(node["ramp_fraction"], "timing.ramp_fraction",
+                  fmt::format("must be in (0, 0.5], got {}", timing.ramp_fraction));
+    }
+  }
+  if (node["grid_points"]) {
+    timing.grid_points = reader.positive_integer(node["grid_points"], "timing.grid_points");
+    if (timing.grid_points < 10 || timing.grid_points > 100000) {
+      reader.fail(node["grid_points"], "timing.grid_points",
+                  fmt::format("must be in [10, 100000], got {}", timing.grid_points));
+    }
+  }
+  return timing;
+}
+
+//! The machine's hydraulics, tightened by the program's `limits`. A program may lower a limit,
+//! never raise it above the machine's.
+Hydraulics read_limits(const YamlReader& reader, const YAML::Node& root, const Machine& machine) {
+  Hydraulics limits = machine.hydraulics;
+  const YAML::Node node = root["limits"];
+  if (!node) {
+    if (!limits.given) {
+      reader.fail(root, "limits",
+                  fmt::format("machine '{}' has no hydraulics, so the program must give limits "
+                              "(pump_flow, max_speed, max_acceleration) to time and check it",
+                              machine.name));
+    }
+    return limits;
+  }
+  reader.expect_keys(node, "limits", {}, {"pump_flow", "max_speed", "max_acceleration"});
+  const auto tighten = [&](const YAML::Node& value, const std::string& key, Dimension dimension,
+                           double& limit, const char* unit, double to_unit) {
+    const double wanted = reader.positive(value, key, dimension);
+    if (limits.given && wanted > limit * (1.0 + 1e-12)) {
+      reader.fail(value, key,
+                  fmt::format("{:.6g} {} exceeds the machine's {:.6g} {}; a program may only lower "
+                              "a limit",
+                              wanted * to_unit, unit, limit * to_unit, unit));
+    }
+    limit = wanted;
+  };
+  if (node["pump_flow"]) {
+    tighten(node["pump_flow"], "limits.pump_flow", Dimension::Flow, limits.pump_flow_m3s, "l/min",
+            60e3);
+  }
+  for (const auto& [key, dimension, target, unit] :
+       {std::tuple{"max_speed", Dimension::Speed, &limits.max_speed, "m/s"},
+        std::tuple{"max_acceleration", Dimension::Acceleration, &limits.max_acceleration,
+                   "m/s2"}}) {
+    const YAML::Node triple = node[key];
+    if (!triple) continue;
+    const std::string prefix = std::string("limits.") + key;
+    reader.expect_keys(triple, prefix, {}, {"boom", "arm", "bucket"});
+    for (const Drive drive : drives) {
+      const std::string drive_name(name(drive));
+      if (triple[drive_name]) {
+        tighten(triple[drive_name], prefix + "." + drive_name, dimension,
+                (*target)[index(drive)], unit, 1.0);
+      }
+    }
+  }
+  if (!limits.given) {
+    const bool complete = node["pump_flow"] && node["max_speed"] && node["max_acceleration"] &&
+                          (limits.max_speed.array() > 0.0).all() &&
+                          (limits.max_acceleration.array() > 0.0).all();
+    if (!complete) {
+      reader.fail(node, "limits",
+                  fmt::format("machine '{}' has no hydraulics, so limits must give pump_flow and "
+                              "max_speed and max_acceleration for every drive",
+                              machine.name));
+    }
+    limits.given = true;
+  }
+  return limits;
+}
+
+Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root, const Kinematics& kinematics) {
+  Ptp2Program ptp2;
+  const std::string space = root["space"] ? reader.string(root["space"], "space") : "cylinders";
+  if (space == "joints") {
+    ptp2.space = Space::Joints;
+  } else if (space != "cylinders") {
+    reader.fail(root["space"], "space", fmt::format("expected cylinders or joints, got '{}'", space));
+  }
+  const YAML::Node points = root["points"];
+  if (!points.IsSequence() || points.size() < 1) {
+    reader.fail(points, "points", "expected a list of nodal points [boom, arm, bucket]");
+  }
+  const Dimension dimension = ptp2.space == Space::Cylinders ? Dimension::Length : Dimension::Angle;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::string key = fmt::format("points[{}]", k);
+    const auto values = reader.list(points[k], key, 3, dimension);
+    const Vec3 point(values[0], values[1], values[2]);
+    Vec3 other;
+    const KinematicsResult result = ptp2.space == Space::Cylinders
+                                        ? kinematics.joints_from_cylinders(point, other)
+                                        : kinematics.cylinders_from_joints(point, other);
+    if (!result.ok()) reader.fail(points[k], key, fmt::format("nodal point {}: {}", k, describe(result)));
+    ptp2.points.push_back(point);
+  }
+  ptp2.start_current = false;
+  if (root["start"]) {
+    const std::string start = reader.string(root["start"], "start");
+    if (start != "current") {
+      reader.fail(root["start"], "start", fmt::format("expected 'current', got '{}'", start));
+    }
+    ptp2.start_current = true;
+  }
+  const std::size_t nodes = ptp2.points.size() + (ptp2.start_current ? 1 : 0);
+  if (nodes < 2) {
+    reader.fail(points, "points",
+                "a path needs at least 2 nodal points (or 1 with start: current)");
+  }
+  const std::string interpolation =
+      root["interpolation"] ? reader.string(root["interpolation"], "interpolation") : "linear";
+  if (interpolation == "blend") {
+    ptp2.interpolation = Interpolation::Blend;
+  } else if (interpolation == "cubic") {
+    ptp2.interpolation = Interpolation::Cubic;
+  } else if (interpolation != "linear") {
+    reader.fail(root["interpolation"], "interpolation",
+                fmt::format("expected linear, blend or cubic, got '{}'", interpolation));
+  }
+  if (root["derivatives"]) {
+    if (ptp2.interpolation != Interpolation::Cubic) {
+      reader.fail(root["derivatives"], "derivatives", "only interpolation: cubic takes derivatives");
+    }
+    const YAML::Node derivatives = root["derivatives"];
+    if (!derivatives.IsSequence() || derivatives.size() != nodes) {
+      reader.fail(derivatives, "derivatives",
+                  fmt::format("expected one derivative [boom, arm, bucket] per nodal point ({})",
+                              nodes));
+    }
+    for (std::size_t k = 0; k < nodes; ++k) {
+      const auto values = reader.list(derivatives[k], fmt::format("derivatives[{}]", k), 3,
+                                      Dimension::Dimensionless);
+      ptp2.derivatives.emplace_back(values[0], values[1], values[2]);
+    }
+  }
+  if (root["blend"]) {
+    if (ptp2.interpolation != Interpolation::Blend) {
+      reader.fail(root["blend"], "blend", "only interpolation: blend takes a blend width");
+    }
+    ptp2.blend = reader.quantity(root["blend"], "blend", Dimension::Dimensionless);
+    if (!(ptp2.blend > 0.0 && ptp2.blend <= 0.5)) {
+      reader.fail(root["blend"], "blend",
+                  fmt::format("must be in (0, 0.5] of a segment, got {}", ptp2.blend));
+    }
+  }
+  if (!root["timing"]) reader.fail(root, "timing", "missing required key");
+  ptp2.timing = read_timing(reader, root["timing"], nodes);
+  if (ptp2.timing.mode == TimingMode::Pump &&
+      !(ptp2.space == Space::Cylinders && ptp2.interpolation == Interpolation::Linear)) {
+    reader.fail(root["timing"]["mode"], "timing.mode",
+                "pump is the paper's online PTP2 law: it needs space: cylinders and "
+                "interpolation: linear");
+  }
+  return ptp2;
+}
+
+Program parse(const YamlReader& reader, const std::filesystem::path& base_directory) {
+  const YAML::Node& root = reader.root();
+  if (!root.IsMap()) reader.fail(root, "", "a program is a map of keys");
+  if (!root["method"]) reader.fail(root, "method", "missing required key");
+  Program program;
+  program.file = reader.file();
+  program.method = reader.string(root["method"], "method");
+  if (program.method != "ptp2") {
+    reader.fail(root["method"], "method",
+                fmt::format("method '{}' is not available yet; this version plans: ptp2",
+                            program.method));
+  }
+  reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
+                     {"sample_time", "space", "interpolation", "derivatives", "blend", "start",
+                      "limits"});
+  const std::string machine = reader.string(root["machine"], "machine");
+  const std::filesystem::path as_path(machine);
+  const bool is_path = as_path.has_parent_path() || as_path.extension() == ".yaml";
+  try {
+    program.machine = load_machine(is_path ? (base_directory / as_path).string() : machine);
+  } catch (const MachineError& error) {
+    reader.fail(root["machine"], "machine", error.what());
+  }
+  if (root["sample_time"]) {
+    program.sample_time = reader.positive(root["sample_time"], "sample_time", Dimension::Time);
+    if (program.sample_time < 1e-4 || program.sample_time > 1.0) {
+      reader.fail(root["sample_time"], "sample_time",
+                  fmt::format("{} s is outside [0.1 ms, 1 s]", program.sample_time));
+    }
+  }
+  program.limits = read_limits(reader, root, program.machine);
+  const Kinematics kinematics(program.machine);
+  program.ptp2 = read_ptp2(reader, root, kinematics);
+  return program;
+}
+
+void throw_program_error(const std::string& message) { throw ProgramError(message); }
+
+}  // namespace
+
+Program load_program(const std::filesystem::path& file) {
+  const YamlReader reader = YamlReader::open(file, throw_program_error);
+  return parse(reader, file.parent_path());
+}
+
+Program parse_program(const std::string& text, const std::filesystem::path& base_directory,
+                      const std::string& origin) {
+  const YamlReader reader = YamlReader::parse(text, origin, throw_program_error);
+  return parse(reader, base_directory);
+}
+
+}  // namespace exmo
