@@ -214,27 +214,34 @@ TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
     throw std::invalid_argument(fmt::format("timing.speeds: {} given for {} nodal points",
                                             node_speeds.size(), nodes.size()));
   }
-  // Segment k takes total_time · w_k / Σw with w_k = chord / mean speed: the paper's division
-  // of the time "in the inversely proportional manner" to the conventional speeds.
-  double total_weight = 0.0;
+  // ṡ at a node is its conventional speed over the path's rate |dq/ds| there, so the speed
+  // |dq/dt| passes the node at the conventional value; a linear path has a rate per segment
+  // (its chord), a smooth one a single rate at each node. Between nodes ṡ changes linearly in
+  // time. All speeds are then scaled together so that the motion takes total_time: segments
+  // share it about as chord / mean speed, the paper's division of the time "in the inversely
+  // proportional manner" to the conventional speeds.
+  const bool per_segment = path.stops_at_nodes();
+  const auto node_sdot = [&](int k, int segment) {
+    const Vec3 chord = nodes[segment + 1] - nodes[segment];
+    const double rate = per_segment ? chord.norm() : path.at(k).dq.norm();
+    return node_speeds[k] / (rate > 1e-9 * chord.norm() ? rate : chord.norm());
+  };
+  std::vector<double> grid, sdot;
+  double duration = 0.0;
   for (int k = 0; k < path.segments(); ++k) {
-    const double mean = 0.5 * (node_speeds[k] + node_speeds[k + 1]);
-    if (!(mean > 0.0)) {
+    const double start = node_sdot(k, k), end = node_sdot(k + 1, k);
+    if (!(start + end > 0.0)) {
       throw std::invalid_argument(fmt::format(
           "timing.speeds: segment {} has zero conventional speed at both its nodes ({} and {})", k,
           k, k + 1));
     }
-    total_weight += (nodes[k + 1] - nodes[k]).norm() / mean;
-  }
-  const double scale = total_weight / total_time;
-  std::vector<double> grid, sdot_squared;
-  for (int k = 0; k < path.segments(); ++k) {
-    const double chord = (nodes[k + 1] - nodes[k]).norm();
-    const double sdot_start = scale * node_speeds[k] / chord;
-    const double sdot_end = scale * node_speeds[k + 1] / chord;
+    duration += 2.0 / (start + end);
     grid.insert(grid.end(), {static_cast<double>(k), static_cast<double>(k + 1)});
-    sdot_squared.insert(sdot_squared.end(), {sdot_start * sdot_start, sdot_end * sdot_end});
+    sdot.insert(sdot.end(), {start, end});
   }
+  const double scale = duration / total_time;
+  std::vector<double> sdot_squared;
+  for (const double value : sdot) sdot_squared.push_back(value * value * scale * scale);
   return TimeLaw::from_grid(std::move(grid), std::move(sdot_squared));
 }
 

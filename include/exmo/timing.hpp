@@ -71,10 +71,10 @@ class TimeLaw {
 //! `proportional`: s = S·t/T, the paper's "proportional dependence between parameter l and t".
 TimeLaw proportional_law(const DrivePath& path, double total_time);
 
-//! `conventional`: the total time shared by the segments in proportion to chord / mean node
-//! speed, and the chord speed changing linearly in time between the nodes' conventional speeds
-//! (scaled together so that the motion takes total_time). Speeds are per second in the path's
-//! coordinates, one per node.
+//! `conventional`: total_time plus a conventional speed at each node (per second, in the path's
+//! coordinates). At each node ṡ makes the path speed |dq/dt| equal its conventional speed; ṡ
+//! changes linearly in time between nodes; all speeds are scaled together so that the motion
+//! takes total_time, so segments share it about as chord / mean speed.
 TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
                          const std::vector<double>& node_speeds);
 

@@ -8,17 +8,25 @@
 namespace exmo {
 namespace {
 
-//! How far a law's sampled table goes past the limits: the largest of |v|/v_max, √(|a|/a_max)
-//! and Q/Q_max. A law stretched in time by this factor just meets them.
-double limit_ratio(const SetPointTable& table, const CylinderLimits& limits) {
+//! How far a law goes past the limits, evaluated densely in time: the largest of |v|/v_max,
+//! √(|a|/a_max) and Q/Q_max. Stretched in time by this factor, the law just meets them.
+double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimits& limits) {
+  const int samples = std::max(4000, static_cast<int>(law.duration() / 1e-3));
   double ratio = 0.0;
-  for (const SetPoint& row : table.rows) {
+  for (int k = 0; k <= samples; ++k) {
+    const TimeLaw::Sample state = law.evaluate(law.duration() * k / samples);
+    DrivePoint point;
+    if (!path.evaluate(state.s, point).ok()) continue;
+    const Vec3 rates = point.cylinders.dq * state.sdot;
+    const Vec3 accelerations =
+        point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
+    double flow = 0.0;
     for (int i = 0; i < 3; ++i) {
-      ratio = std::max(ratio, std::abs(row.cylinder_rates[i]) / limits.max_speed[i]);
-      ratio = std::max(ratio, std::sqrt(std::abs(row.cylinder_accelerations[i]) /
-                                        limits.max_acceleration[i]));
+      ratio = std::max(ratio, std::abs(rates[i]) / limits.max_speed[i]);
+      ratio = std::max(ratio, std::sqrt(std::abs(accelerations[i]) / limits.max_acceleration[i]));
+      flow += (rates[i] >= 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(rates[i]);
     }
-    if (limits.pump_flow_m3s > 0.0) ratio = std::max(ratio, row.pump_flow / limits.pump_flow_m3s);
+    if (limits.pump_flow_m3s > 0.0) ratio = std::max(ratio, flow / limits.pump_flow_m3s);
   }
   return ratio;
 }
@@ -116,16 +124,18 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
             "time_optimal slowed its law by {:.6f} so that no limit is broken between grid points",
             law.dilation()));
       }
-      plan.table = sample_table(kinematics, drive, law, program.sample_time);
       if (timing.total_time) {
-        const double ratio = limit_ratio(plan.table, limits);
+        const double ratio = limit_ratio(law, drive, limits);
         if (ratio > 1.0 + validation_tolerance) {
+          // Rounded up to the next millisecond, so that the time named is itself feasible.
+          const double minimum = std::ceil(*timing.total_time * ratio * 1e3) / 1e3;
           throw PlanError(fmt::format(
               "timing.total_time {:.3f} s is shorter than the limits allow for timing mode {}: "
               "the minimum feasible time is {:.3f} s",
-              *timing.total_time, name(timing.mode), *timing.total_time * ratio));
+              *timing.total_time, name(timing.mode), minimum));
         }
       }
+      plan.table = sample_table(kinematics, drive, law, program.sample_time);
     }
   } catch (const std::invalid_argument& error) {
     throw PlanError(error.what());
