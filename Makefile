@@ -41,11 +41,12 @@ test: build
 bench: build
 	./$(BUILD)/exmo_bench
 
-# The whole suite under AddressSanitizer and UBSan, in a build tree of its own.
+# The whole suite under AddressSanitizer and UBSan, in a build tree of its own; the randomized
+# program run is shortened (same seed), since sanitized code is many times slower.
 check: deps
 	cmake -S . -B $(CHECK_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DEXMO_SANITIZE=ON -DEXMO_BUILD_BENCH=OFF
 	cmake --build $(CHECK_BUILD) -j $(JOBS)
-	cd $(CHECK_BUILD) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
+	cd $(CHECK_BUILD) && EXMO_STRESS_PROGRAMS=300 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

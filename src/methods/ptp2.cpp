@@ -11,7 +11,7 @@ namespace {
 //! How far a law goes past the limits, evaluated densely in time: the largest of |v|/v_max,
 //! √(|a|/a_max) and Q/Q_max. Stretched in time by this factor, the law just meets them.
 double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimits& limits) {
-  const int samples = std::max(4000, static_cast<int>(law.duration() / 1e-3));
+  constexpr int samples = 2000;
   double ratio = 0.0;
   for (int k = 0; k <= samples; ++k) {
     const TimeLaw::Sample state = law.evaluate(law.duration() * k / samples);
