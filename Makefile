@@ -30,10 +30,13 @@ configure: deps $(BUILD)/build.ninja
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
+# The main job on the bundled default: the default machine, a worked fk/ik, and the paper's
+# Fig. 4 PTP2 program planned into out/ptp2-fig4/.
 run: build
 	./$(BUILD)/exmo machine show exact
 	./$(BUILD)/exmo fk --machine exact --cylinders 1.2,1.2,1.2
 	./$(BUILD)/exmo ik --machine exact --tip "2207.879 mm,127.090 mm" --bucket-angle -2.340554838
+	./$(BUILD)/exmo plan examples/ptp2-fig4.yaml --out out/ptp2-fig4
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
