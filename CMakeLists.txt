@@ -35,7 +35,8 @@ add_library(exmo ${EXMO_SOURCES})
 add_library(exmo::exmo ALIAS exmo)
 target_include_directories(exmo PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(exmo PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt)
 target_compile_definitions(exmo PRIVATE EXMO_PRESET_DIRS="${EXMO_PRESET_DIRS}")
 target_compile_options(exmo PRIVATE ${EXMO_WARNINGS})

@@ -1,11 +1,14 @@
 #include "exmo/program.hpp"
 
 #include "exmo/kinematics.hpp"
+#include "methods/readers.hpp"
 #include "yaml_reader.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
+#include <tuple>
 #include <cmath>
 
 namespace exmo {
@@ -147,7 +150,49 @@ Hydraulics read_limits(const YamlReader& reader, const YAML::Node& root, const M
   return limits;
 }
 
+Program parse(const YamlReader& reader, const std::filesystem::path& base_directory) {
+  const YAML::Node& root = reader.root();
+  if (!root.IsMap()) reader.fail(root, "", "a program is a map of keys");
+  if (!root["method"]) reader.fail(root, "method", "missing required key");
+  Program program;
+  program.file = reader.file();
+  program.method = reader.string(root["method"], "method");
+  constexpr std::array<std::string_view, 1> methods{"ptp2"};
+  if (std::find(methods.begin(), methods.end(), program.method) == methods.end()) {
+    reader.fail(root["method"], "method",
+                fmt::format("unknown method '{}' (expected one of: ptp2)",
+                            program.method));
+  }
+  if (!root["machine"]) reader.fail(root, "machine", "missing required key");
+  const std::string machine = reader.string(root["machine"], "machine");
+  const std::filesystem::path as_path(machine);
+  const bool is_path = as_path.has_parent_path() || as_path.extension() == ".yaml";
+  try {
+    program.machine = load_machine(is_path ? (base_directory / as_path).string() : machine);
+  } catch (const MachineError& error) {
+    reader.fail(root["machine"], "machine", error.what());
+  }
+  if (root["sample_time"]) {
+    program.sample_time = reader.positive(root["sample_time"], "sample_time", Dimension::Time);
+    if (program.sample_time < 1e-4 || program.sample_time > 1.0) {
+      reader.fail(root["sample_time"], "sample_time",
+                  fmt::format("{} s is outside [0.1 ms, 1 s]", program.sample_time));
+    }
+  }
+  program.limits = read_limits(reader, root, program.machine);
+  const Kinematics kinematics(program.machine);
+  if (program.method == "ptp2") program.ptp2 = read_ptp2(reader, root, kinematics);
+  return program;
+}
+
+void throw_program_error(const std::string& message) { throw ProgramError(message); }
+
+}  // namespace
+
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root, const Kinematics& kinematics) {
+  reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
+                     {"sample_time", "limits", "space", "interpolation", "derivatives", "blend",
+                      "start"});
   Ptp2Program ptp2;
   const std::string space = root["space"] ? reader.string(root["space"], "space") : "cylinders";
   if (space == "joints") {
@@ -230,46 +275,6 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root, const Ki
   }
   return ptp2;
 }
-
-Program parse(const YamlReader& reader, const std::filesystem::path& base_directory) {
-  const YAML::Node& root = reader.root();
-  if (!root.IsMap()) reader.fail(root, "", "a program is a map of keys");
-  if (!root["method"]) reader.fail(root, "method", "missing required key");
-  Program program;
-  program.file = reader.file();
-  program.method = reader.string(root["method"], "method");
-  if (program.method != "ptp2") {
-    reader.fail(root["method"], "method",
-                fmt::format("method '{}' is not available yet; this version plans: ptp2",
-                            program.method));
-  }
-  reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
-                     {"sample_time", "space", "interpolation", "derivatives", "blend", "start",
-                      "limits"});
-  const std::string machine = reader.string(root["machine"], "machine");
-  const std::filesystem::path as_path(machine);
-  const bool is_path = as_path.has_parent_path() || as_path.extension() == ".yaml";
-  try {
-    program.machine = load_machine(is_path ? (base_directory / as_path).string() : machine);
-  } catch (const MachineError& error) {
-    reader.fail(root["machine"], "machine", error.what());
-  }
-  if (root["sample_time"]) {
-    program.sample_time = reader.positive(root["sample_time"], "sample_time", Dimension::Time);
-    if (program.sample_time < 1e-4 || program.sample_time > 1.0) {
-      reader.fail(root["sample_time"], "sample_time",
-                  fmt::format("{} s is outside [0.1 ms, 1 s]", program.sample_time));
-    }
-  }
-  program.limits = read_limits(reader, root, program.machine);
-  const Kinematics kinematics(program.machine);
-  program.ptp2 = read_ptp2(reader, root, kinematics);
-  return program;
-}
-
-void throw_program_error(const std::string& message) { throw ProgramError(message); }
-
-}  // namespace
 
 Program load_program(const std::filesystem::path& file) {
   const YamlReader reader = YamlReader::open(file, throw_program_error);

@@ -92,8 +92,8 @@ TEST(ProgramErrors, UnknownKeyMethodAndInterpolation) {
   EXPECT_NE(program_error(replaced("space: cylinders", "spaces: cylinders"))
                 .find("test.yaml:4: spaces: unknown key"),
             std::string::npos);
-  EXPECT_EQ(program_error(replaced("method: ptp2", "method: cpc")),
-            "test.yaml:3: method: method 'cpc' is not available yet; this version plans: ptp2");
+  EXPECT_EQ(program_error(replaced("method: ptp2", "method: ptp3")),
+            "test.yaml:3: method: unknown method 'ptp3' (expected one of: ptp2)");
   EXPECT_EQ(program_error(replaced("interpolation: linear", "interpolation: spline")),
             "test.yaml:6: interpolation: expected linear, blend or cubic, got 'spline'");
 }

@@ -42,14 +42,54 @@ struct Ptp2Program {
   TimingSpec timing;
 };
 
+//! A PTP1 nodal point (the paper's 4.1, Fig. 1): the tool's (x, y), the conventional velocity's
+//! module r and angle g against the horizontal, and the cutting angle f.
+struct Ptp1Node {
+  double x{0.0}, y{0.0};        //!< m, machine frame
+  double speed{0.0};            //!< m/s, r
+  double heading{0.0};          //!< rad, g
+  double cutting_angle{0.0};    //!< rad, f
+};
+
+//! A PTP1 program: nodal points in the work space and the motion's total time.
+struct Ptp1Program {
+  std::vector<Ptp1Node> points;
+  double total_time{0.0};  //!< s
+};
+
+//! A teach-in program (the paper's 4.2): a recorded table of positions at the sampling period.
+struct TeachInProgram {
+  std::filesystem::path recording;   //!< the CSV it came from
+  Space space{Space::Cylinders};     //!< what the recorded columns are
+  std::vector<double> times;         //!< s, one per recorded row
+  std::vector<Vec3> positions;       //!< m or rad, one per recorded row
+  int decimate{1};                   //!< keep every N-th sample
+  std::optional<double> tolerance;   //!< m: keep only nodes so that the deviation stays under it
+  bool close_cycle{false};           //!< add set points from the last back to the first position
+};
+
+//! A CPC program (the paper's 4.3): a work-space path followed at a speed, cutting angle held.
+struct CpcProgram {
+  std::optional<ToolPath> path;
+  double speed{0.0};                 //!< m/s along the path
+  double cutting_angle{0.0};         //!< rad, δ₀
+  double cutting_angle_step{0.05};   //!< rad, Δδ of eq. (7)
+  double min_cutting_angle{0.0};     //!< rad, the allowed range of δ
+  double max_cutting_angle{0.0};
+  bool close_cycle{false};
+};
+
 //! A program as loaded: its machine, its limits and its method's content.
 struct Program {
   std::filesystem::path file;  //!< where it came from; empty for one given as text
-  std::string method;          //!< "ptp2"
+  std::string method;          //!< "ptp1", "ptp2", "teach_in" or "cpc"
   Machine machine;
   double sample_time{0.01};  //!< s
   Hydraulics limits;         //!< the machine's hydraulics, tightened by the program's `limits`
-  Ptp2Program ptp2;
+  Ptp2Program ptp2;            //!< when method is ptp2
+  Ptp1Program ptp1;            //!< when method is ptp1
+  TeachInProgram teach_in;     //!< when method is teach_in
+  CpcProgram cpc;              //!< when method is cpc
 };
 
 //! A program that breaks the contract: names the file, the line and the key.

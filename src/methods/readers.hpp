@@ -1,0 +1,25 @@
+// The program-file readers of each method, called by load_program once the common keys
+// (machine, method, sample_time, limits) are read. Each checks the root's keys: those four
+// and its method's own.
+#pragma once
+
+#include "exmo/kinematics.hpp"
+#include "exmo/program.hpp"
+#include "yaml_reader.hpp"
+
+#include <filesystem>
+
+namespace exmo {
+
+Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
+                      const Kinematics& kinematics);
+Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
+                      const Kinematics& kinematics);
+//! `base_directory` resolves the recording's path.
+TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
+                             const Kinematics& kinematics,
+                             const std::filesystem::path& base_directory);
+CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
+                    const Kinematics& kinematics);
+
+}  // namespace exmo
