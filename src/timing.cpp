@@ -274,10 +274,11 @@ TimeLaw trapezoid_law(const DrivePath& path, const CylinderLimits& limits,
     total_minimum += time;
   }
   if (*total_time < total_minimum) {
+    // Rounded up to the printed millisecond, so that the time named is itself feasible.
     throw std::invalid_argument(fmt::format(
         "timing.total_time {:.3f} s is shorter than the limits allow for a trapezoid ramping for "
         "{:.0f}% of each section: the minimum feasible time is {:.3f} s",
-        *total_time, 100.0 * f, total_minimum));
+        *total_time, 100.0 * f, std::ceil(total_minimum * 1e3) / 1e3));
   }
   std::vector<double> grid, sdot_squared;
   for (std::size_t k = 0; k < sections.size(); ++k) {
@@ -347,17 +348,18 @@ OnlineStepper::Segment OnlineStepper::segment(int k) const {
 }
 
 StepperResult OnlineStepper::start(const Vec3& current, std::span<const Vec3> nodes) {
+  // A refused motion leaves none behind: step() then reports Error and moves nothing.
   finished_ = true;
+  node_count_ = 0;
   if (nodes.empty() || static_cast<int>(nodes.size()) > max_nodes - 1 || !current.allFinite() ||
       !(sample_time_ > 0.0) || !(limits_.max_speed.array() > 0.0).all() ||
-      !(limits_.max_acceleration.array() > 0.0).all()) {
+      !(limits_.max_acceleration.array() > 0.0).all() ||
+      !std::all_of(nodes.begin(), nodes.end(), [](const Vec3& node) { return node.allFinite(); })) {
     return StepperResult::Error;
   }
   // The present position is the first nodal point; repeated points are skipped (no motion).
-  node_count_ = 0;
   nodes_[node_count_++] = current;
   for (const Vec3& node : nodes) {
-    if (!node.allFinite()) return StepperResult::Error;
     if (node != nodes_[node_count_ - 1]) nodes_[node_count_++] = node;
   }
   segment_index_ = 0;
@@ -372,8 +374,9 @@ StepperResult OnlineStepper::step(StepperOutput& output) {
   if (finished_) {
     output.velocity.setZero();
     output.pump_flow = 0.0;
-    output.position = nodes_[std::max(0, node_count_ - 1)];
-    return node_count_ > 0 ? StepperResult::Finished : StepperResult::Error;
+    if (node_count_ == 0) return StepperResult::Error;  // no motion: hold the set point
+    output.position = nodes_[node_count_ - 1];
+    return StepperResult::Finished;
   }
   const double ts = sample_time_;
   const double accel = current_.max_sddot;
@@ -393,7 +396,9 @@ StepperResult OnlineStepper::step(StepperOutput& output) {
   }
   output.state = {segment_index_ + advanced, next, (next - sdot_) / ts};
   output.segment = segment_index_;
-  output.position = nodes_[segment_index_] + advanced * current_.chord;
+  // On arrival the node itself: node + (next − node) need not round to next.
+  output.position = arrived ? nodes_[segment_index_ + 1]
+                            : Vec3(nodes_[segment_index_] + advanced * current_.chord);
   output.velocity = next * current_.chord;
   output.pump_flow = 0.0;
   for (int i = 0; i < 3; ++i) {

@@ -123,10 +123,12 @@ class OnlineStepper {
   OnlineStepper(const CylinderLimits& limits, double sample_time);
 
   //! Starts from the fixture's present cylinder lengths through `nodes`. Error when there are
-  //! more than max_nodes - 1 nodes or a limit is not positive.
+  //! no nodes or more than max_nodes - 1, a point is not finite, or a limit or the sample time
+  //! is not positive; the stepper then holds no motion.
   StepperResult start(const Vec3& current, std::span<const Vec3> nodes);
   //! Advances one sampling period and writes the new set points. Finished when the last node is
-  //! reached at rest (that call's output is the final set point).
+  //! reached at rest (that call's output is the final set point, repeated by later calls).
+  //! Error, with zero velocity and the position left as it was, when no motion was started.
   StepperResult step(StepperOutput& output);
 
   int nodes() const { return node_count_; }
