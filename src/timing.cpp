@@ -207,6 +207,33 @@ TimeLaw proportional_law(const DrivePath& path, double total_time) {
   return TimeLaw::from_grid({0.0, path.length()}, {sdot * sdot, sdot * sdot});
 }
 
+TimeLaw paced_law(std::vector<double> grid, const std::vector<double>& sdot, double total_time) {
+  if (!(total_time > 0.0) || grid.size() != sdot.size() || grid.size() < 2) {
+    throw std::invalid_argument(fmt::format(
+        "a paced law needs a positive total_time and one sdot per grid point (total_time {} s, "
+        "{} grid points, {} sdots)",
+        total_time, grid.size(), sdot.size()));
+  }
+  // Constant s̈ between grid points takes 2Δs / (ṡ_k + ṡ_k+1); scaling every ṡ by c divides
+  // the duration by c.
+  double duration = 0.0;
+  for (std::size_t k = 1; k < grid.size(); ++k) {
+    const double delta = grid[k] - grid[k - 1];
+    if (delta > 0.0) {
+      if (!(sdot[k - 1] + sdot[k] > 0.0)) {
+        throw std::invalid_argument(fmt::format(
+            "grid points {} and {} (s = {} to {}) both have zero speed", k - 1, k, grid[k - 1],
+            grid[k]));
+      }
+      duration += 2.0 * delta / (sdot[k - 1] + sdot[k]);
+    }
+  }
+  const double scale = duration / total_time;
+  std::vector<double> sdot_squared;
+  for (const double value : sdot) sdot_squared.push_back(value * value * scale * scale);
+  return TimeLaw::from_grid(std::move(grid), std::move(sdot_squared));
+}
+
 TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
                          const std::vector<double>& node_speeds) {
   const std::vector<Vec3>& nodes = path.nodes();
@@ -227,7 +254,6 @@ TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
     return node_speeds[k] / (rate > 1e-9 * chord.norm() ? rate : chord.norm());
   };
   std::vector<double> grid, sdot;
-  double duration = 0.0;
   for (int k = 0; k < path.segments(); ++k) {
     const double start = node_sdot(k, k), end = node_sdot(k + 1, k);
     if (!(start + end > 0.0)) {
@@ -235,14 +261,10 @@ TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
           "timing.speeds: segment {} has zero conventional speed at both its nodes ({} and {})", k,
           k, k + 1));
     }
-    duration += 2.0 / (start + end);
     grid.insert(grid.end(), {static_cast<double>(k), static_cast<double>(k + 1)});
     sdot.insert(sdot.end(), {start, end});
   }
-  const double scale = duration / total_time;
-  std::vector<double> sdot_squared;
-  for (const double value : sdot) sdot_squared.push_back(value * value * scale * scale);
-  return TimeLaw::from_grid(std::move(grid), std::move(sdot_squared));
+  return paced_law(std::move(grid), sdot, total_time);
 }
 
 TimeLaw trapezoid_law(const DrivePath& path, const CylinderLimits& limits,

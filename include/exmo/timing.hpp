@@ -71,6 +71,10 @@ class TimeLaw {
 //! `proportional`: s = S·t/T, the paper's "proportional dependence between parameter l and t".
 TimeLaw proportional_law(const DrivePath& path, double total_time);
 
+//! ṡ given at grid points up to a common factor, changing linearly in time between them, and
+//! scaled so that the motion takes total_time. The law behind `conventional` and PTP1.
+TimeLaw paced_law(std::vector<double> grid, const std::vector<double>& sdot, double total_time);
+
 //! `conventional`: total_time plus a conventional speed at each node (per second, in the path's
 //! coordinates). At each node ṡ makes the path speed |dq/dt| equal its conventional speed; ṡ
 //! changes linearly in time between nodes; all speeds are scaled together so that the motion
