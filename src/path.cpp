@@ -231,20 +231,18 @@ KinematicsResult joints_from_cylinder_point(const Kinematics& kinematics,
 }
 
 KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
-                                            PathPoint& cylinders, Vec3& joints) {
-  if (const KinematicsResult result = kinematics.joints_from_tool(motion.pose, joints);
+                                            PathPoint& cylinders, PathPoint& joints) {
+  if (const KinematicsResult result = kinematics.joints_from_tool(motion.pose, joints.q);
       !result.ok()) {
     return result;
   }
   // θ' = J⁻¹·p' and θ'' = J⁻¹·(p'' − bias(θ, θ')), J = d(x, y, φ)/dθ, regular inside the strokes
   // (its determinant is l_boom·l_arm·sin θ_arm).
-  const Eigen::PartialPivLU<Mat3> tool_jacobian(kinematics.tool_jacobian(joints));
-  PathPoint joint_point;
-  joint_point.q = joints;
-  joint_point.dq = tool_jacobian.solve(motion.rate);
-  joint_point.ddq = tool_jacobian.solve(
-      motion.acceleration - kinematics.tool_acceleration_bias(joints, joint_point.dq));
-  return cylinders_from_joint_point(kinematics, joint_point, cylinders);
+  const Eigen::PartialPivLU<Mat3> tool_jacobian(kinematics.tool_jacobian(joints.q));
+  joints.dq = tool_jacobian.solve(motion.rate);
+  joints.ddq = tool_jacobian.solve(motion.acceleration -
+                                   kinematics.tool_acceleration_bias(joints.q, joints.dq));
+  return cylinders_from_joint_point(kinematics, joints, cylinders);
 }
 
 ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics,
@@ -266,6 +264,43 @@ std::vector<double> ConfigurationDrivePath::stops() const {
     for (int k = 1; k < path_.segments(); ++k) stops.push_back(k);
   }
   return stops;
+}
+
+ToolDrivePath::ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::vector<double> knots,
+                             std::vector<double> offsets, bool holds_heading)
+    : kinematics_(kinematics),
+      path_(std::move(path)),
+      knots_(std::move(knots)),
+      offsets_(std::move(offsets)),
+      holds_heading_(holds_heading) {
+  if (knots_.size() < 2 || knots_.size() != offsets_.size() ||
+      !std::is_sorted(knots_.begin(), knots_.end())) {
+    throw std::invalid_argument("bucket-angle knots must be ascending, at least 2, one offset each");
+  }
+}
+
+ToolMotion ToolDrivePath::motion(double s) const {
+  s = std::clamp(s, 0.0, path_.length());
+  const ToolPath::Point point = path_.at(s);
+  // The knot interval holding s (the last one at the end).
+  const auto after = std::upper_bound(knots_.begin() + 1, knots_.end() - 1, s);
+  const std::size_t k = static_cast<std::size_t>(after - knots_.begin()) - 1;
+  const double span = knots_[k + 1] - knots_[k];
+  const double slope = span > 0.0 ? (offsets_[k + 1] - offsets_[k]) / span : 0.0;
+  double phi = offsets_[k] + slope * (s - knots_[k]);
+  double phi_rate = slope;
+  if (holds_heading_) {
+    phi += std::atan2(point.tangent.y(), point.tangent.x());
+    phi_rate += point.curvature;
+  }
+  const Vec2 turning = point.curvature * Vec2(-point.tangent.y(), point.tangent.x());
+  return {{point.position.x(), point.position.y(), phi},
+          {point.tangent.x(), point.tangent.y(), phi_rate},
+          {turning.x(), turning.y(), 0.0}};
+}
+
+KinematicsResult ToolDrivePath::evaluate(double s, DrivePoint& point) const {
+  return cylinders_from_tool_motion(kinematics_, motion(s), point.cylinders, point.joints);
 }
 
 }  // namespace exmo

@@ -1,11 +1,15 @@
 #include "exmo/plan.hpp"
 
+#include "exmo/methods/ptp1.hpp"
 #include "exmo/methods/ptp2.hpp"
+#include "exmo/methods/teach_in.hpp"
+#include "exmo/report.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 
 namespace exmo {
@@ -44,8 +48,44 @@ CylinderLimits limits_of(const Program& program) {
   return limits;
 }
 
+double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimits& limits) {
+  constexpr int samples = 2000;
+  double ratio = 0.0;
+  for (int k = 0; k <= samples; ++k) {
+    const TimeLaw::Sample state = law.evaluate(law.duration() * k / samples);
+    DrivePoint point;
+    if (!path.evaluate(state.s, point).ok()) continue;
+    const Vec3 rates = point.cylinders.dq * state.sdot;
+    const Vec3 accelerations =
+        point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
+    double flow = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      ratio = std::max(ratio, std::abs(rates[i]) / limits.max_speed[i]);
+      ratio = std::max(ratio, std::sqrt(std::abs(accelerations[i]) / limits.max_acceleration[i]));
+      flow += (rates[i] >= 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(rates[i]);
+    }
+    if (limits.pump_flow_m3s > 0.0) ratio = std::max(ratio, flow / limits.pump_flow_m3s);
+  }
+  return ratio;
+}
+
+void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
+                                 const CylinderLimits& limits, double total_time,
+                                 std::string_view key, std::string_view what) {
+  const double ratio = limit_ratio(law, path, limits);
+  if (ratio > 1.0 + validation_tolerance) {
+    // Rounded up to the next millisecond, so that the time named is itself feasible.
+    const double minimum = std::ceil(total_time * ratio * 1e3) / 1e3;
+    throw PlanError(fmt::format(
+        "{} {:.3f} s is shorter than the limits allow for {}: the minimum feasible time is {:.3f} s",
+        key, total_time, what, minimum));
+  }
+}
+
 Plan plan(const Program& program, const std::optional<Vec3>& current) {
+  if (program.method == "ptp1") return plan_ptp1(program);
   if (program.method == "ptp2") return plan_ptp2(program, current);
+  if (program.method == "teach_in") return plan_teach_in(program);
   throw PlanError(fmt::format("method '{}' cannot be planned by this version", program.method));
 }
 
@@ -110,6 +150,7 @@ void write_plan(const Plan& plan, const std::filesystem::path& directory) {
   std::ofstream csv(directory / "setpoints.csv");
   write_csv(plan.table, csv);
   std::ofstream(directory / "summary.json") << summary_json(plan.summary) << "\n";
+  write_report(plan, directory / "report.html");
   if (!csv) throw std::runtime_error(fmt::format("cannot write {}", (directory / "setpoints.csv").string()));
 }
 

@@ -157,10 +157,10 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
   Program program;
   program.file = reader.file();
   program.method = reader.string(root["method"], "method");
-  constexpr std::array<std::string_view, 1> methods{"ptp2"};
+  constexpr std::array<std::string_view, 3> methods{"ptp1", "ptp2", "teach_in"};
   if (std::find(methods.begin(), methods.end(), program.method) == methods.end()) {
     reader.fail(root["method"], "method",
-                fmt::format("unknown method '{}' (expected one of: ptp2)",
+                fmt::format("unknown method '{}' (expected one of: ptp1, ptp2, teach_in)",
                             program.method));
   }
   if (!root["machine"]) reader.fail(root, "machine", "missing required key");
@@ -181,7 +181,11 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
   }
   program.limits = read_limits(reader, root, program.machine);
   const Kinematics kinematics(program.machine);
+  if (program.method == "ptp1") program.ptp1 = read_ptp1(reader, root, kinematics);
   if (program.method == "ptp2") program.ptp2 = read_ptp2(reader, root, kinematics);
+  if (program.method == "teach_in") {
+    program.teach_in = read_teach_in(reader, root, kinematics, base_directory);
+  }
   return program;
 }
 

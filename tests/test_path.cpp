@@ -147,8 +147,7 @@ TEST(ToolMotion, CylinderDerivativesMatchFiniteDifferencesOfTheIk) {
   };
   constexpr double step = 1e-4;
   for (double l = 0.1; l < path.length() - 0.1; l += 0.1) {
-    exmo::PathPoint cylinders;
-    Vec3 joints;
+    exmo::PathPoint cylinders, joints;
     ASSERT_TRUE(exmo::cylinders_from_tool_motion(kinematics, motion_at(l), cylinders, joints).ok());
     const Vec3 numeric_first = (lengths_at(l + step) - lengths_at(l - step)) / (2 * step);
     const Vec3 numeric_second =

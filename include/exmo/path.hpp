@@ -114,10 +114,10 @@ struct ToolMotion {
   Vec3 acceleration{Vec3::Zero()};  //!< d²(x, y, φ)/dl²
 };
 
-//! Eq. (5): a work-space point mapped to cylinder lengths with exact first and second
-//! derivatives, through the IK and the Jacobians of the kinematics. Fails where IK fails.
+//! Eq. (5): a work-space point mapped to cylinder lengths and joint angles with exact first and
+//! second derivatives, through the IK and the Jacobians of the kinematics. Fails where IK fails.
 KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
-                                            PathPoint& cylinders, Vec3& joints);
+                                            PathPoint& cylinders, PathPoint& joints);
 
 //! Cylinder-space derivatives mapped to joint space: θ' = L' / (dL/dθ),
 //! θ'' = (L'' − (d²L/dθ²)·θ'²) / (dL/dθ). Fails outside the strokes.
@@ -163,6 +163,32 @@ class ConfigurationDrivePath final : public DrivePath {
   const Kinematics& kinematics_;
   ConfigurationPath path_;
   Space space_;
+};
+
+//! The tool's pose along a work-space path, as a DrivePath in cylinder space: the tip on a
+//! ToolPath (s is the path's length l) and the bucket angle
+//! φ(l) = (holds_heading ? heading(l) : 0) + offset(l), with offset piecewise linear in l
+//! between knots. PTP1 interpolates φ itself (holds_heading false); CPC holds the teeth at a
+//! cutting angle δ to the direction of motion, φ = heading + δ − teeth_angle (holds_heading).
+class ToolDrivePath final : public DrivePath {
+ public:
+  //! `knots` are ascending lengths from 0 to path.length(), `offsets` the offset at each.
+  ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::vector<double> knots,
+                std::vector<double> offsets, bool holds_heading);
+  double length() const override { return path_.length(); }
+  KinematicsResult evaluate(double s, DrivePoint& point) const override;
+  //! The polyline's corners, where the direction of motion jumps.
+  std::vector<double> stops() const override { return path_.corners(); }
+  Space space() const override { return Space::Cylinders; }
+  //! The tool's pose, its rate and its acceleration along l at l = s.
+  ToolMotion motion(double s) const;
+  const ToolPath& path() const { return path_; }
+
+ private:
+  const Kinematics& kinematics_;
+  ToolPath path_;
+  std::vector<double> knots_, offsets_;
+  bool holds_heading_;
 };
 
 }  // namespace exmo

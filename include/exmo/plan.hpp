@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace exmo {
@@ -47,6 +48,17 @@ class PlanError : public std::runtime_error {
 
 //! The cylinder limits of a program: its machine's areas with its (tightened) hydraulics.
 CylinderLimits limits_of(const Program& program);
+
+//! How far a law goes past the limits, evaluated at 2,000 instants: the largest of |v|/v_max,
+//! √(|a|/a_max) and Q/Q_max. Stretched in time by this factor, the law just meets them, which
+//! is how a too-short total_time is turned into the minimum feasible one.
+double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimits& limits);
+
+//! Throws PlanError naming `key`, the time and the minimum feasible time when a law timed to
+//! `total_time` breaks the limits; `what` says for what ("timing mode proportional").
+void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
+                                 const CylinderLimits& limits, double total_time,
+                                 std::string_view key, std::string_view what);
 
 //! Plans any program by its method. Throws PlanError.
 Plan plan(const Program& program, const std::optional<Vec3>& current = std::nullopt);

@@ -8,29 +8,6 @@
 namespace exmo {
 namespace {
 
-//! How far a law goes past the limits, evaluated densely in time: the largest of |v|/v_max,
-//! √(|a|/a_max) and Q/Q_max. Stretched in time by this factor, the law just meets them.
-double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimits& limits) {
-  constexpr int samples = 2000;
-  double ratio = 0.0;
-  for (int k = 0; k <= samples; ++k) {
-    const TimeLaw::Sample state = law.evaluate(law.duration() * k / samples);
-    DrivePoint point;
-    if (!path.evaluate(state.s, point).ok()) continue;
-    const Vec3 rates = point.cylinders.dq * state.sdot;
-    const Vec3 accelerations =
-        point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
-    double flow = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      ratio = std::max(ratio, std::abs(rates[i]) / limits.max_speed[i]);
-      ratio = std::max(ratio, std::sqrt(std::abs(accelerations[i]) / limits.max_acceleration[i]));
-      flow += (rates[i] >= 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(rates[i]);
-    }
-    if (limits.pump_flow_m3s > 0.0) ratio = std::max(ratio, flow / limits.pump_flow_m3s);
-  }
-  return ratio;
-}
-
 std::string validation_hint(const Ptp2Program& program, const ValidationError& error) {
   if (error.quantity != "acceleration") return "";
   if (program.timing.mode == TimingMode::Proportional) {
@@ -125,15 +102,8 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
             law.dilation()));
       }
       if (timing.total_time) {
-        const double ratio = limit_ratio(law, drive, limits);
-        if (ratio > 1.0 + validation_tolerance) {
-          // Rounded up to the next millisecond, so that the time named is itself feasible.
-          const double minimum = std::ceil(*timing.total_time * ratio * 1e3) / 1e3;
-          throw PlanError(fmt::format(
-              "timing.total_time {:.3f} s is shorter than the limits allow for timing mode {}: "
-              "the minimum feasible time is {:.3f} s",
-              *timing.total_time, name(timing.mode), minimum));
-        }
+        require_feasible_total_time(law, drive, limits, *timing.total_time, "timing.total_time",
+                                    fmt::format("timing mode {}", name(timing.mode)));
       }
       plan.table = sample_table(kinematics, drive, law, program.sample_time);
     }

@@ -1,0 +1,178 @@
+#include "exmo/methods/ptp1.hpp"
+
+#include "methods/readers.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace exmo {
+namespace {
+
+constexpr double two_pi = 2.0 * std::numbers::pi;
+
+//! The nearest angle to `angle` inside the intervals, or NaN when there are none.
+double nearest_in(const std::vector<AngleInterval>& intervals, double angle) {
+  double best = std::numeric_limits<double>::quiet_NaN(), distance = two_pi;
+  for (const AngleInterval& interval : intervals) {
+    // Bring the angle into the interval's turn before comparing.
+    const double shifted =
+        interval.low + std::remainder(angle - interval.low - 0.5 * (interval.high - interval.low),
+                                      two_pi) +
+        0.5 * (interval.high - interval.low);
+    const double candidate = std::clamp(shifted, interval.low, interval.high);
+    if (std::abs(candidate - shifted) < distance) {
+      distance = std::abs(candidate - shifted);
+      best = angle + (candidate - shifted);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+double bucket_angle_of(const Ptp1Node& node, const Machine& machine) {
+  return node.heading + node.cutting_angle - machine.teeth_angle;
+}
+
+Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
+                      const Kinematics& kinematics) {
+  reader.expect_keys(root, "", {"machine", "method", "points", "total_time"},
+                     {"sample_time", "limits"});
+  Ptp1Program ptp1;
+  ptp1.total_time = reader.positive(root["total_time"], "total_time", Dimension::Time);
+  const YAML::Node points = root["points"];
+  if (!points.IsSequence() || points.size() < 2) {
+    reader.fail(points, "points",
+                "expected a list of at least 2 nodal points {x, y, speed, heading, cutting_angle}");
+  }
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::string key = fmt::format("points[{}]", k);
+    const YAML::Node point = points[k];
+    reader.expect_keys(point, key, {"x", "y", "speed", "heading", "cutting_angle"}, {});
+    Ptp1Node node;
+    node.x = reader.quantity(point["x"], key + ".x", Dimension::Length);
+    node.y = reader.quantity(point["y"], key + ".y", Dimension::Length);
+    node.speed = reader.quantity(point["speed"], key + ".speed", Dimension::Speed);
+    node.heading = reader.quantity(point["heading"], key + ".heading", Dimension::Angle);
+    node.cutting_angle =
+        reader.quantity(point["cutting_angle"], key + ".cutting_angle", Dimension::Angle);
+    if (!(node.speed > 0.0)) {
+      reader.fail(point["speed"], key + ".speed",
+                  fmt::format("node {}: the conventional speed must be positive, got {} m/s (the "
+                              "tool starts and ends at rest by itself)",
+                              k, node.speed));
+    }
+    // The node must be reachable, with the bucket at the angle it programs.
+    Vec3 joints;
+    const double phi = bucket_angle_of(node, kinematics.machine());
+    const KinematicsResult result = kinematics.joints_from_tool({node.x, node.y, phi}, joints);
+    if (!result.ok()) {
+      const auto intervals = kinematics.bucket_angle_intervals(node.x, node.y);
+      if (result.status == KinematicsStatus::OutOfReach || intervals.empty()) {
+        reader.fail(point, key,
+                    fmt::format("node {} at ({}, {}) m is out of reach: {}", k, node.x, node.y,
+                                describe(result)));
+      }
+      const double nearest = nearest_in(intervals, phi);
+      reader.fail(point["cutting_angle"], key + ".cutting_angle",
+                  fmt::format("node {}: the bucket cannot take cutting angle {:.4f} rad at ({}, {}) "
+                              "m ({}); the nearest feasible cutting angle there is {:.4f} rad",
+                              k, node.cutting_angle, node.x, node.y, describe(result),
+                              node.cutting_angle + (nearest - phi)));
+    }
+    if (k > 0 && node.x == ptp1.points.back().x && node.y == ptp1.points.back().y) {
+      reader.fail(point, key, fmt::format("node {} is at the same place as node {}", k, k - 1));
+    }
+    ptp1.points.push_back(node);
+  }
+  return ptp1;
+}
+
+Plan plan_ptp1(const Program& program) {
+  const Ptp1Program& ptp1 = program.ptp1;
+  const Kinematics kinematics(program.machine);
+  const CylinderLimits limits = limits_of(program);
+  const std::size_t n = ptp1.points.size();
+
+  std::vector<Vec2> positions;
+  for (const Ptp1Node& node : ptp1.points) positions.emplace_back(node.x, node.y);
+  ToolPath path = ToolPath::polyline(positions);
+  // Node lengths along the path, and φ at each node unwrapped so that it turns the short way.
+  std::vector<double> knots{0.0}, offsets{bucket_angle_of(ptp1.points[0], program.machine)};
+  for (std::size_t k = 1; k < n; ++k) {
+    knots.push_back(knots.back() + (positions[k] - positions[k - 1]).norm());
+    const double phi = bucket_angle_of(ptp1.points[k], program.machine);
+    offsets.push_back(offsets.back() + std::remainder(phi - offsets.back(), two_pi));
+  }
+  const ToolDrivePath drive(kinematics, path, knots, offsets, false);
+
+  Plan plan;
+  PlanSummary& summary = plan.summary;
+  summary.method = "ptp1";
+  summary.machine = program.machine.name;
+  summary.timing = "conventional speeds";
+  summary.nodal_points = static_cast<int>(n);
+  summary.sample_time = program.sample_time;
+  summary.limits = limits;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const Vec2 chord = positions[k + 1] - positions[k];
+    const double direction = std::atan2(chord.y(), chord.x());
+    const double off = std::remainder(ptp1.points[k].heading - direction, two_pi);
+    if (std::abs(off) > 10.0 * std::numbers::pi / 180.0) {
+      summary.warnings.push_back(fmt::format(
+          "node {}: heading {:.3f} rad is {:.1f}° off the direction to node {} ({:.3f} rad); the "
+          "cutting angle is held to the heading",
+          k, ptp1.points[k].heading, off * 180.0 / std::numbers::pi, k + 1, direction));
+    }
+  }
+
+  // Speeds: rest, a ramp to the first node's speed, the node speeds, a ramp back to rest.
+  const double first = knots[1], last = knots.back() - knots[n - 2];
+  const double ramp_in = std::min(ptp1_ramp_share * first, ptp1_max_ramp);
+  const double ramp_out = std::min(ptp1_ramp_share * last, ptp1_max_ramp);
+  std::vector<double> grid{0.0}, speeds{0.0};
+  for (std::size_t k = 0; k < n; ++k) {
+    double at = knots[k];
+    if (k == 0) at = ramp_in;
+    if (k == n - 1) at = knots.back() - ramp_out;
+    grid.push_back(at);
+    speeds.push_back(ptp1.points[k].speed);
+  }
+  grid.push_back(knots.back());
+  speeds.push_back(0.0);
+  try {
+    const TimeLaw law = paced_law(grid, speeds, ptp1.total_time);
+    require_feasible_total_time(law, drive, limits, ptp1.total_time, "total_time",
+                                "the programmed conventional speeds");
+    plan.table = sample_table(kinematics, drive, law, program.sample_time);
+  } catch (const std::invalid_argument& error) {
+    throw PlanError(error.what());
+  }
+  try {
+    validate(plan.table, program.machine, limits);
+  } catch (const ValidationError& error) {
+    std::string hint;
+    if (error.quantity == "acceleration") {
+      hint = " (the velocity jumps where the path turns or the bucket angle's rate changes at a "
+             "node: slow the tool there with a lower speed at that node, as the paper's extra "
+             "nodes do)";
+    }
+    // Say where along the path, and which node is nearest.
+    const std::size_t row = std::min<std::size_t>(error.sample, plan.table.rows.size() - 1);
+    const double along = plan.table.rows[row].s;
+    std::size_t nearest = 0;
+    for (std::size_t k = 1; k < n; ++k) {
+      if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
+    }
+    throw PlanError(fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node "
+                                "{}{}",
+                                error.what(), along, nearest, hint));
+  }
+  summarize_table(plan.table, positions, summary);
+  return plan;
+}
+
+}  // namespace exmo
