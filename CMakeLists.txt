@@ -30,14 +30,16 @@ endif()
 # Presets are found first in the source tree (for a build tree), then where they are installed.
 set(EXMO_PRESET_DIRS "${PROJECT_SOURCE_DIR}/machines:${CMAKE_INSTALL_FULL_DATADIR}/exmo/machines")
 
+include(cmake/report.cmake)
+
 file(GLOB_RECURSE EXMO_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-add_library(exmo ${EXMO_SOURCES})
+add_library(exmo ${EXMO_SOURCES} ${EXMO_REPORT_ASSETS_SOURCE})
 add_library(exmo::exmo ALIAS exmo)
 target_include_directories(exmo PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(exmo PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(exmo PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(exmo PRIVATE EXMO_PRESET_DIRS="${EXMO_PRESET_DIRS}")
 target_compile_options(exmo PRIVATE ${EXMO_WARNINGS})
 
@@ -64,6 +66,7 @@ if(EXMO_BUILD_TESTS)
   add_dependencies(exmo_tests exmo_cli)
   include(GoogleTest)
   gtest_discover_tests(exmo_tests DISCOVERY_TIMEOUT 60)
+  exmo_add_report_browser_test()
 endif()
 
 if(EXMO_BUILD_BENCH)

@@ -1,0 +1,51 @@
+# The HTML report's assets and its browser test (docs/report.md).
+#
+# report.html is one self-contained page: the uPlot plotting library (from npm, pinned by
+# web/package-lock.json), its stylesheet and the report's own script and style (web/report/) are
+# embedded into the exmo library at build time by cmake/embed.cmake, so a report opens offline.
+
+set(EXMO_WEB_DIR "${PROJECT_SOURCE_DIR}/web")
+set(EXMO_UPLOT_DIR "${EXMO_WEB_DIR}/node_modules/uplot/dist")
+if(NOT EXISTS "${EXMO_UPLOT_DIR}/uPlot.iife.min.js")
+  message(FATAL_ERROR
+    "web/node_modules is missing (the report embeds the uPlot plotting library from npm).\n"
+    "Run `make deps` (or `cd web && npm ci`) and configure again.")
+endif()
+
+set(EXMO_REPORT_ASSET_FILES
+  "${EXMO_UPLOT_DIR}/uPlot.iife.min.js"
+  "${EXMO_UPLOT_DIR}/uPlot.min.css"
+  "${EXMO_WEB_DIR}/report/report.js"
+  "${EXMO_WEB_DIR}/report/report.css")
+set(EXMO_REPORT_ASSETS_SOURCE "${PROJECT_BINARY_DIR}/generated/report_assets.cpp")
+add_custom_command(
+  OUTPUT "${EXMO_REPORT_ASSETS_SOURCE}"
+  COMMAND "${CMAKE_COMMAND}"
+    "-DOUTPUT=${EXMO_REPORT_ASSETS_SOURCE}"
+    "-DNAMESPACE=exmo::report_assets"
+    "-DASSETS=uplot_js=${EXMO_UPLOT_DIR}/uPlot.iife.min.js|uplot_css=${EXMO_UPLOT_DIR}/uPlot.min.css|report_js=${EXMO_WEB_DIR}/report/report.js|report_css=${EXMO_WEB_DIR}/report/report.css"
+    -P "${PROJECT_SOURCE_DIR}/cmake/embed.cmake"
+  DEPENDS ${EXMO_REPORT_ASSET_FILES} "${PROJECT_SOURCE_DIR}/cmake/embed.cmake"
+          "${EXMO_WEB_DIR}/package-lock.json"
+  COMMENT "Embedding uPlot and web/report/report.js into the report writer"
+  VERBATIM)
+
+# Opens a report planned by the built CLI in headless Chromium (Debian's package) and checks that
+# every chart was drawn and that the page logged no error. Call after the exmo_cli target exists.
+function(exmo_add_report_browser_test)
+  find_program(EXMO_NODE node)
+  find_program(EXMO_CHROMIUM NAMES chromium chromium-browser)
+  if(NOT EXMO_NODE OR NOT EXMO_CHROMIUM OR NOT EXISTS "${EXMO_WEB_DIR}/node_modules/playwright-core")
+    message(WARNING "node, chromium or playwright-core is missing: the report's browser test is "
+                    "not registered (run `make deps`)")
+    return()
+  endif()
+  add_test(NAME ReportBrowser.DrawsEveryChart
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --program "${PROJECT_SOURCE_DIR}/examples/ptp2-fig4.yaml"
+      --out "${PROJECT_BINARY_DIR}/report-test"
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ReportBrowser.DrawsEveryChart PROPERTIES TIMEOUT 180)
+endfunction()

@@ -1,0 +1,273 @@
+// exmo's plan report: draws the page from the JSON data blob that exmo embeds in report.html
+// (src/report.cpp writes it). Plain JavaScript and the uPlot library, both inline in the page,
+// so the report opens from a file with no network.
+(function () {
+  'use strict';
+
+  const DRIVES = ['boom', 'arm', 'bucket'];
+  const DRIVE_COLORS = { boom: '#1f77b4', arm: '#d62728', bucket: '#2ca02c' };
+  const CHART_HEIGHT = 240;
+  const SYNC_KEY = 'exmo-time';
+
+  const root = document.getElementById('report');
+  const data = JSON.parse(document.getElementById('exmo-report-data').textContent);
+  const summary = data.summary;
+  const series = data.series;
+  const charts = []; // {plot, figure, height(width)}
+
+  function element(tag, attributes, children) {
+    const node = document.createElement(tag);
+    for (const [key, value] of Object.entries(attributes || {})) node.setAttribute(key, value);
+    for (const child of [].concat(children || [])) {
+      node.append(child instanceof Node ? child : document.createTextNode(String(child)));
+    }
+    return node;
+  }
+
+  function fixed(value, digits) {
+    return Number.isFinite(value) ? value.toFixed(digits) : '–';
+  }
+
+  function perDrive(values, digits, limits) {
+    return DRIVES.map((drive) => {
+      const limit = limits && limits[drive] > 0 ? ' / ' + fixed(limits[drive], digits) : '';
+      return drive + ' ' + fixed(values[drive], digits) + limit;
+    }).join(', ');
+  }
+
+  // ---- The header: the summary of the plan ----
+  function header() {
+    const limits = summary.limits;
+    const pumpLimit = limits.pump_flow > 0 ? ' of ' + fixed(limits.pump_flow * 60e3, 1) : ' (no limit)';
+    const rows = [
+      ['Method', summary.method],
+      ['Machine', summary.machine + (data.machine && data.machine.source ? ' (' + data.machine.source + ')' : '')],
+      ['Timing', summary.timing + (summary.dilation > 1 ? ', slowed ×' + fixed(summary.dilation, 4) : '')],
+      ['Path', summary.space + ' space, ' + summary.interpolation + ', ' + summary.nodal_points + ' nodal points'],
+      ['Duration', fixed(summary.duration, 3) + ' s, ' + summary.samples + ' set points every ' +
+        fixed(summary.sample_time * 1e3, 0) + ' ms'],
+      ['Peak speeds', perDrive(summary.peak_speeds, 3, limits.max_speed) + ' m/s'],
+      ['Peak accel.', perDrive(summary.peak_accelerations, 2, limits.max_acceleration) + ' m/s²'],
+      ['Peak pump flow', fixed(summary.peak_pump_flow_l_min, 1) + pumpLimit + ' l/min'],
+      ['Tool path', fixed(summary.tool_path.deviation_from_chord_max * 1e3, 1) +
+        ' mm from the start–end line at most, ' +
+        fixed(summary.tool_path.deviation_from_nodes_max * 1e3, 1) + ' mm from the polyline through the nodes'],
+      ['Warnings', summary.warnings.length ? summary.warnings.length : 'none'],
+    ];
+    const list = element('dl', { class: 'summary' },
+      rows.map(([term, value]) => element('div', {}, [element('dt', {}, term), element('dd', {}, value)])));
+    root.append(list);
+    if (summary.warnings.length) {
+      root.append(element('ul', { class: 'warnings' }, summary.warnings.map((w) => element('li', {}, w))));
+    }
+  }
+
+  // ---- Charts ----
+  function section(title, wide) {
+    root.append(element('h2', {}, title));
+    const grid = element('div', { class: wide ? 'charts wide' : 'charts' });
+    root.append(grid);
+    return grid;
+  }
+
+  function addChart(grid, caption, makeOptions, plotData, height) {
+    const figure = element('figure', { class: 'exmo-chart' });
+    grid.append(figure);
+    const width = Math.max(320, figure.clientWidth);
+    const heightOf = height || (() => CHART_HEIGHT);
+    const options = makeOptions(width, heightOf(width));
+    const plot = new uPlot(options, plotData, figure);
+    if (caption) figure.append(element('figcaption', {}, caption));
+    charts.push({ plot, figure, heightOf });
+    return plot;
+  }
+
+  function timeOptions(title, yLabel, lines, digits) {
+    return (width, height) => ({
+      title,
+      width,
+      height,
+      cursor: { sync: { key: SYNC_KEY } },
+      scales: { x: { time: false } },
+      axes: [
+        { label: 't, s' },
+        { label: yLabel, size: 64, values: (u, ticks) => ticks.map((v) => v.toFixed(digits)) },
+      ],
+      series: [{ label: 't, s', value: (u, v) => (v == null ? '–' : v.toFixed(3)) }].concat(
+        lines.map((line) => Object.assign({
+          width: 2,
+          points: { show: false },
+          value: (u, v) => (v == null ? '–' : v.toFixed(digits + 1)),
+        }, line))),
+    });
+  }
+
+  function cylinderCharts() {
+    const grid = section('Set points: cylinder lengths (the paper’s Fig. 2)');
+    for (const drive of DRIVES) {
+      const stroke = data.machine
+        ? 'stroke ' + fixed(data.machine.min_lengths[drive], 3) + '–' + fixed(data.machine.max_lengths[drive], 3) + ' m'
+        : '';
+      addChart(grid, stroke ? drive + ' cylinder, pin to pin; ' + stroke : '',
+        timeOptions(drive + ' cylinder length', 'L, m',
+          [{ label: drive, stroke: DRIVE_COLORS[drive] }], 3),
+        [series.t, series.cylinders[drive]]);
+    }
+  }
+
+  function motionCharts() {
+    const grid = section('Velocities, pump flow and cutting angle');
+    const maxSpeed = data.limits.max_speed;
+    addChart(grid, 'limits: ' + perDrive(maxSpeed, 3) + ' m/s',
+      timeOptions('Cylinder velocities', 'v, m/s',
+        DRIVES.map((drive) => ({ label: drive, stroke: DRIVE_COLORS[drive] })), 3),
+      [series.t].concat(DRIVES.map((drive) => series.cylinder_rates[drive])));
+
+    const pumpLimit = data.limits.pump_flow_l_min;
+    const pumpLines = [{ label: 'pump flow', stroke: '#6a3d9a', fill: 'rgba(106, 61, 154, 0.08)' }];
+    const pumpData = [series.t, series.pump_flow_l_min];
+    if (pumpLimit > 0) {
+      pumpLines.push({ label: 'limit', stroke: '#b00020', dash: [8, 5], width: 1.5 });
+      pumpData.push(series.t.map(() => pumpLimit));
+    }
+    addChart(grid, pumpLimit > 0 ? 'Σ area·|v|; the dashed line is the pump’s output, ' + fixed(pumpLimit, 1) + ' l/min'
+      : 'Σ area·|v|; this plan has no pump limit',
+    timeOptions('Pump flow', 'Q, l/min', pumpLines, 1), pumpData);
+
+    addChart(grid, 'from the tool velocity’s direction to the teeth direction; held at rest',
+      timeOptions('Cutting angle', 'δ, deg', [{ label: 'cutting angle', stroke: '#8c564b' }], 1),
+      [series.t, series.cutting_angle_deg]);
+  }
+
+  // ---- The x–y view: tool path over the fixture, equal scales on both axes ----
+  function extentOf(polylines) {
+    const e = { x0: Infinity, x1: -Infinity, y0: Infinity, y1: -Infinity };
+    for (const [xs, ys] of polylines) {
+      for (let i = 0; i < xs.length; i++) {
+        e.x0 = Math.min(e.x0, xs[i]); e.x1 = Math.max(e.x1, xs[i]);
+        e.y0 = Math.min(e.y0, ys[i]); e.y1 = Math.max(e.y1, ys[i]);
+      }
+    }
+    return e;
+  }
+
+  function xyView() {
+    const grid = section('Tool path in the x–y plane', true);
+    const fixture = data.fixture;
+    const machine = data.machine;
+    const polylines = [data.tool_path];
+    if (machine) polylines.push(machine.base);
+    for (const instant of fixture) polylines.push(...Object.values(instant.outlines));
+    const e = extentOf(polylines);
+    if (machine) { e.y0 = Math.min(e.y0, machine.ground_y); e.y1 = Math.max(e.y1, machine.ground_y); }
+    const margin = 0.06 * Math.max(e.x1 - e.x0, e.y1 - e.y0, 0.1);
+    e.x0 -= margin; e.x1 += margin; e.y0 -= margin; e.y1 += margin;
+
+    const lines = [];
+    const plotData = [null];
+    function add(line, polyline) {
+      lines.push(Object.assign({ width: 1.5, points: { show: false } }, line));
+      plotData.push(polyline);
+    }
+    if (machine) {
+      add({ label: 'ground', stroke: '#8b5a2b', width: 2 }, [[e.x0, e.x1], [machine.ground_y, machine.ground_y]]);
+      add({ label: 'base', stroke: '#444', width: 2 }, machine.base);
+    }
+    const parts = {
+      boom: { stroke: [70, 80, 90], width: 2.5 },
+      arm: { stroke: [70, 80, 90], width: 2.5 },
+      bucket: { stroke: [70, 80, 90], width: 2.5 },
+      boom_cylinder: { stroke: [224, 138, 0], width: 4 },
+      arm_cylinder: { stroke: [224, 138, 0], width: 4 },
+      bucket_cylinder: { stroke: [224, 138, 0], width: 4 },
+      linkage: { stroke: [140, 60, 160], width: 2 },
+    };
+    fixture.forEach((instant, k) => {
+      // Earlier instants are lighter; the last is drawn in full.
+      const alpha = fixture.length > 1 ? 0.25 + 0.75 * k / (fixture.length - 1) : 1;
+      for (const [part, style] of Object.entries(parts)) {
+        add({
+          label: part + ' at ' + instant.t.toFixed(2) + ' s',
+          stroke: 'rgba(' + style.stroke.join(',') + ',' + alpha.toFixed(3) + ')',
+          width: style.width,
+        }, instant.outlines[part]);
+      }
+    });
+    const path = data.tool_path;
+    add({ label: 'tool path', stroke: '#0b62d6', width: 2.5 }, path);
+    if (path[0].length) {
+      // Markers as outlines in metres, so that they scale with the view: a circle at the start,
+      // a square at the end.
+      const radius = 0.012 * Math.max(e.x1 - e.x0, e.y1 - e.y0);
+      const marker = (x, y, corners, turn) => {
+        const xs = [], ys = [];
+        for (let i = 0; i <= corners; i++) {
+          const angle = turn + 2 * Math.PI * i / corners;
+          xs.push(x + radius * Math.cos(angle));
+          ys.push(y + radius * Math.sin(angle));
+        }
+        return [xs, ys];
+      };
+      const last = path[0].length - 1;
+      add({ label: 'start', stroke: '#0b62d6', width: 2 }, marker(path[0][0], path[1][0], 24, 0));
+      add({ label: 'end', stroke: '#0b62d6', width: 2.5 }, marker(path[0][last], path[1][last], 4, Math.PI / 4));
+    }
+
+    // Equal scales: one metre is as many pixels along x as along y.
+    function equalRanges(u) {
+      const width = u.bbox && u.bbox.width > 0 ? u.bbox.width : u.width - 80;
+      const height = u.bbox && u.bbox.height > 0 ? u.bbox.height : u.height - 60;
+      const perPixel = Math.max((e.x1 - e.x0) / width, (e.y1 - e.y0) / height);
+      const cx = (e.x0 + e.x1) / 2;
+      const cy = (e.y0 + e.y1) / 2;
+      return {
+        x: [cx - perPixel * width / 2, cx + perPixel * width / 2],
+        y: [cy - perPixel * height / 2, cy + perPixel * height / 2],
+      };
+    }
+    const heightOf = (width) => Math.round(Math.min(760, Math.max(320, (width - 80) * (e.y1 - e.y0) / (e.x1 - e.x0) + 60)));
+    const times = fixture.map((instant) => instant.t.toFixed(2)).join(', ');
+    const caption = data.fixture_note
+      ? data.fixture_note
+      : 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
+        ' s, lighter when earlier: boom, arm and bucket in grey, the three cylinders in orange, the ' +
+        'bucket linkage (rocker and link) in purple, the base in dark grey, the ground in brown. Equal scales on both axes.';
+    const plot = addChart(grid, caption, (width, height) => ({
+      title: 'Tool path and fixture (machine frame, m)',
+      mode: 2,
+      width,
+      height,
+      legend: { show: false },
+      cursor: { drag: { x: false, y: false }, points: { show: false } },
+      scales: {
+        x: { time: false, range: (u) => equalRanges(u).x },
+        y: { range: (u) => equalRanges(u).y },
+      },
+      axes: [{ label: 'x, m' }, { label: 'y, m', size: 56 }],
+      series: [{}].concat(lines),
+    }), plotData, heightOf);
+    // The plot box is known once the chart is laid out: range the scales again against it.
+    plot.setData(plot.data);
+    if (data.fixture_note) plot.root.parentElement.querySelector('figcaption').classList.add('note');
+  }
+
+  function resize() {
+    for (const chart of charts) {
+      const width = Math.max(320, chart.figure.clientWidth);
+      chart.plot.setSize({ width, height: chart.heightOf(width) });
+      if (chart.plot.mode === 2) chart.plot.setData(chart.plot.data);
+    }
+  }
+
+  header();
+  cylinderCharts();
+  motionCharts();
+  xyView();
+  let pending = null;
+  window.addEventListener('resize', () => {
+    clearTimeout(pending);
+    pending = setTimeout(resize, 100);
+  });
+  window.exmoReport = { charts: charts.length, ready: true };
+  document.documentElement.dataset.exmoCharts = String(charts.length);
+})();
