@@ -1,0 +1,132 @@
+// report.html: the page embeds the plotting library, the report's script and the plan's data, and
+// names no network address; the fixture is drawn only on a machine that reproduces the table.
+// tests/report/check_report.mjs opens the page in a browser (ctest ReportBrowser.*).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "exmo/plan.hpp"
+#include "exmo/report.hpp"
+
+namespace {
+
+const std::string data_open = R"(<script type="application/json" id="exmo-report-data">)";
+
+exmo::Program fig4() {
+  return exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/ptp2-fig4.yaml");
+}
+
+std::string read(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+//! The JSON data blob of a report page.
+nlohmann::json data_of(const std::string& html) {
+  const auto begin = html.find(data_open);
+  if (begin == std::string::npos) return nullptr;
+  const auto start = begin + data_open.size();
+  return nlohmann::json::parse(html.substr(start, html.find("</script>", start) - start));
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(Report, EmbedsTheLibraryTheScriptAndTheData) {
+  const exmo::Program program = fig4();
+  const exmo::Plan plan = exmo::plan(program);
+  const auto file = std::filesystem::path(testing::TempDir()) / "report_fig4.html";
+  exmo::write_report(plan, program.machine, file);
+  const std::string html = read(file);
+
+  EXPECT_NE(html.find("var uPlot=function"), std::string::npos) << "uPlot's script is not inline";
+  EXPECT_NE(html.find(".uplot"), std::string::npos) << "uPlot's stylesheet is not inline";
+  EXPECT_NE(html.find("window.exmoReport"), std::string::npos) << "report.js is not inline";
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_EQ(html.find("<script src"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+
+  const nlohmann::json data = data_of(html);
+  ASSERT_TRUE(data.is_object());
+  EXPECT_EQ(data["summary"]["method"], "ptp2");
+  EXPECT_EQ(data["summary"]["machine"], "eXact arm");
+  EXPECT_EQ(data["summary"]["samples"], plan.summary.samples);
+  const auto rows = plan.table.rows.size();
+  EXPECT_EQ(data["series"]["t"].size(), rows);
+  for (const char* drive : {"boom", "arm", "bucket"}) {
+    EXPECT_EQ(data["series"]["cylinders"][drive].size(), rows) << drive;
+    EXPECT_EQ(data["series"]["cylinder_rates"][drive].size(), rows) << drive;
+  }
+  EXPECT_NEAR(data["series"]["cylinders"]["arm"].back().get<double>(),
+              plan.table.rows.back().cylinders[1], 1e-7);
+  EXPECT_EQ(data["series"]["pump_flow_l_min"].size(), rows);
+  EXPECT_EQ(data["series"]["cutting_angle_deg"].size(), rows);
+  EXPECT_NEAR(data["limits"]["pump_flow_l_min"].get<double>(), 30.0, 1e-9);
+  EXPECT_EQ(data["tool_path"][0].size(), rows);
+
+  EXPECT_NEAR(data["machine"]["ground_y"].get<double>(), program.machine.ground_y, 1e-12);
+  ASSERT_EQ(data["fixture"].size(), static_cast<std::size_t>(exmo::report_fixture_instants));
+  EXPECT_DOUBLE_EQ(data["fixture"].front()["t"].get<double>(), 0.0);
+  EXPECT_NEAR(data["fixture"].back()["t"].get<double>(), plan.table.duration(), 1e-9);
+  // The last instant's bucket outline closes at the bucket pin and passes the table's tip.
+  const auto& bucket = data["fixture"].back()["outlines"]["bucket"];
+  EXPECT_NEAR(bucket[0][2].get<double>(), plan.table.rows.back().tool.x, 1e-5);
+  EXPECT_NEAR(bucket[1][2].get<double>(), plan.table.rows.back().tool.y, 1e-5);
+  EXPECT_TRUE(data["fixture_note"].is_null());
+}
+
+TEST(Report, WritePlanWritesTheReportWithThePresetsFixture) {
+  const exmo::Plan plan = exmo::plan(fig4());
+  const auto directory = std::filesystem::path(testing::TempDir()) / "report_write_plan";
+  std::filesystem::remove_all(directory);
+  exmo::write_plan(plan, directory);
+  const nlohmann::json data = data_of(read(directory / "report.html"));
+  ASSERT_TRUE(data.is_object());
+  EXPECT_EQ(data["machine"]["name"], "eXact arm");
+  EXPECT_EQ(data["fixture"].size(), static_cast<std::size_t>(exmo::report_fixture_instants));
+}
+
+TEST(Report, FindsTheMachineOnlyWhenItReproducesTheTable) {
+  exmo::Plan plan = exmo::plan(fig4());
+  ASSERT_TRUE(exmo::find_plan_machine(plan).has_value());
+
+  // Another preset's name: that machine's kinematics do not give this table's tool path.
+  plan.summary.machine = "generic 20 t excavator";
+  EXPECT_FALSE(exmo::find_plan_machine(plan).has_value());
+
+  plan.summary.machine = "no such machine";
+  EXPECT_FALSE(exmo::find_plan_machine(plan).has_value());
+  const auto file = std::filesystem::path(testing::TempDir()) / "report_no_machine.html";
+  exmo::write_report(plan, file);
+  const nlohmann::json data = data_of(read(file));
+  ASSERT_TRUE(data.is_object());
+  EXPECT_TRUE(data["machine"].is_null());
+  EXPECT_TRUE(data["fixture"].empty());
+  EXPECT_NE(data["fixture_note"].get<std::string>().find("'no such machine'"), std::string::npos);
+  EXPECT_EQ(data["tool_path"][0].size(), plan.table.rows.size());
+}
+
+TEST(Report, TextFromTheProgramCannotCloseTheDataScript) {
+  exmo::Plan plan = exmo::plan(fig4());
+  plan.summary.warnings.push_back("</script><script>alert(1)</script><!--");
+  plan.summary.machine = "<b>machine</b>";
+  const std::string html = exmo::report_html(plan, nullptr);
+  EXPECT_EQ(count(html, "</script>"), 3u);  // the data, uPlot and report.js
+  EXPECT_EQ(html.find("<!--"), std::string::npos);
+  EXPECT_NE(html.find("<title>exmo report: ptp2 on &lt;b&gt;machine&lt;/b&gt;</title>"),
+            std::string::npos);
+  const nlohmann::json data = data_of(html);
+  EXPECT_EQ(data["summary"]["warnings"].back(), "</script><script>alert(1)</script><!--");
+}
+
+}  // namespace
