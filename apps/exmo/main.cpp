@@ -251,6 +251,7 @@ int run(int argc, char** argv) {
       fmt::print("  tool path: {:.1f} mm from the start-end line at most, {:.1f} mm from the "
                  "polyline through the nodes\n",
                  s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
+      fmt::print("  report: {}/report.html\n", out_directory);
       for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
     }
   } else if (*list) {
