@@ -7,6 +7,13 @@ JOBS        ?= $(shell nproc)
 DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev \
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
+# Debian packages the report needs: node and npm to install web/'s packages (uPlot, bundled into
+# report.html at build time, and playwright-core), and Chromium for the report's browser test.
+# Each is package:command, and is left alone when its command is already there (a node from
+# elsewhere brings its own npm, which Debian's npm package would conflict with).
+DEBIAN_TOOLS := nodejs:node npm:npm chromium:chromium
+# npm writes this file last when it installs web/node_modules from the lockfile.
+WEB_MODULES := web/node_modules/.package-lock.json
 
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 
@@ -16,11 +23,18 @@ deps:
 	@missing=""; for p in $(DEBIAN_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
+	for tool in $(DEBIAN_TOOLS); do \
+	  command -v $${tool#*:} >/dev/null 2>&1 || missing="$$missing $${tool%%:*}"; \
+	done; \
 	if [ -n "$$missing" ]; then \
 	  echo "make deps: installing$$missing"; \
 	  $(SUDO) apt-get update -q && \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
 	else echo "make deps: all Debian packages present"; fi
+	@if [ ! -f $(WEB_MODULES) ] || [ web/package-lock.json -nt $(WEB_MODULES) ]; then \
+	  echo "make deps: npm ci in web/"; \
+	  (cd web && npm ci --no-audit --no-fund) && touch $(WEB_MODULES); \
+	else echo "make deps: web/node_modules matches web/package-lock.json"; fi
 
 $(BUILD)/build.ninja: CMakeLists.txt
 	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release
