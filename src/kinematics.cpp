@@ -261,8 +261,8 @@ KinematicsResult Kinematics::tool_from_cylinders(const Vec3& lengths, Vec3& join
 KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints,
                                                      const Vec2& boom_direction,
                                                      const Vec2& arm_direction,
-                                                     const Vec2& bucket_direction,
-                                                     Vec3& lengths) const {
+                                                     const Vec2& bucket_direction, Vec3& lengths,
+                                                     Vec2& rod_eye, Vec2& link_pin) const {
   if (!length_from_direction(boom_joint_, boom_direction, lengths[0])) {
     return {KinematicsStatus::JointOutOfRange, Drive::Boom, joints[0], min_joints_[0],
             max_joints_[0]};
@@ -271,7 +271,6 @@ KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints,
     return {KinematicsStatus::JointOutOfRange, Drive::Arm, joints[1], min_joints_[1],
             max_joints_[1]};
   }
-  Vec2 rod_eye, link_pin;
   if (!bucket_inverse(bucket_direction, rod_eye, link_pin)) {
     return {KinematicsStatus::LinkageOpen, Drive::Bucket, joints[2], min_joints_[2],
             max_joints_[2]};
@@ -286,8 +285,76 @@ KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints,
 }
 
 KinematicsResult Kinematics::cylinders_from_joints(const Vec3& joints, Vec3& lengths) const {
+  Vec2 rod_eye, link_pin;
   return lengths_from_directions(joints, unit(joints[0]), unit(joints[1]), unit(joints[2]),
-                                 lengths);
+                                 lengths, rod_eye, link_pin);
+}
+
+KinematicsResult Kinematics::state_from_joints(const Vec3& joints, LinkageState& state) const {
+  const Vec2 boom_turn = unit(joints[0]), arm_turn = unit(joints[1]), bucket_turn = unit(joints[2]);
+  Vec2 rod_eye, link_pin;
+  if (const KinematicsResult result = lengths_from_directions(
+          joints, boom_turn, arm_turn, bucket_turn, state.lengths, rod_eye, link_pin);
+      !result.ok()) {
+    return result;
+  }
+  state.joints = joints;
+  complete_state(boom_turn, arm_turn, bucket_turn, rod_eye, link_pin, state);
+  return {};
+}
+
+KinematicsResult Kinematics::state_from_cylinders(const Vec3& lengths, LinkageState& state) const {
+  for (const Drive drive : drives) {
+    if (const KinematicsResult result = check_length(drive, lengths[index(drive)]); !result.ok()) {
+      return result;
+    }
+  }
+  const Vec3 clamped = lengths.cwiseMax(machine_.min_lengths()).cwiseMin(machine_.max_lengths());
+  Vec2 rod_eye, link_pin;
+  if (!bucket_forward(clamped[2], rod_eye, link_pin)) {
+    return {KinematicsStatus::LinkageOpen, Drive::Bucket, clamped[2],
+            machine_.cylinders[2].min_length, machine_.cylinders[2].max_length};
+  }
+  const Vec2 boom_turn = direction_from_length(boom_joint_, clamped[0]);
+  const Vec2 arm_turn = direction_from_length(arm_joint_, clamped[1]);
+  const Vec2 bucket_turn =
+      rotate(reverse(link_pin_direction_), link_pin - bucket_pin_in_arm_) / link_pin_norm_;
+  state.joints = {wrap_near(angle_of(boom_turn), mid_joints_[0]),
+                  wrap_near(angle_of(arm_turn), mid_joints_[1]),
+                  wrap_near(angle_of(bucket_turn), mid_joints_[2])};
+  state.lengths = lengths;
+  complete_state(boom_turn, arm_turn, bucket_turn, rod_eye, link_pin, state);
+  return {};
+}
+
+void Kinematics::complete_state(const Vec2& boom_direction, const Vec2& arm_direction,
+                                const Vec2& bucket_direction, const Vec2& rod_eye,
+                                const Vec2& link_pin, LinkageState& state) const {
+  // Boom and arm rates from the pin vectors (see cylinder_jacobian and
+  // cylinder_second_derivatives), the bucket's from the four-bar's loops.
+  const std::array<const TriangleJoint*, 2> triangles{&boom_joint_, &arm_joint_};
+  const std::array<const Vec2*, 2> directions{&boom_direction, &arm_direction};
+  for (int i = 0; i < 2; ++i) {
+    const TriangleJoint& joint = *triangles[i];
+    const Vec2 base = joint.base_norm * joint.base_direction;
+    const Vec2 rod = joint.rod_norm * rotate(*directions[i], joint.rod_direction);
+    const double length = (base - rod).norm();
+    const double rate = cross(base, rod) / length;
+    state.length_rates[i] = rate;
+    state.length_curvatures[i] = (base.dot(rod) - rate * rate) / length;
+  }
+  bucket_rates(rod_eye, link_pin, state.length_rates[2], state.length_curvatures[2]);
+  // The tool: each link's direction is the product of the turns before it.
+  const Vec2 arm_absolute = rotate(boom_direction, arm_direction);
+  const Vec2 bucket_absolute = rotate(arm_absolute, bucket_direction);
+  const Vec2 arm_pin = machine_.boom_length * boom_direction;
+  const Vec2 bucket_pin = arm_pin + machine_.arm_length * arm_absolute;
+  const Vec2 tip = bucket_pin + machine_.bucket_length * bucket_absolute;
+  state.tool = {tip.x(), tip.y(), state.joints.sum()};
+  state.tool_jacobian.block<2, 1>(0, 0) = perp(tip);
+  state.tool_jacobian.block<2, 1>(0, 1) = perp(tip - arm_pin);
+  state.tool_jacobian.block<2, 1>(0, 2) = perp(tip - bucket_pin);
+  state.tool_jacobian.row(2).setOnes();
 }
 
 ToolPose Kinematics::tool_from_joints(const Vec3& joints) const {
@@ -314,7 +381,9 @@ KinematicsResult Kinematics::solve_elbow(const ToolPose& pose, const Vec2& bucke
   joints[0] = wrap_near(angle_of(boom_turn), mid_joints_[0]);
   joints[1] = wrap_near(angle_of(arm_turn), mid_joints_[1]);
   joints[2] = wrap_near(pose.phi - joints[0] - joints[1], mid_joints_[2]);
-  return lengths_from_directions(joints, boom_turn, arm_turn, bucket_turn, lengths);
+  Vec2 rod_eye, link_pin;
+  return lengths_from_directions(joints, boom_turn, arm_turn, bucket_turn, lengths, rod_eye,
+                                 link_pin);
 }
 
 KinematicsResult Kinematics::solve_tool(const ToolPose& pose, Vec3& joints, Vec3& lengths) const {
@@ -343,10 +412,8 @@ KinematicsResult Kinematics::cylinders_from_tool(const ToolPose& pose, Vec3& len
   return solve_tool(pose, joints, lengths);
 }
 
-void Kinematics::bucket_rates(double bucket_angle, double& first, double& second) const {
-  first = second = 0.0;
-  Vec2 rod_eye, link_pin;
-  if (!bucket_inverse(unit(bucket_angle), rod_eye, link_pin)) return;
+void Kinematics::bucket_rates(const Vec2& rod_eye, const Vec2& link_pin, double& first,
+                              double& second) const {
   // Turn the bucket at unit rate: K̇ = ⊥(K − P), K̈ = −(K − P). H stays on the rocker circle,
   // (H − J)·Ḣ = 0, and on the link circle, (H − K)·(Ḣ − K̇) = 0; differentiating once more gives
   // (H − J)·Ḧ = −|Ḣ|² and (H − K)·Ḧ = (H − K)·K̈ − |Ḣ − K̇|². Then L² = |H − G|² gives
@@ -379,7 +446,10 @@ Mat3 Kinematics::cylinder_jacobian(const Vec3& joints) const {
     return cross(base, rod) / (base - rod).norm();
   };
   double bucket_first = 0.0, bucket_second = 0.0;
-  bucket_rates(joints[2], bucket_first, bucket_second);
+  Vec2 rod_eye, link_pin;
+  if (bucket_inverse(unit(joints[2]), rod_eye, link_pin)) {
+    bucket_rates(rod_eye, link_pin, bucket_first, bucket_second);
+  }
   return diagonal(triangle_rate(boom_joint_, joints[0]), triangle_rate(arm_joint_, joints[1]),
                   bucket_first);
 }
@@ -394,7 +464,10 @@ Vec3 Kinematics::cylinder_second_derivatives(const Vec3& joints) const {
     return (base.dot(rod) - rate * rate) / length;
   };
   double bucket_first = 0.0, bucket_second = 0.0;
-  bucket_rates(joints[2], bucket_first, bucket_second);
+  Vec2 rod_eye, link_pin;
+  if (bucket_inverse(unit(joints[2]), rod_eye, link_pin)) {
+    bucket_rates(rod_eye, link_pin, bucket_first, bucket_second);
+  }
   return {triangle_curvature(boom_joint_, joints[0]), triangle_curvature(arm_joint_, joints[1]),
           bucket_second};
 }

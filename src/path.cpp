@@ -204,45 +204,80 @@ std::vector<double> ToolPath::corners() const {
   return lengths;
 }
 
-KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const PathPoint& joints,
-                                            PathPoint& cylinders) {
-  if (const KinematicsResult result = kinematics.cylinders_from_joints(joints.q, cylinders.q);
-      !result.ok()) {
-    return result;
-  }
-  const Vec3 rate = kinematics.cylinder_jacobian(joints.q).diagonal();
-  const Vec3 curvature = kinematics.cylinder_second_derivatives(joints.q);
-  cylinders.dq = rate.cwiseProduct(joints.dq);
-  cylinders.ddq = rate.cwiseProduct(joints.ddq) + curvature.cwiseProduct(joints.dq.cwiseAbs2());
-  return {};
+namespace {
+
+// With s-derivatives θ' and θ'', L' = (dL/dθ)·θ' and L'' = (dL/dθ)·θ'' + (d²L/dθ²)·θ'²; the
+// inverse solves the same for θ.
+void cylinders_from_state(const LinkageState& state, const PathPoint& joints,
+                          PathPoint& cylinders) {
+  cylinders.q = state.lengths;
+  cylinders.dq = state.length_rates.cwiseProduct(joints.dq);
+  cylinders.ddq = state.length_rates.cwiseProduct(joints.ddq) +
+                  state.length_curvatures.cwiseProduct(joints.dq.cwiseAbs2());
 }
+
+void joints_from_state(const LinkageState& state, const PathPoint& cylinders, PathPoint& joints) {
+  joints.q = state.joints;
+  joints.dq = cylinders.dq.cwiseQuotient(state.length_rates);
+  joints.ddq = (cylinders.ddq - state.length_curvatures.cwiseProduct(joints.dq.cwiseAbs2()))
+                   .cwiseQuotient(state.length_rates);
+}
+
+}  // namespace
 
 KinematicsResult joints_from_cylinder_point(const Kinematics& kinematics,
                                             const PathPoint& cylinders, PathPoint& joints) {
-  if (const KinematicsResult result = kinematics.joints_from_cylinders(cylinders.q, joints.q);
+  LinkageState state;
+  if (const KinematicsResult result = kinematics.state_from_cylinders(cylinders.q, state);
       !result.ok()) {
     return result;
   }
-  const Vec3 rate = kinematics.cylinder_jacobian(joints.q).diagonal();
-  const Vec3 curvature = kinematics.cylinder_second_derivatives(joints.q);
-  joints.dq = cylinders.dq.cwiseQuotient(rate);
-  joints.ddq = (cylinders.ddq - curvature.cwiseProduct(joints.dq.cwiseAbs2())).cwiseQuotient(rate);
+  joints_from_state(state, cylinders, joints);
+  return {};
+}
+
+KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const PathPoint& joints,
+                                            PathPoint& cylinders) {
+  LinkageState state;
+  if (const KinematicsResult result = kinematics.state_from_joints(joints.q, state);
+      !result.ok()) {
+    return result;
+  }
+  cylinders_from_state(state, joints, cylinders);
+  return {};
+}
+
+KinematicsResult drive_point_from_tool_motion(const Kinematics& kinematics,
+                                              const ToolMotion& motion, DrivePoint& point) {
+  Vec3 joints;
+  if (const KinematicsResult result = kinematics.joints_from_tool(motion.pose, joints);
+      !result.ok()) {
+    return result;
+  }
+  LinkageState state;
+  if (const KinematicsResult result = kinematics.state_from_joints(joints, state); !result.ok()) {
+    return result;
+  }
+  // θ' = J⁻¹·p' and θ'' = J⁻¹·(p'' − bias(θ, θ')), J = d(x, y, φ)/dθ, regular inside the strokes
+  // (its determinant is l_boom·l_arm·sin θ_arm).
+  const Eigen::PartialPivLU<Mat3> tool_jacobian(state.tool_jacobian);
+  point.joints.q = joints;
+  point.joints.dq = tool_jacobian.solve(motion.rate);
+  point.joints.ddq = tool_jacobian.solve(motion.acceleration -
+                                         kinematics.tool_acceleration_bias(joints, point.joints.dq));
+  cylinders_from_state(state, point.joints, point.cylinders);
+  point.tool = state.tool;
+  point.tool_rate = motion.rate;
   return {};
 }
 
 KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
                                             PathPoint& cylinders, PathPoint& joints) {
-  if (const KinematicsResult result = kinematics.joints_from_tool(motion.pose, joints.q);
-      !result.ok()) {
-    return result;
-  }
-  // θ' = J⁻¹·p' and θ'' = J⁻¹·(p'' − bias(θ, θ')), J = d(x, y, φ)/dθ, regular inside the strokes
-  // (its determinant is l_boom·l_arm·sin θ_arm).
-  const Eigen::PartialPivLU<Mat3> tool_jacobian(kinematics.tool_jacobian(joints.q));
-  joints.dq = tool_jacobian.solve(motion.rate);
-  joints.ddq = tool_jacobian.solve(motion.acceleration -
-                                   kinematics.tool_acceleration_bias(joints.q, joints.dq));
-  return cylinders_from_joint_point(kinematics, joints, cylinders);
+  DrivePoint point;
+  const KinematicsResult result = drive_point_from_tool_motion(kinematics, motion, point);
+  cylinders = point.cylinders;
+  joints = point.joints;
+  return result;
 }
 
 ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics,
@@ -250,12 +285,25 @@ ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics,
     : kinematics_(kinematics), path_(std::move(path)), space_(space) {}
 
 KinematicsResult ConfigurationDrivePath::evaluate(double s, DrivePoint& point) const {
+  LinkageState state;
   if (space_ == Space::Cylinders) {
     point.cylinders = path_.at(s);
-    return joints_from_cylinder_point(kinematics_, point.cylinders, point.joints);
+    if (const KinematicsResult result = kinematics_.state_from_cylinders(point.cylinders.q, state);
+        !result.ok()) {
+      return result;
+    }
+    joints_from_state(state, point.cylinders, point.joints);
+  } else {
+    point.joints = path_.at(s);
+    if (const KinematicsResult result = kinematics_.state_from_joints(point.joints.q, state);
+        !result.ok()) {
+      return result;
+    }
+    cylinders_from_state(state, point.joints, point.cylinders);
   }
-  point.joints = path_.at(s);
-  return cylinders_from_joint_point(kinematics_, point.joints, point.cylinders);
+  point.tool = state.tool;
+  point.tool_rate = state.tool_jacobian * point.joints.dq;
+  return {};
 }
 
 std::vector<double> ConfigurationDrivePath::stops() const {
@@ -300,7 +348,7 @@ ToolMotion ToolDrivePath::motion(double s) const {
 }
 
 KinematicsResult ToolDrivePath::evaluate(double s, DrivePoint& point) const {
-  return cylinders_from_tool_motion(kinematics_, motion(s), point.cylinders, point.joints);
+  return drive_point_from_tool_motion(kinematics_, motion(s), point);
 }
 
 }  // namespace exmo

@@ -83,10 +83,14 @@ void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
 }
 
 Plan plan(const Program& program, const std::optional<Vec3>& current) {
-  if (program.method == "ptp1") return plan_ptp1(program);
-  if (program.method == "ptp2") return plan_ptp2(program, current);
-  if (program.method == "teach_in") return plan_teach_in(program);
-  throw PlanError(fmt::format("method '{}' cannot be planned by this version", program.method));
+  Plan result = [&] {
+    if (program.method == "ptp1") return plan_ptp1(program);
+    if (program.method == "teach_in") return plan_teach_in(program);
+    if (program.method == "ptp2") return plan_ptp2(program, current);
+    throw PlanError(fmt::format("method '{}' cannot be planned by this version", program.method));
+  }();
+  result.machine = program.machine;
+  return result;
 }
 
 void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_tips,

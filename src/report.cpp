@@ -28,8 +28,6 @@ using nlohmann::json;
 //! The tool path in the x–y view keeps at most this many points (uPlot draws x–y lines as given,
 //! and a screen has fewer pixels than a long table has rows).
 constexpr std::size_t max_path_points{2000};
-//! How closely a machine's kinematics must reproduce a table's tool positions to be its machine.
-constexpr double machine_match_tolerance_m{1e-6};
 
 //! A value rounded to `digits` decimals, so that the page carries no meaningless digits.
 double rounded(double value, int digits) {
@@ -90,22 +88,6 @@ json machine_json(const Machine& machine) {
                              Vec2(back, foot.y()), foot})}};
 }
 
-//! Does the machine's forward kinematics give the table's tool positions?
-bool reproduces(const Machine& machine, const SetPointTable& table) {
-  if (table.rows.empty()) return true;
-  const Kinematics kinematics(machine);
-  const std::size_t last = table.rows.size() - 1;
-  for (const std::size_t index : {std::size_t{0}, last / 2, last}) {
-    const SetPoint& row = table.rows[index];
-    Vec3 joints;
-    ToolPose pose;
-    if (!kinematics.tool_from_cylinders(row.cylinders, joints, pose).ok()) return false;
-    if (std::hypot(pose.x - row.tool.x, pose.y - row.tool.y) > machine_match_tolerance_m) {
-      return false;
-    }
-  }
-  return true;
-}
 
 //! JSON text safe inside a <script> element: no '<' that could close it or open a comment.
 std::string script_safe(const std::string& text) {
@@ -146,7 +128,8 @@ std::string html_escaped(std::string_view text) {
 
 }  // namespace
 
-std::string report_data_json(const Plan& plan, const Machine* machine) {
+std::string report_data_json(const Plan& plan) {
+  const Machine& machine = plan.machine;
   const std::vector<SetPoint>& rows = plan.table.rows;
   json data;
   data["summary"] = json::parse(summary_json(plan.summary));
@@ -186,16 +169,10 @@ std::string report_data_json(const Plan& plan, const Machine* machine) {
   }
   data["tool_path"] = json::array({path_x, path_y});
 
-  data["machine"] = nullptr;
+  data["machine"] = machine_json(machine);
   data["fixture"] = json::array();
-  data["fixture_note"] = nullptr;
-  if (machine == nullptr) {
-    data["fixture_note"] = fmt::format(
-        "The fixture is not drawn: no preset or machine file named '{}' reproduces this table.",
-        plan.summary.machine);
-  } else if (!rows.empty()) {
-    data["machine"] = machine_json(*machine);
-    const Kinematics kinematics(*machine);
+  if (!rows.empty()) {
+    const Kinematics kinematics(machine);
     const std::size_t last = rows.size() - 1;
     std::size_t previous = rows.size();
     for (int instant = 0; instant < report_fixture_instants; ++instant) {
@@ -212,7 +189,7 @@ std::string report_data_json(const Plan& plan, const Machine* machine) {
   return data.dump();
 }
 
-std::string report_html(const Plan& plan, const Machine* machine) {
+std::string report_html(const Plan& plan) {
   const PlanSummary& s = plan.summary;
   const std::string title = html_escaped(fmt::format("exmo report: {} on {}", s.method, s.machine));
   std::string html;
@@ -228,50 +205,17 @@ std::string report_html(const Plan& plan, const Machine* machine) {
       "<noscript>This report draws its plots with JavaScript; enable it to see them.</noscript>\n";
   html += "</main>\n";
   html += "<script type=\"application/json\" id=\"exmo-report-data\">" +
-          script_safe(report_data_json(plan, machine)) + "</script>\n";
+          script_safe(report_data_json(plan)) + "</script>\n";
   html += "<script>\n" + std::string(report_assets::uplot_js()) + "\n</script>\n";
   html += "<script>\n" + std::string(report_assets::report_js()) + "\n</script>\n";
   html += "</body>\n</html>\n";
   return html;
 }
 
-void write_report(const Plan& plan, const Machine& machine, const std::filesystem::path& file) {
-  std::ofstream out(file, std::ios::binary);
-  out << report_html(plan, &machine);
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
-}
-
 void write_report(const Plan& plan, const std::filesystem::path& file) {
-  const std::optional<Machine> machine = find_plan_machine(plan);
   std::ofstream out(file, std::ios::binary);
-  out << report_html(plan, machine ? &*machine : nullptr);
+  out << report_html(plan);
   if (!out) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
-}
-
-std::optional<Machine> find_plan_machine(const Plan& plan) {
-  const std::string& wanted = plan.summary.machine;
-  std::vector<Machine> candidates;
-  try {
-    candidates.push_back(load_machine(wanted));
-  } catch (const std::exception&) {
-    // Not a preset name or a file: look for the preset that carries this name.
-  }
-  for (const std::filesystem::path& directory : preset_directories()) {
-    std::error_code error;
-    for (const auto& entry : std::filesystem::directory_iterator(directory, error)) {
-      if (entry.path().extension() != ".yaml") continue;
-      try {
-        Machine machine = load_machine_file(entry.path());
-        if (machine.name == wanted) candidates.push_back(std::move(machine));
-      } catch (const std::exception&) {
-        // A broken file in a preset directory is not this plan's machine.
-      }
-    }
-  }
-  for (Machine& machine : candidates) {
-    if (reproduces(machine, plan.table)) return std::move(machine);
-  }
-  return std::nullopt;
 }
 
 }  // namespace exmo

@@ -65,9 +65,9 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
     row.cylinder_accelerations =
         point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
     row.joints = point.joints.q;
-    row.tool = kinematics.tool_from_joints(row.joints);
+    row.tool = point.tool;
     row.pump_flow = pump_flow(areas, row.cylinder_rates);
-    const Vec3 tool_rate = kinematics.tool_jacobian(row.joints) * (point.joints.dq * state.sdot);
+    const Vec3 tool_rate = point.tool_rate * state.sdot;
     if (std::hypot(tool_rate.x(), tool_rate.y()) > resting_tool_speed) {
       const double teeth = row.tool.phi + machine.teeth_angle;
       row.cutting_angle =

@@ -70,6 +70,35 @@ TEST_P(PresetKinematics, FusedForwardSolveMatchesTheTwoSteps) {
   }
 }
 
+TEST_P(PresetKinematics, StateSolvesMatchTheSeparateCalls) {
+  for (int n = 0; n < random_configurations; ++n) {
+    const Vec3 lengths = random_lengths();
+    exmo::LinkageState from_lengths, from_joints;
+    ASSERT_TRUE(kinematics.state_from_cylinders(lengths, from_lengths).ok());
+    ASSERT_TRUE(kinematics.state_from_joints(from_lengths.joints, from_joints).ok());
+    Vec3 joints;
+    ASSERT_TRUE(kinematics.joints_from_cylinders(lengths, joints).ok());
+    const exmo::ToolPose pose = kinematics.tool_from_joints(joints);
+    for (const exmo::LinkageState* state : {&from_lengths, &from_joints}) {
+      ASSERT_LT((state->joints - joints).cwiseAbs().maxCoeff(), 1e-12);
+      ASSERT_LT((state->lengths - lengths).cwiseAbs().maxCoeff(), 1e-9);
+      ASSERT_NEAR(state->tool.x, pose.x, 1e-12);
+      ASSERT_NEAR(state->tool.y, pose.y, 1e-12);
+      ASSERT_NEAR(state->tool.phi, pose.phi, 1e-12);
+      ASSERT_LT((state->length_rates - kinematics.cylinder_jacobian(joints).diagonal())
+                    .cwiseAbs()
+                    .maxCoeff(),
+                1e-9);
+      ASSERT_LT((state->length_curvatures - kinematics.cylinder_second_derivatives(joints))
+                    .cwiseAbs()
+                    .maxCoeff(),
+                1e-9);
+      ASSERT_LT((state->tool_jacobian - kinematics.tool_jacobian(joints)).cwiseAbs().maxCoeff(),
+                1e-12);
+    }
+  }
+}
+
 TEST_P(PresetKinematics, IkOfFkIsIdentity) {
   for (int n = 0; n < random_configurations; ++n) {
     const Vec3 lengths = random_lengths();

@@ -45,7 +45,7 @@ TEST(Report, EmbedsTheLibraryTheScriptAndTheData) {
   const exmo::Program program = fig4();
   const exmo::Plan plan = exmo::plan(program);
   const auto file = std::filesystem::path(testing::TempDir()) / "report_fig4.html";
-  exmo::write_report(plan, program.machine, file);
+  exmo::write_report(plan, file);
   const std::string html = read(file);
 
   EXPECT_NE(html.find("var uPlot=function"), std::string::npos) << "uPlot's script is not inline";
@@ -82,7 +82,6 @@ TEST(Report, EmbedsTheLibraryTheScriptAndTheData) {
   const auto& bucket = data["fixture"].back()["outlines"]["bucket"];
   EXPECT_NEAR(bucket[0][2].get<double>(), plan.table.rows.back().tool.x, 1e-5);
   EXPECT_NEAR(bucket[1][2].get<double>(), plan.table.rows.back().tool.y, 1e-5);
-  EXPECT_TRUE(data["fixture_note"].is_null());
 }
 
 TEST(Report, WritePlanWritesTheReportWithThePresetsFixture) {
@@ -96,31 +95,11 @@ TEST(Report, WritePlanWritesTheReportWithThePresetsFixture) {
   EXPECT_EQ(data["fixture"].size(), static_cast<std::size_t>(exmo::report_fixture_instants));
 }
 
-TEST(Report, FindsTheMachineOnlyWhenItReproducesTheTable) {
-  exmo::Plan plan = exmo::plan(fig4());
-  ASSERT_TRUE(exmo::find_plan_machine(plan).has_value());
-
-  // Another preset's name: that machine's kinematics do not give this table's tool path.
-  plan.summary.machine = "generic 20 t excavator";
-  EXPECT_FALSE(exmo::find_plan_machine(plan).has_value());
-
-  plan.summary.machine = "no such machine";
-  EXPECT_FALSE(exmo::find_plan_machine(plan).has_value());
-  const auto file = std::filesystem::path(testing::TempDir()) / "report_no_machine.html";
-  exmo::write_report(plan, file);
-  const nlohmann::json data = data_of(read(file));
-  ASSERT_TRUE(data.is_object());
-  EXPECT_TRUE(data["machine"].is_null());
-  EXPECT_TRUE(data["fixture"].empty());
-  EXPECT_NE(data["fixture_note"].get<std::string>().find("'no such machine'"), std::string::npos);
-  EXPECT_EQ(data["tool_path"][0].size(), plan.table.rows.size());
-}
-
 TEST(Report, TextFromTheProgramCannotCloseTheDataScript) {
   exmo::Plan plan = exmo::plan(fig4());
   plan.summary.warnings.push_back("</script><script>alert(1)</script><!--");
   plan.summary.machine = "<b>machine</b>";
-  const std::string html = exmo::report_html(plan, nullptr);
+  const std::string html = exmo::report_html(plan);
   EXPECT_EQ(count(html, "</script>"), 3u);  // the data, uPlot and report.js
   EXPECT_EQ(html.find("<!--"), std::string::npos);
   EXPECT_NE(html.find("<title>exmo report: ptp2 on &lt;b&gt;machine&lt;/b&gt;</title>"),

@@ -73,6 +73,16 @@ struct WorkspaceSummary {
   double max_phi{0.0};
 };
 
+//! One configuration with everything a sampler needs, from a single solve.
+struct LinkageState {
+  Vec3 joints{Vec3::Zero()};             //!< rad
+  Vec3 lengths{Vec3::Zero()};            //!< m
+  ToolPose tool{};
+  Vec3 length_rates{Vec3::Zero()};       //!< dL_i/dθ_i, the diagonal of cylinder_jacobian
+  Vec3 length_curvatures{Vec3::Zero()};  //!< d²L_i/dθ_i², cylinder_second_derivatives
+  Mat3 tool_jacobian{Mat3::Zero()};      //!< d(x, y, φ)/dθ
+};
+
 class Kinematics {
  public:
   explicit Kinematics(Machine machine);
@@ -103,6 +113,11 @@ class Kinematics {
   //! The velocity-product part of the tool's acceleration, Σᵢⱼ ∂²(x, y, φ)/∂θᵢ∂θⱼ·θ̇ᵢθ̇ⱼ, so
   //! that (ẍ, ÿ, φ̈) = tool_jacobian·θ̈ + this. It is the links' centripetal terms.
   Vec3 tool_acceleration_bias(const Vec3& joints, const Vec3& joint_rates) const;
+
+  //! The whole state from cylinder lengths, or from joint angles, in one solve: the same values
+  //! as the separate calls, with the directions of the bodies computed once. No allocation.
+  KinematicsResult state_from_cylinders(const Vec3& lengths, LinkageState& state) const;
+  KinematicsResult state_from_joints(const Vec3& joints, LinkageState& state) const;
 
   //! Joint angle ranges implied by the cylinder strokes (each joint is monotonic in its length).
   const Vec3& min_joints() const { return min_joints_; }
@@ -141,10 +156,16 @@ class Kinematics {
   //! Cylinder lengths from the three joint directions, with the failure named by `joints`.
   KinematicsResult lengths_from_directions(const Vec3& joints, const Vec2& boom_direction,
                                            const Vec2& arm_direction,
-                                           const Vec2& bucket_direction, Vec3& lengths) const;
+                                           const Vec2& bucket_direction, Vec3& lengths,
+                                           Vec2& rod_eye, Vec2& link_pin) const;
   KinematicsResult check_length(Drive drive, double length) const;
   //! dL/dθ and d²L/dθ² of the bucket cylinder, by the four-bar's velocity and acceleration loops.
-  void bucket_rates(double bucket_angle, double& first, double& second) const;
+  void bucket_rates(const Vec2& rod_eye, const Vec2& link_pin, double& first,
+                    double& second) const;
+  //! The rates, curvatures, tool pose and Jacobian of a state whose joints and lengths are set.
+  void complete_state(const Vec2& boom_direction, const Vec2& arm_direction,
+                      const Vec2& bucket_direction, const Vec2& rod_eye, const Vec2& link_pin,
+                      LinkageState& state) const;
   //! IK for one elbow (+1 or −1), giving both the joints and the lengths.
   KinematicsResult solve_elbow(const ToolPose& pose, const Vec2& bucket_pin, double elbow_sign,
                                Vec3& joints, Vec3& lengths) const;

@@ -133,7 +133,13 @@ KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const 
 struct DrivePoint {
   PathPoint cylinders;
   PathPoint joints;
+  ToolPose tool{};                 //!< the tool's pose there
+  Vec3 tool_rate{Vec3::Zero()};    //!< d(x, y, φ)/ds
 };
+
+//! The same, filling a DrivePoint (tool pose and rate included) from one state solve.
+KinematicsResult drive_point_from_tool_motion(const Kinematics& kinematics,
+                                              const ToolMotion& motion, DrivePoint& point);
 
 //! Any path as the time parametrization and the sampler see it: cylinder lengths and joint
 //! angles with their derivatives along s ∈ [0, length()].

@@ -38,6 +38,7 @@ struct PlanSummary {
 struct Plan {
   SetPointTable table;
   PlanSummary summary;
+  Machine machine;  //!< the machine it was planned on (for drawing it)
 };
 
 //! A program that cannot be planned: which input, and which limit it broke.
@@ -70,7 +71,7 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
 //! `summary.json` text.
 std::string summary_json(const PlanSummary& summary);
 
-//! Writes DIR/setpoints.csv and DIR/summary.json, creating DIR.
+//! Writes DIR/setpoints.csv, DIR/summary.json and DIR/report.html, creating DIR.
 void write_plan(const Plan& plan, const std::filesystem::path& directory);
 
 }  // namespace exmo

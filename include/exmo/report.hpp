@@ -7,7 +7,6 @@
 #pragma once
 
 #include <filesystem>
-#include <optional>
 #include <string>
 
 #include "exmo/machine.hpp"
@@ -20,22 +19,13 @@ namespace exmo {
 constexpr int report_fixture_instants{6};
 
 //! The data the page plots, as JSON: the summary, the machine, the sampled series and the
-//! fixture's outlines. Without a machine the fixture is left out and `fixture_note` says why.
-std::string report_data_json(const Plan& plan, const Machine* machine);
+//! fixture's outlines.
+std::string report_data_json(const Plan& plan);
 
 //! The whole report.html text.
-std::string report_html(const Plan& plan, const Machine* machine);
+std::string report_html(const Plan& plan);
 
-//! Writes the report of a plan on `machine` to `file`. Throws std::runtime_error if it cannot.
-void write_report(const Plan& plan, const Machine& machine, const std::filesystem::path& file);
-
-//! Writes the report with the machine found from the plan itself: the preset (or machine file)
-//! that `summary.machine` names, or the preset whose `name` it is, provided that machine's
-//! kinematics reproduce the table's tool poses. When none does, the report shows the tool path
-//! without the fixture and says so.
+//! Writes the report of a plan to `file`. Throws std::runtime_error if it cannot.
 void write_report(const Plan& plan, const std::filesystem::path& file);
-
-//! The machine `write_report(plan, file)` draws: see there. Empty when there is none.
-std::optional<Machine> find_plan_machine(const Plan& plan);
 
 }  // namespace exmo

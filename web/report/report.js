@@ -41,7 +41,7 @@
     const pumpLimit = limits.pump_flow > 0 ? ' of ' + fixed(limits.pump_flow * 60e3, 1) : ' (no limit)';
     const rows = [
       ['Method', summary.method],
-      ['Machine', summary.machine + (data.machine && data.machine.source ? ' (' + data.machine.source + ')' : '')],
+      ['Machine', summary.machine + (data.machine.source ? ' (' + data.machine.source + ')' : '')],
       ['Timing', summary.timing + (summary.dilation > 1 ? ', slowed ×' + fixed(summary.dilation, 4) : '')],
       ['Path', summary.space + ' space, ' + summary.interpolation + ', ' + summary.nodal_points + ' nodal points'],
       ['Duration', fixed(summary.duration, 3) + ' s, ' + summary.samples + ' set points every ' +
@@ -105,10 +105,9 @@
   function cylinderCharts() {
     const grid = section('Set points: cylinder lengths (the paper’s Fig. 2)');
     for (const drive of DRIVES) {
-      const stroke = data.machine
-        ? 'stroke ' + fixed(data.machine.min_lengths[drive], 3) + '–' + fixed(data.machine.max_lengths[drive], 3) + ' m'
-        : '';
-      addChart(grid, stroke ? drive + ' cylinder, pin to pin; ' + stroke : '',
+      const stroke = 'stroke ' + fixed(data.machine.min_lengths[drive], 3) + '–' +
+        fixed(data.machine.max_lengths[drive], 3) + ' m';
+      addChart(grid, drive + ' cylinder, pin to pin; ' + stroke,
         timeOptions(drive + ' cylinder length', 'L, m',
           [{ label: drive, stroke: DRIVE_COLORS[drive] }], 3),
         [series.t, series.cylinders[drive]]);
@@ -156,10 +155,11 @@
     const fixture = data.fixture;
     const machine = data.machine;
     const polylines = [data.tool_path];
-    if (machine) polylines.push(machine.base);
+    polylines.push(machine.base);
     for (const instant of fixture) polylines.push(...Object.values(instant.outlines));
     const e = extentOf(polylines);
-    if (machine) { e.y0 = Math.min(e.y0, machine.ground_y); e.y1 = Math.max(e.y1, machine.ground_y); }
+    e.y0 = Math.min(e.y0, machine.ground_y);
+    e.y1 = Math.max(e.y1, machine.ground_y);
     const margin = 0.06 * Math.max(e.x1 - e.x0, e.y1 - e.y0, 0.1);
     e.x0 -= margin; e.x1 += margin; e.y0 -= margin; e.y1 += margin;
 
@@ -169,10 +169,8 @@
       lines.push(Object.assign({ width: 1.5, points: { show: false } }, line));
       plotData.push(polyline);
     }
-    if (machine) {
-      add({ label: 'ground', stroke: '#8b5a2b', width: 2 }, [[e.x0, e.x1], [machine.ground_y, machine.ground_y]]);
-      add({ label: 'base', stroke: '#444', width: 2 }, machine.base);
-    }
+    add({ label: 'ground', stroke: '#8b5a2b', width: 2 }, [[e.x0, e.x1], [machine.ground_y, machine.ground_y]]);
+    add({ label: 'base', stroke: '#444', width: 2 }, machine.base);
     const parts = {
       boom: { stroke: [70, 80, 90], width: 2.5 },
       arm: { stroke: [70, 80, 90], width: 2.5 },
@@ -227,9 +225,7 @@
     }
     const heightOf = (width) => Math.round(Math.min(760, Math.max(320, (width - 80) * (e.y1 - e.y0) / (e.x1 - e.x0) + 60)));
     const times = fixture.map((instant) => instant.t.toFixed(2)).join(', ');
-    const caption = data.fixture_note
-      ? data.fixture_note
-      : 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
+    const caption = 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
         ' s, lighter when earlier: boom, arm and bucket in grey, the three cylinders in orange, the ' +
         'bucket linkage (rocker and link) in purple, the base in dark grey, the ground in brown. Equal scales on both axes.';
     const plot = addChart(grid, caption, (width, height) => ({
@@ -248,7 +244,6 @@
     }), plotData, heightOf);
     // The plot box is known once the chart is laid out: range the scales again against it.
     plot.setData(plot.data);
-    if (data.fixture_note) plot.root.parentElement.querySelector('figcaption').classList.add('note');
   }
 
   function resize() {
