@@ -1,0 +1,77 @@
+// Teach-in (the paper's 4.2, Fig. 5–6): a work cycle recorded under manual control, one row of
+// positions per sampling instant, reproduced as the set points. The table may be reduced, to
+// every N-th sample or to the nodal points a tolerance needs, and reproduced between the kept
+// samples by PTP2's cubic of eq. (1)–(3) with time as its parameter; `close_cycle` adds the
+// supplementary set points from the last back to the first position.
+#pragma once
+
+#include <iosfwd>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "exmo/plan.hpp"
+
+namespace exmo {
+
+//! A recorded table as read from its CSV.
+struct Recording {
+  std::vector<double> times;    //!< s, uniform at the sample time
+  std::vector<Vec3> positions;  //!< m (cylinders) or rad (joints), one per row
+};
+
+//! Reads a teach-in CSV: a header naming the columns `t,boom,arm,bucket` (in SI: s, and m or
+//! rad; further columns are ignored, so exmo's own setpoints.csv can be replayed), then one row
+//! per sample. Time must increase uniformly at `sample_time` (each t within 1e-6 s of
+//! t₀ + k·sample_time) and every position must lie inside the strokes. Throws ProgramError
+//! naming `origin`, the line (the header is line 1) and the column: "taught.csv:14: bucket:
+//! 1.300000 m is outside its stroke [0.840000, 1.260000] m".
+Recording read_recording_csv(std::istream& in, const std::string& origin, Space space,
+                             double sample_time, const Kinematics& kinematics);
+
+//! s; how far a recorded time may lie from its sampling instant.
+constexpr double recording_time_tolerance{1e-6};
+
+//! A recording reduced to nodal points and reproduced between them.
+struct TeachInReproduction {
+  std::vector<int> kept;                  //!< indices of the recorded samples kept as nodal points
+  std::vector<Vec3> derivatives;          //!< dq/dt at the kept samples, as the cubics use them
+  std::vector<Vec3> positions;            //!< the reproduction at every recorded sampling instant
+  Vec3 cylinder_deviation{Vec3::Zero()};  //!< m, largest |reproduced − recorded| per cylinder
+  double tool_deviation{0.0};  //!< m, largest distance of the reproduced tip from the recorded
+};
+
+//! Reduces the program's recording (decimate or tolerance) and reproduces it at the recorded
+//! sampling instants: between kept samples j and j+1 each coordinate is the cubic of eq. (3)
+//! with l running over the segment's duration, so the recorded timing is kept. The node
+//! derivatives are the recording's (five-point differences, exact for a cubic), limited so that
+//! no reproduced sample leaves the range the recording spans between the two nodes. With N = 1
+//! every sample is a node and the reproduction is the recording. Throws PlanError.
+TeachInReproduction reproduce_teach_in(const Program& program);
+
+//! Plans a teach-in program: the reproduced recording as set points, t = 0 at the first row,
+//! then with close_cycle a straight segment in the program's space from the last back to the
+//! first position, starting at rest one period after the recording and timed by the trapezoid
+//! law within the limits. The row's `s` is the time within the recording, then the recording's
+//! duration plus the closing segment's parameter (0…1). Validates the whole table and throws
+//! PlanError naming the sample and the limit; never returns a table that breaks a limit. The
+//! summary's warnings give the kept samples and the largest deviations from the recording.
+Plan plan_teach_in(const Program& program);
+
+//! One line of the decimation study.
+struct DecimationResult {
+  int decimate{1};      //!< N
+  int kept_samples{0};  //!< nodal points kept (every N-th and the last)
+  int recorded_samples{0};
+  Vec3 cylinder_deviation{Vec3::Zero()};  //!< m, per cylinder
+  double tool_deviation{0.0};             //!< m, tool tip
+  bool valid{false};                      //!< the planned table passed the validator
+  std::string error;                      //!< why not, when not
+};
+
+//! The paper's claim of 4.2 measured: the program's recording reproduced at each decimation
+//! factor (its tolerance and close_cycle ignored), with the table size and the deviations.
+std::vector<DecimationResult> decimation_study(const Program& program,
+                                               std::span<const int> factors);
+
+}  // namespace exmo

@@ -1,0 +1,719 @@
+#include "exmo/methods/teach_in.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <istream>
+#include <limits>
+#include <optional>
+#include <string_view>
+
+#include "methods/readers.hpp"
+
+namespace exmo {
+namespace {
+
+//! The columns a recording must have, in the order of its triples (time first).
+constexpr std::array<std::string_view, 4> recording_columns{"t", "boom", "arm", "bucket"};
+
+//! m or rad; rounding allowance when a reproduced sample is compared with the recorded range.
+constexpr double range_slack{1e-9};
+//! m or rad; a last position this close to the first needs no closing segment.
+constexpr double closed_cycle_gap{1e-9};
+//! Passes of derivative limiting before the remaining offenders are set to zero.
+constexpr int limiting_passes{100};
+
+std::string_view trim(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t\r");
+  if (first == std::string_view::npos) return {};
+  const auto last = text.find_last_not_of(" \t\r");
+  return text.substr(first, last - first + 1);
+}
+
+std::vector<std::string_view> split_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    fields.push_back(
+        trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+    if (comma == std::string_view::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+std::optional<double> parse_number(std::string_view field) {
+  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  double value = 0.0;
+  const char* end = field.data() + field.size();
+  const auto [stop, error] = std::from_chars(field.data(), end, value);
+  if (field.empty() || error != std::errc() || stop != end || !std::isfinite(value)) {
+    return std::nullopt;
+  }
+  return value;
+}
+
+//! Why a recorded position cannot be reached: the column at fault and the message.
+std::pair<std::string, std::string> stroke_failure(const KinematicsResult& result, Space space,
+                                                   const Vec3& position) {
+  const std::string column(name(result.drive));
+  if (result.status != KinematicsStatus::CylinderOutOfRange) return {column, describe(result)};
+  const std::string stroke =
+      fmt::format("outside its stroke [{:.6f}, {:.6f}] m", result.low, result.high);
+  if (space == Space::Joints) {
+    return {column, fmt::format("{:.6f} rad needs a cylinder length of {:.6f} m, {}",
+                                position[index(result.drive)], result.value, stroke)};
+  }
+  return {column, fmt::format("{:.6f} m is {}", result.value, stroke)};
+}
+
+//! The recorded positions as cylinder lengths, and their joint angles.
+struct RecordedDrives {
+  std::vector<Vec3> cylinders;  //!< m
+  std::vector<Vec3> joints;     //!< rad
+};
+
+RecordedDrives drives_of(const Kinematics& kinematics, Space space,
+                         const std::vector<Vec3>& positions) {
+  RecordedDrives drives;
+  drives.cylinders.resize(positions.size());
+  drives.joints.resize(positions.size());
+  for (std::size_t k = 0; k < positions.size(); ++k) {
+    const KinematicsResult result =
+        space == Space::Cylinders
+            ? kinematics.joints_from_cylinders(positions[k], drives.joints[k])
+            : kinematics.cylinders_from_joints(positions[k], drives.cylinders[k]);
+    if (!result.ok()) {
+      const auto [column, message] = stroke_failure(result, space, positions[k]);
+      throw PlanError(fmt::format("recorded sample {}: {}: {}", k, column, message));
+    }
+    if (space == Space::Cylinders)
+      drives.cylinders[k] = positions[k];
+    else
+      drives.joints[k] = positions[k];
+  }
+  return drives;
+}
+
+//! dq/dt at every sample of a uniformly sampled recording: five-point differences (central
+//! inside, one-sided at the ends), exact for polynomials up to degree four; fewer points for a
+//! recording of fewer than five samples.
+std::vector<Vec3> estimate_derivatives(const std::vector<Vec3>& q, double h) {
+  const std::size_t n = q.size();
+  std::vector<Vec3> d(n, Vec3::Zero());
+  if (n < 2) return d;
+  if (n == 2) {
+    d[0] = d[1] = (q[1] - q[0]) / h;
+    return d;
+  }
+  if (n < 5) {
+    d[0] = (-3.0 * q[0] + 4.0 * q[1] - q[2]) / (2.0 * h);
+    for (std::size_t k = 1; k + 1 < n; ++k) d[k] = (q[k + 1] - q[k - 1]) / (2.0 * h);
+    d[n - 1] = (3.0 * q[n - 1] - 4.0 * q[n - 2] + q[n - 3]) / (2.0 * h);
+    return d;
+  }
+  const double w = 12.0 * h;
+  d[0] = (-25.0 * q[0] + 48.0 * q[1] - 36.0 * q[2] + 16.0 * q[3] - 3.0 * q[4]) / w;
+  d[1] = (-3.0 * q[0] - 10.0 * q[1] + 18.0 * q[2] - 6.0 * q[3] + q[4]) / w;
+  for (std::size_t k = 2; k + 2 < n; ++k) {
+    d[k] = (q[k - 2] - 8.0 * q[k - 1] + 8.0 * q[k + 1] - q[k + 2]) / w;
+  }
+  d[n - 2] = (3.0 * q[n - 1] + 10.0 * q[n - 2] - 18.0 * q[n - 3] + 6.0 * q[n - 4] - q[n - 5]) / w;
+  d[n - 1] =
+      (25.0 * q[n - 1] - 48.0 * q[n - 2] + 36.0 * q[n - 3] - 16.0 * q[n - 4] + 3.0 * q[n - 5]) / w;
+  return d;
+}
+
+double cubic_value(const CubicCoefficients& c, double l) {
+  return c.a0 + l * (c.a1 + l * (c.a2 + l * c.a3));
+}
+
+//! Eq. (3) for coordinate i between recorded samples a and b, l running over their duration.
+CubicCoefficients segment_cubic(const std::vector<Vec3>& q, int a, int b, double da, double db,
+                                int i, double ts) {
+  return cubic_coefficients(q[a][i], q[b][i], da, db, (b - a) * ts);
+}
+
+//! Whether the cubic of coordinate i keeps every sample between a and b inside the range the
+//! recording spans there: the "no overshoot" of the node derivatives.
+bool stays_in_range(const std::vector<Vec3>& q, int a, int b, double da, double db, int i,
+                    double ts) {
+  double low = q[a][i], high = q[a][i];
+  for (int k = a + 1; k <= b; ++k) {
+    low = std::min(low, q[k][i]);
+    high = std::max(high, q[k][i]);
+  }
+  const CubicCoefficients cubic = segment_cubic(q, a, b, da, db, i, ts);
+  for (int k = a + 1; k < b; ++k) {
+    const double value = cubic_value(cubic, (k - a) * ts);
+    if (value < low - range_slack || value > high + range_slack) return false;
+  }
+  return true;
+}
+
+//! The largest common factor c ∈ [0, 1] of both node derivatives that keeps the segment in its
+//! range. c = 0 always does: the cubic then runs monotonically from one node to the other.
+double limit_factor(const std::vector<Vec3>& q, int a, int b, double da, double db, int i,
+                    double ts) {
+  if (stays_in_range(q, a, b, da, db, i, ts)) return 1.0;
+  double good = 0.0, bad = 1.0;
+  for (int iteration = 0; iteration < 30; ++iteration) {
+    const double middle = 0.5 * (good + bad);
+    (stays_in_range(q, a, b, middle * da, middle * db, i, ts) ? good : bad) = middle;
+  }
+  return good;
+}
+
+//! The node derivatives for the kept samples: the recording's estimates, shrunk segment by
+//! segment until no segment overshoots (a node shared by two segments takes the smaller).
+std::vector<Vec3> limited_derivatives(const std::vector<Vec3>& q, const std::vector<int>& kept,
+                                      const std::vector<Vec3>& estimates, double ts) {
+  std::vector<Vec3> d(kept.size());
+  for (std::size_t j = 0; j < kept.size(); ++j) d[j] = estimates[kept[j]];
+  for (int pass = 0;; ++pass) {
+    bool changed = false;
+    for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+      for (int i = 0; i < 3; ++i) {
+        if (stays_in_range(q, kept[j], kept[j + 1], d[j][i], d[j + 1][i], i, ts)) continue;
+        const double factor = pass < limiting_passes ? limit_factor(q, kept[j], kept[j + 1],
+                                                                    d[j][i], d[j + 1][i], i, ts)
+                                                     : 0.0;
+        d[j][i] *= factor;
+        d[j + 1][i] *= factor;
+        changed = true;
+      }
+    }
+    if (!changed) return d;
+  }
+}
+
+//! The reproduction as a path with s = t (s): between kept samples the cubics of eq. (3), with
+//! l = t − t_j over the segment's duration. At a node it is the recorded position exactly.
+class TeachInPath final : public DrivePath {
+ public:
+  TeachInPath(const Kinematics& kinematics, Space space, const std::vector<Vec3>& q,
+              const std::vector<int>& kept, const std::vector<Vec3>& derivatives, double ts)
+      : kinematics_(kinematics), space_(space) {
+    for (std::size_t j = 0; j < kept.size(); ++j) {
+      node_times_.push_back(kept[j] * ts);
+      nodes_.push_back(q[kept[j]]);
+    }
+    derivatives_ = derivatives;
+    for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+      std::array<CubicCoefficients, 3> segment;
+      for (int i = 0; i < 3; ++i) {
+        segment[i] =
+            segment_cubic(q, kept[j], kept[j + 1], derivatives[j][i], derivatives[j + 1][i], i, ts);
+      }
+      cubics_.push_back(segment);
+    }
+  }
+
+  double length() const override { return node_times_.back(); }
+  std::vector<double> stops() const override { return {}; }
+  Space space() const override { return space_; }
+
+  //! q(t) and its derivatives in the program's space.
+  PathPoint at(double s) const {
+    const auto after = std::upper_bound(node_times_.begin(), node_times_.end(), s);
+    const int node = static_cast<int>(after - node_times_.begin()) - 1;
+    const int last_segment = static_cast<int>(cubics_.size()) - 1;
+    const int segment = std::clamp(node, 0, last_segment);
+    const double l = std::max(0.0, s - node_times_[segment]);
+    PathPoint point;
+    for (int i = 0; i < 3; ++i) {
+      const CubicCoefficients& c = cubics_[segment][i];
+      point.q[i] = cubic_value(c, l);
+      point.dq[i] = c.a1 + l * (2.0 * c.a2 + 3.0 * l * c.a3);
+      point.ddq[i] = 2.0 * c.a2 + 6.0 * l * c.a3;
+    }
+    if (node >= static_cast<int>(nodes_.size()) - 1) {  // at the last node: exactly recorded
+      point.q = nodes_.back();
+      point.dq = derivatives_.back();
+    } else if (node >= 0 && s == node_times_[node]) {
+      point.q = nodes_[node];
+      point.dq = derivatives_[node];
+    }
+    return point;
+  }
+
+  KinematicsResult evaluate(double s, DrivePoint& point) const override {
+    if (space_ == Space::Cylinders) {
+      point.cylinders = at(s);
+      return joints_from_cylinder_point(kinematics_, point.cylinders, point.joints);
+    }
+    point.joints = at(s);
+    return cylinders_from_joint_point(kinematics_, point.joints, point.cylinders);
+  }
+
+ private:
+  const Kinematics& kinematics_;
+  Space space_;
+  std::vector<double> node_times_;  //!< s
+  std::vector<Vec3> nodes_;
+  std::vector<Vec3> derivatives_;                         //!< dq/dt at the nodes
+  std::vector<std::array<CubicCoefficients, 3>> cubics_;  //!< per segment and coordinate
+};
+
+//! The reproduction in the program's space at every recorded sample, straight from the cubics.
+std::vector<Vec3> reproduce_samples(const std::vector<Vec3>& q, const std::vector<int>& kept,
+                                    const std::vector<Vec3>& derivatives, double ts) {
+  std::vector<Vec3> out(q.size());
+  for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+    const int a = kept[j], b = kept[j + 1];
+    for (int i = 0; i < 3; ++i) {
+      const CubicCoefficients c =
+          segment_cubic(q, a, b, derivatives[j][i], derivatives[j + 1][i], i, ts);
+      for (int k = a + 1; k < b; ++k) out[k][i] = cubic_value(c, (k - a) * ts);
+    }
+    out[a] = q[a];
+    out[b] = q[b];
+  }
+  return out;
+}
+
+//! Cylinder lengths of a reproduced sample (it is in the program's space). False outside.
+bool cylinders_of(const Kinematics& kinematics, Space space, const Vec3& position, Vec3& lengths) {
+  if (space == Space::Cylinders) {
+    lengths = position;
+    return true;
+  }
+  return kinematics.cylinders_from_joints(position, lengths).ok();
+}
+
+//! The largest cylinder deviation from the recording over samples a…b of one segment reproduced
+//! on its own (its derivatives limited for it alone); infinite where it leaves the strokes.
+double segment_deviation(const Kinematics& kinematics, Space space, const std::vector<Vec3>& q,
+                         const RecordedDrives& recorded, const std::vector<Vec3>& estimates, int a,
+                         int b, double ts) {
+  std::array<CubicCoefficients, 3> cubics;
+  for (int i = 0; i < 3; ++i) {
+    const double da = estimates[a][i], db = estimates[b][i];
+    const double factor = limit_factor(q, a, b, da, db, i, ts);
+    cubics[i] = segment_cubic(q, a, b, factor * da, factor * db, i, ts);
+  }
+  double deviation = 0.0;
+  for (int k = a + 1; k < b; ++k) {
+    Vec3 position, lengths;
+    for (int i = 0; i < 3; ++i) position[i] = cubic_value(cubics[i], (k - a) * ts);
+    if (!cylinders_of(kinematics, space, position, lengths)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    deviation = std::max(deviation, (lengths - recorded.cylinders[k]).cwiseAbs().maxCoeff());
+  }
+  return deviation;
+}
+
+//! Largest cylinder deviation per segment of a whole reproduction.
+std::vector<double> segment_deviations(const Kinematics& kinematics, Space space,
+                                       const std::vector<int>& kept,
+                                       const std::vector<Vec3>& reproduced,
+                                       const RecordedDrives& recorded) {
+  std::vector<double> deviations(kept.size() - 1, 0.0);
+  for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+    for (int k = kept[j] + 1; k < kept[j + 1]; ++k) {
+      Vec3 lengths;
+      const double deviation = cylinders_of(kinematics, space, reproduced[k], lengths)
+                                   ? (lengths - recorded.cylinders[k]).cwiseAbs().maxCoeff()
+                                   : std::numeric_limits<double>::infinity();
+      deviations[j] = std::max(deviations[j], deviation);
+    }
+  }
+  return deviations;
+}
+
+//! Every N-th sample and the last.
+std::vector<int> decimated_nodes(int samples, int decimate) {
+  std::vector<int> kept;
+  for (int k = 0; k < samples - 1; k += decimate) kept.push_back(k);
+  kept.push_back(samples - 1);
+  return kept;
+}
+
+//! The nodal points a tolerance needs: greedily, each segment as long as it stays under the
+//! tolerance on its own; then, with the derivatives limited over the whole reproduction, any
+//! segment still at or over it is split at its middle sample until none is.
+std::vector<int> tolerance_nodes(const Kinematics& kinematics, Space space,
+                                 const std::vector<Vec3>& q, const RecordedDrives& recorded,
+                                 const std::vector<Vec3>& estimates, double ts, double tolerance) {
+  const int n = static_cast<int>(q.size());
+  std::vector<int> kept{0};
+  for (int a = 0; a < n - 1;) {
+    int b = a + 1;
+    while (b + 1 < n &&
+           segment_deviation(kinematics, space, q, recorded, estimates, a, b + 1, ts) < tolerance) {
+      ++b;
+    }
+    kept.push_back(b);
+    a = b;
+  }
+  while (true) {
+    const std::vector<Vec3> derivatives = limited_derivatives(q, kept, estimates, ts);
+    const std::vector<double> deviations = segment_deviations(
+        kinematics, space, kept, reproduce_samples(q, kept, derivatives, ts), recorded);
+    std::vector<int> refined;
+    for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+      refined.push_back(kept[j]);
+      if (deviations[j] >= tolerance) refined.push_back((kept[j] + kept[j + 1]) / 2);
+    }
+    refined.push_back(kept.back());
+    if (refined.size() == kept.size()) return kept;
+    kept = std::move(refined);
+  }
+}
+
+void check_recording(const Program& program) {
+  const TeachInProgram& teach_in = program.teach_in;
+  const std::size_t n = teach_in.positions.size();
+  if (teach_in.times.size() != n) {
+    throw PlanError(fmt::format("teach-in: {} recorded times for {} recorded positions",
+                                teach_in.times.size(), n));
+  }
+  if (n < 2)
+    throw PlanError(fmt::format("teach-in: a recording needs at least 2 samples, got {}", n));
+  if (teach_in.decimate < 1) {
+    throw PlanError(
+        fmt::format("teach-in: decimate must be at least 1, got {}", teach_in.decimate));
+  }
+  if (teach_in.tolerance && !(*teach_in.tolerance > 0.0)) {
+    throw PlanError(
+        fmt::format("teach-in: tolerance must be positive, got {} m", *teach_in.tolerance));
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const double expected = teach_in.times[0] + k * program.sample_time;
+    if (!(std::abs(teach_in.times[k] - expected) <= recording_time_tolerance)) {
+      throw PlanError(fmt::format(
+          "teach-in: recorded sample {} at t = {:.6f} s is off the sampling grid of {} s "
+          "(expected {:.6f} s)",
+          k, teach_in.times[k], program.sample_time, expected));
+    }
+    if (!teach_in.positions[k].allFinite()) {
+      throw PlanError(fmt::format("teach-in: recorded sample {} is not finite", k));
+    }
+  }
+}
+
+//! A reproduction and what it was made from.
+struct Reproduced {
+  TeachInReproduction result;
+  RecordedDrives recorded;
+};
+
+Reproduced reproduce(const Program& program, const Kinematics& kinematics) {
+  check_recording(program);
+  const TeachInProgram& teach_in = program.teach_in;
+  const std::vector<Vec3>& q = teach_in.positions;
+  const double ts = program.sample_time;
+  const int n = static_cast<int>(q.size());
+  Reproduced out;
+  out.recorded = drives_of(kinematics, teach_in.space, q);
+  const std::vector<Vec3> estimates = estimate_derivatives(q, ts);
+  TeachInReproduction& result = out.result;
+  result.kept = teach_in.tolerance ? tolerance_nodes(kinematics, teach_in.space, q, out.recorded,
+                                                     estimates, ts, *teach_in.tolerance)
+                                   : decimated_nodes(n, teach_in.decimate);
+  result.derivatives = limited_derivatives(q, result.kept, estimates, ts);
+  result.positions = reproduce_samples(q, result.kept, result.derivatives, ts);
+  for (int k = 0; k < n; ++k) {
+    Vec3 lengths, joints;
+    const KinematicsResult status =
+        teach_in.space == Space::Cylinders
+            ? kinematics.joints_from_cylinders(result.positions[k], joints)
+            : kinematics.cylinders_from_joints(result.positions[k], lengths);
+    if (!status.ok()) {
+      throw PlanError(fmt::format(
+          "teach-in: the reproduction leaves the workspace at sample {}: {}", k, describe(status)));
+    }
+    if (teach_in.space == Space::Cylinders)
+      lengths = result.positions[k];
+    else
+      joints = result.positions[k];
+    result.cylinder_deviation =
+        result.cylinder_deviation.cwiseMax((lengths - out.recorded.cylinders[k]).cwiseAbs());
+    const ToolPose tip = kinematics.tool_from_joints(joints);
+    const ToolPose recorded_tip = kinematics.tool_from_joints(out.recorded.joints[k]);
+    result.tool_deviation =
+        std::max(result.tool_deviation, std::hypot(tip.x - recorded_tip.x, tip.y - recorded_tip.y));
+  }
+  return out;
+}
+
+std::string csv_name(const Program& program) {
+  return program.teach_in.recording.empty() ? std::string("the recording")
+                                            : program.teach_in.recording.string();
+}
+
+}  // namespace
+
+Recording read_recording_csv(std::istream& in, const std::string& origin, Space space,
+                             double sample_time, const Kinematics& kinematics) {
+  const auto fail = [&](int line, std::string_view column, const std::string& message) {
+    throw ProgramError(column.empty()
+                           ? fmt::format("{}:{}: {}", origin, line, message)
+                           : fmt::format("{}:{}: {}: {}", origin, line, column, message));
+  };
+  std::string text;
+  int line = 0;
+  std::array<std::size_t, 4> position{};  // the field index of each required column
+  std::size_t header_fields = 0;
+  bool header = false;
+  Recording recording;
+  while (std::getline(in, text)) {
+    ++line;
+    if (trim(text).empty()) continue;
+    const std::vector<std::string_view> fields = split_fields(text);
+    if (!header) {
+      header = true;
+      header_fields = fields.size();
+      for (std::size_t c = 0; c < recording_columns.size(); ++c) {
+        const auto found = std::find(fields.begin(), fields.end(), recording_columns[c]);
+        if (found == fields.end()) {
+          fail(line, recording_columns[c],
+               "missing column (the header must name t, boom, arm and bucket)");
+        }
+        if (std::find(found + 1, fields.end(), recording_columns[c]) != fields.end()) {
+          fail(line, recording_columns[c], "the column is named twice in the header");
+        }
+        position[c] = static_cast<std::size_t>(found - fields.begin());
+      }
+      continue;
+    }
+    if (fields.size() > header_fields) {
+      fail(line, fmt::format("column {}", header_fields + 1),
+           fmt::format("the row has {} fields, the header {}", fields.size(), header_fields));
+    }
+    std::array<double, 4> values{};
+    for (std::size_t c = 0; c < recording_columns.size(); ++c) {
+      if (position[c] >= fields.size()) {
+        fail(line, recording_columns[c],
+             fmt::format("missing value (the row has {} fields, the header {})", fields.size(),
+                         header_fields));
+      }
+      const std::string_view field = fields[position[c]];
+      const std::optional<double> value = parse_number(field);
+      if (!value)
+        fail(line, recording_columns[c], fmt::format("'{}' is not a finite number", field));
+      values[c] = *value;
+    }
+    const double t = values[0];
+    const std::size_t k = recording.times.size();
+    if (k > 0) {
+      const double previous = recording.times.back();
+      if (!(t > previous)) {
+        fail(line, "t",
+             fmt::format("{:.6f} s is not after the previous row's {:.6f} s: the rows must be "
+                         "sorted by time",
+                         t, previous));
+      }
+      const double expected = recording.times.front() + k * sample_time;
+      if (!(std::abs(t - expected) <= recording_time_tolerance)) {
+        fail(line, "t",
+             fmt::format("{:.6f} s is off the uniform sampling: expected {:.6f} s (the first "
+                         "row's time + {} × the sample time {} s, within {} s)",
+                         t, expected, k, sample_time, recording_time_tolerance));
+      }
+    }
+    const Vec3 point(values[1], values[2], values[3]);
+    Vec3 other;
+    const KinematicsResult result = space == Space::Cylinders
+                                        ? kinematics.joints_from_cylinders(point, other)
+                                        : kinematics.cylinders_from_joints(point, other);
+    if (!result.ok()) {
+      const auto [column, message] = stroke_failure(result, space, point);
+      fail(line, column, message);
+    }
+    recording.times.push_back(t);
+    recording.positions.push_back(point);
+  }
+  if (!header)
+    fail(std::max(line, 1), "", "the recording is empty (expected a header t,boom,arm,bucket)");
+  if (recording.times.size() < 2) {
+    fail(line, "",
+         fmt::format("a recording needs at least 2 rows of samples, got {}",
+                     recording.times.size()));
+  }
+  return recording;
+}
+
+TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
+                             const Kinematics& kinematics,
+                             const std::filesystem::path& base_directory) {
+  reader.expect_keys(root, "", {"machine", "method", "recording"},
+                     {"sample_time", "limits", "space", "decimate", "tolerance", "close_cycle"});
+  TeachInProgram teach_in;
+  const std::string space = root["space"] ? reader.string(root["space"], "space") : "cylinders";
+  if (space == "joints") {
+    teach_in.space = Space::Joints;
+  } else if (space != "cylinders") {
+    reader.fail(root["space"], "space",
+                fmt::format("expected cylinders or joints, got '{}'", space));
+  }
+  if (root["decimate"]) teach_in.decimate = reader.positive_integer(root["decimate"], "decimate");
+  if (root["tolerance"]) {
+    if (root["decimate"]) {
+      reader.fail(root["tolerance"], "tolerance",
+                  "give decimate (every N-th sample) or tolerance (the nodes a deviation needs), "
+                  "not both");
+    }
+    teach_in.tolerance = reader.positive(root["tolerance"], "tolerance", Dimension::Length);
+  }
+  if (const YAML::Node node = root["close_cycle"]) {
+    bool value = false;
+    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
+      reader.fail(node, "close_cycle", "expected true or false");
+    }
+    teach_in.close_cycle = value;
+  }
+  const double sample_time =
+      root["sample_time"] ? reader.positive(root["sample_time"], "sample_time", Dimension::Time)
+                          : Program{}.sample_time;
+  const YAML::Node recording = root["recording"];
+  teach_in.recording = base_directory / reader.string(recording, "recording");
+  std::ifstream in(teach_in.recording);
+  if (!in) {
+    reader.fail(recording, "recording", fmt::format("cannot open {}", teach_in.recording.string()));
+  }
+  try {
+    Recording table = read_recording_csv(in, teach_in.recording.string(), teach_in.space,
+                                         sample_time, kinematics);
+    teach_in.times = std::move(table.times);
+    teach_in.positions = std::move(table.positions);
+  } catch (const ProgramError& error) {
+    reader.fail(recording, "recording", error.what());
+  }
+  return teach_in;
+}
+
+TeachInReproduction reproduce_teach_in(const Program& program) {
+  const Kinematics kinematics(program.machine);
+  return reproduce(program, kinematics).result;
+}
+
+Plan plan_teach_in(const Program& program) {
+  const TeachInProgram& teach_in = program.teach_in;
+  const Kinematics kinematics(program.machine);
+  const CylinderLimits limits = limits_of(program);
+  const double ts = program.sample_time;
+  const Reproduced reproduced = reproduce(program, kinematics);
+  const TeachInReproduction& result = reproduced.result;
+  const int n = static_cast<int>(teach_in.positions.size());
+
+  Plan plan;
+  PlanSummary& summary = plan.summary;
+  summary.method = "teach_in";
+  summary.machine = program.machine.name;
+  summary.timing = "recorded";
+  summary.space = teach_in.space;
+  summary.interpolation = Interpolation::Cubic;
+  summary.nodal_points = static_cast<int>(result.kept.size());
+  summary.sample_time = ts;
+  summary.limits = limits;
+
+  int closing_rows = 0;
+  try {
+    const TeachInPath path(kinematics, teach_in.space, teach_in.positions, result.kept,
+                           result.derivatives, ts);
+    std::vector<TimeLaw::Sample> states(n);
+    for (int k = 0; k < n; ++k) states[k] = {k * ts, 1.0, 0.0};
+    plan.table = sample_table(kinematics, path, states, ts);
+    const Vec3& last = teach_in.positions.back();
+    const Vec3& first = teach_in.positions.front();
+    if (teach_in.close_cycle && (last - first).cwiseAbs().maxCoeff() <= closed_cycle_gap) {
+      summary.warnings.push_back(
+          "close_cycle: the recording already ends at its first position; nothing was added");
+    } else if (teach_in.close_cycle) {
+      const ConfigurationDrivePath closing(kinematics, ConfigurationPath::linear({last, first}),
+                                           teach_in.space);
+      const TimeLaw law = trapezoid_law(closing, limits, std::nullopt, 0.25);
+      const SetPointTable supplement = sample_table(kinematics, closing, law, ts);
+      const double recorded_duration = plan.table.duration();
+      for (SetPoint row : supplement.rows) {
+        row.t = (n + closing_rows) * ts;
+        row.s += recorded_duration;
+        plan.table.rows.push_back(row);
+        ++closing_rows;
+      }
+      summary.warnings.push_back(fmt::format(
+          "close_cycle: {} supplementary set points ({:.3f} s, trapezoid law) from the last back "
+          "to the first position, starting at rest one period after the recording",
+          closing_rows, closing_rows * ts));
+    }
+  } catch (const std::invalid_argument& error) {
+    throw PlanError(fmt::format("teach-in: {}", error.what()));
+  }
+
+  try {
+    validate(plan.table, program.machine, limits);
+  } catch (const ValidationError& error) {
+    const bool recorded_part = closing_rows == 0 || error.sample < n;
+    const std::string where = !recorded_part ? "in the close_cycle set points"
+                              : error.sample < n
+                                  ? fmt::format("at recorded sample {} (line {} of {})",
+                                                error.sample, error.sample + 2, csv_name(program))
+                                  : "after the recording's last sample";
+    const std::string hint =
+        !recorded_part ? ""
+        : result.kept.size() == static_cast<std::size_t>(n)
+            ? " (every sample is kept, so the recording itself breaks it)"
+            : fmt::format(
+                  " (reproduced from {} kept samples; a smaller decimate or tolerance "
+                  "follows the recording more closely)",
+                  result.kept.size());
+    throw PlanError(
+        fmt::format("the teach-in table breaks a limit {}: {}{}", where, error.what(), hint));
+  }
+
+  std::vector<Vec2> node_tips;
+  for (const int k : result.kept) {
+    const ToolPose tip = kinematics.tool_from_joints(reproduced.recorded.joints[k]);
+    node_tips.emplace_back(tip.x, tip.y);
+  }
+  if (closing_rows > 0) node_tips.push_back(node_tips.front());  // the closing segment's chord
+  summarize_table(plan.table, node_tips, summary);
+  const std::string reduction =
+      teach_in.tolerance
+          ? fmt::format("the nodes a tolerance of {:.3f} mm needs", *teach_in.tolerance * 1e3)
+      : teach_in.decimate > 1 ? fmt::format("every {}th and the last", teach_in.decimate)
+                              : std::string("all: the recording is the table");
+  summary.warnings.push_back(
+      fmt::format("teach-in: {} of {} recorded samples kept as nodal points ({})",
+                  result.kept.size(), n, reduction));
+  summary.warnings.push_back(fmt::format(
+      "teach-in: largest deviation from the recording: boom {:.3f}, arm {:.3f}, bucket {:.3f} mm "
+      "of cylinder; tool tip {:.3f} mm",
+      result.cylinder_deviation[0] * 1e3, result.cylinder_deviation[1] * 1e3,
+      result.cylinder_deviation[2] * 1e3, result.tool_deviation * 1e3));
+  return plan;
+}
+
+std::vector<DecimationResult> decimation_study(const Program& program,
+                                               std::span<const int> factors) {
+  std::vector<DecimationResult> results;
+  for (const int factor : factors) {
+    Program decimated = program;
+    decimated.teach_in.decimate = factor;
+    decimated.teach_in.tolerance.reset();
+    decimated.teach_in.close_cycle = false;
+    DecimationResult line;
+    line.decimate = factor;
+    line.recorded_samples = static_cast<int>(program.teach_in.positions.size());
+    try {
+      const TeachInReproduction reproduction = reproduce_teach_in(decimated);
+      line.kept_samples = static_cast<int>(reproduction.kept.size());
+      line.cylinder_deviation = reproduction.cylinder_deviation;
+      line.tool_deviation = reproduction.tool_deviation;
+      plan_teach_in(decimated);
+      line.valid = true;
+    } catch (const PlanError& error) {
+      line.error = error.what();
+    }
+    results.push_back(line);
+  }
+  return results;
+}
+
+}  // namespace exmo
