@@ -399,6 +399,8 @@ TEST(TeachInErrors, MissingColumn) {
             "taught.csv:5: column 5: the row has 5 fields, the header 4");
   EXPECT_EQ(csv_error(""),
             "taught.csv:1: the recording is empty (expected a header t,boom,arm,bucket)");
+  EXPECT_EQ(csv_error("t,boom,arm,bucket\n0,1.1,1.3,1.0\n\n0.01,1.1,1.3,1.0\n"),
+            "taught.csv:3: a blank line inside the recording (every row is one sample)");
   EXPECT_EQ(csv_error("t,boom,arm,bucket\n0,1.1,1.3,1.0\n"),
             "taught.csv:2: a recording needs at least 2 rows of samples, got 1");
 }

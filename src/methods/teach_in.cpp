@@ -462,9 +462,16 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
   std::size_t header_fields = 0;
   bool header = false;
   Recording recording;
+  int blank_line = 0;  // the first blank line after the header: only trailing ones may be blank
   while (std::getline(in, text)) {
     ++line;
-    if (trim(text).empty()) continue;
+    if (trim(text).empty()) {
+      if (header && blank_line == 0) blank_line = line;
+      continue;
+    }
+    if (blank_line > 0) {
+      fail(blank_line, "", "a blank line inside the recording (every row is one sample)");
+    }
     const std::vector<std::string_view> fields = split_fields(text);
     if (!header) {
       header = true;
