@@ -157,10 +157,10 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
   Program program;
   program.file = reader.file();
   program.method = reader.string(root["method"], "method");
-  constexpr std::array<std::string_view, 3> methods{"ptp1", "ptp2", "teach_in"};
+  constexpr std::array<std::string_view, 4> methods{"ptp1", "ptp2", "teach_in", "cpc"};
   if (std::find(methods.begin(), methods.end(), program.method) == methods.end()) {
     reader.fail(root["method"], "method",
-                fmt::format("unknown method '{}' (expected one of: ptp1, ptp2, teach_in)",
+                fmt::format("unknown method '{}' (expected one of: ptp1, ptp2, teach_in, cpc)",
                             program.method));
   }
   if (!root["machine"]) reader.fail(root, "machine", "missing required key");
@@ -183,6 +183,7 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
   const Kinematics kinematics(program.machine);
   if (program.method == "ptp1") program.ptp1 = read_ptp1(reader, root, kinematics);
   if (program.method == "ptp2") program.ptp2 = read_ptp2(reader, root, kinematics);
+  if (program.method == "cpc") program.cpc = read_cpc(reader, root, kinematics);
   if (program.method == "teach_in") {
     program.teach_in = read_teach_in(reader, root, kinematics, base_directory);
   }

@@ -17,7 +17,10 @@ struct CliRun {
 };
 
 CliRun exmo_cli(const std::string& arguments) {
-  const std::string err_file = testing::TempDir() + "exmo_cli_stderr.txt";
+  // One stderr file per test, since ctest runs tests in parallel.
+  const auto* test = testing::UnitTest::GetInstance()->current_test_info();
+  const std::string err_file =
+      testing::TempDir() + "exmo_cli_" + test->test_suite_name() + "_" + test->name() + ".txt";
   const std::string command = std::string(EXMO_CLI_PATH) + " " + arguments + " 2>" + err_file;
   CliRun run;
   FILE* pipe = popen(command.c_str(), "r");

@@ -240,7 +240,8 @@ int run(int argc, char** argv) {
       std::cout << exmo::summary_json(result.summary) << "\n";
     } else {
       const auto& s = result.summary;
-      fmt::print("{} on {}: {} nodal points, timing {}\n", s.method, s.machine, s.nodal_points,
+      fmt::print("{} on {}: {}timing {}\n", s.method, s.machine,
+                 s.nodal_points > 0 ? fmt::format("{} nodal points, ", s.nodal_points) : "",
                  s.timing);
       fmt::print("  {:.3f} s, {} set points every {:.0f} ms -> {}/setpoints.csv\n", s.duration,
                  s.samples, s.sample_time * 1e3, out_directory);

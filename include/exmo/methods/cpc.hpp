@@ -1,0 +1,44 @@
+// CPC, continuous path control (the paper's 4.3, Fig. 7–8): the tool follows a work-space path
+// (line, polyline, arc) at a set speed, holding the cutting angle δ between the direction of
+// motion and the teeth. Where holding δ₀ would leave the workspace, δ is changed by eq. (7),
+// δ = δ₀ − n·Δδ, n = ±1, ±2, …, inside the allowed range; the cycle may be closed by a cosine run
+// of every cylinder back to its initial length.
+#pragma once
+
+#include "exmo/plan.hpp"
+
+namespace exmo {
+
+//! m; the grid along the path on which the cutting angle is planned.
+constexpr double cpc_grid_step{0.002};
+//! rad/m; how fast the held cutting angle may change along the path, so that one step Δδ of
+//! eq. (7) is spread over Δδ / this metres rather than jumping.
+constexpr double cpc_max_angle_rate{2.0};
+//! m; the changes of the cutting angle are smoothed over this length, so that the bucket's
+//! rate of turn has no jumps.
+constexpr double cpc_smoothing_length{0.1};
+//! m; the tool gathers speed from rest over at most this length, and stops over as much.
+constexpr double cpc_ramp_length{0.05};
+
+//! One stretch of the path over which the cutting angle was changed by eq. (7).
+struct CuttingAngleChange {
+  double from_length{0.0}, to_length{0.0};  //!< m along the path
+  double held_angle{0.0};                    //!< rad, the δ held through the middle of it
+  int steps{0};                              //!< n of eq. (7): δ = δ₀ − n·Δδ
+};
+
+//! The cutting angle along the path: δ at every grid point, and where it left δ₀.
+struct CuttingAnglePlan {
+  std::vector<double> lengths;  //!< m, the grid
+  std::vector<double> angles;   //!< rad, δ at each grid point
+  std::vector<CuttingAngleChange> changes;
+};
+
+//! Plans δ(l) by eq. (7) for a CPC program. Throws PlanError naming the place where no δ in
+//! the allowed range can be held.
+CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics);
+
+//! Plans a CPC program into a validated table (the cut, then the closing cosine run if asked).
+Plan plan_cpc(const Program& program);
+
+}  // namespace exmo

@@ -1,0 +1,320 @@
+#include "exmo/methods/cpc.hpp"
+
+#include "methods/readers.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace exmo {
+namespace {
+
+double heading_of(const Vec2& tangent) { return std::atan2(tangent.y(), tangent.x()); }
+
+//! The bucket angle that holds cutting angle δ at a point moving along `tangent`.
+double bucket_angle(const Vec2& tangent, double cutting_angle, const Machine& machine) {
+  return heading_of(tangent) + cutting_angle - machine.teeth_angle;
+}
+
+ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
+  if (!node.IsMap() || !node["type"]) reader.fail(node, "path", "expected a map with a type");
+  const std::string type = reader.string(node["type"], "path.type");
+  try {
+    if (type == "line") {
+      reader.expect_keys(node, "path", {"type", "from", "to"}, {});
+      return ToolPath::line(reader.point(node["from"], "path.from"),
+                            reader.point(node["to"], "path.to"));
+    }
+    if (type == "arc") {
+      reader.expect_keys(node, "path", {"type", "center", "radius", "from_angle", "to_angle"}, {});
+      return ToolPath::arc(reader.point(node["center"], "path.center"),
+                           reader.positive(node["radius"], "path.radius", Dimension::Length),
+                           reader.quantity(node["from_angle"], "path.from_angle", Dimension::Angle),
+                           reader.quantity(node["to_angle"], "path.to_angle", Dimension::Angle));
+    }
+    if (type == "polyline") {
+      reader.expect_keys(node, "path", {"type", "points"}, {});
+      const YAML::Node points = node["points"];
+      if (!points.IsSequence()) reader.fail(points, "path.points", "expected a list of [x, y]");
+      std::vector<Vec2> vertices;
+      for (std::size_t k = 0; k < points.size(); ++k) {
+        vertices.push_back(reader.point(points[k], fmt::format("path.points[{}]", k)));
+      }
+      ToolPath path = ToolPath::polyline(vertices);
+      const std::vector<double> corners = path.corners();
+      if (!corners.empty()) {
+        // The corner's vertex: the one whose length along the path is the first corner's.
+        double length = 0.0;
+        std::size_t k = 1;
+        for (; k + 1 < vertices.size(); ++k) {
+          length += (vertices[k] - vertices[k - 1]).norm();
+          if (std::abs(length - corners.front()) < 1e-12) break;
+        }
+        reader.fail(points[k], fmt::format("path.points[{}]", k),
+                    "the path turns here: a cutting angle to the direction of motion cannot be "
+                    "held through a corner; use an arc, or one program per straight part");
+      }
+      return path;
+    }
+  } catch (const std::invalid_argument& error) {
+    reader.fail(node, "path", error.what());
+  }
+  reader.fail(node["type"], "path.type",
+              fmt::format("expected line, polyline or arc, got '{}'", type));
+}
+
+}  // namespace
+
+CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
+                    const Kinematics& kinematics) {
+  reader.expect_keys(root, "", {"machine", "method", "path", "speed", "cutting_angle"},
+                     {"sample_time", "limits", "cutting_angle_step", "cutting_angle_range",
+                      "close_cycle"});
+  CpcProgram cpc;
+  cpc.path = read_path(reader, root["path"]);
+  cpc.speed = reader.positive(root["speed"], "speed", Dimension::Speed);
+  cpc.cutting_angle = reader.quantity(root["cutting_angle"], "cutting_angle", Dimension::Angle);
+  if (root["cutting_angle_step"]) {
+    cpc.cutting_angle_step =
+        reader.positive(root["cutting_angle_step"], "cutting_angle_step", Dimension::Angle);
+  }
+  cpc.min_cutting_angle = cpc.max_cutting_angle = cpc.cutting_angle;
+  if (root["cutting_angle_range"]) {
+    const auto range =
+        reader.list(root["cutting_angle_range"], "cutting_angle_range", 2, Dimension::Angle);
+    if (!(range[0] <= cpc.cutting_angle && cpc.cutting_angle <= range[1])) {
+      reader.fail(root["cutting_angle_range"], "cutting_angle_range",
+                  fmt::format("[{}, {}] rad must contain the cutting angle {} rad", range[0],
+                              range[1], cpc.cutting_angle));
+    }
+    cpc.min_cutting_angle = range[0];
+    cpc.max_cutting_angle = range[1];
+  }
+  if (root["close_cycle"]) {
+    const std::string close = reader.string(root["close_cycle"], "close_cycle");
+    if (close != "true" && close != "false") {
+      reader.fail(root["close_cycle"], "close_cycle", "expected true or false");
+    }
+    cpc.close_cycle = close == "true";
+  }
+  // The path's start must be reachable at some allowed cutting angle; the rest is planned.
+  const ToolPath::Point start = cpc.path->at(0.0);
+  Vec3 joints;
+  bool reachable = false;
+  for (double delta = cpc.min_cutting_angle; delta <= cpc.max_cutting_angle + 1e-12;
+       delta += cpc.cutting_angle_step) {
+    reachable |= kinematics
+                     .joints_from_tool({start.position.x(), start.position.y(),
+                                        bucket_angle(start.tangent, delta, kinematics.machine())},
+                                       joints)
+                     .ok();
+  }
+  if (!reachable) {
+    reader.fail(root["path"], "path",
+                fmt::format("its start ({}, {}) m is out of reach at every cutting angle in "
+                            "[{}, {}] rad",
+                            start.position.x(), start.position.y(), cpc.min_cutting_angle,
+                            cpc.max_cutting_angle));
+  }
+  return cpc;
+}
+
+CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics) {
+  const ToolPath& path = *cpc.path;
+  const Machine& machine = kinematics.machine();
+  const int intervals = std::max(2, static_cast<int>(std::ceil(path.length() / cpc_grid_step)));
+  const double step = path.length() / intervals;
+  const double delta0 = cpc.cutting_angle, increment = cpc.cutting_angle_step;
+  // Eq. (7): the candidates δ = δ₀ − n·Δδ for n = 0, +1, −1, +2, −2, …, clamped into the range
+  // so that its limit itself is reached rather than overshot.
+  std::vector<double> candidates{delta0};
+  for (int n = 1;; ++n) {
+    const double below = std::max(delta0 - n * increment, cpc.min_cutting_angle);
+    const double above = std::min(delta0 + n * increment, cpc.max_cutting_angle);
+    if (below != delta0 && std::find(candidates.begin(), candidates.end(), below) == candidates.end()) {
+      candidates.push_back(below);
+    }
+    if (above != delta0 && std::find(candidates.begin(), candidates.end(), above) == candidates.end()) {
+      candidates.push_back(above);
+    }
+    if (below == cpc.min_cutting_angle && above == cpc.max_cutting_angle) break;
+  }
+  const auto holds = [&](double length, double delta) {
+    const ToolPath::Point point = path.at(length);
+    Vec3 joints;
+    return kinematics
+        .joints_from_tool({point.position.x(), point.position.y(),
+                           bucket_angle(point.tangent, delta, machine)},
+                          joints)
+        .ok();
+  };
+  CuttingAnglePlan plan;
+  std::vector<double> up(intervals + 1, 0.0), down(intervals + 1, 0.0);
+  for (int j = 0; j <= intervals; ++j) {
+    const double length = j * step;
+    plan.lengths.push_back(length);
+    const auto found = std::find_if(candidates.begin(), candidates.end(),
+                                    [&](double delta) { return holds(length, delta); });
+    if (found == candidates.end()) {
+      const ToolPath::Point point = path.at(length);
+      throw PlanError(fmt::format(
+          "cpc: at {:.3f} m along the path, ({:.3f}, {:.3f}) m, no cutting angle in [{}, {}] rad "
+          "can be held: the bucket cannot take any of them there",
+          length, point.position.x(), point.position.y(), cpc.min_cutting_angle,
+          cpc.max_cutting_angle));
+    }
+    const double deviation = delta0 - *found;  // n·Δδ, signed
+    up[j] = std::max(0.0, deviation);
+    down[j] = std::max(0.0, -deviation);
+  }
+  // The least deviation that meets every point's and changes at most cpc_max_angle_rate: the
+  // upper envelope of cones around the required points, by one pass each way. Then smoothed,
+  // so that the bucket's rate does not jump where a ramp starts or ends: the largest value
+  // within half a window, averaged over the window, which stays at or above the envelope.
+  const double slack = cpc_max_angle_rate * step;
+  const int half_window = std::max(1, static_cast<int>(std::lround(0.5 * cpc_smoothing_length / step)));
+  for (std::vector<double>* side : {&up, &down}) {
+    std::vector<double>& d = *side;
+    for (int j = 1; j <= intervals; ++j) d[j] = std::max(d[j], d[j - 1] - slack);
+    for (int j = intervals - 1; j >= 0; --j) d[j] = std::max(d[j], d[j + 1] - slack);
+    std::vector<double> widest(d.size());
+    for (int j = 0; j <= intervals; ++j) {
+      const auto first = d.begin() + std::max(0, j - half_window);
+      const auto last = d.begin() + std::min(intervals, j + half_window) + 1;
+      widest[j] = *std::max_element(first, last);
+    }
+    for (int j = 0; j <= intervals; ++j) {
+      double sum = 0.0;
+      for (int i = j - half_window; i <= j + half_window; ++i) {
+        sum += widest[std::clamp(i, 0, intervals)];
+      }
+      d[j] = sum / (2 * half_window + 1);
+    }
+  }
+  for (int j = 0; j <= intervals; ++j) {
+    const double delta = delta0 - up[j] + down[j];
+    if (!holds(plan.lengths[j], delta)) {
+      const ToolPath::Point point = path.at(plan.lengths[j]);
+      throw PlanError(fmt::format(
+          "cpc: at {:.3f} m along the path, ({:.3f}, {:.3f}) m, the cutting angle would have to "
+          "change faster than {} rad/m to stay in the workspace",
+          plan.lengths[j], point.position.x(), point.position.y(), cpc_max_angle_rate));
+    }
+    plan.angles.push_back(delta);
+  }
+  // Report the stretches where δ left δ₀.
+  for (int j = 0; j <= intervals; ++j) {
+    const bool changed = std::abs(plan.angles[j] - delta0) > 1e-12;
+    if (!changed) continue;
+    if (plan.changes.empty() || plan.changes.back().to_length < plan.lengths[j] - 1.5 * step) {
+      plan.changes.push_back({plan.lengths[j], plan.lengths[j], delta0, 0});
+    }
+    CuttingAngleChange& change = plan.changes.back();
+    change.to_length = plan.lengths[j];
+    if (std::abs(plan.angles[j] - delta0) > std::abs(change.held_angle - delta0)) {
+      change.held_angle = plan.angles[j];
+      change.steps = static_cast<int>(std::lround((delta0 - plan.angles[j]) / increment));
+    }
+  }
+  return plan;
+}
+
+Plan plan_cpc(const Program& program) {
+  const CpcProgram& cpc = program.cpc;
+  const Kinematics kinematics(program.machine);
+  const CylinderLimits limits = limits_of(program);
+  const ToolPath& path = *cpc.path;
+  const CuttingAnglePlan angles = plan_cutting_angle(cpc, kinematics);
+  std::vector<double> offsets;
+  for (const double delta : angles.angles) offsets.push_back(delta - program.machine.teeth_angle);
+  const ToolDrivePath drive(kinematics, path, angles.lengths, offsets, true);
+
+  Plan plan;
+  PlanSummary& summary = plan.summary;
+  summary.method = "cpc";
+  summary.machine = program.machine.name;
+  summary.timing = "constant speed";
+  summary.nodal_points = 0;
+  summary.sample_time = program.sample_time;
+  summary.limits = limits;
+  for (const CuttingAngleChange& change : angles.changes) {
+    summary.warnings.push_back(fmt::format(
+        "cutting angle changed by eq. (7) from {:.3f} to {:.3f} rad (n = {}) between {:.3f} and "
+        "{:.3f} m along the path",
+        cpc.cutting_angle, change.held_angle, change.steps, change.from_length,
+        change.to_length));
+  }
+
+  SetPointTable cut;  // the table without the closing run, for the path's deviation
+  // Rest, a short ramp to the set speed, the speed held, a ramp back to rest.
+  const double ramp = std::min(cpc_ramp_length, 0.25 * path.length());
+  const double v2 = cpc.speed * cpc.speed;
+  try {
+    const TimeLaw law = TimeLaw::from_grid({0.0, ramp, path.length() - ramp, path.length()},
+                                           {0.0, v2, v2, 0.0});
+    const double ratio = limit_ratio(law, drive, limits);
+    if (ratio > 1.0 + validation_tolerance) {
+      throw PlanError(fmt::format(
+          "speed {:.4f} m/s is more than the cylinders allow along this path: at most {:.4f} m/s",
+          cpc.speed, std::floor(cpc.speed / ratio * 1e4) / 1e4));
+    }
+    plan.table = sample_table(kinematics, drive, law, program.sample_time);
+    cut = plan.table;
+    if (cpc.close_cycle) {
+      // Each cylinder back along a cosine, L(t) = L_f + (L_0 − L_f)·(1 − cos(πt/T))/2, all in
+      // the same T: the shortest T in which no speed, acceleration or pump limit is broken.
+      const Vec3 from = plan.table.rows.back().cylinders, to = plan.table.rows.front().cylinders;
+      const Vec3 rise = (to - from).cwiseAbs();
+      double period = program.sample_time;
+      double flow_per_rate = 0.0;  // m³ per m of the cosine's amplitude rate
+      for (int i = 0; i < 3; ++i) {
+        period = std::max(period, std::numbers::pi * rise[i] / (2.0 * limits.max_speed[i]));
+        period = std::max(period, std::numbers::pi * std::sqrt(rise[i] / (2.0 * limits.max_acceleration[i])));
+        flow_per_rate += (to[i] > from[i] ? limits.extend_area[i] : limits.retract_area[i]) * rise[i];
+      }
+      if (limits.pump_flow_m3s > 0.0) {
+        period = std::max(period, std::numbers::pi * flow_per_rate / (2.0 * limits.pump_flow_m3s));
+      }
+      period = std::ceil(period / program.sample_time * (1.0 + 1e-9)) * program.sample_time;
+      const ConfigurationDrivePath back(kinematics, ConfigurationPath::linear({from, to}),
+                                        Space::Cylinders);
+      std::vector<TimeLaw::Sample> states;
+      const int samples = static_cast<int>(std::lround(period / program.sample_time));
+      for (int k = 0; k <= samples; ++k) {
+        const double phase = std::numbers::pi * k / samples;
+        const double rate = std::numbers::pi / period;
+        states.push_back({0.5 * (1.0 - std::cos(phase)), 0.5 * rate * std::sin(phase),
+                          0.5 * rate * rate * std::cos(phase)});
+      }
+      const SetPointTable closing = sample_table(kinematics, back, states, program.sample_time);
+      const double start = plan.table.duration();
+      for (std::size_t k = 1; k < closing.rows.size(); ++k) {
+        SetPoint row = closing.rows[k];
+        row.t = start + k * program.sample_time;
+        row.s += path.length();
+        plan.table.rows.push_back(row);
+      }
+      summary.warnings.push_back(fmt::format(
+          "the cycle is closed by a cosine run of every cylinder back to its initial length in "
+          "{:.2f} s",
+          period));
+    }
+  } catch (const std::invalid_argument& error) {
+    throw PlanError(error.what());
+  }
+  try {
+    validate(plan.table, program.machine, limits);
+  } catch (const ValidationError& error) {
+    throw PlanError(fmt::format("cpc breaks a limit: {}", error.what()));
+  }
+  summarize_table(plan.table, {}, summary);
+  PlanSummary of_cut;
+  summarize_table(cut, {path.at(0.0).position, path.at(path.length()).position}, of_cut);
+  summary.tool_deviation_from_chord = of_cut.tool_deviation_from_chord;
+  summary.tool_deviation_from_nodes = of_cut.tool_deviation_from_nodes;
+  return plan;
+}
+
+}  // namespace exmo

@@ -1,0 +1,185 @@
+#include "exmo/methods/cpc.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace {
+
+exmo::Program cpc_program(const exmo::ToolPath& path, double speed, double delta, double step,
+                          double low, double high, bool close = false) {
+  exmo::Program program;
+  program.method = "cpc";
+  program.machine = exmo::load_machine("exact");
+  program.limits = program.machine.hydraulics;
+  program.cpc.path = path;
+  program.cpc.speed = speed;
+  program.cpc.cutting_angle = delta;
+  program.cpc.cutting_angle_step = step;
+  program.cpc.min_cutting_angle = low;
+  program.cpc.max_cutting_angle = high;
+  program.cpc.close_cycle = close;
+  return program;
+}
+
+std::string load_error(const std::string& body) {
+  try {
+    exmo::parse_program("machine: exact\nmethod: cpc\n" + body, EXMO_SOURCE_DIR, "c.yaml");
+  } catch (const exmo::ProgramError& error) {
+    return error.what();
+  }
+  return "(no error)";
+}
+
+TEST(Cpc, HoldsTheCuttingAngleAtTheSetSpeedWhereItCan) {
+  // 0.5 m from x = 2.0 to 1.5 at y = −1.157 holding 0.3 rad, which the bucket takes all along.
+  // Ramps of 0.05 m at constant acceleration take 2·0.05/v each, so the cut takes
+  // (0.5 − 0.1)/v + 2·(2·0.05/v) = 0.6/v = 4 s at v = 0.15 m/s.
+  const auto program =
+      cpc_program(exmo::ToolPath::line({2.0, -1.157}, {1.5, -1.157}), 0.15, 0.3, 0.05, 0.0, 1.2);
+  const auto plan = exmo::plan(program);
+  EXPECT_TRUE(plan.summary.warnings.empty());
+  EXPECT_NEAR(plan.summary.duration, 4.0, 0.011);
+  for (const auto& row : plan.table.rows) {
+    if (row.t > 0.05 && row.t < plan.summary.duration - 0.05) {
+      ASSERT_NEAR(row.cutting_angle, 0.3, 1e-9) << row.t;
+    }
+    ASSERT_NEAR(row.tool.y, -1.157, 1e-9);
+  }
+  const auto& cruise = plan.table.rows[200];
+  const auto& next = plan.table.rows[201];
+  EXPECT_NEAR(std::hypot(next.tool.x - cruise.tool.x, next.tool.y - cruise.tool.y) / 0.01, 0.15, 1e-9);
+}
+
+TEST(Cpc, Equation7RelaxesTheAngleInStepsWhereTheBucketCannotHoldIt) {
+  const auto program = exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/cpc-fig7.yaml");
+  const exmo::Kinematics kinematics(program.machine);
+  const auto angles = exmo::plan_cutting_angle(program.cpc, kinematics);
+  ASSERT_EQ(angles.changes.size(), 1u);
+  const auto& change = angles.changes.front();
+  EXPECT_EQ(change.from_length, 0.0);
+  // The held angle is one of eq. (7)'s levels δ₀ − n·Δδ, inside the range.
+  EXPECT_NEAR(change.held_angle, 0.3 - change.steps * 0.05, 1e-12);
+  EXPECT_LT(change.steps, 0);
+  EXPECT_LE(change.held_angle, 1.2);
+  // Beyond the change δ₀ is held again, and every planned angle is within the range.
+  EXPECT_NEAR(angles.angles.back(), 0.3, 1e-12);
+  for (const double delta : angles.angles) {
+    EXPECT_GE(delta, 0.0 - 1e-12);
+    EXPECT_LE(delta, 1.2 + 1e-12);
+  }
+  // δ₀ itself is not reachable where it was changed (the reason for the change).
+  const auto start = program.cpc.path->at(0.0);
+  exmo::Vec3 joints;
+  EXPECT_FALSE(kinematics
+                   .joints_from_tool({start.position.x(), start.position.y(),
+                                      std::atan2(start.tangent.y(), start.tangent.x()) + 0.3},
+                                     joints)
+                   .ok());
+  const auto plan = exmo::plan(program);
+  EXPECT_NE(plan.summary.warnings.front().find("cutting angle changed by eq. (7) from 0.300 to"),
+            std::string::npos);
+}
+
+TEST(Cpc, TheRangeLimitIsReachedNotOvershot) {
+  // Steps of 0.5 rad from 0.3 would jump to 0.8 and then 1.3; the range stops at 1.0, so the
+  // far end of this cut, which needs more than 0.8 rad, holds exactly 1.0.
+  const auto program = cpc_program(exmo::ToolPath::line({2.6, -1.157}, {1.5, -1.157}), 0.15, 0.3,
+                                    0.5, 0.0, 1.0);
+  const exmo::Kinematics kinematics(program.machine);
+  const auto angles = exmo::plan_cutting_angle(program.cpc, kinematics);
+  EXPECT_NEAR(*std::max_element(angles.angles.begin(), angles.angles.end()), 1.0, 1e-12);
+  EXPECT_NO_THROW(exmo::plan(program));
+}
+
+TEST(Cpc, CloseCycleReturnsEveryCylinderAlongACosine) {
+  auto program = cpc_program(exmo::ToolPath::line({2.0, -1.157}, {1.5, -1.157}), 0.15, 0.3, 0.05,
+                             0.0, 1.2, true);
+  const auto plan = exmo::plan(program);
+  const auto& first = plan.table.rows.front();
+  const auto& last = plan.table.rows.back();
+  EXPECT_LT((last.cylinders - first.cylinders).norm(), 1e-9);
+  EXPECT_LT(last.cylinder_rates.norm(), 1e-9);
+  EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
+  // Half way through the closing run every cylinder is half way back: the cosine's midpoint.
+  const std::size_t cut_rows = 401;
+  const std::size_t middle = cut_rows - 1 + (plan.table.rows.size() - cut_rows) / 2;
+  const auto& end_of_cut = plan.table.rows[cut_rows - 1];
+  const exmo::Vec3 halfway = 0.5 * (end_of_cut.cylinders + first.cylinders);
+  EXPECT_LT((plan.table.rows[middle].cylinders - halfway).norm(), 1e-3);
+}
+
+TEST(CpcErrors, NoAngleInTheRangeNamesThePlace) {
+  const auto program =
+      cpc_program(exmo::ToolPath::line({2.7, -1.157}, {1.5, -1.157}), 0.15, 0.3, 0.05, 0.0, 0.6);
+  try {
+    exmo::plan(program);
+    FAIL();
+  } catch (const exmo::PlanError& error) {
+    EXPECT_EQ(std::string(error.what()).rfind("cpc: at 0.000 m along the path, (2.700, -1.157) m, "
+                                              "no cutting angle in [0, 0.6] rad can be held",
+                                              0),
+              0u)
+        << error.what();
+  }
+}
+
+TEST(CpcErrors, TooFastNamesTheHighestFeasibleSpeed) {
+  auto program =
+      cpc_program(exmo::ToolPath::line({2.0, -1.157}, {1.5, -1.157}), 2.0, 0.3, 0.05, 0.0, 1.2);
+  try {
+    exmo::plan(program);
+    FAIL();
+  } catch (const exmo::PlanError& error) {
+    const std::string message = error.what();
+    const std::string prefix = "speed 2.0000 m/s is more than the cylinders allow along this path: at most ";
+    ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
+    program.cpc.speed = std::stod(message.substr(prefix.size()));
+    EXPECT_NO_THROW(exmo::plan(program));
+  }
+}
+
+TEST(CpcErrors, ProgramFileErrors) {
+  EXPECT_EQ(load_error("path: {type: polyline, points: [[2.5, -1.2], [2.0, -1.2], [1.8, -1.0]]}\n"
+                       "speed: 0.1\ncutting_angle: 0.3\n"),
+            "c.yaml:3: path.points[1]: the path turns here: a cutting angle to the direction of "
+            "motion cannot be held through a corner; use an arc, or one program per straight part");
+  EXPECT_EQ(load_error("path: {type: spiral}\nspeed: 0.1\ncutting_angle: 0.3\n"),
+            "c.yaml:3: path.type: expected line, polyline or arc, got 'spiral'");
+  EXPECT_EQ(load_error("path: {type: line, from: [2.0, -1.157], to: [1.5, -1.157]}\nspeed: 0\n"
+                       "cutting_angle: 0.3\n"),
+            "c.yaml:4: speed: must be positive, got 0");
+  EXPECT_EQ(load_error("path: {type: line, from: [2.0, -1.157], to: [1.5, -1.157]}\nspeed: 0.1\n"
+                       "cutting_angle: 0.3\ncutting_angle_range: [0.5, 1.0]\n"),
+            "c.yaml:6: cutting_angle_range: [0.5, 1] rad must contain the cutting angle 0.3 rad");
+  EXPECT_NE(load_error("path: {type: line, from: [5.0, 0.0], to: [4.0, 0.0]}\nspeed: 0.1\n"
+                       "cutting_angle: 0.3\n")
+                .find("c.yaml:3: path: its start (5, 0) m is out of reach at every cutting angle"),
+            std::string::npos);
+}
+
+TEST(Cpc, RandomCutsGiveValidTablesOrNamedErrors) {
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int planned = 0;
+  for (int n = 0; n < 100; ++n) {
+    const double y = -1.4 + 0.8 * unit(random), x0 = 1.6 + 1.2 * unit(random);
+    const double x1 = 1.2 + 1.2 * unit(random);
+    if (std::abs(x1 - x0) < 0.1) continue;
+    const auto path = unit(random) < 0.7
+                          ? exmo::ToolPath::line({x0, y}, {x1, y})
+                          : exmo::ToolPath::arc({x0, y + 0.4}, 0.4, -2.0, -1.0);
+    const auto program = cpc_program(path, 0.05 + 0.2 * unit(random), 0.3, 0.05, -0.5, 1.5,
+                                     unit(random) < 0.5);
+    try {
+      const auto plan = exmo::plan(program);
+      EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
+      ++planned;
+    } catch (const exmo::PlanError& error) {
+      EXPECT_FALSE(std::string(error.what()).empty());
+    }
+  }
+  EXPECT_GT(planned, 10);
+}
+
+}  // namespace
