@@ -45,12 +45,12 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 # The main job on the bundled default: the default machine, a worked fk/ik, and the paper's
-# Fig. 4 PTP2 program planned into out/ptp2-fig4/.
+# Fig. 1 PTP1 program planned into out/ptp1-fig1/ (set points, summary and report.html).
 run: build
 	./$(BUILD)/exmo machine show exact
 	./$(BUILD)/exmo fk --machine exact --cylinders 1.2,1.2,1.2
 	./$(BUILD)/exmo ik --machine exact --tip "2207.879 mm,127.090 mm" --bucket-angle -2.340554838
-	./$(BUILD)/exmo plan examples/ptp2-fig4.yaml --out out/ptp2-fig4
+	./$(BUILD)/exmo plan examples/ptp1-fig1.yaml --out out/ptp1-fig1
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -183,3 +183,38 @@ TEST(Cpc, RandomCutsGiveValidTablesOrNamedErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CpcWorkspace, HoldingAConstantCuttingAngleShrinksTheWorkspace) {
+  // The paper's finding (4.3): keeping a constant cutting angle reduces the working space. For a
+  // horizontal drag towards the machine (heading π), count the 4 cm cells of the machine frame
+  // where the tip can be with the teeth at δ to the motion, against those it can reach at all.
+  const exmo::Kinematics kinematics(exmo::load_machine("exact"));
+  constexpr double cell = 0.04;
+  const auto summary = kinematics.summarize_workspace();
+  double free_area = 0.0;
+  std::vector<std::pair<double, double>> areas;
+  const std::vector<double> deltas{-0.6, -0.3, 0.0, 0.3, 0.6, 0.9, 1.2};
+  std::vector<double> counts(deltas.size(), 0.0);
+  for (double x = 0.0; x <= summary.max_x; x += cell) {
+    for (double y = summary.min_y; y <= summary.max_y; y += cell) {
+      if (kinematics.bucket_angle_intervals(x, y).empty()) continue;
+      free_area += cell * cell;
+      for (std::size_t k = 0; k < deltas.size(); ++k) {
+        exmo::Vec3 joints;
+        if (kinematics.joints_from_tool({x, y, M_PI + deltas[k]}, joints).ok()) counts[k] += cell * cell;
+      }
+    }
+  }
+  std::cout << "reachable area " << free_area << " m²; with the cutting angle held at\n";
+  for (std::size_t k = 0; k < deltas.size(); ++k) {
+    std::cout << "  δ = " << deltas[k] << " rad: " << counts[k] << " m² ("
+              << 100.0 * counts[k] / free_area << "%)\n";
+    EXPECT_LT(counts[k], 0.5 * free_area) << deltas[k];
+    EXPECT_GT(counts[k], 0.0) << deltas[k];
+  }
+  EXPECT_GT(free_area, 5.0);
+}
+
+}  // namespace
