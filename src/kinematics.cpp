@@ -231,29 +231,37 @@ KinematicsResult Kinematics::joints_from_cylinders(const Vec3& lengths, Vec3& jo
   return tool_from_cylinders(lengths, joints, pose);
 }
 
-KinematicsResult Kinematics::tool_from_cylinders(const Vec3& lengths, Vec3& joints,
-                                                 ToolPose& pose) const {
+KinematicsResult Kinematics::solve_forward(const Vec3& lengths, ForwardSolution& solution) const {
   for (const Drive drive : drives) {
     if (const KinematicsResult result = check_length(drive, lengths[index(drive)]); !result.ok()) {
       return result;
     }
   }
   const Vec3 clamped = lengths.cwiseMax(machine_.min_lengths()).cwiseMin(machine_.max_lengths());
-  Vec2 rod_eye, link_pin;
-  if (!bucket_forward(clamped[2], rod_eye, link_pin)) {
+  if (!bucket_forward(clamped[2], solution.rod_eye, solution.link_pin)) {
     return {KinematicsStatus::LinkageOpen, Drive::Bucket, clamped[2],
             machine_.cylinders[2].min_length, machine_.cylinders[2].max_length};
   }
-  const Vec2 boom_turn = direction_from_length(boom_joint_, clamped[0]);
-  const Vec2 arm_turn = direction_from_length(arm_joint_, clamped[1]);
-  const Vec2 bucket_turn =
-      rotate(reverse(link_pin_direction_), link_pin - bucket_pin_in_arm_) / link_pin_norm_;
-  joints = {wrap_near(angle_of(boom_turn), mid_joints_[0]),
-            wrap_near(angle_of(arm_turn), mid_joints_[1]),
-            wrap_near(angle_of(bucket_turn), mid_joints_[2])};
-  const Vec2 arm_direction = rotate(boom_turn, arm_turn);
-  const Vec2 tip = machine_.boom_length * boom_turn + machine_.arm_length * arm_direction +
-                   machine_.bucket_length * rotate(arm_direction, bucket_turn);
+  solution.boom = direction_from_length(boom_joint_, clamped[0]);
+  solution.arm = direction_from_length(arm_joint_, clamped[1]);
+  solution.bucket =
+      rotate(reverse(link_pin_direction_), solution.link_pin - bucket_pin_in_arm_) / link_pin_norm_;
+  solution.joints = {wrap_near(angle_of(solution.boom), mid_joints_[0]),
+                     wrap_near(angle_of(solution.arm), mid_joints_[1]),
+                     wrap_near(angle_of(solution.bucket), mid_joints_[2])};
+  return {};
+}
+
+KinematicsResult Kinematics::tool_from_cylinders(const Vec3& lengths, Vec3& joints,
+                                                 ToolPose& pose) const {
+  ForwardSolution solution;
+  if (const KinematicsResult result = solve_forward(lengths, solution); !result.ok()) {
+    return result;
+  }
+  joints = solution.joints;
+  const Vec2 arm_direction = rotate(solution.boom, solution.arm);
+  const Vec2 tip = machine_.boom_length * solution.boom + machine_.arm_length * arm_direction +
+                   machine_.bucket_length * rotate(arm_direction, solution.bucket);
   pose = {tip.x(), tip.y(), joints.sum()};
   return {};
 }
@@ -304,26 +312,14 @@ KinematicsResult Kinematics::state_from_joints(const Vec3& joints, LinkageState&
 }
 
 KinematicsResult Kinematics::state_from_cylinders(const Vec3& lengths, LinkageState& state) const {
-  for (const Drive drive : drives) {
-    if (const KinematicsResult result = check_length(drive, lengths[index(drive)]); !result.ok()) {
-      return result;
-    }
+  ForwardSolution solution;
+  if (const KinematicsResult result = solve_forward(lengths, solution); !result.ok()) {
+    return result;
   }
-  const Vec3 clamped = lengths.cwiseMax(machine_.min_lengths()).cwiseMin(machine_.max_lengths());
-  Vec2 rod_eye, link_pin;
-  if (!bucket_forward(clamped[2], rod_eye, link_pin)) {
-    return {KinematicsStatus::LinkageOpen, Drive::Bucket, clamped[2],
-            machine_.cylinders[2].min_length, machine_.cylinders[2].max_length};
-  }
-  const Vec2 boom_turn = direction_from_length(boom_joint_, clamped[0]);
-  const Vec2 arm_turn = direction_from_length(arm_joint_, clamped[1]);
-  const Vec2 bucket_turn =
-      rotate(reverse(link_pin_direction_), link_pin - bucket_pin_in_arm_) / link_pin_norm_;
-  state.joints = {wrap_near(angle_of(boom_turn), mid_joints_[0]),
-                  wrap_near(angle_of(arm_turn), mid_joints_[1]),
-                  wrap_near(angle_of(bucket_turn), mid_joints_[2])};
+  state.joints = solution.joints;
   state.lengths = lengths;
-  complete_state(boom_turn, arm_turn, bucket_turn, rod_eye, link_pin, state);
+  complete_state(solution.boom, solution.arm, solution.bucket, solution.rod_eye,
+                 solution.link_pin, state);
   return {};
 }
 

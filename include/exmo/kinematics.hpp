@@ -159,6 +159,13 @@ class Kinematics {
                                            const Vec2& bucket_direction, Vec3& lengths,
                                            Vec2& rod_eye, Vec2& link_pin) const;
   KinematicsResult check_length(Drive drive, double length) const;
+  //! The forward solve from cylinder lengths: each body's turn and the four-bar's pins.
+  struct ForwardSolution {
+    Vec3 joints{Vec3::Zero()};
+    Vec2 boom{1.0, 0.0}, arm{1.0, 0.0}, bucket{1.0, 0.0};  //!< (cos θ, sin θ) of each joint
+    Vec2 rod_eye{Vec2::Zero()}, link_pin{Vec2::Zero()};    //!< H and K, arm frame
+  };
+  KinematicsResult solve_forward(const Vec3& lengths, ForwardSolution& solution) const;
   //! dL/dθ and d²L/dθ² of the bucket cylinder, by the four-bar's velocity and acceleration loops.
   void bucket_rates(const Vec2& rod_eye, const Vec2& link_pin, double& first,
                     double& second) const;
