@@ -1,10 +1,10 @@
 // fk and ik per configuration (target: under 150 ns each), over a fixed set of valid poses.
-#include "exmo/kinematics.hpp"
-
 #include <benchmark/benchmark.h>
 
 #include <random>
 #include <vector>
+
+#include "exmo/kinematics.hpp"
 
 namespace {
 
@@ -19,7 +19,8 @@ struct Workload {
     const exmo::Vec3 span = kinematics.machine().max_lengths() - low;
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (int i = 0; i < 1024; ++i) {
-      const exmo::Vec3 l = low + span.cwiseProduct(exmo::Vec3(unit(random), unit(random), unit(random)));
+      const exmo::Vec3 l =
+          low + span.cwiseProduct(exmo::Vec3(unit(random), unit(random), unit(random)));
       exmo::Vec3 joints;
       kinematics.joints_from_cylinders(l, joints);
       lengths.push_back(l);

@@ -1,8 +1,8 @@
 #include "exmo/kinematics.hpp"
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -88,7 +88,8 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
   const Machine& m = machine_;
   const auto make_joint = [](const Vec2& base, const Vec2& rod, Assembly assembly,
                              const std::string& base_key, const std::string& rod_key) {
-    if (base.norm() <= 0.0) throw MachineError(base_key, base_key + ": must not lie on the joint pin");
+    if (base.norm() <= 0.0)
+      throw MachineError(base_key, base_key + ": must not lie on the joint pin");
     if (rod.norm() <= 0.0) throw MachineError(rod_key, rod_key + ": must not lie on the joint pin");
     return TriangleJoint{base.norm(), rod.norm(), base.normalized(), rod.normalized(),
                          side_sign(assembly)};
@@ -135,8 +136,8 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
   const Cylinder& bucket = m.cylinders[2];
   double previous = 0.0, first = 0.0, direction = 0.0;
   for (int i = 0; i < linkage_check_samples; ++i) {
-    const double length = bucket.min_length + (bucket.max_length - bucket.min_length) * i /
-                                                  (linkage_check_samples - 1);
+    const double length = bucket.min_length +
+                          (bucket.max_length - bucket.min_length) * i / (linkage_check_samples - 1);
     Vec2 rod_eye, link_pin;
     if (!bucket_forward(length, rod_eye, link_pin)) {
       throw MachineError(
@@ -166,10 +167,10 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
 
 Vec2 Kinematics::direction_from_length(const TriangleJoint& joint, double length) {
   // Law of cosines for the included angle γ at the joint, then θ = ∠base ± γ − ∠rod.
-  const double cosine = std::clamp((joint.base_norm * joint.base_norm +
-                                    joint.rod_norm * joint.rod_norm - length * length) /
-                                       (2.0 * joint.base_norm * joint.rod_norm),
-                                   -1.0, 1.0);
+  const double cosine = std::clamp(
+      (joint.base_norm * joint.base_norm + joint.rod_norm * joint.rod_norm - length * length) /
+          (2.0 * joint.base_norm * joint.rod_norm),
+      -1.0, 1.0);
   const Vec2 included(cosine, joint.sign * std::sqrt(1.0 - cosine * cosine));
   return rotate(rotate(joint.base_direction, included), reverse(joint.rod_direction));
 }
@@ -192,8 +193,7 @@ bool Kinematics::bucket_forward(double length, Vec2& rod_eye, Vec2& link_pin) co
                            link_pin);
 }
 
-bool Kinematics::bucket_inverse(const Vec2& bucket_direction, Vec2& rod_eye,
-                                Vec2& link_pin) const {
+bool Kinematics::bucket_inverse(const Vec2& bucket_direction, Vec2& rod_eye, Vec2& link_pin) const {
   const Machine& m = machine_;
   link_pin = bucket_pin_in_arm_ + link_pin_norm_ * rotate(bucket_direction, link_pin_direction_);
   // H is on the rocker circle and the link circle; of the two crossings, the one built in is on
@@ -204,8 +204,9 @@ bool Kinematics::bucket_inverse(const Vec2& bucket_direction, Vec2& rod_eye,
                            candidate)) {
       return false;
     }
-    const bool rocker_ok = cross(m.bucket_cylinder_base - m.rocker_pivot,
-                                 candidate - m.rocker_pivot) * rocker_side_ > 0.0;
+    const bool rocker_ok =
+        cross(m.bucket_cylinder_base - m.rocker_pivot, candidate - m.rocker_pivot) * rocker_side_ >
+        0.0;
     const bool link_ok =
         cross(candidate - bucket_pin_in_arm_, link_pin - bucket_pin_in_arm_) * link_side_ > 0.0;
     if (rocker_ok && link_ok) {
@@ -266,8 +267,7 @@ KinematicsResult Kinematics::tool_from_cylinders(const Vec3& lengths, Vec3& join
   return {};
 }
 
-KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints,
-                                                     const Vec2& boom_direction,
+KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints, const Vec2& boom_direction,
                                                      const Vec2& arm_direction,
                                                      const Vec2& bucket_direction, Vec3& lengths,
                                                      Vec2& rod_eye, Vec2& link_pin) const {
@@ -294,8 +294,8 @@ KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints,
 
 KinematicsResult Kinematics::cylinders_from_joints(const Vec3& joints, Vec3& lengths) const {
   Vec2 rod_eye, link_pin;
-  return lengths_from_directions(joints, unit(joints[0]), unit(joints[1]), unit(joints[2]),
-                                 lengths, rod_eye, link_pin);
+  return lengths_from_directions(joints, unit(joints[0]), unit(joints[1]), unit(joints[2]), lengths,
+                                 rod_eye, link_pin);
 }
 
 KinematicsResult Kinematics::state_from_joints(const Vec3& joints, LinkageState& state) const {
@@ -318,8 +318,8 @@ KinematicsResult Kinematics::state_from_cylinders(const Vec3& lengths, LinkageSt
   }
   state.joints = solution.joints;
   state.lengths = lengths;
-  complete_state(solution.boom, solution.arm, solution.bucket, solution.rod_eye,
-                 solution.link_pin, state);
+  complete_state(solution.boom, solution.arm, solution.bucket, solution.rod_eye, solution.link_pin,
+                 state);
   return {};
 }
 
@@ -357,15 +357,16 @@ ToolPose Kinematics::tool_from_joints(const Vec3& joints) const {
   const Vec2 boom = unit(joints[0]);
   const Vec2 arm = rotate(boom, unit(joints[1]));
   const Vec2 bucket = rotate(arm, unit(joints[2]));
-  const Vec2 tip = machine_.boom_length * boom + machine_.arm_length * arm +
-                   machine_.bucket_length * bucket;
+  const Vec2 tip =
+      machine_.boom_length * boom + machine_.arm_length * arm + machine_.bucket_length * bucket;
   return {tip.x(), tip.y(), joints[0] + joints[1] + joints[2]};
 }
 
 KinematicsResult Kinematics::solve_elbow(const ToolPose& pose, const Vec2& bucket_pin,
                                          double elbow_sign, Vec3& joints, Vec3& lengths) const {
   // Two-link solve for the bucket pin: cos θ_arm by the law of cosines; then the boom direction
-  // is the pin's direction turned back by the arm's contribution k = (l_b + l_a cos θ_a, l_a sin θ_a).
+  // is the pin's direction turned back by the arm's contribution k = (l_b + l_a cos θ_a, l_a sin
+  // θ_a).
   const double boom = machine_.boom_length, arm = machine_.arm_length;
   const double distance_squared = bucket_pin.squaredNorm();
   const double cosine =
@@ -424,13 +425,13 @@ void Kinematics::bucket_rates(const Vec2& rod_eye, const Vec2& link_pin, double&
   const Vec2 rod_eye_rate = inverse * Vec2(0.0, (rod_eye - link_pin).dot(link_pin_rate));
   const Vec2 relative_rate = rod_eye_rate - link_pin_rate;
   const Vec2 rod_eye_acceleration =
-      inverse * Vec2(-rod_eye_rate.squaredNorm(), (rod_eye - link_pin).dot(link_pin_acceleration) -
-                                                      relative_rate.squaredNorm());
+      inverse * Vec2(-rod_eye_rate.squaredNorm(),
+                     (rod_eye - link_pin).dot(link_pin_acceleration) - relative_rate.squaredNorm());
   const Vec2 cylinder = rod_eye - machine_.bucket_cylinder_base;
   const double length = cylinder.norm();
   first = cylinder.dot(rod_eye_rate) / length;
-  second = (rod_eye_rate.squaredNorm() + cylinder.dot(rod_eye_acceleration) - first * first) /
-           length;
+  second =
+      (rod_eye_rate.squaredNorm() + cylinder.dot(rod_eye_acceleration) - first * first) / length;
 }
 
 Mat3 Kinematics::cylinder_jacobian(const Vec3& joints) const {

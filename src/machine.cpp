@@ -1,9 +1,5 @@
 #include "exmo/machine.hpp"
 
-#include "exmo/kinematics.hpp"
-#include "exmo/units.hpp"
-#include "yaml_reader.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,11 +8,13 @@
 #include <numbers>
 #include <set>
 
+#include "exmo/kinematics.hpp"
+#include "exmo/units.hpp"
+#include "yaml_reader.hpp"
+
 namespace exmo {
 
-double Cylinder::piston_area() const {
-  return count * std::numbers::pi / 4.0 * bore * bore;
-}
+double Cylinder::piston_area() const { return count * std::numbers::pi / 4.0 * bore * bore; }
 
 double Cylinder::annulus_area() const {
   return count * std::numbers::pi / 4.0 * (bore * bore - rod * rod);
@@ -47,17 +45,17 @@ Cylinder read_cylinder(const YamlReader& reader, const YAML::Node& node, const s
   cylinder.max_length = reader.positive(node["max_length"], key + ".max_length", Dimension::Length);
   if (cylinder.min_length >= cylinder.max_length) {
     reader.fail(node["max_length"], key + ".max_length",
-                fmt::format("must be greater than min_length ({} m), got {} m",
-                            cylinder.min_length, cylinder.max_length));
+                fmt::format("must be greater than min_length ({} m), got {} m", cylinder.min_length,
+                            cylinder.max_length));
   }
   if (node["bore"]) cylinder.bore = reader.positive(node["bore"], key + ".bore", Dimension::Length);
   if (node["rod"]) cylinder.rod = reader.positive(node["rod"], key + ".rod", Dimension::Length);
   if (node["count"]) cylinder.count = reader.positive_integer(node["count"], key + ".count");
   if (node["rod"] && !node["bore"]) reader.fail(node, key, "rod is given without bore");
   if (cylinder.rod >= cylinder.bore && node["rod"]) {
-    reader.fail(node["rod"], key + ".rod",
-                fmt::format("must be smaller than the bore ({} m), got {} m", cylinder.bore,
-                            cylinder.rod));
+    reader.fail(
+        node["rod"], key + ".rod",
+        fmt::format("must be smaller than the bore ({} m), got {} m", cylinder.bore, cylinder.rod));
   }
   if (hydraulics_given && !(node["bore"] && node["rod"])) {
     reader.fail(node, key,
@@ -86,7 +84,8 @@ Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
   m.file = reader.file();
   m.name = reader.string(root["name"], "name");
   if (root["source"]) m.source = reader.string(root["source"], "source");
-  if (root["ground_y"]) m.ground_y = reader.quantity(root["ground_y"], "ground_y", Dimension::Length);
+  if (root["ground_y"])
+    m.ground_y = reader.quantity(root["ground_y"], "ground_y", Dimension::Length);
 
   const YAML::Node base = root["base"];
   reader.expect_keys(base, "base", {"boom_cylinder_base"}, {});
@@ -144,9 +143,9 @@ Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
         reader.positive(hydraulics["pump_flow"], "hydraulics.pump_flow", Dimension::Flow);
     m.hydraulics.max_speed =
         read_triple(reader, hydraulics["max_speed"], "hydraulics.max_speed", Dimension::Speed);
-    m.hydraulics.max_acceleration = read_triple(reader, hydraulics["max_acceleration"],
-                                                "hydraulics.max_acceleration",
-                                                Dimension::Acceleration);
+    m.hydraulics.max_acceleration =
+        read_triple(reader, hydraulics["max_acceleration"], "hydraulics.max_acceleration",
+                    Dimension::Acceleration);
   }
   return m;
 }
@@ -154,9 +153,8 @@ Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
 }  // namespace
 
 Machine load_machine_file(const std::filesystem::path& file) {
-  const YamlReader reader = YamlReader::open(file, [](const std::string& message) -> void {
-    throw MachineError(message);
-  });
+  const YamlReader reader = YamlReader::open(
+      file, [](const std::string& message) -> void { throw MachineError(message); });
   Machine machine = parse_machine(reader, reader.root());
   // The linkage must assemble over every stroke; Kinematics checks that and names the key.
   try {
@@ -196,7 +194,8 @@ std::vector<std::string> preset_names() {
 
 Machine load_machine(std::string_view name_or_path) {
   const std::filesystem::path as_path(name_or_path);
-  if (as_path.has_parent_path() || as_path.extension() == ".yaml" || as_path.extension() == ".yml") {
+  if (as_path.has_parent_path() || as_path.extension() == ".yaml" ||
+      as_path.extension() == ".yml") {
     if (!std::filesystem::exists(as_path)) {
       throw MachineError(fmt::format("machine file '{}' does not exist", as_path.string()));
     }
@@ -209,7 +208,8 @@ Machine load_machine(std::string_view name_or_path) {
   std::string known;
   for (const auto& preset : preset_names()) known += (known.empty() ? "" : ", ") + preset;
   throw MachineError(fmt::format("unknown machine '{}': not a file, and the presets are: {}",
-                                 std::string(name_or_path), known.empty() ? "(none found)" : known));
+                                 std::string(name_or_path),
+                                 known.empty() ? "(none found)" : known));
 }
 
 }  // namespace exmo

@@ -1,8 +1,8 @@
 #include "exmo/path.hpp"
 
-#include <Eigen/LU>
 #include <fmt/format.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -76,8 +76,8 @@ ConfigurationPath ConfigurationPath::cubic(std::vector<Vec3> nodes, std::vector<
   for (std::size_t k = 0; k + 1 < n; ++k) {
     std::array<CubicCoefficients, 3> segment;
     for (int i = 0; i < 3; ++i) {
-      segment[i] = cubic_coefficients(q[k][i], q[k + 1][i], derivatives[k][i],
-                                      derivatives[k + 1][i], 1.0);
+      segment[i] =
+          cubic_coefficients(q[k][i], q[k + 1][i], derivatives[k][i], derivatives[k + 1][i], 1.0);
     }
     path.cubics_.push_back(segment);
   }
@@ -239,8 +239,7 @@ KinematicsResult joints_from_cylinder_point(const Kinematics& kinematics,
 KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const PathPoint& joints,
                                             PathPoint& cylinders) {
   LinkageState state;
-  if (const KinematicsResult result = kinematics.state_from_joints(joints.q, state);
-      !result.ok()) {
+  if (const KinematicsResult result = kinematics.state_from_joints(joints.q, state); !result.ok()) {
     return result;
   }
   cylinders_from_state(state, joints, cylinders);
@@ -263,8 +262,8 @@ KinematicsResult drive_point_from_tool_motion(const Kinematics& kinematics,
   const Eigen::PartialPivLU<Mat3> tool_jacobian(state.tool_jacobian);
   point.joints.q = joints;
   point.joints.dq = tool_jacobian.solve(motion.rate);
-  point.joints.ddq = tool_jacobian.solve(motion.acceleration -
-                                         kinematics.tool_acceleration_bias(joints, point.joints.dq));
+  point.joints.ddq = tool_jacobian.solve(
+      motion.acceleration - kinematics.tool_acceleration_bias(joints, point.joints.dq));
   cylinders_from_state(state, point.joints, point.cylinders);
   point.tool = state.tool;
   point.tool_rate = motion.rate;
@@ -280,8 +279,8 @@ KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const 
   return result;
 }
 
-ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics,
-                                               ConfigurationPath path, Space space)
+ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics, ConfigurationPath path,
+                                               Space space)
     : kinematics_(kinematics), path_(std::move(path)), space_(space) {}
 
 KinematicsResult ConfigurationDrivePath::evaluate(double s, DrivePoint& point) const {
@@ -323,7 +322,8 @@ ToolDrivePath::ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::v
       holds_heading_(holds_heading) {
   if (knots_.size() < 2 || knots_.size() != offsets_.size() ||
       !std::is_sorted(knots_.begin(), knots_.end())) {
-    throw std::invalid_argument("bucket-angle knots must be ascending, at least 2, one offset each");
+    throw std::invalid_argument(
+        "bucket-angle knots must be ascending, at least 2, one offset each");
   }
 }
 

@@ -88,7 +88,6 @@ json machine_json(const Machine& machine) {
                              Vec2(back, foot.y()), foot})}};
 }
 
-
 //! JSON text safe inside a <script> element: no '<' that could close it or open a comment.
 std::string script_safe(const std::string& text) {
   std::string out;

@@ -25,8 +25,8 @@ double pump_flow(const CylinderLimits& limits, const Vec3& rates) {
 
 }  // namespace
 
-SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
-                           const TimeLaw& law, double sample_time) {
+SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
+                           double sample_time) {
   if (!(sample_time > 0.0)) {
     throw std::invalid_argument(fmt::format("sample_time {} s must be positive", sample_time));
   }
@@ -50,8 +50,8 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
     const TimeLaw::Sample& state = law[k];
     DrivePoint point;
     if (const KinematicsResult result = path.evaluate(state.s, point); !result.ok()) {
-      throw std::invalid_argument(
-          fmt::format("the path leaves the workspace at s = {:.6f}: {}", state.s, describe(result)));
+      throw std::invalid_argument(fmt::format("the path leaves the workspace at s = {:.6f}: {}",
+                                              state.s, describe(result)));
     }
     const PathPoint& q = path.space() == Space::Cylinders ? point.cylinders : point.joints;
     SetPoint& row = table.rows[k];
@@ -107,8 +107,9 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
                          "exceeds its acceleration limit {:.4f} m/s²{}",
                          name(drive), rates[i] - previous_rates[i], change,
                          limits.max_acceleration[i],
-                         k == 0 ? " (the table must start at rest)"
-                                : after_end ? " (the table must end at rest)" : ""));
+                         k == 0      ? " (the table must start at rest)"
+                         : after_end ? " (the table must end at rest)"
+                                     : ""));
       }
     }
     if (after_end) break;
@@ -117,19 +118,20 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
       fail(k, Drive::Boom, "time", row.t, k * ts,
            fmt::format("time {:.9f} s is not {} × the sample time {} s", row.t, k, ts));
     }
-    const bool finite = row.q.allFinite() && row.q_rate.allFinite() &&
-                        row.q_acceleration.allFinite() && row.cylinders.allFinite() &&
-                        row.cylinder_rates.allFinite() && row.joints.allFinite() &&
-                        std::isfinite(row.tool.x) && std::isfinite(row.tool.y) &&
-                        std::isfinite(row.tool.phi) && std::isfinite(row.cutting_angle) &&
-                        std::isfinite(row.pump_flow);
+    const bool finite =
+        row.q.allFinite() && row.q_rate.allFinite() && row.q_acceleration.allFinite() &&
+        row.cylinders.allFinite() && row.cylinder_rates.allFinite() && row.joints.allFinite() &&
+        std::isfinite(row.tool.x) && std::isfinite(row.tool.y) && std::isfinite(row.tool.phi) &&
+        std::isfinite(row.cutting_angle) && std::isfinite(row.pump_flow);
     if (!finite) fail(k, Drive::Boom, "finite", NAN, 0.0, "a value is not finite");
     for (const Drive drive : drives) {
       const int i = index(drive);
       const Cylinder& cylinder = machine.cylinder(drive);
       const double length = row.cylinders[i];
-      if (length < cylinder.min_length - length_slack || length > cylinder.max_length + length_slack) {
-        fail(k, drive, "length", length, length < cylinder.min_length ? cylinder.min_length : cylinder.max_length,
+      if (length < cylinder.min_length - length_slack ||
+          length > cylinder.max_length + length_slack) {
+        fail(k, drive, "length", length,
+             length < cylinder.min_length ? cylinder.min_length : cylinder.max_length,
              fmt::format("{} cylinder length {:.6f} m is outside its stroke [{:.6f}, {:.6f}] m",
                          name(drive), length, cylinder.min_length, cylinder.max_length));
       }
@@ -164,20 +166,20 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
 
 void write_csv(const SetPointTable& table, std::ostream& out) {
   const bool cylinders = table.space == Space::Cylinders;
-  fmt::print(out,
-             "t,boom,arm,bucket,boom_v,arm_v,bucket_v,boom_a,arm_a,bucket_a,{},x,y,phi,"
-             "cutting_angle,pump_flow\n",
-             cylinders ? "boom_angle,arm_angle,bucket_angle"
-                       : "boom_length,arm_length,bucket_length");
+  fmt::print(
+      out,
+      "t,boom,arm,bucket,boom_v,arm_v,bucket_v,boom_a,arm_a,bucket_a,{},x,y,phi,"
+      "cutting_angle,pump_flow\n",
+      cylinders ? "boom_angle,arm_angle,bucket_angle" : "boom_length,arm_length,bucket_length");
   for (const SetPoint& row : table.rows) {
     const Vec3& other = cylinders ? row.joints : row.cylinders;
-    fmt::print(out,
-               "{:.3f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},"
-               "{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9e}\n",
-               row.t, row.q[0], row.q[1], row.q[2], row.q_rate[0], row.q_rate[1], row.q_rate[2],
-               row.q_acceleration[0], row.q_acceleration[1], row.q_acceleration[2], other[0],
-               other[1], other[2], row.tool.x, row.tool.y, row.tool.phi, row.cutting_angle,
-               row.pump_flow);
+    fmt::print(
+        out,
+        "{:.3f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},"
+        "{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9e}\n",
+        row.t, row.q[0], row.q[1], row.q[2], row.q_rate[0], row.q_rate[1], row.q_rate[2],
+        row.q_acceleration[0], row.q_acceleration[1], row.q_acceleration[2], other[0], other[1],
+        other[2], row.tool.x, row.tool.y, row.tool.phi, row.cutting_angle, row.pump_flow);
   }
 }
 

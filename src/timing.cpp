@@ -1,13 +1,13 @@
 #include "exmo/timing.hpp"
 
-#include "exmo/timing/time_optimal.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "exmo/timing/time_optimal.hpp"
 
 namespace exmo {
 namespace {
@@ -37,19 +37,20 @@ std::vector<Section> sections_of(const DrivePath& path, const CylinderLimits& li
     const int samples = std::max(64, static_cast<int>(bound_samples_per_unit * (end - start)));
     for (int j = 0; j <= samples; ++j) {
       // Stay just inside the section so that a corner's other side is not seen.
-      const double s = start + (end - start) * std::clamp(static_cast<double>(j) / samples, 1e-12,
-                                                          1.0 - 1e-12);
+      const double s =
+          start + (end - start) * std::clamp(static_cast<double>(j) / samples, 1e-12, 1.0 - 1e-12);
       DrivePoint point;
       if (const KinematicsResult result = path.evaluate(s, point); !result.ok()) {
-        throw std::invalid_argument(fmt::format("the path leaves the workspace at s = {:.6f}: {}",
-                                                s, describe(result)));
+        throw std::invalid_argument(
+            fmt::format("the path leaves the workspace at s = {:.6f}: {}", s, describe(result)));
       }
       const Vec3& first = point.cylinders.dq;
       section.max_first = section.max_first.cwiseMax(first.cwiseAbs());
       section.max_second = section.max_second.cwiseMax(point.cylinders.ddq.cwiseAbs());
       double flow = 0.0;
       for (int i = 0; i < 3; ++i) {
-        flow += (first[i] > 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(first[i]);
+        flow +=
+            (first[i] > 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(first[i]);
       }
       section.max_flow_per_sdot = std::max(section.max_flow_per_sdot, flow);
     }
@@ -68,9 +69,11 @@ void section_rates(const Section& section, const CylinderLimits& limits, bool wi
                    double& max_sdot, double& max_sddot) {
   max_sdot = infinity;
   for (int i = 0; i < 3; ++i) {
-    if (section.max_first[i] > 0.0) max_sdot = std::min(max_sdot, limits.max_speed[i] / section.max_first[i]);
+    if (section.max_first[i] > 0.0)
+      max_sdot = std::min(max_sdot, limits.max_speed[i] / section.max_first[i]);
     if (section.max_second[i] > 0.0) {
-      max_sdot = std::min(max_sdot, std::sqrt(0.5 * limits.max_acceleration[i] / section.max_second[i]));
+      max_sdot =
+          std::min(max_sdot, std::sqrt(0.5 * limits.max_acceleration[i] / section.max_second[i]));
     }
   }
   if (with_pump && limits.pump_flow_m3s > 0.0 && section.max_flow_per_sdot > 0.0) {
@@ -79,9 +82,9 @@ void section_rates(const Section& section, const CylinderLimits& limits, bool wi
   max_sddot = infinity;
   for (int i = 0; i < 3; ++i) {
     if (section.max_first[i] > 0.0) {
-      max_sddot = std::min(max_sddot, (limits.max_acceleration[i] -
-                                       section.max_second[i] * max_sdot * max_sdot) /
-                                          section.max_first[i]);
+      max_sddot = std::min(
+          max_sddot, (limits.max_acceleration[i] - section.max_second[i] * max_sdot * max_sdot) /
+                         section.max_first[i]);
     }
   }
   if (!std::isfinite(max_sdot) || !std::isfinite(max_sddot)) {
@@ -100,7 +103,8 @@ void append_trapezoid(std::vector<double>& grid, std::vector<double>& sdot_squar
   }
   if (2.0 * ramp < length) {
     grid.insert(grid.end(), {start + ramp, end - ramp, end});
-    sdot_squared.insert(sdot_squared.end(), {cruise_sdot * cruise_sdot, cruise_sdot * cruise_sdot, 0.0});
+    sdot_squared.insert(sdot_squared.end(),
+                        {cruise_sdot * cruise_sdot, cruise_sdot * cruise_sdot, 0.0});
   } else {
     grid.insert(grid.end(), {start + 0.5 * length, end});
     sdot_squared.insert(sdot_squared.end(), {ramp_sddot * length, 0.0});
@@ -147,9 +151,9 @@ CylinderLimits CylinderLimits::areas_of(const Machine& machine) {
 TimeLaw TimeLaw::from_grid(std::vector<double> grid, std::vector<double> sdot_squared) {
   const std::size_t n = grid.size();
   if (n < 2 || sdot_squared.size() != n) {
-    throw std::invalid_argument(fmt::format(
-        "a time law needs at least 2 grid points with one sdot² each, got {} and {}", n,
-        sdot_squared.size()));
+    throw std::invalid_argument(
+        fmt::format("a time law needs at least 2 grid points with one sdot² each, got {} and {}", n,
+                    sdot_squared.size()));
   }
   TimeLaw law;
   law.times_.assign(n, 0.0);
@@ -162,7 +166,8 @@ TimeLaw TimeLaw::from_grid(std::vector<double> grid, std::vector<double> sdot_sq
     if (k == 0) continue;
     const double delta = grid[k] - grid[k - 1];
     if (delta < 0.0) {
-      throw std::invalid_argument(fmt::format("time law grid point {}: s = {} goes back", k, grid[k]));
+      throw std::invalid_argument(
+          fmt::format("time law grid point {}: s = {} goes back", k, grid[k]));
     }
     if (delta == 0.0) {  // ṡ jumps here; no time passes
       law.times_[k] = law.times_[k - 1];
@@ -221,9 +226,9 @@ TimeLaw paced_law(std::vector<double> grid, const std::vector<double>& sdot, dou
     const double delta = grid[k] - grid[k - 1];
     if (delta > 0.0) {
       if (!(sdot[k - 1] + sdot[k] > 0.0)) {
-        throw std::invalid_argument(fmt::format(
-            "grid points {} and {} (s = {} to {}) both have zero speed", k - 1, k, grid[k - 1],
-            grid[k]));
+        throw std::invalid_argument(
+            fmt::format("grid points {} and {} (s = {} to {}) both have zero speed", k - 1, k,
+                        grid[k - 1], grid[k]));
       }
       duration += 2.0 * delta / (sdot[k - 1] + sdot[k]);
     }
@@ -323,7 +328,8 @@ TimeLaw time_optimal_law(const DrivePath& path, const CylinderLimits& limits, in
   double start = 0.0;
   for (std::size_t section = 0; section < ends.size(); ++section) {
     const double end = ends[section];
-    const int points = std::max(8, static_cast<int>(std::ceil(grid_points * (end - start) / path.length())));
+    const int points =
+        std::max(8, static_cast<int>(std::ceil(grid_points * (end - start) / path.length())));
     for (int j = 0; j <= points; ++j) {
       const bool at_stop_end = j == points && section + 1 < ends.size();
       const bool at_stop_start = j == 0 && section > 0;
@@ -333,8 +339,8 @@ TimeLaw time_optimal_law(const DrivePath& path, const CylinderLimits& limits, in
       if (at_stop_start) s = start + 1e-12 * std::max(1.0, start);
       DrivePoint point;
       if (const KinematicsResult result = path.evaluate(s, point); !result.ok()) {
-        throw std::invalid_argument(fmt::format("the path leaves the workspace at s = {:.6f}: {}",
-                                                s, describe(result)));
+        throw std::invalid_argument(
+            fmt::format("the path leaves the workspace at s = {:.6f}: {}", s, describe(result)));
       }
       grid.s.push_back(at_stop_end ? end : at_stop_start ? start : s);
       grid.first.push_back(point.cylinders.dq);
@@ -424,8 +430,9 @@ StepperResult OnlineStepper::step(StepperOutput& output) {
   output.velocity = next * current_.chord;
   output.pump_flow = 0.0;
   for (int i = 0; i < 3; ++i) {
-    output.pump_flow += (output.velocity[i] >= 0.0 ? limits_.extend_area[i] : limits_.retract_area[i]) *
-                        std::abs(output.velocity[i]);
+    output.pump_flow +=
+        (output.velocity[i] >= 0.0 ? limits_.extend_area[i] : limits_.retract_area[i]) *
+        std::abs(output.velocity[i]);
   }
   s_ = advanced;
   sdot_ = next;

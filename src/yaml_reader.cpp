@@ -17,13 +17,13 @@ YamlReader YamlReader::open(const std::filesystem::path& file, Thrower thrower) 
   } catch (const YAML::BadFile&) {
     thrower(fmt::format("{}: cannot open the file", file.string()));
   } catch (const YAML::ParserException& error) {
-    thrower(fmt::format("{}:{}: malformed YAML: {}", file.string(), error.mark.line + 1, error.msg));
+    thrower(
+        fmt::format("{}:{}: malformed YAML: {}", file.string(), error.mark.line + 1, error.msg));
   }
   throw std::logic_error("YamlReader thrower returned");
 }
 
-YamlReader YamlReader::parse(const std::string& text, const std::string& origin,
-                             Thrower thrower) {
+YamlReader YamlReader::parse(const std::string& text, const std::string& origin, Thrower thrower) {
   try {
     return YamlReader(origin, YAML::Load(text), thrower);
   } catch (const YAML::ParserException& error) {
@@ -57,7 +57,8 @@ void YamlReader::expect_keys(const YAML::Node& node, const std::string& key,
     if (!known(child)) {
       std::string expected;
       for (const auto& list : {required, optional}) {
-        for (const char* name : list) expected += (expected.empty() ? "" : ", ") + std::string(name);
+        for (const char* name : list)
+          expected += (expected.empty() ? "" : ", ") + std::string(name);
       }
       fail(entry.first, prefix + child, fmt::format("unknown key (expected one of: {})", expected));
     }
@@ -100,7 +101,8 @@ std::string YamlReader::string(const YAML::Node& node, const std::string& key) c
 std::vector<double> YamlReader::list(const YAML::Node& node, const std::string& key,
                                      std::size_t count, Dimension dimension) const {
   if (!node.IsSequence() || node.size() != count) {
-    fail(node, key, fmt::format("expected a list of {} values, each {}", count, describe(dimension)));
+    fail(node, key,
+         fmt::format("expected a list of {} values, each {}", count, describe(dimension)));
   }
   std::vector<double> values;
   for (std::size_t i = 0; i < count; ++i) {
@@ -123,7 +125,8 @@ YAML::Node YamlReader::find(const std::string& dotted_key) const {
   while (start < dotted_key.size()) {
     const std::size_t end = std::min(dotted_key.find('.', start), dotted_key.size());
     const YAML::Node& parent = path.back();
-    const YAML::Node child = parent.IsMap() ? parent[dotted_key.substr(start, end - start)] : YAML::Node();
+    const YAML::Node child =
+        parent.IsMap() ? parent[dotted_key.substr(start, end - start)] : YAML::Node();
     if (!child.IsDefined()) break;
     path.push_back(child);
     start = end + 1;

@@ -1,17 +1,16 @@
 // Strict reading of exmo's YAML files: every error names the file, the line and the dotted key.
 #pragma once
 
-#include "exmo/units.hpp"
-
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <functional>
 #include <initializer_list>
 #include <string>
 #include <vector>
+
+#include "exmo/units.hpp"
 
 namespace exmo {
 

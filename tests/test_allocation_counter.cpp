@@ -1,9 +1,9 @@
-#include "allocation_counter.hpp"
-
 #include <gtest/gtest.h>
 
 #include <memory>
 #include <vector>
+
+#include "allocation_counter.hpp"
 
 TEST(AllocationCounter, CountsAnAllocation) {
   const std::size_t before = exmo::testing::allocations();

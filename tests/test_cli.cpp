@@ -1,12 +1,12 @@
 // The command-line contract of DESIGN.md, run against the built binary.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
@@ -50,10 +50,11 @@ TEST(Cli, FkFromJointsAndIkWithUnitsRoundTrip) {
   const CliRun fk = exmo_cli("fk --joints \"0.5 rad,-70 deg,-1.2\" --json");
   ASSERT_EQ(fk.exit_code, 0) << fk.err;
   const auto pose = nlohmann::json::parse(fk.out);
-  const double x_mm = pose["tip"][0].get<double>() * 1000, y_mm = pose["tip"][1].get<double>() * 1000;
+  const double x_mm = pose["tip"][0].get<double>() * 1000,
+               y_mm = pose["tip"][1].get<double>() * 1000;
   const CliRun ik = exmo_cli("ik --machine exact --tip \"" + std::to_string(x_mm) + " mm," +
-                          std::to_string(y_mm) + " mm\" --bucket-angle " +
-                          std::to_string(pose["bucket_angle"].get<double>()) + " --json");
+                             std::to_string(y_mm) + " mm\" --bucket-angle " +
+                             std::to_string(pose["bucket_angle"].get<double>()) + " --json");
   ASSERT_EQ(ik.exit_code, 0) << ik.err;
   const auto solved = nlohmann::json::parse(ik.out);
   for (int i = 0; i < 3; ++i) {
@@ -91,7 +92,8 @@ TEST(Cli, MalformedArgumentsExitTwo) {
   EXPECT_NE(run.err.find("--cylinders: 'abc' is not a length"), std::string::npos) << run.err;
   run = exmo_cli("fk --cylinders 1.2,1.2");
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.err.find("--cylinders: expected 3 comma-separated values, got 2"), std::string::npos);
+  EXPECT_NE(run.err.find("--cylinders: expected 3 comma-separated values, got 2"),
+            std::string::npos);
   run = exmo_cli("ik --tip 2,0");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--bucket-angle is required"), std::string::npos) << run.err;
@@ -112,7 +114,8 @@ TEST(Cli, MachineListAndShow) {
   EXPECT_EQ(machine["name"], "eXact arm");
   EXPECT_NEAR(machine["joints"]["boom"]["max"].get<double>(), 1.0923, 1e-4);
   EXPECT_GT(machine["reach"]["max_reach"].get<double>(), 3.5);
-  EXPECT_LT(machine["bucket_angle"]["min"].get<double>(), machine["bucket_angle"]["max"].get<double>());
+  EXPECT_LT(machine["bucket_angle"]["min"].get<double>(),
+            machine["bucket_angle"]["max"].get<double>());
   run = exmo_cli("machine show mid20t");
   ASSERT_EQ(run.exit_code, 0);
   EXPECT_NE(run.out.find("reach: 9.6"), std::string::npos) << run.out;

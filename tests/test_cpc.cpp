@@ -1,8 +1,8 @@
-#include "exmo/methods/cpc.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include "exmo/methods/cpc.hpp"
 
 namespace {
 
@@ -48,7 +48,8 @@ TEST(Cpc, HoldsTheCuttingAngleAtTheSetSpeedWhereItCan) {
   }
   const auto& cruise = plan.table.rows[200];
   const auto& next = plan.table.rows[201];
-  EXPECT_NEAR(std::hypot(next.tool.x - cruise.tool.x, next.tool.y - cruise.tool.y) / 0.01, 0.15, 1e-9);
+  EXPECT_NEAR(std::hypot(next.tool.x - cruise.tool.x, next.tool.y - cruise.tool.y) / 0.01, 0.15,
+              1e-9);
 }
 
 TEST(Cpc, Equation7RelaxesTheAngleInStepsWhereTheBucketCannotHoldIt) {
@@ -84,8 +85,8 @@ TEST(Cpc, Equation7RelaxesTheAngleInStepsWhereTheBucketCannotHoldIt) {
 TEST(Cpc, TheRangeLimitIsReachedNotOvershot) {
   // Steps of 0.5 rad from 0.3 would jump to 0.8 and then 1.3; the range stops at 1.0, so the
   // far end of this cut, which needs more than 0.8 rad, holds exactly 1.0.
-  const auto program = cpc_program(exmo::ToolPath::line({2.6, -1.157}, {1.5, -1.157}), 0.15, 0.3,
-                                    0.5, 0.0, 1.0);
+  const auto program =
+      cpc_program(exmo::ToolPath::line({2.6, -1.157}, {1.5, -1.157}), 0.15, 0.3, 0.5, 0.0, 1.0);
   const exmo::Kinematics kinematics(program.machine);
   const auto angles = exmo::plan_cutting_angle(program.cpc, kinematics);
   EXPECT_NEAR(*std::max_element(angles.angles.begin(), angles.angles.end()), 1.0, 1e-12);
@@ -116,9 +117,10 @@ TEST(CpcErrors, NoAngleInTheRangeNamesThePlace) {
     exmo::plan(program);
     FAIL();
   } catch (const exmo::PlanError& error) {
-    EXPECT_EQ(std::string(error.what()).rfind("cpc: at 0.000 m along the path, (2.700, -1.157) m, "
-                                              "no cutting angle in [0, 0.6] rad can be held",
-                                              0),
+    EXPECT_EQ(std::string(error.what())
+                  .rfind("cpc: at 0.000 m along the path, (2.700, -1.157) m, "
+                         "no cutting angle in [0, 0.6] rad can be held",
+                         0),
               0u)
         << error.what();
   }
@@ -132,7 +134,8 @@ TEST(CpcErrors, TooFastNamesTheHighestFeasibleSpeed) {
     FAIL();
   } catch (const exmo::PlanError& error) {
     const std::string message = error.what();
-    const std::string prefix = "speed 2.0000 m/s is more than the cylinders allow along this path: at most ";
+    const std::string prefix =
+        "speed 2.0000 m/s is more than the cylinders allow along this path: at most ";
     ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
     program.cpc.speed = std::stod(message.substr(prefix.size()));
     EXPECT_NO_THROW(exmo::plan(program));
@@ -166,11 +169,10 @@ TEST(Cpc, RandomCutsGiveValidTablesOrNamedErrors) {
     const double y = -1.4 + 0.8 * unit(random), x0 = 1.6 + 1.2 * unit(random);
     const double x1 = 1.2 + 1.2 * unit(random);
     if (std::abs(x1 - x0) < 0.1) continue;
-    const auto path = unit(random) < 0.7
-                          ? exmo::ToolPath::line({x0, y}, {x1, y})
-                          : exmo::ToolPath::arc({x0, y + 0.4}, 0.4, -2.0, -1.0);
-    const auto program = cpc_program(path, 0.05 + 0.2 * unit(random), 0.3, 0.05, -0.5, 1.5,
-                                     unit(random) < 0.5);
+    const auto path = unit(random) < 0.7 ? exmo::ToolPath::line({x0, y}, {x1, y})
+                                         : exmo::ToolPath::arc({x0, y + 0.4}, 0.4, -2.0, -1.0);
+    const auto program =
+        cpc_program(path, 0.05 + 0.2 * unit(random), 0.3, 0.05, -0.5, 1.5, unit(random) < 0.5);
     try {
       const auto plan = exmo::plan(program);
       EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
@@ -203,7 +205,8 @@ TEST(CpcWorkspace, HoldingAConstantCuttingAngleShrinksTheWorkspace) {
       free_area += cell * cell;
       for (std::size_t k = 0; k < deltas.size(); ++k) {
         exmo::Vec3 joints;
-        if (kinematics.joints_from_tool({x, y, M_PI + deltas[k]}, joints).ok()) counts[k] += cell * cell;
+        if (kinematics.joints_from_tool({x, y, M_PI + deltas[k]}, joints).ok())
+          counts[k] += cell * cell;
       }
     }
   }

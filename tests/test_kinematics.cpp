@@ -1,11 +1,10 @@
-#include "exmo/kinematics.hpp"
-
-#include "allocation_counter.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include "allocation_counter.hpp"
+#include "exmo/kinematics.hpp"
 
 namespace {
 
@@ -25,8 +24,8 @@ class PresetKinematics : public ::testing::TestWithParam<std::string> {
     Vec3 lengths;
     for (int i = 0; i < 3; ++i) {
       const auto& cylinder = kinematics.machine().cylinders[i];
-      lengths[i] = std::uniform_real_distribution<double>(cylinder.min_length,
-                                                          cylinder.max_length)(random);
+      lengths[i] =
+          std::uniform_real_distribution<double>(cylinder.min_length, cylinder.max_length)(random);
     }
     return lengths;
   }
@@ -172,8 +171,9 @@ TEST_P(PresetKinematics, SecondDerivativesAgreeWithFiniteDifferencesOfTheJacobia
     const Vec3 numeric_bias = (kinematics.tool_jacobian(joints + step * rates) * rates -
                                kinematics.tool_jacobian(joints - step * rates) * rates) /
                               (2 * step);
-    ASSERT_LT((numeric_bias - kinematics.tool_acceleration_bias(joints, rates)).cwiseAbs().maxCoeff(),
-              1e-6);
+    ASSERT_LT(
+        (numeric_bias - kinematics.tool_acceleration_bias(joints, rates)).cwiseAbs().maxCoeff(),
+        1e-6);
     for (int j = 0; j < 3; ++j) {
       Vec3 plus = joints, minus = joints, lengths;
       plus[j] += step;
@@ -182,9 +182,9 @@ TEST_P(PresetKinematics, SecondDerivativesAgreeWithFiniteDifferencesOfTheJacobia
           !kinematics.cylinders_from_joints(minus, lengths).ok()) {
         continue;
       }
-      const double numeric = (kinematics.cylinder_jacobian(plus)(j, j) -
-                              kinematics.cylinder_jacobian(minus)(j, j)) /
-                             (2 * step);
+      const double numeric =
+          (kinematics.cylinder_jacobian(plus)(j, j) - kinematics.cylinder_jacobian(minus)(j, j)) /
+          (2 * step);
       ASSERT_NEAR(numeric, curvature[j], 1e-6) << "d2L/dtheta2 of drive " << j;
     }
   }
@@ -218,8 +218,10 @@ TEST_P(PresetKinematics, BucketAngleIntervalsContainReachedAnglesAndEndAtLimits)
       // Each end is reachable, and just beyond it is not.
       EXPECT_TRUE(kinematics.joints_from_tool({pose.x, pose.y, interval.low}, solution).ok());
       EXPECT_TRUE(kinematics.joints_from_tool({pose.x, pose.y, interval.high}, solution).ok());
-      EXPECT_FALSE(kinematics.joints_from_tool({pose.x, pose.y, interval.low - 1e-6}, solution).ok());
-      EXPECT_FALSE(kinematics.joints_from_tool({pose.x, pose.y, interval.high + 1e-6}, solution).ok());
+      EXPECT_FALSE(
+          kinematics.joints_from_tool({pose.x, pose.y, interval.low - 1e-6}, solution).ok());
+      EXPECT_FALSE(
+          kinematics.joints_from_tool({pose.x, pose.y, interval.high + 1e-6}, solution).ok());
     }
     EXPECT_TRUE(contained) << pose.phi;
   }
@@ -237,8 +239,9 @@ TEST_P(PresetKinematics, SolvesAndJacobiansDoNotAllocate) {
     kinematics.cylinders_from_tool(pose, back);
     kinematics.joints_from_tool(pose, joints);
     kinematics.cylinders_from_joints(joints, back);
-    checksum += kinematics.cylinder_jacobian(joints).sum() + kinematics.tool_jacobian(joints).sum() +
-                kinematics.joint_jacobian(joints).sum() + back.sum();
+    checksum += kinematics.cylinder_jacobian(joints).sum() +
+                kinematics.tool_jacobian(joints).sum() + kinematics.joint_jacobian(joints).sum() +
+                back.sum();
   }
   EXPECT_EQ(exmo::testing::allocations(), before);
   EXPECT_TRUE(std::isfinite(checksum));

@@ -1,11 +1,11 @@
-#include "exmo/kinematics.hpp"
-#include "exmo/machine.hpp"
-#include "exmo/units.hpp"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
+
+#include "exmo/kinematics.hpp"
+#include "exmo/machine.hpp"
+#include "exmo/units.hpp"
 
 namespace {
 
@@ -22,8 +22,9 @@ std::filesystem::path edited_preset(const std::string& from, const std::string& 
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos) << "test edit not found: " << from;
   if (at != std::string::npos) text.replace(at, from.size(), to);
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("exmo_machine_" + std::to_string(std::hash<std::string>{}(from + to)) + ".yaml");
+  const auto path =
+      std::filesystem::temp_directory_path() /
+      ("exmo_machine_" + std::to_string(std::hash<std::string>{}(from + to)) + ".yaml");
   std::ofstream(path) << text;
   return path;
 }
@@ -136,8 +137,8 @@ TEST(MachineFileErrors, NonPositiveLength) {
 }
 
 TEST(MachineFileErrors, MinNotBelowMax) {
-  expect_error("min_length: 0.905, max_length: 1.305", "min_length: 1.305, max_length: 1.305",
-               17, "cylinders.boom.max_length", "must be greater than min_length (1.305 m)");
+  expect_error("min_length: 0.905, max_length: 1.305", "min_length: 1.305, max_length: 1.305", 17,
+               "cylinders.boom.max_length", "must be greater than min_length (1.305 m)");
 }
 
 TEST(MachineFileErrors, RodNotSmallerThanBore) {
@@ -174,12 +175,14 @@ TEST(MachineFileErrors, MalformedYaml) {
 }
 
 TEST(MachineFileErrors, MissingFileAndUnknownPreset) {
-  EXPECT_EQ(load_error("/nonexistent/machine.yaml"), "/nonexistent/machine.yaml: cannot open the file");
+  EXPECT_EQ(load_error("/nonexistent/machine.yaml"),
+            "/nonexistent/machine.yaml: cannot open the file");
   try {
     exmo::load_machine("bagger");
     FAIL();
   } catch (const exmo::MachineError& error) {
-    EXPECT_NE(std::string(error.what()).find("unknown machine 'bagger': not a file, and the presets are: exact"),
+    EXPECT_NE(std::string(error.what())
+                  .find("unknown machine 'bagger': not a file, and the presets are: exact"),
               std::string::npos)
         << error.what();
   }

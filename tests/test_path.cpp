@@ -1,8 +1,8 @@
-#include "exmo/path.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include "exmo/path.hpp"
 
 namespace {
 
@@ -10,8 +10,8 @@ using exmo::ConfigurationPath;
 using exmo::Vec2;
 using exmo::Vec3;
 
-const std::vector<Vec3> nodes{{1.00, 1.20, 1.00}, {1.20, 1.40, 1.10}, {1.10, 1.45, 0.90},
-                              {0.95, 1.30, 1.05}};
+const std::vector<Vec3> nodes{
+    {1.00, 1.20, 1.00}, {1.20, 1.40, 1.10}, {1.10, 1.45, 0.90}, {0.95, 1.30, 1.05}};
 
 TEST(CubicCoefficients, MatchEquationThreeOnAHandWorkedCase) {
   // Q(0) = 1, Q(2) = 2, Q'(0) = 0.5, Q'(2) = −0.5 on l_k = 2:
@@ -28,8 +28,8 @@ TEST(CubicCoefficients, MatchEquationThreeOnAHandWorkedCase) {
 std::vector<ConfigurationPath> all_paths() {
   return {ConfigurationPath::linear(nodes), ConfigurationPath::blend(nodes),
           ConfigurationPath::cubic(nodes),
-          ConfigurationPath::cubic(nodes, {Vec3::Zero(), {0.1, 0.2, -0.1}, {-0.1, 0.0, 0.0},
-                                           Vec3::Zero()})};
+          ConfigurationPath::cubic(
+              nodes, {Vec3::Zero(), {0.1, 0.2, -0.1}, {-0.1, 0.0, 0.0}, Vec3::Zero()})};
 }
 
 TEST(ConfigurationPath, LinearAndCubicPassThroughEveryNode) {
@@ -120,10 +120,12 @@ TEST(ToolPath, LinePolylineAndArcGeometry) {
   const auto arc = exmo::ToolPath::arc({2, -1}, 0.5, 0.0, M_PI / 2);
   EXPECT_NEAR(arc.length(), M_PI / 4, 1e-15);
   const auto mid = arc.at(arc.length() / 2);
-  EXPECT_LT((mid.position - Vec2(2 + 0.5 * std::sqrt(0.5), -1 + 0.5 * std::sqrt(0.5))).norm(), 1e-14);
+  EXPECT_LT((mid.position - Vec2(2 + 0.5 * std::sqrt(0.5), -1 + 0.5 * std::sqrt(0.5))).norm(),
+            1e-14);
   EXPECT_DOUBLE_EQ(mid.curvature, 2.0);
   const double step = 1e-6;
-  const Vec2 numeric_tangent = (arc.at(0.3 + step).position - arc.at(0.3 - step).position) / (2 * step);
+  const Vec2 numeric_tangent =
+      (arc.at(0.3 + step).position - arc.at(0.3 - step).position) / (2 * step);
   EXPECT_LT((numeric_tangent - arc.at(0.3).tangent).norm(), 1e-9);
   EXPECT_THROW(exmo::ToolPath::polyline({{0, 0}, {0, 0}}), std::invalid_argument);
   EXPECT_THROW(exmo::ToolPath::arc({0, 0}, 0.0, 0, 1), std::invalid_argument);

@@ -1,17 +1,16 @@
 // Planning end to end: the validator, the examples, the paper's Fig. 3–4 claim, and randomized
 // PTP2 programs in every timing mode, none of which may yield a table that breaks a limit.
-#include "exmo/methods/ptp2.hpp"
-#include "exmo/plan.hpp"
-
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <random>
 #include <sstream>
+
+#include "exmo/methods/ptp2.hpp"
+#include "exmo/plan.hpp"
 
 namespace {
 
@@ -48,8 +47,9 @@ TEST(Validator, RejectsACylinderBeyondItsStroke) {
   auto plan = valid_plan();
   plan.table.rows[40].cylinders[2] = 1.27;
   const std::string error = validation_error(plan.table, base_program());
-  EXPECT_EQ(error, "set point 40 at t = 0.400 s: bucket cylinder length 1.270000 m is outside its "
-                   "stroke [0.840000, 1.260000] m");
+  EXPECT_EQ(error,
+            "set point 40 at t = 0.400 s: bucket cylinder length 1.270000 m is outside its "
+            "stroke [0.840000, 1.260000] m");
 }
 
 TEST(Validator, RejectsASpeedAboveTheLimit) {
@@ -84,13 +84,15 @@ TEST(Validator, RejectsPumpFlowAboveThePumpOutput) {
   auto plan = valid_plan();
   exmo::Program tight = base_program();
   tight.limits.pump_flow_m3s = 0.5 * plan.summary.peak_pump_flow;
-  EXPECT_NE(validation_error(plan.table, tight).find("exceeds the pump's output"), std::string::npos);
+  EXPECT_NE(validation_error(plan.table, tight).find("exceeds the pump's output"),
+            std::string::npos);
 }
 
 TEST(Validator, RejectsAPositionStepAndBadTimeAndNaN) {
   auto plan = valid_plan();
   plan.table.rows[20].cylinders[0] += 0.01;
-  EXPECT_NE(validation_error(plan.table, base_program()).find("boom cylinder moves"), std::string::npos);
+  EXPECT_NE(validation_error(plan.table, base_program()).find("boom cylinder moves"),
+            std::string::npos);
   plan = valid_plan();
   plan.table.rows[20].t += 0.001;
   EXPECT_NE(validation_error(plan.table, base_program()).find("is not 20 × the sample time"),
@@ -127,8 +129,8 @@ TEST(Plan, EveryTimingModeGivesAValidTable) {
 
 TEST(Plan, TimeOptimalIsTheFastestMode) {
   std::map<std::string, double> durations;
-  for (const auto mode : {exmo::TimingMode::Trapezoid, exmo::TimingMode::TimeOptimal,
-                          exmo::TimingMode::Pump}) {
+  for (const auto mode :
+       {exmo::TimingMode::Trapezoid, exmo::TimingMode::TimeOptimal, exmo::TimingMode::Pump}) {
     durations[std::string(name(mode))] = exmo::plan(base_program(mode)).summary.duration;
   }
   EXPECT_LE(durations["time_optimal"], durations["trapezoid"] + 1e-9);
@@ -179,8 +181,9 @@ TEST(PlanErrors, StartCurrentNeedsTheCurrentPosition) {
   try {
     exmo::plan(program, Vec3(1.0, 2.0, 1.0));
   } catch (const exmo::PlanError& error) {
-    EXPECT_STREQ(error.what(), "current position: arm cylinder would be 2.000000 m, outside its "
-                               "stroke [1.046000, 1.556000] m");
+    EXPECT_STREQ(error.what(),
+                 "current position: arm cylinder would be 2.000000 m, outside its "
+                 "stroke [1.046000, 1.556000] m");
   }
   const auto plan = exmo::plan(program, Vec3(1.1, 1.1, 1.1));
   EXPECT_EQ(plan.table.rows.front().cylinders, Vec3(1.1, 1.1, 1.1));
@@ -287,12 +290,14 @@ TEST_P(RandomPrograms, NoEmittedTableBreaksALimit) {
     ptp2.points.clear();
     for (int k = 0; k < nodes; ++k) {
       const Vec3 f(unit(random), unit(random), unit(random));
-      const Vec3 low = ptp2.space == exmo::Space::Cylinders ? machine.min_lengths() : kinematics.min_joints();
-      const Vec3 high = ptp2.space == exmo::Space::Cylinders ? machine.max_lengths() : kinematics.max_joints();
+      const Vec3 low =
+          ptp2.space == exmo::Space::Cylinders ? machine.min_lengths() : kinematics.min_joints();
+      const Vec3 high =
+          ptp2.space == exmo::Space::Cylinders ? machine.max_lengths() : kinematics.max_joints();
       ptp2.points.push_back(low + (high - low).cwiseProduct(f));
     }
     const double pick = unit(random);
-    ptp2.interpolation = pick < 0.4 ? exmo::Interpolation::Linear
+    ptp2.interpolation = pick < 0.4   ? exmo::Interpolation::Linear
                          : pick < 0.7 ? exmo::Interpolation::Blend
                                       : exmo::Interpolation::Cubic;
     program.limits.pump_flow_m3s = machine.hydraulics.pump_flow_m3s * (0.3 + 0.7 * unit(random));

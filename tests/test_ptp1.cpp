@@ -1,9 +1,9 @@
-#include "exmo/methods/ptp1.hpp"
-
 #include <gtest/gtest.h>
 
 #include <numbers>
 #include <random>
+
+#include "exmo/methods/ptp1.hpp"
 
 namespace {
 
@@ -19,9 +19,9 @@ exmo::Program ptp1_program(std::vector<exmo::Ptp1Node> nodes, double total_time)
 
 std::string load_error(const std::string& points, const std::string& total_time = "16 s") {
   try {
-    exmo::parse_program("machine: exact\nmethod: ptp1\ntotal_time: " + total_time +
-                            "\npoints:\n" + points,
-                        EXMO_SOURCE_DIR, "p.yaml");
+    exmo::parse_program(
+        "machine: exact\nmethod: ptp1\ntotal_time: " + total_time + "\npoints:\n" + points,
+        EXMO_SOURCE_DIR, "p.yaml");
   } catch (const exmo::ProgramError& error) {
     return error.what();
   }
@@ -31,22 +31,21 @@ std::string load_error(const std::string& points, const std::string& total_time 
 constexpr double pi = std::numbers::pi;
 
 TEST(Ptp1, TimeIsDividedByTheConventionalSpeeds) {
-  // A 1 m horizontal cut at y = −1.1 from x = 2.4 with a middle node, speeds 0.1, 0.2, 0.1. Ramps from and to
-  // rest take 10% of the end segments (0.05 m). Grid 0, 0.05, 0.5, 0.95, 1.0 with ṡ 0, 0.1, 0.2,
-  // 0.1, 0 gives 2Δ/(ṡa + ṡb) = 1 + 3 + 3 + 1 = 8 s; total_time 16 s halves every speed, so the
-  // middle node is reached at t = 8 s at 0.1 m/s.
+  // A 1 m horizontal cut at y = −1.1 from x = 2.4 with a middle node, speeds 0.1, 0.2, 0.1. Ramps
+  // from and to rest take 10% of the end segments (0.05 m). Grid 0, 0.05, 0.5, 0.95, 1.0 with ṡ 0,
+  // 0.1, 0.2, 0.1, 0 gives 2Δ/(ṡa + ṡb) = 1 + 3 + 3 + 1 = 8 s; total_time 16 s halves every speed,
+  // so the middle node is reached at t = 8 s at 0.1 m/s.
   const double phi = pi + 0.9;  // heading π (towards the machine), cutting angle 0.9
-  const auto plan = exmo::plan(ptp1_program({{2.4, -1.1, 0.1, pi, 0.9},
-                                             {1.9, -1.1, 0.2, pi, 0.9},
-                                             {1.4, -1.1, 0.1, pi, 0.9}},
-                                            16.0));
+  const auto plan = exmo::plan(ptp1_program(
+      {{2.4, -1.1, 0.1, pi, 0.9}, {1.9, -1.1, 0.2, pi, 0.9}, {1.4, -1.1, 0.1, pi, 0.9}}, 16.0));
   EXPECT_NEAR(plan.summary.duration, 16.0, 1e-9);
   const auto& rows = plan.table.rows;
   const auto& middle = rows[800];
   EXPECT_NEAR(middle.t, 8.0, 1e-12);
   EXPECT_NEAR(middle.tool.x, 1.9, 1e-9);
   EXPECT_NEAR(middle.tool.y, -1.1, 1e-9);
-  const double speed = std::hypot(rows[801].tool.x - rows[799].tool.x, rows[801].tool.y - rows[799].tool.y) / 0.02;
+  const double speed =
+      std::hypot(rows[801].tool.x - rows[799].tool.x, rows[801].tool.y - rows[799].tool.y) / 0.02;
   EXPECT_NEAR(speed, 0.1, 1e-4);
   // Where the tool moves in its programmed direction, the cutting angle held is the programmed one.
   EXPECT_NEAR(middle.cutting_angle, 0.9, 1e-9);
@@ -57,7 +56,8 @@ TEST(Ptp1, TimeIsDividedByTheConventionalSpeeds) {
 }
 
 TEST(Ptp1, TheFig1ExamplePlansAValidTable) {
-  const auto program = exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/ptp1-fig1.yaml");
+  const auto program =
+      exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/ptp1-fig1.yaml");
   const auto plan = exmo::plan(program);
   EXPECT_NEAR(plan.summary.duration, program.ptp1.total_time, 0.01);
   EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
@@ -74,9 +74,9 @@ TEST(Ptp1Errors, OutOfReachNode) {
 }
 
 TEST(Ptp1Errors, CuttingAngleTheBucketCannotTakeNamesTheNearestFeasible) {
-  const std::string error =
-      load_error("  - {x: 2.6, y: -0.3, speed: 0.2, heading: -2.1, cutting_angle: 2.5}\n"
-                 "  - {x: 1.6, y: -1.1, speed: 0.2, heading: 3.1416, cutting_angle: 0.3}\n");
+  const std::string error = load_error(
+      "  - {x: 2.6, y: -0.3, speed: 0.2, heading: -2.1, cutting_angle: 2.5}\n"
+      "  - {x: 1.6, y: -1.1, speed: 0.2, heading: 3.1416, cutting_angle: 0.3}\n");
   EXPECT_EQ(error.rfind("p.yaml:5: points[0].cutting_angle: node 0: the bucket cannot take cutting "
                         "angle 2.5000 rad at (2.6, -0.3) m (",
                         0),
@@ -88,7 +88,10 @@ TEST(Ptp1Errors, CuttingAngleTheBucketCannotTakeNamesTheNearestFeasible) {
   const double nearest = std::stod(error.substr(at + 44));
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   exmo::Vec3 joints;
-  EXPECT_TRUE(kinematics.joints_from_tool({2.6, -0.3, -2.1 + nearest - 1e-4 * (nearest < 2.5 ? 1 : -1)}, joints).ok());
+  EXPECT_TRUE(
+      kinematics
+          .joints_from_tool({2.6, -0.3, -2.1 + nearest - 1e-4 * (nearest < 2.5 ? 1 : -1)}, joints)
+          .ok());
   EXPECT_FALSE(kinematics.joints_from_tool({2.6, -0.3, -2.1 + 2.5}, joints).ok());
 }
 
@@ -116,10 +119,8 @@ TEST(Ptp1Errors, TotalTimeTooShortNamesTheMinimum) {
 }
 
 TEST(Ptp1Errors, ACornerTakenFastIsRefusedNearItsNode) {
-  const auto program = ptp1_program({{2.6, -0.3, 0.3, -2.1, 0.1},
-                                     {2.2, -1.1, 0.3, pi, 0.9},
-                                     {1.6, -1.1, 0.3, pi, 0.9}},
-                                    12.0);
+  const auto program = ptp1_program(
+      {{2.6, -0.3, 0.3, -2.1, 0.1}, {2.2, -1.1, 0.3, pi, 0.9}, {1.6, -1.1, 0.3, pi, 0.9}}, 12.0);
   try {
     exmo::plan(program);
     FAIL();
@@ -141,8 +142,11 @@ TEST(Ptp1, RandomProgramsGiveValidTablesOrNamedErrors) {
     const exmo::Vec3 low = machine.min_lengths(), span = machine.max_lengths() - low;
     exmo::Vec3 joints;
     exmo::ToolPose start, end;
-    kinematics.tool_from_cylinders(low + span.cwiseProduct(exmo::Vec3(unit(random), unit(random), unit(random))), joints, start);
-    kinematics.tool_from_cylinders(low + span.cwiseProduct(exmo::Vec3(unit(random), unit(random), unit(random))), joints, end);
+    kinematics.tool_from_cylinders(
+        low + span.cwiseProduct(exmo::Vec3(unit(random), unit(random), unit(random))), joints,
+        start);
+    kinematics.tool_from_cylinders(
+        low + span.cwiseProduct(exmo::Vec3(unit(random), unit(random), unit(random))), joints, end);
     const double heading = std::atan2(end.y - start.y, end.x - start.x);
     for (const double f : {0.0, 0.5, 1.0}) {
       const double x = start.x + f * (end.x - start.x), y = start.y + f * (end.y - start.y);

@@ -1,18 +1,18 @@
 // exmo's command line: thin, calling only the public API (DESIGN.md "Command line").
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
 #include "exmo/kinematics.hpp"
 #include "exmo/machine.hpp"
 #include "exmo/plan.hpp"
 #include "exmo/program.hpp"
 #include "exmo/units.hpp"
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
-#include <iostream>
-#include <stdexcept>
-#include <string>
-#include <vector>
 
 namespace {
 
@@ -85,41 +85,45 @@ json machine_json(const exmo::Kinematics& kinematics) {
   for (const auto drive : exmo::drives) {
     const auto& cylinder = m.cylinder(drive);
     const int i = exmo::index(drive);
-    cylinders[std::string(exmo::name(drive))] = {
-        {"min_length", cylinder.min_length}, {"max_length", cylinder.max_length},
-        {"bore", cylinder.bore},             {"rod", cylinder.rod},
-        {"count", cylinder.count},           {"piston_area", cylinder.piston_area()},
-        {"annulus_area", cylinder.annulus_area()}};
+    cylinders[std::string(exmo::name(drive))] = {{"min_length", cylinder.min_length},
+                                                 {"max_length", cylinder.max_length},
+                                                 {"bore", cylinder.bore},
+                                                 {"rod", cylinder.rod},
+                                                 {"count", cylinder.count},
+                                                 {"piston_area", cylinder.piston_area()},
+                                                 {"annulus_area", cylinder.annulus_area()}};
     joints[std::string(exmo::name(drive))] = {{"min", kinematics.min_joints()[i]},
                                               {"max", kinematics.max_joints()[i]}};
   }
-  json out = {{"name", m.name},
-              {"source", m.source},
-              {"file", m.file.string()},
-              {"ground_y", m.ground_y},
-              {"lengths", {{"boom", m.boom_length}, {"arm", m.arm_length}, {"bucket", m.bucket_length}}},
-              {"cylinders", cylinders},
-              {"joints", joints},
-              {"reach",
-               {{"max_reach", workspace.max_reach},
-                {"max_x", workspace.max_x},
-                {"min_y", workspace.min_y},
-                {"max_y", workspace.max_y},
-                {"max_depth_below_ground", m.ground_y - workspace.min_y}}},
-              {"bucket_angle", {{"min", workspace.min_phi}, {"max", workspace.max_phi}}}};
+  json out = {
+      {"name", m.name},
+      {"source", m.source},
+      {"file", m.file.string()},
+      {"ground_y", m.ground_y},
+      {"lengths", {{"boom", m.boom_length}, {"arm", m.arm_length}, {"bucket", m.bucket_length}}},
+      {"cylinders", cylinders},
+      {"joints", joints},
+      {"reach",
+       {{"max_reach", workspace.max_reach},
+        {"max_x", workspace.max_x},
+        {"min_y", workspace.min_y},
+        {"max_y", workspace.max_y},
+        {"max_depth_below_ground", m.ground_y - workspace.min_y}}},
+      {"bucket_angle", {{"min", workspace.min_phi}, {"max", workspace.max_phi}}}};
   if (m.hydraulics.given) {
     const auto& h = m.hydraulics;
-    out["hydraulics"] = {
-        {"pump_flow", h.pump_flow_m3s},
-        {"max_speed", {h.max_speed[0], h.max_speed[1], h.max_speed[2]}},
-        {"max_acceleration", {h.max_acceleration[0], h.max_acceleration[1], h.max_acceleration[2]}}};
+    out["hydraulics"] = {{"pump_flow", h.pump_flow_m3s},
+                         {"max_speed", {h.max_speed[0], h.max_speed[1], h.max_speed[2]}},
+                         {"max_acceleration",
+                          {h.max_acceleration[0], h.max_acceleration[1], h.max_acceleration[2]}}};
   }
   return out;
 }
 
 void print_machine(const json& m) {
   fmt::print("{}\n", m["name"].get<std::string>());
-  if (!m["source"].get<std::string>().empty()) fmt::print("  source: {}\n", m["source"].get<std::string>());
+  if (!m["source"].get<std::string>().empty())
+    fmt::print("  source: {}\n", m["source"].get<std::string>());
   fmt::print("  file:   {}\n", m["file"].get<std::string>());
   fmt::print("  lengths: boom {:.3f} m, arm {:.3f} m, bucket {:.3f} m; ground at y = {:.3f} m\n",
              m["lengths"]["boom"].get<double>(), m["lengths"]["arm"].get<double>(),
@@ -129,20 +133,22 @@ void print_machine(const json& m) {
     const auto& c = m["cylinders"][drive];
     const auto& j = m["joints"][drive];
     fmt::print("  {:<7} {:>9.3f} .. {:<8.3f} {:>10.4f} .. {:.4f}\n", drive,
-               c["min_length"].get<double>(), c["max_length"].get<double>(),
-               j["min"].get<double>(), j["max"].get<double>());
+               c["min_length"].get<double>(), c["max_length"].get<double>(), j["min"].get<double>(),
+               j["max"].get<double>());
   }
   const auto& r = m["reach"];
-  fmt::print("  reach: {:.3f} m from the boom foot; tip x up to {:.3f} m, y from {:.3f} to {:.3f} m "
-             "({:.3f} m below ground)\n",
-             r["max_reach"].get<double>(), r["max_x"].get<double>(), r["min_y"].get<double>(),
-             r["max_y"].get<double>(), r["max_depth_below_ground"].get<double>());
+  fmt::print(
+      "  reach: {:.3f} m from the boom foot; tip x up to {:.3f} m, y from {:.3f} to {:.3f} m "
+      "({:.3f} m below ground)\n",
+      r["max_reach"].get<double>(), r["max_x"].get<double>(), r["min_y"].get<double>(),
+      r["max_y"].get<double>(), r["max_depth_below_ground"].get<double>());
   fmt::print("  bucket angle: {:.4f} .. {:.4f} rad\n", m["bucket_angle"]["min"].get<double>(),
              m["bucket_angle"]["max"].get<double>());
   if (m.contains("hydraulics")) {
     const auto& h = m["hydraulics"];
     fmt::print("  pump flow {:.1f} l/min; max speed {} m/s; max acceleration {} m/s2\n",
-               h["pump_flow"].get<double>() * 60e3, h["max_speed"].dump(), h["max_acceleration"].dump());
+               h["pump_flow"].get<double>() * 60e3, h["max_speed"].dump(),
+               h["max_acceleration"].dump());
   }
 }
 
@@ -152,19 +158,24 @@ int run(int argc, char** argv) {
   bool as_json = false;
   std::string machine_name = "exact";
 
-  auto* fk = app.add_subcommand("fk", "forward kinematics: cylinder lengths or joint angles to the tool pose");
+  auto* fk = app.add_subcommand(
+      "fk", "forward kinematics: cylinder lengths or joint angles to the tool pose");
   std::string cylinders_text, joints_text;
   fk->add_option("--machine", machine_name, "preset name or machine file")->capture_default_str();
-  auto* cylinders_option = fk->add_option("--cylinders", cylinders_text, "b,a,k cylinder lengths (m, or with units)");
-  auto* joints_option = fk->add_option("--joints", joints_text, "b,a,k joint angles (rad, or with units)");
+  auto* cylinders_option =
+      fk->add_option("--cylinders", cylinders_text, "b,a,k cylinder lengths (m, or with units)");
+  auto* joints_option =
+      fk->add_option("--joints", joints_text, "b,a,k joint angles (rad, or with units)");
   cylinders_option->excludes(joints_option);
   fk->add_flag("--json", as_json, "print JSON");
 
-  auto* ik = app.add_subcommand("ik", "inverse kinematics: tool pose to joint angles and cylinder lengths");
+  auto* ik = app.add_subcommand(
+      "ik", "inverse kinematics: tool pose to joint angles and cylinder lengths");
   std::string tip_text, bucket_angle_text;
   ik->add_option("--machine", machine_name, "preset name or machine file")->capture_default_str();
   ik->add_option("--tip", tip_text, "x,y of the teeth tip (m, or with units)")->required();
-  ik->add_option("--bucket-angle", bucket_angle_text, "bucket angle phi (rad, or with units)")->required();
+  ik->add_option("--bucket-angle", bucket_angle_text, "bucket angle phi (rad, or with units)")
+      ->required();
   ik->add_flag("--json", as_json, "print JSON");
 
   auto* machine = app.add_subcommand("machine", "list or show the machines");
@@ -178,7 +189,8 @@ int run(int argc, char** argv) {
   auto* plan = app.add_subcommand("plan", "plan a program into a validated set-point table");
   std::string program_file, out_directory, current_text;
   plan->add_option("program", program_file, "program YAML file")->required();
-  plan->add_option("--out", out_directory, "directory for setpoints.csv and summary.json")->required();
+  plan->add_option("--out", out_directory, "directory for setpoints.csv and summary.json")
+      ->required();
   plan->add_option("--current", current_text,
                    "the fixture's present position b,a,k, for start: current");
   plan->add_flag("--json", as_json, "print the summary as JSON");
@@ -228,10 +240,9 @@ int run(int argc, char** argv) {
     const exmo::Program program = exmo::load_program(program_file);
     std::optional<Vec3> current;
     if (!current_text.empty()) {
-      const auto values = parse_list("--current", current_text, 3,
-                                     program.ptp2.space == exmo::Space::Cylinders
-                                         ? Dimension::Length
-                                         : Dimension::Angle);
+      const auto values = parse_list(
+          "--current", current_text, 3,
+          program.ptp2.space == exmo::Space::Cylinders ? Dimension::Length : Dimension::Angle);
       current = Vec3(values[0], values[1], values[2]);
     }
     const exmo::Plan result = exmo::plan(program, current);
@@ -245,13 +256,15 @@ int run(int argc, char** argv) {
                  s.timing);
       fmt::print("  {:.3f} s, {} set points every {:.0f} ms -> {}/setpoints.csv\n", s.duration,
                  s.samples, s.sample_time * 1e3, out_directory);
-      fmt::print("  peak speeds boom {:.3f}, arm {:.3f}, bucket {:.3f} m/s; peak pump flow {:.1f} "
-                 "of {:.1f} l/min\n",
-                 s.peak_speeds[0], s.peak_speeds[1], s.peak_speeds[2], s.peak_pump_flow * 60e3,
-                 s.limits.pump_flow_m3s * 60e3);
-      fmt::print("  tool path: {:.1f} mm from the start-end line at most, {:.1f} mm from the "
-                 "polyline through the nodes\n",
-                 s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
+      fmt::print(
+          "  peak speeds boom {:.3f}, arm {:.3f}, bucket {:.3f} m/s; peak pump flow {:.1f} "
+          "of {:.1f} l/min\n",
+          s.peak_speeds[0], s.peak_speeds[1], s.peak_speeds[2], s.peak_pump_flow * 60e3,
+          s.limits.pump_flow_m3s * 60e3);
+      fmt::print(
+          "  tool path: {:.1f} mm from the start-end line at most, {:.1f} mm from the "
+          "polyline through the nodes\n",
+          s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
       fmt::print("  report: {}/report.html\n", out_directory);
       for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
     }

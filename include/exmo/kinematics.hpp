@@ -3,12 +3,11 @@
 // except the workspace queries at the end, so the solves can run inside a 10 ms control loop.
 #pragma once
 
-#include "exmo/machine.hpp"
-
 #include <Eigen/Core>
-
 #include <string>
 #include <vector>
+
+#include "exmo/machine.hpp"
 
 namespace exmo {
 
@@ -65,18 +64,18 @@ struct AngleInterval {
 
 //! What the machine can reach, sampled over its cylinder strokes.
 struct WorkspaceSummary {
-  double max_reach{0.0};     //!< m, largest distance from the boom foot to the tip
-  double max_x{0.0};         //!< m
-  double min_y{0.0};         //!< m, deepest tip position
-  double max_y{0.0};         //!< m, highest tip position
-  double min_phi{0.0};       //!< rad, bucket angle range over the strokes
+  double max_reach{0.0};  //!< m, largest distance from the boom foot to the tip
+  double max_x{0.0};      //!< m
+  double min_y{0.0};      //!< m, deepest tip position
+  double max_y{0.0};      //!< m, highest tip position
+  double min_phi{0.0};    //!< rad, bucket angle range over the strokes
   double max_phi{0.0};
 };
 
 //! One configuration with everything a sampler needs, from a single solve.
 struct LinkageState {
-  Vec3 joints{Vec3::Zero()};             //!< rad
-  Vec3 lengths{Vec3::Zero()};            //!< m
+  Vec3 joints{Vec3::Zero()};   //!< rad
+  Vec3 lengths{Vec3::Zero()};  //!< m
   ToolPose tool{};
   Vec3 length_rates{Vec3::Zero()};       //!< dL_i/dθ_i, the diagonal of cylinder_jacobian
   Vec3 length_curvatures{Vec3::Zero()};  //!< d²L_i/dθ_i², cylinder_second_derivatives
@@ -155,9 +154,8 @@ class Kinematics {
   bool bucket_inverse(const Vec2& bucket_direction, Vec2& rod_eye, Vec2& link_pin) const;
   //! Cylinder lengths from the three joint directions, with the failure named by `joints`.
   KinematicsResult lengths_from_directions(const Vec3& joints, const Vec2& boom_direction,
-                                           const Vec2& arm_direction,
-                                           const Vec2& bucket_direction, Vec3& lengths,
-                                           Vec2& rod_eye, Vec2& link_pin) const;
+                                           const Vec2& arm_direction, const Vec2& bucket_direction,
+                                           Vec3& lengths, Vec2& rod_eye, Vec2& link_pin) const;
   KinematicsResult check_length(Drive drive, double length) const;
   //! The forward solve from cylinder lengths: each body's turn and the four-bar's pins.
   struct ForwardSolution {
@@ -167,8 +165,7 @@ class Kinematics {
   };
   KinematicsResult solve_forward(const Vec3& lengths, ForwardSolution& solution) const;
   //! dL/dθ and d²L/dθ² of the bucket cylinder, by the four-bar's velocity and acceleration loops.
-  void bucket_rates(const Vec2& rod_eye, const Vec2& link_pin, double& first,
-                    double& second) const;
+  void bucket_rates(const Vec2& rod_eye, const Vec2& link_pin, double& first, double& second) const;
   //! The rates, curvatures, tool pose and Jacobian of a state whose joints and lengths are set.
   void complete_state(const Vec2& boom_direction, const Vec2& arm_direction,
                       const Vec2& bucket_direction, const Vec2& rod_eye, const Vec2& link_pin,
@@ -182,7 +179,7 @@ class Kinematics {
   TriangleJoint boom_joint_, arm_joint_;
   Vec2 bucket_pin_in_arm_{Vec2::Zero()};
   double link_pin_norm_{0.0};
-  Vec2 link_pin_direction_{1.0, 0.0};  //!< of K in the bucket frame
+  Vec2 link_pin_direction_{1.0, 0.0};           //!< of K in the bucket frame
   double rocker_side_{-1.0}, link_side_{-1.0};  //!< +1 ccw (left), −1 cw (right)
   Vec3 min_joints_{Vec3::Zero()}, max_joints_{Vec3::Zero()};
   Vec3 mid_joints_{Vec3::Zero()};  //!< solved angles are wrapped to within π of these

@@ -1,8 +1,8 @@
-// The machine: the fixture's geometry, its cylinders and its hydraulic limits (DESIGN.md "Machine file").
+// The machine: the fixture's geometry, its cylinders and its hydraulic limits (DESIGN.md "Machine
+// file").
 #pragma once
 
 #include <Eigen/Core>
-
 #include <array>
 #include <filesystem>
 #include <stdexcept>
@@ -45,9 +45,9 @@ struct Cylinder {
 
 //! The speed, acceleration and pump limits that a trajectory has to respect.
 struct Hydraulics {
-  bool given{false};                //!< false when the machine file has no `hydraulics`
-  double pump_flow_m3s{0.0};        //!< m³/s, the pump's maximum output
-  Vec3 max_speed{Vec3::Zero()};     //!< m/s per cylinder
+  bool given{false};                    //!< false when the machine file has no `hydraulics`
+  double pump_flow_m3s{0.0};            //!< m³/s, the pump's maximum output
+  Vec3 max_speed{Vec3::Zero()};         //!< m/s per cylinder
   Vec3 max_acceleration{Vec3::Zero()};  //!< m/s² per cylinder
 };
 
@@ -55,23 +55,23 @@ struct Hydraulics {
 //! body with its origin at the body's proximal pin and x towards the next pin.
 struct Machine {
   std::string name;
-  std::string source;  //!< where the numbers come from; empty when not given
+  std::string source;          //!< where the numbers come from; empty when not given
   std::filesystem::path file;  //!< the file it was loaded from
-  double ground_y{0.0};  //!< m, ground height in the machine frame
+  double ground_y{0.0};        //!< m, ground height in the machine frame
 
-  Vec2 boom_cylinder_base{Vec2::Zero()};  //!< machine frame
-  double boom_length{0.0};                //!< m, boom foot pin to arm pin
-  Vec2 boom_cylinder_rod{Vec2::Zero()};   //!< boom frame
-  Vec2 arm_cylinder_base{Vec2::Zero()};   //!< boom frame
-  double arm_length{0.0};                 //!< m, arm pin to bucket pin
-  Vec2 arm_cylinder_rod{Vec2::Zero()};    //!< arm frame
+  Vec2 boom_cylinder_base{Vec2::Zero()};    //!< machine frame
+  double boom_length{0.0};                  //!< m, boom foot pin to arm pin
+  Vec2 boom_cylinder_rod{Vec2::Zero()};     //!< boom frame
+  Vec2 arm_cylinder_base{Vec2::Zero()};     //!< boom frame
+  double arm_length{0.0};                   //!< m, arm pin to bucket pin
+  Vec2 arm_cylinder_rod{Vec2::Zero()};      //!< arm frame
   Vec2 bucket_cylinder_base{Vec2::Zero()};  //!< arm frame, G
   Vec2 rocker_pivot{Vec2::Zero()};          //!< arm frame, J
-  double bucket_length{0.0};              //!< m, bucket pin to teeth tip
-  Vec2 link_pin{Vec2::Zero()};            //!< bucket frame, K
-  double teeth_angle{0.0};                //!< rad, teeth direction relative to the bucket's x axis
-  double rocker_length{0.0};              //!< m, J to H
-  double link_length{0.0};                //!< m, H to K
+  double bucket_length{0.0};                //!< m, bucket pin to teeth tip
+  Vec2 link_pin{Vec2::Zero()};              //!< bucket frame, K
+  double teeth_angle{0.0};    //!< rad, teeth direction relative to the bucket's x axis
+  double rocker_length{0.0};  //!< m, J to H
+  double link_length{0.0};    //!< m, H to K
 
   std::array<Assembly, 4> assembly{Assembly::Ccw, Assembly::Cw, Assembly::Cw, Assembly::Cw};
   //!< boom, arm, rocker, link

@@ -2,10 +2,10 @@
 // tool's curves in the work space (eq. 4) mapped to configuration space through IK (eq. 5).
 #pragma once
 
-#include "exmo/kinematics.hpp"
-
 #include <array>
 #include <vector>
+
+#include "exmo/kinematics.hpp"
 
 namespace exmo {
 
@@ -41,7 +41,7 @@ struct PathPoint {
 class ConfigurationPath {
  public:
   //! Default half-width of a parabolic blend, in units of s (segments are 1 long).
-  constexpr static double default_blend {0.2};
+  constexpr static double default_blend{0.2};
 
   //! Throws std::invalid_argument for fewer than two nodes or a blend outside (0, 0.5].
   static ConfigurationPath linear(std::vector<Vec3> nodes);
@@ -71,7 +71,7 @@ class ConfigurationPath {
   ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes);
   Interpolation interpolation_;
   std::vector<Vec3> nodes_;
-  std::vector<Vec3> derivatives_;  //!< cubic only
+  std::vector<Vec3> derivatives_;                         //!< cubic only
   std::vector<std::array<CubicCoefficients, 3>> cubics_;  //!< cubic only, per segment and drive
   double blend_{default_blend};
 };
@@ -133,8 +133,8 @@ KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const 
 struct DrivePoint {
   PathPoint cylinders;
   PathPoint joints;
-  ToolPose tool{};                 //!< the tool's pose there
-  Vec3 tool_rate{Vec3::Zero()};    //!< d(x, y, φ)/ds
+  ToolPose tool{};               //!< the tool's pose there
+  Vec3 tool_rate{Vec3::Zero()};  //!< d(x, y, φ)/ds
 };
 
 //! The same, filling a DrivePoint (tool pose and rate included) from one state solve.

@@ -2,15 +2,15 @@
 // table, and the files that carry it out of exmo (DESIGN.md "Outputs").
 #pragma once
 
-#include "exmo/program.hpp"
-#include "exmo/setpoints.hpp"
-
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "exmo/program.hpp"
+#include "exmo/setpoints.hpp"
 
 namespace exmo {
 
@@ -29,9 +29,10 @@ struct PlanSummary {
   Vec3 peak_accelerations{Vec3::Zero()};  //!< m/s² per cylinder, from the sampled velocities
   double peak_pump_flow{0.0};             //!< m³/s
   CylinderLimits limits{};                //!< the limits the table was timed and checked against
-  double tool_deviation_from_chord{0.0};  //!< m, largest distance of the tip from the start–end line
+  double tool_deviation_from_chord{
+      0.0};  //!< m, largest distance of the tip from the start–end line
   double tool_deviation_from_nodes{0.0};  //!< m, from the polyline through the nodes' tip positions
-  double dilation{1.0};  //!< time_optimal's safety slow-down factor (1 = none)
+  double dilation{1.0};                   //!< time_optimal's safety slow-down factor (1 = none)
   std::vector<std::string> warnings;
 };
 

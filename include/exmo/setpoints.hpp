@@ -2,28 +2,28 @@
 // tables"), and the validator that every table passes before it leaves exmo.
 #pragma once
 
-#include "exmo/path.hpp"
-#include "exmo/timing.hpp"
-
 #include <iosfwd>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "exmo/path.hpp"
+#include "exmo/timing.hpp"
+
 namespace exmo {
 
 //! One sampling instant: what the cylinders' position controllers get, and what it means.
 struct SetPoint {
-  double t{0.0};                          //!< s
-  double s{0.0};                          //!< path parameter
-  Vec3 q{Vec3::Zero()};                   //!< generalized coordinates (the table's space)
-  Vec3 q_rate{Vec3::Zero()};              //!< dq/dt
-  Vec3 q_acceleration{Vec3::Zero()};      //!< d²q/dt²
-  Vec3 cylinders{Vec3::Zero()};           //!< m, pin to pin
-  Vec3 cylinder_rates{Vec3::Zero()};      //!< m/s
+  double t{0.0};                              //!< s
+  double s{0.0};                              //!< path parameter
+  Vec3 q{Vec3::Zero()};                       //!< generalized coordinates (the table's space)
+  Vec3 q_rate{Vec3::Zero()};                  //!< dq/dt
+  Vec3 q_acceleration{Vec3::Zero()};          //!< d²q/dt²
+  Vec3 cylinders{Vec3::Zero()};               //!< m, pin to pin
+  Vec3 cylinder_rates{Vec3::Zero()};          //!< m/s
   Vec3 cylinder_accelerations{Vec3::Zero()};  //!< m/s²
-  Vec3 joints{Vec3::Zero()};              //!< rad
-  ToolPose tool{};                        //!< tip and bucket angle
+  Vec3 joints{Vec3::Zero()};                  //!< rad
+  ToolPose tool{};                            //!< tip and bucket angle
   double cutting_angle{0.0};  //!< rad, velocity direction to teeth direction; held at rest
   double pump_flow{0.0};      //!< m³/s, Σ area·|v| with the piston area extending
 };
@@ -38,8 +38,8 @@ struct SetPointTable {
 
 //! Samples a path under a time law at t = 0, Ts, 2Ts, … up to the first sample at or past the
 //! law's end (where it rests). Throws std::invalid_argument if the path leaves the workspace.
-SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
-                           const TimeLaw& law, double sample_time);
+SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
+                           double sample_time);
 //! The same from the path parameter's state at each sample (the online stepper's output).
 SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
                            const std::vector<TimeLaw::Sample>& law, double sample_time);

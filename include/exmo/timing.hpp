@@ -2,12 +2,12 @@
 // DESIGN.md, and PTP2's online stepper that times a path in real time under the pump output.
 #pragma once
 
-#include "exmo/path.hpp"
-
 #include <array>
 #include <optional>
 #include <span>
 #include <vector>
+
+#include "exmo/path.hpp"
 
 namespace exmo {
 
@@ -52,7 +52,7 @@ class TimeLaw {
   //! The uniform time dilation c ≥ 1 the safety check applied (1 when none was needed).
   double dilation() const { return dilation_; }
 
- //! A law with ṡ² given at grid points and constant s̈ between them (an interval of zero length
+  //! A law with ṡ² given at grid points and constant s̈ between them (an interval of zero length
   //! lets ṡ jump). Throws std::invalid_argument for a malformed grid, a negative ṡ², or an
   //! interval of positive length with ṡ = 0 at both ends.
   static TimeLaw from_grid(std::vector<double> grid, std::vector<double> sdot_squared);

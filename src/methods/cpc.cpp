@@ -1,12 +1,12 @@
 #include "exmo/methods/cpc.hpp"
 
-#include "methods/readers.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+
+#include "methods/readers.hpp"
 
 namespace exmo {
 namespace {
@@ -69,9 +69,9 @@ ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
 
 CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
                     const Kinematics& kinematics) {
-  reader.expect_keys(root, "", {"machine", "method", "path", "speed", "cutting_angle"},
-                     {"sample_time", "limits", "cutting_angle_step", "cutting_angle_range",
-                      "close_cycle"});
+  reader.expect_keys(
+      root, "", {"machine", "method", "path", "speed", "cutting_angle"},
+      {"sample_time", "limits", "cutting_angle_step", "cutting_angle_range", "close_cycle"});
   CpcProgram cpc;
   cpc.path = read_path(reader, root["path"]);
   cpc.speed = reader.positive(root["speed"], "speed", Dimension::Speed);
@@ -133,10 +133,12 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
   for (int n = 1;; ++n) {
     const double below = std::max(delta0 - n * increment, cpc.min_cutting_angle);
     const double above = std::min(delta0 + n * increment, cpc.max_cutting_angle);
-    if (below != delta0 && std::find(candidates.begin(), candidates.end(), below) == candidates.end()) {
+    if (below != delta0 &&
+        std::find(candidates.begin(), candidates.end(), below) == candidates.end()) {
       candidates.push_back(below);
     }
-    if (above != delta0 && std::find(candidates.begin(), candidates.end(), above) == candidates.end()) {
+    if (above != delta0 &&
+        std::find(candidates.begin(), candidates.end(), above) == candidates.end()) {
       candidates.push_back(above);
     }
     if (below == cpc.min_cutting_angle && above == cpc.max_cutting_angle) break;
@@ -145,9 +147,9 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
     const ToolPath::Point point = path.at(length);
     Vec3 joints;
     return kinematics
-        .joints_from_tool({point.position.x(), point.position.y(),
-                           bucket_angle(point.tangent, delta, machine)},
-                          joints)
+        .joints_from_tool(
+            {point.position.x(), point.position.y(), bucket_angle(point.tangent, delta, machine)},
+            joints)
         .ok();
   };
   CuttingAnglePlan plan;
@@ -174,7 +176,8 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
   // so that the bucket's rate does not jump where a ramp starts or ends: the largest value
   // within half a window, averaged over the window, which stays at or above the envelope.
   const double slack = cpc_max_angle_rate * step;
-  const int half_window = std::max(1, static_cast<int>(std::lround(0.5 * cpc_smoothing_length / step)));
+  const int half_window =
+      std::max(1, static_cast<int>(std::lround(0.5 * cpc_smoothing_length / step)));
   for (std::vector<double>* side : {&up, &down}) {
     std::vector<double>& d = *side;
     for (int j = 1; j <= intervals; ++j) d[j] = std::max(d[j], d[j - 1] - slack);
@@ -243,8 +246,7 @@ Plan plan_cpc(const Program& program) {
     summary.warnings.push_back(fmt::format(
         "cutting angle changed by eq. (7) from {:.3f} to {:.3f} rad (n = {}) between {:.3f} and "
         "{:.3f} m along the path",
-        cpc.cutting_angle, change.held_angle, change.steps, change.from_length,
-        change.to_length));
+        cpc.cutting_angle, change.held_angle, change.steps, change.from_length, change.to_length));
   }
 
   SetPointTable cut;  // the table without the closing run, for the path's deviation
@@ -252,8 +254,8 @@ Plan plan_cpc(const Program& program) {
   const double ramp = std::min(cpc_ramp_length, 0.25 * path.length());
   const double v2 = cpc.speed * cpc.speed;
   try {
-    const TimeLaw law = TimeLaw::from_grid({0.0, ramp, path.length() - ramp, path.length()},
-                                           {0.0, v2, v2, 0.0});
+    const TimeLaw law =
+        TimeLaw::from_grid({0.0, ramp, path.length() - ramp, path.length()}, {0.0, v2, v2, 0.0});
     const double ratio = limit_ratio(law, drive, limits);
     if (ratio > 1.0 + validation_tolerance) {
       throw PlanError(fmt::format(
@@ -271,8 +273,10 @@ Plan plan_cpc(const Program& program) {
       double flow_per_rate = 0.0;  // m³ per m of the cosine's amplitude rate
       for (int i = 0; i < 3; ++i) {
         period = std::max(period, std::numbers::pi * rise[i] / (2.0 * limits.max_speed[i]));
-        period = std::max(period, std::numbers::pi * std::sqrt(rise[i] / (2.0 * limits.max_acceleration[i])));
-        flow_per_rate += (to[i] > from[i] ? limits.extend_area[i] : limits.retract_area[i]) * rise[i];
+        period = std::max(
+            period, std::numbers::pi * std::sqrt(rise[i] / (2.0 * limits.max_acceleration[i])));
+        flow_per_rate +=
+            (to[i] > from[i] ? limits.extend_area[i] : limits.retract_area[i]) * rise[i];
       }
       if (limits.pump_flow_m3s > 0.0) {
         period = std::max(period, std::numbers::pi * flow_per_rate / (2.0 * limits.pump_flow_m3s));

@@ -1,12 +1,12 @@
 #include "exmo/methods/ptp1.hpp"
 
-#include "methods/readers.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+
+#include "methods/readers.hpp"
 
 namespace exmo {
 namespace {
@@ -19,8 +19,8 @@ double nearest_in(const std::vector<AngleInterval>& intervals, double angle) {
   for (const AngleInterval& interval : intervals) {
     // Bring the angle into the interval's turn before comparing.
     const double shifted =
-        interval.low + std::remainder(angle - interval.low - 0.5 * (interval.high - interval.low),
-                                      two_pi) +
+        interval.low +
+        std::remainder(angle - interval.low - 0.5 * (interval.high - interval.low), two_pi) +
         0.5 * (interval.high - interval.low);
     const double candidate = std::clamp(shifted, interval.low, interval.high);
     if (std::abs(candidate - shifted) < distance) {
@@ -77,11 +77,12 @@ Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
                                 describe(result)));
       }
       const double nearest = nearest_in(intervals, phi);
-      reader.fail(point["cutting_angle"], key + ".cutting_angle",
-                  fmt::format("node {}: the bucket cannot take cutting angle {:.4f} rad at ({}, {}) "
-                              "m ({}); the nearest feasible cutting angle there is {:.4f} rad",
-                              k, node.cutting_angle, node.x, node.y, describe(result),
-                              node.cutting_angle + (nearest - phi)));
+      reader.fail(
+          point["cutting_angle"], key + ".cutting_angle",
+          fmt::format("node {}: the bucket cannot take cutting angle {:.4f} rad at ({}, {}) "
+                      "m ({}); the nearest feasible cutting angle there is {:.4f} rad",
+                      k, node.cutting_angle, node.x, node.y, describe(result),
+                      node.cutting_angle + (nearest - phi)));
     }
     if (k > 0 && node.x == ptp1.points.back().x && node.y == ptp1.points.back().y) {
       reader.fail(point, key, fmt::format("node {} is at the same place as node {}", k, k - 1));
@@ -156,9 +157,10 @@ Plan plan_ptp1(const Program& program) {
   } catch (const ValidationError& error) {
     std::string hint;
     if (error.quantity == "acceleration") {
-      hint = " (the velocity jumps where the path turns or the bucket angle's rate changes at a "
-             "node: slow the tool there with a lower speed at that node, as the paper's extra "
-             "nodes do)";
+      hint =
+          " (the velocity jumps where the path turns or the bucket angle's rate changes at a "
+          "node: slow the tool there with a lower speed at that node, as the paper's extra "
+          "nodes do)";
     }
     // Say where along the path, and which node is nearest.
     const std::size_t row = std::min<std::size_t>(error.sample, plan.table.rows.size() - 1);
@@ -167,9 +169,10 @@ Plan plan_ptp1(const Program& program) {
     for (std::size_t k = 1; k < n; ++k) {
       if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
     }
-    throw PlanError(fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node "
-                                "{}{}",
-                                error.what(), along, nearest, hint));
+    throw PlanError(
+        fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node "
+                    "{}{}",
+                    error.what(), along, nearest, hint));
   }
   summarize_table(plan.table, positions, summary);
   return plan;

@@ -52,7 +52,8 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
   summary.nodal_points = static_cast<int>(nodes.size());
   summary.sample_time = program.sample_time;
   summary.limits = limits;
-  if (ptp2.start_current) summary.warnings.push_back("the first nodal point is the fixture's present position");
+  if (ptp2.start_current)
+    summary.warnings.push_back("the first nodal point is the fixture's present position");
 
   try {
     const ConfigurationPath path = [&] {

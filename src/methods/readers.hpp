@@ -3,11 +3,11 @@
 // and its method's own.
 #pragma once
 
+#include <filesystem>
+
 #include "exmo/kinematics.hpp"
 #include "exmo/program.hpp"
 #include "yaml_reader.hpp"
-
-#include <filesystem>
 
 namespace exmo {
 
@@ -19,7 +19,8 @@ Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
 TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
                              const Kinematics& kinematics,
                              const std::filesystem::path& base_directory);
-CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
-                    const Kinematics& kinematics);
+CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root, const Kinematics& kinematics);
+CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
+                        const Kinematics& kinematics);
 
 }  // namespace exmo

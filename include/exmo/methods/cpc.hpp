@@ -23,8 +23,8 @@ constexpr double cpc_ramp_length{0.05};
 //! One stretch of the path over which the cutting angle was changed by eq. (7).
 struct CuttingAngleChange {
   double from_length{0.0}, to_length{0.0};  //!< m along the path
-  double held_angle{0.0};                    //!< rad, the δ held through the middle of it
-  int steps{0};                              //!< n of eq. (7): δ = δ₀ − n·Δδ
+  double held_angle{0.0};                   //!< rad, the δ held through the middle of it
+  int steps{0};                             //!< n of eq. (7): δ = δ₀ − n·Δδ
 };
 
 //! The cutting angle along the path: δ at every grid point, and where it left δ₀.
