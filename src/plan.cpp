@@ -1,6 +1,7 @@
 #include "exmo/plan.hpp"
 
 #include "exmo/methods/cpc.hpp"
+#include "exmo/methods/cycle.hpp"
 #include "exmo/methods/ptp1.hpp"
 #include "exmo/methods/ptp2.hpp"
 #include "exmo/methods/teach_in.hpp"
@@ -87,6 +88,7 @@ Plan plan(const Program& program, const std::optional<Vec3>& current) {
   Plan result = [&] {
     if (program.method == "ptp1") return plan_ptp1(program);
     if (program.method == "cpc") return plan_cpc(program);
+    if (program.method == "cycle") return plan_cycle(program);
     if (program.method == "teach_in") return plan_teach_in(program);
     if (program.method == "ptp2") return plan_ptp2(program, current);
     throw PlanError(fmt::format("method '{}' cannot be planned by this version", program.method));

@@ -157,10 +157,12 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
   Program program;
   program.file = reader.file();
   program.method = reader.string(root["method"], "method");
-  constexpr std::array<std::string_view, 4> methods{"ptp1", "ptp2", "teach_in", "cpc"};
+  constexpr std::array<std::string_view, 5> methods{"ptp1", "ptp2", "teach_in", "cpc",
+                                                    "cycle"};
   if (std::find(methods.begin(), methods.end(), program.method) == methods.end()) {
     reader.fail(root["method"], "method",
-                fmt::format("unknown method '{}' (expected one of: ptp1, ptp2, teach_in, cpc)",
+                fmt::format("unknown method '{}' (expected one of: ptp1, ptp2, teach_in, cpc, "
+                            "cycle)",
                             program.method));
   }
   if (!root["machine"]) reader.fail(root, "machine", "missing required key");
@@ -184,6 +186,7 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
   if (program.method == "ptp1") program.ptp1 = read_ptp1(reader, root, kinematics);
   if (program.method == "ptp2") program.ptp2 = read_ptp2(reader, root, kinematics);
   if (program.method == "cpc") program.cpc = read_cpc(reader, root, kinematics);
+  if (program.method == "cycle") program.cycle = read_cycle(reader, root, kinematics);
   if (program.method == "teach_in") {
     program.teach_in = read_teach_in(reader, root, kinematics, base_directory);
   }

@@ -93,7 +93,7 @@ TEST(ProgramErrors, UnknownKeyMethodAndInterpolation) {
                 .find("test.yaml:4: spaces: unknown key"),
             std::string::npos);
   EXPECT_EQ(program_error(replaced("method: ptp2", "method: ptp3")),
-            "test.yaml:3: method: unknown method 'ptp3' (expected one of: ptp1, ptp2, teach_in, cpc)");
+            "test.yaml:3: method: unknown method 'ptp3' (expected one of: ptp1, ptp2, teach_in, cpc, cycle)");
   EXPECT_EQ(program_error(replaced("interpolation: linear", "interpolation: spline")),
             "test.yaml:6: interpolation: expected linear, blend or cubic, got 'spline'");
 }

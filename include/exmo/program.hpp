@@ -79,10 +79,29 @@ struct CpcProgram {
   bool close_cycle{false};
 };
 
+//! What a work cycle digs: a trench (a level bottom) or a slope (a face at a grade).
+enum class CycleKind { Trench, Slope };
+
+//! A work cycle (the paper's section 2): CPC passes along a design line, deeper by
+//! depth_per_pass each, repeated at `stations` places with travel of the machine between them.
+struct CycleProgram {
+  CycleKind kind{CycleKind::Trench};
+  double depth{0.0};           //!< m, the last pass's depth below the ground (slope: the face)
+  double depth_per_pass{0.0};  //!< m, how much deeper each pass cuts
+  double grade{0.0};           //!< rad, the face's angle from horizontal, + rising away; slope
+  double from_x{0.0};          //!< m, machine frame; where each pass starts (the far end)
+  double to_x{0.0};            //!< m, where it ends, nearer the machine; the face meets the ground
+  double clearance{0.2};       //!< m, the tip's height over the surface between passes
+  CpcProgram cut;              //!< speed and cutting angle of every pass (path unset)
+  double travel_distance{0.0};  //!< m, how far the machine moves back between stations
+  double travel_speed{0.0};     //!< m/s
+  int stations{1};              //!< how many places the passes are cut at
+};
+
 //! A program as loaded: its machine, its limits and its method's content.
 struct Program {
   std::filesystem::path file;  //!< where it came from; empty for one given as text
-  std::string method;          //!< "ptp1", "ptp2", "teach_in" or "cpc"
+  std::string method;          //!< "ptp1", "ptp2", "teach_in", "cpc" or "cycle"
   Machine machine;
   double sample_time{0.01};  //!< s
   Hydraulics limits;         //!< the machine's hydraulics, tightened by the program's `limits`
@@ -90,6 +109,7 @@ struct Program {
   Ptp1Program ptp1;            //!< when method is ptp1
   TeachInProgram teach_in;     //!< when method is teach_in
   CpcProgram cpc;              //!< when method is cpc
+  CycleProgram cycle;          //!< when method is cycle
 };
 
 //! A program that breaks the contract: names the file, the line and the key.

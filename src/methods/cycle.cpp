@@ -1,0 +1,477 @@
+#include "exmo/methods/cycle.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include "exmo/methods/cpc.hpp"
+#include "methods/readers.hpp"
+
+namespace exmo {
+namespace {
+
+//! Passes per station and stations per cycle a program may ask for.
+constexpr int max_passes{1000};
+constexpr int max_stations{1000};
+//! rad; the steepest face a slope may have.
+constexpr double max_grade{80.0 * std::numbers::pi / 180.0};
+//! Grid points of the time-optimal law of a move between cuts.
+constexpr int move_grid_points{1000};
+
+std::string_view surface_name(CycleKind kind) {
+  return kind == CycleKind::Trench ? "ground" : "face";
+}
+
+//! The height of the surface the passes are measured from (the ground, or the slope's face
+//! through (to_x, ground_y)) at x.
+double surface_y(const CycleProgram& cycle, double ground_y, double x) {
+  return ground_y + std::tan(cycle.grade) * (x - cycle.to_x);
+}
+
+//! Whether the tip can be at `position` moving along `heading` at some cutting angle eq. (7)
+//! may choose from the allowed range.
+bool holds_some_angle(const Kinematics& kinematics, const CpcProgram& cut, const Vec2& position,
+                      double heading) {
+  Vec3 joints;
+  for (double delta = cut.min_cutting_angle; delta <= cut.max_cutting_angle + 1e-12;
+       delta += cut.cutting_angle_step) {
+    const double phi = heading + delta - kinematics.machine().teeth_angle;
+    if (kinematics.joints_from_tool({position.x(), position.y(), phi}, joints).ok()) return true;
+  }
+  return false;
+}
+
+//! `grade` as an angle ("26.57 deg", a bare number in rad) or a ratio of rise to run "1:2".
+double read_grade(const YamlReader& reader, const YAML::Node& node) {
+  double grade = 0.0;
+  const std::string text = node.IsScalar() ? node.Scalar() : std::string();
+  if (const auto colon = text.find(':'); colon != std::string::npos) {
+    const auto number = [&](std::string_view part, double& value) {
+      while (!part.empty() && part.front() == ' ') part.remove_prefix(1);
+      while (!part.empty() && part.back() == ' ') part.remove_suffix(1);
+      const auto [end, error] = std::from_chars(part.data(), part.data() + part.size(), value);
+      return error == std::errc() && end == part.data() + part.size() && std::isfinite(value);
+    };
+    double rise = 0.0, run = 0.0;
+    const std::string_view view(text);
+    if (!number(view.substr(0, colon), rise) || !number(view.substr(colon + 1), run) ||
+        !(run > 0.0)) {
+      reader.fail(node, "grade",
+                  fmt::format("expected an angle (\"20 deg\") or a ratio rise:run (\"1:2\", the "
+                              "run positive), got '{}'",
+                              text));
+    }
+    grade = std::atan2(rise, run);
+  } else {
+    grade = reader.quantity(node, "grade", Dimension::Angle);
+  }
+  if (!(std::abs(grade) <= max_grade)) {
+    reader.fail(
+        node, "grade",
+        fmt::format("{:.2f} deg is steeper than {:.0f} deg", grade * 180.0 / std::numbers::pi,
+                    max_grade * 180.0 / std::numbers::pi));
+  }
+  return grade;
+}
+
+//! Cylinder lengths that put the tip at `position` with a bucket angle as near `phi` as the
+//! bucket can take there.
+Vec3 lifted_pose(const Kinematics& kinematics, const Vec2& position, double phi,
+                 const std::string& what) {
+  Vec3 lengths;
+  if (kinematics.cylinders_from_tool({position.x(), position.y(), phi}, lengths).ok()) {
+    return lengths;
+  }
+  double best = phi, distance = std::numeric_limits<double>::infinity();
+  for (const AngleInterval& interval :
+       kinematics.bucket_angle_intervals(position.x(), position.y())) {
+    for (const double turn : {-2.0 * std::numbers::pi, 0.0, 2.0 * std::numbers::pi}) {
+      const double wanted = phi + turn;
+      const double nearest = std::clamp(wanted, interval.low, interval.high);
+      if (std::abs(nearest - wanted) < distance) {
+        distance = std::abs(nearest - wanted);
+        best = nearest;
+      }
+    }
+  }
+  if (std::isfinite(distance) &&
+      kinematics.cylinders_from_tool({position.x(), position.y(), best}, lengths).ok()) {
+    return lengths;
+  }
+  throw PlanError(fmt::format(
+      "cycle: the tip cannot be lifted to ({:.3f}, {:.3f}) m {}: it is out of reach at every "
+      "bucket angle; lower the clearance",
+      position.x(), position.y(), what));
+}
+
+//! A rest-to-rest move of the cylinders along straight lines through `nodes`, stopping at each,
+//! in the shortest time the limits allow.
+SetPointTable move_table(const Kinematics& kinematics, const CylinderLimits& limits,
+                         std::vector<Vec3> nodes, double sample_time, const std::string& what) {
+  try {
+    const ConfigurationDrivePath path(kinematics, ConfigurationPath::linear(std::move(nodes)),
+                                      Space::Cylinders);
+    const TimeLaw law = time_optimal_law(path, limits, move_grid_points);
+    return sample_table(kinematics, path, law, sample_time);
+  } catch (const std::invalid_argument& error) {
+    throw PlanError(fmt::format("cycle: {}: {}", what, error.what()));
+  }
+}
+
+//! m; how near the cut's ends a move may run below the bottom dug so far: it lifts out of the
+//! cut at to_x and plunges into it at from_x there.
+constexpr double plunge_margin{0.02};
+//! m; a move running deeper than this below the bottom dug so far cuts soil.
+constexpr double dip_tolerance{0.001};
+
+//! Where a move's tip runs deepest below the bottom dug so far, `dug` below the surface, between
+//! the cut's ends.
+struct Dip {
+  double depth{0.0};  //!< m below that bottom
+  double x{0.0};      //!< m
+};
+Dip deepest_dip(const SetPointTable& move, const CycleProgram& cycle, double ground_y, double dug) {
+  Dip dip;
+  for (const SetPoint& row : move.rows) {
+    const double x = row.tool.x;
+    if (x <= cycle.to_x + plunge_margin || x >= cycle.from_x - plunge_margin) continue;
+    const double below = surface_y(cycle, ground_y, x) - dug - row.tool.y;
+    if (below > dip.depth) dip = {below, x};
+  }
+  return dip;
+}
+
+//! The table being built, part by part: t stays uniform, s runs on.
+class CycleTable {
+ public:
+  CycleTable(double sample_time, std::vector<CyclePart>& parts) : parts_(parts) {
+    table_.sample_time = sample_time;
+  }
+
+  void append(const SetPointTable& segment, CyclePart part) {
+    part.start_time = table_.duration();
+    const double s_start = table_.rows.empty() ? 0.0 : table_.rows.back().s;
+    // A segment starts where the previous one ended, at rest: its first row is that end.
+    for (std::size_t k = table_.rows.empty() ? 0 : 1; k < segment.rows.size(); ++k) {
+      SetPoint row = segment.rows[k];
+      row.t = table_.rows.size() * table_.sample_time;
+      row.s += s_start;
+      table_.rows.push_back(row);
+    }
+    part.end_time = table_.duration();
+    parts_.push_back(part);
+  }
+
+  //! Holds the last set point at rest for `samples` more periods.
+  void rest(int samples, CyclePart part) {
+    part.start_time = table_.duration();
+    SetPoint row = table_.rows.back();
+    row.q_rate.setZero();
+    row.q_acceleration.setZero();
+    row.cylinder_rates.setZero();
+    row.cylinder_accelerations.setZero();
+    row.pump_flow = 0.0;
+    for (int k = 0; k < samples; ++k) {
+      row.t = table_.rows.size() * table_.sample_time;
+      table_.rows.push_back(row);
+    }
+    part.end_time = table_.duration();
+    parts_.push_back(part);
+  }
+
+  SetPointTable& table() { return table_; }
+
+ private:
+  SetPointTable table_;
+  std::vector<CyclePart>& parts_;
+};
+
+}  // namespace
+
+CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
+                        const Kinematics& kinematics) {
+  if (!root["kind"]) reader.fail(root, "kind", "missing required key (trench or slope)");
+  const std::string kind = reader.string(root["kind"], "kind");
+  if (kind != "trench" && kind != "slope") {
+    reader.fail(root["kind"], "kind", fmt::format("expected trench or slope, got '{}'", kind));
+  }
+  CycleProgram cycle;
+  cycle.kind = kind == "trench" ? CycleKind::Trench : CycleKind::Slope;
+  if (cycle.kind == CycleKind::Trench) {
+    if (root["grade"]) {
+      reader.fail(root["grade"], "grade",
+                  "a trench's passes are level; give grade with kind: slope");
+    }
+  } else if (!root["grade"]) {
+    reader.fail(root, "grade", "missing required key: kind slope needs the face's grade");
+  }
+  reader.expect_keys(root, "",
+                     {"machine", "method", "kind", "depth", "depth_per_pass", "from_x", "to_x",
+                      "speed", "cutting_angle"},
+                     {"sample_time", "limits", "grade", "cutting_angle_step", "cutting_angle_range",
+                      "clearance", "travel", "stations"});
+  if (root["grade"]) cycle.grade = read_grade(reader, root["grade"]);
+  cycle.depth = reader.positive(root["depth"], "depth", Dimension::Length);
+  cycle.depth_per_pass =
+      reader.positive(root["depth_per_pass"], "depth_per_pass", Dimension::Length);
+  if (std::ceil(cycle.depth / cycle.depth_per_pass - cycle_depth_tolerance) > max_passes) {
+    reader.fail(root["depth_per_pass"], "depth_per_pass",
+                fmt::format("{} m would cut {} m in more than {} passes", cycle.depth_per_pass,
+                            cycle.depth, max_passes));
+  }
+  cycle.from_x = reader.quantity(root["from_x"], "from_x", Dimension::Length);
+  cycle.to_x = reader.quantity(root["to_x"], "to_x", Dimension::Length);
+  if (!(cycle.to_x < cycle.from_x)) {
+    reader.fail(root["to_x"], "to_x",
+                fmt::format("{} m must be nearer the machine than from_x {} m: a pass is dragged "
+                            "towards the machine",
+                            cycle.to_x, cycle.from_x));
+  }
+  if (root["clearance"]) {
+    cycle.clearance = reader.positive(root["clearance"], "clearance", Dimension::Length);
+  }
+
+  CpcProgram& cut = cycle.cut;
+  cut.speed = reader.positive(root["speed"], "speed", Dimension::Speed);
+  cut.cutting_angle = reader.quantity(root["cutting_angle"], "cutting_angle", Dimension::Angle);
+  if (root["cutting_angle_step"]) {
+    cut.cutting_angle_step =
+        reader.positive(root["cutting_angle_step"], "cutting_angle_step", Dimension::Angle);
+  }
+  cut.min_cutting_angle = cut.max_cutting_angle = cut.cutting_angle;
+  if (root["cutting_angle_range"]) {
+    const auto range =
+        reader.list(root["cutting_angle_range"], "cutting_angle_range", 2, Dimension::Angle);
+    if (!(range[0] <= cut.cutting_angle && cut.cutting_angle <= range[1])) {
+      reader.fail(root["cutting_angle_range"], "cutting_angle_range",
+                  fmt::format("[{}, {}] rad must contain the cutting angle {} rad", range[0],
+                              range[1], cut.cutting_angle));
+    }
+    cut.min_cutting_angle = range[0];
+    cut.max_cutting_angle = range[1];
+  }
+
+  if (root["stations"]) {
+    cycle.stations = reader.positive_integer(root["stations"], "stations");
+    if (cycle.stations > max_stations) {
+      reader.fail(root["stations"], "stations",
+                  fmt::format("{} is more than {}", cycle.stations, max_stations));
+    }
+  }
+  if (const YAML::Node travel = root["travel"]) {
+    if (cycle.stations == 1) {
+      reader.fail(travel, "travel",
+                  "with one station the machine never travels; give stations, or remove travel");
+    }
+    reader.expect_keys(travel, "travel", {"distance", "speed"}, {});
+    cycle.travel_distance =
+        reader.positive(travel["distance"], "travel.distance", Dimension::Length);
+    cycle.travel_speed = reader.positive(travel["speed"], "travel.speed", Dimension::Speed);
+  } else if (cycle.stations > 1) {
+    reader.fail(root, "travel",
+                fmt::format("missing required key: {} stations need {{distance, speed}} of the "
+                            "machine's travel between them",
+                            cycle.stations));
+  }
+
+  // Each pass's ends must be reachable at some allowed cutting angle; the rest is planned.
+  const std::vector<double> depths = cycle_pass_depths(cycle);
+  for (std::size_t k = 0; k < depths.size(); ++k) {
+    const ToolPath path = cycle_pass_path(cycle, kinematics.machine().ground_y, depths[k]);
+    for (const double length : {0.0, path.length()}) {
+      const ToolPath::Point point = path.at(length);
+      if (!holds_some_angle(kinematics, cut, point.position,
+                            std::atan2(point.tangent.y(), point.tangent.x()))) {
+        reader.fail(root["depth"], "depth",
+                    fmt::format("pass {} of {}, {:.3f} m below the {}: its {} ({:.3f}, {:.3f}) m "
+                                "is out of reach at every cutting angle in [{}, {}] rad",
+                                k + 1, depths.size(), depths[k], surface_name(cycle.kind),
+                                length == 0.0 ? "start" : "end", point.position.x(),
+                                point.position.y(), cut.min_cutting_angle, cut.max_cutting_angle));
+      }
+    }
+  }
+  return cycle;
+}
+
+std::vector<double> cycle_pass_depths(const CycleProgram& cycle) {
+  if (!(cycle.depth > 0.0) || !(cycle.depth_per_pass > 0.0)) {
+    throw PlanError(fmt::format("cycle: depth {} m and depth_per_pass {} m must be positive",
+                                cycle.depth, cycle.depth_per_pass));
+  }
+  const int passes =
+      static_cast<int>(std::ceil(cycle.depth / cycle.depth_per_pass - cycle_depth_tolerance));
+  std::vector<double> depths;
+  for (int k = 1; k <= std::max(1, passes); ++k) {
+    depths.push_back(k == passes ? cycle.depth : std::min(k * cycle.depth_per_pass, cycle.depth));
+  }
+  return depths;
+}
+
+ToolPath cycle_pass_path(const CycleProgram& cycle, double ground_y, double depth) {
+  return ToolPath::line({cycle.from_x, surface_y(cycle, ground_y, cycle.from_x) - depth},
+                        {cycle.to_x, surface_y(cycle, ground_y, cycle.to_x) - depth});
+}
+
+double cycle_travel_time(const CycleProgram& cycle, double sample_time) {
+  if (!(cycle.travel_speed > 0.0)) return 0.0;
+  const double samples = std::ceil(cycle.travel_distance / cycle.travel_speed / sample_time - 1e-9);
+  return std::max(0.0, samples) * sample_time;
+}
+
+CyclePlan plan_cycle_parts(const Program& program) {
+  const CycleProgram& cycle = program.cycle;
+  const Kinematics kinematics(program.machine);
+  const CylinderLimits limits = limits_of(program);
+  const double ts = program.sample_time;
+  const double ground_y = program.machine.ground_y;
+  const std::vector<double> depths = cycle_pass_depths(cycle);
+  const int passes = static_cast<int>(depths.size());
+  const std::string_view surface = surface_name(cycle.kind);
+
+  // The cuts, the same at every station: one CPC plan per pass.
+  std::vector<Plan> cuts;
+  for (int k = 0; k < passes; ++k) {
+    Program pass = program;
+    pass.method = "cpc";
+    pass.cpc = cycle.cut;
+    pass.cpc.path = cycle_pass_path(cycle, ground_y, depths[k]);
+    pass.cpc.close_cycle = false;
+    try {
+      cuts.push_back(plan_cpc(pass));
+    } catch (const PlanError& error) {
+      throw PlanError(fmt::format("cycle: pass {} of {}, {:.3f} m below the {}: {}", k + 1, passes,
+                                  depths[k], surface, error.what()));
+    }
+  }
+  // Where the bucket is held out of the cut: `clearance` over the surface above each pass's
+  // end and start, at the bucket angle it ends or starts the pass with (or the nearest the
+  // bucket can take there).
+  const Vec2 above_end(cycle.to_x, surface_y(cycle, ground_y, cycle.to_x) + cycle.clearance);
+  const Vec2 above_start(cycle.from_x, surface_y(cycle, ground_y, cycle.from_x) + cycle.clearance);
+  std::vector<Vec3> lifted, over;
+  for (int k = 0; k < passes; ++k) {
+    const SetPointTable& table = cuts[k].table;
+    lifted.push_back(lifted_pose(kinematics, above_end, table.rows.back().tool.phi,
+                                 fmt::format("over the end of pass {}", k + 1)));
+    over.push_back(lifted_pose(kinematics, above_start, table.rows.front().tool.phi,
+                               fmt::format("over the start of pass {}", k + 1)));
+  }
+  const auto start_of = [&](int k) { return cuts[k].table.rows.front().cylinders; };
+  const auto end_of = [&](int k) { return cuts[k].table.rows.back().cylinders; };
+  // The moves, the same at every station: from pass k − 1 into pass k (lift, carry, lower),
+  // out of the last pass, and from there into the first pass after travel.
+  std::vector<SetPointTable> into(passes);
+  for (int k = 1; k < passes; ++k) {
+    into[k] = move_table(kinematics, limits, {end_of(k - 1), lifted[k - 1], over[k], start_of(k)},
+                         ts, fmt::format("the move from pass {} into pass {}", k, k + 1));
+  }
+  const SetPointTable lift_out =
+      move_table(kinematics, limits, {end_of(passes - 1), lifted[passes - 1]}, ts,
+                 fmt::format("the lift out of pass {}", passes));
+  SetPointTable after_travel;
+  if (cycle.stations > 1) {
+    after_travel = move_table(kinematics, limits, {lifted[passes - 1], over[0], start_of(0)}, ts,
+                              "the move into pass 1 after travel");
+  }
+  // A move may not cut: between the cut's ends it stays above the bottom dug so far.
+  std::vector<std::string> dips;
+  const auto check_dip = [&](const SetPointTable& move, double dug, const std::string& what) {
+    const Dip dip = deepest_dip(move, cycle, ground_y, dug);
+    if (dip.depth > dip_tolerance) {
+      dips.push_back(fmt::format(
+          "{} runs {:.3f} m below the bottom dug so far at x = {:.3f} m, so it cuts there; raise "
+          "clearance",
+          what, dip.depth, dip.x));
+    }
+  };
+  for (int k = 1; k < passes; ++k) {
+    check_dip(into[k], depths[k - 1], fmt::format("the move into pass {}", k + 1));
+  }
+  check_dip(lift_out, depths.back(), fmt::format("the lift out of pass {}", passes));
+  if (cycle.stations > 1) check_dip(after_travel, 0.0, "the move into pass 1 after travel");
+  const double travel_time = cycle_travel_time(cycle, ts);
+  const int travel_samples = static_cast<int>(std::lround(travel_time / ts));
+
+  CyclePlan result;
+  Plan& plan = result.plan;
+  CycleTable table(ts, result.parts);
+  for (int station = 1; station <= cycle.stations; ++station) {
+    for (int k = 0; k < passes; ++k) {
+      if (k > 0) table.append(into[k], {CyclePartKind::Move, station, k + 1, depths[k]});
+      if (k == 0 && station > 1) {
+        table.append(after_travel, {CyclePartKind::Move, station, 1, depths[0]});
+      }
+      table.append(cuts[k].table, {CyclePartKind::Pass, station, k + 1, depths[k]});
+    }
+    table.append(lift_out, {CyclePartKind::Move, station, 0, 0.0});
+    if (station < cycle.stations) {
+      table.rest(travel_samples, {CyclePartKind::Travel, station, 0, 0.0});
+    }
+  }
+  plan.table = std::move(table.table());
+  plan.table.space = Space::Cylinders;
+
+  PlanSummary& summary = plan.summary;
+  summary.method = "cycle";
+  summary.machine = program.machine.name;
+  summary.timing = "constant speed cuts, time_optimal moves";
+  summary.nodal_points = 0;
+  summary.sample_time = ts;
+  summary.limits = limits;
+  std::string listed;
+  for (const double depth : depths)
+    listed += fmt::format("{}{:.3f}", listed.empty() ? "" : ", ", depth);
+  const double station_time =
+      result.parts.empty()
+          ? 0.0
+          : std::find_if(result.parts.begin(), result.parts.end(), [](const CyclePart& part) {
+              return part.kind == CyclePartKind::Move && part.pass == 0;
+            })->end_time;
+  summary.warnings.push_back(fmt::format(
+      "cycle: {} {} station{} of {} pass{} from x = {:.3f} to {:.3f} m, at {} m below the {}; "
+      "the first station takes {:.2f} s",
+      cycle.stations, cycle.kind == CycleKind::Trench ? "trench" : "slope",
+      cycle.stations == 1 ? "" : "s", passes, passes == 1 ? "" : "es", cycle.from_x, cycle.to_x,
+      listed, surface, station_time));
+  for (int k = 0; k < passes; ++k) {
+    for (const std::string& warning : cuts[k].summary.warnings) {
+      summary.warnings.push_back(fmt::format("pass {} ({:.3f} m): {}", k + 1, depths[k], warning));
+    }
+  }
+  int travel = 0;
+  for (const CyclePart& part : result.parts) {
+    if (part.kind != CyclePartKind::Travel) continue;
+    summary.warnings.push_back(fmt::format(
+        "travel {} of {}: the machine moves {:.3f} m back at {:.3f} m/s; the fixture rests at its "
+        "set points for {:.2f} s, t = {:.2f} to {:.2f} s; station {} cuts the same passes in the "
+        "machine frame",
+        ++travel, cycle.stations - 1, cycle.travel_distance, cycle.travel_speed, part.duration(),
+        part.start_time, part.end_time, part.station + 1));
+  }
+  summary.warnings.insert(summary.warnings.end(), dips.begin(), dips.end());
+  const double cut_length = cycle.from_x - cycle.to_x;
+  if (cycle.kind == CycleKind::Trench && cycle.stations > 1 &&
+      cycle.travel_distance > cut_length + 1e-9) {
+    summary.warnings.push_back(fmt::format(
+        "travel {:.3f} m is longer than the cut ({:.3f} m): {:.3f} m of trench is left between "
+        "stations",
+        cycle.travel_distance, cut_length, cycle.travel_distance - cut_length));
+  }
+  try {
+    validate(plan.table, program.machine, limits);
+  } catch (const ValidationError& error) {
+    throw PlanError(fmt::format("cycle breaks a limit: {}", error.what()));
+  }
+  summarize_table(plan.table, {}, summary);
+  return result;
+}
+
+Plan plan_cycle(const Program& program) { return plan_cycle_parts(program).plan; }
+
+}  // namespace exmo
