@@ -1,5 +1,12 @@
 #include "exmo/plan.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "exmo/methods/cpc.hpp"
 #include "exmo/methods/cycle.hpp"
 #include "exmo/methods/ptp1.hpp"
@@ -7,20 +14,14 @@
 #include "exmo/methods/teach_in.hpp"
 #include "exmo/report.hpp"
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
-#include <cmath>
-#include <fstream>
-
 namespace exmo {
 namespace {
 
 double distance_to_segment(const Vec2& point, const Vec2& start, const Vec2& end) {
   const Vec2 chord = end - start;
   const double squared = chord.squaredNorm();
-  const double along = squared > 0.0 ? std::clamp((point - start).dot(chord) / squared, 0.0, 1.0) : 0.0;
+  const double along =
+      squared > 0.0 ? std::clamp((point - start).dot(chord) / squared, 0.0, 1.0) : 0.0;
   return (point - (start + along * chord)).norm();
 }
 
@@ -64,7 +65,8 @@ double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimi
     for (int i = 0; i < 3; ++i) {
       ratio = std::max(ratio, std::abs(rates[i]) / limits.max_speed[i]);
       ratio = std::max(ratio, std::sqrt(std::abs(accelerations[i]) / limits.max_acceleration[i]));
-      flow += (rates[i] >= 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(rates[i]);
+      flow +=
+          (rates[i] >= 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(rates[i]);
     }
     if (limits.pump_flow_m3s > 0.0) ratio = std::max(ratio, flow / limits.pump_flow_m3s);
   }
@@ -78,9 +80,10 @@ void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
   if (ratio > 1.0 + validation_tolerance) {
     // Rounded up to the next millisecond, so that the time named is itself feasible.
     const double minimum = std::ceil(total_time * ratio * 1e3) / 1e3;
-    throw PlanError(fmt::format(
-        "{} {:.3f} s is shorter than the limits allow for {}: the minimum feasible time is {:.3f} s",
-        key, total_time, what, minimum));
+    throw PlanError(
+        fmt::format("{} {:.3f} s is shorter than the limits allow for {}: the minimum feasible "
+                    "time is {:.3f} s",
+                    key, total_time, what, minimum));
   }
 }
 
@@ -114,9 +117,9 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
     summary.peak_pump_flow = std::max(summary.peak_pump_flow, row.pump_flow);
     if (node_tips.size() >= 2) {
       const Vec2 tip(row.tool.x, row.tool.y);
-      summary.tool_deviation_from_chord = std::max(
-          summary.tool_deviation_from_chord,
-          distance_to_segment(tip, node_tips.front(), node_tips.back()));
+      summary.tool_deviation_from_chord =
+          std::max(summary.tool_deviation_from_chord,
+                   distance_to_segment(tip, node_tips.front(), node_tips.back()));
       double nearest = std::numeric_limits<double>::infinity();
       for (std::size_t k = 0; k + 1 < node_tips.size(); ++k) {
         nearest = std::min(nearest, distance_to_segment(tip, node_tips[k], node_tips[k + 1]));
@@ -127,29 +130,28 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
 }
 
 std::string summary_json(const PlanSummary& s) {
-  const nlohmann::json json = {
-      {"method", s.method},
-      {"machine", s.machine},
-      {"timing", s.timing},
-      {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
-      {"interpolation", name(s.interpolation)},
-      {"nodal_points", s.nodal_points},
-      {"sample_time", s.sample_time},
-      {"duration", s.duration},
-      {"samples", s.samples},
-      {"peak_speeds", triple(s.peak_speeds)},
-      {"peak_accelerations", triple(s.peak_accelerations)},
-      {"peak_pump_flow", s.peak_pump_flow},
-      {"peak_pump_flow_l_min", s.peak_pump_flow * 60e3},
-      {"limits",
-       {{"pump_flow", s.limits.pump_flow_m3s},
-        {"max_speed", triple(s.limits.max_speed)},
-        {"max_acceleration", triple(s.limits.max_acceleration)}}},
-      {"tool_path",
-       {{"deviation_from_chord_max", s.tool_deviation_from_chord},
-        {"deviation_from_nodes_max", s.tool_deviation_from_nodes}}},
-      {"dilation", s.dilation},
-      {"warnings", s.warnings}};
+  const nlohmann::json json = {{"method", s.method},
+                               {"machine", s.machine},
+                               {"timing", s.timing},
+                               {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
+                               {"interpolation", name(s.interpolation)},
+                               {"nodal_points", s.nodal_points},
+                               {"sample_time", s.sample_time},
+                               {"duration", s.duration},
+                               {"samples", s.samples},
+                               {"peak_speeds", triple(s.peak_speeds)},
+                               {"peak_accelerations", triple(s.peak_accelerations)},
+                               {"peak_pump_flow", s.peak_pump_flow},
+                               {"peak_pump_flow_l_min", s.peak_pump_flow * 60e3},
+                               {"limits",
+                                {{"pump_flow", s.limits.pump_flow_m3s},
+                                 {"max_speed", triple(s.limits.max_speed)},
+                                 {"max_acceleration", triple(s.limits.max_acceleration)}}},
+                               {"tool_path",
+                                {{"deviation_from_chord_max", s.tool_deviation_from_chord},
+                                 {"deviation_from_nodes_max", s.tool_deviation_from_nodes}}},
+                               {"dilation", s.dilation},
+                               {"warnings", s.warnings}};
   return json.dump(2);
 }
 
@@ -159,7 +161,9 @@ void write_plan(const Plan& plan, const std::filesystem::path& directory) {
   write_csv(plan.table, csv);
   std::ofstream(directory / "summary.json") << summary_json(plan.summary) << "\n";
   write_report(plan, directory / "report.html");
-  if (!csv) throw std::runtime_error(fmt::format("cannot write {}", (directory / "setpoints.csv").string()));
+  if (!csv)
+    throw std::runtime_error(
+        fmt::format("cannot write {}", (directory / "setpoints.csv").string()));
 }
 
 }  // namespace exmo

@@ -1,29 +1,29 @@
 #include "exmo/program.hpp"
 
-#include "exmo/kinematics.hpp"
-#include "methods/readers.hpp"
-#include "yaml_reader.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
-#include <tuple>
 #include <cmath>
+#include <tuple>
+
+#include "exmo/kinematics.hpp"
+#include "methods/readers.hpp"
+#include "yaml_reader.hpp"
 
 namespace exmo {
 
 std::string_view name(TimingMode mode) {
-  constexpr std::array<std::string_view, 6> names{"proportional", "conventional",  "trapezoid",
-                                                  "cylinder_speed", "pump", "time_optimal"};
+  constexpr std::array<std::string_view, 6> names{"proportional",   "conventional", "trapezoid",
+                                                  "cylinder_speed", "pump",         "time_optimal"};
   return names[static_cast<int>(mode)];
 }
 
 namespace {
 
 constexpr std::array<TimingMode, 6> timing_modes{
-    TimingMode::Proportional, TimingMode::Conventional, TimingMode::Trapezoid,
-    TimingMode::CylinderSpeed, TimingMode::Pump, TimingMode::TimeOptimal};
+    TimingMode::Proportional,  TimingMode::Conventional, TimingMode::Trapezoid,
+    TimingMode::CylinderSpeed, TimingMode::Pump,         TimingMode::TimeOptimal};
 
 TimingSpec read_timing(const YamlReader& reader, const YAML::Node& node, std::size_t nodes) {
   reader.expect_keys(node, "timing", {"mode"},
@@ -46,8 +46,8 @@ TimingSpec read_timing(const YamlReader& reader, const YAML::Node& node, std::si
   if (node["total_time"]) {
     timing.total_time = reader.positive(node["total_time"], "timing.total_time", Dimension::Time);
   }
-  const bool needs_total = timing.mode == TimingMode::Proportional ||
-                           timing.mode == TimingMode::Conventional;
+  const bool needs_total =
+      timing.mode == TimingMode::Proportional || timing.mode == TimingMode::Conventional;
   if (needs_total && !timing.total_time) {
     reader.fail(node, "timing.total_time", fmt::format("required by timing mode {}", mode));
   }
@@ -130,8 +130,8 @@ Hydraulics read_limits(const YamlReader& reader, const YAML::Node& root, const M
     for (const Drive drive : drives) {
       const std::string drive_name(name(drive));
       if (triple[drive_name]) {
-        tighten(triple[drive_name], prefix + "." + drive_name, dimension,
-                (*target)[index(drive)], unit, 1.0);
+        tighten(triple[drive_name], prefix + "." + drive_name, dimension, (*target)[index(drive)],
+                unit, 1.0);
       }
     }
   }
@@ -157,8 +157,7 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
   Program program;
   program.file = reader.file();
   program.method = reader.string(root["method"], "method");
-  constexpr std::array<std::string_view, 5> methods{"ptp1", "ptp2", "teach_in", "cpc",
-                                                    "cycle"};
+  constexpr std::array<std::string_view, 5> methods{"ptp1", "ptp2", "teach_in", "cpc", "cycle"};
   if (std::find(methods.begin(), methods.end(), program.method) == methods.end()) {
     reader.fail(root["method"], "method",
                 fmt::format("unknown method '{}' (expected one of: ptp1, ptp2, teach_in, cpc, "
@@ -197,16 +196,18 @@ void throw_program_error(const std::string& message) { throw ProgramError(messag
 
 }  // namespace
 
-Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root, const Kinematics& kinematics) {
-  reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
-                     {"sample_time", "limits", "space", "interpolation", "derivatives", "blend",
-                      "start"});
+Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
+                      const Kinematics& kinematics) {
+  reader.expect_keys(
+      root, "", {"machine", "method", "points", "timing"},
+      {"sample_time", "limits", "space", "interpolation", "derivatives", "blend", "start"});
   Ptp2Program ptp2;
   const std::string space = root["space"] ? reader.string(root["space"], "space") : "cylinders";
   if (space == "joints") {
     ptp2.space = Space::Joints;
   } else if (space != "cylinders") {
-    reader.fail(root["space"], "space", fmt::format("expected cylinders or joints, got '{}'", space));
+    reader.fail(root["space"], "space",
+                fmt::format("expected cylinders or joints, got '{}'", space));
   }
   const YAML::Node points = root["points"];
   if (!points.IsSequence() || points.size() < 1) {
@@ -221,7 +222,8 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root, const Ki
     const KinematicsResult result = ptp2.space == Space::Cylinders
                                         ? kinematics.joints_from_cylinders(point, other)
                                         : kinematics.cylinders_from_joints(point, other);
-    if (!result.ok()) reader.fail(points[k], key, fmt::format("nodal point {}: {}", k, describe(result)));
+    if (!result.ok())
+      reader.fail(points[k], key, fmt::format("nodal point {}: {}", k, describe(result)));
     ptp2.points.push_back(point);
   }
   ptp2.start_current = false;
@@ -249,13 +251,14 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root, const Ki
   }
   if (root["derivatives"]) {
     if (ptp2.interpolation != Interpolation::Cubic) {
-      reader.fail(root["derivatives"], "derivatives", "only interpolation: cubic takes derivatives");
+      reader.fail(root["derivatives"], "derivatives",
+                  "only interpolation: cubic takes derivatives");
     }
     const YAML::Node derivatives = root["derivatives"];
     if (!derivatives.IsSequence() || derivatives.size() != nodes) {
-      reader.fail(derivatives, "derivatives",
-                  fmt::format("expected one derivative [boom, arm, bucket] per nodal point ({})",
-                              nodes));
+      reader.fail(
+          derivatives, "derivatives",
+          fmt::format("expected one derivative [boom, arm, bucket] per nodal point ({})", nodes));
     }
     for (std::size_t k = 0; k < nodes; ++k) {
       const auto values = reader.list(derivatives[k], fmt::format("derivatives[{}]", k), 3,

@@ -1,6 +1,6 @@
-#include "exmo/program.hpp"
-
 #include <gtest/gtest.h>
+
+#include "exmo/program.hpp"
 
 namespace {
 
@@ -77,10 +77,12 @@ TEST(ProgramErrors, UnknownTimingModeListsTheModes) {
 TEST(ProgramErrors, MissingAndMisplacedTimingKeys) {
   EXPECT_EQ(program_error(replaced("{mode: time_optimal}", "{mode: proportional}")),
             "test.yaml:7: timing.total_time: required by timing mode proportional");
-  EXPECT_EQ(program_error(replaced("{mode: time_optimal}", "{mode: time_optimal, total_time: 3 s}")),
-            "test.yaml:7: timing.total_time: timing mode time_optimal finds its own duration; "
-            "remove total_time");
-  EXPECT_EQ(program_error(replaced("{mode: time_optimal}", "{mode: conventional, total_time: 3 s, speeds: [0.1]}")),
+  EXPECT_EQ(
+      program_error(replaced("{mode: time_optimal}", "{mode: time_optimal, total_time: 3 s}")),
+      "test.yaml:7: timing.total_time: timing mode time_optimal finds its own duration; "
+      "remove total_time");
+  EXPECT_EQ(program_error(replaced("{mode: time_optimal}",
+                                   "{mode: conventional, total_time: 3 s, speeds: [0.1]}")),
             "test.yaml:7: timing.speeds: expected a list of 2 values, each a number");
   EXPECT_EQ(program_error(replaced("{mode: time_optimal}", "{mode: pump}")
                               .replace(base_program.find("linear"), 6, "cubic")),
@@ -93,7 +95,8 @@ TEST(ProgramErrors, UnknownKeyMethodAndInterpolation) {
                 .find("test.yaml:4: spaces: unknown key"),
             std::string::npos);
   EXPECT_EQ(program_error(replaced("method: ptp2", "method: ptp3")),
-            "test.yaml:3: method: unknown method 'ptp3' (expected one of: ptp1, ptp2, teach_in, cpc, cycle)");
+            "test.yaml:3: method: unknown method 'ptp3' (expected one of: ptp1, ptp2, teach_in, "
+            "cpc, cycle)");
   EXPECT_EQ(program_error(replaced("interpolation: linear", "interpolation: spline")),
             "test.yaml:6: interpolation: expected linear, blend or cubic, got 'spline'");
 }
@@ -113,8 +116,9 @@ TEST(ProgramErrors, MachineErrorsAreReportedAtTheMachineKey) {
 TEST(ProgramErrors, BadSampleTimeAndTooFewPoints) {
   EXPECT_EQ(program_error(replaced("sample_time: 10 ms", "sample_time: 5 s")),
             "test.yaml:2: sample_time: 5 s is outside [0.1 ms, 1 s]");
-  EXPECT_EQ(program_error(replaced("[[1.00, 1.20, 1.00], [1.20, 1.40, 1.10]]", "[[1.00, 1.20, 1.00]]")),
-            "test.yaml:5: points: a path needs at least 2 nodal points (or 1 with start: current)");
+  EXPECT_EQ(
+      program_error(replaced("[[1.00, 1.20, 1.00], [1.20, 1.40, 1.10]]", "[[1.00, 1.20, 1.00]]")),
+      "test.yaml:5: points: a path needs at least 2 nodal points (or 1 with start: current)");
 }
 
 }  // namespace

@@ -1,14 +1,14 @@
 // Program files (DESIGN.md "Program file"): what to plan, on which machine, under which limits.
 #pragma once
 
-#include "exmo/machine.hpp"
-#include "exmo/path.hpp"
-
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "exmo/machine.hpp"
+#include "exmo/path.hpp"
 
 namespace exmo {
 
@@ -34,21 +34,21 @@ struct TimingSpec {
 //! A PTP2 program: nodal points in configuration space (the paper's 4.1, Fig. 3–4).
 struct Ptp2Program {
   Space space{Space::Cylinders};
-  std::vector<Vec3> points;             //!< m or rad
+  std::vector<Vec3> points;  //!< m or rad
   Interpolation interpolation{Interpolation::Linear};
-  std::vector<Vec3> derivatives;        //!< cubic: dq/dl at the nodes; empty = chosen
+  std::vector<Vec3> derivatives;                   //!< cubic: dq/dl at the nodes; empty = chosen
   double blend{ConfigurationPath::default_blend};  //!< blend half-width, share of a segment
-  bool start_current{false};            //!< the fixture's present position is the first node
+  bool start_current{false};  //!< the fixture's present position is the first node
   TimingSpec timing;
 };
 
 //! A PTP1 nodal point (the paper's 4.1, Fig. 1): the tool's (x, y), the conventional velocity's
 //! module r and angle g against the horizontal, and the cutting angle f.
 struct Ptp1Node {
-  double x{0.0}, y{0.0};        //!< m, machine frame
-  double speed{0.0};            //!< m/s, r
-  double heading{0.0};          //!< rad, g
-  double cutting_angle{0.0};    //!< rad, f
+  double x{0.0}, y{0.0};      //!< m, machine frame
+  double speed{0.0};          //!< m/s, r
+  double heading{0.0};        //!< rad, g
+  double cutting_angle{0.0};  //!< rad, f
 };
 
 //! A PTP1 program: nodal points in the work space and the motion's total time.
@@ -59,22 +59,22 @@ struct Ptp1Program {
 
 //! A teach-in program (the paper's 4.2): a recorded table of positions at the sampling period.
 struct TeachInProgram {
-  std::filesystem::path recording;   //!< the CSV it came from
-  Space space{Space::Cylinders};     //!< what the recorded columns are
-  std::vector<double> times;         //!< s, one per recorded row
-  std::vector<Vec3> positions;       //!< m or rad, one per recorded row
-  int decimate{1};                   //!< keep every N-th sample
-  std::optional<double> tolerance;   //!< m: keep only nodes so that the deviation stays under it
-  bool close_cycle{false};           //!< add set points from the last back to the first position
+  std::filesystem::path recording;  //!< the CSV it came from
+  Space space{Space::Cylinders};    //!< what the recorded columns are
+  std::vector<double> times;        //!< s, one per recorded row
+  std::vector<Vec3> positions;      //!< m or rad, one per recorded row
+  int decimate{1};                  //!< keep every N-th sample
+  std::optional<double> tolerance;  //!< m: keep only nodes so that the deviation stays under it
+  bool close_cycle{false};          //!< add set points from the last back to the first position
 };
 
 //! A CPC program (the paper's 4.3): a work-space path followed at a speed, cutting angle held.
 struct CpcProgram {
   std::optional<ToolPath> path;
-  double speed{0.0};                 //!< m/s along the path
-  double cutting_angle{0.0};         //!< rad, δ₀
-  double cutting_angle_step{0.05};   //!< rad, Δδ of eq. (7)
-  double min_cutting_angle{0.0};     //!< rad, the allowed range of δ
+  double speed{0.0};                //!< m/s along the path
+  double cutting_angle{0.0};        //!< rad, δ₀
+  double cutting_angle_step{0.05};  //!< rad, Δδ of eq. (7)
+  double min_cutting_angle{0.0};    //!< rad, the allowed range of δ
   double max_cutting_angle{0.0};
   bool close_cycle{false};
 };
@@ -86,13 +86,13 @@ enum class CycleKind { Trench, Slope };
 //! depth_per_pass each, repeated at `stations` places with travel of the machine between them.
 struct CycleProgram {
   CycleKind kind{CycleKind::Trench};
-  double depth{0.0};           //!< m, the last pass's depth below the ground (slope: the face)
-  double depth_per_pass{0.0};  //!< m, how much deeper each pass cuts
-  double grade{0.0};           //!< rad, the face's angle from horizontal, + rising away; slope
-  double from_x{0.0};          //!< m, machine frame; where each pass starts (the far end)
-  double to_x{0.0};            //!< m, where it ends, nearer the machine; the face meets the ground
-  double clearance{0.2};       //!< m, the tip's height over the surface between passes
-  CpcProgram cut;              //!< speed and cutting angle of every pass (path unset)
+  double depth{0.0};            //!< m, the last pass's depth below the ground (slope: the face)
+  double depth_per_pass{0.0};   //!< m, how much deeper each pass cuts
+  double grade{0.0};            //!< rad, the face's angle from horizontal, + rising away; slope
+  double from_x{0.0};           //!< m, machine frame; where each pass starts (the far end)
+  double to_x{0.0};             //!< m, where it ends, nearer the machine; the face meets the ground
+  double clearance{0.2};        //!< m, the tip's height over the surface between passes
+  CpcProgram cut;               //!< speed and cutting angle of every pass (path unset)
   double travel_distance{0.0};  //!< m, how far the machine moves back between stations
   double travel_speed{0.0};     //!< m/s
   int stations{1};              //!< how many places the passes are cut at
@@ -105,11 +105,11 @@ struct Program {
   Machine machine;
   double sample_time{0.01};  //!< s
   Hydraulics limits;         //!< the machine's hydraulics, tightened by the program's `limits`
-  Ptp2Program ptp2;            //!< when method is ptp2
-  Ptp1Program ptp1;            //!< when method is ptp1
-  TeachInProgram teach_in;     //!< when method is teach_in
-  CpcProgram cpc;              //!< when method is cpc
-  CycleProgram cycle;          //!< when method is cycle
+  Ptp2Program ptp2;          //!< when method is ptp2
+  Ptp1Program ptp1;          //!< when method is ptp1
+  TeachInProgram teach_in;   //!< when method is teach_in
+  CpcProgram cpc;            //!< when method is cpc
+  CycleProgram cycle;        //!< when method is cycle
 };
 
 //! A program that breaks the contract: names the file, the line and the key.
