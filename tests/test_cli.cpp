@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -119,6 +120,53 @@ TEST(Cli, MachineListAndShow) {
   run = exmo_cli("machine show mid20t");
   ASSERT_EQ(run.exit_code, 0);
   EXPECT_NE(run.out.find("reach: 9.6"), std::string::npos) << run.out;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Cli, PlanWritesValidTablesForEveryTimingMode) {
+  // The nodes of examples/ptp2-fig4.yaml, timed by each mode in turn.
+  const std::string points =
+      "points: [[1.089781, 1.194685, 1.052883], [1.097086, 1.234809, 1.060871],"
+      " [1.100724, 1.271997, 1.068652], [1.100837, 1.306929, 1.075531],"
+      " [1.097309, 1.340008, 1.081019], [1.089811, 1.371385, 1.084743]]\n";
+  const std::vector<std::pair<std::string, std::string>> modes{
+      {"proportional", "interpolation: cubic\ntiming: {mode: proportional, total_time: 8 s}\n"},
+      {"conventional",
+       "interpolation: cubic\ntiming: {mode: conventional, total_time: 8 s, speeds: [0, 0.02, "
+       "0.02, 0.02, 0.02, 0]}\n"},
+      {"trapezoid", "timing: {mode: trapezoid}\n"},
+      // cylinder_speed does not look at the pump: slow the arm so that the pump keeps up.
+      {"cylinder_speed", "timing: {mode: cylinder_speed}\nlimits: {max_speed: {arm: 0.2}}\n"},
+      {"pump", "timing: {mode: pump}\n"},
+      {"time_optimal", "interpolation: blend\ntiming: {mode: time_optimal}\n"}};
+  for (const auto& [mode, timing] : modes) {
+    const std::string directory = testing::TempDir() + "exmo_cli_mode_" + mode;
+    const std::string program = directory + ".yaml";
+    std::ofstream(program) << "machine: exact\nmethod: ptp2\n" << points << timing;
+    const CliRun run = exmo_cli("plan " + program + " --out " + directory + " --json");
+    ASSERT_EQ(run.exit_code, 0) << mode << ": " << run.err;
+    const auto summary = nlohmann::json::parse(run.out);
+    EXPECT_EQ(summary["timing"], mode);
+    EXPECT_GT(summary["duration"].get<double>(), 0.5) << mode;
+    std::ifstream csv(directory + "/setpoints.csv");
+    std::string header;
+    std::getline(csv, header);
+    EXPECT_EQ(header.rfind("t,boom,arm,bucket,", 0), 0u) << mode;
+  }
+}
+
+TEST(Cli, PlanErrorsExitTwoWithTheLine) {
+  const std::string program = testing::TempDir() + "exmo_cli_bad_program.yaml";
+  std::ofstream(program) << "machine: exact\nmethod: ptp2\npoints: [[1.0, 1.2, 1.0], [1.2, 1.6, "
+                            "1.1]]\ntiming: {mode: time_optimal}\n";
+  const CliRun run = exmo_cli("plan " + program + " --out " + testing::TempDir() + "exmo_bad");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err, "exmo: " + program +
+                         ":3: points[1]: nodal point 1: arm cylinder would be 1.600000 m, outside "
+                         "its stroke [1.046000, 1.556000] m\n");
 }
 
 }  // namespace
