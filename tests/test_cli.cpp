@@ -139,7 +139,7 @@ TEST(Cli, PlanWritesValidTablesForEveryTimingMode) {
        "0.02, 0.02, 0.02, 0]}\n"},
       {"trapezoid", "timing: {mode: trapezoid}\n"},
       // cylinder_speed does not look at the pump: slow the arm so that the pump keeps up.
-      {"cylinder_speed", "timing: {mode: cylinder_speed}\nlimits: {max_speed: {arm: 0.2}}\n"},
+      {"cylinder_speed", "timing: {mode: cylinder_speed}\nlimits: {max_speed: {arm: 0.15}}\n"},
       {"pump", "timing: {mode: pump}\n"},
       {"time_optimal", "interpolation: blend\ntiming: {mode: time_optimal}\n"}};
   for (const auto& [mode, timing] : modes) {
