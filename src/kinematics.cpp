@@ -180,7 +180,7 @@ bool Kinematics::length_from_direction(const TriangleJoint& joint, const Vec2& d
   const Vec2 base = joint.base_norm * joint.base_direction;
   const Vec2 rod = joint.rod_norm * rotate(direction, joint.rod_direction);
   // The rod pin must be on the assembly's side of the base pin, seen from the joint.
-  if (joint.sign * cross(base, rod) <= 0.0) return false;
+  if (!(joint.sign * cross(base, rod) > 0.0)) return false;
   length = (base - rod).norm();
   return true;
 }

@@ -192,10 +192,15 @@ std::vector<std::string> preset_names() {
   return {names.begin(), names.end()};
 }
 
+bool names_a_file(std::string_view name_or_path) {
+  const std::filesystem::path as_path(name_or_path);
+  return as_path.has_parent_path() || as_path.extension() == ".yaml" ||
+         as_path.extension() == ".yml";
+}
+
 Machine load_machine(std::string_view name_or_path) {
   const std::filesystem::path as_path(name_or_path);
-  if (as_path.has_parent_path() || as_path.extension() == ".yaml" ||
-      as_path.extension() == ".yml") {
+  if (names_a_file(name_or_path)) {
     if (!std::filesystem::exists(as_path)) {
       throw MachineError(fmt::format("machine file '{}' does not exist", as_path.string()));
     }

@@ -61,14 +61,13 @@ double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimi
     const Vec3 rates = point.cylinders.dq * state.sdot;
     const Vec3 accelerations =
         point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
-    double flow = 0.0;
     for (int i = 0; i < 3; ++i) {
       ratio = std::max(ratio, std::abs(rates[i]) / limits.max_speed[i]);
       ratio = std::max(ratio, std::sqrt(std::abs(accelerations[i]) / limits.max_acceleration[i]));
-      flow +=
-          (rates[i] >= 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(rates[i]);
     }
-    if (limits.pump_flow_m3s > 0.0) ratio = std::max(ratio, flow / limits.pump_flow_m3s);
+    if (limits.pump_flow_m3s > 0.0) {
+      ratio = std::max(ratio, limits.flow(rates) / limits.pump_flow_m3s);
+    }
   }
   return ratio;
 }

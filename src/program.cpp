@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "exmo/kinematics.hpp"
+#include "exmo/timing.hpp"
 #include "methods/readers.hpp"
 #include "yaml_reader.hpp"
 
@@ -145,6 +146,16 @@ Hydraulics read_limits(const YamlReader& reader, const YAML::Node& root, const M
                               "max_speed and max_acceleration for every drive",
                               machine.name));
     }
+    // The pump limit is Σ area·|v|: without a bore and rod it would count no flow at all.
+    for (const Drive drive : drives) {
+      const Cylinder& cylinder = machine.cylinder(drive);
+      if (!(cylinder.bore > 0.0 && cylinder.rod > 0.0)) {
+        reader.fail(node["pump_flow"], "limits.pump_flow",
+                    fmt::format("machine '{}' gives no bore and rod for its {} cylinder, so the "
+                                "pump flow it draws cannot be known",
+                                machine.name, name(drive)));
+      }
+    }
     limits.given = true;
   }
   return limits;
@@ -166,10 +177,9 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
   }
   if (!root["machine"]) reader.fail(root, "machine", "missing required key");
   const std::string machine = reader.string(root["machine"], "machine");
-  const std::filesystem::path as_path(machine);
-  const bool is_path = as_path.has_parent_path() || as_path.extension() == ".yaml";
   try {
-    program.machine = load_machine(is_path ? (base_directory / as_path).string() : machine);
+    program.machine =
+        load_machine(names_a_file(machine) ? (base_directory / machine).string() : machine);
   } catch (const MachineError& error) {
     reader.fail(root["machine"], "machine", error.what());
   }
@@ -278,6 +288,12 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
   }
   if (!root["timing"]) reader.fail(root, "timing", "missing required key");
   ptp2.timing = read_timing(reader, root["timing"], nodes);
+  if (ptp2.timing.mode == TimingMode::Pump &&
+      static_cast<int>(nodes) > OnlineStepper::max_nodes) {
+    reader.fail(points, "points",
+                fmt::format("{} nodal points: the online stepper (timing mode pump) holds at most {}",
+                            nodes, OnlineStepper::max_nodes));
+  }
   if (ptp2.timing.mode == TimingMode::Pump &&
       !(ptp2.space == Space::Cylinders && ptp2.interpolation == Interpolation::Linear)) {
     reader.fail(root["timing"]["mode"], "timing.mode",

@@ -15,13 +15,6 @@ constexpr double resting_tool_speed = 1e-6;
 //! m; rounding allowance on the stroke ends.
 constexpr double length_slack = 1e-9;
 
-double pump_flow(const CylinderLimits& limits, const Vec3& rates) {
-  double flow = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    flow += (rates[i] >= 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(rates[i]);
-  }
-  return flow;
-}
 
 }  // namespace
 
@@ -66,7 +59,7 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
         point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
     row.joints = point.joints.q;
     row.tool = point.tool;
-    row.pump_flow = pump_flow(areas, row.cylinder_rates);
+    row.pump_flow = areas.flow(row.cylinder_rates);
     const Vec3 tool_rate = point.tool_rate * state.sdot;
     if (std::hypot(tool_rate.x(), tool_rate.y()) > resting_tool_speed) {
       const double teeth = row.tool.phi + machine.teeth_angle;
@@ -153,7 +146,7 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
       }
     }
     if (limits.pump_flow_m3s > 0.0) {
-      const double flow = pump_flow(limits, row.cylinder_rates);
+      const double flow = limits.flow(row.cylinder_rates);
       if (flow > limits.pump_flow_m3s * (1.0 + validation_tolerance)) {
         fail(k, Drive::Boom, "pump flow", flow, limits.pump_flow_m3s,
              fmt::format("pump flow {:.3f} l/min exceeds the pump's output {:.3f} l/min",

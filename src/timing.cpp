@@ -47,12 +47,7 @@ std::vector<Section> sections_of(const DrivePath& path, const CylinderLimits& li
       const Vec3& first = point.cylinders.dq;
       section.max_first = section.max_first.cwiseMax(first.cwiseAbs());
       section.max_second = section.max_second.cwiseMax(point.cylinders.ddq.cwiseAbs());
-      double flow = 0.0;
-      for (int i = 0; i < 3; ++i) {
-        flow +=
-            (first[i] > 0.0 ? limits.extend_area[i] : limits.retract_area[i]) * std::abs(first[i]);
-      }
-      section.max_flow_per_sdot = std::max(section.max_flow_per_sdot, flow);
+      section.max_flow_per_sdot = std::max(section.max_flow_per_sdot, limits.flow(first));
     }
     section.max_first *= bound_margin;
     section.max_second *= bound_margin;
@@ -128,15 +123,19 @@ CylinderLimits CylinderLimits::from(const Machine& machine) {
     throw std::invalid_argument(fmt::format(
         "machine '{}' has no hydraulics: no cylinder limits to plan against", machine.name));
   }
-  CylinderLimits limits;
+  CylinderLimits limits = areas_of(machine);
   limits.max_speed = machine.hydraulics.max_speed;
   limits.max_acceleration = machine.hydraulics.max_acceleration;
   limits.pump_flow_m3s = machine.hydraulics.pump_flow_m3s;
-  for (int i = 0; i < 3; ++i) {
-    limits.extend_area[i] = machine.cylinders[i].piston_area();
-    limits.retract_area[i] = machine.cylinders[i].annulus_area();
-  }
   return limits;
+}
+
+double CylinderLimits::flow(const Vec3& rates) const {
+  double total = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    total += (rates[i] >= 0.0 ? extend_area[i] : retract_area[i]) * std::abs(rates[i]);
+  }
+  return total;
 }
 
 CylinderLimits CylinderLimits::areas_of(const Machine& machine) {
@@ -360,15 +359,13 @@ OnlineStepper::Segment OnlineStepper::segment(int k) const {
   segment.chord = nodes_[k + 1] - nodes_[k];
   segment.max_sdot = infinity;
   segment.max_sddot = infinity;
-  double flow_per_sdot = 0.0;
   for (int i = 0; i < 3; ++i) {
     const double magnitude = std::abs(segment.chord[i]);
     if (magnitude == 0.0) continue;
     segment.max_sdot = std::min(segment.max_sdot, limits_.max_speed[i] / magnitude);
     segment.max_sddot = std::min(segment.max_sddot, limits_.max_acceleration[i] / magnitude);
-    flow_per_sdot +=
-        (segment.chord[i] > 0.0 ? limits_.extend_area[i] : limits_.retract_area[i]) * magnitude;
   }
+  const double flow_per_sdot = limits_.flow(segment.chord);
   if (limits_.pump_flow_m3s > 0.0 && flow_per_sdot > 0.0) {
     segment.max_sdot = std::min(segment.max_sdot, limits_.pump_flow_m3s / flow_per_sdot);
   }
@@ -428,12 +425,7 @@ StepperResult OnlineStepper::step(StepperOutput& output) {
   output.position = arrived ? nodes_[segment_index_ + 1]
                             : Vec3(nodes_[segment_index_] + advanced * current_.chord);
   output.velocity = next * current_.chord;
-  output.pump_flow = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    output.pump_flow +=
-        (output.velocity[i] >= 0.0 ? limits_.extend_area[i] : limits_.retract_area[i]) *
-        std::abs(output.velocity[i]);
-  }
+  output.pump_flow = limits_.flow(output.velocity);
   s_ = advanced;
   sdot_ = next;
   if (arrived) {

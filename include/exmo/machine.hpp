@@ -100,6 +100,10 @@ class MachineError : public std::runtime_error {
 //! every cylinder's whole stroke. Throws MachineError.
 Machine load_machine_file(const std::filesystem::path& file);
 
+//! Whether a machine argument names a file (it has a directory or ends in .yaml or .yml)
+//! rather than a preset.
+bool names_a_file(std::string_view name_or_path);
+
 //! Loads a preset by name (`exact`) or, when the argument names a file, that file.
 Machine load_machine(std::string_view name_or_path);
 

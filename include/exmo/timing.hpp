@@ -25,6 +25,9 @@ struct CylinderLimits {
   static CylinderLimits from(const Machine& machine);
   //! Only the machine's cylinder areas (every limit zero), for measuring the pump flow.
   static CylinderLimits areas_of(const Machine& machine);
+  //! m³/s, the pump flow that cylinder rates draw: Σ area·|v|, the piston area extending and
+  //! the annulus retracting.
+  double flow(const Vec3& rates) const;
 };
 
 //! A time law s(t) on a grid: ṡ² at every grid point, constant s̈ within every interval.

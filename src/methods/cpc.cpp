@@ -101,16 +101,8 @@ CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
   }
   // The path's start must be reachable at some allowed cutting angle; the rest is planned.
   const ToolPath::Point start = cpc.path->at(0.0);
-  Vec3 joints;
-  bool reachable = false;
-  for (double delta = cpc.min_cutting_angle; delta <= cpc.max_cutting_angle + 1e-12;
-       delta += cpc.cutting_angle_step) {
-    reachable |= kinematics
-                     .joints_from_tool({start.position.x(), start.position.y(),
-                                        bucket_angle(start.tangent, delta, kinematics.machine())},
-                                       joints)
-                     .ok();
-  }
+  const bool reachable =
+      holdable_cutting_angle(cpc, kinematics, start.position, start.tangent).has_value();
   if (!reachable) {
     reader.fail(root["path"], "path",
                 fmt::format("its start ({}, {}) m is out of reach at every cutting angle in "
@@ -121,28 +113,41 @@ CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
   return cpc;
 }
 
+std::vector<double> cutting_angle_candidates(const CpcProgram& cpc) {
+  const double delta0 = cpc.cutting_angle, increment = cpc.cutting_angle_step;
+  std::vector<double> candidates{delta0};
+  const auto add = [&](double delta) {
+    if (std::find(candidates.begin(), candidates.end(), delta) == candidates.end()) {
+      candidates.push_back(delta);
+    }
+  };
+  for (int n = 1;; ++n) {
+    const double below = std::max(delta0 - n * increment, cpc.min_cutting_angle);
+    const double above = std::min(delta0 + n * increment, cpc.max_cutting_angle);
+    add(below);
+    add(above);
+    if (below == cpc.min_cutting_angle && above == cpc.max_cutting_angle) break;
+  }
+  return candidates;
+}
+
+std::optional<double> holdable_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics,
+                                             const Vec2& position, const Vec2& tangent) {
+  Vec3 joints;
+  for (const double delta : cutting_angle_candidates(cpc)) {
+    const ToolPose pose{position.x(), position.y(),
+                        bucket_angle(tangent, delta, kinematics.machine())};
+    if (kinematics.joints_from_tool(pose, joints).ok()) return delta;
+  }
+  return std::nullopt;
+}
+
 CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics) {
   const ToolPath& path = *cpc.path;
   const Machine& machine = kinematics.machine();
   const int intervals = std::max(2, static_cast<int>(std::ceil(path.length() / cpc_grid_step)));
   const double step = path.length() / intervals;
   const double delta0 = cpc.cutting_angle, increment = cpc.cutting_angle_step;
-  // Eq. (7): the candidates δ = δ₀ − n·Δδ for n = 0, +1, −1, +2, −2, …, clamped into the range
-  // so that its limit itself is reached rather than overshot.
-  std::vector<double> candidates{delta0};
-  for (int n = 1;; ++n) {
-    const double below = std::max(delta0 - n * increment, cpc.min_cutting_angle);
-    const double above = std::min(delta0 + n * increment, cpc.max_cutting_angle);
-    if (below != delta0 &&
-        std::find(candidates.begin(), candidates.end(), below) == candidates.end()) {
-      candidates.push_back(below);
-    }
-    if (above != delta0 &&
-        std::find(candidates.begin(), candidates.end(), above) == candidates.end()) {
-      candidates.push_back(above);
-    }
-    if (below == cpc.min_cutting_angle && above == cpc.max_cutting_angle) break;
-  }
   const auto holds = [&](double length, double delta) {
     const ToolPath::Point point = path.at(length);
     Vec3 joints;
@@ -157,9 +162,10 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
   for (int j = 0; j <= intervals; ++j) {
     const double length = j * step;
     plan.lengths.push_back(length);
-    const auto found = std::find_if(candidates.begin(), candidates.end(),
-                                    [&](double delta) { return holds(length, delta); });
-    if (found == candidates.end()) {
+    const ToolPath::Point at = path.at(length);
+    const std::optional<double> found =
+        holdable_cutting_angle(cpc, kinematics, at.position, at.tangent);
+    if (!found) {
       const ToolPath::Point point = path.at(length);
       throw PlanError(fmt::format(
           "cpc: at {:.3f} m along the path, ({:.3f}, {:.3f}) m, no cutting angle in [{}, {}] rad "
@@ -270,13 +276,11 @@ Plan plan_cpc(const Program& program) {
       const Vec3 from = plan.table.rows.back().cylinders, to = plan.table.rows.front().cylinders;
       const Vec3 rise = (to - from).cwiseAbs();
       double period = program.sample_time;
-      double flow_per_rate = 0.0;  // m³ per m of the cosine's amplitude rate
+      const double flow_per_rate = limits.flow(to - from);  // m³ per m of amplitude rate
       for (int i = 0; i < 3; ++i) {
         period = std::max(period, std::numbers::pi * rise[i] / (2.0 * limits.max_speed[i]));
         period = std::max(
             period, std::numbers::pi * std::sqrt(rise[i] / (2.0 * limits.max_acceleration[i])));
-        flow_per_rate +=
-            (to[i] > from[i] ? limits.extend_area[i] : limits.retract_area[i]) * rise[i];
       }
       if (limits.pump_flow_m3s > 0.0) {
         period = std::max(period, std::numbers::pi * flow_per_rate / (2.0 * limits.pump_flow_m3s));

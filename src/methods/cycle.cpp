@@ -33,19 +33,6 @@ double surface_y(const CycleProgram& cycle, double ground_y, double x) {
   return ground_y + std::tan(cycle.grade) * (x - cycle.to_x);
 }
 
-//! Whether the tip can be at `position` moving along `heading` at some cutting angle eq. (7)
-//! may choose from the allowed range.
-bool holds_some_angle(const Kinematics& kinematics, const CpcProgram& cut, const Vec2& position,
-                      double heading) {
-  Vec3 joints;
-  for (double delta = cut.min_cutting_angle; delta <= cut.max_cutting_angle + 1e-12;
-       delta += cut.cutting_angle_step) {
-    const double phi = heading + delta - kinematics.machine().teeth_angle;
-    if (kinematics.joints_from_tool({position.x(), position.y(), phi}, joints).ok()) return true;
-  }
-  return false;
-}
-
 //! `grade` as an angle ("26.57 deg", a bare number in rad) or a ratio of rise to run "1:2".
 double read_grade(const YamlReader& reader, const YAML::Node& node) {
   double grade = 0.0;
@@ -285,8 +272,7 @@ CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
     const ToolPath path = cycle_pass_path(cycle, kinematics.machine().ground_y, depths[k]);
     for (const double length : {0.0, path.length()}) {
       const ToolPath::Point point = path.at(length);
-      if (!holds_some_angle(kinematics, cut, point.position,
-                            std::atan2(point.tangent.y(), point.tangent.x()))) {
+      if (!holdable_cutting_angle(cut, kinematics, point.position, point.tangent)) {
         reader.fail(root["depth"], "depth",
                     fmt::format("pass {} of {}, {:.3f} m below the {}: its {} ({:.3f}, {:.3f}) m "
                                 "is out of reach at every cutting angle in [{}, {}] rad",

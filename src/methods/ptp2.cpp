@@ -120,9 +120,8 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
   }
   std::vector<Vec2> node_tips;
   for (const Vec3& node : nodes) {
-    Vec3 joints = node, lengths;
+    Vec3 joints = node;
     if (ptp2.space == Space::Cylinders) kinematics.joints_from_cylinders(node, joints);
-    kinematics.cylinders_from_joints(joints, lengths);
     const ToolPose tip = kinematics.tool_from_joints(joints);
     node_tips.emplace_back(tip.x, tip.y);
   }

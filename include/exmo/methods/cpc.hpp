@@ -7,6 +7,9 @@
 
 #include "exmo/plan.hpp"
 
+#include <optional>
+#include <vector>
+
 namespace exmo {
 
 //! m; the grid along the path on which the cutting angle is planned.
@@ -33,6 +36,15 @@ struct CuttingAnglePlan {
   std::vector<double> angles;   //!< rad, δ at each grid point
   std::vector<CuttingAngleChange> changes;
 };
+
+//! Eq. (7)'s candidates in the order they are tried: δ = δ₀ − n·Δδ for n = 0, +1, −1, +2, −2,
+//! …, each clamped into the allowed range, so that its limit itself is used rather than
+//! overshot.
+std::vector<double> cutting_angle_candidates(const CpcProgram& cpc);
+
+//! The first candidate at which the tip can be at `position` moving along `tangent`, if any.
+std::optional<double> holdable_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics,
+                                             const Vec2& position, const Vec2& tangent);
 
 //! Plans δ(l) by eq. (7) for a CPC program. Throws PlanError naming the place where no δ in
 //! the allowed range can be held.
