@@ -156,13 +156,14 @@ std::string summary_json(const PlanSummary& s) {
 
 void write_plan(const Plan& plan, const std::filesystem::path& directory) {
   std::filesystem::create_directories(directory);
-  std::ofstream csv(directory / "setpoints.csv");
-  write_csv(plan.table, csv);
-  std::ofstream(directory / "summary.json") << summary_json(plan.summary) << "\n";
+  const auto write = [&](const char* name, const auto& writer) {
+    std::ofstream out(directory / name);
+    writer(out);
+    if (!out) throw std::runtime_error(fmt::format("cannot write {}", (directory / name).string()));
+  };
+  write("setpoints.csv", [&](std::ostream& out) { write_csv(plan.table, out); });
+  write("summary.json", [&](std::ostream& out) { out << summary_json(plan.summary) << "\n"; });
   write_report(plan, directory / "report.html");
-  if (!csv)
-    throw std::runtime_error(
-        fmt::format("cannot write {}", (directory / "setpoints.csv").string()));
 }
 
 }  // namespace exmo

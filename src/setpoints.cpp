@@ -113,7 +113,8 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
     }
     const bool finite =
         row.q.allFinite() && row.q_rate.allFinite() && row.q_acceleration.allFinite() &&
-        row.cylinders.allFinite() && row.cylinder_rates.allFinite() && row.joints.allFinite() &&
+        row.cylinders.allFinite() && row.cylinder_rates.allFinite() &&
+        row.cylinder_accelerations.allFinite() && row.joints.allFinite() &&
         std::isfinite(row.tool.x) && std::isfinite(row.tool.y) && std::isfinite(row.tool.phi) &&
         std::isfinite(row.cutting_angle) && std::isfinite(row.pump_flow);
     if (!finite) fail(k, Drive::Boom, "finite", NAN, 0.0, "a value is not finite");

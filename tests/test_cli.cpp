@@ -170,3 +170,14 @@ TEST(Cli, PlanErrorsExitTwoWithTheLine) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, AnOutDirectoryThatCannotBeMadeIsBadInput) {
+  const CliRun run = exmo_cli("plan " + std::string(EXMO_SOURCE_DIR) +
+                              "/examples/ptp2-fig4.yaml --out /proc/exmo-cannot-be-here");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err.rfind("exmo: --out /proc/exmo-cannot-be-here: ", 0), 0u) << run.err;
+}
+
+}  // namespace

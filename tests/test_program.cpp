@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include "exmo/program.hpp"
 
 namespace {
@@ -119,6 +123,51 @@ TEST(ProgramErrors, BadSampleTimeAndTooFewPoints) {
   EXPECT_EQ(
       program_error(replaced("[[1.00, 1.20, 1.00], [1.20, 1.40, 1.10]]", "[[1.00, 1.20, 1.00]]")),
       "test.yaml:5: points: a path needs at least 2 nodal points (or 1 with start: current)");
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ProgramErrors, APumpLimitNeedsTheCylinderAreas) {
+  // A machine without hydraulics may leave out bores and rods; a pump limit on it is refused.
+  std::ifstream in(std::string(EXMO_SOURCE_DIR) + "/machines/exact.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string machine = text.str();
+  machine = machine.substr(0, machine.find("cylinders:")) +
+            "cylinders:\n  boom: {min_length: 0.905, max_length: 1.305}\n"
+            "  arm: {min_length: 1.046, max_length: 1.556}\n"
+            "  bucket: {min_length: 0.840, max_length: 1.260}\n";
+  const auto directory = std::filesystem::path(testing::TempDir()) / "exmo_no_bores";
+  std::filesystem::create_directories(directory);
+  std::ofstream(directory / "bare.yaml") << machine;
+  const std::string program =
+      "machine: bare.yaml\nmethod: ptp2\npoints: [[1.0, 1.2, 1.0], [1.2, 1.4, 1.1]]\n"
+      "timing: {mode: time_optimal}\nlimits: {pump_flow: 40 l/min, max_speed: {boom: 0.2, arm: "
+      "0.2, bucket: 0.2}, max_acceleration: {boom: 1, arm: 1, bucket: 1}}\n";
+  try {
+    exmo::parse_program(program, directory, "p.yaml");
+    FAIL();
+  } catch (const exmo::ProgramError& error) {
+    EXPECT_STREQ(error.what(),
+                 "p.yaml:5: limits.pump_flow: machine 'eXact arm' gives no bore and rod for its "
+                 "boom cylinder, so the pump flow it draws cannot be known");
+  }
+}
+
+TEST(ProgramErrors, ThePumpModeHoldsALimitedNumberOfNodes) {
+  std::string points = "points: [";
+  for (int k = 0; k < 130; ++k) points += k % 2 ? "[1.0, 1.2, 1.0]," : "[1.1, 1.3, 1.1],";
+  points.back() = ']';
+  try {
+    exmo::parse_program("machine: exact\nmethod: ptp2\n" + points + "\ntiming: {mode: pump}\n",
+                        EXMO_SOURCE_DIR, "p.yaml");
+    FAIL();
+  } catch (const exmo::ProgramError& error) {
+    EXPECT_STREQ(error.what(), "p.yaml:3: points: 130 nodal points: the online stepper (timing "
+                               "mode pump) holds at most 128");
+  }
 }
 
 }  // namespace

@@ -246,7 +246,11 @@ int run(int argc, char** argv) {
       current = Vec3(values[0], values[1], values[2]);
     }
     const exmo::Plan result = exmo::plan(program, current);
-    exmo::write_plan(result, out_directory);
+    try {
+      exmo::write_plan(result, out_directory);
+    } catch (const std::exception& error) {
+      throw UsageError(fmt::format("--out {}: {}", out_directory, error.what()));
+    }
     if (as_json) {
       std::cout << exmo::summary_json(result.summary) << "\n";
     } else {
