@@ -288,11 +288,11 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
   }
   if (!root["timing"]) reader.fail(root, "timing", "missing required key");
   ptp2.timing = read_timing(reader, root["timing"], nodes);
-  if (ptp2.timing.mode == TimingMode::Pump &&
-      static_cast<int>(nodes) > OnlineStepper::max_nodes) {
-    reader.fail(points, "points",
-                fmt::format("{} nodal points: the online stepper (timing mode pump) holds at most {}",
-                            nodes, OnlineStepper::max_nodes));
+  if (ptp2.timing.mode == TimingMode::Pump && static_cast<int>(nodes) > OnlineStepper::max_nodes) {
+    reader.fail(
+        points, "points",
+        fmt::format("{} nodal points: the online stepper (timing mode pump) holds at most {}",
+                    nodes, OnlineStepper::max_nodes));
   }
   if (ptp2.timing.mode == TimingMode::Pump &&
       !(ptp2.space == Space::Cylinders && ptp2.interpolation == Interpolation::Linear)) {

@@ -15,7 +15,6 @@ constexpr double resting_tool_speed = 1e-6;
 //! m; rounding allowance on the stroke ends.
 constexpr double length_slack = 1e-9;
 
-
 }  // namespace
 
 SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
@@ -111,12 +110,12 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
       fail(k, Drive::Boom, "time", row.t, k * ts,
            fmt::format("time {:.9f} s is not {} × the sample time {} s", row.t, k, ts));
     }
-    const bool finite =
-        row.q.allFinite() && row.q_rate.allFinite() && row.q_acceleration.allFinite() &&
-        row.cylinders.allFinite() && row.cylinder_rates.allFinite() &&
-        row.cylinder_accelerations.allFinite() && row.joints.allFinite() &&
-        std::isfinite(row.tool.x) && std::isfinite(row.tool.y) && std::isfinite(row.tool.phi) &&
-        std::isfinite(row.cutting_angle) && std::isfinite(row.pump_flow);
+    const bool finite = row.q.allFinite() && row.q_rate.allFinite() &&
+                        row.q_acceleration.allFinite() && row.cylinders.allFinite() &&
+                        row.cylinder_rates.allFinite() && row.cylinder_accelerations.allFinite() &&
+                        row.joints.allFinite() && std::isfinite(row.tool.x) &&
+                        std::isfinite(row.tool.y) && std::isfinite(row.tool.phi) &&
+                        std::isfinite(row.cutting_angle) && std::isfinite(row.pump_flow);
     if (!finite) fail(k, Drive::Boom, "finite", NAN, 0.0, "a value is not finite");
     for (const Drive drive : drives) {
       const int i = index(drive);

@@ -239,6 +239,10 @@ TEST_P(PresetKinematics, SolvesAndJacobiansDoNotAllocate) {
     kinematics.cylinders_from_tool(pose, back);
     kinematics.joints_from_tool(pose, joints);
     kinematics.cylinders_from_joints(joints, back);
+    exmo::LinkageState state;
+    kinematics.state_from_cylinders(l, state);
+    kinematics.state_from_joints(joints, state);
+    checksum += state.length_curvatures.sum() + state.tool_jacobian.sum();
     checksum += kinematics.cylinder_jacobian(joints).sum() +
                 kinematics.tool_jacobian(joints).sum() + kinematics.joint_jacobian(joints).sum() +
                 back.sum();

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "allocation_counter.hpp"
 #include "exmo/path.hpp"
 
 namespace {
@@ -158,6 +159,32 @@ TEST(ToolMotion, CylinderDerivativesMatchFiniteDifferencesOfTheIk) {
     EXPECT_LT((numeric_first - cylinders.dq).cwiseAbs().maxCoeff(), 1e-7) << l;
     EXPECT_LT((numeric_second - cylinders.ddq).cwiseAbs().maxCoeff(), 1e-4) << l;
   }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(PathEvaluation, DoesNotAllocate) {
+  const exmo::Kinematics kinematics(exmo::load_machine("exact"));
+  const auto cubic = ConfigurationPath::cubic(nodes);
+  const auto blend = ConfigurationPath::blend(nodes);
+  const auto line = exmo::ToolPath::polyline({{2.4, -1.1}, {2.0, -1.1}, {1.6, -1.1}});
+  const exmo::ConfigurationDrivePath drive(kinematics, ConfigurationPath::cubic(nodes),
+                                           exmo::Space::Cylinders);
+  const exmo::ToolDrivePath tool(kinematics, line, {0.0, 0.8}, {-2.2, -2.3}, false);
+  const std::size_t before = exmo::testing::allocations();
+  double checksum = 0.0;
+  for (int n = 0; n <= 1000; ++n) {
+    const double s = 3.0 * n / 1000;
+    exmo::DrivePoint point;
+    drive.evaluate(s, point);
+    tool.evaluate(0.8 * n / 1000, point);
+    checksum += cubic.at(s).q.sum() + blend.at(s).dq.sum() + line.at(0.8 * n / 1000).position.x() +
+                point.cylinders.ddq.sum();
+  }
+  EXPECT_EQ(exmo::testing::allocations(), before);
+  EXPECT_TRUE(std::isfinite(checksum));
 }
 
 }  // namespace

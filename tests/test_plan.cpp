@@ -246,7 +246,8 @@ int random_programs() {
   return text ? std::atoi(text) : 10000;
 }
 
-//! An independent check of a table against the limits (not exmo::validate).
+//! An independent check of a table against the limits (not exmo::validate), from its rates and
+//! from its positions.
 void expect_within_limits(const exmo::SetPointTable& table, const exmo::Machine& machine,
                           const exmo::CylinderLimits& limits, const std::string& what) {
   constexpr double slack = 1e-6;
@@ -267,6 +268,17 @@ void expect_within_limits(const exmo::SetPointTable& table, const exmo::Machine&
     }
     if (limits.pump_flow_m3s > 0) {
       ASSERT_LE(flow, limits.pump_flow_m3s * (1 + slack)) << what;
+    }
+    // From the positions alone: the speed between samples is within the limit, and matches the
+    // mean of the rates the table states (to 5% of the limit, for the law's curvature).
+    if (k > 0 && k < table.rows.size()) {
+      const Vec3 moved =
+          (table.rows[k].cylinders - table.rows[k - 1].cylinders) / table.sample_time;
+      for (int i = 0; i < 3; ++i) {
+        ASSERT_LE(std::abs(moved[i]), limits.max_speed[i] * (1 + slack)) << what << " sample " << k;
+        ASSERT_NEAR(moved[i], 0.5 * (rates[i] + previous[i]), 0.05 * limits.max_speed[i])
+            << what << " sample " << k;
+      }
     }
     previous = rates;
   }

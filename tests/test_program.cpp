@@ -165,8 +165,9 @@ TEST(ProgramErrors, ThePumpModeHoldsALimitedNumberOfNodes) {
                         EXMO_SOURCE_DIR, "p.yaml");
     FAIL();
   } catch (const exmo::ProgramError& error) {
-    EXPECT_STREQ(error.what(), "p.yaml:3: points: 130 nodal points: the online stepper (timing "
-                               "mode pump) holds at most 128");
+    EXPECT_STREQ(error.what(),
+                 "p.yaml:3: points: 130 nodal points: the online stepper (timing "
+                 "mode pump) holds at most 128");
   }
 }
 

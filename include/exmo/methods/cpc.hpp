@@ -5,10 +5,10 @@
 // of every cylinder back to its initial length.
 #pragma once
 
-#include "exmo/plan.hpp"
-
 #include <optional>
 #include <vector>
+
+#include "exmo/plan.hpp"
 
 namespace exmo {
 
