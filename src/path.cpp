@@ -246,6 +246,27 @@ KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const 
   return {};
 }
 
+KinematicsResult drive_point_from_configuration(const Kinematics& kinematics, Space space,
+                                                const PathPoint& q, DrivePoint& point) {
+  LinkageState state;
+  if (space == Space::Cylinders) {
+    point.cylinders = q;
+    if (const KinematicsResult result = kinematics.state_from_cylinders(q.q, state); !result.ok()) {
+      return result;
+    }
+    joints_from_state(state, point.cylinders, point.joints);
+  } else {
+    point.joints = q;
+    if (const KinematicsResult result = kinematics.state_from_joints(q.q, state); !result.ok()) {
+      return result;
+    }
+    cylinders_from_state(state, point.joints, point.cylinders);
+  }
+  point.tool = state.tool;
+  point.tool_rate = state.tool_jacobian * point.joints.dq;
+  return {};
+}
+
 KinematicsResult drive_point_from_tool_motion(const Kinematics& kinematics,
                                               const ToolMotion& motion, DrivePoint& point) {
   Vec3 joints;
@@ -284,25 +305,7 @@ ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics, Con
     : kinematics_(kinematics), path_(std::move(path)), space_(space) {}
 
 KinematicsResult ConfigurationDrivePath::evaluate(double s, DrivePoint& point) const {
-  LinkageState state;
-  if (space_ == Space::Cylinders) {
-    point.cylinders = path_.at(s);
-    if (const KinematicsResult result = kinematics_.state_from_cylinders(point.cylinders.q, state);
-        !result.ok()) {
-      return result;
-    }
-    joints_from_state(state, point.cylinders, point.joints);
-  } else {
-    point.joints = path_.at(s);
-    if (const KinematicsResult result = kinematics_.state_from_joints(point.joints.q, state);
-        !result.ok()) {
-      return result;
-    }
-    cylinders_from_state(state, point.joints, point.cylinders);
-  }
-  point.tool = state.tool;
-  point.tool_rate = state.tool_jacobian * point.joints.dq;
-  return {};
+  return drive_point_from_configuration(kinematics_, space_, path_.at(s), point);
 }
 
 std::vector<double> ConfigurationDrivePath::stops() const {

@@ -382,3 +382,30 @@ INSTANTIATE_TEST_SUITE_P(EveryTimingMode, RandomPrograms,
                          [](const auto& info) { return std::string(exmo::name(info.param)); });
 
 }  // namespace
+
+namespace {
+
+TEST(Plan, EveryExamplePlansAValidTableWhoseToolPoseIsItsKinematics) {
+  int examples = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(EXMO_SOURCE_DIR) + "/examples")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++examples;
+    const auto program = exmo::load_program(entry.path());
+    const auto plan = exmo::plan(program);
+    const std::string name = entry.path().filename().string();
+    EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program))) << name;
+    const exmo::Kinematics kinematics(program.machine);
+    for (const auto& row : plan.table.rows) {
+      const exmo::ToolPose pose = kinematics.tool_from_joints(row.joints);
+      ASSERT_NEAR(row.tool.x, pose.x, 1e-9) << name << " t = " << row.t;
+      ASSERT_NEAR(row.tool.y, pose.y, 1e-9) << name << " t = " << row.t;
+      exmo::Vec3 lengths;
+      ASSERT_TRUE(kinematics.cylinders_from_joints(row.joints, lengths).ok()) << name;
+      ASSERT_LT((lengths - row.cylinders).cwiseAbs().maxCoeff(), 1e-9) << name << " t = " << row.t;
+    }
+  }
+  EXPECT_GE(examples, 7);
+}
+
+}  // namespace

@@ -137,6 +137,12 @@ struct DrivePoint {
   Vec3 tool_rate{Vec3::Zero()};  //!< d(x, y, φ)/ds
 };
 
+//! A configuration-space point (cylinder lengths or joint angles, with its derivatives along
+//! s) completed into a DrivePoint: the other coordinates, the tool pose and its rate, from one
+//! state solve. What every configuration-space DrivePath's evaluate() returns.
+KinematicsResult drive_point_from_configuration(const Kinematics& kinematics, Space space,
+                                                const PathPoint& q, DrivePoint& point);
+
 //! The same, filling a DrivePoint (tool pose and rate included) from one state solve.
 KinematicsResult drive_point_from_tool_motion(const Kinematics& kinematics,
                                               const ToolMotion& motion, DrivePoint& point);

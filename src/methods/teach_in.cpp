@@ -242,12 +242,7 @@ class TeachInPath final : public DrivePath {
   }
 
   KinematicsResult evaluate(double s, DrivePoint& point) const override {
-    if (space_ == Space::Cylinders) {
-      point.cylinders = at(s);
-      return joints_from_cylinder_point(kinematics_, point.cylinders, point.joints);
-    }
-    point.joints = at(s);
-    return cylinders_from_joint_point(kinematics_, point.joints, point.cylinders);
+    return drive_point_from_configuration(kinematics_, space_, at(s), point);
   }
 
  private:
