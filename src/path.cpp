@@ -225,27 +225,6 @@ void joints_from_state(const LinkageState& state, const PathPoint& cylinders, Pa
 
 }  // namespace
 
-KinematicsResult joints_from_cylinder_point(const Kinematics& kinematics,
-                                            const PathPoint& cylinders, PathPoint& joints) {
-  LinkageState state;
-  if (const KinematicsResult result = kinematics.state_from_cylinders(cylinders.q, state);
-      !result.ok()) {
-    return result;
-  }
-  joints_from_state(state, cylinders, joints);
-  return {};
-}
-
-KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const PathPoint& joints,
-                                            PathPoint& cylinders) {
-  LinkageState state;
-  if (const KinematicsResult result = kinematics.state_from_joints(joints.q, state); !result.ok()) {
-    return result;
-  }
-  cylinders_from_state(state, joints, cylinders);
-  return {};
-}
-
 KinematicsResult drive_point_from_configuration(const Kinematics& kinematics, Space space,
                                                 const PathPoint& q, DrivePoint& point) {
   LinkageState state;

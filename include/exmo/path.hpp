@@ -119,16 +119,6 @@ struct ToolMotion {
 KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
                                             PathPoint& cylinders, PathPoint& joints);
 
-//! Cylinder-space derivatives mapped to joint space: θ' = L' / (dL/dθ),
-//! θ'' = (L'' − (d²L/dθ²)·θ'²) / (dL/dθ). Fails outside the strokes.
-KinematicsResult joints_from_cylinder_point(const Kinematics& kinematics,
-                                            const PathPoint& cylinders, PathPoint& joints);
-
-//! Joint-space derivatives mapped to cylinder space: L' = (dL/dθ)·θ', L'' = (dL/dθ)·θ'' +
-//! (d²L/dθ²)·θ'². Fails outside the strokes.
-KinematicsResult cylinders_from_joint_point(const Kinematics& kinematics, const PathPoint& joints,
-                                            PathPoint& cylinders);
-
 //! A point of a path seen both ways: in cylinder lengths and in joint angles.
 struct DrivePoint {
   PathPoint cylinders;
@@ -139,7 +129,9 @@ struct DrivePoint {
 
 //! A configuration-space point (cylinder lengths or joint angles, with its derivatives along
 //! s) completed into a DrivePoint: the other coordinates, the tool pose and its rate, from one
-//! state solve. What every configuration-space DrivePath's evaluate() returns.
+//! state solve. What every configuration-space DrivePath's evaluate() returns. Joint to
+//! cylinder derivatives: L' = (dL/dθ)·θ', L'' = (dL/dθ)·θ'' + (d²L/dθ²)·θ'², and the inverse.
+//! Fails outside the strokes.
 KinematicsResult drive_point_from_configuration(const Kinematics& kinematics, Space space,
                                                 const PathPoint& q, DrivePoint& point);
 
