@@ -40,6 +40,7 @@ TEST(Cpc, HoldsTheCuttingAngleAtTheSetSpeedWhereItCan) {
   const auto plan = exmo::plan(program);
   EXPECT_TRUE(plan.summary.warnings.empty());
   EXPECT_NEAR(plan.summary.duration, 4.0, 0.011);
+  EXPECT_EQ(plan.summary.path, "work-space path of 0.500 m at 0.150 m/s, cutting angle 0.300 rad");
   for (const auto& row : plan.table.rows) {
     if (row.t > 0.05 && row.t < plan.summary.duration - 0.05) {
       ASSERT_NEAR(row.cutting_angle, 0.3, 1e-9) << row.t;

@@ -235,6 +235,8 @@ TEST(Plan, ExamplesPlanAndWriteTheirFiles) {
     std::stringstream text;
     text << summary.rdbuf();
     EXPECT_NE(text.str().find("\"deviation_from_chord_max\""), std::string::npos);
+    EXPECT_NE(text.str().find("\"path\": \"cylinder space, linear interpolation, "),
+              std::string::npos);
   }
 }
 

@@ -39,6 +39,7 @@ TEST(Ptp1, TimeIsDividedByTheConventionalSpeeds) {
   const auto plan = exmo::plan(ptp1_program(
       {{2.4, -1.1, 0.1, pi, 0.9}, {1.9, -1.1, 0.2, pi, 0.9}, {1.4, -1.1, 0.1, pi, 0.9}}, 16.0));
   EXPECT_NEAR(plan.summary.duration, 16.0, 1e-9);
+  EXPECT_EQ(plan.summary.path, "work-space polyline through 3 nodal points, 1.000 m");
   const auto& rows = plan.table.rows;
   const auto& middle = rows[800];
   EXPECT_NEAR(middle.t, 8.0, 1e-12);

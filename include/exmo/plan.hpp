@@ -19,6 +19,7 @@ struct PlanSummary {
   std::string method;
   std::string machine;
   std::string timing;  //!< the timing mode's name
+  std::string path;    //!< what was planned, in words ("work-space polyline through 8 nodes")
   Space space{Space::Cylinders};
   Interpolation interpolation{Interpolation::Linear};
   int nodal_points{0};

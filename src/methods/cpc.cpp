@@ -245,6 +245,8 @@ Plan plan_cpc(const Program& program) {
   summary.method = "cpc";
   summary.machine = program.machine.name;
   summary.timing = "constant speed";
+  summary.path = fmt::format("work-space path of {:.3f} m at {:.3f} m/s, cutting angle {:.3f} rad",
+                             path.length(), cpc.speed, cpc.cutting_angle);
   summary.nodal_points = 0;
   summary.sample_time = program.sample_time;
   summary.limits = limits;

@@ -407,6 +407,8 @@ CyclePlan plan_cycle_parts(const Program& program) {
   summary.method = "cycle";
   summary.machine = program.machine.name;
   summary.timing = "constant speed cuts, time_optimal moves";
+  summary.path = fmt::format("{} passes at each of {} stations along the design line",
+                             depths.size(), cycle.stations);
   summary.nodal_points = 0;
   summary.sample_time = ts;
   summary.limits = limits;

@@ -115,6 +115,8 @@ Plan plan_ptp1(const Program& program) {
   summary.method = "ptp1";
   summary.machine = program.machine.name;
   summary.timing = "conventional speeds";
+  summary.path =
+      fmt::format("work-space polyline through {} nodal points, {:.3f} m", n, path.length());
   summary.nodal_points = static_cast<int>(n);
   summary.sample_time = program.sample_time;
   summary.limits = limits;

@@ -609,6 +609,8 @@ Plan plan_teach_in(const Program& program) {
   summary.method = "teach_in";
   summary.machine = program.machine.name;
   summary.timing = "recorded";
+  summary.path =
+      fmt::format("recording of {} samples, {} kept as nodal points", n, result.kept.size());
   summary.space = teach_in.space;
   summary.interpolation = Interpolation::Cubic;
   summary.nodal_points = static_cast<int>(result.kept.size());

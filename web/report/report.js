@@ -43,7 +43,7 @@
       ['Method', summary.method],
       ['Machine', summary.machine + (data.machine.source ? ' (' + data.machine.source + ')' : '')],
       ['Timing', summary.timing + (summary.dilation > 1 ? ', slowed ×' + fixed(summary.dilation, 4) : '')],
-      ['Path', summary.space + ' space, ' + summary.interpolation + ', ' + summary.nodal_points + ' nodal points'],
+      ['Path', summary.path],
       ['Duration', fixed(summary.duration, 3) + ' s, ' + summary.samples + ' set points every ' +
         fixed(summary.sample_time * 1e3, 0) + ' ms'],
       ['Peak speeds', perDrive(summary.peak_speeds, 3, limits.max_speed) + ' m/s'],
