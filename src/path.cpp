@@ -9,6 +9,18 @@
 
 namespace exmo {
 
+std::string_view name(Interpolation interpolation) {
+  switch (interpolation) {
+    case Interpolation::Blend:
+      return "blend";
+    case Interpolation::Cubic:
+      return "cubic";
+    case Interpolation::Linear:
+      break;
+  }
+  return "linear";
+}
+
 CubicCoefficients cubic_coefficients(double q_start, double q_end, double dq_start, double dq_end,
                                      double segment_length) {
   // Eq. (3) of the paper.

@@ -29,18 +29,6 @@ nlohmann::json triple(const Vec3& value) {
   return {{"boom", value[0]}, {"arm", value[1]}, {"bucket", value[2]}};
 }
 
-std::string_view name(Interpolation interpolation) {
-  switch (interpolation) {
-    case Interpolation::Blend:
-      return "blend";
-    case Interpolation::Cubic:
-      return "cubic";
-    case Interpolation::Linear:
-      break;
-  }
-  return "linear";
-}
-
 }  // namespace
 
 CylinderLimits limits_of(const Program& program) {
@@ -129,33 +117,29 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
 }
 
 std::string summary_json(const PlanSummary& s) {
-  const nlohmann::json json = {
-      {"method", s.method},
-      {"machine", s.machine},
-      {"timing", s.timing},
-      {"path", s.path.empty() ? fmt::format("{} space, {} interpolation, {} nodal points",
-                                            s.space == Space::Cylinders ? "cylinder" : "joint",
-                                            name(s.interpolation), s.nodal_points)
-                              : s.path},
-      {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
-      {"interpolation", name(s.interpolation)},
-      {"nodal_points", s.nodal_points},
-      {"sample_time", s.sample_time},
-      {"duration", s.duration},
-      {"samples", s.samples},
-      {"peak_speeds", triple(s.peak_speeds)},
-      {"peak_accelerations", triple(s.peak_accelerations)},
-      {"peak_pump_flow", s.peak_pump_flow},
-      {"peak_pump_flow_l_min", s.peak_pump_flow * 60e3},
-      {"limits",
-       {{"pump_flow", s.limits.pump_flow_m3s},
-        {"max_speed", triple(s.limits.max_speed)},
-        {"max_acceleration", triple(s.limits.max_acceleration)}}},
-      {"tool_path",
-       {{"deviation_from_chord_max", s.tool_deviation_from_chord},
-        {"deviation_from_nodes_max", s.tool_deviation_from_nodes}}},
-      {"dilation", s.dilation},
-      {"warnings", s.warnings}};
+  const nlohmann::json json = {{"method", s.method},
+                               {"machine", s.machine},
+                               {"timing", s.timing},
+                               {"path", s.path},
+                               {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
+                               {"interpolation", name(s.interpolation)},
+                               {"nodal_points", s.nodal_points},
+                               {"sample_time", s.sample_time},
+                               {"duration", s.duration},
+                               {"samples", s.samples},
+                               {"peak_speeds", triple(s.peak_speeds)},
+                               {"peak_accelerations", triple(s.peak_accelerations)},
+                               {"peak_pump_flow", s.peak_pump_flow},
+                               {"peak_pump_flow_l_min", s.peak_pump_flow * 60e3},
+                               {"limits",
+                                {{"pump_flow", s.limits.pump_flow_m3s},
+                                 {"max_speed", triple(s.limits.max_speed)},
+                                 {"max_acceleration", triple(s.limits.max_acceleration)}}},
+                               {"tool_path",
+                                {{"deviation_from_chord_max", s.tool_deviation_from_chord},
+                                 {"deviation_from_nodes_max", s.tool_deviation_from_nodes}}},
+                               {"dilation", s.dilation},
+                               {"warnings", s.warnings}};
   return json.dump(2);
 }
 

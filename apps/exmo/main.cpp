@@ -265,10 +265,14 @@ int run(int argc, char** argv) {
           "of {:.1f} l/min\n",
           s.peak_speeds[0], s.peak_speeds[1], s.peak_speeds[2], s.peak_pump_flow * 60e3,
           s.limits.pump_flow_m3s * 60e3);
-      fmt::print(
-          "  tool path: {:.1f} mm from the start-end line at most, {:.1f} mm from the "
-          "polyline through the nodes\n",
-          s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
+      fmt::print("  path: {}\n", s.path);
+      // The deviation from the start-end line is the paper's PTP2 measure (Fig. 3-4).
+      if (s.method == "ptp2") {
+        fmt::print(
+            "  tool path: {:.1f} mm from the start-end line at most, {:.1f} mm from the "
+            "polyline through the nodes\n",
+            s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
+      }
       fmt::print("  report: {}/report.html\n", out_directory);
       for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
     }

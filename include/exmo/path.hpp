@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <string_view>
 #include <vector>
 
 #include "exmo/kinematics.hpp"
@@ -15,6 +16,9 @@ enum class Interpolation {
   Blend,   //!< straight segments glued by parabolic blends at interior nodes (C¹)
   Cubic    //!< the paper's third-degree polynomials, eq. (1)–(3) (C¹)
 };
+
+//! "linear", "blend" or "cubic", as in program files.
+std::string_view name(Interpolation interpolation);
 
 //! What a path's coordinates are.
 enum class Space { Cylinders, Joints };

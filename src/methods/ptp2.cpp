@@ -50,6 +50,9 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
   summary.space = ptp2.space;
   summary.interpolation = ptp2.interpolation;
   summary.nodal_points = static_cast<int>(nodes.size());
+  summary.path = fmt::format("{} space, {} interpolation, {} nodal points",
+                             ptp2.space == Space::Cylinders ? "cylinder" : "joint",
+                             name(ptp2.interpolation), nodes.size());
   summary.sample_time = program.sample_time;
   summary.limits = limits;
   if (ptp2.start_current)
