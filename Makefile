@@ -3,10 +3,12 @@ BUILD       ?= build
 CHECK_BUILD ?= build-check
 JOBS        ?= $(shell nproc)
 
-# Debian packages the build, the tests and the benchmarks need.
+# Debian packages the build, the tests and the benchmarks need (cpp-httplib for `exmo serve`,
+# urdfdom for `exmo machine import-urdf`).
 DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev \
-  libgtest-dev libgmock-dev libbenchmark-dev clang-format
+  libgtest-dev libgmock-dev libbenchmark-dev clang-format \
+  libcpp-httplib-dev liburdfdom-dev
 # Debian packages the report needs: node and npm to install web/'s packages (uPlot, bundled into
 # report.html at build time, and playwright-core), and Chromium for the report's browser test.
 # Each is package:command, and is left alone when its command is already there (a node from
