@@ -20,6 +20,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(urdfdom REQUIRED)
 
 set(EXMO_WARNINGS -Wall -Wextra -Wpedantic)
 if(EXMO_SANITIZE)
@@ -39,7 +40,8 @@ target_include_directories(exmo PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(exmo PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(exmo PUBLIC Eigen3::Eigen
+  PRIVATE yaml-cpp fmt::fmt nlohmann_json::nlohmann_json urdfdom::urdfdom_model)
 target_compile_definitions(exmo PRIVATE EXMO_PRESET_DIRS="${EXMO_PRESET_DIRS}")
 target_compile_options(exmo PRIVATE ${EXMO_WARNINGS})
 
@@ -58,7 +60,8 @@ if(EXMO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB_RECURSE EXMO_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
   add_executable(exmo_tests ${EXMO_TEST_SOURCES})
-  target_link_libraries(exmo_tests PRIVATE exmo::exmo GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+  target_link_libraries(exmo_tests PRIVATE exmo::exmo GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt
+    yaml-cpp)
   target_compile_options(exmo_tests PRIVATE ${EXMO_WARNINGS})
   target_compile_definitions(exmo_tests PRIVATE
     EXMO_CLI_PATH="$<TARGET_FILE:exmo_cli>"

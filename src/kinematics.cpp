@@ -14,6 +14,8 @@ namespace {
 constexpr double two_pi = 2.0 * std::numbers::pi;
 //! m; a length this close outside a stroke is rounding, not a violation.
 constexpr double length_tolerance = 1e-9;
+//! rad; the same for a joint machine's joint limits.
+constexpr double angle_tolerance = 1e-9;
 //! Samples of the bucket stroke used to check that the four-bar closes and is monotonic.
 constexpr int linkage_check_samples = 201;
 
@@ -80,12 +82,22 @@ std::string describe(const KinematicsResult& result) {
           "the bucket four-bar cannot close at bucket joint angle {:.6f} rad (its stroke allows "
           "[{:.6f}, {:.6f}] rad)",
           result.value, result.low, result.high);
+    case KinematicsStatus::JointLimit:
+      return fmt::format("{} joint angle {:.6f} rad is outside its limits [{:.6f}, {:.6f}] rad",
+                         name(result.drive), result.value, result.low, result.high);
   }
   return "unknown kinematics status";
 }
 
 Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
   const Machine& m = machine_;
+  if (joint_machine()) {
+    bucket_pin_in_arm_ = Vec2(m.arm_length, 0.0);
+    min_joints_ = m.min_coordinates();
+    max_joints_ = m.max_coordinates();
+    mid_joints_ = 0.5 * (min_joints_ + max_joints_);
+    return;
+  }
   const auto make_joint = [](const Vec2& base, const Vec2& rod, Assembly assembly,
                              const std::string& base_key, const std::string& rod_key) {
     if (base.norm() <= 0.0)
@@ -217,7 +229,14 @@ bool Kinematics::bucket_inverse(const Vec2& bucket_direction, Vec2& rod_eye, Vec
   return false;
 }
 
-KinematicsResult Kinematics::check_length(Drive drive, double length) const {
+KinematicsResult Kinematics::check_coordinate(Drive drive, double length) const {
+  if (joint_machine()) {
+    const JointLimits& joint = machine_.joints[index(drive)];
+    if (!(length >= joint.min - angle_tolerance && length <= joint.max + angle_tolerance)) {
+      return {KinematicsStatus::JointLimit, drive, length, joint.min, joint.max};
+    }
+    return {};
+  }
   const Cylinder& cylinder = machine_.cylinder(drive);
   if (!(length >= cylinder.min_length - length_tolerance &&
         length <= cylinder.max_length + length_tolerance)) {
@@ -234,9 +253,17 @@ KinematicsResult Kinematics::joints_from_cylinders(const Vec3& lengths, Vec3& jo
 
 KinematicsResult Kinematics::solve_forward(const Vec3& lengths, ForwardSolution& solution) const {
   for (const Drive drive : drives) {
-    if (const KinematicsResult result = check_length(drive, lengths[index(drive)]); !result.ok()) {
+    if (const KinematicsResult result = check_coordinate(drive, lengths[index(drive)]);
+        !result.ok()) {
       return result;
     }
+  }
+  if (joint_machine()) {
+    solution.joints = lengths;
+    solution.boom = unit(lengths[0]);
+    solution.arm = unit(lengths[1]);
+    solution.bucket = unit(lengths[2]);
+    return {};
   }
   const Vec3 clamped = lengths.cwiseMax(machine_.min_lengths()).cwiseMin(machine_.max_lengths());
   if (!bucket_forward(clamped[2], solution.rod_eye, solution.link_pin)) {
@@ -271,6 +298,16 @@ KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints, const V
                                                      const Vec2& arm_direction,
                                                      const Vec2& bucket_direction, Vec3& lengths,
                                                      Vec2& rod_eye, Vec2& link_pin) const {
+  if (joint_machine()) {
+    lengths = joints;
+    for (const Drive drive : drives) {
+      if (const KinematicsResult result = check_coordinate(drive, joints[index(drive)]);
+          !result.ok()) {
+        return result;
+      }
+    }
+    return {};
+  }
   if (!length_from_direction(boom_joint_, boom_direction, lengths[0])) {
     return {KinematicsStatus::JointOutOfRange, Drive::Boom, joints[0], min_joints_[0],
             max_joints_[0]};
@@ -285,7 +322,8 @@ KinematicsResult Kinematics::lengths_from_directions(const Vec3& joints, const V
   }
   lengths[2] = (rod_eye - machine_.bucket_cylinder_base).norm();
   for (const Drive drive : drives) {
-    if (const KinematicsResult result = check_length(drive, lengths[index(drive)]); !result.ok()) {
+    if (const KinematicsResult result = check_coordinate(drive, lengths[index(drive)]);
+        !result.ok()) {
       return result;
     }
   }
@@ -326,20 +364,25 @@ KinematicsResult Kinematics::state_from_cylinders(const Vec3& lengths, LinkageSt
 void Kinematics::complete_state(const Vec2& boom_direction, const Vec2& arm_direction,
                                 const Vec2& bucket_direction, const Vec2& rod_eye,
                                 const Vec2& link_pin, LinkageState& state) const {
-  // Boom and arm rates from the pin vectors (see cylinder_jacobian and
-  // cylinder_second_derivatives), the bucket's from the four-bar's loops.
-  const std::array<const TriangleJoint*, 2> triangles{&boom_joint_, &arm_joint_};
-  const std::array<const Vec2*, 2> directions{&boom_direction, &arm_direction};
-  for (int i = 0; i < 2; ++i) {
-    const TriangleJoint& joint = *triangles[i];
-    const Vec2 base = joint.base_norm * joint.base_direction;
-    const Vec2 rod = joint.rod_norm * rotate(*directions[i], joint.rod_direction);
-    const double length = (base - rod).norm();
-    const double rate = cross(base, rod) / length;
-    state.length_rates[i] = rate;
-    state.length_curvatures[i] = (base.dot(rod) - rate * rate) / length;
+  if (joint_machine()) {
+    state.length_rates.setOnes();
+    state.length_curvatures.setZero();
+  } else {
+    // Boom and arm rates from the pin vectors (see cylinder_jacobian and
+    // cylinder_second_derivatives), the bucket's from the four-bar's loops.
+    const std::array<const TriangleJoint*, 2> triangles{&boom_joint_, &arm_joint_};
+    const std::array<const Vec2*, 2> directions{&boom_direction, &arm_direction};
+    for (int i = 0; i < 2; ++i) {
+      const TriangleJoint& joint = *triangles[i];
+      const Vec2 base = joint.base_norm * joint.base_direction;
+      const Vec2 rod = joint.rod_norm * rotate(*directions[i], joint.rod_direction);
+      const double length = (base - rod).norm();
+      const double rate = cross(base, rod) / length;
+      state.length_rates[i] = rate;
+      state.length_curvatures[i] = (base.dot(rod) - rate * rate) / length;
+    }
+    bucket_rates(rod_eye, link_pin, state.length_rates[2], state.length_curvatures[2]);
   }
-  bucket_rates(rod_eye, link_pin, state.length_rates[2], state.length_curvatures[2]);
   // The tool: each link's direction is the product of the turns before it.
   const Vec2 arm_absolute = rotate(boom_direction, arm_direction);
   const Vec2 bucket_absolute = rotate(arm_absolute, bucket_direction);
@@ -435,6 +478,7 @@ void Kinematics::bucket_rates(const Vec2& rod_eye, const Vec2& link_pin, double&
 }
 
 Mat3 Kinematics::cylinder_jacobian(const Vec3& joints) const {
+  if (joint_machine()) return Mat3::Identity();
   // Boom and arm: L² = a² + b² − 2ab·cos γ with γ = ±(θ + const), so dL/dθ = ±ab·sin γ / L,
   // and ab·sin γ = ±(base × rod).
   const auto triangle_rate = [](const TriangleJoint& joint, double angle) {
@@ -452,6 +496,7 @@ Mat3 Kinematics::cylinder_jacobian(const Vec3& joints) const {
 }
 
 Vec3 Kinematics::cylinder_second_derivatives(const Vec3& joints) const {
+  if (joint_machine()) return Vec3::Zero();
   // Boom and arm: d²(L²)/dθ² = 2·base·rod, so L'' = (base·rod − L'²) / L.
   const auto triangle_curvature = [](const TriangleJoint& joint, double angle) {
     const Vec2 base = joint.base_norm * joint.base_direction;
@@ -510,8 +555,9 @@ KinematicsResult Kinematics::fixture_points(const Vec3& joints, FixturePoints& p
   const Eigen::Rotation2Dd boom_rotation(joints[0]);
   const Eigen::Rotation2Dd arm_rotation(joints[0] + joints[1]);
   const Eigen::Rotation2Dd bucket_rotation(joints[0] + joints[1] + joints[2]);
-  Vec2 rod_eye, link_pin;
-  bucket_inverse(unit(joints[2]), rod_eye, link_pin);
+  // A joint machine has no cylinders or four-bar: their points sit on the joint pins.
+  Vec2 rod_eye = bucket_pin_in_arm_, link_pin = bucket_pin_in_arm_;
+  if (!joint_machine()) bucket_inverse(unit(joints[2]), rod_eye, link_pin);
   points.boom_foot = Vec2::Zero();
   points.arm_pin = boom_rotation * Vec2(m.boom_length, 0.0);
   points.bucket_pin = points.arm_pin + arm_rotation * bucket_pin_in_arm_;
@@ -579,7 +625,7 @@ WorkspaceSummary Kinematics::summarize_workspace(int samples_per_cylinder) const
                            -std::numeric_limits<double>::infinity(),
                            std::numeric_limits<double>::infinity(),
                            -std::numeric_limits<double>::infinity()};
-  const Vec3 low = machine_.min_lengths(), span = machine_.max_lengths() - low;
+  const Vec3 low = machine_.min_coordinates(), span = machine_.max_coordinates() - low;
   const double steps = std::max(1, samples_per_cylinder - 1);
   for (int i = 0; i < samples_per_cylinder; ++i) {
     for (int j = 0; j < samples_per_cylinder; ++j) {

@@ -28,6 +28,29 @@ Vec3 Machine::max_lengths() const {
   return {cylinders[0].max_length, cylinders[1].max_length, cylinders[2].max_length};
 }
 
+Vec3 Machine::min_coordinates() const {
+  if (coordinates == Space::Cylinders) return min_lengths();
+  return {joints[0].min, joints[1].min, joints[2].min};
+}
+
+Vec3 Machine::max_coordinates() const {
+  if (coordinates == Space::Cylinders) return max_lengths();
+  return {joints[0].max, joints[1].max, joints[2].max};
+}
+
+Hydraulics joint_hydraulics(const std::array<JointLimits, 3>& joints) {
+  Hydraulics hydraulics;
+  // Without every acceleration limit a program has to give them (program `limits`).
+  hydraulics.given = true;
+  for (const Drive drive : drives) {
+    const JointLimits& joint = joints[index(drive)];
+    hydraulics.max_speed[index(drive)] = joint.max_speed;
+    hydraulics.max_acceleration[index(drive)] = joint.max_acceleration;
+    hydraulics.given = hydraulics.given && joint.max_acceleration > 0.0;
+  }
+  return hydraulics;
+}
+
 namespace {
 
 Assembly read_assembly(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
@@ -76,7 +99,84 @@ Vec3 read_triple(const YamlReader& reader, const YAML::Node& node, const std::st
   return triple;
 }
 
+JointLimits read_joint(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
+  reader.expect_keys(node, key, {"min", "max", "max_speed"},
+                     {"max_acceleration", "urdf_joint", "urdf_sign", "urdf_offset"});
+  JointLimits joint;
+  joint.min = reader.quantity(node["min"], key + ".min", Dimension::Angle);
+  joint.max = reader.quantity(node["max"], key + ".max", Dimension::Angle);
+  if (!(joint.max > joint.min && joint.max - joint.min <= 2.0 * std::numbers::pi)) {
+    reader.fail(node["max"], key + ".max",
+                fmt::format("must be greater than min ({} rad) and at most 2π above it, got {} rad",
+                            joint.min, joint.max));
+  }
+  joint.max_speed = reader.positive(node["max_speed"], key + ".max_speed", Dimension::AngularSpeed);
+  if (node["max_acceleration"]) {
+    joint.max_acceleration = reader.positive(node["max_acceleration"], key + ".max_acceleration",
+                                             Dimension::AngularAcceleration);
+  }
+  // The URDF mapping θ = urdf_sign·q + urdf_offset is all there or not at all.
+  const int urdf_keys =
+      bool(node["urdf_joint"]) + bool(node["urdf_sign"]) + bool(node["urdf_offset"]);
+  if (urdf_keys != 0 && urdf_keys != 3) {
+    reader.fail(node, key, "urdf_joint, urdf_sign and urdf_offset go together: give all three");
+  }
+  if (urdf_keys == 3) {
+    joint.urdf_joint = reader.string(node["urdf_joint"], key + ".urdf_joint");
+    joint.urdf_sign =
+        reader.quantity(node["urdf_sign"], key + ".urdf_sign", Dimension::Dimensionless);
+    if (joint.urdf_sign != 1.0 && joint.urdf_sign != -1.0) {
+      reader.fail(node["urdf_sign"], key + ".urdf_sign",
+                  fmt::format("must be 1 or -1, got {}", joint.urdf_sign));
+    }
+    joint.urdf_offset =
+        reader.quantity(node["urdf_offset"], key + ".urdf_offset", Dimension::Angle);
+  }
+  return joint;
+}
+
+//! A machine driven in joint angles: link lengths and joint limits, no cylinders or linkage.
+Machine parse_joint_machine(const YamlReader& reader, const YAML::Node& root) {
+  if (root["cylinders"]) {
+    reader.fail(root["cylinders"], "cylinders",
+                "a machine gives either cylinders (driven by cylinder lengths) or joints (driven "
+                "by joint angles), not both");
+  }
+  if (root["hydraulics"]) {
+    reader.fail(root["hydraulics"], "hydraulics",
+                "a machine driven in joint angles has no cylinders, so no pump limit; its speed "
+                "and acceleration limits are joints.*.max_speed and max_acceleration");
+  }
+  reader.expect_keys(root, "", {"name", "boom", "arm", "bucket", "joints"}, {"source", "ground_y"});
+  Machine m;
+  m.coordinates = Space::Joints;
+  m.file = reader.file();
+  m.name = reader.string(root["name"], "name");
+  if (root["source"]) m.source = reader.string(root["source"], "source");
+  if (root["ground_y"])
+    m.ground_y = reader.quantity(root["ground_y"], "ground_y", Dimension::Length);
+  reader.expect_keys(root["boom"], "boom", {"length"}, {});
+  m.boom_length = reader.positive(root["boom"]["length"], "boom.length", Dimension::Length);
+  reader.expect_keys(root["arm"], "arm", {"length"}, {});
+  m.arm_length = reader.positive(root["arm"]["length"], "arm.length", Dimension::Length);
+  const YAML::Node bucket = root["bucket"];
+  reader.expect_keys(bucket, "bucket", {"length"}, {"teeth_angle"});
+  m.bucket_length = reader.positive(bucket["length"], "bucket.length", Dimension::Length);
+  if (bucket["teeth_angle"]) {
+    m.teeth_angle = reader.quantity(bucket["teeth_angle"], "bucket.teeth_angle", Dimension::Angle);
+  }
+  const YAML::Node joints = root["joints"];
+  reader.expect_keys(joints, "joints", {"boom", "arm", "bucket"}, {});
+  for (const Drive drive : drives) {
+    const std::string key(name(drive));
+    m.joints[index(drive)] = read_joint(reader, joints[key], "joints." + key);
+  }
+  m.hydraulics = joint_hydraulics(m.joints);
+  return m;
+}
+
 Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
+  if (root.IsMap() && root["joints"]) return parse_joint_machine(reader, root);
   reader.expect_keys(root, "",
                      {"name", "base", "boom", "arm", "bucket", "linkage", "assembly", "cylinders"},
                      {"source", "ground_y", "hydraulics"});

@@ -84,6 +84,8 @@ Plan plan(const Program& program, const std::optional<Vec3>& current) {
     throw PlanError(fmt::format("method '{}' cannot be planned by this version", program.method));
   }();
   result.machine = program.machine;
+  // The table's space decides; on a joint machine it is joints whatever the method planned in.
+  result.summary.space = result.table.space;
   return result;
 }
 

@@ -90,9 +90,58 @@ TimingSpec read_timing(const YamlReader& reader, const YAML::Node& node, std::si
   return timing;
 }
 
+//! A joint machine's speed and acceleration limits, tightened by the program's `limits`, which
+//! must give the accelerations the machine lacks. There is no pump limit without cylinders.
+Hydraulics read_joint_limits(const YamlReader& reader, const YAML::Node& root,
+                             const Machine& machine) {
+  Hydraulics limits = machine.hydraulics;
+  const YAML::Node node = root["limits"];
+  if (node) reader.expect_keys(node, "limits", {}, {"pump_flow", "max_speed", "max_acceleration"});
+  if (node && node["pump_flow"]) {
+    reader.fail(node["pump_flow"], "limits.pump_flow",
+                fmt::format("machine '{}' is driven in joint angles and has no cylinders, so no "
+                            "pump flow can be counted",
+                            machine.name));
+  }
+  for (const auto& [key, dimension, target, unit] :
+       {std::tuple{"max_speed", Dimension::AngularSpeed, &limits.max_speed, "rad/s"},
+        std::tuple{"max_acceleration", Dimension::AngularAcceleration, &limits.max_acceleration,
+                   "rad/s2"}}) {
+    const bool given = node && node[key];
+    const YAML::Node triple = given ? node[key] : root;
+    if (given) {
+      reader.expect_keys(triple, std::string("limits.") + key, {}, {"boom", "arm", "bucket"});
+    }
+    for (const Drive drive : drives) {
+      const std::string drive_name(name(drive));
+      const std::string limit_key = std::string("limits.") + key + "." + drive_name;
+      double& limit = (*target)[index(drive)];
+      if (given && triple[drive_name]) {
+        const double wanted = reader.positive(triple[drive_name], limit_key, dimension);
+        if (limit > 0.0 && wanted > limit * (1.0 + 1e-12)) {
+          reader.fail(triple[drive_name], limit_key,
+                      fmt::format("{:.6g} {} exceeds the machine's {:.6g} {}; a program may only "
+                                  "lower a limit",
+                                  wanted, unit, limit, unit));
+        }
+        limit = wanted;
+      }
+      if (!(limit > 0.0)) {
+        reader.fail(given ? triple : (node ? node : root), limit_key,
+                    fmt::format("machine '{}' gives no joints.{}.{} (URDF has no acceleration "
+                                "limits), so the program's limits must give it",
+                                machine.name, drive_name, key));
+      }
+    }
+  }
+  limits.given = true;
+  return limits;
+}
+
 //! The machine's hydraulics, tightened by the program's `limits`. A program may lower a limit,
 //! never raise it above the machine's.
 Hydraulics read_limits(const YamlReader& reader, const YAML::Node& root, const Machine& machine) {
+  if (machine.coordinates == Space::Joints) return read_joint_limits(reader, root, machine);
   Hydraulics limits = machine.hydraulics;
   const YAML::Node node = root["limits"];
   if (!node) {
@@ -206,19 +255,31 @@ void throw_program_error(const std::string& message) { throw ProgramError(messag
 
 }  // namespace
 
+Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine& machine) {
+  const bool joint_machine = machine.coordinates == Space::Joints;
+  if (!root["space"]) return machine.coordinates;
+  const std::string space = reader.string(root["space"], "space");
+  if (space == "joints") return Space::Joints;
+  if (space != "cylinders") {
+    reader.fail(root["space"], "space",
+                fmt::format("expected cylinders or joints, got '{}'", space));
+  }
+  if (joint_machine) {
+    reader.fail(root["space"], "space",
+                fmt::format("machine '{}' is driven in joint angles and has no cylinders: use "
+                            "space: joints",
+                            machine.name));
+  }
+  return Space::Cylinders;
+}
+
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(
       root, "", {"machine", "method", "points", "timing"},
       {"sample_time", "limits", "space", "interpolation", "derivatives", "blend", "start"});
   Ptp2Program ptp2;
-  const std::string space = root["space"] ? reader.string(root["space"], "space") : "cylinders";
-  if (space == "joints") {
-    ptp2.space = Space::Joints;
-  } else if (space != "cylinders") {
-    reader.fail(root["space"], "space",
-                fmt::format("expected cylinders or joints, got '{}'", space));
-  }
+  ptp2.space = read_space(reader, root, kinematics.machine());
   const YAML::Node points = root["points"];
   if (!points.IsSequence() || points.size() < 1) {
     reader.fail(points, "points", "expected a list of nodal points [boom, arm, bucket]");

@@ -34,7 +34,9 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
   const Machine& machine = kinematics.machine();
   const CylinderLimits areas = CylinderLimits::areas_of(machine);
   SetPointTable table;
-  table.space = path.space();
+  // A joint machine's generalized coordinates are its joint angles whatever the path's space.
+  table.space = machine.coordinates == Space::Joints ? Space::Joints : path.space();
+  table.drives = machine.coordinates;
   table.sample_time = sample_time;
   table.rows.resize(law.size());
   int first_defined_angle = -1;
@@ -45,7 +47,7 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
       throw std::invalid_argument(fmt::format("the path leaves the workspace at s = {:.6f}: {}",
                                               state.s, describe(result)));
     }
-    const PathPoint& q = path.space() == Space::Cylinders ? point.cylinders : point.joints;
+    const PathPoint& q = table.space == Space::Cylinders ? point.cylinders : point.joints;
     SetPoint& row = table.rows[k];
     row.t = k * sample_time;
     row.s = state.s;
@@ -78,6 +80,11 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
 
 void validate(const SetPointTable& table, const Machine& machine, const CylinderLimits& limits) {
   const double ts = table.sample_time;
+  // A joint machine's drives are checked as joints, in rad.
+  const bool joints = machine.coordinates == Space::Joints;
+  const char* drive_kind = joints ? "joint" : "cylinder";
+  const char* unit = joints ? "rad" : "m";
+  const Vec3 low = machine.min_coordinates(), high = machine.max_coordinates();
   const auto fail = [&](std::size_t k, Drive drive, const std::string& quantity, double value,
                         double limit, const std::string& what) {
     const double time = k < table.rows.size() ? table.rows[k].t : table.duration() + ts;
@@ -95,10 +102,10 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
       const double max_change = limits.max_acceleration[i] * (1.0 + validation_tolerance);
       if (change > max_change) {
         fail(k, drive, "acceleration", change, limits.max_acceleration[i],
-             fmt::format("{} cylinder velocity changes by {:.6f} m/s in one period: {:.4f} m/s² "
-                         "exceeds its acceleration limit {:.4f} m/s²{}",
-                         name(drive), rates[i] - previous_rates[i], change,
-                         limits.max_acceleration[i],
+             fmt::format("{} {} velocity changes by {:.6f} {}/s in one period: {:.4f} {}/s² "
+                         "exceeds its acceleration limit {:.4f} {}/s²{}",
+                         name(drive), drive_kind, rates[i] - previous_rates[i], unit, change, unit,
+                         limits.max_acceleration[i], unit,
                          k == 0      ? " (the table must start at rest)"
                          : after_end ? " (the table must end at rest)"
                                      : ""));
@@ -119,29 +126,30 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
     if (!finite) fail(k, Drive::Boom, "finite", NAN, 0.0, "a value is not finite");
     for (const Drive drive : drives) {
       const int i = index(drive);
-      const Cylinder& cylinder = machine.cylinder(drive);
       const double length = row.cylinders[i];
-      if (length < cylinder.min_length - length_slack ||
-          length > cylinder.max_length + length_slack) {
-        fail(k, drive, "length", length,
-             length < cylinder.min_length ? cylinder.min_length : cylinder.max_length,
-             fmt::format("{} cylinder length {:.6f} m is outside its stroke [{:.6f}, {:.6f}] m",
-                         name(drive), length, cylinder.min_length, cylinder.max_length));
+      if (length < low[i] - length_slack || length > high[i] + length_slack) {
+        fail(k, drive, "length", length, length < low[i] ? low[i] : high[i],
+             joints ? fmt::format("{} joint angle {:.6f} rad is outside its limits [{:.6f}, "
+                                  "{:.6f}] rad",
+                                  name(drive), length, low[i], high[i])
+                    : fmt::format("{} cylinder length {:.6f} m is outside its stroke [{:.6f}, "
+                                  "{:.6f}] m",
+                                  name(drive), length, low[i], high[i]));
       }
       const double speed = std::abs(row.cylinder_rates[i]);
       if (speed > limits.max_speed[i] * (1.0 + validation_tolerance)) {
         fail(k, drive, "speed", speed, limits.max_speed[i],
-             fmt::format("{} cylinder speed {:.6f} m/s exceeds its limit {:.6f} m/s", name(drive),
-                         speed, limits.max_speed[i]));
+             fmt::format("{} {} speed {:.6f} {}/s exceeds its limit {:.6f} {}/s", name(drive),
+                         drive_kind, speed, unit, limits.max_speed[i], unit));
       }
       if (k > 0) {
         const double step = std::abs(length - table.rows[k - 1].cylinders[i]);
         const double max_step = limits.max_speed[i] * ts * (1.0 + validation_tolerance) + 1e-12;
         if (step > max_step) {
           fail(k, drive, "step", step, limits.max_speed[i] * ts,
-               fmt::format("{} cylinder moves {:.6f} m in one period, more than its speed limit "
-                           "allows ({:.6f} m)",
-                           name(drive), step, limits.max_speed[i] * ts));
+               fmt::format("{} {} moves {:.6f} {} in one period, more than its speed limit "
+                           "allows ({:.6f} {})",
+                           name(drive), drive_kind, step, unit, limits.max_speed[i] * ts, unit));
         }
       }
     }
@@ -159,20 +167,22 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
 
 void write_csv(const SetPointTable& table, std::ostream& out) {
   const bool cylinders = table.space == Space::Cylinders;
-  fmt::print(
-      out,
-      "t,boom,arm,bucket,boom_v,arm_v,bucket_v,boom_a,arm_a,bucket_a,{},x,y,phi,"
-      "cutting_angle,pump_flow\n",
-      cylinders ? "boom_angle,arm_angle,bucket_angle" : "boom_length,arm_length,bucket_length");
+  // A joint machine's cylinder columns would repeat its joint angles, so it has none.
+  const bool other_columns = table.drives == Space::Cylinders;
+  fmt::print(out,
+             "t,boom,arm,bucket,boom_v,arm_v,bucket_v,boom_a,arm_a,bucket_a,{}x,y,phi,"
+             "cutting_angle,pump_flow\n",
+             !other_columns ? ""
+             : cylinders    ? "boom_angle,arm_angle,bucket_angle,"
+                            : "boom_length,arm_length,bucket_length,");
   for (const SetPoint& row : table.rows) {
     const Vec3& other = cylinders ? row.joints : row.cylinders;
-    fmt::print(
-        out,
-        "{:.3f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},"
-        "{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9e}\n",
-        row.t, row.q[0], row.q[1], row.q[2], row.q_rate[0], row.q_rate[1], row.q_rate[2],
-        row.q_acceleration[0], row.q_acceleration[1], row.q_acceleration[2], other[0], other[1],
-        other[2], row.tool.x, row.tool.y, row.tool.phi, row.cutting_angle, row.pump_flow);
+    fmt::print(out, "{:.3f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},", row.t,
+               row.q[0], row.q[1], row.q[2], row.q_rate[0], row.q_rate[1], row.q_rate[2],
+               row.q_acceleration[0], row.q_acceleration[1], row.q_acceleration[2]);
+    if (other_columns) fmt::print(out, "{:.9f},{:.9f},{:.9f},", other[0], other[1], other[2]);
+    fmt::print(out, "{:.9f},{:.9f},{:.9f},{:.9f},{:.9e}\n", row.tool.x, row.tool.y, row.tool.phi,
+               row.cutting_angle, row.pump_flow);
   }
 }
 

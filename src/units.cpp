@@ -39,6 +39,10 @@ constexpr DimensionInfo info(Dimension dimension) {
       return {"a speed", {{{"mm/s", 1e-3}, {"m/s", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::Acceleration:
       return {"an acceleration", {{{"mm/s2", 1e-3}, {"m/s2", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::AngularSpeed:
+      return {"an angular speed", {{{"deg/s", degree}, {"rad/s", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::AngularAcceleration:
+      return {"an angular acceleration", {{{"deg/s2", degree}, {"rad/s2", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::Dimensionless:
       break;
   }

@@ -2,17 +2,20 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "exmo/joint_trajectory.hpp"
 #include "exmo/kinematics.hpp"
 #include "exmo/machine.hpp"
 #include "exmo/plan.hpp"
 #include "exmo/program.hpp"
 #include "exmo/units.hpp"
+#include "exmo/urdf.hpp"
 
 namespace {
 
@@ -55,11 +58,16 @@ std::vector<double> parse_list(const std::string& option, const std::string& tex
   return values;
 }
 
-json pose_json(const Vec3& joints, const exmo::ToolPose& pose, const Vec3& lengths) {
-  return {{"joints", {joints[0], joints[1], joints[2]}},
-          {"tip", {pose.x, pose.y}},
-          {"bucket_angle", pose.phi},
-          {"cylinders", {lengths[0], lengths[1], lengths[2]}}};
+//! A joint machine has no cylinders, so its pose has no "cylinders".
+json pose_json(const exmo::Machine& machine, const Vec3& joints, const exmo::ToolPose& pose,
+               const Vec3& lengths) {
+  json out = {{"joints", {joints[0], joints[1], joints[2]}},
+              {"tip", {pose.x, pose.y}},
+              {"bucket_angle", pose.phi}};
+  if (machine.coordinates == exmo::Space::Cylinders) {
+    out["cylinders"] = {lengths[0], lengths[1], lengths[2]};
+  }
+  return out;
 }
 
 void print_pose(const json& pose, bool as_json) {
@@ -67,10 +75,12 @@ void print_pose(const json& pose, bool as_json) {
     std::cout << pose.dump(2) << "\n";
     return;
   }
-  const auto& c = pose["cylinders"];
+  if (pose.contains("cylinders")) {
+    const auto& c = pose["cylinders"];
+    fmt::print("cylinders    boom {:.6f} m   arm {:.6f} m   bucket {:.6f} m\n", c[0].get<double>(),
+               c[1].get<double>(), c[2].get<double>());
+  }
   const auto& j = pose["joints"];
-  fmt::print("cylinders    boom {:.6f} m   arm {:.6f} m   bucket {:.6f} m\n", c[0].get<double>(),
-             c[1].get<double>(), c[2].get<double>());
   fmt::print("joints       boom {:.9f} rad   arm {:.9f} rad   bucket {:.9f} rad\n",
              j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
   fmt::print("tip          x {:.9f} m   y {:.9f} m\n", pose["tip"][0].get<double>(),
@@ -81,10 +91,25 @@ void print_pose(const json& pose, bool as_json) {
 json machine_json(const exmo::Kinematics& kinematics) {
   const exmo::Machine& m = kinematics.machine();
   const exmo::WorkspaceSummary workspace = kinematics.summarize_workspace();
+  const bool joint_machine = m.coordinates == exmo::Space::Joints;
   json cylinders = json::object(), joints = json::object();
   for (const auto drive : exmo::drives) {
     const auto& cylinder = m.cylinder(drive);
     const int i = exmo::index(drive);
+    joints[std::string(exmo::name(drive))] = {{"min", kinematics.min_joints()[i]},
+                                              {"max", kinematics.max_joints()[i]}};
+    if (joint_machine) {
+      const exmo::JointLimits& joint = m.joints[i];
+      auto& out = joints[std::string(exmo::name(drive))];
+      out["max_speed"] = joint.max_speed;
+      if (joint.max_acceleration > 0.0) out["max_acceleration"] = joint.max_acceleration;
+      if (!joint.urdf_joint.empty()) {
+        out["urdf_joint"] = joint.urdf_joint;
+        out["urdf_sign"] = joint.urdf_sign;
+        out["urdf_offset"] = joint.urdf_offset;
+      }
+      continue;
+    }
     cylinders[std::string(exmo::name(drive))] = {{"min_length", cylinder.min_length},
                                                  {"max_length", cylinder.max_length},
                                                  {"bore", cylinder.bore},
@@ -92,16 +117,14 @@ json machine_json(const exmo::Kinematics& kinematics) {
                                                  {"count", cylinder.count},
                                                  {"piston_area", cylinder.piston_area()},
                                                  {"annulus_area", cylinder.annulus_area()}};
-    joints[std::string(exmo::name(drive))] = {{"min", kinematics.min_joints()[i]},
-                                              {"max", kinematics.max_joints()[i]}};
   }
   json out = {
       {"name", m.name},
       {"source", m.source},
       {"file", m.file.string()},
+      {"coordinates", joint_machine ? "joints" : "cylinders"},
       {"ground_y", m.ground_y},
       {"lengths", {{"boom", m.boom_length}, {"arm", m.arm_length}, {"bucket", m.bucket_length}}},
-      {"cylinders", cylinders},
       {"joints", joints},
       {"reach",
        {{"max_reach", workspace.max_reach},
@@ -110,7 +133,8 @@ json machine_json(const exmo::Kinematics& kinematics) {
         {"max_y", workspace.max_y},
         {"max_depth_below_ground", m.ground_y - workspace.min_y}}},
       {"bucket_angle", {{"min", workspace.min_phi}, {"max", workspace.max_phi}}}};
-  if (m.hydraulics.given) {
+  if (!joint_machine) out["cylinders"] = cylinders;
+  if (m.hydraulics.given && !joint_machine) {
     const auto& h = m.hydraulics;
     out["hydraulics"] = {{"pump_flow", h.pump_flow_m3s},
                          {"max_speed", {h.max_speed[0], h.max_speed[1], h.max_speed[2]}},
@@ -128,13 +152,29 @@ void print_machine(const json& m) {
   fmt::print("  lengths: boom {:.3f} m, arm {:.3f} m, bucket {:.3f} m; ground at y = {:.3f} m\n",
              m["lengths"]["boom"].get<double>(), m["lengths"]["arm"].get<double>(),
              m["lengths"]["bucket"].get<double>(), m["ground_y"].get<double>());
-  fmt::print("  {:<7} {:>20} {:>24}\n", "drive", "cylinder [m]", "joint angle [rad]");
-  for (const char* drive : {"boom", "arm", "bucket"}) {
-    const auto& c = m["cylinders"][drive];
-    const auto& j = m["joints"][drive];
-    fmt::print("  {:<7} {:>9.3f} .. {:<8.3f} {:>10.4f} .. {:.4f}\n", drive,
-               c["min_length"].get<double>(), c["max_length"].get<double>(), j["min"].get<double>(),
-               j["max"].get<double>());
+  if (m["coordinates"] == "joints") {
+    fmt::print("  driven in joint angles (no cylinders, no pump limit)\n");
+    fmt::print("  {:<7} {:>24} {:>18}  {}\n", "joint", "angle [rad]", "max speed [rad/s]",
+               "URDF joint: theta = sign q + offset");
+    for (const char* drive : {"boom", "arm", "bucket"}) {
+      const auto& j = m["joints"][drive];
+      fmt::print("  {:<7} {:>10.4f} .. {:<10.4f} {:>18.4f}  {}\n", drive, j["min"].get<double>(),
+                 j["max"].get<double>(), j["max_speed"].get<double>(),
+                 j.contains("urdf_joint")
+                     ? fmt::format("{}: {:+.0f} q {:+.6f}", j["urdf_joint"].get<std::string>(),
+                                   j["urdf_sign"].get<double>(), j["urdf_offset"].get<double>())
+                     : std::string("-"));
+    }
+  }
+  if (m.contains("cylinders")) {
+    fmt::print("  {:<7} {:>20} {:>24}\n", "drive", "cylinder [m]", "joint angle [rad]");
+    for (const char* drive : {"boom", "arm", "bucket"}) {
+      const auto& c = m["cylinders"][drive];
+      const auto& j = m["joints"][drive];
+      fmt::print("  {:<7} {:>9.3f} .. {:<8.3f} {:>10.4f} .. {:.4f}\n", drive,
+                 c["min_length"].get<double>(), c["max_length"].get<double>(),
+                 j["min"].get<double>(), j["max"].get<double>());
+    }
   }
   const auto& r = m["reach"];
   fmt::print(
@@ -150,6 +190,51 @@ void print_machine(const json& m) {
                h["pump_flow"].get<double>() * 60e3, h["max_speed"].dump(),
                h["max_acceleration"].dump());
   }
+}
+
+//! `exmo machine import-urdf`'s arguments.
+struct UrdfImport {
+  std::string file, out, max_acceleration;
+  exmo::UrdfImportOptions options;
+};
+
+void add_urdf_import_options(CLI::App& command, UrdfImport& import) {
+  command.add_option("urdf", import.file, "URDF file")->required();
+  command.add_option("--out", import.out, "machine file to write (default: print it)");
+  command.add_option("--boom-joint", import.options.boom_joint,
+                     "the boom's joint (default: the third movable joint above the tip)");
+  command.add_option("--arm-joint", import.options.arm_joint,
+                     "the arm's joint (default: the second movable joint above the tip)");
+  command.add_option("--bucket-joint", import.options.bucket_joint,
+                     "the bucket's joint (default: the first movable joint above the tip)");
+  command.add_option("--tip-link", import.options.tip_link,
+                     "the link at the teeth tip (default: the leaf link with the most movable "
+                     "joints above it)");
+  command.add_option("--max-acceleration", import.max_acceleration,
+                     "b,a,k joint acceleration limits (rad/s2, or with units), which URDF lacks");
+}
+
+void run_urdf_import(UrdfImport& import) {
+  if (!import.max_acceleration.empty()) {
+    const auto values = parse_list("--max-acceleration", import.max_acceleration, 3,
+                                   Dimension::AngularAcceleration);
+    import.options.max_acceleration = Vec3(values[0], values[1], values[2]);
+  }
+  exmo::Machine machine;
+  try {
+    machine = exmo::import_urdf(import.file, import.options);
+  } catch (const exmo::UrdfError& error) {
+    throw UsageError(error.what());
+  }
+  const std::string text = exmo::joint_machine_yaml(machine);
+  if (import.out.empty()) {
+    std::cout << text;
+    return;
+  }
+  std::ofstream out(import.out);
+  out << text;
+  if (!out) throw UsageError(fmt::format("--out {}: cannot write the machine file", import.out));
+  fmt::print("{} -> {}\n", machine.name, import.out);
 }
 
 int run(int argc, char** argv) {
@@ -194,6 +279,16 @@ int run(int argc, char** argv) {
   plan->add_option("--current", current_text,
                    "the fixture's present position b,a,k, for start: current");
   plan->add_flag("--json", as_json, "print the summary as JSON");
+  std::string trajectory_format;
+  plan->add_option("--format", trajectory_format,
+                   "also write the trajectory for ROS: ros (trajectory.yaml, a "
+                   "trajectory_msgs/JointTrajectory) or json (trajectory.json)")
+      ->check(CLI::IsMember({"ros", "json"}));
+
+  UrdfImport urdf_import;
+  auto* import_urdf = machine->add_subcommand(
+      "import-urdf", "import a URDF excavator as a machine driven in joint angles");
+  add_urdf_import_options(*import_urdf, urdf_import);
 
   try {
     app.parse(argc, argv);
@@ -211,6 +306,12 @@ int run(int argc, char** argv) {
     Vec3 joints, lengths;
     exmo::ToolPose pose;
     if (!cylinders_text.empty()) {
+      if (kinematics.machine().coordinates == exmo::Space::Joints) {
+        throw UsageError(fmt::format(
+            "--cylinders: machine '{}' is driven in joint angles and has no cylinders; give "
+            "--joints b,a,k",
+            kinematics.machine().name));
+      }
       const auto values = parse_list("--cylinders", cylinders_text, 3, Dimension::Length);
       lengths = {values[0], values[1], values[2]};
       const auto result = kinematics.tool_from_cylinders(lengths, joints, pose);
@@ -222,7 +323,7 @@ int run(int argc, char** argv) {
       if (!result.ok()) throw UsageError("--joints: " + exmo::describe(result));
       pose = kinematics.tool_from_joints(joints);
     }
-    print_pose(pose_json(joints, pose, lengths), as_json);
+    print_pose(pose_json(kinematics.machine(), joints, pose, lengths), as_json);
   } else if (*ik) {
     const exmo::Kinematics kinematics(exmo::load_machine(machine_name));
     const auto tip = parse_list("--tip", tip_text, 2, Dimension::Length);
@@ -235,7 +336,7 @@ int run(int argc, char** argv) {
                                    exmo::describe(result)));
     }
     kinematics.cylinders_from_joints(joints, lengths);
-    print_pose(pose_json(joints, pose, lengths), as_json);
+    print_pose(pose_json(kinematics.machine(), joints, pose, lengths), as_json);
   } else if (*plan) {
     const exmo::Program program = exmo::load_program(program_file);
     std::optional<Vec3> current;
@@ -248,6 +349,11 @@ int run(int argc, char** argv) {
     const exmo::Plan result = exmo::plan(program, current);
     try {
       exmo::write_plan(result, out_directory);
+      if (!trajectory_format.empty()) {
+        exmo::write_joint_trajectory(result, out_directory,
+                                     trajectory_format == "ros" ? exmo::TrajectoryFormat::Ros
+                                                                : exmo::TrajectoryFormat::Json);
+      }
     } catch (const std::exception& error) {
       throw UsageError(fmt::format("--out {}: {}", out_directory, error.what()));
     }
@@ -260,11 +366,16 @@ int run(int argc, char** argv) {
                  s.timing);
       fmt::print("  {:.3f} s, {} set points every {:.0f} ms -> {}/setpoints.csv\n", s.duration,
                  s.samples, s.sample_time * 1e3, out_directory);
-      fmt::print(
-          "  peak speeds boom {:.3f}, arm {:.3f}, bucket {:.3f} m/s; peak pump flow {:.1f} "
-          "of {:.1f} l/min\n",
-          s.peak_speeds[0], s.peak_speeds[1], s.peak_speeds[2], s.peak_pump_flow * 60e3,
-          s.limits.pump_flow_m3s * 60e3);
+      if (result.machine.coordinates == exmo::Space::Joints) {
+        fmt::print("  peak joint speeds boom {:.3f}, arm {:.3f}, bucket {:.3f} rad/s\n",
+                   s.peak_speeds[0], s.peak_speeds[1], s.peak_speeds[2]);
+      } else {
+        fmt::print(
+            "  peak speeds boom {:.3f}, arm {:.3f}, bucket {:.3f} m/s; peak pump flow {:.1f} "
+            "of {:.1f} l/min\n",
+            s.peak_speeds[0], s.peak_speeds[1], s.peak_speeds[2], s.peak_pump_flow * 60e3,
+            s.limits.pump_flow_m3s * 60e3);
+      }
       fmt::print("  path: {}\n", s.path);
       // The deviation from the start-end line is the paper's PTP2 measure (Fig. 3-4).
       if (s.method == "ptp2") {
@@ -274,8 +385,14 @@ int run(int argc, char** argv) {
             s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
       }
       fmt::print("  report: {}/report.html\n", out_directory);
+      if (!trajectory_format.empty()) {
+        fmt::print("  trajectory: {}/trajectory.{}\n", out_directory,
+                   trajectory_format == "ros" ? "yaml" : "json");
+      }
       for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
     }
+  } else if (*import_urdf) {
+    run_urdf_import(urdf_import);
   } else if (*list) {
     const auto names = exmo::preset_names();
     if (as_json) {

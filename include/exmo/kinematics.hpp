@@ -1,6 +1,9 @@
 // Linkage kinematics in closed form: cylinder lengths <-> joint angles (with the bucket's
 // four-bar) <-> tool pose, their Jacobians, and workspace queries. Nothing here allocates
 // except the workspace queries at the end, so the solves can run inside a 10 ms control loop.
+// On a machine driven in joint angles (Machine::coordinates Joints) the "cylinder lengths" are
+// the joint angles themselves: the maps between them are the identity, dL/dθ = 1, d²L/dθ² = 0,
+// and the limits checked are the joint limits.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,7 +29,8 @@ enum class KinematicsStatus {
   OutOfReach,          //!< the bucket pin is farther or nearer than boom and arm can place it
   CylinderOutOfRange,  //!< a cylinder would leave [min_length, max_length]
   JointOutOfRange,     //!< a joint angle lies on the mirror side of the linkage's assembly
-  LinkageOpen          //!< the bucket four-bar cannot close at this position
+  LinkageOpen,         //!< the bucket four-bar cannot close at this position
+  JointLimit           //!< a joint machine's joint angle would leave its [min, max]
 };
 
 //! A typed result: on failure it names the drive, the value and the range it broke.
@@ -156,7 +160,9 @@ class Kinematics {
   KinematicsResult lengths_from_directions(const Vec3& joints, const Vec2& boom_direction,
                                            const Vec2& arm_direction, const Vec2& bucket_direction,
                                            Vec3& lengths, Vec2& rod_eye, Vec2& link_pin) const;
-  KinematicsResult check_length(Drive drive, double length) const;
+  //! A generalized coordinate against its range: cylinder stroke or joint limits.
+  KinematicsResult check_coordinate(Drive drive, double value) const;
+  bool joint_machine() const { return machine_.coordinates == Space::Joints; }
   //! The forward solve from cylinder lengths: each body's turn and the four-bar's pins.
   struct ForwardSolution {
     Vec3 joints{Vec3::Zero()};

@@ -26,6 +26,9 @@ constexpr std::string_view name(Drive drive) {
 }
 constexpr int index(Drive drive) { return static_cast<int>(drive); }
 
+//! What a machine's generalized coordinates are, and so what a path's or a table's are.
+enum class Space { Cylinders, Joints };
+
 //! Which of the two mirror solutions of a circle intersection the machine is built in.
 enum class Assembly { Ccw, Cw };
 
@@ -43,21 +46,35 @@ struct Cylinder {
   double annulus_area() const;
 };
 
+//! A joint of a machine whose generalized coordinates are joint angles (one imported from URDF).
+struct JointLimits {
+  double min{0.0};               //!< rad, exmo's joint angle θ (DESIGN.md "Joint angles")
+  double max{0.0};               //!< rad
+  double max_speed{0.0};         //!< rad/s
+  double max_acceleration{0.0};  //!< rad/s²; 0 when not given (URDF has none)
+  std::string urdf_joint;        //!< the URDF joint it was imported from; empty when none
+  double urdf_sign{1.0};         //!< θ = urdf_sign·q_urdf + urdf_offset, ±1
+  double urdf_offset{0.0};       //!< rad
+};
+
 //! The speed, acceleration and pump limits that a trajectory has to respect.
 struct Hydraulics {
   bool given{false};                    //!< false when the machine file has no `hydraulics`
   double pump_flow_m3s{0.0};            //!< m³/s, the pump's maximum output
-  Vec3 max_speed{Vec3::Zero()};         //!< m/s per cylinder
-  Vec3 max_acceleration{Vec3::Zero()};  //!< m/s² per cylinder
+  Vec3 max_speed{Vec3::Zero()};         //!< m/s per cylinder (rad/s per joint, joint machine)
+  Vec3 max_acceleration{Vec3::Zero()};  //!< m/s² per cylinder (rad/s², joint machine)
 };
 
 //! Geometry in the frames of DESIGN.md: machine frame at the boom foot pin, and one frame per
-//! body with its origin at the body's proximal pin and x towards the next pin.
+//! body with its origin at the body's proximal pin and x towards the next pin. A joint machine
+//! (coordinates Joints) has only the link lengths, the teeth angle and `joints`: no cylinder
+//! pins, no four-bar, no cylinders.
 struct Machine {
   std::string name;
-  std::string source;          //!< where the numbers come from; empty when not given
-  std::filesystem::path file;  //!< the file it was loaded from
-  double ground_y{0.0};        //!< m, ground height in the machine frame
+  Space coordinates{Space::Cylinders};  //!< the generalized coordinates it is driven in
+  std::string source;                   //!< where the numbers come from; empty when not given
+  std::filesystem::path file;           //!< the file it was loaded from
+  double ground_y{0.0};                 //!< m, ground height in the machine frame
 
   Vec2 boom_cylinder_base{Vec2::Zero()};    //!< machine frame
   double boom_length{0.0};                  //!< m, boom foot pin to arm pin
@@ -76,12 +93,21 @@ struct Machine {
   std::array<Assembly, 4> assembly{Assembly::Ccw, Assembly::Cw, Assembly::Cw, Assembly::Cw};
   //!< boom, arm, rocker, link
   std::array<Cylinder, 3> cylinders{};  //!< boom, arm, bucket
+  std::array<JointLimits, 3> joints{};  //!< boom, arm, bucket; joint machines only
+  //! Cylinder machine: from the file's `hydraulics`; joint machine: from `joints`, no pump.
   Hydraulics hydraulics{};
 
   const Cylinder& cylinder(Drive drive) const { return cylinders[index(drive)]; }
   Vec3 min_lengths() const;
   Vec3 max_lengths() const;
+  //! The range of each generalized coordinate: the cylinder strokes (m) or the joint limits (rad).
+  Vec3 min_coordinates() const;
+  Vec3 max_coordinates() const;
 };
+
+//! A joint machine's speed and acceleration limits, from its joints (rad/s, rad/s²; no pump).
+//! Given only when every joint has an acceleration limit.
+Hydraulics joint_hydraulics(const std::array<JointLimits, 3>& joints);
 
 //! A machine file that breaks the contract. The message names the file, the line and the key.
 class MachineError : public std::runtime_error {

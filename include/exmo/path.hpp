@@ -20,9 +20,6 @@ enum class Interpolation {
 //! "linear", "blend" or "cubic", as in program files.
 std::string_view name(Interpolation interpolation);
 
-//! What a path's coordinates are.
-enum class Space { Cylinders, Joints };
-
 //! The coefficients a0…a3 of eq. (1), Q(l) = a0 + a1·l + a2·l² + a3·l³ on l ∈ [0, l_k].
 struct CubicCoefficients {
   double a0{0.0}, a1{0.0}, a2{0.0}, a3{0.0};

@@ -19,7 +19,7 @@ struct SetPoint {
   Vec3 q{Vec3::Zero()};                       //!< generalized coordinates (the table's space)
   Vec3 q_rate{Vec3::Zero()};                  //!< dq/dt
   Vec3 q_acceleration{Vec3::Zero()};          //!< d²q/dt²
-  Vec3 cylinders{Vec3::Zero()};               //!< m, pin to pin
+  Vec3 cylinders{Vec3::Zero()};               //!< m, pin to pin; a joint machine's joint angles
   Vec3 cylinder_rates{Vec3::Zero()};          //!< m/s
   Vec3 cylinder_accelerations{Vec3::Zero()};  //!< m/s²
   Vec3 joints{Vec3::Zero()};                  //!< rad
@@ -31,6 +31,8 @@ struct SetPoint {
 //! A trajectory sampled every `sample_time`, starting at t = 0.
 struct SetPointTable {
   Space space{Space::Cylinders};
+  //! The machine's own coordinates: a joint machine's table has no cylinder-length columns.
+  Space drives{Space::Cylinders};
   double sample_time{0.01};  //!< s
   std::vector<SetPoint> rows;
   double duration() const { return rows.empty() ? 0.0 : rows.back().t; }
@@ -74,7 +76,8 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
 constexpr double validation_tolerance{1e-6};
 
 //! Writes `setpoints.csv`: t, q, q rates, q accelerations, then joint angles or cylinder lengths
-//! (whichever q is not), tool x, y, φ, cutting angle and pump flow, one row per sample.
+//! (whichever q is not; neither on a joint machine), tool x, y, φ, cutting angle and pump flow,
+//! one row per sample.
 void write_csv(const SetPointTable& table, std::ostream& out);
 
 }  // namespace exmo

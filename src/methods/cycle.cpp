@@ -401,7 +401,7 @@ CyclePlan plan_cycle_parts(const Program& program) {
     }
   }
   plan.table = std::move(table.table());
-  plan.table.space = Space::Cylinders;
+  plan.table.space = plan.table.drives = program.machine.coordinates;
 
   PlanSummary& summary = plan.summary;
   summary.method = "cycle";

@@ -11,6 +11,9 @@
 
 namespace exmo {
 
+//! The program's `space`; without one, the machine's own coordinates. A joint machine refuses
+//! `space: cylinders`.
+Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine& machine);
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics);
 Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,

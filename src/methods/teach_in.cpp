@@ -547,13 +547,7 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
   reader.expect_keys(root, "", {"machine", "method", "recording"},
                      {"sample_time", "limits", "space", "decimate", "tolerance", "close_cycle"});
   TeachInProgram teach_in;
-  const std::string space = root["space"] ? reader.string(root["space"], "space") : "cylinders";
-  if (space == "joints") {
-    teach_in.space = Space::Joints;
-  } else if (space != "cylinders") {
-    reader.fail(root["space"], "space",
-                fmt::format("expected cylinders or joints, got '{}'", space));
-  }
+  teach_in.space = read_space(reader, root, kinematics.machine());
   if (root["decimate"]) teach_in.decimate = reader.positive_integer(root["decimate"], "decimate");
   if (root["tolerance"]) {
     if (root["decimate"]) {
