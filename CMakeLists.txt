@@ -11,6 +11,7 @@ endif()
 
 option(EXMO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(EXMO_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(EXMO_BUILD_EXAMPLES "Build the numbered examples in examples/cpp" ON)
 option(EXMO_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 include(GNUInstallDirs)
@@ -51,9 +52,7 @@ set_target_properties(exmo_cli PROPERTIES OUTPUT_NAME exmo RUNTIME_OUTPUT_DIRECT
 target_link_libraries(exmo_cli PRIVATE exmo::exmo CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(exmo_cli PRIVATE ${EXMO_WARNINGS})
 
-install(TARGETS exmo exmo_cli)
-install(DIRECTORY include/exmo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY machines/ DESTINATION ${CMAKE_INSTALL_DATADIR}/exmo/machines FILES_MATCHING PATTERN "*.yaml")
+include(cmake/install.cmake)
 
 if(EXMO_BUILD_TESTS)
   enable_testing()
@@ -70,6 +69,11 @@ if(EXMO_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(exmo_tests DISCOVERY_TIMEOUT 60)
   exmo_add_report_browser_test()
+  exmo_add_consumer_test()
+endif()
+
+if(EXMO_BUILD_EXAMPLES)
+  add_subdirectory(examples/cpp)
 endif()
 
 if(EXMO_BUILD_BENCH)
