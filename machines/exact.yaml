@@ -21,3 +21,5 @@ hydraulics:  # assumed, not published
   pump_flow: "40 l/min"
   max_speed: {boom: 0.25, arm: 0.30, bucket: 0.35}
   max_acceleration: {boom: 1.0, arm: 1.2, bucket: 1.5}
+  max_pressure: "200 bar"
+masses: {boom: 150, arm: 70, bucket: 50}  # kg, assumed, for the simulation's gravity load

@@ -22,4 +22,5 @@ cylinders:
 # Hydraulics are typical estimates: two ~220 l/min pumps (about 400 l/min usable),
 # cylinder speeds in m/s, accelerations in m/s^2.
 hydraulics: {pump_flow: "400 l/min", max_speed: {boom: 0.30, arm: 0.35, bucket: 0.40},
-             max_acceleration: {boom: 1.0, arm: 1.5, bucket: 2.0}}
+             max_acceleration: {boom: 1.0, arm: 1.5, bucket: 2.0}, max_pressure: "343 bar"}
+masses: {boom: 1900, arm: 950, bucket: 850}  # kg, typical estimates, for the gravity load

@@ -76,10 +76,37 @@ Vec3 read_triple(const YamlReader& reader, const YAML::Node& node, const std::st
   return triple;
 }
 
+//! The optional plant parameters of `hydraulics`, for simulation.
+void read_plant(const YamlReader& reader, const YAML::Node& node, Hydraulics& hydraulics) {
+  const auto optional = [&](const char* key, Dimension dimension, std::optional<double>& value,
+                            bool zero_allowed) {
+    if (!node[key]) return;
+    const std::string dotted = std::string("hydraulics.") + key;
+    value = zero_allowed ? reader.quantity(node[key], dotted, dimension)
+                         : reader.positive(node[key], dotted, dimension);
+    if (*value < 0.0) reader.fail(node[key], dotted, fmt::format("must be >= 0, got {}", *value));
+  };
+  optional("max_pressure", Dimension::Pressure, hydraulics.max_pressure, false);
+  optional("valve_time_constant", Dimension::Time, hydraulics.valve_time_constant, false);
+  optional("valve_dead_band", Dimension::Dimensionless, hydraulics.valve_dead_band, true);
+  optional("sensor_resolution", Dimension::Length, hydraulics.sensor_resolution, true);
+  optional("sensor_noise", Dimension::Length, hydraulics.sensor_noise, true);
+  optional("transport_delay", Dimension::Time, hydraulics.transport_delay, true);
+  if (hydraulics.valve_dead_band && *hydraulics.valve_dead_band >= 0.5) {
+    reader.fail(
+        node["valve_dead_band"], "hydraulics.valve_dead_band",
+        fmt::format("must be below 0.5 (half the command), got {}", *hydraulics.valve_dead_band));
+  }
+  if (node["valve_flow"]) {
+    hydraulics.valve_flow =
+        read_triple(reader, node["valve_flow"], "hydraulics.valve_flow", Dimension::Flow);
+  }
+}
+
 Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
   reader.expect_keys(root, "",
                      {"name", "base", "boom", "arm", "bucket", "linkage", "assembly", "cylinders"},
-                     {"source", "ground_y", "hydraulics"});
+                     {"source", "ground_y", "hydraulics", "masses"});
   Machine m;
   m.file = reader.file();
   m.name = reader.string(root["name"], "name");
@@ -137,7 +164,8 @@ Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
 
   if (hydraulics) {
     reader.expect_keys(hydraulics, "hydraulics", {"pump_flow", "max_speed", "max_acceleration"},
-                       {});
+                       {"max_pressure", "valve_time_constant", "valve_dead_band", "valve_flow",
+                        "sensor_resolution", "sensor_noise", "transport_delay"});
     m.hydraulics.given = true;
     m.hydraulics.pump_flow_m3s =
         reader.positive(hydraulics["pump_flow"], "hydraulics.pump_flow", Dimension::Flow);
@@ -146,7 +174,9 @@ Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
     m.hydraulics.max_acceleration =
         read_triple(reader, hydraulics["max_acceleration"], "hydraulics.max_acceleration",
                     Dimension::Acceleration);
+    read_plant(reader, hydraulics, m.hydraulics);
   }
+  if (root["masses"]) m.masses = read_triple(reader, root["masses"], "masses", Dimension::Mass);
   return m;
 }
 

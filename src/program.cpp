@@ -161,6 +161,112 @@ Hydraulics read_limits(const YamlReader& reader, const YAML::Node& root, const M
   return limits;
 }
 
+Drive read_drive(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
+  const std::string text = reader.string(node, key);
+  for (const Drive drive : drives) {
+    if (name(drive) == text) return drive;
+  }
+  reader.fail(node, key, fmt::format("unknown drive '{}' (expected boom, arm or bucket)", text));
+}
+
+Fault read_fault(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
+  if (!node.IsMap()) reader.fail(node, key, "a fault is a map {kind, at, ...}");
+  if (!node["kind"]) reader.fail(node, key + ".kind", "missing required key");
+  const std::string kind_text = reader.string(node["kind"], key + ".kind");
+  const std::optional<FaultKind> kind = fault_kind(kind_text);
+  if (!kind) {
+    reader.fail(node["kind"], key + ".kind",
+                fmt::format("unknown fault '{}' (expected pump_drop, sensor_freeze, sensor_jump, "
+                            "valve_stuck or estop)",
+                            kind_text));
+  }
+  Fault fault;
+  fault.kind = *kind;
+  switch (fault.kind) {
+    case FaultKind::PumpDrop:
+      reader.expect_keys(node, key, {"kind", "at", "fraction"}, {});
+      break;
+    case FaultKind::SensorFreeze:
+    case FaultKind::ValveStuck:
+      reader.expect_keys(node, key, {"kind", "at", "drive"}, {});
+      break;
+    case FaultKind::SensorJump:
+      reader.expect_keys(node, key, {"kind", "at", "drive"}, {"offset"});
+      break;
+    case FaultKind::EmergencyStop:
+      reader.expect_keys(node, key, {"kind", "at"}, {});
+      break;
+  }
+  fault.at = reader.quantity(node["at"], key + ".at", Dimension::Time);
+  if (fault.at < 0.0)
+    reader.fail(node["at"], key + ".at", fmt::format("must be >= 0 s, got {} s", fault.at));
+  if (node["drive"]) fault.drive = read_drive(reader, node["drive"], key + ".drive");
+  if (node["fraction"]) {
+    fault.fraction = reader.quantity(node["fraction"], key + ".fraction", Dimension::Dimensionless);
+    if (!(fault.fraction >= 0.0 && fault.fraction <= 1.0)) {
+      reader.fail(node["fraction"], key + ".fraction",
+                  fmt::format("the share of the pump's flow left must lie in [0, 1], got {}",
+                              fault.fraction));
+    }
+  }
+  if (node["offset"])
+    fault.offset = reader.quantity(node["offset"], key + ".offset", Dimension::Length);
+  return fault;
+}
+
+bool read_bool(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
+  try {
+    return node.as<bool>();
+  } catch (const YAML::Exception&) {
+    reader.fail(node, key, "expected true or false");
+  }
+}
+
+void read_simulation(const YamlReader& reader, const YAML::Node& root, Program& program) {
+  if (const YAML::Node faults = root["faults"]) {
+    if (!faults.IsSequence()) reader.fail(faults, "faults", "expected a list of faults");
+    for (std::size_t k = 0; k < faults.size(); ++k) {
+      program.faults.push_back(read_fault(reader, faults[k], fmt::format("faults[{}]", k)));
+    }
+  }
+  const YAML::Node node = root["simulation"];
+  if (!node) return;
+  reader.expect_keys(node, "simulation", {}, {"load", "settle_time", "seed", "feedforward"});
+  if (node["feedforward"])
+    program.velocity_feedforward = read_bool(reader, node["feedforward"], "simulation.feedforward");
+  if (node["settle_time"]) {
+    program.settle_time =
+        reader.quantity(node["settle_time"], "simulation.settle_time", Dimension::Time);
+    if (*program.settle_time < 0.0 || *program.settle_time > 600.0) {
+      reader.fail(node["settle_time"], "simulation.settle_time",
+                  fmt::format("{} s is outside [0 s, 600 s]", *program.settle_time));
+    }
+  }
+  if (node["seed"])
+    program.simulation_seed =
+        static_cast<unsigned>(reader.positive_integer(node["seed"], "simulation.seed"));
+  if (const YAML::Node load = node["load"]) {
+    reader.expect_keys(load, "simulation.load", {}, {"gravity", "cutting_resistance"});
+    if (load["gravity"]) {
+      program.load.gravity = read_bool(reader, load["gravity"], "simulation.load.gravity");
+      if (program.load.gravity && program.machine.masses.isZero()) {
+        reader.fail(load["gravity"], "simulation.load.gravity",
+                    fmt::format("machine '{}' gives no masses, so there is no weight to load",
+                                program.machine.name));
+      }
+    }
+    if (load["cutting_resistance"]) {
+      program.load.cutting_resistance =
+          reader.quantity(load["cutting_resistance"], "simulation.load.cutting_resistance",
+                          Dimension::ForcePerLength);
+      if (program.load.cutting_resistance < 0.0) {
+        reader.fail(load["cutting_resistance"], "simulation.load.cutting_resistance",
+                    fmt::format("must be >= 0 N/m, got {}", program.load.cutting_resistance));
+      }
+    }
+  }
+}
+
 Program parse(const YamlReader& reader, const std::filesystem::path& base_directory) {
   const YAML::Node& root = reader.root();
   if (!root.IsMap()) reader.fail(root, "", "a program is a map of keys");
@@ -191,6 +297,7 @@ Program parse(const YamlReader& reader, const std::filesystem::path& base_direct
     }
   }
   program.limits = read_limits(reader, root, program.machine);
+  read_simulation(reader, root, program);
   const Kinematics kinematics(program.machine);
   if (program.method == "ptp1") program.ptp1 = read_ptp1(reader, root, kinematics);
   if (program.method == "ptp2") program.ptp2 = read_ptp2(reader, root, kinematics);
@@ -208,9 +315,9 @@ void throw_program_error(const std::string& message) { throw ProgramError(messag
 
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
-  reader.expect_keys(
-      root, "", {"machine", "method", "points", "timing"},
-      {"sample_time", "limits", "space", "interpolation", "derivatives", "blend", "start"});
+  reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
+                     {"sample_time", "limits", "faults", "simulation", "space", "interpolation",
+                      "derivatives", "blend", "start"});
   Ptp2Program ptp2;
   const std::string space = root["space"] ? reader.string(root["space"], "space") : "cylinders";
   if (space == "joints") {
@@ -306,6 +413,11 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
 Program load_program(const std::filesystem::path& file) {
   const YamlReader reader = YamlReader::open(file, throw_program_error);
   return parse(reader, file.parent_path());
+}
+
+Fault parse_fault(const std::string& text) {
+  const YamlReader reader = YamlReader::parse(text, "--fault", throw_program_error);
+  return read_fault(reader, reader.root(), "fault");
 }
 
 Program parse_program(const std::string& text, const std::filesystem::path& base_directory,

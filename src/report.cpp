@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "exmo/kinematics.hpp"
+#include "exmo/simulation.hpp"
 
 // The assets embedded at build time by cmake/embed.cmake (cmake/report.cmake lists them).
 namespace exmo::report_assets {
@@ -127,7 +128,39 @@ std::string html_escaped(std::string_view text) {
 
 }  // namespace
 
-std::string report_data_json(const Plan& plan) {
+namespace {
+
+json simulation_json(const SimulationResult& result) {
+  const std::vector<TrackingSample>& samples = result.samples;
+  const auto column = [&](auto&& value, int digits) {
+    json values = json::array();
+    for (const TrackingSample& s : samples) values.push_back(rounded(value(s), digits));
+    return values;
+  };
+  json series;
+  series["t"] = column([](const TrackingSample& s) { return s.t; }, 6);
+  for (const Drive drive : drives) {
+    const int i = index(drive);
+    const std::string key(name(drive));
+    series["set_point"][key] = column([i](const TrackingSample& s) { return s.set_point[i]; }, 6);
+    series["actual"][key] = column([i](const TrackingSample& s) { return s.actual[i]; }, 6);
+    series["output_percent"][key] =
+        column([i](const TrackingSample& s) { return s.command[i] * 100.0; }, 2);
+  }
+  series["tool_x"] = column([](const TrackingSample& s) { return s.tool.x; }, 5);
+  series["tool_y"] = column([](const TrackingSample& s) { return s.tool.y; }, 5);
+  json gains;
+  for (const Drive drive : drives) {
+    const PidGains& g = result.gains[index(drive)];
+    gains[std::string(name(drive))] = {
+        {"Kreg", g.gain}, {"Tireg", g.integral_time}, {"Tdreg", g.derivative_time}};
+  }
+  return {{"series", series}, {"gains", gains}, {"metrics", json::parse(metrics_json(result))}};
+}
+
+}  // namespace
+
+std::string report_data_json(const Plan& plan, const SimulationResult* simulation) {
   const Machine& machine = plan.machine;
   const std::vector<SetPoint>& rows = plan.table.rows;
   json data;
@@ -185,10 +218,11 @@ std::string report_data_json(const Plan& plan) {
           {{"t", rounded(rows[k].t, 6)}, {"outlines", fixture_outlines(points)}});
     }
   }
+  if (simulation) data["simulation"] = simulation_json(*simulation);
   return data.dump();
 }
 
-std::string report_html(const Plan& plan) {
+std::string report_html(const Plan& plan, const SimulationResult* simulation) {
   const PlanSummary& s = plan.summary;
   const std::string title = html_escaped(fmt::format("exmo report: {} on {}", s.method, s.machine));
   std::string html;
@@ -204,7 +238,7 @@ std::string report_html(const Plan& plan) {
       "<noscript>This report draws its plots with JavaScript; enable it to see them.</noscript>\n";
   html += "</main>\n";
   html += "<script type=\"application/json\" id=\"exmo-report-data\">" +
-          script_safe(report_data_json(plan)) + "</script>\n";
+          script_safe(report_data_json(plan, simulation)) + "</script>\n";
   html += "<script>\n" + std::string(report_assets::uplot_js()) + "\n</script>\n";
   html += "<script>\n" + std::string(report_assets::report_js()) + "\n</script>\n";
   html += "</body>\n</html>\n";

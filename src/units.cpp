@@ -39,6 +39,10 @@ constexpr DimensionInfo info(Dimension dimension) {
       return {"a speed", {{{"mm/s", 1e-3}, {"m/s", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::Acceleration:
       return {"an acceleration", {{{"mm/s2", 1e-3}, {"m/s2", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::Mass:
+      return {"a mass", {{{"kg", 1.0}, {"t", 1e3}, {"", 0}, {"", 0}}}};
+    case Dimension::ForcePerLength:
+      return {"a force per length", {{{"N/m", 1.0}, {"kN/m", 1e3}, {"", 0}, {"", 0}}}};
     case Dimension::Dimensionless:
       break;
   }

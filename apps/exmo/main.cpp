@@ -2,6 +2,8 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -12,6 +14,7 @@
 #include "exmo/machine.hpp"
 #include "exmo/plan.hpp"
 #include "exmo/program.hpp"
+#include "exmo/simulation.hpp"
 #include "exmo/units.hpp"
 
 namespace {
@@ -152,6 +155,111 @@ void print_machine(const json& m) {
   }
 }
 
+//! --current b,a,k in the program's PTP2 space, when given.
+std::optional<Vec3> current_position(const exmo::Program& program, const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  const auto values = parse_list(
+      "--current", text, 3,
+      program.ptp2.space == exmo::Space::Cylinders ? Dimension::Length : Dimension::Angle);
+  return Vec3(values[0], values[1], values[2]);
+}
+
+std::string per_drive_mm(const Vec3& values) {
+  return fmt::format("boom {:.2f}, arm {:.2f}, bucket {:.2f} mm", values[0] * 1e3, values[1] * 1e3,
+                     values[2] * 1e3);
+}
+
+//! exmo simulate: plan, then the closed loop; writes the plan's files, tracking and metrics.
+void run_simulate(const std::string& program_file, const std::string& out_directory,
+                  const std::string& current_text, const std::vector<std::string>& fault_texts,
+                  bool feedforward, bool as_json) {
+  exmo::Program program = exmo::load_program(program_file);
+  for (const auto& text : fault_texts) program.faults.push_back(exmo::parse_fault(text));
+  if (feedforward) program.velocity_feedforward = true;
+  const exmo::Plan plan = exmo::plan(program, current_position(program, current_text));
+  exmo::SimulationResult result;
+  try {
+    result = exmo::simulate_program(program, plan, exmo::options_of(program));
+  } catch (const std::invalid_argument& error) {
+    throw UsageError(fmt::format("{}: {}", program_file, error.what()));
+  }
+  try {
+    exmo::write_simulation(plan, result, out_directory);
+  } catch (const std::exception& error) {
+    throw UsageError(fmt::format("--out {}: {}", out_directory, error.what()));
+  }
+  if (as_json) {
+    std::cout << exmo::metrics_json(result);
+    return;
+  }
+  const auto& m = result.metrics;
+  fmt::print("{} on {}: {:.2f} s closed loop, set points {} every {:.0f} ms\n", plan.summary.method,
+             plan.summary.machine, result.samples.back().t,
+             exmo::runs_online(program) ? "from the online stepper" : "from the table",
+             result.sample_time * 1e3);
+  fmt::print("  tracking error rms {}; max {}\n", per_drive_mm(m.rms_error),
+             per_drive_mm(m.max_error));
+  fmt::print(
+      "  tool off the planned path by {:.2f} mm at most; peak pump flow {:.1f} of {:.1f} "
+      "l/min; flow sharing in {} periods\n",
+      m.path_deviation_max * 1e3, m.peak_pump_flow * 60e3, result.plant.pump_flow * 60e3,
+      m.flow_sharing_periods);
+  for (const auto& event : result.events) {
+    fmt::print("  {:8.3f} s  {}: {}\n", event.time, event.kind, event.detail);
+  }
+  if (!m.stop_time && !m.settling_time) {
+    fmt::print("  not settled within {:.1f} mm: final error {}\n", 1.0,
+               per_drive_mm(m.final_error));
+  }
+  fmt::print("  -> {0}/tracking.csv, {0}/metrics.json, {0}/report.html\n", out_directory);
+}
+
+//! exmo teach: the operator drives the valves (a lever script or a generated dig cycle); the
+//! recording and a teach-in program that reproduces it are written.
+void run_teach(const std::string& machine_name, const std::string& levers_file, bool dig_cycle,
+               const std::string& start_text, int decimate, const std::string& out_directory) {
+  if (levers_file.empty() == !dig_cycle) {
+    throw UsageError("teach: give exactly one of --levers FILE.csv or --dig-cycle");
+  }
+  const exmo::Machine machine = exmo::load_machine(machine_name);
+  const exmo::Kinematics kinematics(machine);
+  const exmo::PlantParameters plant = exmo::plant_parameters(machine);
+  Vec3 start = (machine.min_lengths() + machine.max_lengths()) / 2.0;
+  if (!start_text.empty()) {
+    const auto values = parse_list("--start", start_text, 3, Dimension::Length);
+    start = Vec3(values[0], values[1], values[2]);
+  }
+  Vec3 joints;
+  if (const auto result = kinematics.joints_from_cylinders(start, joints); !result.ok()) {
+    throw UsageError("--start: " + exmo::describe(result));
+  }
+  exmo::LeverScript script;
+  try {
+    script = dig_cycle ? exmo::dig_cycle_levers(plant, exmo::CylinderLimits::from(machine), start)
+                       : exmo::load_lever_script(levers_file);
+  } catch (const std::invalid_argument& error) {
+    throw UsageError(error.what());
+  }
+  const exmo::Recording recording = exmo::record_manual(plant, script, start, 0.01);
+  const std::filesystem::path out(out_directory);
+  std::filesystem::create_directories(out);
+  std::ofstream csv(out / "recording.csv", std::ios::binary);
+  exmo::write_recording_csv(recording, csv);
+  std::ofstream yaml(out / "teach-in.yaml", std::ios::binary);
+  const std::string machine_ref = exmo::names_a_file(machine_name)
+                                      ? std::filesystem::absolute(machine_name).string()
+                                      : machine_name;
+  yaml << fmt::format(
+      "# Recorded by `exmo teach` from {}: the operator drove the valves, the sensors were\n"
+      "# sampled every 10 ms. Reproduce it with `exmo simulate teach-in.yaml --out DIR`.\n"
+      "machine: {}\nmethod: teach_in\nrecording: recording.csv\ndecimate: {}\nclose_cycle: true\n",
+      dig_cycle ? "a generated dig cycle" : levers_file, machine_ref, decimate);
+  if (!csv || !yaml) throw UsageError(fmt::format("--out {}: cannot write", out_directory));
+  fmt::print("recorded {:.2f} s ({} samples) on {} -> {}/recording.csv, {}/teach-in.yaml\n",
+             recording.times.back(), recording.times.size(), machine.name, out_directory,
+             out_directory);
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"exmo: programs the work motions of a hydraulic excavator's fixture"};
   app.require_subcommand(1);
@@ -194,6 +302,38 @@ int run(int argc, char** argv) {
   plan->add_option("--current", current_text,
                    "the fixture's present position b,a,k, for start: current");
   plan->add_flag("--json", as_json, "print the summary as JSON");
+
+  auto* simulate = app.add_subcommand(
+      "simulate", "plan a program, then run it through the simulated drives under PI control");
+  std::vector<std::string> fault_texts;
+  simulate->add_option("program", program_file, "program YAML file")->required();
+  simulate->add_option("--out", out_directory, "directory for tracking.csv and metrics.json")
+      ->required();
+  simulate->add_option("--current", current_text,
+                       "the fixture's present position b,a,k, for start: current");
+  simulate->add_option("--fault", fault_texts,
+                       "inject a fault, e.g. \"{kind: valve_stuck, drive: bucket, at: 3 s}\"");
+  bool feedforward = false;
+  simulate->add_flag(
+      "--feedforward", feedforward,
+      "the controllers add the set points' speed to the PI (the paper's is PI alone)");
+  simulate->add_flag("--json", as_json, "print metrics.json");
+
+  auto* teach = app.add_subcommand(
+      "teach", "drive the simulated valves by hand and record a teach-in program");
+  std::string levers_file, start_text;
+  bool dig_cycle = false;
+  int decimate = 4;
+  teach->add_option("--machine", machine_name, "preset name or machine file")
+      ->capture_default_str();
+  teach->add_option("--levers", levers_file, "CSV of lever positions t,boom,arm,bucket in [-1, 1]");
+  teach->add_flag("--dig-cycle", dig_cycle, "a generated dig cycle instead of a lever script");
+  teach->add_option("--start", start_text, "cylinder lengths b,a,k to start from (mid-stroke)");
+  teach->add_option("--decimate", decimate, "the teach-in program's decimate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  teach->add_option("--out", out_directory, "directory for recording.csv and teach-in.yaml")
+      ->required();
 
   try {
     app.parse(argc, argv);
@@ -238,14 +378,7 @@ int run(int argc, char** argv) {
     print_pose(pose_json(joints, pose, lengths), as_json);
   } else if (*plan) {
     const exmo::Program program = exmo::load_program(program_file);
-    std::optional<Vec3> current;
-    if (!current_text.empty()) {
-      const auto values = parse_list(
-          "--current", current_text, 3,
-          program.ptp2.space == exmo::Space::Cylinders ? Dimension::Length : Dimension::Angle);
-      current = Vec3(values[0], values[1], values[2]);
-    }
-    const exmo::Plan result = exmo::plan(program, current);
+    const exmo::Plan result = exmo::plan(program, current_position(program, current_text));
     try {
       exmo::write_plan(result, out_directory);
     } catch (const std::exception& error) {
@@ -276,6 +409,10 @@ int run(int argc, char** argv) {
       fmt::print("  report: {}/report.html\n", out_directory);
       for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
     }
+  } else if (*simulate) {
+    run_simulate(program_file, out_directory, current_text, fault_texts, feedforward, as_json);
+  } else if (*teach) {
+    run_teach(machine_name, levers_file, dig_cycle, start_text, decimate, out_directory);
   } else if (*list) {
     const auto names = exmo::preset_names();
     if (as_json) {

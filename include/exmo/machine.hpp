@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -49,6 +50,15 @@ struct Hydraulics {
   double pump_flow_m3s{0.0};            //!< m³/s, the pump's maximum output
   Vec3 max_speed{Vec3::Zero()};         //!< m/s per cylinder
   Vec3 max_acceleration{Vec3::Zero()};  //!< m/s² per cylinder
+
+  // The drives as a plant, for simulation (hydraulics.hpp); unset ones take its defaults.
+  std::optional<double> max_pressure;         //!< Pa, relief setting
+  std::optional<double> valve_time_constant;  //!< s
+  std::optional<double> valve_dead_band;      //!< share of the full command
+  std::optional<Vec3> valve_flow;             //!< m³/s per drive at full opening
+  std::optional<double> sensor_resolution;    //!< m
+  std::optional<double> sensor_noise;         //!< m, standard deviation
+  std::optional<double> transport_delay;      //!< s
 };
 
 //! Geometry in the frames of DESIGN.md: machine frame at the boom foot pin, and one frame per
@@ -77,6 +87,7 @@ struct Machine {
   //!< boom, arm, rocker, link
   std::array<Cylinder, 3> cylinders{};  //!< boom, arm, bucket
   Hydraulics hydraulics{};
+  Vec3 masses{Vec3::Zero()};  //!< kg of boom, arm and bucket; zero when the file gives none
 
   const Cylinder& cylinder(Drive drive) const { return cylinders[index(drive)]; }
   Vec3 min_lengths() const;

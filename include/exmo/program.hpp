@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "exmo/hydraulics.hpp"
 #include "exmo/machine.hpp"
 #include "exmo/path.hpp"
 
@@ -110,6 +111,13 @@ struct Program {
   TeachInProgram teach_in;   //!< when method is teach_in
   CpcProgram cpc;            //!< when method is cpc
   CycleProgram cycle;        //!< when method is cycle
+
+  // For `exmo simulate` (simulation.hpp): faults to inject and the `simulation` section.
+  std::vector<Fault> faults;
+  LoadModel load;
+  std::optional<double> settle_time;        //!< s simulated after the last set point
+  std::optional<unsigned> simulation_seed;  //!< the sensors' noise
+  bool velocity_feedforward{false};         //!< the controllers add the set points' speed
 };
 
 //! A program that breaks the contract: names the file, the line and the key.
@@ -117,6 +125,10 @@ class ProgramError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+//! One fault as a YAML or JSON map, `{kind: valve_stuck, drive: bucket, at: 3 s}` (the form of a
+//! program's `faults` entries, for the command line). Throws ProgramError naming the key.
+Fault parse_fault(const std::string& text);
 
 //! Loads a program file; a `machine` path is relative to the file. Throws ProgramError (and
 //! MachineError for its machine).

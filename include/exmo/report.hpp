@@ -14,16 +14,18 @@
 
 namespace exmo {
 
+struct SimulationResult;
+
 //! How many instants of the motion the x–y view draws the fixture at, evenly spaced in time
 //! from the first sample to the last.
 constexpr int report_fixture_instants{6};
 
 //! The data the page plots, as JSON: the summary, the machine, the sampled series and the
-//! fixture's outlines.
-std::string report_data_json(const Plan& plan);
+//! fixture's outlines; with a simulation, also its tracking (the paper's Fig. 6) and metrics.
+std::string report_data_json(const Plan& plan, const SimulationResult* simulation = nullptr);
 
 //! The whole report.html text.
-std::string report_html(const Plan& plan);
+std::string report_html(const Plan& plan, const SimulationResult* simulation = nullptr);
 
 //! Writes the report of a plan to `file`. Throws std::runtime_error if it cannot.
 void write_report(const Plan& plan, const std::filesystem::path& file);

@@ -8,14 +8,16 @@ namespace exmo {
 
 //! The physical kind of a quantity, which decides the units it accepts.
 enum class Dimension {
-  Length,        //!< m; accepts mm, cm, m
-  Angle,         //!< rad; accepts deg, rad
-  Time,          //!< s; accepts ms, s
-  Flow,          //!< m³/s; accepts l/min, m3/s
-  Pressure,      //!< Pa; accepts bar, MPa, kPa, Pa
-  Speed,         //!< m/s; accepts mm/s, m/s
-  Acceleration,  //!< m/s²; accepts mm/s2, m/s2
-  Dimensionless  //!< a plain number
+  Length,          //!< m; accepts mm, cm, m
+  Angle,           //!< rad; accepts deg, rad
+  Time,            //!< s; accepts ms, s
+  Flow,            //!< m³/s; accepts l/min, m3/s
+  Pressure,        //!< Pa; accepts bar, MPa, kPa, Pa
+  Speed,           //!< m/s; accepts mm/s, m/s
+  Acceleration,    //!< m/s²; accepts mm/s2, m/s2
+  Mass,            //!< kg; accepts kg, t
+  ForcePerLength,  //!< N/m; accepts N/m, kN/m
+  Dimensionless    //!< a plain number
 };
 
 //! Human-readable name and accepted units, for error messages ("a length (mm, cm, m)").

@@ -40,7 +40,7 @@ double bucket_angle_of(const Ptp1Node& node, const Machine& machine) {
 Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "points", "total_time"},
-                     {"sample_time", "limits"});
+                     {"sample_time", "limits", "faults", "simulation"});
   Ptp1Program ptp1;
   ptp1.total_time = reader.positive(root["total_time"], "total_time", Dimension::Time);
   const YAML::Node points = root["points"];

@@ -1,6 +1,6 @@
 // The program-file readers of each method, called by load_program once the common keys
-// (machine, method, sample_time, limits) are read. Each checks the root's keys: those four
-// and its method's own.
+// (machine, method, sample_time, limits, faults, simulation) are read. Each checks the root's
+// keys: those and its method's own.
 #pragma once
 
 #include <filesystem>
