@@ -181,3 +181,53 @@ TEST(Cli, AnOutDirectoryThatCannotBeMadeIsBadInput) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, SimulateWritesTrackingMetricsAndTheReport) {
+  const std::string directory = testing::TempDir() + "exmo_cli_simulate";
+  const CliRun run =
+      exmo_cli("simulate " + std::string(EXMO_SOURCE_DIR) + "/examples/ptp2-fig4.yaml --out " +
+               directory + " --fault \"{kind: estop, at: 1 s}\" --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto metrics = nlohmann::json::parse(run.out);
+  ASSERT_FALSE(metrics["events"].empty());
+  EXPECT_EQ(metrics["events"][0]["kind"], "fault");
+  EXPECT_EQ(metrics["events"][1]["kind"], "estop");
+  EXPECT_DOUBLE_EQ(metrics["events"][1]["time"].get<double>(), 1.0);
+  std::ifstream csv(directory + "/tracking.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u,", 0),
+            0u);
+  for (const char* file : {"/metrics.json", "/setpoints.csv", "/summary.json", "/report.html"}) {
+    EXPECT_TRUE(std::ifstream(directory + file).good()) << file;
+  }
+}
+
+TEST(Cli, SimulateBadFaultExitsTwoNamingIt) {
+  const CliRun run = exmo_cli("simulate " + std::string(EXMO_SOURCE_DIR) +
+                              "/examples/ptp2-fig4.yaml --out " + testing::TempDir() +
+                              "exmo_cli_bad_fault --fault \"{kind: valve_stuck, drive: bucket}\"");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err, "exmo: --fault:1: fault.at: missing required key\n");
+}
+
+TEST(Cli, TeachRecordsADigCycleThatSimulates) {
+  const std::string directory = testing::TempDir() + "exmo_cli_teach";
+  const CliRun teach = exmo_cli("teach --machine exact --dig-cycle --out " + directory);
+  ASSERT_EQ(teach.exit_code, 0) << teach.err;
+  EXPECT_NE(teach.out.find("recording.csv"), std::string::npos);
+  const CliRun simulate =
+      exmo_cli("simulate " + directory + "/teach-in.yaml --out " + directory + "/sim --json");
+  ASSERT_EQ(simulate.exit_code, 0) << simulate.err;
+  const auto metrics = nlohmann::json::parse(simulate.out);
+  EXPECT_TRUE(metrics["stop_time"].is_null());
+  EXPECT_LT(metrics["max_error"]["arm"].get<double>(), 0.03);
+
+  const CliRun both = exmo_cli("teach --dig-cycle --levers x.csv --out " + directory);
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_EQ(both.err, "exmo: teach: give exactly one of --levers FILE.csv or --dig-cycle\n");
+}
+
+}  // namespace
