@@ -48,4 +48,13 @@ function(exmo_add_report_browser_test)
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.DrawsEveryChart PROPERTIES TIMEOUT 180)
+  add_test(NAME ReportBrowser.DrawsFig6OfASimulation
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --command simulate
+      --program "${PROJECT_SOURCE_DIR}/examples/ptp2-fig4.yaml"
+      --out "${PROJECT_BINARY_DIR}/report-simulate-test"
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ReportBrowser.DrawsFig6OfASimulation PROPERTIES TIMEOUT 180)
 endfunction()

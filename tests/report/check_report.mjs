@@ -3,7 +3,9 @@
 // was drawn and that the page logged no error and asked for nothing over the network.
 //
 //   node tests/report/check_report.mjs --exmo build/exmo --program examples/ptp2-fig4.yaml \
-//        --out build/report-test [--chromium /usr/bin/chromium] [--screenshot report.png]
+//        --out build/report-test [--command plan|simulate] [--chromium /usr/bin/chromium]
+//        [--screenshot report.png]
+// With --command simulate the report also holds the closed loop: Fig. 6's three charts.
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, rmSync, existsSync } from 'node:fs';
 import { createRequire } from 'node:module';
@@ -15,7 +17,7 @@ const require = createRequire(path.join(here, '..', '..', 'web', 'package.json')
 const { chromium } = require('playwright-core');
 
 function options(argv) {
-  const out = { chromium: '/usr/bin/chromium' };
+  const out = { chromium: '/usr/bin/chromium', command: 'plan' };
   for (let i = 2; i < argv.length; i += 2) {
     if (!argv[i].startsWith('--') || argv[i + 1] === undefined) throw new Error('bad argument ' + argv[i]);
     out[argv[i].slice(2)] = argv[i + 1];
@@ -37,9 +39,10 @@ function check(condition, message) {
 const args = options(process.argv);
 rmSync(args.out, { recursive: true, force: true });
 mkdirSync(args.out, { recursive: true });
-execFileSync(args.exmo, ['plan', args.program, '--out', args.out], { stdio: 'inherit' });
+execFileSync(args.exmo, [args.command, args.program, '--out', args.out], { stdio: 'inherit' });
 const report = path.resolve(args.out, 'report.html');
-check(existsSync(report), 'exmo plan wrote ' + report);
+check(existsSync(report), 'exmo ' + args.command + ' wrote ' + report);
+const simulated = args.command === 'simulate';
 
 const browser = await chromium.launch({
   executablePath: args.chromium,
@@ -87,7 +90,13 @@ try {
     };
   });
 
-  check(drawn.expected === 7, 'the report builds 7 charts (3 cylinder lengths, velocities, pump flow, cutting angle, x-y view), got ' + drawn.expected);
+  const expected = simulated ? 10 : 7;
+  check(drawn.expected === expected, 'the report builds ' + expected + ' charts (3 cylinder lengths, velocities, pump flow, ' +
+    'cutting angle, x-y view' + (simulated ? ', 3 of Fig. 6' : '') + '), got ' + drawn.expected);
+  if (simulated) {
+    const fig6 = drawn.figures.filter((figure) => figure.title.includes('set point, actual, controller output'));
+    check(fig6.length === 3, 'Fig. 6: one chart per cylinder, got ' + fig6.length);
+  }
   check(drawn.figures.length === drawn.expected, 'one figure per chart: ' + drawn.figures.length);
   for (const figure of drawn.figures) {
     check(figure.canvases === 1 && figure.width > 0 && figure.height > 0,

@@ -193,6 +193,10 @@
     });
     const path = data.tool_path;
     add({ label: 'tool path', stroke: '#0b62d6', width: 2.5 }, path);
+    if (data.simulation) {
+      add({ label: 'simulated tool path', stroke: '#e4572e', width: 1.5, dash: [6, 4] },
+        [data.simulation.series.tool_x, data.simulation.series.tool_y]);
+    }
     if (path[0].length) {
       // Markers as outlines in metres, so that they scale with the view: a circle at the start,
       // a square at the end.
@@ -254,10 +258,58 @@
     }
   }
 
+  // ---- The closed loop (exmo simulate): the paper's Fig. 6, metrics and events ----
+  function simulationSection() {
+    const sim = data.simulation;
+    if (!sim) return;
+    const m = sim.metrics;
+    const grid = section('Closed loop: set point, actual length and controller output (the paper’s Fig. 6)');
+    const t = sim.series.t;
+    for (const drive of DRIVES) {
+      const g = sim.gains[drive];
+      const caption = 'PI: Kreg = ' + fixed(g.Kreg, 2) + ', Tireg = ' + fixed(g.Tireg, 3) + ' s, Tdreg = ' +
+        fixed(g.Tdreg, 3) + ' s; error rms ' + fixed(m.rms_error[drive] * 1e3, 2) + ' mm, max ' +
+        fixed(m.max_error[drive] * 1e3, 2) + ' mm';
+      addChart(grid, caption, (width, height) => ({
+        title: drive + ' cylinder: set point, actual, controller output',
+        width,
+        height,
+        cursor: { sync: { key: SYNC_KEY } },
+        scales: { x: { time: false }, u: { range: [-100, 100] } },
+        axes: [
+          { label: 't, s' },
+          { label: 'L, m', size: 64, values: (u, ticks) => ticks.map((v) => v.toFixed(3)) },
+          { label: 'output, %', scale: 'u', side: 1, size: 56, grid: { show: false } },
+        ],
+        series: [
+          { label: 't, s', value: (u, v) => (v == null ? '–' : v.toFixed(3)) },
+          { label: 'set point', stroke: '#555', dash: [6, 4], width: 1.5, points: { show: false } },
+          { label: 'actual', stroke: DRIVE_COLORS[drive], width: 2, points: { show: false } },
+          { label: 'output', stroke: '#ff7f0e', width: 1, scale: 'u', points: { show: false } },
+        ],
+      }), [t, sim.series.set_point[drive], sim.series.actual[drive], sim.series.output_percent[drive]]);
+    }
+    const facts = [
+      ['tool off the planned path', fixed(m.path_deviation_max * 1e3, 1) + ' mm at most'],
+      ['peak pump flow', fixed(m.peak_pump_flow * 60e3, 1) + ' of ' + fixed(m.pump_flow_limit * 60e3, 1) + ' l/min'],
+      ['flow sharing', m.flow_sharing.periods + ' periods (' + fixed(m.flow_sharing.time, 2) + ' s), flows cut to ' +
+        fixed(m.flow_sharing.min_ratio * 100, 0) + '% at most'],
+      ['settling', m.settling_time == null ? 'not settled' : fixed(m.settling_time, 2) + ' s after the last set point'],
+    ];
+    root.append(element('dl', { class: 'summary simulation' },
+      facts.flatMap(([key, value]) => [element('dt', {}, key), element('dd', {}, value)])));
+    if (m.events.length) {
+      root.append(element('h3', {}, 'Events'));
+      root.append(element('ul', { class: 'events' }, m.events.map((e) =>
+        element('li', {}, fixed(e.time, 3) + ' s — ' + e.kind + ': ' + e.detail))));
+    }
+  }
+
   header();
   cylinderCharts();
   motionCharts();
   xyView();
+  simulationSection();
   let pending = null;
   window.addEventListener('resize', () => {
     clearTimeout(pending);
