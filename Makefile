@@ -47,12 +47,14 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 # The main job on the bundled default: the default machine, a worked fk/ik, and the paper's
-# Fig. 1 PTP1 program planned into out/ptp1-fig1/ (set points, summary and report.html).
+# Fig. 1 PTP1 program planned into out/ptp1-fig1/ (set points, summary and report.html), then
+# simulated closed loop into out/ptp1-fig1-sim/ (tracking, metrics, and Fig. 6 in the report).
 run: build
 	./$(BUILD)/exmo machine show exact
 	./$(BUILD)/exmo fk --machine exact --cylinders 1.2,1.2,1.2
 	./$(BUILD)/exmo ik --machine exact --tip "2207.879 mm,127.090 mm" --bucket-angle -2.340554838
 	./$(BUILD)/exmo plan examples/ptp1-fig1.yaml --out out/ptp1-fig1
+	./$(BUILD)/exmo simulate examples/ptp1-fig1.yaml --out out/ptp1-fig1-sim
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

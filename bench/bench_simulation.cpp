@@ -1,0 +1,54 @@
+// The closed loop: a 24 s cycle through the PI controllers and the hydraulic plant at 1 ms
+// integration steps (target: at least 5,000 times faster than real time; the issue asks it of a 20 s cycle), and one
+// controller step on its own (what runs in the machine's 10 ms loop).
+#include <benchmark/benchmark.h>
+
+#include "exmo/plan.hpp"
+#include "exmo/simulation.hpp"
+
+namespace {
+
+//! A time-optimal PTP2 cycle through the `exact` preset's strokes, stretched to 24 s.
+exmo::Plan cycle_plan() {
+  const exmo::Program program = exmo::parse_program(R"(machine: exact
+method: ptp2
+points: [[1.00, 1.20, 1.00], [1.25, 1.50, 1.20], [0.95, 1.10, 0.90], [1.20, 1.30, 1.15],
+         [1.05, 1.45, 0.95], [1.00, 1.20, 1.00]]
+interpolation: cubic
+timing: {mode: proportional, total_time: 24 s}
+)",
+                                                    ".", "bench.yaml");
+  return exmo::plan(program);
+}
+
+void BM_SimulateCycle(benchmark::State& state) {
+  const exmo::Plan plan = cycle_plan();
+  const exmo::SimulationOptions options;
+  double simulated = 0.0;
+  for (auto _ : state) {
+    const exmo::SimulationResult result = exmo::simulate(plan, options);
+    simulated = result.samples.back().t;
+    benchmark::DoNotOptimize(result.metrics.max_error);
+  }
+  state.counters["simulated_s"] = simulated;
+  state.counters["real_time_factor"] = benchmark::Counter(
+      simulated * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimulateCycle)->Unit(benchmark::kMillisecond);
+
+void BM_FixtureControllerStep(benchmark::State& state) {
+  const exmo::Machine machine = exmo::load_machine("exact");
+  const exmo::PlantParameters plant = exmo::plant_parameters(machine);
+  exmo::FixtureController controller(
+      exmo::default_gains(plant), plant,
+      exmo::default_supervision(plant, exmo::CylinderLimits::from(machine), 0.01), 0.01);
+  const exmo::Vec3 set_points(1.1, 1.3, 1.05);
+  exmo::Vec3 measured(1.1, 1.3, 1.05);
+  for (auto _ : state) {
+    measured[1] += 1e-7;  // a reading that moves, so the stale check does not trip
+    benchmark::DoNotOptimize(controller.step(set_points, measured, false));
+  }
+}
+BENCHMARK(BM_FixtureControllerStep);
+
+}  // namespace
