@@ -1,6 +1,6 @@
 // The closed loop: a 24 s cycle through the PI controllers and the hydraulic plant at 1 ms
-// integration steps (target: at least 5,000 times faster than real time; the issue asks it of a 20 s cycle), and one
-// controller step on its own (what runs in the machine's 10 ms loop).
+// integration steps (target: at least 5,000 times faster than real time; the issue asks it of a 20
+// s cycle), and one controller step on its own (what runs in the machine's 10 ms loop).
 #include <benchmark/benchmark.h>
 
 #include "exmo/plan.hpp"

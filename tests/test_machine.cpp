@@ -168,6 +168,35 @@ TEST(MachineFileErrors, HydraulicsNeedBores) {
                "count: 1}\n  arm:", 17, "cylinders.boom", "bore and rod are required");
 }
 
+TEST(MachineFile, PlantParametersAndMassesAreRead) {
+  const auto path =
+      edited_preset("  max_pressure: \"200 bar\"",
+                    "  max_pressure: \"150 bar\"\n  valve_time_constant: 20 ms\n"
+                    "  valve_dead_band: 0.1\n  sensor_noise: 0.05 mm\n"
+                    "  transport_delay: 15 ms\n"
+                    "  valve_flow: {boom: 50 l/min, arm: 50 l/min, bucket: 30 l/min}");
+  const exmo::Machine machine = exmo::load_machine_file(path);
+  EXPECT_DOUBLE_EQ(*machine.hydraulics.max_pressure, 150e5);
+  EXPECT_DOUBLE_EQ(*machine.hydraulics.valve_time_constant, 0.02);
+  EXPECT_DOUBLE_EQ(*machine.hydraulics.valve_dead_band, 0.1);
+  EXPECT_DOUBLE_EQ(*machine.hydraulics.sensor_noise, 0.05e-3);
+  EXPECT_DOUBLE_EQ(*machine.hydraulics.transport_delay, 0.015);
+  EXPECT_DOUBLE_EQ((*machine.hydraulics.valve_flow)[2], 0.5e-3);
+  EXPECT_FALSE(machine.hydraulics.sensor_resolution);
+  EXPECT_DOUBLE_EQ(machine.masses[1], 70.0);
+}
+
+TEST(MachineFileErrors, PlantParametersOutOfRange) {
+  expect_error("  max_pressure: \"200 bar\"", "  valve_dead_band: 0.6", 24,
+               "hydraulics.valve_dead_band", "must be below 0.5 (half the command), got 0.6");
+  expect_error("  max_pressure: \"200 bar\"", "  sensor_noise: -1 mm", 24,
+               "hydraulics.sensor_noise", "must be >= 0");
+  expect_error("  max_pressure: \"200 bar\"", "  max_pressure: 0 bar", 24,
+               "hydraulics.max_pressure", "must be positive");
+  expect_error("masses: {boom: 150,", "masses: {boom: 150 l/min,", 25, "masses.boom",
+               "unknown unit 'l/min' in '150 l/min': expected a mass");
+}
+
 TEST(MachineFileErrors, MalformedYaml) {
   const auto path = edited_preset("boom:   {length: 2.050,", "boom:   {length: 2.050,,]");
   EXPECT_NE(load_error(path).find(path.string() + ":10: malformed YAML"), std::string::npos)
@@ -201,6 +230,8 @@ TEST(Units, ParsesEveryDocumentedUnit) {
   EXPECT_DOUBLE_EQ(exmo::parse_quantity("200 bar", Dimension::Pressure), 2e7);
   EXPECT_DOUBLE_EQ(exmo::parse_quantity("20 MPa", Dimension::Pressure), 2e7);
   EXPECT_DOUBLE_EQ(exmo::parse_quantity("250 mm/s", Dimension::Speed), 0.25);
+  EXPECT_DOUBLE_EQ(exmo::parse_quantity("1.5 t", Dimension::Mass), 1500.0);
+  EXPECT_DOUBLE_EQ(exmo::parse_quantity("20 kN/m", Dimension::ForcePerLength), 2e4);
   EXPECT_DOUBLE_EQ(exmo::parse_quantity("-1.2", Dimension::Length), -1.2);
 }
 
