@@ -24,6 +24,17 @@ constexpr double at_rest_speed{1e-6};  // m/s, slower than this is standing stil
 constexpr int max_sharing_events{20};  // intervals of flow sharing listed one by one
 constexpr double to_l_min{60e3};
 
+//! The plant is stepped a whole number of times per sampling period.
+int integration_steps_per_sample(const PlantParameters& plant, double sample_time) {
+  const int steps = static_cast<int>(std::lround(sample_time / plant.integration_step));
+  if (steps < 1 || std::abs(steps * plant.integration_step - sample_time) > 1e-9) {
+    throw std::invalid_argument(
+        fmt::format("sample_time {} s must be a whole number of integration steps of {} s",
+                    sample_time, plant.integration_step));
+  }
+  return steps;
+}
+
 void check_options(const SimulationOptions& options) {
   if (!(options.settle_time >= 0.0) || !std::isfinite(options.settle_time)) {
     throw std::invalid_argument(fmt::format(
@@ -166,12 +177,7 @@ SimulationResult simulate(const Plan& plan, SetPointSource& source,
   const PlantParameters& plant = result.plant;
   const double sample_time = plan.table.sample_time;
   result.sample_time = sample_time;
-  const int substeps = static_cast<int>(std::lround(sample_time / plant.integration_step));
-  if (substeps < 1 || std::abs(substeps * plant.integration_step - sample_time) > 1e-9) {
-    throw std::invalid_argument(
-        fmt::format("sample_time {} s must be a whole number of integration steps of {} s",
-                    sample_time, plant.integration_step));
-  }
+  const int substeps = integration_steps_per_sample(plant, sample_time);
   result.gains = options.gains.value_or(default_gains(plant));
   const SupervisionLimits supervision =
       options.supervision.value_or(default_supervision(plant, plan.summary.limits, sample_time));
@@ -614,12 +620,7 @@ LeverScript dig_cycle_levers(const PlantParameters& plant, const CylinderLimits&
 
 Recording record_manual(const PlantParameters& plant, const LeverScript& script, const Vec3& start,
                         double sample_time, unsigned seed) {
-  const int substeps = static_cast<int>(std::lround(sample_time / plant.integration_step));
-  if (substeps < 1 || std::abs(substeps * plant.integration_step - sample_time) > 1e-9) {
-    throw std::invalid_argument(
-        fmt::format("sample_time {} s must be a whole number of integration steps of {} s",
-                    sample_time, plant.integration_step));
-  }
+  const int substeps = integration_steps_per_sample(plant, sample_time);
   HydraulicPlant hydraulics(plant, start);
   PositionSensors sensors(plant, seed);
   Recording recording;

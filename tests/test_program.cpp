@@ -66,6 +66,31 @@ TEST(ProgramFile, JsonIsAcceptedToo) {
   EXPECT_DOUBLE_EQ(*program.ptp2.timing.total_time, 12.0);
 }
 
+TEST(ProgramErrors, BadFaultsAndSimulationSettingsAreNamed) {
+  EXPECT_NE(program_error(base_program + "faults: [{kind: meteor, at: 1 s}]\n")
+                .find("faults[0].kind: unknown fault 'meteor'"),
+            std::string::npos);
+  EXPECT_NE(program_error(base_program + "faults: [{kind: pump_drop, at: 1 s, fraction: 1.5}]\n")
+                .find("faults[0].fraction: the share of the pump's flow left must lie in [0, 1], "
+                      "got 1.5"),
+            std::string::npos);
+  EXPECT_NE(program_error(base_program + "faults: [{kind: valve_stuck, at: 1 s}]\n")
+                .find("faults[0].drive: missing required key"),
+            std::string::npos);
+  EXPECT_NE(program_error(base_program + "faults: [{kind: valve_stuck, drive: stick, at: 1 s}]\n")
+                .find("unknown drive 'stick'"),
+            std::string::npos);
+  EXPECT_NE(program_error(base_program + "faults: [{kind: estop, at: -1 s}]\n")
+                .find("faults[0].at: must be >= 0 s"),
+            std::string::npos);
+  EXPECT_NE(program_error(base_program + "simulation: {load: {cutting_resistance: -5 kN/m}}\n")
+                .find("simulation.load.cutting_resistance: must be >= 0 N/m"),
+            std::string::npos);
+  EXPECT_NE(program_error(base_program + "simulation: {feedforward: maybe}\n")
+                .find("simulation.feedforward: expected true or false"),
+            std::string::npos);
+}
+
 TEST(ProgramErrors, NodalPointOutsideTheStrokeNamesPointAndCylinder) {
   EXPECT_EQ(program_error(replaced("[1.20, 1.40, 1.10]", "[1.20, 1.60, 1.10]")),
             "test.yaml:5: points[1]: nodal point 1: arm cylinder would be 1.600000 m, outside its "

@@ -249,40 +249,6 @@ TEST(Faults, ProgramAndCommandLineFormsAreRead) {
   EXPECT_DOUBLE_EQ(parsed.offset, 0.02);
 }
 
-std::string program_error(const std::string& text) {
-  try {
-    exmo::parse_program(text, EXMO_SOURCE_DIR, "test.yaml");
-  } catch (const exmo::ProgramError& error) {
-    return error.what();
-  }
-  return "(no error)";
-}
-
-TEST(Faults, BadFaultsAndSimulationSettingsAreNamed) {
-  EXPECT_NE(program_error(moving_program + "faults: [{kind: meteor, at: 1 s}]\n")
-                .find("faults[0].kind: unknown fault 'meteor'"),
-            std::string::npos);
-  EXPECT_NE(program_error(moving_program + "faults: [{kind: pump_drop, at: 1 s, fraction: 1.5}]\n")
-                .find("faults[0].fraction: the share of the pump's flow left must lie in [0, 1], "
-                      "got 1.5"),
-            std::string::npos);
-  EXPECT_NE(program_error(moving_program + "faults: [{kind: valve_stuck, at: 1 s}]\n")
-                .find("faults[0].drive: missing required key"),
-            std::string::npos);
-  EXPECT_NE(program_error(moving_program + "faults: [{kind: valve_stuck, drive: stick, at: 1 s}]\n")
-                .find("unknown drive 'stick'"),
-            std::string::npos);
-  EXPECT_NE(program_error(moving_program + "faults: [{kind: estop, at: -1 s}]\n")
-                .find("faults[0].at: must be >= 0 s"),
-            std::string::npos);
-  EXPECT_NE(program_error(moving_program + "simulation: {load: {cutting_resistance: -5 kN/m}}\n")
-                .find("simulation.load.cutting_resistance: must be >= 0 N/m"),
-            std::string::npos);
-  EXPECT_NE(program_error(moving_program + "simulation: {feedforward: maybe}\n")
-                .find("simulation.feedforward: expected true or false"),
-            std::string::npos);
-}
-
 TEST(ManualTeachIn, ManualDigCycleIsRecordedAndReproducedThroughTheController) {
   const exmo::Machine machine = exmo::load_machine("exact");
   const exmo::PlantParameters plant = exmo::plant_parameters(machine);
