@@ -43,6 +43,10 @@ constexpr DimensionInfo info(Dimension dimension) {
       return {"an angular speed", {{{"deg/s", degree}, {"rad/s", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::AngularAcceleration:
       return {"an angular acceleration", {{{"deg/s2", degree}, {"rad/s2", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::Mass:
+      return {"a mass", {{{"kg", 1.0}, {"t", 1e3}, {"", 0}, {"", 0}}}};
+    case Dimension::ForcePerLength:
+      return {"a force per length", {{{"N/m", 1.0}, {"kN/m", 1e3}, {"", 0}, {"", 0}}}};
     case Dimension::Dimensionless:
       break;
   }

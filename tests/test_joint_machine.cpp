@@ -272,3 +272,23 @@ TEST(JointMachineCli, ImportErrorsAreOneLine) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(JointMachineCli, SimulateAndTeachNeedCylinders) {
+  const std::string message =
+      "exmo: machine 'exmo_excavator' is driven in joint angles and has no cylinders: a "
+      "simulation needs the cylinder geometry, bores and rods and a hydraulics section "
+      "(docs/urdf.md)\n";
+  const auto out = std::filesystem::path(testing::TempDir()) / "exmo_joint_simulate";
+  const CliRun simulate = exmo_cli("simulate " + std::string(EXMO_SOURCE_DIR) +
+                                   "/examples/urdf/ptp2-joints.yaml --out " + out.string());
+  EXPECT_EQ(simulate.exit_code, 2);
+  EXPECT_EQ(simulate.err, message);
+  const CliRun teach = exmo_cli("teach --machine " + example_machine.string() +
+                                " --dig-cycle --out " + out.string());
+  EXPECT_EQ(teach.exit_code, 2);
+  EXPECT_EQ(teach.err, message);
+}
+
+}  // namespace

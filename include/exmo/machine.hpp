@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -63,6 +64,15 @@ struct Hydraulics {
   double pump_flow_m3s{0.0};            //!< m³/s, the pump's maximum output
   Vec3 max_speed{Vec3::Zero()};         //!< m/s per cylinder (rad/s per joint, joint machine)
   Vec3 max_acceleration{Vec3::Zero()};  //!< m/s² per cylinder (rad/s², joint machine)
+
+  // The drives as a plant, for simulation (hydraulics.hpp); unset ones take its defaults.
+  std::optional<double> max_pressure;         //!< Pa, relief setting
+  std::optional<double> valve_time_constant;  //!< s
+  std::optional<double> valve_dead_band;      //!< share of the full command
+  std::optional<Vec3> valve_flow;             //!< m³/s per drive at full opening
+  std::optional<double> sensor_resolution;    //!< m
+  std::optional<double> sensor_noise;         //!< m, standard deviation
+  std::optional<double> transport_delay;      //!< s
 };
 
 //! Geometry in the frames of DESIGN.md: machine frame at the boom foot pin, and one frame per
@@ -96,6 +106,7 @@ struct Machine {
   std::array<JointLimits, 3> joints{};  //!< boom, arm, bucket; joint machines only
   //! Cylinder machine: from the file's `hydraulics`; joint machine: from `joints`, no pump.
   Hydraulics hydraulics{};
+  Vec3 masses{Vec3::Zero()};  //!< kg of boom, arm and bucket; zero when the file gives none
 
   const Cylinder& cylinder(Drive drive) const { return cylinders[index(drive)]; }
   Vec3 min_lengths() const;

@@ -17,6 +17,8 @@ enum class Dimension {
   Acceleration,         //!< m/s²; accepts mm/s2, m/s2
   AngularSpeed,         //!< rad/s; accepts deg/s, rad/s
   AngularAcceleration,  //!< rad/s²; accepts deg/s2, rad/s2
+  Mass,                 //!< kg; accepts kg, t
+  ForcePerLength,       //!< N/m; accepts N/m, kN/m
   Dimensionless         //!< a plain number
 };
 
