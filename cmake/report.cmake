@@ -57,4 +57,13 @@ function(exmo_add_report_browser_test)
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.DrawsFig6OfASimulation PROPERTIES TIMEOUT 180)
+  add_test(NAME ReportBrowser.DrawsAJointMachine
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --program "${PROJECT_SOURCE_DIR}/examples/urdf/ptp2-joints.yaml"
+      --out "${PROJECT_BINARY_DIR}/report-joints-test"
+      --joints true --machine exmo_excavator
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ReportBrowser.DrawsAJointMachine PROPERTIES TIMEOUT 180)
 endfunction()

@@ -58,8 +58,14 @@ json polyline(std::initializer_list<Vec2> points) {
   return json::array({xs, ys});
 }
 
-//! The bodies, cylinders and bucket linkage of the fixture at one instant, as outlines.
-json fixture_outlines(const FixturePoints& p) {
+//! The bodies, cylinders and bucket linkage of the fixture at one instant, as outlines. A
+//! machine driven in joint angles has only its three links.
+json fixture_outlines(const FixturePoints& p, Space coordinates) {
+  if (coordinates == Space::Joints) {
+    return {{"boom", polyline({p.boom_foot, p.arm_pin})},
+            {"arm", polyline({p.arm_pin, p.bucket_pin})},
+            {"bucket", polyline({p.bucket_pin, p.tip})}};
+  }
   return {
       {"boom",
        polyline({p.boom_foot, p.boom_cylinder_rod, p.arm_cylinder_base, p.arm_pin, p.boom_foot})},
@@ -83,8 +89,10 @@ json machine_json(const Machine& machine) {
   return {{"name", machine.name},
           {"source", machine.source},
           {"ground_y", machine.ground_y},
-          {"min_lengths", triple(machine.min_lengths(), 6)},
-          {"max_lengths", triple(machine.max_lengths(), 6)},
+          {"coordinates", machine.coordinates == Space::Joints ? "joints" : "cylinders"},
+          // The drives' ranges: the cylinder strokes, or a joint machine's joint limits.
+          {"min_lengths", triple(machine.min_coordinates(), 6)},
+          {"max_lengths", triple(machine.max_coordinates(), 6)},
           {"base", polyline({foot, base, Vec2(base.x(), ground), Vec2(back, ground),
                              Vec2(back, foot.y()), foot})}};
 }
@@ -215,7 +223,7 @@ std::string report_data_json(const Plan& plan, const SimulationResult* simulatio
       FixturePoints points;
       if (!kinematics.fixture_points(rows[k].joints, points).ok()) continue;
       data["fixture"].push_back(
-          {{"t", rounded(rows[k].t, 6)}, {"outlines", fixture_outlines(points)}});
+          {{"t", rounded(rows[k].t, 6)}, {"outlines", fixture_outlines(points, machine.coordinates)}});
     }
   }
   if (simulation) data["simulation"] = simulation_json(*simulation);

@@ -4,8 +4,9 @@
 //
 //   node tests/report/check_report.mjs --exmo build/exmo --program examples/ptp2-fig4.yaml \
 //        --out build/report-test [--command plan|simulate] [--chromium /usr/bin/chromium]
-//        [--screenshot report.png]
-// With --command simulate the report also holds the closed loop: Fig. 6's three charts.
+//        [--screenshot report.png] [--joints true] [--machine NAME]
+// With --command simulate the report also holds the closed loop: Fig. 6's three charts. With
+// --joints true the program's machine is driven in joint angles; --machine names it.
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, rmSync, existsSync } from 'node:fs';
 import { createRequire } from 'node:module';
@@ -90,9 +91,14 @@ try {
     };
   });
 
-  const expected = simulated ? 10 : 7;
-  check(drawn.expected === expected, 'the report builds ' + expected + ' charts (3 cylinder lengths, velocities, pump flow, ' +
+  // A machine driven in joint angles (--joints true) draws joint angles and no pump flow.
+  const joints = args.joints === 'true';
+  const expected = joints ? 6 : simulated ? 10 : 7;
+  check(drawn.expected === expected, 'the report builds ' + expected + ' charts (3 ' +
+    (joints ? 'joint angles, velocities, ' : 'cylinder lengths, velocities, pump flow, ') +
     'cutting angle, x-y view' + (simulated ? ', 3 of Fig. 6' : '') + '), got ' + drawn.expected);
+  const angleCharts = drawn.figures.filter((figure) => figure.title.endsWith('joint angle'));
+  check(angleCharts.length === (joints ? 3 : 0), 'joint-angle set-point charts: ' + angleCharts.length);
   if (simulated) {
     const fig6 = drawn.figures.filter((figure) => figure.title.includes('set point, actual, controller output'));
     check(fig6.length === 3, 'Fig. 6: one chart per cylinder, got ' + fig6.length);
@@ -103,7 +109,8 @@ try {
       figure.title + ': one uPlot canvas, ' + figure.width + 'x' + figure.height);
     check(figure.inked > 1000, figure.title + ': drawn (' + figure.inked + ' inked pixels)');
   }
-  check(drawn.summary.includes('ptp2') && drawn.summary.includes('eXact arm'), 'the header names the method and the machine');
+  const machineName = args.machine || 'eXact arm';
+  check(drawn.summary.includes('ptp2') && drawn.summary.includes(machineName), 'the header names the method and the machine');
   check(errors.length === 0, 'no console or page error' + (errors.length ? ': ' + errors.join(' | ') : ''));
   check(requests.length === 0, 'no network request' + (requests.length ? ': ' + requests.join(' ') : ''));
 

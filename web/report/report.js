@@ -13,6 +13,10 @@
   const data = JSON.parse(document.getElementById('exmo-report-data').textContent);
   const summary = data.summary;
   const series = data.series;
+  // A machine driven in joint angles (an imported URDF) has joints where others have cylinders,
+  // and no pump flow.
+  const JOINTS = data.machine.coordinates === 'joints';
+  const UNIT = JOINTS ? 'rad' : 'm';
   const charts = []; // {plot, figure, height(width)}
 
   function element(tag, attributes, children) {
@@ -46,9 +50,10 @@
       ['Path', summary.path],
       ['Duration', fixed(summary.duration, 3) + ' s, ' + summary.samples + ' set points every ' +
         fixed(summary.sample_time * 1e3, 0) + ' ms'],
-      ['Peak speeds', perDrive(summary.peak_speeds, 3, limits.max_speed) + ' m/s'],
-      ['Peak accel.', perDrive(summary.peak_accelerations, 2, limits.max_acceleration) + ' m/s²'],
-      ['Peak pump flow', fixed(summary.peak_pump_flow_l_min, 1) + pumpLimit + ' l/min'],
+      ['Peak speeds', perDrive(summary.peak_speeds, 3, limits.max_speed) + ' ' + UNIT + '/s'],
+      ['Peak accel.', perDrive(summary.peak_accelerations, 2, limits.max_acceleration) + ' ' + UNIT + '/s²'],
+      ['Peak pump flow', JOINTS ? 'none: driven in joint angles, no cylinders'
+        : fixed(summary.peak_pump_flow_l_min, 1) + pumpLimit + ' l/min'],
       ['Tool path', fixed(summary.tool_path.deviation_from_chord_max * 1e3, 1) +
         ' mm from the start–end line at most, ' +
         fixed(summary.tool_path.deviation_from_nodes_max * 1e3, 1) + ' mm from the polyline through the nodes'],
@@ -103,6 +108,17 @@
   }
 
   function cylinderCharts() {
+    if (JOINTS) {
+      const grid = section('Set points: joint angles (the machine is driven in joint angles)');
+      for (const drive of DRIVES) {
+        const range = 'limits ' + fixed(data.machine.min_lengths[drive], 3) + '–' +
+          fixed(data.machine.max_lengths[drive], 3) + ' rad';
+        addChart(grid, drive + ' joint; ' + range,
+          timeOptions(drive + ' joint angle', 'θ, rad', [{ label: drive, stroke: DRIVE_COLORS[drive] }], 3),
+          [series.t, series.cylinders[drive]]);
+      }
+      return;
+    }
     const grid = section('Set points: cylinder lengths (the paper’s Fig. 2)');
     for (const drive of DRIVES) {
       const stroke = 'stroke ' + fixed(data.machine.min_lengths[drive], 3) + '–' +
@@ -115,13 +131,20 @@
   }
 
   function motionCharts() {
-    const grid = section('Velocities, pump flow and cutting angle');
+    const grid = section(JOINTS ? 'Velocities and cutting angle' : 'Velocities, pump flow and cutting angle');
     const maxSpeed = data.limits.max_speed;
-    addChart(grid, 'limits: ' + perDrive(maxSpeed, 3) + ' m/s',
-      timeOptions('Cylinder velocities', 'v, m/s',
+    addChart(grid, 'limits: ' + perDrive(maxSpeed, 3) + ' ' + UNIT + '/s',
+      timeOptions(JOINTS ? 'Joint velocities' : 'Cylinder velocities', JOINTS ? 'ω, rad/s' : 'v, m/s',
         DRIVES.map((drive) => ({ label: drive, stroke: DRIVE_COLORS[drive] })), 3),
       [series.t].concat(DRIVES.map((drive) => series.cylinder_rates[drive])));
 
+    if (!JOINTS) pumpChart(grid);
+    addChart(grid, 'from the tool velocity’s direction to the teeth direction; held at rest',
+      timeOptions('Cutting angle', 'δ, deg', [{ label: 'cutting angle', stroke: '#8c564b' }], 1),
+      [series.t, series.cutting_angle_deg]);
+  }
+
+  function pumpChart(grid) {
     const pumpLimit = data.limits.pump_flow_l_min;
     const pumpLines = [{ label: 'pump flow', stroke: '#6a3d9a', fill: 'rgba(106, 61, 154, 0.08)' }];
     const pumpData = [series.t, series.pump_flow_l_min];
@@ -132,10 +155,6 @@
     addChart(grid, pumpLimit > 0 ? 'Σ area·|v|; the dashed line is the pump’s output, ' + fixed(pumpLimit, 1) + ' l/min'
       : 'Σ area·|v|; this plan has no pump limit',
     timeOptions('Pump flow', 'Q, l/min', pumpLines, 1), pumpData);
-
-    addChart(grid, 'from the tool velocity’s direction to the teeth direction; held at rest',
-      timeOptions('Cutting angle', 'δ, deg', [{ label: 'cutting angle', stroke: '#8c564b' }], 1),
-      [series.t, series.cutting_angle_deg]);
   }
 
   // ---- The x–y view: tool path over the fixture, equal scales on both axes ----
@@ -184,6 +203,7 @@
       // Earlier instants are lighter; the last is drawn in full.
       const alpha = fixture.length > 1 ? 0.25 + 0.75 * k / (fixture.length - 1) : 1;
       for (const [part, style] of Object.entries(parts)) {
+        if (!instant.outlines[part]) continue;  // a joint machine has no cylinders or linkage
         add({
           label: part + ' at ' + instant.t.toFixed(2) + ' s',
           stroke: 'rgba(' + style.stroke.join(',') + ',' + alpha.toFixed(3) + ')',
@@ -230,8 +250,9 @@
     const heightOf = (width) => Math.round(Math.min(760, Math.max(320, (width - 80) * (e.y1 - e.y0) / (e.x1 - e.x0) + 60)));
     const times = fixture.map((instant) => instant.t.toFixed(2)).join(', ');
     const caption = 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
-        ' s, lighter when earlier: boom, arm and bucket in grey, the three cylinders in orange, the ' +
-        'bucket linkage (rocker and link) in purple, the base in dark grey, the ground in brown. Equal scales on both axes.';
+        ' s, lighter when earlier: boom, arm and bucket in grey, ' +
+        (JOINTS ? '' : 'the three cylinders in orange, the bucket linkage (rocker and link) in purple, ') +
+        'the base in dark grey, the ground in brown. Equal scales on both axes.';
     const plot = addChart(grid, caption, (width, height) => ({
       title: 'Tool path and fixture (machine frame, m)',
       mode: 2,
