@@ -16,7 +16,10 @@ RosDuration duration_of(double seconds) {
           static_cast<unsigned>(nanoseconds % 1'000'000'000)};
 }
 
-std::string flow_list(const Vec3& v) { return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]); }
+//! `+ 0.0` turns a negative zero (a resting drive) into 0.
+std::string flow_list(const Vec3& v) {
+  return fmt::format("[{}, {}, {}]", v[0] + 0.0, v[1] + 0.0, v[2] + 0.0);
+}
 
 std::string yaml_scalar(const std::string& text) {
   YAML::Emitter emitter;
@@ -73,7 +76,9 @@ std::string ros_yaml(const JointTrajectory& trajectory) {
 }
 
 std::string ros_json(const JointTrajectory& trajectory) {
-  const auto list = [](const Vec3& v) { return nlohmann::json::array({v[0], v[1], v[2]}); };
+  const auto list = [](const Vec3& v) {
+    return nlohmann::json::array({v[0] + 0.0, v[1] + 0.0, v[2] + 0.0});
+  };
   nlohmann::json points = nlohmann::json::array();
   for (const JointTrajectoryPoint& point : trajectory.points) {
     points.push_back(

@@ -462,6 +462,12 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
         fmt::format("{} nodal points: the online stepper (timing mode pump) holds at most {}",
                     nodes, OnlineStepper::max_nodes));
   }
+  if (ptp2.timing.mode == TimingMode::Pump && kinematics.machine().coordinates == Space::Joints) {
+    reader.fail(root["timing"]["mode"], "timing.mode",
+                fmt::format("pump times the motion under the pump output, and machine '{}' is "
+                            "driven in joint angles with no cylinders to draw it",
+                            kinematics.machine().name));
+  }
   if (ptp2.timing.mode == TimingMode::Pump &&
       !(ptp2.space == Space::Cylinders && ptp2.interpolation == Interpolation::Linear)) {
     reader.fail(root["timing"]["mode"], "timing.mode",

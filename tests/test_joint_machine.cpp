@@ -257,13 +257,18 @@ TEST(JointMachineCli, FkIkAndShowSpeakJoints) {
       << show.out;
 }
 
-TEST(JointMachineCli, ImportErrorsAreOneLine) {
+TEST(JointMachineCli, BadArgumentsAreOneLine) {
   const CliRun run = exmo_cli("machine import-urdf " + std::string(EXMO_SOURCE_DIR) +
                               "/examples/urdf/excavator.urdf --arm-joint stick");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_TRUE(run.out.empty());
   EXPECT_EQ(run.err, "exmo: " + std::string(EXMO_SOURCE_DIR) +
                          "/examples/urdf/excavator.urdf: no joint named 'stick' (--arm-joint)\n");
+  const CliRun format = exmo_cli("plan " + std::string(EXMO_SOURCE_DIR) +
+                                 "/examples/urdf/ptp2-joints.yaml --format csv --out " +
+                                 testing::TempDir() + "exmo_joint_format");
+  EXPECT_EQ(format.exit_code, 2);
+  EXPECT_EQ(format.err, "exmo: --format: csv not in {ros,json}\n");
   const CliRun bad = exmo_cli("machine import-urdf " + std::string(EXMO_SOURCE_DIR) +
                               "/examples/urdf/excavator.urdf --max-acceleration 1,2");
   EXPECT_EQ(bad.exit_code, 2);

@@ -418,6 +418,10 @@ TEST(JointMachinePrograms, RefuseCylindersAndThePumpAndNeedAccelerations) {
   EXPECT_EQ(error_of("limits: {max_speed: {arm: 2 rad/s}}\n" + ptp2),
             "test.yaml:2: limits.max_speed.arm: 2 rad/s exceeds the machine's 0.7 rad/s; a "
             "program may only lower a limit");
+  EXPECT_EQ(error_of("method: ptp2\npoints: [[0.2, -0.6, -0.8], [0.6, -1.4, 0.4]]\n"
+                     "timing: {mode: pump}\n"),
+            "test.yaml:4: timing.mode: pump times the motion under the pump output, and machine "
+            "'test_excavator' is driven in joint angles with no cylinders to draw it");
   // Without `space` a joint machine's program is in joint angles.
   EXPECT_EQ(error_of(ptp2), "(no error)");
 }
