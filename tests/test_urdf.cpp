@@ -246,6 +246,13 @@ TEST(UrdfImport, ErrorsNameTheJointAndTheRule) {
                 .find("joint 'arm_joint' (arm) is of type continuous, not revolute"),
             std::string::npos);
 
+  auto rigid = joints;
+  rigid[1].type = rigid[2].type = "fixed";  // swing and boom
+  EXPECT_NE(import_error(urdf_text(rigid))
+                .find("the tip link 'bucket_tip' has 2 movable joints above it (bucket_joint, "
+                      "arm_joint); the boom needs a joint of its own above the arm"),
+            std::string::npos);
+
   auto tilted = joints;
   tilted[4].axis = {0.0, 0.2, 1.0};
   const std::string not_planar = import_error(urdf_text(tilted));
