@@ -18,6 +18,7 @@ foreach(installed include/exmo/kinematics.hpp share/exmo/machines/exact.yaml)
 endforeach()
 run("${CMAKE_COMMAND}" -S "${CONSUMER_SOURCE}" -B "${CONSUMER_BUILD}" -G "${GENERATOR}"
     "-DCMAKE_PREFIX_PATH=${PREFIX}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
+    "-DCMAKE_CXX_FLAGS=${CONSUMER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_FLAGS}"
     -DCMAKE_BUILD_TYPE=Release)
 if(NOT output MATCHES "exmo [0-9.]+ from ${PREFIX}")
   message(FATAL_ERROR "the consumer did not find the installed exmo:\n${output}")

@@ -21,6 +21,11 @@ install(FILES "${PROJECT_BINARY_DIR}/exmoConfig.cmake" "${PROJECT_BINARY_DIR}/ex
 # Installs into a prefix inside the build tree, then configures, builds and runs
 # examples/consumer against it, as a project that uses exmo would.
 function(exmo_add_consumer_test)
+  # A sanitized exmo needs its users built with the sanitizers too.
+  set(consumer_flags "")
+  if(EXMO_SANITIZE)
+    set(consumer_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
+  endif()
   add_test(NAME Install.ConsumerBuildsAgainstTheInstalledTree
     COMMAND "${CMAKE_COMMAND}"
       "-DEXMO_BUILD_DIR=${PROJECT_BINARY_DIR}"
@@ -29,6 +34,7 @@ function(exmo_add_consumer_test)
       "-DCONSUMER_BUILD=${PROJECT_BINARY_DIR}/consumer-test"
       "-DGENERATOR=${CMAKE_GENERATOR}"
       "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}"
+      "-DCONSUMER_FLAGS=${consumer_flags}"
       -P "${PROJECT_SOURCE_DIR}/cmake/consumer_test.cmake")
   set_tests_properties(Install.ConsumerBuildsAgainstTheInstalledTree PROPERTIES TIMEOUT 120)
 endfunction()
