@@ -172,7 +172,7 @@ const ControlOutput& FixtureController::step(const Vec3& set_points, const Vec3&
 bool TableSetPoints::next(Vec3& set_points) {
   if (rows_.empty()) return false;
   set_points = rows_[std::min(row_, rows_.size() - 1)].cylinders;
-  return row_++ < rows_.size();
+  return ++row_ < rows_.size();
 }
 
 bool OnlineSetPoints::next(Vec3& set_points) {

@@ -100,14 +100,14 @@ void HydraulicPlant::step(const Vec3& commands) {
 
 PositionSensors::PositionSensors(const PlantParameters& parameters, unsigned seed)
     : resolution_(parameters.sensor_resolution),
-      noise_(0.0, std::max(parameters.sensor_noise, 0.0)),
+      noise_sigma_(std::max(parameters.sensor_noise, 0.0)),
       random_(seed) {}
 
 Vec3 PositionSensors::read(const Vec3& lengths) {
   for (int i = 0; i < 3; ++i) {
     if (frozen_[i] && started_) continue;
     double value = lengths[i] + offsets_[i];
-    if (noise_.stddev() > 0.0) value += noise_(random_);
+    if (noise_sigma_ > 0.0) value += noise_sigma_ * standard_(random_);
     if (resolution_ > 0.0) value = std::round(value / resolution_) * resolution_;
     last_[i] = value;
   }

@@ -128,7 +128,7 @@ class FixtureController {
 class SetPointSource {
  public:
   virtual ~SetPointSource() = default;
-  //! The next set points; false once the motion has ended (the last set points then hold).
+  //! The next set points; false when they are the motion's last (which then hold).
   virtual bool next(Vec3& set_points) = 0;
 };
 

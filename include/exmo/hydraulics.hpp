@@ -110,7 +110,8 @@ class PositionSensors {
 
  private:
   double resolution_;
-  std::normal_distribution<double> noise_;
+  double noise_sigma_;                         //!< m
+  std::normal_distribution<double> standard_;  //!< N(0, 1), scaled by noise_sigma_
   std::mt19937 random_;
   std::array<bool, 3> frozen_{false, false, false};
   Vec3 offsets_{Vec3::Zero()};
