@@ -47,6 +47,7 @@ double flow_sharing_ratio(const Vec3& demanded_flows, double available_flow) {
 
 HydraulicPlant::HydraulicPlant(const PlantParameters& parameters, const Vec3& lengths)
     : parameters_(parameters), lengths_(lengths) {
+  delayed_.fill(Vec3::Zero());  // Eigen leaves a default-constructed vector uninitialized
   if (!(parameters.integration_step > 0.0)) {
     throw std::invalid_argument(
         fmt::format("integration step must be positive, got {} s", parameters.integration_step));
