@@ -54,6 +54,7 @@ double flow_sharing_ratio(const Vec3& demanded_flows, double available_flow) {
 
 HydraulicPlant::HydraulicPlant(const PlantParameters& parameters, const Vec3& lengths)
     : parameters_(parameters), lengths_(lengths) {
+  delayed_.fill(Vec3::Zero());  // Eigen leaves a default-constructed vector uninitialized
   if (!(parameters.integration_step > 0.0)) {
     throw std::invalid_argument(
         fmt::format("integration step must be positive, got {} s", parameters.integration_step));
@@ -107,14 +108,14 @@ void HydraulicPlant::step(const Vec3& commands) {
 
 PositionSensors::PositionSensors(const PlantParameters& parameters, unsigned seed)
     : resolution_(parameters.sensor_resolution),
-      noise_(0.0, std::max(parameters.sensor_noise, 0.0)),
+      noise_sigma_(std::max(parameters.sensor_noise, 0.0)),
       random_(seed) {}
 
 Vec3 PositionSensors::read(const Vec3& lengths) {
   for (int i = 0; i < 3; ++i) {
     if (frozen_[i] && started_) continue;
     double value = lengths[i] + offsets_[i];
-    if (noise_.stddev() > 0.0) value += noise_(random_);
+    if (noise_sigma_ > 0.0) value += noise_sigma_ * standard_(random_);
     if (resolution_ > 0.0) value = std::round(value / resolution_) * resolution_;
     last_[i] = value;
   }
