@@ -71,6 +71,39 @@ std::pair<std::string, std::string> stroke_failure(const KinematicsResult& resul
   return {column, fmt::format("{:.6f} m is {}", result.value, stroke)};
 }
 
+//! What is wrong with the sample (t, position) recorded next after `recording`'s: the column at
+//! fault and why, or nothing. Time must go on uniformly at the sample time; the position must lie
+//! inside the strokes.
+std::optional<std::pair<std::string, std::string>> next_sample_fault(const Recording& recording,
+                                                                     double t, const Vec3& position,
+                                                                     Space space,
+                                                                     double sample_time,
+                                                                     const Kinematics& kinematics) {
+  const std::size_t k = recording.times.size();
+  if (k > 0) {
+    const double previous = recording.times.back();
+    if (!(t > previous)) {
+      return std::pair<std::string, std::string>{
+          "t", fmt::format("{:.6f} s is not after the previous row's {:.6f} s: the rows must be "
+                           "sorted by time",
+                           t, previous)};
+    }
+    const double expected = recording.times.front() + k * sample_time;
+    if (!(std::abs(t - expected) <= recording_time_tolerance)) {
+      return std::pair<std::string, std::string>{
+          "t", fmt::format("{:.6f} s is off the uniform sampling: expected {:.6f} s (the first "
+                           "row's time + {} × the sample time {} s, within {} s)",
+                           t, expected, k, sample_time, recording_time_tolerance)};
+    }
+  }
+  Vec3 other;
+  const KinematicsResult result = space == Space::Cylinders
+                                      ? kinematics.joints_from_cylinders(position, other)
+                                      : kinematics.cylinders_from_joints(position, other);
+  if (!result.ok()) return stroke_failure(result, space, position);
+  return std::nullopt;
+}
+
 //! The recorded positions as cylinder lengths, and their joint angles.
 struct RecordedDrives {
   std::vector<Vec3> cylinders;  //!< m
@@ -502,31 +535,9 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
       values[c] = *value;
     }
     const double t = values[0];
-    const std::size_t k = recording.times.size();
-    if (k > 0) {
-      const double previous = recording.times.back();
-      if (!(t > previous)) {
-        fail(line, "t",
-             fmt::format("{:.6f} s is not after the previous row's {:.6f} s: the rows must be "
-                         "sorted by time",
-                         t, previous));
-      }
-      const double expected = recording.times.front() + k * sample_time;
-      if (!(std::abs(t - expected) <= recording_time_tolerance)) {
-        fail(line, "t",
-             fmt::format("{:.6f} s is off the uniform sampling: expected {:.6f} s (the first "
-                         "row's time + {} × the sample time {} s, within {} s)",
-                         t, expected, k, sample_time, recording_time_tolerance));
-      }
-    }
     const Vec3 point(values[1], values[2], values[3]);
-    Vec3 other;
-    const KinematicsResult result = space == Space::Cylinders
-                                        ? kinematics.joints_from_cylinders(point, other)
-                                        : kinematics.cylinders_from_joints(point, other);
-    if (!result.ok()) {
-      const auto [column, message] = stroke_failure(result, space, point);
-      fail(line, column, message);
+    if (const auto fault = next_sample_fault(recording, t, point, space, sample_time, kinematics)) {
+      fail(line, fault->first, fault->second);
     }
     recording.times.push_back(t);
     recording.positions.push_back(point);
@@ -540,6 +551,45 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
   }
   return recording;
 }
+
+namespace {
+
+//! A recording given in the program as columns, {t: [...], boom: [...], arm: [...], bucket: [...]}
+//! in SI, checked as a CSV's rows are; errors name the key and index ("recording.bucket[12]").
+Recording read_inline_recording(const YamlReader& reader, const YAML::Node& node, Space space,
+                                double sample_time, const Kinematics& kinematics) {
+  reader.expect_keys(node, "recording", {"t", "boom", "arm", "bucket"}, {});
+  const std::size_t rows = node["t"].IsSequence() ? node["t"].size() : 0;
+  for (const std::string_view column : recording_columns) {
+    const std::string key = fmt::format("recording.{}", column);
+    const YAML::Node values = node[std::string(column)];
+    if (!values.IsSequence() || values.size() != rows || rows < 2) {
+      reader.fail(values, key,
+                  fmt::format("expected a list of numbers as long as recording.t's, with at least "
+                              "2 samples (t has {})",
+                              rows));
+    }
+  }
+  Recording recording;
+  const Dimension dimension = space == Space::Cylinders ? Dimension::Length : Dimension::Angle;
+  for (std::size_t k = 0; k < rows; ++k) {
+    const auto value = [&](std::string_view column, Dimension of) {
+      return reader.quantity(node[std::string(column)][k],
+                             fmt::format("recording.{}[{}]", column, k), of);
+    };
+    const double t = value("t", Dimension::Time);
+    const Vec3 point(value("boom", dimension), value("arm", dimension), value("bucket", dimension));
+    if (const auto fault = next_sample_fault(recording, t, point, space, sample_time, kinematics)) {
+      reader.fail(node[fault->first][k], fmt::format("recording.{}[{}]", fault->first, k),
+                  fault->second);
+    }
+    recording.times.push_back(t);
+    recording.positions.push_back(point);
+  }
+  return recording;
+}
+
+}  // namespace
 
 TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
                              const Kinematics& kinematics,
@@ -574,6 +624,13 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
       root["sample_time"] ? reader.positive(root["sample_time"], "sample_time", Dimension::Time)
                           : Program{}.sample_time;
   const YAML::Node recording = root["recording"];
+  if (recording.IsMap()) {
+    const Recording table =
+        read_inline_recording(reader, recording, teach_in.space, sample_time, kinematics);
+    teach_in.times = table.times;
+    teach_in.positions = table.positions;
+    return teach_in;
+  }
   teach_in.recording = base_directory / reader.string(recording, "recording");
   std::ifstream in(teach_in.recording);
   if (!in) {
@@ -654,11 +711,13 @@ Plan plan_teach_in(const Program& program) {
     validate(plan.table, program.machine, limits);
   } catch (const ValidationError& error) {
     const bool recorded_part = closing_rows == 0 || error.sample < n;
-    const std::string where = !recorded_part ? "in the close_cycle set points"
-                              : error.sample < n
-                                  ? fmt::format("at recorded sample {} (line {} of {})",
-                                                error.sample, error.sample + 2, csv_name(program))
-                                  : "after the recording's last sample";
+    const std::string where =
+        !recorded_part     ? "in the close_cycle set points"
+        : error.sample < n ? program.teach_in.recording.empty()
+                                 ? fmt::format("at recorded sample {}", error.sample)
+                                 : fmt::format("at recorded sample {} (line {} of {})",
+                                               error.sample, error.sample + 2, csv_name(program))
+                           : "after the recording's last sample";
     const std::string hint =
         !recorded_part ? ""
         : result.kept.size() == static_cast<std::size_t>(n)
