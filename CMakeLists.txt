@@ -31,6 +31,7 @@ endif()
 set(EXMO_PRESET_DIRS "${PROJECT_SOURCE_DIR}/machines:${CMAKE_INSTALL_FULL_DATADIR}/exmo/machines")
 
 include(cmake/report.cmake)
+include(cmake/web.cmake)
 
 file(GLOB_RECURSE EXMO_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(exmo ${EXMO_SOURCES} ${EXMO_REPORT_ASSETS_SOURCE})
@@ -43,10 +44,18 @@ target_link_libraries(exmo PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt nlohma
 target_compile_definitions(exmo PRIVATE EXMO_PRESET_DIRS="${EXMO_PRESET_DIRS}")
 target_compile_options(exmo PRIVATE ${EXMO_WARNINGS})
 
+# The CLI's and the server's code, in a library of its own so that the tests can serve from it.
 file(GLOB_RECURSE EXMO_APP_SOURCES CONFIGURE_DEPENDS apps/exmo/*.cpp)
-add_executable(exmo_cli ${EXMO_APP_SOURCES})
+list(REMOVE_ITEM EXMO_APP_SOURCES "${PROJECT_SOURCE_DIR}/apps/exmo/main.cpp")
+add_library(exmo_app STATIC ${EXMO_APP_SOURCES} ${EXMO_WEB_ASSETS_SOURCE})
+target_include_directories(exmo_app PUBLIC ${PROJECT_SOURCE_DIR}/apps/exmo)
+target_link_libraries(exmo_app PUBLIC exmo::exmo nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt PkgConfig::HTTPLIB)
+target_compile_options(exmo_app PRIVATE ${EXMO_WARNINGS})
+
+add_executable(exmo_cli apps/exmo/main.cpp)
 set_target_properties(exmo_cli PROPERTIES OUTPUT_NAME exmo RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(exmo_cli PRIVATE exmo::exmo CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(exmo_cli PRIVATE exmo_app CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(exmo_cli PRIVATE ${EXMO_WARNINGS})
 
 install(TARGETS exmo exmo_cli)
@@ -58,7 +67,7 @@ if(EXMO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB_RECURSE EXMO_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
   add_executable(exmo_tests ${EXMO_TEST_SOURCES})
-  target_link_libraries(exmo_tests PRIVATE exmo::exmo GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+  target_link_libraries(exmo_tests PRIVATE exmo::exmo exmo_app PkgConfig::HTTPLIB GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_options(exmo_tests PRIVATE ${EXMO_WARNINGS})
   target_compile_definitions(exmo_tests PRIVATE
     EXMO_CLI_PATH="$<TARGET_FILE:exmo_cli>"
@@ -67,6 +76,7 @@ if(EXMO_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(exmo_tests DISCOVERY_TIMEOUT 60)
   exmo_add_report_browser_test()
+  exmo_add_web_browser_test()
 endif()
 
 if(EXMO_BUILD_BENCH)

@@ -9,8 +9,9 @@ DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev \
   libgtest-dev libgmock-dev libbenchmark-dev clang-format \
   libcpp-httplib-dev liburdfdom-dev
-# Debian packages the report needs: node and npm to install web/'s packages (uPlot, bundled into
-# report.html at build time, and playwright-core), and Chromium for the report's browser test.
+# Debian packages the report and the desk need: node and npm to install web/'s packages (uPlot,
+# bundled into report.html at build time; Vite and TypeScript, which build the desk that
+# `exmo serve` embeds; playwright-core), and Chromium for the browser tests.
 # Each is package:command, and is left alone when its command is already there (a node from
 # elsewhere brings its own npm, which Debian's npm package would conflict with).
 DEBIAN_TOOLS := nodejs:node npm:npm chromium:chromium

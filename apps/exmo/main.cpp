@@ -8,22 +8,21 @@
 #include <string>
 #include <vector>
 
+#include "errors.hpp"
 #include "exmo/kinematics.hpp"
 #include "exmo/machine.hpp"
 #include "exmo/plan.hpp"
 #include "exmo/program.hpp"
 #include "exmo/units.hpp"
+#include "queries.hpp"
+#include "server.hpp"
 
 namespace {
 
 using exmo::Dimension;
 using exmo::Vec3;
+using exmo::app::UsageError;
 using nlohmann::json;
-
-//! Bad input from the user: printed as one line on stderr, exit code 2.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> parts;
@@ -55,13 +54,6 @@ std::vector<double> parse_list(const std::string& option, const std::string& tex
   return values;
 }
 
-json pose_json(const Vec3& joints, const exmo::ToolPose& pose, const Vec3& lengths) {
-  return {{"joints", {joints[0], joints[1], joints[2]}},
-          {"tip", {pose.x, pose.y}},
-          {"bucket_angle", pose.phi},
-          {"cylinders", {lengths[0], lengths[1], lengths[2]}}};
-}
-
 void print_pose(const json& pose, bool as_json) {
   if (as_json) {
     std::cout << pose.dump(2) << "\n";
@@ -76,48 +68,6 @@ void print_pose(const json& pose, bool as_json) {
   fmt::print("tip          x {:.9f} m   y {:.9f} m\n", pose["tip"][0].get<double>(),
              pose["tip"][1].get<double>());
   fmt::print("bucket angle {:.9f} rad\n", pose["bucket_angle"].get<double>());
-}
-
-json machine_json(const exmo::Kinematics& kinematics) {
-  const exmo::Machine& m = kinematics.machine();
-  const exmo::WorkspaceSummary workspace = kinematics.summarize_workspace();
-  json cylinders = json::object(), joints = json::object();
-  for (const auto drive : exmo::drives) {
-    const auto& cylinder = m.cylinder(drive);
-    const int i = exmo::index(drive);
-    cylinders[std::string(exmo::name(drive))] = {{"min_length", cylinder.min_length},
-                                                 {"max_length", cylinder.max_length},
-                                                 {"bore", cylinder.bore},
-                                                 {"rod", cylinder.rod},
-                                                 {"count", cylinder.count},
-                                                 {"piston_area", cylinder.piston_area()},
-                                                 {"annulus_area", cylinder.annulus_area()}};
-    joints[std::string(exmo::name(drive))] = {{"min", kinematics.min_joints()[i]},
-                                              {"max", kinematics.max_joints()[i]}};
-  }
-  json out = {
-      {"name", m.name},
-      {"source", m.source},
-      {"file", m.file.string()},
-      {"ground_y", m.ground_y},
-      {"lengths", {{"boom", m.boom_length}, {"arm", m.arm_length}, {"bucket", m.bucket_length}}},
-      {"cylinders", cylinders},
-      {"joints", joints},
-      {"reach",
-       {{"max_reach", workspace.max_reach},
-        {"max_x", workspace.max_x},
-        {"min_y", workspace.min_y},
-        {"max_y", workspace.max_y},
-        {"max_depth_below_ground", m.ground_y - workspace.min_y}}},
-      {"bucket_angle", {{"min", workspace.min_phi}, {"max", workspace.max_phi}}}};
-  if (m.hydraulics.given) {
-    const auto& h = m.hydraulics;
-    out["hydraulics"] = {{"pump_flow", h.pump_flow_m3s},
-                         {"max_speed", {h.max_speed[0], h.max_speed[1], h.max_speed[2]}},
-                         {"max_acceleration",
-                          {h.max_acceleration[0], h.max_acceleration[1], h.max_acceleration[2]}}};
-  }
-  return out;
 }
 
 void print_machine(const json& m) {
@@ -195,6 +145,13 @@ int run(int argc, char** argv) {
                    "the fixture's present position b,a,k, for start: current");
   plan->add_flag("--json", as_json, "print the summary as JSON");
 
+  auto* serve = app.add_subcommand("serve", "the web desk and its JSON API (docs/web.md)");
+  exmo::app::ServerOptions server_options;
+  serve->add_option("--port", server_options.port, "TCP port; 0 picks a free one")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65535));
+  serve->add_option("--host", server_options.host, "address to bind")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -208,34 +165,26 @@ int run(int argc, char** argv) {
       throw UsageError("fk: give exactly one of --cylinders b,a,k or --joints b,a,k");
     }
     const exmo::Kinematics kinematics(exmo::load_machine(machine_name));
-    Vec3 joints, lengths;
-    exmo::ToolPose pose;
     if (!cylinders_text.empty()) {
       const auto values = parse_list("--cylinders", cylinders_text, 3, Dimension::Length);
-      lengths = {values[0], values[1], values[2]};
-      const auto result = kinematics.tool_from_cylinders(lengths, joints, pose);
-      if (!result.ok()) throw UsageError("--cylinders: " + exmo::describe(result));
+      print_pose(exmo::app::forward_from_cylinders(
+                     kinematics, Vec3(values[0], values[1], values[2]), "--cylinders"),
+                 as_json);
     } else {
       const auto values = parse_list("--joints", joints_text, 3, Dimension::Angle);
-      joints = {values[0], values[1], values[2]};
-      const auto result = kinematics.cylinders_from_joints(joints, lengths);
-      if (!result.ok()) throw UsageError("--joints: " + exmo::describe(result));
-      pose = kinematics.tool_from_joints(joints);
+      print_pose(exmo::app::forward_from_joints(kinematics, Vec3(values[0], values[1], values[2]),
+                                                "--joints"),
+                 as_json);
     }
-    print_pose(pose_json(joints, pose, lengths), as_json);
   } else if (*ik) {
     const exmo::Kinematics kinematics(exmo::load_machine(machine_name));
     const auto tip = parse_list("--tip", tip_text, 2, Dimension::Length);
     const auto phi = parse_list("--bucket-angle", bucket_angle_text, 1, Dimension::Angle);
     const exmo::ToolPose pose{tip[0], tip[1], phi[0]};
-    Vec3 joints, lengths;
-    const auto result = kinematics.joints_from_tool(pose, joints);
-    if (!result.ok()) {
-      throw UsageError(fmt::format("--tip {} --bucket-angle {}: {}", tip_text, bucket_angle_text,
-                                   exmo::describe(result)));
-    }
-    kinematics.cylinders_from_joints(joints, lengths);
-    print_pose(pose_json(joints, pose, lengths), as_json);
+    print_pose(
+        exmo::app::inverse(kinematics, pose,
+                           fmt::format("--tip {} --bucket-angle {}", tip_text, bucket_angle_text)),
+        as_json);
   } else if (*plan) {
     const exmo::Program program = exmo::load_program(program_file);
     std::optional<Vec3> current;
@@ -276,6 +225,12 @@ int run(int argc, char** argv) {
       fmt::print("  report: {}/report.html\n", out_directory);
       for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
     }
+  } else if (*serve) {
+    exmo::app::Server server(server_options);
+    const int port = server.bind();
+    fmt::print("exmo serve: http://{}:{}/\n", server_options.host, port);
+    std::fflush(stdout);
+    server.run();
   } else if (*list) {
     const auto names = exmo::preset_names();
     if (as_json) {
@@ -284,7 +239,8 @@ int run(int argc, char** argv) {
       for (const auto& preset : names) fmt::print("{}\n", preset);
     }
   } else if (*show) {
-    const json description = machine_json(exmo::Kinematics(exmo::load_machine(machine_name)));
+    const json description =
+        exmo::app::machine_json(exmo::Kinematics(exmo::load_machine(machine_name)));
     if (as_json) {
       std::cout << description.dump(2) << "\n";
     } else {
@@ -299,19 +255,11 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
-  } catch (const UsageError& error) {
-    std::cerr << "exmo: " << error.what() << "\n";
-    return 2;
-  } catch (const exmo::MachineError& error) {
-    std::cerr << "exmo: " << error.what() << "\n";
-    return 2;
-  } catch (const exmo::ProgramError& error) {
-    std::cerr << "exmo: " << error.what() << "\n";
-    return 2;
-  } catch (const exmo::PlanError& error) {
-    std::cerr << "exmo: " << error.what() << "\n";
-    return 2;
   } catch (const std::exception& error) {
+    if (const auto input = exmo::app::input_error(error)) {
+      std::cerr << "exmo: " << input->message << "\n";
+      return 2;
+    }
     std::cerr << "exmo: internal error: " << error.what() << "\n";
     return 1;
   }

@@ -1,0 +1,86 @@
+#include "queries.hpp"
+
+#include <fmt/format.h>
+
+#include <string>
+
+#include "errors.hpp"
+
+namespace exmo::app {
+
+using nlohmann::json;
+
+json pose_json(const Vec3& joints, const ToolPose& pose, const Vec3& lengths) {
+  return {{"joints", {joints[0], joints[1], joints[2]}},
+          {"tip", {pose.x, pose.y}},
+          {"bucket_angle", pose.phi},
+          {"cylinders", {lengths[0], lengths[1], lengths[2]}}};
+}
+
+json forward_from_cylinders(const Kinematics& kinematics, const Vec3& lengths,
+                            std::string_view input) {
+  Vec3 joints;
+  ToolPose pose;
+  const auto result = kinematics.tool_from_cylinders(lengths, joints, pose);
+  if (!result.ok()) throw UsageError(fmt::format("{}: {}", input, describe(result)));
+  return pose_json(joints, pose, lengths);
+}
+
+json forward_from_joints(const Kinematics& kinematics, const Vec3& joints, std::string_view input) {
+  Vec3 lengths;
+  const auto result = kinematics.cylinders_from_joints(joints, lengths);
+  if (!result.ok()) throw UsageError(fmt::format("{}: {}", input, describe(result)));
+  return pose_json(joints, kinematics.tool_from_joints(joints), lengths);
+}
+
+json inverse(const Kinematics& kinematics, const ToolPose& pose, std::string_view input) {
+  Vec3 joints, lengths;
+  const auto result = kinematics.joints_from_tool(pose, joints);
+  if (!result.ok()) throw UsageError(fmt::format("{}: {}", input, describe(result)));
+  kinematics.cylinders_from_joints(joints, lengths);
+  return pose_json(joints, pose, lengths);
+}
+
+json machine_json(const Kinematics& kinematics) {
+  const Machine& m = kinematics.machine();
+  const WorkspaceSummary workspace = kinematics.summarize_workspace();
+  json cylinders = json::object(), joints = json::object();
+  for (const auto drive : drives) {
+    const auto& cylinder = m.cylinder(drive);
+    const int i = index(drive);
+    cylinders[std::string(name(drive))] = {{"min_length", cylinder.min_length},
+                                           {"max_length", cylinder.max_length},
+                                           {"bore", cylinder.bore},
+                                           {"rod", cylinder.rod},
+                                           {"count", cylinder.count},
+                                           {"piston_area", cylinder.piston_area()},
+                                           {"annulus_area", cylinder.annulus_area()}};
+    joints[std::string(name(drive))] = {{"min", kinematics.min_joints()[i]},
+                                        {"max", kinematics.max_joints()[i]}};
+  }
+  json out = {
+      {"name", m.name},
+      {"source", m.source},
+      {"file", m.file.string()},
+      {"ground_y", m.ground_y},
+      {"lengths", {{"boom", m.boom_length}, {"arm", m.arm_length}, {"bucket", m.bucket_length}}},
+      {"cylinders", cylinders},
+      {"joints", joints},
+      {"reach",
+       {{"max_reach", workspace.max_reach},
+        {"max_x", workspace.max_x},
+        {"min_y", workspace.min_y},
+        {"max_y", workspace.max_y},
+        {"max_depth_below_ground", m.ground_y - workspace.min_y}}},
+      {"bucket_angle", {{"min", workspace.min_phi}, {"max", workspace.max_phi}}}};
+  if (m.hydraulics.given) {
+    const auto& h = m.hydraulics;
+    out["hydraulics"] = {{"pump_flow", h.pump_flow_m3s},
+                         {"max_speed", {h.max_speed[0], h.max_speed[1], h.max_speed[2]}},
+                         {"max_acceleration",
+                          {h.max_acceleration[0], h.max_acceleration[1], h.max_acceleration[2]}}};
+  }
+  return out;
+}
+
+}  // namespace exmo::app

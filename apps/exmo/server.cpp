@@ -1,0 +1,449 @@
+#include "server.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string_view>
+#include <vector>
+
+#include "errors.hpp"
+#include "exmo/kinematics.hpp"
+#include "exmo/machine.hpp"
+#include "exmo/plan.hpp"
+#include "exmo/program.hpp"
+#include "exmo/report.hpp"
+#include "exmo/setpoints.hpp"
+#include "exmo/units.hpp"
+#include "queries.hpp"
+
+// After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
+#include <httplib.h>
+
+// The front end, built by Vite and embedded at build time by cmake/embed.cmake (cmake/web.cmake).
+namespace exmo::web_assets {
+std::string_view index_html();
+std::string_view app_js();
+std::string_view app_css();
+}  // namespace exmo::web_assets
+
+namespace exmo::app {
+namespace {
+
+using nlohmann::json;
+
+//! How many fixture poses a plan's answer carries for the animation, evenly spaced in time.
+constexpr std::size_t animation_frames{400};
+//! Cells per maximum reach across the shaded workspace.
+constexpr int workspace_cells_per_reach{100};
+//! Cylinder positions sampled per stroke to shade the workspace (boom, arm, bucket).
+constexpr std::array<int, 3> workspace_samples{121, 121, 41};
+
+//! An answer other than 200, with its message.
+struct HttpError : std::runtime_error {
+  HttpError(int status, const std::string& message) : std::runtime_error(message), status(status) {}
+  int status;
+};
+
+double rounded(double value, int digits) {
+  const double scale = std::pow(10.0, digits);
+  return std::round(value * scale) / scale;
+}
+
+json point_json(const Vec2& point) { return {rounded(point.x(), 5), rounded(point.y(), 5)}; }
+
+//! Every pin of the fixture, for the desk to draw the bodies, cylinders and linkage.
+json fixture_json(const FixturePoints& p) {
+  return {{"boom_foot", point_json(p.boom_foot)},
+          {"arm_pin", point_json(p.arm_pin)},
+          {"bucket_pin", point_json(p.bucket_pin)},
+          {"tip", point_json(p.tip)},
+          {"boom_cylinder_base", point_json(p.boom_cylinder_base)},
+          {"boom_cylinder_rod", point_json(p.boom_cylinder_rod)},
+          {"arm_cylinder_base", point_json(p.arm_cylinder_base)},
+          {"arm_cylinder_rod", point_json(p.arm_cylinder_rod)},
+          {"bucket_cylinder_base", point_json(p.bucket_cylinder_base)},
+          {"rocker_pivot", point_json(p.rocker_pivot)},
+          {"rod_eye", point_json(p.rod_eye)},
+          {"link_pin", point_json(p.link_pin)}};
+}
+
+json fixture_at(const Kinematics& kinematics, const Vec3& joints) {
+  FixturePoints points;
+  const auto result = kinematics.fixture_points(joints, points);
+  if (!result.ok()) throw UsageError(describe(result));
+  return fixture_json(points);
+}
+
+//! The cells of a grid over the machine frame that the teeth tip reaches at some bucket angle,
+//! found by sampling the three strokes, as runs [row, first column, last column].
+json workspace_json(const Kinematics& kinematics) {
+  const Machine& machine = kinematics.machine();
+  const WorkspaceSummary summary = kinematics.summarize_workspace();
+  const double cell = summary.max_reach / workspace_cells_per_reach;
+  const double x0 = -summary.max_reach, y0 = summary.min_y - cell;
+  const int columns = static_cast<int>(std::ceil((summary.max_x + cell - x0) / cell));
+  const int rows = static_cast<int>(std::ceil((summary.max_y + cell - y0) / cell));
+  std::vector<char> reached(static_cast<std::size_t>(columns * rows), 0);
+  const Vec3 low = machine.min_lengths(), high = machine.max_lengths();
+  Vec3 lengths, joints;
+  ToolPose pose;
+  for (int i = 0; i < workspace_samples[0]; ++i) {
+    lengths[0] = low[0] + (high[0] - low[0]) * i / (workspace_samples[0] - 1);
+    for (int j = 0; j < workspace_samples[1]; ++j) {
+      lengths[1] = low[1] + (high[1] - low[1]) * j / (workspace_samples[1] - 1);
+      for (int k = 0; k < workspace_samples[2]; ++k) {
+        lengths[2] = low[2] + (high[2] - low[2]) * k / (workspace_samples[2] - 1);
+        if (!kinematics.tool_from_cylinders(lengths, joints, pose).ok()) continue;
+        const int column = static_cast<int>(std::floor((pose.x - x0) / cell));
+        const int row = static_cast<int>(std::floor((pose.y - y0) / cell));
+        if (column >= 0 && column < columns && row >= 0 && row < rows) {
+          reached[static_cast<std::size_t>(row * columns + column)] = 1;
+        }
+      }
+    }
+  }
+  json runs = json::array();
+  for (int row = 0; row < rows; ++row) {
+    for (int column = 0; column < columns;) {
+      if (!reached[static_cast<std::size_t>(row * columns + column)]) {
+        ++column;
+        continue;
+      }
+      const int first = column;
+      while (column < columns && reached[static_cast<std::size_t>(row * columns + column)]) {
+        ++column;
+      }
+      runs.push_back({row, first, column - 1});
+    }
+  }
+  return {{"cell", cell}, {"x0", x0}, {"y0", y0}, {"runs", runs}};
+}
+
+json parse_body(const httplib::Request& request) {
+  json body;
+  try {
+    body = json::parse(request.body);
+  } catch (const json::parse_error& error) {
+    throw UsageError(fmt::format("request body: malformed JSON: {}", error.what()));
+  }
+  if (!body.is_object()) throw UsageError("request body: expected a JSON object");
+  return body;
+}
+
+//! The body's keys must all be known, and the required ones present, as in the files.
+void expect_keys(const json& body, std::initializer_list<std::string_view> required,
+                 std::initializer_list<std::string_view> optional) {
+  std::string known;
+  for (const auto list : {required, optional}) {
+    for (const auto key : list) known += (known.empty() ? "" : ", ") + std::string(key);
+  }
+  for (const auto& [key, value] : body.items()) {
+    const auto listed = [&](std::initializer_list<std::string_view> list) {
+      return std::find(list.begin(), list.end(), key) != list.end();
+    };
+    if (!listed(required) && !listed(optional)) {
+      throw UsageError(fmt::format("{}: unknown key (expected one of: {})", key, known));
+    }
+  }
+  for (const auto key : required) {
+    if (!body.contains(key)) throw UsageError(fmt::format("{}: missing required key", key));
+  }
+}
+
+//! A number in SI, or a string with a unit ("2650 mm"), as in the files.
+double quantity(const json& value, const std::string& key, Dimension dimension) {
+  if (value.is_number()) {
+    const double number = value.get<double>();
+    if (!std::isfinite(number)) throw UsageError(fmt::format("{}: not a finite number", key));
+    return number;
+  }
+  if (value.is_string()) {
+    try {
+      return parse_quantity(value.get<std::string>(), dimension);
+    } catch (const std::invalid_argument& error) {
+      throw UsageError(fmt::format("{}: {}", key, error.what()));
+    }
+  }
+  throw UsageError(fmt::format("{}: expected {}, got {}", key, describe(dimension),
+                               std::string(value.type_name())));
+}
+
+std::vector<double> quantities(const json& value, const std::string& key, std::size_t count,
+                               Dimension dimension) {
+  if (!value.is_array() || value.size() != count) {
+    throw UsageError(
+        fmt::format("{}: expected a list of {} values, each {}", key, count, describe(dimension)));
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    out.push_back(quantity(value[i], fmt::format("{}[{}]", key, i), dimension));
+  }
+  return out;
+}
+
+Vec3 triple(const json& value, const std::string& key, Dimension dimension) {
+  const auto values = quantities(value, key, 3, dimension);
+  return {values[0], values[1], values[2]};
+}
+
+//! The machine a request names: a preset, never a file (a request must not make the server read
+//! files of its choosing).
+std::string preset_name(const json& value, const std::string& key) {
+  if (!value.is_string()) throw UsageError(fmt::format("{}: expected a preset name", key));
+  const std::string name = value.get<std::string>();
+  if (names_a_file(name)) {
+    throw UsageError(fmt::format("{}: '{}' names a file; the server plans on presets only ({})",
+                                 key, name, fmt::join(preset_names(), ", ")));
+  }
+  return name;
+}
+
+Kinematics machine_of(const json& body) {
+  return Kinematics(load_machine(body.contains("machine") ? preset_name(body["machine"], "machine")
+                                                          : std::string("exact")));
+}
+
+json with_fixture(json pose, const Kinematics& kinematics) {
+  const Vec3 joints(pose["joints"][0].get<double>(), pose["joints"][1].get<double>(),
+                    pose["joints"][2].get<double>());
+  pose["fixture"] = fixture_at(kinematics, joints);
+  return pose;
+}
+
+json forward(const httplib::Request& request) {
+  const json body = parse_body(request);
+  expect_keys(body, {}, {"machine", "cylinders", "joints"});
+  if (body.contains("cylinders") == body.contains("joints")) {
+    throw UsageError("give exactly one of cylinders [b, a, k] or joints [b, a, k]");
+  }
+  const Kinematics kinematics = machine_of(body);
+  if (body.contains("cylinders")) {
+    const Vec3 lengths = triple(body["cylinders"], "cylinders", Dimension::Length);
+    return with_fixture(forward_from_cylinders(kinematics, lengths, "cylinders"), kinematics);
+  }
+  const Vec3 joints = triple(body["joints"], "joints", Dimension::Angle);
+  return with_fixture(forward_from_joints(kinematics, joints, "joints"), kinematics);
+}
+
+json inverse_kinematics(const httplib::Request& request) {
+  const json body = parse_body(request);
+  expect_keys(body, {"tip", "bucket_angle"}, {"machine"});
+  const Kinematics kinematics = machine_of(body);
+  const auto tip = quantities(body["tip"], "tip", 2, Dimension::Length);
+  const double phi = quantity(body["bucket_angle"], "bucket_angle", Dimension::Angle);
+  return with_fixture(inverse(kinematics, ToolPose{tip[0], tip[1], phi},
+                              fmt::format("tip {}, bucket_angle {}", body["tip"].dump(),
+                                          body["bucket_angle"].dump())),
+                      kinematics);
+}
+
+json reach(const httplib::Request& request) {
+  const json body = parse_body(request);
+  expect_keys(body, {"tip"}, {"machine"});
+  const Kinematics kinematics = machine_of(body);
+  const auto tip = quantities(body["tip"], "tip", 2, Dimension::Length);
+  json intervals = json::array();
+  for (const AngleInterval& interval : kinematics.bucket_angle_intervals(tip[0], tip[1])) {
+    intervals.push_back({interval.low, interval.high});
+  }
+  return {{"tip", {tip[0], tip[1]}}, {"bucket_angles", intervals}};
+}
+
+//! A program given in a request, checked for what only the server forbids, then read by the
+//! library exactly as a file would be.
+Program program_of(const json& value) {
+  if (!value.is_object()) throw UsageError("program: expected a map of keys, as in a program file");
+  if (value.contains("machine")) preset_name(value["machine"], "program: machine");
+  if (value.contains("recording") && value["recording"].is_string()) {
+    throw UsageError(
+        "program: recording: the server reads no files; give the recording inline, as "
+        "{t: [...], boom: [...], arm: [...], bucket: [...]}");
+  }
+  return parse_program(value.dump(), std::filesystem::path(), "program");
+}
+
+std::string csv_text(const SetPointTable& table) {
+  std::ostringstream out;
+  write_csv(table, out);
+  return out.str();
+}
+
+//! The fixture at up to `animation_frames` instants, evenly spaced, with the last sample.
+json animation_json(const Plan& plan) {
+  const Kinematics kinematics(plan.machine);
+  const auto& rows = plan.table.rows;
+  json times = json::array(), poses = json::array();
+  if (rows.empty()) return {{"t", times}, {"fixture", poses}};
+  const std::size_t stride = std::max<std::size_t>(1, rows.size() / animation_frames);
+  for (std::size_t k = 0;; k = std::min(k + stride, rows.size() - 1)) {
+    times.push_back(rounded(rows[k].t, 6));
+    poses.push_back(fixture_at(kinematics, rows[k].joints));
+    if (k == rows.size() - 1) break;
+  }
+  return {{"t", times}, {"fixture", poses}};
+}
+
+}  // namespace
+
+struct Server::Impl {
+  ServerOptions options;
+  httplib::Server http;
+  std::mutex machines_mutex;
+  std::map<std::string, std::string> machine_answers;  //!< GET /api/machines/{name}, by name
+
+  explicit Impl(ServerOptions chosen) : options(std::move(chosen)) {
+    http.new_task_queue = [threads = options.worker_threads] {
+      return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+    };
+    http.set_payload_max_length(options.max_body_bytes);
+    const auto seconds = static_cast<time_t>(options.socket_timeout.count());
+    http.set_read_timeout(seconds, 0);
+    http.set_write_timeout(seconds, 0);
+    http.set_keep_alive_timeout(seconds);
+    http.set_error_handler([this](const httplib::Request& request, httplib::Response& response) {
+      if (!response.body.empty()) return;
+      std::string message;
+      if (response.status == 404) {
+        message = fmt::format("no such resource: {} {}", request.method, request.path);
+      } else if (response.status == 413) {
+        message = fmt::format("request body: larger than the server's limit of {} bytes",
+                              options.max_body_bytes);
+      } else {
+        message =
+            fmt::format("{} {}: HTTP status {}", request.method, request.path, response.status);
+      }
+      response.set_content(json{{"error", message}}.dump(), "application/json");
+    });
+    serve_front_end();
+    http.Get("/api/machines", [](const httplib::Request&, httplib::Response& response) {
+      answer(response, [] { return json(preset_names()).dump(); });
+    });
+    http.Get(R"(/api/machines/([^/]+))",
+             [this](const httplib::Request& request, httplib::Response& response) {
+               answer(response, [&] { return machine_answer(request.matches[1]); });
+             });
+    post("/api/fk", forward);
+    post("/api/ik", inverse_kinematics);
+    post("/api/reach", reach);
+    post("/api/plan", [this](const httplib::Request& request) { return plan_answer(request); });
+  }
+
+  void serve_front_end() {
+    const auto asset = [this](const char* path, std::string_view content, const char* type) {
+      http.Get(path, [content, type](const httplib::Request&, httplib::Response& response) {
+        response.set_header("Cache-Control", "no-cache");
+        response.set_header("X-Content-Type-Options", "nosniff");
+        response.set_content(content.data(), content.size(), type);
+      });
+    };
+    asset("/", web_assets::index_html(), "text/html; charset=utf-8");
+    asset("/index.html", web_assets::index_html(), "text/html; charset=utf-8");
+    asset("/app.js", web_assets::app_js(), "text/javascript; charset=utf-8");
+    asset("/app.css", web_assets::app_css(), "text/css; charset=utf-8");
+  }
+
+  //! Runs `make` and answers with its JSON text, or with {error} and the status the error earns.
+  static void answer(httplib::Response& response, const std::function<std::string()>& make) {
+    int status = 200;
+    std::string body;
+    try {
+      body = make();
+    } catch (const HttpError& error) {
+      status = error.status;
+      body = json{{"error", error.what()}}.dump();
+    } catch (const std::exception& error) {
+      const auto input = input_error(error);
+      status = !input ? 500 : input->fault == InputFault::Infeasible ? 422 : 400;
+      body =
+          json{{"error", input ? input->message : fmt::format("internal error: {}", error.what())}}
+              .dump();
+    }
+    response.status = status;
+    response.set_content(body, "application/json");
+  }
+
+  void post(const char* path, std::function<json(const httplib::Request&)> handler) {
+    http.Post(path, [handler = std::move(handler)](const httplib::Request& request,
+                                                   httplib::Response& response) {
+      answer(response, [&] { return handler(request).dump(); });
+    });
+  }
+
+  std::string machine_answer(const std::string& name) {
+    {
+      const std::lock_guard lock(machines_mutex);
+      if (const auto found = machine_answers.find(name); found != machine_answers.end()) {
+        return found->second;
+      }
+    }
+    const auto presets = preset_names();
+    if (std::find(presets.begin(), presets.end(), name) == presets.end()) {
+      throw HttpError(404, fmt::format("machine '{}': no such preset (the presets: {})", name,
+                                       fmt::join(presets, ", ")));
+    }
+    const Kinematics kinematics(load_machine(name));
+    json out = machine_json(kinematics);
+    out["teeth_angle"] = kinematics.machine().teeth_angle;
+    out["workspace"] = workspace_json(kinematics);
+    const Vec3 middle = 0.5 * (kinematics.min_joints() + kinematics.max_joints());
+    out["fixture"] = fixture_at(kinematics, middle);
+    std::string text = out.dump();
+    const std::lock_guard lock(machines_mutex);
+    machine_answers.emplace(name, text);
+    return text;
+  }
+
+  json plan_answer(const httplib::Request& request) {
+    const json body = parse_body(request);
+    expect_keys(body, {"program"}, {"current"});
+    const Program program = program_of(body["program"]);
+    std::optional<Vec3> current;
+    if (body.contains("current")) {
+      current =
+          triple(body["current"], "current",
+                 program.ptp2.space == Space::Cylinders ? Dimension::Length : Dimension::Angle);
+    }
+    const Plan result = plan(program, current);
+    if (result.table.rows.size() > options.max_samples) {
+      throw HttpError(422,
+                      fmt::format("the plan has {} set points; the server answers with at most "
+                                  "{} ({:g} s at {:g} ms): plan it with `exmo plan`",
+                                  result.table.rows.size(), options.max_samples,
+                                  options.max_samples * result.table.sample_time,
+                                  result.table.sample_time * 1e3));
+    }
+    return {{"summary", json::parse(summary_json(result.summary))},
+            {"table", csv_text(result.table)},
+            {"plot", json::parse(report_data_json(result))},
+            {"animation", animation_json(result)}};
+  }
+};
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+Server::~Server() = default;
+
+int Server::bind() {
+  const auto& options = impl_->options;
+  const int port = options.port == 0 ? impl_->http.bind_to_any_port(options.host)
+                   : impl_->http.bind_to_port(options.host, options.port) ? options.port
+                                                                          : -1;
+  if (port <= 0) {
+    throw UsageError(
+        fmt::format("--host {} --port {}: cannot listen there (the port is in use, or "
+                    "the address is not this machine's)",
+                    options.host, options.port));
+  }
+  return port;
+}
+
+void Server::run() { impl_->http.listen_after_bind(); }
+
+void Server::stop() { impl_->http.stop(); }
+
+}  // namespace exmo::app

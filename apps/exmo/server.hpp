@@ -1,0 +1,42 @@
+// `exmo serve`: the web desk and its JSON API (DESIGN.md "HTTP API", docs/web.md), over the same
+// library calls and the same messages as the CLI. It serves only the front end built into the
+// binary, reads no file a request names (machines are presets, recordings come inline), and
+// bounds what a request may cost: its body size, its socket time and the table it may return.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <memory>
+#include <string>
+
+namespace exmo::app {
+
+struct ServerOptions {
+  std::string host{"127.0.0.1"};
+  int port{8080};                           //!< 0 picks a free port
+  std::size_t max_body_bytes{1 << 20};      //!< a larger request body is refused (413)
+  std::chrono::seconds socket_timeout{10};  //!< to receive a request or send an answer
+  std::size_t max_samples{360000};          //!< the most set points a plan may return
+  int worker_threads{16};                   //!< requests served at once
+};
+
+class Server {
+ public:
+  explicit Server(ServerOptions options);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  //! Binds the socket and returns the port. Throws UsageError when the address cannot be bound.
+  int bind();
+  //! Serves requests until stop(). Call after bind().
+  void run();
+  //! Stops run(), from any thread.
+  void stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace exmo::app

@@ -1,0 +1,518 @@
+// `exmo serve`'s JSON API (docs/web.md): every route, the bad inputs it must survive, and many
+// concurrent clients. Each test serves on a free port of its own, in-process.
+#include <arpa/inet.h>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "exmo/plan.hpp"
+#include "exmo/program.hpp"
+#include "server.hpp"
+
+// After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
+#include <httplib.h>
+
+namespace {
+
+using nlohmann::json;
+
+//! A server on a free port, serving from its own thread for the test's lifetime.
+class Served {
+ public:
+  explicit Served(exmo::app::ServerOptions options = {})
+      : server_([&] {
+          options.port = 0;
+          return options;
+        }()) {
+    port_ = server_.bind();
+    thread_ = std::thread([this] { server_.run(); });
+  }
+  ~Served() {
+    server_.stop();
+    thread_.join();
+  }
+  int port() const { return port_; }
+  httplib::Client client() const {
+    httplib::Client client("127.0.0.1", port_);
+    client.set_read_timeout(30, 0);
+    return client;
+  }
+
+ private:
+  exmo::app::Server server_;
+  int port_{0};
+  std::thread thread_;
+};
+
+json body_of(const httplib::Result& result) { return json::parse(result->body); }
+
+//! The error line the built CLI prints on stderr for `arguments`, without "exmo: ".
+std::string cli_error(const std::string& arguments) {
+  const std::string command = std::string(EXMO_CLI_PATH) + " " + arguments + " 2>&1 >/dev/null";
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
+  pclose(pipe);
+  const std::string prefix = "exmo: ";
+  if (out.starts_with(prefix)) out.erase(0, prefix.size());
+  if (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
+}
+
+const json ptp1_program = {
+    {"machine", "exact"},
+    {"method", "ptp1"},
+    {"total_time", "12 s"},
+    {"points",
+     {{{"x", 2.6}, {"y", -0.3}, {"speed", 0.3}, {"heading", -2.1}, {"cutting_angle", 0.1}},
+      {{"x", 2.3}, {"y", -0.9}, {"speed", 0.1}, {"heading", -2.1}, {"cutting_angle", 0.1}},
+      {{"x", 2.2}, {"y", -1.0}, {"speed", 0.05}, {"heading", -2.1}, {"cutting_angle", 0.1}}}}};
+
+const json ptp2_program = {{"machine", "exact"},
+                           {"method", "ptp2"},
+                           {"space", "cylinders"},
+                           {"points", {{1.0, 1.2, 1.0}, {1.2, 1.4, 1.1}}},
+                           {"timing", {{"mode", "pump"}}}};
+
+TEST(Server, ServesTheDeskFromMemoryAndNothingElse) {
+  const Served served;
+  auto client = served.client();
+  const auto page = client.Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("<title>exmo desk</title>"), std::string::npos);
+  EXPECT_NE(page->get_header_value("Content-Type").find("text/html"), std::string::npos);
+  const auto script = client.Get("/app.js");
+  ASSERT_TRUE(script);
+  EXPECT_EQ(script->status, 200);
+  EXPECT_GT(script->body.size(), 1000u);
+  EXPECT_NE(script->get_header_value("Content-Type").find("javascript"), std::string::npos);
+  const auto style = client.Get("/app.css");
+  ASSERT_TRUE(style);
+  EXPECT_EQ(style->status, 200);
+  // The sources, the build tree and anything outside are not served, however the path is spelled.
+  for (const char* path :
+       {"/src/main.ts", "/../CMakeLists.txt", "/%2e%2e/CMakeLists.txt", "/app.js/../../etc/passwd",
+        "//etc/passwd", "/index.html%00.js", "/package.json", "/web-dist/app.js"}) {
+    const auto result = client.Get(path);
+    ASSERT_TRUE(result) << path;
+    EXPECT_EQ(result->status, 404) << path;
+    EXPECT_NE(body_of(result)["error"].get<std::string>().find("no such resource"),
+              std::string::npos)
+        << path;
+  }
+}
+
+TEST(Server, ListsAndDescribesTheMachines) {
+  const Served served;
+  auto client = served.client();
+  const auto list = client.Get("/api/machines");
+  ASSERT_TRUE(list);
+  EXPECT_EQ(list->status, 200);
+  EXPECT_EQ(body_of(list), json({"exact", "mid20t"}));
+
+  const auto exact = client.Get("/api/machines/exact");
+  ASSERT_TRUE(exact);
+  ASSERT_EQ(exact->status, 200);
+  const json machine = body_of(exact);
+  EXPECT_EQ(machine["name"], "eXact arm");
+  EXPECT_DOUBLE_EQ(machine["cylinders"]["arm"]["max_length"].get<double>(), 1.556);
+  EXPECT_DOUBLE_EQ(machine["ground_y"].get<double>(), -0.95737);
+  // The shaded workspace holds the cell of a reachable tip (fk of 1.2, 1.2, 1.2: x 2.208, y 0.127)
+  // and not one beyond the reach.
+  const json& workspace = machine["workspace"];
+  const double cell = workspace["cell"].get<double>();
+  const auto reached = [&](double x, double y) {
+    const int column = static_cast<int>(std::floor((x - workspace["x0"].get<double>()) / cell));
+    const int row = static_cast<int>(std::floor((y - workspace["y0"].get<double>()) / cell));
+    for (const auto& run : workspace["runs"]) {
+      if (run[0] == row && run[1].get<int>() <= column && column <= run[2].get<int>()) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(reached(2.2078793862674506, 0.12708969689433042));
+  EXPECT_FALSE(reached(machine["reach"]["max_reach"].get<double>() + 0.1, 0.0));
+  EXPECT_TRUE(machine["fixture"].contains("rod_eye"));
+
+  const auto missing = client.Get("/api/machines/nosuch");
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+  EXPECT_EQ(body_of(missing)["error"],
+            "machine 'nosuch': no such preset (the presets: exact, mid20t)");
+}
+
+TEST(Server, FkAndIkAnswerAsTheCli) {
+  const Served served;
+  auto client = served.client();
+  const auto fk = client.Post("/api/fk", R"({"machine": "exact", "cylinders": [1.2, 1.2, 1.2]})",
+                              "application/json");
+  ASSERT_TRUE(fk);
+  ASSERT_EQ(fk->status, 200) << fk->body;
+  json pose = body_of(fk);
+  EXPECT_NEAR(pose["tip"][0].get<double>(), 2.207879386, 1e-8);
+  EXPECT_NEAR(pose["bucket_angle"].get<double>(), -2.340554838, 1e-8);
+  // The fixture's pins come with it, for drawing: the tip among them.
+  EXPECT_NEAR(pose["fixture"]["tip"][0].get<double>(), 2.20788, 1e-5);
+  pose.erase("fixture");
+  // The same keys and values as `exmo fk --json`.
+  const std::string command =
+      std::string(EXMO_CLI_PATH) + " fk --machine exact --cylinders 1.2,1.2,1.2 --json";
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
+  pclose(pipe);
+  EXPECT_EQ(pose, json::parse(out));
+
+  const auto units =
+      client.Post("/api/fk", R"({"cylinders": ["1200 mm", "120 cm", 1.2]})", "application/json");
+  ASSERT_TRUE(units);
+  ASSERT_EQ(units->status, 200);
+  EXPECT_EQ(body_of(units)["tip"], body_of(fk)["tip"]);
+
+  const auto joints =
+      client.Post("/api/fk", R"({"joints": [0.5, "-70 deg", -1.2]})", "application/json");
+  ASSERT_TRUE(joints);
+  ASSERT_EQ(joints->status, 200) << joints->body;
+  EXPECT_NEAR(body_of(joints)["cylinders"][0].get<double>(), 1.182043, 1e-6);
+
+  const auto ik = client.Post(
+      "/api/ik", R"({"machine": "exact", "tip": ["2650 mm", "-300 mm"], "bucket_angle": -2.0})",
+      "application/json");
+  ASSERT_TRUE(ik);
+  ASSERT_EQ(ik->status, 200) << ik->body;
+  EXPECT_NEAR(body_of(ik)["cylinders"][0].get<double>(), 1.137385, 1e-6);
+  EXPECT_NEAR(body_of(ik)["cylinders"][2].get<double>(), 1.180606, 1e-6);
+
+  // A failed solve: 400 and the CLI's message, naming the input as the request gave it.
+  const auto stroke =
+      client.Post("/api/fk", R"({"cylinders": [1.2, 1.7, 1.2]})", "application/json");
+  ASSERT_TRUE(stroke);
+  EXPECT_EQ(stroke->status, 400);
+  std::string expected = cli_error("fk --machine exact --cylinders 1.2,1.7,1.2");
+  ASSERT_TRUE(expected.starts_with("--cylinders: ")) << expected;
+  EXPECT_EQ(body_of(stroke)["error"], expected.substr(2));
+
+  const auto reach =
+      client.Post("/api/ik", R"({"tip": [5, 0], "bucket_angle": 0})", "application/json");
+  ASSERT_TRUE(reach);
+  EXPECT_EQ(reach->status, 400);
+  expected = cli_error("ik --machine exact --tip 5,0 --bucket-angle 0");
+  const std::string reason = expected.substr(expected.find(": ") + 2);
+  EXPECT_EQ(body_of(reach)["error"], "tip [5,0], bucket_angle 0: " + reason);
+  EXPECT_NE(reason.find("out of reach"), std::string::npos);
+}
+
+TEST(Server, ReachGivesTheBucketAnglesAtAPoint) {
+  const Served served;
+  auto client = served.client();
+  const auto inside = client.Post("/api/reach", R"({"tip": [2.65, -0.3]})", "application/json");
+  ASSERT_TRUE(inside);
+  ASSERT_EQ(inside->status, 200);
+  const json angles = body_of(inside)["bucket_angles"];
+  ASSERT_FALSE(angles.empty());
+  // -2.0 rad is feasible there (the README's ik example).
+  bool feasible = false;
+  for (const auto& interval : angles) {
+    feasible = feasible || (interval[0].get<double>() <= -2.0 && -2.0 <= interval[1].get<double>());
+  }
+  EXPECT_TRUE(feasible);
+  const auto outside = client.Post("/api/reach", R"({"tip": [9, 0]})", "application/json");
+  ASSERT_TRUE(outside);
+  EXPECT_TRUE(body_of(outside)["bucket_angles"].empty());
+}
+
+TEST(Server, PlansAProgramGivenAsJson) {
+  const Served served;
+  auto client = served.client();
+  const auto result =
+      client.Post("/api/plan", json{{"program", ptp1_program}}.dump(), "application/json");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const json answer = body_of(result);
+  const json& summary = answer["summary"];
+  EXPECT_EQ(summary["method"], "ptp1");
+  // The table is setpoints.csv as `exmo plan` writes it: a header, then one row per sample.
+  const std::string table = answer["table"];
+  EXPECT_TRUE(table.starts_with("t,boom,arm,bucket,boom_v,arm_v,bucket_v,"));
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), summary["samples"].get<int>() + 1);
+  EXPECT_EQ(answer["plot"]["series"]["t"].size(), summary["samples"].get<std::size_t>());
+  EXPECT_NEAR(summary["duration"].get<double>(), 12.0, 0.011);
+  // The animation: at most 400 poses and the last, from t = 0 to the end.
+  const json& times = answer["animation"]["t"];
+  EXPECT_LE(times.size(), 401u);
+  EXPECT_GE(times.size(), 300u);
+  EXPECT_EQ(times.front().get<double>(), 0.0);
+  EXPECT_NEAR(times.back().get<double>(), summary["duration"].get<double>(), 1e-9);
+  EXPECT_EQ(answer["animation"]["fixture"].size(), times.size());
+
+  // The same plan as the library's from the same text.
+  const exmo::Plan direct =
+      exmo::plan(exmo::parse_program(ptp1_program.dump(), std::filesystem::path(), "program"));
+  EXPECT_EQ(summary["samples"].get<int>(), direct.summary.samples);
+
+  const auto current = client.Post("/api/plan",
+                                   json{{"program",
+                                         {{"machine", "exact"},
+                                          {"method", "ptp2"},
+                                          {"start", "current"},
+                                          {"points", {{1.2, 1.4, 1.1}}},
+                                          {"timing", {{"mode", "pump"}}}}},
+                                        {"current", {1.0, 1.2, 1.0}}}
+                                       .dump(),
+                                   "application/json");
+  ASSERT_TRUE(current);
+  ASSERT_EQ(current->status, 200) << current->body;
+  EXPECT_NE(body_of(current)["table"].get<std::string>().find("\n0.000,1.000000000,1.200000000,"),
+            std::string::npos);
+}
+
+TEST(Server, ProgramErrorsAreTheLibrarysMessagesWith4xx) {
+  const Served served;
+  auto client = served.client();
+  json unreachable = ptp1_program;
+  unreachable["points"][1]["x"] = 6.0;
+  const auto result =
+      client.Post("/api/plan", json{{"program", unreachable}}.dump(), "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 400);
+  std::string expected;
+  try {
+    exmo::parse_program(unreachable.dump(), std::filesystem::path(), "program");
+  } catch (const exmo::ProgramError& error) {
+    expected = error.what();
+  }
+  EXPECT_EQ(body_of(result)["error"], expected);
+  EXPECT_NE(expected.find("points[1]: node 1 at (6, -0.9) m is out of reach"), std::string::npos)
+      << expected;
+
+  // Read, but not feasible: 422, naming the key and the limit.
+  json hurried = ptp1_program;
+  hurried["total_time"] = 0.5;
+  const auto infeasible =
+      client.Post("/api/plan", json{{"program", hurried}}.dump(), "application/json");
+  ASSERT_TRUE(infeasible);
+  EXPECT_EQ(infeasible->status, 422);
+  EXPECT_NE(body_of(infeasible)["error"].get<std::string>().find("total_time 0.500 s is shorter"),
+            std::string::npos)
+      << infeasible->body;
+
+  json typo = ptp2_program;
+  typo["timming"] = 1;
+  const auto unknown = client.Post("/api/plan", json{{"program", typo}}.dump(), "application/json");
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->status, 400);
+  EXPECT_NE(body_of(unknown)["error"].get<std::string>().find("timming: unknown key"),
+            std::string::npos);
+}
+
+TEST(Server, ReadsNoFileARequestNames) {
+  const Served served;
+  auto client = served.client();
+  json machine_file = ptp2_program;
+  machine_file["machine"] = "../../etc/passwd";
+  auto result =
+      client.Post("/api/plan", json{{"program", machine_file}}.dump(), "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 400);
+  EXPECT_EQ(body_of(result)["error"],
+            "program: machine: '../../etc/passwd' names a file; the server plans on presets only "
+            "(exact, mid20t)");
+  result = client.Post("/api/fk", R"({"machine": "/etc/exmo.yaml", "cylinders": [1, 1, 1]})",
+                       "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 400);
+  const json recording_file = {
+      {"machine", "exact"}, {"method", "teach_in"}, {"recording", "/etc/passwd"}};
+  result = client.Post("/api/plan", json{{"program", recording_file}}.dump(), "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 400);
+  EXPECT_NE(body_of(result)["error"].get<std::string>().find("give the recording inline"),
+            std::string::npos);
+}
+
+TEST(Server, BadRequestsGetAJsonErrorAndTheServerStaysUp) {
+  exmo::app::ServerOptions options;
+  options.max_body_bytes = 4096;
+  const Served served(options);
+  auto client = served.client();
+  const auto error_of = [&](const httplib::Result& result, int status) {
+    EXPECT_TRUE(result);
+    if (!result) return std::string();
+    EXPECT_EQ(result->status, status) << result->body;
+    return body_of(result)["error"].get<std::string>();
+  };
+  EXPECT_NE(error_of(client.Post("/api/plan", "{\"program\": ", "application/json"), 400)
+                .find("request body: malformed JSON"),
+            std::string::npos);
+  EXPECT_EQ(error_of(client.Post("/api/fk", "[1, 2, 3]", "application/json"), 400),
+            "request body: expected a JSON object");
+  EXPECT_EQ(error_of(client.Post("/api/fk", "", "application/json"), 400).find("malformed JSON"),
+            14u);
+  EXPECT_EQ(
+      error_of(client.Post("/api/fk", R"({"cylinders": [1.2, 1.2]})", "application/json"), 400),
+      "cylinders: expected a list of 3 values, each a length (a number in SI, or a string with "
+      "a unit: mm, cm, m)");
+  EXPECT_EQ(
+      error_of(client.Post("/api/fk", R"({"cylinders": [1.2, "x", 1.2]})", "application/json"), 400)
+          .rfind("cylinders[1]: ", 0),
+      0u);
+  EXPECT_EQ(
+      error_of(client.Post("/api/fk", R"({"cylinders": [1.2, null, 1.2]})", "application/json"),
+               400),
+      "cylinders[1]: expected a length (a number in SI, or a string with a unit: mm, cm, m), "
+      "got null");
+  EXPECT_EQ(error_of(client.Post("/api/fk", R"({"cylinder": [1, 1, 1]})", "application/json"), 400),
+            "cylinder: unknown key (expected one of: machine, cylinders, joints)");
+  EXPECT_EQ(error_of(client.Post("/api/ik", R"({"tip": [2, 0]})", "application/json"), 400),
+            "bucket_angle: missing required key");
+  EXPECT_EQ(error_of(client.Post("/api/plan", R"({"program": 3})", "application/json"), 400),
+            "program: expected a map of keys, as in a program file");
+  EXPECT_EQ(error_of(client.Post("/api/fk", std::string(5000, ' '), "application/json"), 413),
+            "request body: larger than the server's limit of 4096 bytes");
+  EXPECT_EQ(error_of(client.Get("/api/plan"), 404), "no such resource: GET /api/plan");
+  EXPECT_EQ(error_of(client.Delete("/api/machines"), 404),
+            "no such resource: DELETE /api/machines");
+  // Still serving.
+  const auto list = client.Get("/api/machines");
+  ASSERT_TRUE(list);
+  EXPECT_EQ(list->status, 200);
+}
+
+TEST(Server, RefusesToAnswerWithATableLongerThanItsLimit) {
+  exmo::app::ServerOptions options;
+  options.max_samples = 50;
+  const Served served(options);
+  auto client = served.client();
+  const auto result =
+      client.Post("/api/plan", json{{"program", ptp1_program}}.dump(), "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 422);
+  EXPECT_EQ(
+      body_of(result)["error"],
+      "the plan has 1201 set points; the server answers with at most 50 (0.5 s at 10 ms): plan "
+      "it with `exmo plan`");
+}
+
+TEST(Server, DropsAClientThatStallsMidRequest) {
+  exmo::app::ServerOptions options;
+  options.socket_timeout = std::chrono::seconds(1);
+  const Served served(options);
+  const int stalled = socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(stalled, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(served.port()));
+  inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
+  ASSERT_EQ(connect(stalled, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
+  const std::string partial = "POST /api/fk HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{";
+  ASSERT_EQ(send(stalled, partial.data(), partial.size(), 0), static_cast<ssize_t>(partial.size()));
+  const auto start = std::chrono::steady_clock::now();
+  // Others are served while it stalls.
+  auto client = served.client();
+  const auto list = client.Get("/api/machines");
+  ASSERT_TRUE(list);
+  EXPECT_EQ(list->status, 200);
+  // After its socket timeout the server gives up on the stalled request: it answers 400 with
+  // a JSON error and closes the connection.
+  std::string answer;
+  std::array<char, 4096> buffer{};
+  while (true) {
+    pollfd wait{stalled, POLLIN, 0};
+    ASSERT_EQ(poll(&wait, 1, 5000), 1) << "the server kept the stalled connection open";
+    const ssize_t received = recv(stalled, buffer.data(), buffer.size(), 0);
+    if (received <= 0) break;
+    answer.append(buffer.data(), static_cast<std::size_t>(received));
+  }
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  close(stalled);
+  EXPECT_TRUE(answer.starts_with("HTTP/1.1 400")) << answer;
+  EXPECT_NE(answer.find(R"({"error":)"), std::string::npos) << answer;
+  EXPECT_GT(waited, 0.5);
+  EXPECT_LT(waited, 4.0);
+}
+
+//! One request of client `c`'s `r`-th turn, cycling through the routes with values of its own;
+//! what is wrong with the answer, or nothing.
+std::string request_and_check(httplib::Client& client, int c, int r) {
+  const double boom = 1.0 + 0.01 * c + 0.0001 * r;
+  const auto failed = [](const httplib::Result& result, int status) -> std::string {
+    if (!result) return "no answer: " + httplib::to_string(result.error());
+    if (result->status != status) return fmt::format("status {}: {}", result->status, result->body);
+    return "";
+  };
+  switch (r % 5) {
+    case 0: {
+      const auto result = client.Get("/api/machines");
+      if (auto wrong = failed(result, 200); !wrong.empty()) return wrong;
+      return body_of(result).size() == 2 ? "" : "list: " + result->body;
+    }
+    case 1: {
+      const auto result =
+          client.Post("/api/fk", json{{"cylinders", {boom, 1.2, 1.0}}}.dump(), "application/json");
+      if (auto wrong = failed(result, 200); !wrong.empty()) return wrong;
+      return body_of(result)["cylinders"][0].get<double>() == boom ? "" : "fk of another request";
+    }
+    case 2: {
+      const auto result = client.Post("/api/ik", R"({"tip": [2.65, -0.3], "bucket_angle": -2.0})",
+                                      "application/json");
+      if (auto wrong = failed(result, 200); !wrong.empty()) return wrong;
+      return std::abs(body_of(result)["cylinders"][0].get<double>() - 1.137385) < 1e-6 ? "" : "ik";
+    }
+    case 3: {
+      json program = ptp2_program;
+      program["points"][0][0] = boom;
+      const auto result =
+          client.Post("/api/plan", json{{"program", program}}.dump(), "application/json");
+      if (auto wrong = failed(result, 200); !wrong.empty()) return wrong;
+      const std::string first_row = fmt::format("\n0.000,{:.9f},", boom);
+      return body_of(result)["table"].get<std::string>().find(first_row) != std::string::npos
+                 ? ""
+                 : "plan of another request";
+    }
+    default:
+      return failed(client.Post("/api/fk", "{bad", "application/json"), 400);
+  }
+}
+
+TEST(Server, ServesAThousandRequestsFromEightConcurrentClients) {
+  const Served served;
+  constexpr int clients = 8, requests_each = 125;
+  std::atomic<int> answered{0};
+  std::vector<std::string> failures(clients);
+  std::vector<std::thread> threads;
+  for (int c = 0; c < clients; ++c) {
+    threads.emplace_back([&, c] {
+      auto client = served.client();
+      for (int r = 0; r < requests_each; ++r) {
+        const std::string wrong = request_and_check(client, c, r);
+        if (wrong.empty()) {
+          ++answered;
+        } else if (std::count(failures[c].begin(), failures[c].end(), '\n') < 3) {
+          failures[c] += fmt::format("request {}: {}\n", r, wrong);
+        }
+      }
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  for (int c = 0; c < clients; ++c) EXPECT_EQ(failures[c], "") << "client " << c;
+  EXPECT_EQ(answered.load(), clients * requests_each);
+}
+
+}  // namespace

@@ -1,0 +1,223 @@
+// Browser test of the desk: starts the built `exmo serve` on a free port, drives the page in
+// headless Chromium (Debian's package, through playwright-core) and checks what a user sees:
+// three PTP1 points placed by clicking, planned, plotted and animated; an unreachable point's
+// error next to its row; the CSV download's header; and a plan by each of PTP2 (poses stored
+// from the keyboard), teach-in (a recording driven by the keys) and CPC.
+//
+//   node tests/web/check_desk.mjs --exmo build/exmo --out build/web-test [--chromium /usr/bin/chromium]
+import { spawn } from 'node:child_process';
+import { mkdirSync, readFileSync, rmSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const require = createRequire(path.join(here, '..', '..', 'web', 'package.json'));
+const { chromium } = require('playwright-core');
+
+function options(argv) {
+  const out = { chromium: '/usr/bin/chromium' };
+  for (let i = 2; i < argv.length; i += 2) {
+    if (!argv[i].startsWith('--') || argv[i + 1] === undefined) throw new Error('bad argument ' + argv[i]);
+    out[argv[i].slice(2)] = argv[i + 1];
+  }
+  for (const required of ['exmo', 'out']) if (!out[required]) throw new Error('--' + required + ' is required');
+  return out;
+}
+
+const failures = [];
+function check(condition, message) {
+  if (!condition) failures.push(message);
+  console.log((condition ? 'ok     ' : 'FAILED ') + message);
+}
+
+/** Starts `exmo serve --port 0` and resolves with its URL, from the line it prints. */
+function serve(exmo) {
+  const server = spawn(exmo, ['serve', '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  return new Promise((resolve, reject) => {
+    let printed = '';
+    server.on('error', reject);
+    server.on('exit', (code) => reject(new Error('exmo serve exited with ' + code)));
+    server.stdout.on('data', (chunk) => {
+      printed += chunk;
+      const url = /http:\/\/[\d.]+:\d+\//.exec(printed);
+      if (url) resolve({ server, url: url[0] });
+    });
+  });
+}
+
+const args = options(process.argv);
+rmSync(args.out, { recursive: true, force: true });
+mkdirSync(args.out, { recursive: true });
+const { server, url } = await serve(args.exmo);
+check(url.startsWith('http://127.0.0.1:'), 'exmo serve printed its URL on 127.0.0.1: ' + url);
+
+const browser = await chromium.launch({
+  executablePath: args.chromium,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'],
+});
+try {
+  const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const errors = [];
+  const foreign = [];
+  // The answers with an error status that the test provokes are logged by Chromium; nothing else may be.
+  page.on('console', (message) => {
+    const provoked = /^Failed to load resource: the server responded with a status of 4\d\d/.test(message.text());
+    if (message.type() === 'error' && !provoked) errors.push('console: ' + message.text());
+  });
+  page.on('pageerror', (error) => errors.push('page error: ' + error.message));
+  page.on('request', (request) => {
+    if (!request.url().startsWith(url) && !request.url().startsWith('blob:')) foreign.push(request.url());
+  });
+
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 20000 });
+  check(await page.locator('#machine option').count() >= 2, 'the machines are listed');
+  check(await page.locator('#view .workspace').evaluate((p) => p.getAttribute('d').length > 100),
+    'the reachable workspace is shaded');
+  check(await page.locator('#view .fixture .cylinder').count() === 3, 'the fixture is drawn with its three cylinders');
+
+  /** Where a machine-frame point is on the screen. */
+  const screen = (x, y) => page.evaluate(([x, y]) => {
+    const world = document.querySelector('#view g');
+    const point = new DOMPoint(x, y).matrixTransform(world.getScreenCTM());
+    return { x: point.x, y: point.y };
+  }, [x, y]);
+  const clickAt = async (x, y) => {
+    const p = await screen(x, y);
+    await page.mouse.click(p.x, p.y);
+  };
+  const plan = async () => {
+    await page.click('#plan');
+    await page.waitForFunction(() => !document.querySelector('#plan').disabled);
+  };
+  const fieldErrors = () => page.locator('.field-error, #plan-error:not([hidden])').allTextContents();
+
+  // ---- PTP1: three points by clicking ----
+  const clicks = [[2.6, -0.3], [2.3, -0.9], [2.0, -1.0]];
+  for (const [k, [x, y]] of clicks.entries()) {
+    await clickAt(x, y);
+    await page.waitForFunction((n) => document.querySelectorAll('table.nodes tbody tr[data-key]').length === n, k + 1);
+  }
+  check(await page.locator('table.nodes tbody tr[data-key]').count() === 3, 'three PTP1 nodal points placed by clicking');
+  check(await page.locator('#view circle.node').count() === 3, 'three nodal points are drawn');
+  const firstX = Number(await page.locator('[data-key="points[0].x"]').inputValue());
+  check(Math.abs(firstX - 2.6) < 0.02, 'the first point is where it was clicked: x ' + firstX);
+  await plan();
+  const planErrors = await fieldErrors();
+  check(planErrors.length === 0, 'the three points plan without an error ' + planErrors.join(' | '));
+  await page.waitForSelector('figure.chart canvas', { timeout: 10000 });
+  const inked = await page.evaluate(() => [...document.querySelectorAll('figure.chart')].map((figure) => {
+    const canvas = figure.querySelector('canvas');
+    const pixels = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+    let count = 0;
+    for (let i = 3; i < pixels.length; i += 4) if (pixels[i] > 0) count += 1;
+    return { id: figure.dataset.chart, count };
+  }));
+  check(inked.length === 4 && inked.every((chart) => chart.count > 500),
+    'the set points, velocities, pump flow and cutting angle are plotted ' + JSON.stringify(inked));
+  const toolPath = await page.locator('#view .tool-path').getAttribute('points');
+  check(toolPath && toolPath.split(' ').length > 50, 'the tool path is drawn over the workspace');
+  const duration = await page.locator('#scrub').evaluate((s) => Number(s.max));
+  check(duration > 1, 'the plan lasts ' + duration + ' s');
+
+  // The animation: play moves the fixture and the clock; scrubbing puts it anywhere.
+  const bucketAt = () => page.locator('#view .fixture .body.bucket').getAttribute('points');
+  const before = await bucketAt();
+  await page.click('#play');
+  await page.waitForTimeout(700);
+  const playedTo = Number((await page.locator('#time').textContent()).replace(' s', ''));
+  check(playedTo > 0.3, 'play runs the clock: ' + playedTo + ' s');
+  check(await bucketAt() !== before, 'play moves the fixture along the path');
+  await page.click('#play');
+  const paused = await page.locator('#time').textContent();
+  await page.waitForTimeout(300);
+  check(await page.locator('#time').textContent() === paused, 'pause stops it at ' + paused);
+  await page.locator('#scrub').evaluate((s, t) => { s.value = String(t); s.dispatchEvent(new Event('input')); }, duration);
+  check(await page.locator('#time').textContent() === duration.toFixed(2) + ' s', 'scrubbing moves to the end');
+  check(await bucketAt() !== before, 'the fixture is drawn at the scrubbed time');
+
+  // The set points as CSV, with setpoints.csv's header.
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#download-csv')]);
+  const csvFile = path.join(args.out, 'setpoints.csv');
+  await csv.saveAs(csvFile);
+  const lines = readFileSync(csvFile, 'utf8').trim().split('\n');
+  check(lines[0] === 't,boom,arm,bucket,boom_v,arm_v,bucket_v,boom_a,arm_a,bucket_a,boom_angle,arm_angle,' +
+    'bucket_angle,x,y,phi,cutting_angle,pump_flow', 'the CSV has the set-point header: ' + lines[0]);
+  check(lines.length === Math.round(duration / 0.01) + 2, 'the CSV has one row per sample: ' + (lines.length - 1));
+
+  // An unreachable point: its error is shown in its row, and the point is marked.
+  await page.fill('[data-key="points[1].x"]', '6');
+  await page.press('[data-key="points[1].x"]', 'Tab');
+  await plan();
+  const rowError = page.locator('tr[data-key="points[1]"] + tr.field-error');
+  check(await rowError.count() === 1, 'the unreachable point\'s error is shown next to its row');
+  const rowText = (await rowError.count()) ? await rowError.textContent() : '';
+  check(rowText.includes('points[1]') && rowText.includes('out of reach'), 'it says which point and why: ' + rowText);
+  check(await page.locator('#view circle.node.faulty').count() === 1, 'the faulty point is marked on the picture');
+  check(await page.locator('#download-csv').isDisabled(), 'no CSV without a plan');
+
+  // ---- PTP2: poses stored from the keyboard ----
+  await page.selectOption('#method', 'ptp2');
+  await page.locator('#view').focus();
+  await page.click('#store');
+  await page.keyboard.down('w');
+  await page.waitForTimeout(600);
+  await page.keyboard.up('w');
+  await page.keyboard.down('q');
+  await page.waitForTimeout(400);
+  await page.keyboard.up('q');
+  await page.waitForTimeout(400);
+  await page.keyboard.press('Enter');
+  const stored = await page.locator('table.nodes tbody tr[data-key]').count();
+  check(stored === 2, 'PTP2: two poses stored, the second after moving by keys: ' + stored);
+  const arm = await page.locator('[data-key="points[1][1]"]').inputValue();
+  const arm0 = await page.locator('[data-key="points[0][1]"]').inputValue();
+  check(Number(arm) > Number(arm0) + 0.02, `the W key extended the arm cylinder: ${arm0} -> ${arm}`);
+  await plan();
+  check((await fieldErrors()).length === 0 && await page.locator('figure.chart').count() === 4,
+    'PTP2 plans and plots ' + (await fieldErrors()).join(' | '));
+
+  // ---- Teach-in: record while driving by keys, then replay decimated with the cycle closed ----
+  await page.selectOption('#method', 'teach_in');
+  await page.click('#record');
+  await page.keyboard.down('s');
+  await page.keyboard.down('e');
+  await page.waitForTimeout(800);
+  await page.keyboard.up('s');
+  await page.keyboard.up('e');
+  await page.waitForTimeout(500);
+  await page.click('#record');
+  const recorded = await page.locator('#recorded').textContent();
+  check(Number(recorded.split(' ')[0]) > 100, 'teach-in recorded ' + recorded);
+  await plan();
+  const teachErrors = await fieldErrors();
+  check(teachErrors.length === 0 && await page.locator('figure.chart').count() === 4,
+    'the recording replays as a plan ' + teachErrors.join(' | '));
+  const summary = await page.locator('#summary').textContent();
+  check(summary.includes('teach_in'), 'the summary names the method');
+
+  // ---- CPC: a line placed by two clicks ----
+  await page.selectOption('#method', 'cpc');
+  await clickAt(2.7, -1.157);
+  await page.waitForFunction(() => document.querySelectorAll('table.nodes tbody tr[data-key]').length === 1);
+  await clickAt(1.5, -1.157);
+  await page.waitForFunction(() => document.querySelectorAll('table.nodes tbody tr[data-key]').length === 2);
+  await plan();
+  const cpcErrors = await fieldErrors();
+  check(cpcErrors.length === 0 && await page.locator('figure.chart').count() === 4, 'CPC plans ' + cpcErrors.join(' | '));
+
+  if (args.screenshot) await page.screenshot({ path: args.screenshot, fullPage: true });
+  check(errors.length === 0, 'the page logged no error ' + errors.join(' | '));
+  check(foreign.length === 0, 'the page asked nothing of any other host ' + foreign.join(' '));
+} finally {
+  await browser.close();
+  server.kill();
+}
+
+if (failures.length) {
+  console.error(`${failures.length} check(s) failed`);
+  process.exit(1);
+}

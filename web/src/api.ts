@@ -1,0 +1,93 @@
+// The JSON API of `exmo serve` (docs/web.md): typed calls, and the error the server names.
+
+export type Triple = [number, number, number];
+export type Point = [number, number];
+
+/** Every pin of the fixture in the machine frame (m), as the server solves them. */
+export interface Fixture {
+  boom_foot: Point; arm_pin: Point; bucket_pin: Point; tip: Point;
+  boom_cylinder_base: Point; boom_cylinder_rod: Point;
+  arm_cylinder_base: Point; arm_cylinder_rod: Point;
+  bucket_cylinder_base: Point; rocker_pivot: Point; rod_eye: Point; link_pin: Point;
+}
+
+export interface Pose {
+  joints: Triple; tip: Point; bucket_angle: number; cylinders: Triple; fixture: Fixture;
+}
+
+export interface CylinderSpec {
+  min_length: number; max_length: number; piston_area: number; annulus_area: number;
+}
+
+export interface Machine {
+  name: string;
+  source: string;
+  /** rad, the teeth direction relative to the bucket's x axis. */
+  teeth_angle: number;
+  ground_y: number;
+  cylinders: { boom: CylinderSpec; arm: CylinderSpec; bucket: CylinderSpec };
+  reach: { max_reach: number; max_x: number; min_y: number; max_y: number };
+  bucket_angle: { min: number; max: number };
+  hydraulics?: { pump_flow: number; max_speed: Triple; max_acceleration: Triple };
+  /** Grid cells the tip reaches: runs [row, first column, last column] of `cell`-sized squares. */
+  workspace: { cell: number; x0: number; y0: number; runs: Triple[] };
+  fixture: Fixture;
+}
+
+export interface PerDrive { boom: number; arm: number; bucket: number }
+
+export interface Summary {
+  method: string; machine: string; timing: string; path: string;
+  duration: number; samples: number; sample_time: number;
+  peak_speeds: PerDrive; peak_pump_flow_l_min: number;
+  limits: { pump_flow: number; max_speed: PerDrive };
+  warnings: string[];
+}
+
+export interface PlanAnswer {
+  summary: Summary;
+  /** The set-point table, exactly as `exmo plan` writes setpoints.csv. */
+  table: string;
+  plot: {
+    series: {
+      t: number[];
+      cylinders: Record<'boom' | 'arm' | 'bucket', number[]>;
+      cylinder_rates: Record<'boom' | 'arm' | 'bucket', number[]>;
+      pump_flow_l_min: number[];
+      cutting_angle_deg: number[];
+    };
+    tool_path: [number[], number[]];
+    limits: { pump_flow_l_min: number };
+  };
+  animation: { t: number[]; fixture: Fixture[] };
+}
+
+/** An answer with an error: its message, as the CLI would print it. */
+export class ApiError extends Error {
+  constructor(readonly status: number, message: string) {
+    super(message);
+  }
+}
+
+async function call<T>(method: 'GET' | 'POST', path: string, body?: unknown): Promise<T> {
+  const response = await fetch(path, {
+    method,
+    headers: body === undefined ? {} : { 'Content-Type': 'application/json' },
+    body: body === undefined ? undefined : JSON.stringify(body),
+  });
+  const answer = await response.json();
+  if (!response.ok) throw new ApiError(response.status, answer.error ?? response.statusText);
+  return answer as T;
+}
+
+export const api = {
+  machines: () => call<string[]>('GET', '/api/machines'),
+  machine: (name: string) => call<Machine>('GET', '/api/machines/' + encodeURIComponent(name)),
+  fk: (machine: string, cylinders: Triple) => call<Pose>('POST', '/api/fk', { machine, cylinders }),
+  ik: (machine: string, tip: Point, bucket_angle: number) =>
+    call<Pose>('POST', '/api/ik', { machine, tip, bucket_angle }),
+  /** The bucket angles [low, high] (rad) at which the tip can be at a point. */
+  reach: (machine: string, tip: Point) =>
+    call<{ bucket_angles: Point[] }>('POST', '/api/reach', { machine, tip }),
+  plan: (program: object) => call<PlanAnswer>('POST', '/api/plan', { program }),
+};

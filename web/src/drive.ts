@@ -1,0 +1,167 @@
+// Moving the fixture by hand, as an operator at the paper's desk does: keys (or a gamepad's
+// sticks) work the three levers, and each sampling period every cylinder moves at its lever's
+// share of its speed limit. The motion is kinematic and kept inside what a table may hold, so
+// that a recording of it is a valid teach-in program: within the strokes (braking ahead of their
+// ends), the speed and acceleration limits and the pump output, each with a margin.
+import type { Machine, Triple } from './api';
+
+export const SAMPLE_TIME = 0.01;
+/** Shares of the speed and pump limits the hand motion may use. */
+const LIMIT_SHARE = 0.8;
+/** Share of the acceleration limits: smaller, since a decimated replay's cubics between the kept
+ * samples change speed a little more sharply than the recording did. */
+const ACCELERATION_SHARE = 0.5;
+/** m; how near a stroke's end the hand motion may come. */
+const STROKE_MARGIN = 0.002;
+const DEADZONE = 0.15;
+
+/** The keys of the three levers: extend, retract. */
+export const LEVER_KEYS: Record<string, [number, number]> = {
+  q: [0, 1], a: [0, -1], w: [1, 1], s: [1, -1], e: [2, 1], d: [2, -1],
+};
+
+export interface Recording { t: number[]; boom: number[]; arm: number[]; bucket: number[] }
+
+export class HandDrive {
+  position: Triple;
+  private velocity: Triple = [0, 0, 0];
+  private readonly held = new Map<string, [number, number]>();
+  private timer: number | null = null;
+  private last = 0;
+  private pending = 0;
+  /** The recording, while recording. */
+  recording: Recording | null = null;
+  onMove: (position: Triple) => void = () => {};
+
+  constructor(private machine: Machine, position: Triple) {
+    this.position = [...position];
+  }
+
+  setMachine(machine: Machine, position: Triple): void {
+    this.machine = machine;
+    this.position = [...position];
+    this.velocity = [0, 0, 0];
+  }
+
+  /** The strokes the hand motion keeps inside. */
+  range(drive: number): [number, number] {
+    const spec = [this.machine.cylinders.boom, this.machine.cylinders.arm, this.machine.cylinders.bucket][drive];
+    return [spec.min_length + STROKE_MARGIN, spec.max_length - STROKE_MARGIN];
+  }
+
+  /** Sets one cylinder directly (a slider); not while recording, whose motion must be smooth. */
+  set(drive: number, length: number): void {
+    if (this.recording) return;
+    const [low, high] = this.range(drive);
+    this.position[drive] = Math.min(high, Math.max(low, length));
+    this.onMove(this.position);
+  }
+
+  press(key: string): boolean {
+    const lever = LEVER_KEYS[key.toLowerCase()];
+    if (!lever) return false;
+    this.held.set(key.toLowerCase(), lever);
+    this.start();
+    return true;
+  }
+
+  release(key: string): boolean {
+    return this.held.delete(key.toLowerCase());
+  }
+
+  startRecording(): void {
+    this.recording = { t: [], boom: [], arm: [], bucket: [] };
+    this.sample();
+    this.start();
+  }
+
+  stopRecording(): Recording | null {
+    const recording = this.recording;
+    this.recording = null;
+    return recording;
+  }
+
+  private levers(): Triple {
+    const levers: Triple = [0, 0, 0];
+    for (const [drive, sign] of this.held.values()) levers[drive] += sign;
+    for (const pad of navigator.getGamepads ? navigator.getGamepads() : []) {
+      if (!pad) continue;
+      // Left stick up/down: boom; right stick up/down: arm; left stick left/right: bucket.
+      const axes = [-(pad.axes[1] ?? 0), -(pad.axes[3] ?? 0), pad.axes[0] ?? 0];
+      axes.forEach((value, drive) => { if (Math.abs(value) > DEADZONE) levers[drive] += value; });
+    }
+    return levers.map((value) => Math.max(-1, Math.min(1, value))) as Triple;
+  }
+
+  private start(): void {
+    if (this.timer !== null) return;
+    this.last = performance.now();
+    this.pending = 0;
+    this.timer = window.setInterval(() => this.tick(), SAMPLE_TIME * 1000);
+  }
+
+  private tick(): void {
+    const now = performance.now();
+    this.pending += (now - this.last) / 1000;
+    this.last = now;
+    // Whole sampling periods only, so that a recording's rows are exactly Ts apart.
+    let steps = Math.min(10, Math.floor(this.pending / SAMPLE_TIME));
+    this.pending -= steps * SAMPLE_TIME;
+    let moved = false;
+    while (steps-- > 0) moved = this.step() || moved;
+    if (moved) this.onMove(this.position);
+    const resting = this.velocity.every((v) => v === 0);
+    if (resting && this.held.size === 0 && !this.recording && !this.gamepadActive()) {
+      window.clearInterval(this.timer!);
+      this.timer = null;
+    }
+  }
+
+  private gamepadActive(): boolean {
+    return (navigator.getGamepads ? navigator.getGamepads() : []).some((pad) => pad !== null);
+  }
+
+  /** One sampling period of motion; true when the fixture moved. */
+  private step(): boolean {
+    const h = this.machine.hydraulics;
+    const maxSpeed = h ? h.max_speed : [0.1, 0.1, 0.1];
+    const maxAcceleration = h ? h.max_acceleration : [0.5, 0.5, 0.5];
+    const levers = this.levers();
+    const wanted = levers.map((lever, i) => {
+      const [low, high] = this.range(i);
+      let v = lever * LIMIT_SHARE * maxSpeed[i];
+      // Brake ahead of the stroke's end: from v, stopping takes v²/2a.
+      const room = v > 0 ? high - this.position[i] : this.position[i] - low;
+      const braking = Math.sqrt(2 * ACCELERATION_SHARE * maxAcceleration[i] * Math.max(0, room - Math.abs(v) * SAMPLE_TIME));
+      return Math.sign(v) * Math.min(Math.abs(v), braking);
+    });
+    const next = this.velocity.map((v, i) => {
+      const change = ACCELERATION_SHARE * maxAcceleration[i] * SAMPLE_TIME;
+      return v + Math.max(-change, Math.min(change, wanted[i] - v));
+    }) as Triple;
+    if (h && h.pump_flow > 0) {
+      const specs = [this.machine.cylinders.boom, this.machine.cylinders.arm, this.machine.cylinders.bucket];
+      const flow = next.reduce((sum, v, i) => sum + Math.abs(v) * (v > 0 ? specs[i].piston_area : specs[i].annulus_area), 0);
+      const allowed = LIMIT_SHARE * h.pump_flow;
+      if (flow > allowed) next.forEach((_, i) => { next[i] *= allowed / flow; });
+    }
+    let moved = false;
+    next.forEach((v, i) => {
+      const [low, high] = this.range(i);
+      const position = Math.min(high, Math.max(low, this.position[i] + v * SAMPLE_TIME));
+      this.velocity[i] = Math.abs(v) < 1e-7 ? 0 : (position - this.position[i]) / SAMPLE_TIME;
+      if (position !== this.position[i]) moved = true;
+      this.position[i] = position;
+    });
+    if (this.recording) this.sample();
+    return moved;
+  }
+
+  private sample(): void {
+    const r = this.recording!;
+    r.t.push(Number((r.t.length * SAMPLE_TIME).toFixed(2)));
+    r.boom.push(Number(this.position[0].toFixed(6)));
+    r.arm.push(Number(this.position[1].toFixed(6)));
+    r.bucket.push(Number(this.position[2].toFixed(6)));
+  }
+}

@@ -1,0 +1,694 @@
+// exmo's desk: choose a machine and a programming method, set the nodal points on the picture
+// of the fixture, in a table or by moving the fixture, plan on the server, then watch the plan:
+// the tool path, the fixture animated along it, and the set-point runs plotted against time.
+import YAML from 'yaml';
+import { api, ApiError, type Machine, type PlanAnswer, type Point, type Triple } from './api';
+import { HandDrive, LEVER_KEYS, type Recording } from './drive';
+import { Charts, DRIVES, DRIVE_COLORS } from './plots';
+import { FixtureView } from './view';
+import './style.css';
+
+type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
+/** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
+type Value = number | string;
+
+interface Ptp1Node { x: Value; y: Value; speed: Value; heading: Value; cutting_angle: Value }
+
+/** rad; a PTP1 path that turns more than this at a clicked node slows there to CORNER_SPEED m/s. */
+const CORNER_TURN = 0.05;
+const CORNER_SPEED = 0.01;
+const TIMING_MODES = ['time_optimal', 'cylinder_speed', 'trapezoid', 'proportional', 'pump'];
+
+const state = {
+  machineName: 'exact',
+  machine: null as Machine | null,
+  method: 'ptp1' as Method,
+  /** Keys of a loaded program that the desk does not edit (sample_time, limits), sent as loaded. */
+  extra: {} as Record<string, unknown>,
+  ptp1: { total_time: 10 as Value, points: [] as Ptp1Node[] },
+  ptp2: { points: [] as Triple[], interpolation: 'linear', mode: 'time_optimal', total_time: 10 as Value },
+  cpc: {
+    type: 'line' as 'line' | 'arc', points: [] as Point[], speed: 0.15 as Value, cutting_angle: 0.3 as Value,
+    cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], close_cycle: false,
+  },
+  teach: { recording: null as Recording | null, decimate: 4, close_cycle: true },
+  selected: null as number | null,
+  plan: null as PlanAnswer | null,
+};
+
+const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+const view = new FixtureView($<HTMLElement>('view') as unknown as SVGSVGElement);
+const charts = new Charts($('charts'));
+const panel = $<HTMLDivElement>('method-panel');
+let drive: HandDrive | null = null;
+
+function element<K extends keyof HTMLElementTagNameMap>(tag: K, attributes: Record<string, string> = {},
+  children: (Node | string)[] = []): HTMLElementTagNameMap[K] {
+  const node = document.createElement(tag);
+  for (const [key, value] of Object.entries(attributes)) node.setAttribute(key, value);
+  node.append(...children);
+  return node;
+}
+
+/** What a field's text means: a number when it is one, otherwise the text (with its unit). */
+function valueOf(text: string): Value {
+  const trimmed = text.trim();
+  return trimmed !== '' && Number.isFinite(Number(trimmed)) ? Number(trimmed) : trimmed;
+}
+
+function numeric(value: Value): number {
+  return typeof value === 'number' ? value : Number.NaN;
+}
+
+function round(value: number, digits = 4): number {
+  return Number(value.toFixed(digits));
+}
+
+/** A text field bound to a value; `key` is the program key the server names in its errors. */
+function field(key: string, value: Value, set: (value: Value) => void, label?: string): HTMLElement {
+  const input = element('input', { type: 'text', inputmode: 'decimal', 'data-key': key, value: String(value), size: '7' });
+  input.addEventListener('change', () => { set(valueOf(input.value)); redrawNodes(); });
+  return label ? element('label', {}, [label + ' ', input]) : input;
+}
+
+// ---- Errors next to the input that caused them ----
+
+function clearErrors(): void {
+  for (const node of document.querySelectorAll('.field-error')) node.remove();
+  for (const node of document.querySelectorAll('.has-error')) node.classList.remove('has-error');
+  const general = $('plan-error');
+  general.hidden = true;
+  general.textContent = '';
+}
+
+/** The input a message is about: the longest program key it names, or the node it is nearest. */
+function inputOf(message: string): HTMLElement | null {
+  const keyed = [...panel.querySelectorAll<HTMLElement>('[data-key]')]
+    .map((node) => node.dataset.key!).filter((key) => key !== '')
+    .sort((a, b) => b.length - a.length);
+  const escaped = (key: string) => key.replace(/[.[\]]/g, (c) => '\\' + c);
+  for (const key of keyed) {
+    if (new RegExp('(^|[\\s:])' + escaped(key) + '([:\\s]|$)').test(message)) {
+      return panel.querySelector<HTMLElement>(`[data-key="${key}"]`);
+    }
+  }
+  const nearest = /nearest node (\d+)/.exec(message);
+  if (nearest) return panel.querySelector<HTMLElement>(`[data-key="${pointKey(Number(nearest[1]))}"]`);
+  return null;
+}
+
+function showError(message: string, near?: HTMLElement | null): void {
+  const target = near ?? inputOf(message);
+  if (!target) {
+    const general = $('plan-error');
+    general.textContent = message;
+    general.hidden = false;
+    return;
+  }
+  target.classList.add('has-error');
+  const row = target.closest('tr');
+  if (row) {
+    row.classList.add('has-error');
+    const cell = element('td', { colspan: String(row.children.length) }, [message]);
+    row.after(element('tr', { class: 'field-error error', role: 'alert' }, [cell]));
+  } else {
+    (target.closest('label') ?? target).after(element('p', { class: 'field-error error', role: 'alert' }, [message]));
+  }
+  const index = /points\[(\d+)\]/.exec(target.closest('tr')?.dataset.key ?? target.dataset.key ?? '');
+  if (index) redrawNodes(new Set([Number(index[1])]));
+}
+
+// ---- The program, as the server and the files take it ----
+
+function program(): Record<string, unknown> {
+  const base = { machine: state.machineName, method: state.method, ...state.extra };
+  switch (state.method) {
+    case 'ptp1':
+      return { ...base, total_time: state.ptp1.total_time, points: state.ptp1.points };
+    case 'ptp2': {
+      const timing: Record<string, Value> = { mode: state.ptp2.mode };
+      if (['proportional', 'trapezoid'].includes(state.ptp2.mode)) timing.total_time = state.ptp2.total_time;
+      return { ...base, space: 'cylinders', points: state.ptp2.points, interpolation: state.ptp2.interpolation, timing };
+    }
+    case 'cpc':
+      return {
+        ...base, path: cpcPath(), speed: state.cpc.speed, cutting_angle: state.cpc.cutting_angle,
+        cutting_angle_step: state.cpc.cutting_angle_step, cutting_angle_range: state.cpc.range,
+        close_cycle: state.cpc.close_cycle,
+      };
+    case 'teach_in':
+      return {
+        ...base, space: 'cylinders', recording: state.teach.recording ?? { t: [], boom: [], arm: [], bucket: [] },
+        decimate: state.teach.decimate, close_cycle: state.teach.close_cycle,
+      };
+  }
+}
+
+/** CPC's path from its points: a line through two, or the arc through three (start, on, end). */
+function cpcPath(): Record<string, unknown> {
+  const p = state.cpc.points;
+  if (state.cpc.type === 'line' || p.length < 3) {
+    return { type: 'line', from: p[0] ?? [0, 0], to: p[1] ?? p[0] ?? [0, 0] };
+  }
+  const [a, b, c] = p;
+  const d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]));
+  const sq = (q: Point) => q[0] * q[0] + q[1] * q[1];
+  const cx = (sq(a) * (b[1] - c[1]) + sq(b) * (c[1] - a[1]) + sq(c) * (a[1] - b[1])) / d;
+  const cy = (sq(a) * (c[0] - b[0]) + sq(b) * (a[0] - c[0]) + sq(c) * (b[0] - a[0])) / d;
+  const angle = (q: Point) => Math.atan2(q[1] - cy, q[0] - cx);
+  const ccw = (from: number, to: number) => ((to - from) % (2 * Math.PI) + 2 * Math.PI) % (2 * Math.PI);
+  const start = angle(a);
+  // Counter-clockwise from the start if that passes the middle point before the end.
+  const sweep = ccw(start, angle(b)) < ccw(start, angle(c)) ? ccw(start, angle(c)) : ccw(start, angle(c)) - 2 * Math.PI;
+  return {
+    type: 'arc', center: [round(cx), round(cy)], radius: round(Math.hypot(a[0] - cx, a[1] - cy)),
+    from_angle: round(start), to_angle: round(start + sweep),
+  };
+}
+
+// ---- The nodal points on the picture ----
+
+function nodePoints(): Point[] {
+  if (state.method === 'ptp1') return state.ptp1.points.map((p) => [numeric(p.x), numeric(p.y)] as Point);
+  if (state.method === 'cpc') return state.cpc.points;
+  return [];
+}
+
+function redrawNodes(faulty: Set<number> = new Set()): void {
+  view.setNodes(nodePoints().filter((p) => p.every(Number.isFinite)), state.selected, faulty);
+}
+
+/** The bucket angles at which the tip can be at a point, from the server. */
+async function feasibleCuttingAngle(point: Point, heading: number, wanted: number): Promise<number> {
+  const machine = state.machine!;
+  try {
+    const reach = await api.reach(state.machineName, point);
+    const teeth = machine.teeth_angle;
+    // cutting angle f = teeth direction − heading, and the teeth direction is φ + teeth_angle.
+    let best = wanted, distance = Infinity;
+    for (const [low, high] of reach.bucket_angles) {
+      for (const turn of [-2 * Math.PI, 0, 2 * Math.PI]) {
+        const lowF = low + teeth - heading + turn, highF = high + teeth - heading + turn;
+        const f = Math.min(highF, Math.max(lowF, wanted));
+        if (Math.abs(f - wanted) < distance) { distance = Math.abs(f - wanted); best = f; }
+      }
+    }
+    // A little inside the range, so that the node is not on its edge.
+    return round(best === wanted ? wanted : best + Math.sign(wanted - best) * -0.02, 3);
+  } catch {
+    return wanted;
+  }
+}
+
+view.events = {
+  async add(point) {
+    const p: Point = [round(point[0], 3), round(point[1], 3)];
+    if (state.method === 'ptp1') {
+      const nodes = state.ptp1.points;
+      const previous = nodes[nodes.length - 1];
+      let heading = -Math.PI / 2, wanted = 0.4;
+      if (previous) {
+        heading = round(Math.atan2(p[1] - numeric(previous.y), p[0] - numeric(previous.x)), 3);
+        // The previous node now leads here: it takes this heading at the same bucket angle
+        // (f + g is the teeth direction), and slows where the path turns, as the paper's
+        // Fig. 1 does, since the velocity's direction jumps there.
+        const turn = Math.abs(Math.atan2(Math.sin(heading - numeric(previous.heading)), Math.cos(heading - numeric(previous.heading))));
+        previous.cutting_angle = round(numeric(previous.cutting_angle) + numeric(previous.heading) - heading, 3);
+        if (nodes.length > 1 && turn > CORNER_TURN) previous.speed = CORNER_SPEED;
+        previous.heading = heading;
+        wanted = numeric(previous.cutting_angle);
+      }
+      const cutting = await feasibleCuttingAngle(p, heading, Number.isFinite(wanted) ? wanted : 0.4);
+      nodes.push({ x: p[0], y: p[1], speed: 0.2, heading, cutting_angle: cutting });
+      state.selected = nodes.length - 1;
+    } else if (state.method === 'cpc') {
+      const needed = state.cpc.type === 'line' ? 2 : 3;
+      if (state.cpc.points.length >= needed) return;
+      state.cpc.points.push(p);
+      state.selected = state.cpc.points.length - 1;
+    } else {
+      return;
+    }
+    renderPanel();
+  },
+  move(index, point) {
+    const p: Point = [round(point[0], 3), round(point[1], 3)];
+    if (state.method === 'ptp1') {
+      state.ptp1.points[index].x = p[0];
+      state.ptp1.points[index].y = p[1];
+    } else if (state.method === 'cpc') {
+      state.cpc.points[index] = p;
+    }
+    const row = panel.querySelector(`[data-key="${pointKey(index)}"]`);
+    row?.querySelectorAll<HTMLInputElement>('input').forEach((input, column) => {
+      if (column < 2) input.value = String(p[column]);
+    });
+    redrawNodes();
+  },
+  select(index) {
+    state.selected = index;
+    for (const row of panel.querySelectorAll('tr.selected')) row.classList.remove('selected');
+    panel.querySelector(`[data-key="${pointKey(index)}"]`)?.classList.add('selected');
+  },
+};
+
+// ---- The method panels ----
+
+/** The program key of nodal point `index`, as the server names it in its errors. */
+function pointKey(index: number): string {
+  return (state.method === 'cpc' ? 'path.points' : 'points') + `[${index}]`;
+}
+
+function nodeTable(headers: string[], rows: HTMLElement[][], remove: (index: number) => void): HTMLTableElement {
+  const table = element('table', { class: 'nodes', 'data-key': state.method === 'cpc' ? 'path' : 'points' });
+  table.append(element('thead', {}, [element('tr', {}, ['#', ...headers, ''].map((h) => element('th', {}, [h])))]));
+  const body = element('tbody');
+  rows.forEach((cells, index) => {
+    const button = element('button', { type: 'button', title: 'delete nodal point ' + index }, ['✕']);
+    button.addEventListener('click', () => { remove(index); state.selected = null; renderPanel(); });
+    const row = element('tr', { 'data-key': pointKey(index) },
+      [element('td', {}, [String(index)]), ...cells.map((cell) => element('td', {}, [cell])), element('td', {}, [button])]);
+    if (index === state.selected) row.classList.add('selected');
+    body.append(row);
+  });
+  table.append(body);
+  return table;
+}
+
+function ptp1Panel(): HTMLElement[] {
+  const s = state.ptp1;
+  const rows = s.points.map((node, k) => (['x', 'y', 'speed', 'heading', 'cutting_angle'] as const)
+    .map((name) => field(`points[${k}].${name}`, node[name], (v) => { node[name] = v; })));
+  return [
+    element('p', { class: 'hint' }, ['Click the picture to place a nodal point, drag one to move it; edit them below. ' +
+      'Heading g and cutting angle f in rad, speed r in m/s (units such as "30 deg" work too).']),
+    field('total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]'),
+    nodeTable(['x [m]', 'y [m]', 'speed [m/s]', 'heading [rad]', 'cutting angle [rad]'], rows,
+      (k) => s.points.splice(k, 1)),
+  ];
+}
+
+function cpcPanel(): HTMLElement[] {
+  const s = state.cpc;
+  const type = element('select', { 'data-key': 'path.type' }, [
+    element('option', { value: 'line' }, ['line (2 points)']), element('option', { value: 'arc' }, ['arc (start, on, end)'])]);
+  type.value = s.type;
+  type.addEventListener('change', () => { s.type = type.value as 'line' | 'arc'; s.points = s.points.slice(0, s.type === 'line' ? 2 : 3); renderPanel(); });
+  const close = element('input', { type: 'checkbox', 'data-key': 'close_cycle' });
+  close.checked = s.close_cycle;
+  close.addEventListener('change', () => { s.close_cycle = close.checked; });
+  const rows = s.points.map((point, k) => [0, 1].map((c) =>
+    field(`path.points[${k}][${c}]`, point[c], (v) => { point[c] = numeric(v); })));
+  return [
+    element('p', { class: 'hint' }, ['Click the picture to place the path\'s points, drag them to move them.']),
+    element('label', {}, ['Path ', type]),
+    field('speed', s.speed, (v) => { s.speed = v; }, 'Speed [m/s]'),
+    field('cutting_angle', s.cutting_angle, (v) => { s.cutting_angle = v; }, 'Cutting angle δ₀ [rad]'),
+    field('cutting_angle_step', s.cutting_angle_step, (v) => { s.cutting_angle_step = v; }, 'Step Δδ [rad]'),
+    element('span', { 'data-key': 'cutting_angle_range' }, [
+      field('cutting_angle_range[0]', s.range[0], (v) => { s.range[0] = v; }, 'Range [rad]'),
+      field('cutting_angle_range[1]', s.range[1], (v) => { s.range[1] = v; }, '…')]),
+    element('label', {}, [close, ' close the cycle']),
+    nodeTable(['x [m]', 'y [m]'], rows, (k) => s.points.splice(k, 1)),
+  ];
+}
+
+/** Sliders and number fields per cylinder, moving the fixture (PTP2 and teach-in). */
+function cylinderControls(): HTMLElement {
+  const box = element('div', { class: 'cylinders' });
+  DRIVES.forEach((name, i) => {
+    const [low, high] = drive!.range(i);
+    const slider = element('input', { type: 'range', min: String(low), max: String(high), step: '0.001',
+      value: String(drive!.position[i]), 'aria-label': name + ' cylinder', id: 'slider-' + name });
+    const number = element('output', { id: 'length-' + name }, [drive!.position[i].toFixed(3)]);
+    slider.addEventListener('input', () => drive!.set(i, Number(slider.value)));
+    const keys = Object.entries(LEVER_KEYS).filter(([, [d]]) => d === i).map(([k]) => k.toUpperCase()).join('/');
+    box.append(element('label', { class: 'cylinder' }, [`${name} [m] (${keys}) `, slider, ' ', number]));
+  });
+  return box;
+}
+
+function ptp2Panel(): HTMLElement[] {
+  const s = state.ptp2;
+  const store = element('button', { type: 'button', id: 'store' }, ['Store pose (Enter)']);
+  store.addEventListener('click', storePose);
+  const interpolation = element('select', { 'data-key': 'interpolation' },
+    ['linear', 'blend', 'cubic'].map((name) => element('option', { value: name }, [name])));
+  interpolation.value = s.interpolation;
+  interpolation.addEventListener('change', () => { s.interpolation = interpolation.value; });
+  const mode = element('select', { 'data-key': 'timing.mode' },
+    TIMING_MODES.map((name) => element('option', { value: name }, [name])));
+  mode.value = s.mode;
+  mode.addEventListener('change', () => { s.mode = mode.value; renderPanel(); });
+  const rows = s.points.map((point, k) => [0, 1, 2].map((c) =>
+    field(`points[${k}][${c}]`, point[c], (v) => { point[c] = numeric(v); })));
+  const parts: HTMLElement[] = [
+    element('p', { class: 'hint' }, ['Move the fixture with the sliders or hold the keys, then store the pose as a nodal point ' +
+      '(the paper\'s "tracing the fixture\'s current position").']),
+    cylinderControls(), store,
+    element('label', {}, ['Interpolation ', interpolation]),
+    element('label', {}, ['Timing ', mode]),
+  ];
+  if (['proportional', 'trapezoid'].includes(s.mode)) {
+    parts.push(field('timing.total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]'));
+  }
+  parts.push(nodeTable(['boom [m]', 'arm [m]', 'bucket [m]'], rows, (k) => s.points.splice(k, 1)));
+  return parts;
+}
+
+function storePose(): void {
+  if (state.method !== 'ptp2' || !drive) return;
+  state.ptp2.points.push(drive.position.map((v) => round(v, 6)) as Triple);
+  renderPanel();
+}
+
+function teachPanel(): HTMLElement[] {
+  const s = state.teach;
+  const record = element('button', { type: 'button', id: 'record' }, [drive?.recording ? 'Stop recording' : 'Record']);
+  record.addEventListener('click', () => {
+    if (drive!.recording) {
+      s.recording = drive!.stopRecording();
+    } else {
+      trail = [];
+      drive!.startRecording();
+    }
+    renderPanel();
+  });
+  const close = element('input', { type: 'checkbox', 'data-key': 'close_cycle' });
+  close.checked = s.close_cycle;
+  close.addEventListener('change', () => { s.close_cycle = close.checked; });
+  const samples = s.recording ? s.recording.t.length : 0;
+  return [
+    element('p', { class: 'hint' }, ['Record, then drive the fixture with the keys (Q/A boom, W/S arm, E/D bucket) or a ' +
+      'gamepad (left stick: boom and bucket, right stick: arm). Stop, then plan to replay it decimated, the cycle closed.']),
+    cylinderControls(), record,
+    element('p', { id: 'recorded', 'data-key': 'recording' }, [`${samples} samples recorded (${(samples * 0.01).toFixed(2)} s)`]),
+    field('decimate', s.decimate, (v) => { s.decimate = numeric(v); }, 'Keep every N-th sample'),
+    element('label', {}, [close, ' close the cycle']),
+  ];
+}
+
+function renderPanel(): void {
+  clearErrors();
+  const parts = { ptp1: ptp1Panel, ptp2: ptp2Panel, cpc: cpcPanel, teach_in: teachPanel }[state.method]();
+  panel.replaceChildren(...parts);
+  redrawNodes();
+  view.setTrail(state.method === 'teach_in' ? trail : []);
+}
+
+// ---- Drawing the fixture as it is moved ----
+
+let poseRequest: Promise<void> | null = null;
+/** The tip's positions drawn while recording. */
+let trail: Point[] = [];
+let poseWanted: Triple | null = null;
+
+/** Solves and draws the fixture at `lengths`; one request at a time, the latest position wins. */
+function showPose(lengths: Triple): void {
+  poseWanted = [...lengths];
+  DRIVES.forEach((name, i) => {
+    const slider = document.getElementById('slider-' + name) as HTMLInputElement | null;
+    if (slider && document.activeElement !== slider) slider.value = String(lengths[i]);
+    const output = document.getElementById('length-' + name);
+    if (output) output.textContent = lengths[i].toFixed(3);
+  });
+  if (poseRequest) return;
+  poseRequest = (async () => {
+    while (poseWanted) {
+      const wanted = poseWanted;
+      poseWanted = null;
+      try {
+        const pose = await api.fk(state.machineName, wanted);
+        view.drawFixture(pose.fixture);
+        if (drive?.recording) {
+          trail.push(pose.tip);
+          view.setTrail(trail);
+        }
+        $('hint').textContent = `tip x ${pose.tip[0].toFixed(3)} m, y ${pose.tip[1].toFixed(3)} m, ` +
+          `bucket angle ${pose.bucket_angle.toFixed(3)} rad`;
+      } catch (error) {
+        $('hint').textContent = error instanceof Error ? error.message : String(error);
+      }
+    }
+    poseRequest = null;
+  })();
+  if (drive?.recording) {
+    const recorded = document.getElementById('recorded');
+    if (recorded) recorded.textContent = `recording: ${drive.recording.t.length} samples`;
+  }
+}
+
+// ---- Planning, and showing the plan ----
+
+function zipPath([xs, ys]: [number[], number[]]): Point[] {
+  return xs.map((x, k) => [x, ys[k]] as Point);
+}
+
+async function planProgram(): Promise<void> {
+  clearErrors();
+  const button = $<HTMLButtonElement>('plan');
+  button.disabled = true;
+  try {
+    showPlan(await api.plan(program()));
+  } catch (error) {
+    showPlan(null);
+    showError(error instanceof Error ? error.message : String(error));
+  } finally {
+    button.disabled = false;
+  }
+}
+
+function showPlan(answer: PlanAnswer | null): void {
+  stopPlayback();
+  state.plan = answer;
+  $<HTMLButtonElement>('download-csv').disabled = !answer;
+  $<HTMLButtonElement>('play').disabled = !answer;
+  $<HTMLInputElement>('scrub').disabled = !answer;
+  charts.clear();
+  const summary = $('summary');
+  summary.replaceChildren();
+  view.setToolPath(answer ? zipPath(answer.plot.tool_path) : []);
+  if (!answer) return;
+  const s = answer.summary;
+  const entries: [string, string][] = [
+    ['Plan', `${s.method} on ${s.machine}, timing ${s.timing}`],
+    ['Path', s.path],
+    ['Duration', `${s.duration.toFixed(3)} s, ${s.samples} set points every ${(s.sample_time * 1e3).toFixed(0)} ms`],
+    ['Peak speeds', DRIVES.map((d) => `${d} ${s.peak_speeds[d].toFixed(3)}`).join(', ') + ' m/s'],
+    ['Peak pump flow', `${s.peak_pump_flow_l_min.toFixed(1)} of ${(s.limits.pump_flow * 60e3).toFixed(1)} l/min`],
+    ...s.warnings.map((w) => ['Warning', w] as [string, string]),
+  ];
+  for (const [term, value] of entries) summary.append(element('dt', {}, [term]), element('dd', {}, [value]));
+
+  const series = answer.plot.series;
+  charts.add('Cylinder set points', 'm', series.t,
+    DRIVES.map((d) => ({ label: d, values: series.cylinders[d], color: DRIVE_COLORS[d] })), 'setpoints');
+  charts.add('Cylinder velocities', 'm/s', series.t,
+    DRIVES.map((d) => ({ label: d, values: series.cylinder_rates[d], color: DRIVE_COLORS[d] })), 'velocities');
+  charts.add('Pump flow', 'l/min', series.t, [
+    { label: 'pump flow', values: series.pump_flow_l_min, color: '#444' },
+    { label: 'limit', values: series.t.map(() => answer.plot.limits.pump_flow_l_min), color: '#999', dash: [6, 4] }], 'pump');
+  charts.add('Cutting angle', 'deg', series.t,
+    [{ label: 'cutting angle', values: series.cutting_angle_deg, color: '#8c564b' }], 'cutting');
+  const scrub = $<HTMLInputElement>('scrub');
+  scrub.max = String(s.duration);
+  scrub.step = String(s.sample_time);
+  seek(0);
+}
+
+// ---- Animation: play, pause, scrub ----
+
+let playing: number | null = null;
+
+function frameAt(t: number): number {
+  const times = state.plan!.animation.t;
+  let low = 0, high = times.length - 1;
+  while (low < high) {
+    const middle = (low + high + 1) >> 1;
+    if (times[middle] <= t) low = middle; else high = middle - 1;
+  }
+  return low;
+}
+
+function seek(t: number): void {
+  if (!state.plan || state.plan.animation.t.length === 0) return;
+  view.drawFixture(state.plan.animation.fixture[frameAt(t)]);
+  $<HTMLInputElement>('scrub').value = String(t);
+  $('time').textContent = t.toFixed(2) + ' s';
+  charts.mark(t);
+}
+
+function stopPlayback(): void {
+  if (playing !== null) cancelAnimationFrame(playing);
+  playing = null;
+  $('play').textContent = 'Play';
+}
+
+function play(): void {
+  if (!state.plan) return;
+  if (playing !== null) { stopPlayback(); return; }
+  const duration = state.plan.summary.duration;
+  let t = Number($<HTMLInputElement>('scrub').value);
+  if (t >= duration) t = 0;
+  let last = performance.now();
+  $('play').textContent = 'Pause';
+  const frame = (now: number) => {
+    t = Math.min(duration, t + (now - last) / 1000);
+    last = now;
+    seek(t);
+    if (t >= duration) { stopPlayback(); return; }
+    playing = requestAnimationFrame(frame);
+  };
+  playing = requestAnimationFrame(frame);
+}
+
+// ---- Files: download and load ----
+
+function download(name: string, text: string, type: string): void {
+  const link = element('a', { href: URL.createObjectURL(new Blob([text], { type })), download: name });
+  document.body.append(link);
+  link.click();
+  link.remove();
+  setTimeout(() => URL.revokeObjectURL(link.href), 1000);
+}
+
+function parseRecordingCsv(text: string): Recording {
+  const lines = text.trim().split(/\r?\n/);
+  const header = lines[0].split(',').map((h) => h.trim());
+  const column = (name: string) => {
+    const index = header.indexOf(name);
+    if (index < 0) throw new Error(`recording: missing column ${name} (the header must name t, boom, arm and bucket)`);
+    return lines.slice(1).map((line) => Number(line.split(',')[index]));
+  };
+  return { t: column('t'), boom: column('boom'), arm: column('arm'), bucket: column('bucket') };
+}
+
+/** Fills the desk from a program file's keys; what it cannot show is said, and kept as loaded. */
+function applyProgram(file: Record<string, unknown>): void {
+  const method = file.method as Method;
+  if (!['ptp1', 'ptp2', 'teach_in', 'cpc'].includes(method)) {
+    throw new Error(`method: the desk edits ptp1, ptp2, teach_in and cpc programs, not '${String(file.method)}'`);
+  }
+  const { machine, method: _method, sample_time, limits, ...rest } = file;
+  void _method;
+  state.extra = {};
+  if (sample_time !== undefined) state.extra.sample_time = sample_time;
+  if (limits !== undefined) state.extra.limits = limits;
+  const p = rest as Record<string, any>;
+  if (method === 'ptp1') {
+    state.ptp1 = { total_time: p.total_time, points: p.points };
+  } else if (method === 'ptp2') {
+    if ((p.space ?? 'cylinders') !== 'cylinders') throw new Error('space: the desk edits PTP2 programs in cylinder space');
+    state.ptp2 = { points: p.points, interpolation: p.interpolation ?? 'linear', mode: p.timing?.mode ?? 'time_optimal',
+      total_time: p.timing?.total_time ?? 10 };
+  } else if (method === 'cpc') {
+    const path = p.path ?? {};
+    const points: Point[] = path.type === 'line' ? [path.from, path.to]
+      : path.type === 'arc' ? [0, 0.5, 1].map((share) => {
+        const angle = path.from_angle + share * (path.to_angle - path.from_angle);
+        return [round(path.center[0] + path.radius * Math.cos(angle), 4), round(path.center[1] + path.radius * Math.sin(angle), 4)] as Point;
+      }) : [];
+    if (points.length === 0) throw new Error(`path.type: the desk edits line and arc paths, not '${path.type}'`);
+    state.cpc = { type: path.type, points, speed: p.speed, cutting_angle: p.cutting_angle,
+      cutting_angle_step: p.cutting_angle_step ?? 0.05, range: p.cutting_angle_range ?? [0, 1.2], close_cycle: !!p.close_cycle };
+  } else {
+    if (typeof p.recording === 'string') {
+      throw new Error(`recording: '${p.recording}' is a file; load the CSV itself, or a program with the recording inline`);
+    }
+    state.teach = { recording: p.recording, decimate: p.decimate ?? 1, close_cycle: !!p.close_cycle };
+  }
+  state.method = method;
+  $<HTMLSelectElement>('method').value = method;
+  if (typeof machine === 'string' && machine !== state.machineName) {
+    void selectMachine(machine);
+  }
+}
+
+async function loadFile(file: File): Promise<void> {
+  clearErrors();
+  const text = await file.text();
+  try {
+    if (file.name.toLowerCase().endsWith('.csv')) {
+      state.teach.recording = parseRecordingCsv(text);
+      state.method = 'teach_in';
+      $<HTMLSelectElement>('method').value = 'teach_in';
+    } else {
+      applyProgram(YAML.parse(text));
+    }
+    state.selected = null;
+    showPlan(null);
+    renderPanel();
+  } catch (error) {
+    showError(`${file.name}: ${error instanceof Error ? error.message : String(error)}`, $('load'));
+  }
+}
+
+// ---- Machines ----
+
+async function selectMachine(name: string): Promise<void> {
+  const error = $('machine-error');
+  error.hidden = true;
+  try {
+    const machine = await api.machine(name);
+    state.machineName = name;
+    state.machine = machine;
+    $<HTMLSelectElement>('machine').value = name;
+    view.setMachine(machine);
+    const middle: Triple = [machine.cylinders.boom, machine.cylinders.arm, machine.cylinders.bucket]
+      .map((c) => round((c.min_length + c.max_length) / 2, 6)) as Triple;
+    if (drive) drive.setMachine(machine, middle); else drive = new HandDrive(machine, middle);
+    drive.onMove = showPose;
+    showPose(middle);
+    showPlan(null);
+    renderPanel();
+  } catch (failure) {
+    error.textContent = failure instanceof ApiError ? failure.message : String(failure);
+    error.hidden = false;
+  }
+}
+
+// ---- Keys ----
+
+function typing(target: EventTarget | null): boolean {
+  return target instanceof HTMLElement && (target.tagName === 'TEXTAREA' ||
+    (target.tagName === 'INPUT' && (target as HTMLInputElement).type !== 'range') || target.tagName === 'SELECT');
+}
+
+document.addEventListener('keydown', (event) => {
+  if (typing(event.target) || event.ctrlKey || event.metaKey || event.altKey) return;
+  if (state.method !== 'ptp2' && state.method !== 'teach_in') return;
+  if (event.key === 'Enter' && state.method === 'ptp2') { event.preventDefault(); storePose(); return; }
+  if (drive?.press(event.key)) event.preventDefault();
+});
+document.addEventListener('keyup', (event) => { drive?.release(event.key); });
+window.addEventListener('blur', () => { for (const key of Object.keys(LEVER_KEYS)) drive?.release(key); });
+
+// ---- Wiring ----
+
+$('method').addEventListener('change', (event) => {
+  state.method = (event.target as HTMLSelectElement).value as Method;
+  state.selected = null;
+  state.extra = {};
+  showPlan(null);
+  renderPanel();
+});
+$('machine').addEventListener('change', (event) => { void selectMachine((event.target as HTMLSelectElement).value); });
+$('plan').addEventListener('click', () => { void planProgram(); });
+$('play').addEventListener('click', play);
+$('scrub').addEventListener('input', (event) => { stopPlayback(); seek(Number((event.target as HTMLInputElement).value)); });
+$('download-csv').addEventListener('click', () => { if (state.plan) download('setpoints.csv', state.plan.table, 'text/csv'); });
+$('download-yaml').addEventListener('click', () => download('program.yaml', YAML.stringify(program()), 'application/yaml'));
+$('load').addEventListener('change', (event) => {
+  const file = (event.target as HTMLInputElement).files?.[0];
+  if (file) void loadFile(file);
+});
+
+async function start(): Promise<void> {
+  const select = $<HTMLSelectElement>('machine');
+  const names = await api.machines();
+  select.replaceChildren(...names.map((name) => element('option', { value: name }, [name])));
+  await selectMachine(names.includes('exact') ? 'exact' : names[0]);
+  document.body.dataset.ready = 'true';
+}
+
+void start();

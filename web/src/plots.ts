@@ -1,0 +1,55 @@
+// The plots against time, drawn by uPlot: the cylinders' set-point runs (the paper's Fig. 2),
+// their velocities, the pump flow against its limit and the cutting angle; with a simulation,
+// the actual cylinder lengths over the set points. A vertical line follows the animation.
+import uPlot from 'uplot';
+import 'uplot/dist/uPlot.min.css';
+
+export const DRIVES = ['boom', 'arm', 'bucket'] as const;
+export const DRIVE_COLORS = { boom: '#1f77b4', arm: '#d62728', bucket: '#2ca02c' };
+
+export interface Line {
+  label: string;
+  values: number[];
+  color: string;
+  dash?: number[];
+}
+
+export class Charts {
+  private plots: uPlot[] = [];
+
+  constructor(private readonly root: HTMLElement) {}
+
+  clear(): void {
+    for (const plot of this.plots) plot.destroy();
+    this.plots = [];
+    this.root.replaceChildren();
+  }
+
+  add(title: string, unit: string, t: number[], lines: Line[], id: string): void {
+    const figure = document.createElement('figure');
+    figure.className = 'chart';
+    figure.dataset.chart = id;
+    this.root.append(figure);
+    const width = Math.max(320, Math.min(640, (this.root.clientWidth - 24) / 2));
+    const options: uPlot.Options = {
+      title,
+      width,
+      height: 220,
+      scales: { x: { time: false } },
+      axes: [{ label: 't [s]' }, { label: unit }],
+      series: [{ label: 't' }, ...lines.map((line) => ({
+        label: line.label, stroke: line.color, width: 1.5, dash: line.dash,
+      }))],
+      cursor: { sync: { key: 'exmo-time' } },
+    };
+    this.plots.push(new uPlot(options, [t, ...lines.map((line) => line.values)], figure));
+  }
+
+  /** Moves every plot's cursor to time `t`. */
+  mark(t: number): void {
+    for (const plot of this.plots) {
+      const left = plot.valToPos(t, 'x');
+      if (Number.isFinite(left)) plot.setCursor({ left, top: plot.bbox.height / devicePixelRatio / 2 });
+    }
+  }
+}
