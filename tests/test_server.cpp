@@ -14,6 +14,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -282,6 +285,49 @@ TEST(Server, PlansAProgramGivenAsJson) {
             std::string::npos);
 }
 
+TEST(Server, SimulatesAsExmoSimulateDoes) {
+  const Served served;
+  auto client = served.client();
+  json program = ptp1_program;
+  program["faults"] = {{{"kind", "valve_stuck"}, {"drive", "bucket"}, {"at", "3 s"}}};
+  const auto result =
+      client.Post("/api/simulate", json{{"program", program}}.dump(), "application/json");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const json answer = body_of(result);
+  EXPECT_EQ(answer["summary"]["method"], "ptp1");
+  const std::string tracking = answer["tracking"];
+  EXPECT_TRUE(
+      tracking.starts_with("t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u,"));
+  const json& series = answer["simulation"];
+  const std::size_t samples = series["t"].size();
+  EXPECT_EQ(std::count(tracking.begin(), tracking.end(), '\n'), samples + 1);
+  EXPECT_EQ(series["actual"]["arm"].size(), samples);
+  EXPECT_EQ(series["command"]["bucket"].size(), samples);
+  // The same run as `exmo simulate` of the same program, metrics and events.
+  const auto dir = std::filesystem::path(testing::TempDir()) / "server-simulate";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "program.json") << program.dump();
+  const std::string command = std::string(EXMO_CLI_PATH) + " simulate " +
+                              (dir / "program.json").string() + " --out " + (dir / "out").string() +
+                              " --json > /dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  std::ifstream metrics_file(dir / "out" / "metrics.json");
+  const json metrics = json::parse(metrics_file);
+  EXPECT_EQ(answer["metrics"], metrics);
+  ASSERT_FALSE(metrics["events"].empty());
+  EXPECT_EQ(answer["metrics"]["events"][0]["kind"], "fault");
+
+  json bad_fault = ptp1_program;
+  bad_fault["faults"] = {{{"kind", "valve_stuck"}, {"drive", "stick"}, {"at", "3 s"}}};
+  const auto refused =
+      client.Post("/api/simulate", json{{"program", bad_fault}}.dump(), "application/json");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 400);
+  EXPECT_NE(body_of(refused)["error"].get<std::string>().find("faults[0].drive"), std::string::npos)
+      << refused->body;
+}
+
 TEST(Server, ProgramErrorsAreTheLibrarysMessagesWith4xx) {
   const Served served;
   auto client = served.client();
@@ -405,8 +451,8 @@ TEST(Server, RefusesToAnswerWithATableLongerThanItsLimit) {
   EXPECT_EQ(result->status, 422);
   EXPECT_EQ(
       body_of(result)["error"],
-      "the plan has 1201 set points; the server answers with at most 50 (0.5 s at 10 ms): plan "
-      "it with `exmo plan`");
+      "the plan has 1201 set points; the server answers with at most 50 (0.5 s at 10 ms): run "
+      "`exmo plan` instead");
 }
 
 TEST(Server, DropsAClientThatStallsMidRequest) {

@@ -19,6 +19,7 @@
 #include "exmo/program.hpp"
 #include "exmo/report.hpp"
 #include "exmo/setpoints.hpp"
+#include "exmo/simulation.hpp"
 #include "exmo/units.hpp"
 #include "queries.hpp"
 
@@ -289,6 +290,40 @@ json animation_json(const Plan& plan) {
   return {{"t", times}, {"fixture", poses}};
 }
 
+//! The closed loop's runs against time, per drive: set point, actual length and controller output
+//! (tracking.csv's columns), and the actual tool path, at most max_path_points of it.
+json simulation_series(const SimulationResult& result) {
+  constexpr std::size_t max_path_points{2000};
+  json t = json::array(), set = json::object(), actual = json::object(), command = json::object();
+  for (const Drive drive : drives) {
+    const std::string key(name(drive));
+    set[key] = json::array();
+    actual[key] = json::array();
+    command[key] = json::array();
+  }
+  for (const TrackingSample& sample : result.samples) {
+    t.push_back(rounded(sample.t, 6));
+    for (const Drive drive : drives) {
+      const std::string key(name(drive));
+      set[key].push_back(rounded(sample.set_point[index(drive)], 7));
+      actual[key].push_back(rounded(sample.actual[index(drive)], 7));
+      command[key].push_back(rounded(sample.command[index(drive)], 5));
+    }
+  }
+  json xs = json::array(), ys = json::array();
+  const std::size_t stride =
+      std::max<std::size_t>(1, (result.samples.size() + max_path_points - 1) / max_path_points);
+  for (std::size_t k = 0; k < result.samples.size(); k += stride) {
+    xs.push_back(rounded(result.samples[k].tool.x, 5));
+    ys.push_back(rounded(result.samples[k].tool.y, 5));
+  }
+  return {{"t", t},
+          {"set_point", set},
+          {"actual", actual},
+          {"command", command},
+          {"tool_path", json::array({xs, ys})}};
+}
+
 }  // namespace
 
 struct Server::Impl {
@@ -332,6 +367,8 @@ struct Server::Impl {
     post("/api/ik", inverse_kinematics);
     post("/api/reach", reach);
     post("/api/plan", [this](const httplib::Request& request) { return plan_answer(request); });
+    post("/api/simulate",
+         [this](const httplib::Request& request) { return simulate_answer(request); });
   }
 
   void serve_front_end() {
@@ -399,29 +436,70 @@ struct Server::Impl {
     return text;
   }
 
-  json plan_answer(const httplib::Request& request) {
+  //! A plan or simulate request: the program read as a file is, and the plan of it.
+  struct Planned {
+    Program program;
+    Plan plan;
+  };
+
+  Planned plan_request(const httplib::Request& request) {
     const json body = parse_body(request);
     expect_keys(body, {"program"}, {"current"});
-    const Program program = program_of(body["program"]);
+    Program program = program_of(body["program"]);
     std::optional<Vec3> current;
     if (body.contains("current")) {
       current =
           triple(body["current"], "current",
                  program.ptp2.space == Space::Cylinders ? Dimension::Length : Dimension::Angle);
     }
-    const Plan result = plan(program, current);
-    if (result.table.rows.size() > options.max_samples) {
-      throw HttpError(422,
-                      fmt::format("the plan has {} set points; the server answers with at most "
-                                  "{} ({:g} s at {:g} ms): plan it with `exmo plan`",
-                                  result.table.rows.size(), options.max_samples,
-                                  options.max_samples * result.table.sample_time,
-                                  result.table.sample_time * 1e3));
-    }
+    Plan result = plan(program, current);
+    require_answerable(result.table.rows.size(),
+                       fmt::format("the plan has {} set points", result.table.rows.size()),
+                       result.table.sample_time, "exmo plan");
+    return {std::move(program), std::move(result)};
+  }
+
+  //! Refuses an answer of more than max_samples rows, which the CLI writes to files instead.
+  void require_answerable(std::size_t rows, const std::string& what, double sample_time,
+                          const char* command) const {
+    if (rows <= options.max_samples) return;
+    throw HttpError(422, fmt::format("{}; the server answers with at most {} ({:g} s at {:g} ms): "
+                                     "run `{}` instead",
+                                     what, options.max_samples, options.max_samples * sample_time,
+                                     sample_time * 1e3, command));
+  }
+
+  static json plan_json(const Plan& result) {
     return {{"summary", json::parse(summary_json(result.summary))},
             {"table", csv_text(result.table)},
             {"plot", json::parse(report_data_json(result))},
             {"animation", animation_json(result)}};
+  }
+
+  json plan_answer(const httplib::Request& request) {
+    return plan_json(plan_request(request).plan);
+  }
+
+  //! The plan, then the closed loop as `exmo simulate` runs it: metrics.json, tracking.csv, and
+  //! the runs to plot over the set points.
+  json simulate_answer(const httplib::Request& request) {
+    const Planned planned = plan_request(request);
+    SimulationResult result;
+    try {
+      result = simulate_program(planned.program, planned.plan, options_of(planned.program));
+    } catch (const std::invalid_argument& error) {
+      throw UsageError(fmt::format("program: {}", error.what()));
+    }
+    require_answerable(result.samples.size(),
+                       fmt::format("the simulation has {} samples", result.samples.size()),
+                       result.sample_time, "exmo simulate");
+    json out = plan_json(planned.plan);
+    out["metrics"] = json::parse(metrics_json(result));
+    std::ostringstream tracking;
+    write_tracking_csv(result, tracking);
+    out["tracking"] = tracking.str();
+    out["simulation"] = simulation_series(result);
+    return out;
   }
 };
 

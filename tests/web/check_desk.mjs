@@ -1,8 +1,8 @@
 // Browser test of the desk: starts the built `exmo serve` on a free port, drives the page in
 // headless Chromium (Debian's package, through playwright-core) and checks what a user sees:
-// three PTP1 points placed by clicking, planned, plotted and animated; an unreachable point's
-// error next to its row; the CSV download's header; and a plan by each of PTP2 (poses stored
-// from the keyboard), teach-in (a recording driven by the keys) and CPC.
+// three PTP1 points placed by clicking, planned, plotted and animated; simulated with a fault;
+// an unreachable point's error next to its row; the CSV downloads' headers; and a plan by each of
+// PTP2 (poses stored from the keyboard), teach-in (a recording driven by the keys) and CPC.
 //
 //   node tests/web/check_desk.mjs --exmo build/exmo --out build/web-test [--chromium /usr/bin/chromium]
 import { spawn } from 'node:child_process';
@@ -147,6 +147,29 @@ try {
   check(lines[0] === 't,boom,arm,bucket,boom_v,arm_v,bucket_v,boom_a,arm_a,bucket_a,boom_angle,arm_angle,' +
     'bucket_angle,x,y,phi,cutting_angle,pump_flow', 'the CSV has the set-point header: ' + lines[0]);
   check(lines.length === Math.round(duration / 0.01) + 2, 'the CSV has one row per sample: ' + (lines.length - 1));
+
+  // Simulate with a fault: actual against set point for each cylinder, the valve commands, the
+  // metrics and the fault among the events; the tracking table as CSV.
+  await page.click('#add-fault');
+  await page.click('#simulate');
+  await page.waitForFunction(() => !document.querySelector('#simulate').disabled);
+  const simErrors = await fieldErrors();
+  check(simErrors.length === 0, 'the plan simulates ' + simErrors.join(' | '));
+  const simCharts = await page.locator('figure.chart').evaluateAll((figures) => figures.map((f) => f.dataset.chart));
+  check(['tracking-boom', 'tracking-arm', 'tracking-bucket', 'commands'].every((id) => simCharts.includes(id)),
+    'actual against set point and the controller outputs are plotted: ' + simCharts.join(', '));
+  check((await page.locator('#summary').textContent()).includes('Tracking error rms'), 'the metrics are listed');
+  const events = await page.locator('#events tbody tr').allTextContents();
+  check(!(await page.locator('#events').isHidden()) && events.some((e) => e.includes('valve_stuck')),
+    'the fault is among the events: ' + events.join(' | '));
+  const actualPath = await page.locator('#view .actual-path').getAttribute('points');
+  check(actualPath && actualPath.split(' ').length > 50, 'the simulated tool path is drawn over the planned one');
+  const [tracking] = await Promise.all([page.waitForEvent('download'), page.click('#download-tracking')]);
+  const trackingFile = path.join(args.out, 'tracking.csv');
+  await tracking.saveAs(trackingFile);
+  check(readFileSync(trackingFile, 'utf8').startsWith('t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u'),
+    'the tracking CSV has tracking.csv\'s header');
+  await page.click('fieldset.faults .fault button');
 
   // An unreachable point: its error is shown in its row, and the point is marked.
   await page.fill('[data-key="points[1].x"]', '6');

@@ -62,6 +62,27 @@ export interface PlanAnswer {
   animation: { t: number[]; fixture: Fixture[] };
 }
 
+export interface SimEvent { time: number; kind: string; detail: string }
+
+export interface SimulateAnswer extends PlanAnswer {
+  /** metrics.json, as `exmo simulate` writes it. */
+  metrics: {
+    rms_error: PerDrive; max_error: PerDrive; path_deviation_max: number; peak_pump_flow: number;
+    flow_sharing: { periods: number; min_ratio: number };
+    settling_time?: number | null;
+    events: SimEvent[];
+  };
+  /** tracking.csv's text. */
+  tracking: string;
+  simulation: {
+    t: number[];
+    set_point: Record<'boom' | 'arm' | 'bucket', number[]>;
+    actual: Record<'boom' | 'arm' | 'bucket', number[]>;
+    command: Record<'boom' | 'arm' | 'bucket', number[]>;
+    tool_path: [number[], number[]];
+  };
+}
+
 /** An answer with an error: its message, as the CLI would print it. */
 export class ApiError extends Error {
   constructor(readonly status: number, message: string) {
@@ -90,4 +111,5 @@ export const api = {
   reach: (machine: string, tip: Point) =>
     call<{ bucket_angles: Point[] }>('POST', '/api/reach', { machine, tip }),
   plan: (program: object) => call<PlanAnswer>('POST', '/api/plan', { program }),
+  simulate: (program: object) => call<SimulateAnswer>('POST', '/api/simulate', { program }),
 };

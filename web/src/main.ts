@@ -2,7 +2,7 @@
 // of the fixture, in a table or by moving the fixture, plan on the server, then watch the plan:
 // the tool path, the fixture animated along it, and the set-point runs plotted against time.
 import YAML from 'yaml';
-import { api, ApiError, type Machine, type PlanAnswer, type Point, type Triple } from './api';
+import { api, ApiError, type Machine, type PlanAnswer, type Point, type SimulateAnswer, type Triple } from './api';
 import { HandDrive, LEVER_KEYS, type Recording } from './drive';
 import { Charts, DRIVES, DRIVE_COLORS } from './plots';
 import { FixtureView } from './view';
@@ -11,6 +11,10 @@ import './style.css';
 type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
 /** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
 type Value = number | string;
+
+interface Fault { kind: string; drive?: string; at: Value; fraction?: Value }
+
+const FAULT_KINDS = ['pump_drop', 'sensor_freeze', 'valve_stuck', 'estop'];
 
 interface Ptp1Node { x: Value; y: Value; speed: Value; heading: Value; cutting_angle: Value }
 
@@ -23,7 +27,7 @@ const state = {
   machineName: 'exact',
   machine: null as Machine | null,
   method: 'ptp1' as Method,
-  /** Keys of a loaded program that the desk does not edit (sample_time, limits), sent as loaded. */
+  /** Keys of a loaded program that the desk does not edit (sample_time, limits, simulation), sent as loaded. */
   extra: {} as Record<string, unknown>,
   ptp1: { total_time: 10 as Value, points: [] as Ptp1Node[] },
   ptp2: { points: [] as Triple[], interpolation: 'linear', mode: 'time_optimal', total_time: 10 as Value },
@@ -32,8 +36,11 @@ const state = {
     cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], close_cycle: false,
   },
   teach: { recording: null as Recording | null, decimate: 4, close_cycle: true },
+  /** Faults injected when simulating (program key `faults`): kind, drive, at and fraction. */
+  faults: [] as Fault[],
   selected: null as number | null,
   plan: null as PlanAnswer | null,
+  simulation: null as SimulateAnswer | null,
 };
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -121,7 +128,8 @@ function showError(message: string, near?: HTMLElement | null): void {
 // ---- The program, as the server and the files take it ----
 
 function program(): Record<string, unknown> {
-  const base = { machine: state.machineName, method: state.method, ...state.extra };
+  const base: Record<string, unknown> = { machine: state.machineName, method: state.method, ...state.extra };
+  if (state.faults.length) base.faults = state.faults;
   switch (state.method) {
     case 'ptp1':
       return { ...base, total_time: state.ptp1.total_time, points: state.ptp1.points };
@@ -388,10 +396,44 @@ function teachPanel(): HTMLElement[] {
   ];
 }
 
+/** The faults a simulation injects, one row each (the program's `faults`). */
+function faultsPanel(): HTMLElement {
+  const box = element('fieldset', { class: 'faults', 'data-key': 'faults' }, [element('legend', {}, ['Faults to simulate'])]);
+  state.faults.forEach((fault, k) => {
+    const kind = element('select', { 'data-key': `faults[${k}].kind` }, FAULT_KINDS.map((name) => element('option', { value: name }, [name])));
+    kind.value = fault.kind;
+    kind.addEventListener('change', () => {
+      state.faults[k] = { kind: kind.value, at: fault.at };
+      if (kind.value === 'pump_drop') state.faults[k].fraction = 0.5;
+      if (kind.value === 'sensor_freeze' || kind.value === 'valve_stuck') state.faults[k].drive = 'bucket';
+      renderPanel();
+    });
+    const row = element('div', { class: 'fault', 'data-key': `faults[${k}]` }, [kind]);
+    if (fault.drive !== undefined) {
+      const drive = element('select', { 'data-key': `faults[${k}].drive` }, DRIVES.map((name) => element('option', { value: name }, [name])));
+      drive.value = fault.drive;
+      drive.addEventListener('change', () => { fault.drive = drive.value; });
+      row.append(drive);
+    }
+    row.append(field(`faults[${k}].at`, fault.at, (v) => { fault.at = v; }, 'at [s]'));
+    if (fault.fraction !== undefined) {
+      row.append(field(`faults[${k}].fraction`, fault.fraction, (v) => { fault.fraction = v; }, 'fraction'));
+    }
+    const remove = element('button', { type: 'button', title: 'remove fault ' + k }, ['✕']);
+    remove.addEventListener('click', () => { state.faults.splice(k, 1); renderPanel(); });
+    row.append(remove);
+    box.append(row);
+  });
+  const add = element('button', { type: 'button', id: 'add-fault' }, ['Add a fault']);
+  add.addEventListener('click', () => { state.faults.push({ kind: 'valve_stuck', drive: 'bucket', at: 3 }); renderPanel(); });
+  box.append(add);
+  return box;
+}
+
 function renderPanel(): void {
   clearErrors();
   const parts = { ptp1: ptp1Panel, ptp2: ptp2Panel, cpc: cpcPanel, teach_in: teachPanel }[state.method]();
-  panel.replaceChildren(...parts);
+  panel.replaceChildren(...parts, faultsPanel());
   redrawNodes();
   view.setTrail(state.method === 'teach_in' ? trail : []);
 }
@@ -444,23 +486,36 @@ function zipPath([xs, ys]: [number[], number[]]): Point[] {
   return xs.map((x, k) => [x, ys[k]] as Point);
 }
 
-async function planProgram(): Promise<void> {
+/** Plans (or plans and simulates) the program on the server and shows the answer or its error. */
+async function run(simulate: boolean): Promise<void> {
   clearErrors();
-  const button = $<HTMLButtonElement>('plan');
-  button.disabled = true;
+  const buttons = [$<HTMLButtonElement>('plan'), $<HTMLButtonElement>('simulate')];
+  for (const button of buttons) button.disabled = true;
   try {
-    showPlan(await api.plan(program()));
+    if (simulate) {
+      const answer = await api.simulate(program());
+      showPlan(answer);
+      showSimulation(answer);
+    } else {
+      showPlan(await api.plan(program()));
+    }
   } catch (error) {
     showPlan(null);
     showError(error instanceof Error ? error.message : String(error));
   } finally {
-    button.disabled = false;
+    for (const button of buttons) button.disabled = false;
   }
 }
 
 function showPlan(answer: PlanAnswer | null): void {
   stopPlayback();
   state.plan = answer;
+  state.simulation = null;
+  $<HTMLButtonElement>('download-tracking').disabled = true;
+  view.setActualPath([]);
+  const events = $<HTMLTableElement>('events');
+  events.hidden = true;
+  events.tBodies[0].replaceChildren();
   $<HTMLButtonElement>('download-csv').disabled = !answer;
   $<HTMLButtonElement>('play').disabled = !answer;
   $<HTMLInputElement>('scrub').disabled = !answer;
@@ -494,6 +549,37 @@ function showPlan(answer: PlanAnswer | null): void {
   scrub.max = String(s.duration);
   scrub.step = String(s.sample_time);
   seek(0);
+}
+
+/** The closed loop over the plan: actual against set point, the valve commands, the metrics and
+ * the events, and the actual tool path on the picture. */
+function showSimulation(answer: SimulateAnswer): void {
+  state.simulation = answer;
+  $<HTMLButtonElement>('download-tracking').disabled = false;
+  const run = answer.simulation;
+  view.setActualPath(zipPath(run.tool_path));
+  for (const d of DRIVES) {
+    charts.add(`${d}: set point and actual`, 'm', run.t, [
+      { label: 'set point', values: run.set_point[d], color: '#999', dash: [6, 4] },
+      { label: 'actual', values: run.actual[d], color: DRIVE_COLORS[d] }], 'tracking-' + d);
+  }
+  charts.add('Controller outputs (valve commands)', '[−1, 1]', run.t,
+    DRIVES.map((d) => ({ label: d, values: run.command[d], color: DRIVE_COLORS[d] })), 'commands');
+  const m = answer.metrics;
+  const mm = (v: { boom: number; arm: number; bucket: number }) =>
+    DRIVES.map((d) => `${d} ${(v[d] * 1e3).toFixed(2)}`).join(', ') + ' mm';
+  const summary = $('summary');
+  for (const [term, value] of [
+    ['Tracking error rms', mm(m.rms_error)],
+    ['Tracking error max', mm(m.max_error)],
+    ['Off the planned path', `${(m.path_deviation_max * 1e3).toFixed(2)} mm at most`],
+    ['Pump (simulated)', `peak ${(m.peak_pump_flow * 60e3).toFixed(1)} l/min; flow shared in ${m.flow_sharing.periods} periods`],
+    ['Settled', m.settling_time != null ? `${m.settling_time.toFixed(2)} s after the last set point` : 'no'],
+  ]) summary.append(element('dt', {}, [term]), element('dd', {}, [value]));
+  const events = $<HTMLTableElement>('events');
+  events.tBodies[0].replaceChildren(...m.events.map((event) => element('tr', { class: 'event ' + event.kind }, [
+    element('td', {}, [event.time.toFixed(3)]), element('td', {}, [event.kind]), element('td', {}, [event.detail])])));
+  events.hidden = m.events.length === 0;
 }
 
 // ---- Animation: play, pause, scrub ----
@@ -569,9 +655,11 @@ function applyProgram(file: Record<string, unknown>): void {
   if (!['ptp1', 'ptp2', 'teach_in', 'cpc'].includes(method)) {
     throw new Error(`method: the desk edits ptp1, ptp2, teach_in and cpc programs, not '${String(file.method)}'`);
   }
-  const { machine, method: _method, sample_time, limits, ...rest } = file;
+  const { machine, method: _method, sample_time, limits, faults, simulation, ...rest } = file;
   void _method;
   state.extra = {};
+  if (simulation !== undefined) state.extra.simulation = simulation;
+  state.faults = Array.isArray(faults) ? faults as Fault[] : [];
   if (sample_time !== undefined) state.extra.sample_time = sample_time;
   if (limits !== undefined) state.extra.limits = limits;
   const p = rest as Record<string, any>;
@@ -673,7 +761,11 @@ $('method').addEventListener('change', (event) => {
   renderPanel();
 });
 $('machine').addEventListener('change', (event) => { void selectMachine((event.target as HTMLSelectElement).value); });
-$('plan').addEventListener('click', () => { void planProgram(); });
+$('plan').addEventListener('click', () => { void run(false); });
+$('simulate').addEventListener('click', () => { void run(true); });
+$('download-tracking').addEventListener('click', () => {
+  if (state.simulation) download('tracking.csv', state.simulation.tracking, 'text/csv');
+});
 $('play').addEventListener('click', play);
 $('scrub').addEventListener('input', (event) => { stopPlayback(); seek(Number((event.target as HTMLInputElement).value)); });
 $('download-csv').addEventListener('click', () => { if (state.plan) download('setpoints.csv', state.plan.table, 'text/csv'); });

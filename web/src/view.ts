@@ -32,6 +32,7 @@ export class FixtureView {
   private readonly base: SVGPolygonElement;
   private readonly toolPath: SVGPolylineElement;
   private readonly trail: SVGPolylineElement;
+  private readonly actualPath: SVGPolylineElement;
   private readonly fixture: SVGGElement;
   private readonly nodes: SVGGElement;
   private nodeRadius = 0.05;
@@ -48,6 +49,7 @@ export class FixtureView {
     this.base = svg('polygon', { class: 'base' }, this.world);
     this.toolPath = svg('polyline', { class: 'tool-path' }, this.world);
     this.trail = svg('polyline', { class: 'trail' }, this.world);
+    this.actualPath = svg('polyline', { class: 'actual-path' }, this.world);
     this.fixture = svg('g', { class: 'fixture' }, this.world);
     this.nodes = svg('g', { class: 'nodes' }, this.world);
     root.addEventListener('click', (event) => {
@@ -113,6 +115,11 @@ export class FixtureView {
 
   setToolPath(path: Point[]): void {
     this.toolPath.setAttribute('points', points(path));
+  }
+
+  /** The simulated tip's path, over the planned one. */
+  setActualPath(path: Point[]): void {
+    this.actualPath.setAttribute('points', points(path));
   }
 
   setTrail(path: Point[]): void {
