@@ -171,6 +171,12 @@ try {
     'the tracking CSV has tracking.csv\'s header');
   await page.click('fieldset.faults .fault button');
 
+  // The keyboard moves the selected point on the picture: node 2, 10 cm left.
+  await page.locator('#view').focus();
+  await page.keyboard.press('Shift+ArrowLeft');
+  const movedX = Number(await page.locator('[data-key="points[2].x"]').inputValue());
+  check(Math.abs(movedX - 1.9) < 0.02, 'Shift+ArrowLeft moved the selected point to x ' + movedX);
+
   // An unreachable point: its error is shown in its row, and the point is marked.
   await page.fill('[data-key="points[1].x"]', '6');
   await page.press('[data-key="points[1].x"]', 'Tab');
@@ -181,6 +187,22 @@ try {
   check(rowText.includes('points[1]') && rowText.includes('out of reach'), 'it says which point and why: ' + rowText);
   check(await page.locator('#view circle.node.faulty').count() === 1, 'the faulty point is marked on the picture');
   check(await page.locator('#download-csv').isDisabled(), 'no CSV without a plan');
+
+  // The program as YAML, and back: the downloaded file loads into the same table and plans.
+  const [yamlDownload] = await Promise.all([page.waitForEvent('download'), page.click('#download-yaml')]);
+  const yamlFile = path.join(args.out, 'program.yaml');
+  await yamlDownload.saveAs(yamlFile);
+  const yamlText = readFileSync(yamlFile, 'utf8');
+  check(yamlText.includes('method: ptp1') && yamlText.includes('total_time'), 'the program downloads as YAML');
+  await page.locator('#load').setInputFiles(path.join(here, '..', '..', 'examples', 'ptp1-fig1.yaml'));
+  await page.waitForFunction(() => document.querySelectorAll('table.nodes tbody tr[data-key]').length === 8);
+  check(await page.locator('[data-key="total_time"]').inputValue() === '22 s', 'examples/ptp1-fig1.yaml loads: 8 points, 22 s');
+  await plan();
+  check((await fieldErrors()).length === 0 && await page.locator('figure.chart').count() === 4,
+    'the loaded program plans ' + (await fieldErrors()).join(' | '));
+  await page.locator('#load').setInputFiles(yamlFile);
+  await page.waitForFunction(() => document.querySelectorAll('table.nodes tbody tr[data-key]').length === 3);
+  check(await page.locator('[data-key="points[1].x"]').inputValue() === '6', 'the downloaded YAML loads back as it was');
 
   // ---- PTP2: poses stored from the keyboard ----
   await page.selectOption('#method', 'ptp2');

@@ -289,7 +289,8 @@ function ptp1Panel(): HTMLElement[] {
     .map((name) => field(`points[${k}].${name}`, node[name], (v) => { node[name] = v; })));
   return [
     element('p', { class: 'hint' }, ['Click the picture to place a nodal point, drag one to move it; edit them below. ' +
-      'Heading g and cutting angle f in rad, speed r in m/s (units such as "30 deg" work too).']),
+      'Heading g and cutting angle f in rad, speed r in m/s (units such as "30 deg" work too). ' +
+      'On the picture, the arrow keys move the selected point (Shift: 10 cm), [ and ] select, Delete removes.']),
     field('total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]'),
     nodeTable(['x [m]', 'y [m]', 'speed [m/s]', 'heading [rad]', 'cutting angle [rad]'], rows,
       (k) => s.points.splice(k, 1)),
@@ -736,6 +737,42 @@ async function selectMachine(name: string): Promise<void> {
 }
 
 // ---- Keys ----
+
+/** On the picture (focused), the arrow keys move the selected nodal point by 1 cm (10 cm with
+ * Shift), Delete removes it, and Tab-free keys [ and ] select the previous or next one. */
+function nodeKey(event: KeyboardEvent): boolean {
+  if (state.method !== 'ptp1' && state.method !== 'cpc') return false;
+  const count = nodePoints().length;
+  const k = state.selected;
+  const step = event.shiftKey ? 0.1 : 0.01;
+  const moves: Record<string, Point> = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, step], ArrowDown: [0, -step] };
+  if (event.key in moves && k !== null && k < count) {
+    const [x, y] = nodePoints()[k];
+    view.events!.move(k, [x + moves[event.key][0], y + moves[event.key][1]]);
+    return true;
+  }
+  if ((event.key === 'Delete' || event.key === 'Backspace') && k !== null && k < count) {
+    if (state.method === 'ptp1') state.ptp1.points.splice(k, 1); else state.cpc.points.splice(k, 1);
+    state.selected = null;
+    renderPanel();
+    return true;
+  }
+  if ((event.key === '[' || event.key === ']') && count > 0) {
+    state.selected = k === null ? 0 : (k + (event.key === ']' ? 1 : count - 1)) % count;
+    view.events!.select(state.selected);
+    redrawNodes();
+    return true;
+  }
+  return false;
+}
+
+$('view').addEventListener('pointerdown', () => $('view').focus());
+$('view').addEventListener('keydown', (event) => {
+  if (nodeKey(event)) {
+    event.preventDefault();
+    event.stopPropagation();
+  }
+});
 
 function typing(target: EventTarget | null): boolean {
   return target instanceof HTMLElement && (target.tagName === 'TEXTAREA' ||
