@@ -328,6 +328,70 @@ TEST(Server, SimulatesAsExmoSimulateDoes) {
       << refused->body;
 }
 
+//! A lever script: the boom's lever eased open to `lever` over 0.5 s, held, eased shut.
+json boom_levers(double lever, double hold) {
+  json t = json::array(), boom = json::array(), zero = json::array();
+  for (const auto& [time, value] : {std::pair{0.0, 0.0},
+                                    {0.5, lever},
+                                    {0.5 + hold, lever},
+                                    {1.0 + hold, 0.0},
+                                    {1.5 + hold, 0.0}}) {
+    t.push_back(time);
+    boom.push_back(value);
+    zero.push_back(0.0);
+  }
+  return {{"t", t}, {"boom", boom}, {"arm", zero}, {"bucket", zero}};
+}
+
+TEST(Server, TeachRecordsTheSimulatedDrivesForATeachInProgram) {
+  const Served served;
+  auto client = served.client();
+  const auto result = client.Post(
+      "/api/teach", json{{"start", {1.0, 1.3, 1.0}}, {"levers", boom_levers(0.3, 1.0)}}.dump(),
+      "application/json");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const json recording = body_of(result)["recording"];
+  // One sample every 10 ms over the script's 2.5 s; the boom extends, the others hold.
+  ASSERT_EQ(recording["t"].size(), 251u);
+  EXPECT_NEAR(recording["boom"][0].get<double>(), 1.0, 1e-4);
+  EXPECT_GT(recording["boom"].back().get<double>(), 1.05);
+  EXPECT_NEAR(recording["arm"].back().get<double>(), 1.3, 1e-4);
+  EXPECT_EQ(body_of(result)["tool_path"][0].size(), 251u);
+  // The recording, inline, is a teach-in program that plans.
+  const json program = {{"machine", "exact"},
+                        {"method", "teach_in"},
+                        {"recording", recording},
+                        {"decimate", 4},
+                        {"close_cycle", true}};
+  const auto planned =
+      client.Post("/api/plan", json{{"program", program}}.dump(), "application/json");
+  ASSERT_TRUE(planned);
+  EXPECT_EQ(planned->status, 200) << planned->body;
+
+  const auto error_of = [&](const json& body) {
+    const auto answer = client.Post("/api/teach", body.dump(), "application/json");
+    EXPECT_TRUE(answer);
+    if (!answer) return std::string();
+    EXPECT_EQ(answer->status, 400) << answer->body;
+    return body_of(answer)["error"].get<std::string>();
+  };
+  EXPECT_EQ(error_of({{"levers", boom_levers(1.5, 1.0)}}),
+            "levers.boom[1]: 1.5 is outside [-1, 1]");
+  json backwards = boom_levers(0.3, 1.0);
+  backwards["t"][2] = 0.2;
+  EXPECT_EQ(error_of({{"levers", backwards}}),
+            "levers.t[2]: 0.2 s is not after the previous row's");
+  EXPECT_EQ(error_of({{"levers", boom_levers(0.3, 1000.0)}}),
+            "levers.t[2]: 1000.5 s is longer than the server records (600 s)");
+  EXPECT_NE(
+      error_of({{"start", {0.5, 1.3, 1.0}}, {"levers", boom_levers(0.3, 1.0)}}).find("start: "),
+      std::string::npos);
+  EXPECT_NE(
+      error_of({{"machine", "x/y.yaml"}, {"levers", boom_levers(0.3, 1.0)}}).find("names a file"),
+      std::string::npos);
+}
+
 TEST(Server, ProgramErrorsAreTheLibrarysMessagesWith4xx) {
   const Served served;
   auto client = served.client();

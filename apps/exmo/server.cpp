@@ -256,6 +256,82 @@ json reach(const httplib::Request& request) {
   return {{"tip", {tip[0], tip[1]}}, {"bucket_angles", intervals}};
 }
 
+//! The longest lever script a teach request may give, s.
+constexpr double max_teach_seconds{600.0};
+
+//! `exmo teach` at the desk: the operator's lever positions (valve commands in [−1, 1], + extends,
+//! linear between rows) drive the simulated valves from `start`; the sensors' readings every
+//! 10 ms are the recording a teach-in program reproduces.
+json teach(const httplib::Request& request) {
+  const json body = parse_body(request);
+  expect_keys(body, {"levers"}, {"machine", "start"});
+  const Kinematics kinematics = machine_of(body);
+  const Machine& machine = kinematics.machine();
+  const PlantParameters plant = plant_parameters(machine);
+  const Vec3 start = body.contains("start")
+                         ? triple(body["start"], "start", Dimension::Length)
+                         : Vec3((machine.min_lengths() + machine.max_lengths()) / 2.0);
+  Vec3 joints;
+  if (const auto result = kinematics.joints_from_cylinders(start, joints); !result.ok()) {
+    throw UsageError("start: " + describe(result));
+  }
+  const json& levers = body["levers"];
+  if (!levers.is_object()) {
+    throw UsageError("levers: expected {t: [...], boom: [...], arm: [...], bucket: [...]}");
+  }
+  expect_keys(levers, {"t", "boom", "arm", "bucket"}, {});
+  const std::size_t rows = levers["t"].is_array() ? levers["t"].size() : 0;
+  for (const char* column : {"t", "boom", "arm", "bucket"}) {
+    if (!levers[column].is_array() || levers[column].size() != rows || rows < 2) {
+      throw UsageError(fmt::format(
+          "levers.{}: expected a list of numbers as long as levers.t's, with at least 2 rows (t "
+          "has {})",
+          column, rows));
+    }
+  }
+  LeverScript script;
+  for (std::size_t k = 0; k < rows; ++k) {
+    const double t = quantity(levers["t"][k], fmt::format("levers.t[{}]", k), Dimension::Time);
+    if (k == 0 ? t != 0.0 : !(t > script.times.back())) {
+      throw UsageError(fmt::format(
+          "levers.t[{}]: {} s {}", k, t,
+          k == 0 ? "is not 0: the script starts at 0 s" : "is not after the previous row's"));
+    }
+    if (t > max_teach_seconds) {
+      throw UsageError(fmt::format("levers.t[{}]: {} s is longer than the server records ({} s)", k,
+                                   t, max_teach_seconds));
+    }
+    Vec3 lever;
+    for (const Drive drive : drives) {
+      const std::string key = fmt::format("levers.{}[{}]", name(drive), k);
+      lever[index(drive)] =
+          quantity(levers[std::string(name(drive))][k], key, Dimension::Dimensionless);
+      if (std::abs(lever[index(drive)]) > 1.0) {
+        throw UsageError(fmt::format("{}: {} is outside [-1, 1]", key, lever[index(drive)]));
+      }
+    }
+    script.times.push_back(t);
+    script.levers.push_back(lever);
+  }
+  const Recording recording = record_manual(plant, script, start, Program{}.sample_time);
+  json t = json::array(),
+       columns = {{"boom", json::array()}, {"arm", json::array()}, {"bucket", json::array()}};
+  json xs = json::array(), ys = json::array();
+  for (std::size_t k = 0; k < recording.times.size(); ++k) {
+    t.push_back(rounded(recording.times[k], 6));
+    for (const Drive drive : drives) {
+      columns[std::string(name(drive))].push_back(rounded(recording.positions[k][index(drive)], 6));
+    }
+    ToolPose pose;
+    if (kinematics.tool_from_cylinders(recording.positions[k], joints, pose).ok()) {
+      xs.push_back(rounded(pose.x, 5));
+      ys.push_back(rounded(pose.y, 5));
+    }
+  }
+  columns["t"] = t;
+  return {{"recording", columns}, {"tool_path", json::array({xs, ys})}};
+}
+
 //! A program given in a request, checked for what only the server forbids, then read by the
 //! library exactly as a file would be.
 Program program_of(const json& value) {
@@ -366,6 +442,7 @@ struct Server::Impl {
     post("/api/fk", forward);
     post("/api/ik", inverse_kinematics);
     post("/api/reach", reach);
+    post("/api/teach", teach);
     post("/api/plan", [this](const httplib::Request& request) { return plan_answer(request); });
     post("/api/simulate",
          [this](const httplib::Request& request) { return simulate_answer(request); });
@@ -427,6 +504,17 @@ struct Server::Impl {
     const Kinematics kinematics(load_machine(name));
     json out = machine_json(kinematics);
     out["teeth_angle"] = kinematics.machine().teeth_angle;
+    // The valves, for the desk to turn its levers into valve commands as the plant reads them;
+    // absent when the machine cannot be simulated (no bores, say).
+    try {
+      const PlantParameters plant = plant_parameters(kinematics.machine());
+      const auto list = [](const Vec3& v) { return json{v[0], v[1], v[2]}; };
+      out["plant"] = {{"valve_flow", list(plant.valve_flow)},
+                      {"extend_area", list(plant.extend_area)},
+                      {"retract_area", list(plant.retract_area)},
+                      {"valve_dead_band", plant.valve_dead_band}};
+    } catch (const MachineError&) {
+    }
     out["workspace"] = workspace_json(kinematics);
     const Vec3 middle = 0.5 * (kinematics.min_joints() + kinematics.max_joints());
     out["fixture"] = fixture_at(kinematics, middle);

@@ -235,8 +235,11 @@ try {
   await page.keyboard.up('e');
   await page.waitForTimeout(500);
   await page.click('#record');
+  await page.waitForFunction(() => document.querySelector('#recorded')?.textContent.includes('simulated drives'));
   const recorded = await page.locator('#recorded').textContent();
-  check(Number(recorded.split(' ')[0]) > 100, 'teach-in recorded ' + recorded);
+  check(Number(recorded.split(' ')[0]) > 100, 'teach-in recorded by the simulated drives: ' + recorded);
+  check((await page.locator('#view .trail').getAttribute('points')).split(' ').length > 100,
+    'the recorded tip path is drawn');
   await plan();
   const teachErrors = await fieldErrors();
   check(teachErrors.length === 0 && await page.locator('figure.chart').count() === 4,

@@ -31,6 +31,8 @@ export interface Machine {
   hydraulics?: { pump_flow: number; max_speed: Triple; max_acceleration: Triple };
   /** Grid cells the tip reaches: runs [row, first column, last column] of `cell`-sized squares. */
   workspace: { cell: number; x0: number; y0: number; runs: Triple[] };
+  /** The simulated valves (absent when the machine cannot be simulated). */
+  plant?: { valve_flow: Triple; extend_area: Triple; retract_area: Triple; valve_dead_band: number };
   fixture: Fixture;
 }
 
@@ -110,6 +112,10 @@ export const api = {
   /** The bucket angles [low, high] (rad) at which the tip can be at a point. */
   reach: (machine: string, tip: Point) =>
     call<{ bucket_angles: Point[] }>('POST', '/api/reach', { machine, tip }),
+  /** The operator's levers drive the simulated valves from `start`; the sensors' recording. */
+  teach: (machine: string, start: Triple, levers: object) =>
+    call<{ recording: { t: number[]; boom: number[]; arm: number[]; bucket: number[] }; tool_path: [number[], number[]] }>(
+      'POST', '/api/teach', { machine, start, levers }),
   plan: (program: object) => call<PlanAnswer>('POST', '/api/plan', { program }),
   simulate: (program: object) => call<SimulateAnswer>('POST', '/api/simulate', { program }),
 };

@@ -1,8 +1,10 @@
 // Moving the fixture by hand, as an operator at the paper's desk does: keys (or a gamepad's
 // sticks) work the three levers, and each sampling period every cylinder moves at its lever's
-// share of its speed limit. The motion is kinematic and kept inside what a table may hold, so
-// that a recording of it is a valid teach-in program: within the strokes (braking ahead of their
-// ends), the speed and acceleration limits and the pump output, each with a margin.
+// share of its speed limit. The motion on screen is kinematic and kept inside what a table may
+// hold: within the strokes (braking ahead of their ends), the speed and acceleration limits and
+// the pump output, each with a margin. While recording, the valve commands that give those
+// speeds in the simulated plant (its valve law, dead band and all) are recorded too, for the
+// server to drive the simulated valves with (`POST /api/teach`, as `exmo teach` does).
 import type { Machine, Triple } from './api';
 
 export const SAMPLE_TIME = 0.01;
@@ -20,7 +22,11 @@ export const LEVER_KEYS: Record<string, [number, number]> = {
   q: [0, 1], a: [0, -1], w: [1, 1], s: [1, -1], e: [2, 1], d: [2, -1],
 };
 
+/** Columns t, boom, arm, bucket: cylinder lengths (m) or valve commands in [−1, 1]. */
 export interface Recording { t: number[]; boom: number[]; arm: number[]; bucket: number[] }
+
+/** What a recording session gives: where it started, the motion on screen and the levers. */
+export interface Session { start: Triple; positions: Recording; levers: Recording }
 
 export class HandDrive {
   position: Triple;
@@ -31,6 +37,8 @@ export class HandDrive {
   private pending = 0;
   /** The recording, while recording. */
   recording: Recording | null = null;
+  private valveCommands: Recording | null = null;
+  private origin: Triple = [0, 0, 0];
   onMove: (position: Triple) => void = () => {};
 
   constructor(private machine: Machine, position: Triple) {
@@ -61,7 +69,7 @@ export class HandDrive {
     const lever = LEVER_KEYS[key.toLowerCase()];
     if (!lever) return false;
     this.held.set(key.toLowerCase(), lever);
-    this.start();
+    this.startTimer();
     return true;
   }
 
@@ -71,14 +79,36 @@ export class HandDrive {
 
   startRecording(): void {
     this.recording = { t: [], boom: [], arm: [], bucket: [] };
+    this.valveCommands = { t: [], boom: [], arm: [], bucket: [] };
+    this.origin = [...this.position];
     this.sample();
-    this.start();
+    this.startTimer();
   }
 
-  stopRecording(): Recording | null {
-    const recording = this.recording;
+  stopRecording(): Session | null {
+    const positions = this.recording, levers = this.valveCommands;
     this.recording = null;
-    return recording;
+    this.valveCommands = null;
+    if (!positions || !levers) return null;
+    // The levers are back at rest at the last sample.
+    this.pushLevers(levers, (positions.t.length - 1) * SAMPLE_TIME, [0, 0, 0]);
+    return { start: this.origin, positions, levers };
+  }
+
+  /** The valve command that moves the plant's cylinder `drive` at `speed`. */
+  private command(drive: number, speed: number): number {
+    const plant = this.machine.plant;
+    if (!plant || speed === 0) return 0;
+    const area = speed > 0 ? plant.extend_area[drive] : plant.retract_area[drive];
+    const opening = Math.min(1, Math.abs(speed) * area / plant.valve_flow[drive]);
+    return Math.sign(speed) * (plant.valve_dead_band + (1 - plant.valve_dead_band) * opening);
+  }
+
+  private pushLevers(levers: Recording, t: number, commands: Triple): void {
+    levers.t.push(Number(t.toFixed(2)));
+    levers.boom.push(Number(commands[0].toFixed(6)));
+    levers.arm.push(Number(commands[1].toFixed(6)));
+    levers.bucket.push(Number(commands[2].toFixed(6)));
   }
 
   private levers(): Triple {
@@ -93,7 +123,7 @@ export class HandDrive {
     return levers.map((value) => Math.max(-1, Math.min(1, value))) as Triple;
   }
 
-  private start(): void {
+  private startTimer(): void {
     if (this.timer !== null) return;
     this.last = performance.now();
     this.pending = 0;
@@ -153,7 +183,12 @@ export class HandDrive {
       if (position !== this.position[i]) moved = true;
       this.position[i] = position;
     });
-    if (this.recording) this.sample();
+    if (this.recording && this.valveCommands) {
+      // The command for the period just moved, from the sample before it.
+      this.pushLevers(this.valveCommands, (this.recording.t.length - 1) * SAMPLE_TIME,
+        this.velocity.map((v, i) => this.command(i, v)) as Triple);
+      this.sample();
+    }
     return moved;
   }
 

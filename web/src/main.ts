@@ -3,7 +3,7 @@
 // the tool path, the fixture animated along it, and the set-point runs plotted against time.
 import YAML from 'yaml';
 import { api, ApiError, type Machine, type PlanAnswer, type Point, type SimulateAnswer, type Triple } from './api';
-import { HandDrive, LEVER_KEYS, type Recording } from './drive';
+import { HandDrive, LEVER_KEYS, type Recording, type Session } from './drive';
 import { Charts, DRIVES, DRIVE_COLORS } from './plots';
 import { FixtureView } from './view';
 import './style.css';
@@ -35,7 +35,11 @@ const state = {
     type: 'line' as 'line' | 'arc', points: [] as Point[], speed: 0.15 as Value, cutting_angle: 0.3 as Value,
     cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], close_cycle: false,
   },
-  teach: { recording: null as Recording | null, decimate: 4, close_cycle: true },
+  teach: {
+    recording: null as Recording | null, decimate: 4, close_cycle: true,
+    /** Who recorded it: the simulated drives (plant), the on-screen motion, or a file. */
+    source: 'file' as 'plant' | 'screen' | 'file',
+  },
   /** Faults injected when simulating (program key `faults`): kind, drive, at and fraction. */
   faults: [] as Fault[],
   selected: null as number | null,
@@ -376,25 +380,54 @@ function teachPanel(): HTMLElement[] {
   const record = element('button', { type: 'button', id: 'record' }, [drive?.recording ? 'Stop recording' : 'Record']);
   record.addEventListener('click', () => {
     if (drive!.recording) {
-      s.recording = drive!.stopRecording();
+      void finishRecording(drive!.stopRecording()!);
     } else {
       trail = [];
       drive!.startRecording();
+      renderPanel();
     }
-    renderPanel();
   });
   const close = element('input', { type: 'checkbox', 'data-key': 'close_cycle' });
   close.checked = s.close_cycle;
   close.addEventListener('change', () => { s.close_cycle = close.checked; });
   const samples = s.recording ? s.recording.t.length : 0;
+  const source = s.source === 'plant' ? ' by the simulated drives' : s.source === 'screen' ? ' as moved on screen' : '';
   return [
     element('p', { class: 'hint' }, ['Record, then drive the fixture with the keys (Q/A boom, W/S arm, E/D bucket) or a ' +
-      'gamepad (left stick: boom and bucket, right stick: arm). Stop, then plan to replay it decimated, the cycle closed.']),
+      'gamepad (left stick: boom and bucket, right stick: arm). On stop, your levers drive the simulated valves and their ' +
+      'sensors\' readings are the recording. Then plan to replay it decimated, the cycle closed.']),
     cylinderControls(), record,
-    element('p', { id: 'recorded', 'data-key': 'recording' }, [`${samples} samples recorded (${(samples * 0.01).toFixed(2)} s)`]),
+    element('p', { id: 'recorded', 'data-key': 'recording' }, [`${samples} samples recorded${source} (${(samples * 0.01).toFixed(2)} s)`]),
     field('decimate', s.decimate, (v) => { s.decimate = numeric(v); }, 'Keep every N-th sample'),
     element('label', {}, [close, ' close the cycle']),
   ];
+}
+
+/** After recording: the levers drive the simulated valves on the server, whose sensors' readings
+ * become the recording (as `exmo teach` records); without a plant, the motion on screen is it. */
+async function finishRecording(session: Session): Promise<void> {
+  const s = state.teach;
+  if (!state.machine?.plant) {
+    s.recording = session.positions;
+    s.source = 'screen';
+    renderPanel();
+    return;
+  }
+  try {
+    const answer = await api.teach(state.machineName, session.start, session.levers);
+    s.recording = answer.recording;
+    s.source = 'plant';
+    trail = zipPath(answer.tool_path);
+    const r = answer.recording, last = r.t.length - 1;
+    drive!.setMachine(state.machine, [r.boom[last], r.arm[last], r.bucket[last]]);
+    drive!.onMove = showPose;
+    showPose(drive!.position);
+    renderPanel();
+  } catch (error) {
+    s.recording = null;
+    renderPanel();
+    showError(error instanceof Error ? error.message : String(error), $('record'));
+  }
 }
 
 /** The faults a simulation injects, one row each (the program's `faults`). */
@@ -684,7 +717,7 @@ function applyProgram(file: Record<string, unknown>): void {
     if (typeof p.recording === 'string') {
       throw new Error(`recording: '${p.recording}' is a file; load the CSV itself, or a program with the recording inline`);
     }
-    state.teach = { recording: p.recording, decimate: p.decimate ?? 1, close_cycle: !!p.close_cycle };
+    state.teach = { recording: p.recording, decimate: p.decimate ?? 1, close_cycle: !!p.close_cycle, source: 'file' };
   }
   state.method = method;
   $<HTMLSelectElement>('method').value = method;
@@ -699,6 +732,7 @@ async function loadFile(file: File): Promise<void> {
   try {
     if (file.name.toLowerCase().endsWith('.csv')) {
       state.teach.recording = parseRecordingCsv(text);
+      state.teach.source = 'file';
       state.method = 'teach_in';
       $<HTMLSelectElement>('method').value = 'teach_in';
     } else {
