@@ -553,7 +553,10 @@ TEST(Server, DropsAClientThatStallsMidRequest) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   close(stalled);
   EXPECT_TRUE(answer.starts_with("HTTP/1.1 400")) << answer;
-  EXPECT_NE(answer.find(R"({"error":)"), std::string::npos) << answer;
+  const std::string expected =
+      "{\"error\":\"POST /api/fk: the request could not be read (malformed, or not complete within "
+      "1 s)\"}";
+  EXPECT_NE(answer.find(expected), std::string::npos) << answer;
   EXPECT_GT(waited, 0.5);
   EXPECT_LT(waited, 4.0);
 }

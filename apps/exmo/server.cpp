@@ -425,6 +425,10 @@ struct Server::Impl {
       } else if (response.status == 413) {
         message = fmt::format("request body: larger than the server's limit of {} bytes",
                               options.max_body_bytes);
+      } else if (response.status == 400) {
+        message = fmt::format(
+            "{} {}: the request could not be read (malformed, or not complete within {} s)",
+            request.method, request.path, options.socket_timeout.count());
       } else {
         message =
             fmt::format("{} {}: HTTP status {}", request.method, request.path, response.status);

@@ -257,6 +257,13 @@ try {
   const cpcErrors = await fieldErrors();
   check(cpcErrors.length === 0 && await page.locator('figure.chart').count() === 4, 'CPC plans ' + cpcErrors.join(' | '));
 
+  // Another machine: its workspace and fixture are drawn to its own scale.
+  const exactWorkspace = await page.locator('#view .workspace').getAttribute('d');
+  await page.selectOption('#machine', 'mid20t');
+  await page.waitForFunction((d) => document.querySelector('#view .workspace').getAttribute('d') !== d, exactWorkspace);
+  const viewBox = await page.locator('#view').getAttribute('viewBox');
+  check(Number(viewBox.split(' ')[2]) > 8, 'mid20t is drawn to its own, larger scale: viewBox ' + viewBox);
+
   if (args.screenshot) await page.screenshot({ path: args.screenshot, fullPage: true });
   check(errors.length === 0, 'the page logged no error ' + errors.join(' | '));
   check(foreign.length === 0, 'the page asked nothing of any other host ' + foreign.join(' '));

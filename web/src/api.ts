@@ -25,6 +25,7 @@ export interface Machine {
   /** rad, the teeth direction relative to the bucket's x axis. */
   teeth_angle: number;
   ground_y: number;
+  lengths: PerDrive;
   cylinders: { boom: CylinderSpec; arm: CylinderSpec; bucket: CylinderSpec };
   reach: { max_reach: number; max_x: number; min_y: number; max_y: number };
   bucket_angle: { min: number; max: number };

@@ -825,6 +825,8 @@ window.addEventListener('blur', () => { for (const key of Object.keys(LEVER_KEYS
 // ---- Wiring ----
 
 $('method').addEventListener('change', (event) => {
+  if (drive?.recording) drive.stopRecording();
+  $('hint').textContent = '';
   state.method = (event.target as HTMLSelectElement).value as Method;
   state.selected = null;
   state.extra = {};

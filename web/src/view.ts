@@ -81,7 +81,9 @@ export class FixtureView {
       `M${(x0 + first * cell).toFixed(4)} ${(y0 + row * cell).toFixed(4)}` +
       `h${((last - first + 1) * cell).toFixed(4)}v${cell.toFixed(4)}h${(-(last - first + 1) * cell).toFixed(4)}z`).join(''));
     const f = machine.fixture;
-    const back = Math.min(0, f.boom_cylinder_base[0]) - 0.25 * machine.reach.max_reach / 3;
+    // The base: the plate that carries the boom foot and the boom cylinder's base pin, down to
+    // the ground (as the report draws it).
+    const back = Math.min(0, f.boom_cylinder_base[0]) - 0.25 * machine.lengths.boom;
     const ground = machine.ground_y;
     this.base.setAttribute('points', points([[0, 0], f.boom_cylinder_base, [f.boom_cylinder_base[0], ground],
       [back, ground], [back, 0]]));
