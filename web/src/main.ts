@@ -12,9 +12,9 @@ type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
 /** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
 type Value = number | string;
 
-interface Fault { kind: string; drive?: string; at: Value; fraction?: Value }
+interface Fault { kind: string; drive?: string; at: Value; fraction?: Value; offset?: Value }
 
-const FAULT_KINDS = ['pump_drop', 'sensor_freeze', 'valve_stuck', 'estop'];
+const FAULT_KINDS = ['pump_drop', 'sensor_freeze', 'sensor_jump', 'valve_stuck', 'estop'];
 
 interface Ptp1Node { x: Value; y: Value; speed: Value; heading: Value; cutting_angle: Value }
 
@@ -92,14 +92,16 @@ function clearErrors(): void {
   general.textContent = '';
 }
 
-/** The input a message is about: the longest program key it names, or the node it is nearest. */
+/** The input a message is about: the longest program key it names (or names a part of), or the
+ * node it is nearest. */
 function inputOf(message: string): HTMLElement | null {
   const keyed = [...panel.querySelectorAll<HTMLElement>('[data-key]')]
     .map((node) => node.dataset.key!).filter((key) => key !== '')
     .sort((a, b) => b.length - a.length);
   const escaped = (key: string) => key.replace(/[.[\]]/g, (c) => '\\' + c);
   for (const key of keyed) {
-    if (new RegExp('(^|[\\s:])' + escaped(key) + '([:\\s]|$)').test(message)) {
+    // The key itself, or a key inside it (recording.bucket[12] is about `recording`).
+    if (new RegExp('(^|[\\s:])' + escaped(key) + '([:\\s.[]|$)').test(message)) {
       return panel.querySelector<HTMLElement>(`[data-key="${key}"]`);
     }
   }
@@ -190,7 +192,8 @@ function redrawNodes(faulty: Set<number> = new Set()): void {
   view.setNodes(nodePoints().filter((p) => p.every(Number.isFinite)), state.selected, faulty);
 }
 
-/** The bucket angles at which the tip can be at a point, from the server. */
+/** The cutting angle nearest `wanted` that the bucket can take at `point` moving along `heading`,
+ * from the bucket angles the server finds feasible there; `wanted` when it cannot tell. */
 async function feasibleCuttingAngle(point: Point, heading: number, wanted: number): Promise<number> {
   const machine = state.machine!;
   try {
@@ -224,11 +227,14 @@ view.events = {
         // The previous node now leads here: it takes this heading at the same bucket angle
         // (f + g is the teeth direction), and slows where the path turns, as the paper's
         // Fig. 1 does, since the velocity's direction jumps there.
-        const turn = Math.abs(Math.atan2(Math.sin(heading - numeric(previous.heading)), Math.cos(heading - numeric(previous.heading))));
-        previous.cutting_angle = round(numeric(previous.cutting_angle) + numeric(previous.heading) - heading, 3);
-        if (nodes.length > 1 && turn > CORNER_TURN) previous.speed = CORNER_SPEED;
-        previous.heading = heading;
-        wanted = numeric(previous.cutting_angle);
+        const g = numeric(previous.heading), f = numeric(previous.cutting_angle);
+        if (Number.isFinite(g) && Number.isFinite(f)) {
+          const turn = Math.abs(Math.atan2(Math.sin(heading - g), Math.cos(heading - g)));
+          previous.cutting_angle = round(f + g - heading, 3);
+          if (nodes.length > 1 && turn > CORNER_TURN) previous.speed = CORNER_SPEED;
+          previous.heading = heading;
+          wanted = numeric(previous.cutting_angle);
+        }
       }
       const cutting = await feasibleCuttingAngle(p, heading, Number.isFinite(wanted) ? wanted : 0.4);
       nodes.push({ x: p[0], y: p[1], speed: 0.2, heading, cutting_angle: cutting });
@@ -439,7 +445,8 @@ function faultsPanel(): HTMLElement {
     kind.addEventListener('change', () => {
       state.faults[k] = { kind: kind.value, at: fault.at };
       if (kind.value === 'pump_drop') state.faults[k].fraction = 0.5;
-      if (kind.value === 'sensor_freeze' || kind.value === 'valve_stuck') state.faults[k].drive = 'bucket';
+      if (['sensor_freeze', 'sensor_jump', 'valve_stuck'].includes(kind.value)) state.faults[k].drive = 'bucket';
+      if (kind.value === 'sensor_jump') state.faults[k].offset = '50 mm';
       renderPanel();
     });
     const row = element('div', { class: 'fault', 'data-key': `faults[${k}]` }, [kind]);
@@ -452,6 +459,9 @@ function faultsPanel(): HTMLElement {
     row.append(field(`faults[${k}].at`, fault.at, (v) => { fault.at = v; }, 'at [s]'));
     if (fault.fraction !== undefined) {
       row.append(field(`faults[${k}].fraction`, fault.fraction, (v) => { fault.fraction = v; }, 'fraction'));
+    }
+    if (fault.offset !== undefined) {
+      row.append(field(`faults[${k}].offset`, fault.offset, (v) => { fault.offset = v; }, 'offset'));
     }
     const remove = element('button', { type: 'button', title: 'remove fault ' + k }, ['✕']);
     remove.addEventListener('click', () => { state.faults.splice(k, 1); renderPanel(); });
