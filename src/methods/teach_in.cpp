@@ -595,7 +595,8 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
                              const Kinematics& kinematics,
                              const std::filesystem::path& base_directory) {
   reader.expect_keys(root, "", {"machine", "method", "recording"},
-                     {"sample_time", "limits", "faults", "simulation", "space", "decimate", "tolerance", "close_cycle"});
+                     {"sample_time", "limits", "faults", "simulation", "space", "decimate",
+                      "tolerance", "close_cycle"});
   TeachInProgram teach_in;
   const std::string space = root["space"] ? reader.string(root["space"], "space") : "cylinders";
   if (space == "joints") {

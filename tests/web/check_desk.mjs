@@ -216,6 +216,18 @@ try {
   await page.keyboard.up('q');
   await page.waitForTimeout(400);
   await page.keyboard.press('Enter');
+  // A gamepad (the Gamepad API, here a stand-in with the left stick pushed up) works the boom.
+  const boomBefore = Number(await page.locator('#length-boom').textContent());
+  await page.evaluate(() => {
+    const pad = { axes: [0, -1, 0, 0], buttons: [], connected: true, id: 'test pad', index: 0 };
+    navigator.getGamepads = () => [pad];
+    window.dispatchEvent(new Event('gamepadconnected'));
+  });
+  await page.waitForTimeout(500);
+  await page.evaluate(() => { navigator.getGamepads = () => []; });
+  await page.waitForTimeout(300);
+  const boomAfter = Number(await page.locator('#length-boom').textContent());
+  check(boomAfter > boomBefore + 0.02, `the gamepad's left stick extended the boom: ${boomBefore} -> ${boomAfter}`);
   const stored = await page.locator('table.nodes tbody tr[data-key]').count();
   check(stored === 2, 'PTP2: two poses stored, the second after moving by keys: ' + stored);
   const arm = await page.locator('[data-key="points[1][1]"]').inputValue();

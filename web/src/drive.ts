@@ -10,9 +10,12 @@ import type { Machine, Triple } from './api';
 export const SAMPLE_TIME = 0.01;
 /** Shares of the speed and pump limits the hand motion may use. */
 const LIMIT_SHARE = 0.8;
-/** Share of the acceleration limits: smaller, since a decimated replay's cubics between the kept
- * samples change speed a little more sharply than the recording did. */
-const ACCELERATION_SHARE = 0.5;
+/** Share of the acceleration limits: smaller, since the simulated valves (their lag, and the dead
+ * band a closing spool passes) stop a cylinder about twice as sharply as the motion on screen, and
+ * a decimated replay's cubics change speed a little more sharply than the recording did. */
+const ACCELERATION_SHARE = 0.3;
+/** Share of the pump's output the speeds may draw at most while they change. */
+const PUMP_CEILING = 0.95;
 /** m; how near a stroke's end the hand motion may come. */
 const STROKE_MARGIN = 0.002;
 const DEADZONE = 0.15;
@@ -75,6 +78,11 @@ export class HandDrive {
 
   release(key: string): boolean {
     return this.held.delete(key.toLowerCase());
+  }
+
+  /** Starts moving by the levers: a gamepad was connected, whose sticks are read every period. */
+  wake(): void {
+    this.startTimer();
   }
 
   startRecording(): void {
@@ -157,23 +165,33 @@ export class HandDrive {
     const maxSpeed = h ? h.max_speed : [0.1, 0.1, 0.1];
     const maxAcceleration = h ? h.max_acceleration : [0.5, 0.5, 0.5];
     const levers = this.levers();
+    const specs = [this.machine.cylinders.boom, this.machine.cylinders.arm, this.machine.cylinders.bucket];
+    const flowOf = (speeds: number[]) =>
+      speeds.reduce((sum, v, i) => sum + Math.abs(v) * (v > 0 ? specs[i].piston_area : specs[i].annulus_area), 0);
     const wanted = levers.map((lever, i) => {
       const [low, high] = this.range(i);
-      let v = lever * LIMIT_SHARE * maxSpeed[i];
+      const v = lever * LIMIT_SHARE * maxSpeed[i];
       // Brake ahead of the stroke's end: from v, stopping takes v²/2a.
       const room = v > 0 ? high - this.position[i] : this.position[i] - low;
       const braking = Math.sqrt(2 * ACCELERATION_SHARE * maxAcceleration[i] * Math.max(0, room - Math.abs(v) * SAMPLE_TIME));
       return Math.sign(v) * Math.min(Math.abs(v), braking);
     });
+    // The pump shares its output before the speeds change, so that a share freed or taken (a
+    // cylinder braking at its stroke's end, say) changes the others' speeds within their
+    // acceleration limits too.
+    if (h && h.pump_flow > 0) {
+      const demand = flowOf(wanted), allowed = LIMIT_SHARE * h.pump_flow;
+      if (demand > allowed) wanted.forEach((_, i) => { wanted[i] *= allowed / demand; });
+    }
     const next = this.velocity.map((v, i) => {
       const change = ACCELERATION_SHARE * maxAcceleration[i] * SAMPLE_TIME;
       return v + Math.max(-change, Math.min(change, wanted[i] - v));
     }) as Triple;
-    if (h && h.pump_flow > 0) {
-      const specs = [this.machine.cylinders.boom, this.machine.cylinders.arm, this.machine.cylinders.bucket];
-      const flow = next.reduce((sum, v, i) => sum + Math.abs(v) * (v > 0 ? specs[i].piston_area : specs[i].annulus_area), 0);
-      const allowed = LIMIT_SHARE * h.pump_flow;
-      if (flow > allowed) next.forEach((_, i) => { next[i] *= allowed / flow; });
+    // On the way between two shares each within the output, the speeds may together draw a little
+    // more; never more than the pump gives.
+    if (h && h.pump_flow > 0 && flowOf(next) > PUMP_CEILING * h.pump_flow) {
+      const cut = PUMP_CEILING * h.pump_flow / flowOf(next);
+      next.forEach((_, i) => { next[i] *= cut; });
     }
     let moved = false;
     next.forEach((v, i) => {

@@ -830,6 +830,7 @@ document.addEventListener('keydown', (event) => {
   if (drive?.press(event.key)) event.preventDefault();
 });
 document.addEventListener('keyup', (event) => { drive?.release(event.key); });
+window.addEventListener('gamepadconnected', () => drive?.wake());
 window.addEventListener('blur', () => { for (const key of Object.keys(LEVER_KEYS)) drive?.release(key); });
 
 // ---- Wiring ----
