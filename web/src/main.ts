@@ -1,79 +1,22 @@
 // exmo's desk: choose a machine and a programming method, set the nodal points on the picture
-// of the fixture, in a table or by moving the fixture, plan on the server, then watch the plan:
-// the tool path, the fixture animated along it, and the set-point runs plotted against time.
+// of the fixture, in a table or by moving the fixture, plan (or simulate) on the server, then
+// watch the plan: the tool path, the fixture animated along it, and the runs plotted against time.
+// The state is desk.ts's, the program it makes program.ts's; this file is the page.
 import YAML from 'yaml';
-import { api, ApiError, type Machine, type PlanAnswer, type Point, type SimulateAnswer, type Triple } from './api';
-import { HandDrive, LEVER_KEYS, type Recording, type Session } from './drive';
+import { api, ApiError, type PlanAnswer, type Point, type SimulateAnswer, type Triple } from './api';
+import { HandDrive, LEVER_KEYS, type Session } from './drive';
 import { Charts, DRIVES, DRIVE_COLORS } from './plots';
+import {
+  $, CORNER_SPEED, CORNER_TURN, element, FAULT_KINDS, numeric, round, state, TIMING_MODES, valueOf, type Method, type Value,
+} from './desk';
+import { applyProgram, parseRecordingCsv, program } from './program';
 import { FixtureView } from './view';
 import './style.css';
 
-type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
-/** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
-type Value = number | string;
-
-interface Fault { kind: string; drive?: string; at: Value; fraction?: Value; offset?: Value }
-
-const FAULT_KINDS = ['pump_drop', 'sensor_freeze', 'sensor_jump', 'valve_stuck', 'estop'];
-
-interface Ptp1Node { x: Value; y: Value; speed: Value; heading: Value; cutting_angle: Value }
-
-/** rad; a PTP1 path that turns more than this at a clicked node slows there to CORNER_SPEED m/s. */
-const CORNER_TURN = 0.05;
-const CORNER_SPEED = 0.01;
-const TIMING_MODES = ['time_optimal', 'cylinder_speed', 'trapezoid', 'proportional', 'pump'];
-
-const state = {
-  machineName: 'exact',
-  machine: null as Machine | null,
-  method: 'ptp1' as Method,
-  /** Keys of a loaded program that the desk does not edit (sample_time, limits, simulation), sent as loaded. */
-  extra: {} as Record<string, unknown>,
-  ptp1: { total_time: 10 as Value, points: [] as Ptp1Node[] },
-  ptp2: { points: [] as Triple[], interpolation: 'linear', mode: 'time_optimal', total_time: 10 as Value },
-  cpc: {
-    type: 'line' as 'line' | 'arc', points: [] as Point[], speed: 0.15 as Value, cutting_angle: 0.3 as Value,
-    cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], close_cycle: false,
-  },
-  teach: {
-    recording: null as Recording | null, decimate: 4, close_cycle: true,
-    /** Who recorded it: the simulated drives (plant), the on-screen motion, or a file. */
-    source: 'file' as 'plant' | 'screen' | 'file',
-  },
-  /** Faults injected when simulating (program key `faults`): kind, drive, at and fraction. */
-  faults: [] as Fault[],
-  selected: null as number | null,
-  plan: null as PlanAnswer | null,
-  simulation: null as SimulateAnswer | null,
-};
-
-const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const view = new FixtureView($<HTMLElement>('view') as unknown as SVGSVGElement);
 const charts = new Charts($('charts'));
 const panel = $<HTMLDivElement>('method-panel');
 let drive: HandDrive | null = null;
-
-function element<K extends keyof HTMLElementTagNameMap>(tag: K, attributes: Record<string, string> = {},
-  children: (Node | string)[] = []): HTMLElementTagNameMap[K] {
-  const node = document.createElement(tag);
-  for (const [key, value] of Object.entries(attributes)) node.setAttribute(key, value);
-  node.append(...children);
-  return node;
-}
-
-/** What a field's text means: a number when it is one, otherwise the text (with its unit). */
-function valueOf(text: string): Value {
-  const trimmed = text.trim();
-  return trimmed !== '' && Number.isFinite(Number(trimmed)) ? Number(trimmed) : trimmed;
-}
-
-function numeric(value: Value): number {
-  return typeof value === 'number' ? value : Number.NaN;
-}
-
-function round(value: number, digits = 4): number {
-  return Number(value.toFixed(digits));
-}
 
 /** A text field bound to a value; `key` is the program key the server names in its errors. */
 function field(key: string, value: Value, set: (value: Value) => void, label?: string): HTMLElement {
@@ -129,55 +72,6 @@ function showError(message: string, near?: HTMLElement | null): void {
   }
   const index = /points\[(\d+)\]/.exec(target.closest('tr')?.dataset.key ?? target.dataset.key ?? '');
   if (index) redrawNodes(new Set([Number(index[1])]));
-}
-
-// ---- The program, as the server and the files take it ----
-
-function program(): Record<string, unknown> {
-  const base: Record<string, unknown> = { machine: state.machineName, method: state.method, ...state.extra };
-  if (state.faults.length) base.faults = state.faults;
-  switch (state.method) {
-    case 'ptp1':
-      return { ...base, total_time: state.ptp1.total_time, points: state.ptp1.points };
-    case 'ptp2': {
-      const timing: Record<string, Value> = { mode: state.ptp2.mode };
-      if (['proportional', 'trapezoid'].includes(state.ptp2.mode)) timing.total_time = state.ptp2.total_time;
-      return { ...base, space: 'cylinders', points: state.ptp2.points, interpolation: state.ptp2.interpolation, timing };
-    }
-    case 'cpc':
-      return {
-        ...base, path: cpcPath(), speed: state.cpc.speed, cutting_angle: state.cpc.cutting_angle,
-        cutting_angle_step: state.cpc.cutting_angle_step, cutting_angle_range: state.cpc.range,
-        close_cycle: state.cpc.close_cycle,
-      };
-    case 'teach_in':
-      return {
-        ...base, space: 'cylinders', recording: state.teach.recording ?? { t: [], boom: [], arm: [], bucket: [] },
-        decimate: state.teach.decimate, close_cycle: state.teach.close_cycle,
-      };
-  }
-}
-
-/** CPC's path from its points: a line through two, or the arc through three (start, on, end). */
-function cpcPath(): Record<string, unknown> {
-  const p = state.cpc.points;
-  if (state.cpc.type === 'line' || p.length < 3) {
-    return { type: 'line', from: p[0] ?? [0, 0], to: p[1] ?? p[0] ?? [0, 0] };
-  }
-  const [a, b, c] = p;
-  const d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]));
-  const sq = (q: Point) => q[0] * q[0] + q[1] * q[1];
-  const cx = (sq(a) * (b[1] - c[1]) + sq(b) * (c[1] - a[1]) + sq(c) * (a[1] - b[1])) / d;
-  const cy = (sq(a) * (c[0] - b[0]) + sq(b) * (a[0] - c[0]) + sq(c) * (b[0] - a[0])) / d;
-  const angle = (q: Point) => Math.atan2(q[1] - cy, q[0] - cx);
-  const ccw = (from: number, to: number) => ((to - from) % (2 * Math.PI) + 2 * Math.PI) % (2 * Math.PI);
-  const start = angle(a);
-  // Counter-clockwise from the start if that passes the middle point before the end.
-  const sweep = ccw(start, angle(b)) < ccw(start, angle(c)) ? ccw(start, angle(c)) : ccw(start, angle(c)) - 2 * Math.PI;
-  return {
-    type: 'arc', center: [round(cx), round(cy)], radius: round(Math.hypot(a[0] - cx, a[1] - cy)),
-    from_angle: round(start), to_angle: round(start + sweep),
-  };
 }
 
 // ---- The nodal points on the picture ----
@@ -682,60 +576,6 @@ function download(name: string, text: string, type: string): void {
   setTimeout(() => URL.revokeObjectURL(link.href), 1000);
 }
 
-function parseRecordingCsv(text: string): Recording {
-  const lines = text.trim().split(/\r?\n/);
-  const header = lines[0].split(',').map((h) => h.trim());
-  const column = (name: string) => {
-    const index = header.indexOf(name);
-    if (index < 0) throw new Error(`recording: missing column ${name} (the header must name t, boom, arm and bucket)`);
-    return lines.slice(1).map((line) => Number(line.split(',')[index]));
-  };
-  return { t: column('t'), boom: column('boom'), arm: column('arm'), bucket: column('bucket') };
-}
-
-/** Fills the desk from a program file's keys; what it cannot show is said, and kept as loaded. */
-function applyProgram(file: Record<string, unknown>): void {
-  const method = file.method as Method;
-  if (!['ptp1', 'ptp2', 'teach_in', 'cpc'].includes(method)) {
-    throw new Error(`method: the desk edits ptp1, ptp2, teach_in and cpc programs, not '${String(file.method)}'`);
-  }
-  const { machine, method: _method, sample_time, limits, faults, simulation, ...rest } = file;
-  void _method;
-  state.extra = {};
-  if (simulation !== undefined) state.extra.simulation = simulation;
-  state.faults = Array.isArray(faults) ? faults as Fault[] : [];
-  if (sample_time !== undefined) state.extra.sample_time = sample_time;
-  if (limits !== undefined) state.extra.limits = limits;
-  const p = rest as Record<string, any>;
-  if (method === 'ptp1') {
-    state.ptp1 = { total_time: p.total_time, points: p.points };
-  } else if (method === 'ptp2') {
-    if ((p.space ?? 'cylinders') !== 'cylinders') throw new Error('space: the desk edits PTP2 programs in cylinder space');
-    state.ptp2 = { points: p.points, interpolation: p.interpolation ?? 'linear', mode: p.timing?.mode ?? 'time_optimal',
-      total_time: p.timing?.total_time ?? 10 };
-  } else if (method === 'cpc') {
-    const path = p.path ?? {};
-    const points: Point[] = path.type === 'line' ? [path.from, path.to]
-      : path.type === 'arc' ? [0, 0.5, 1].map((share) => {
-        const angle = path.from_angle + share * (path.to_angle - path.from_angle);
-        return [round(path.center[0] + path.radius * Math.cos(angle), 4), round(path.center[1] + path.radius * Math.sin(angle), 4)] as Point;
-      }) : [];
-    if (points.length === 0) throw new Error(`path.type: the desk edits line and arc paths, not '${path.type}'`);
-    state.cpc = { type: path.type, points, speed: p.speed, cutting_angle: p.cutting_angle,
-      cutting_angle_step: p.cutting_angle_step ?? 0.05, range: p.cutting_angle_range ?? [0, 1.2], close_cycle: !!p.close_cycle };
-  } else {
-    if (typeof p.recording === 'string') {
-      throw new Error(`recording: '${p.recording}' is a file; load the CSV itself, or a program with the recording inline`);
-    }
-    state.teach = { recording: p.recording, decimate: p.decimate ?? 1, close_cycle: !!p.close_cycle, source: 'file' };
-  }
-  state.method = method;
-  $<HTMLSelectElement>('method').value = method;
-  if (typeof machine === 'string' && machine !== state.machineName) {
-    void selectMachine(machine);
-  }
-}
-
 async function loadFile(file: File): Promise<void> {
   clearErrors();
   const text = await file.text();
@@ -746,7 +586,9 @@ async function loadFile(file: File): Promise<void> {
       state.method = 'teach_in';
       $<HTMLSelectElement>('method').value = 'teach_in';
     } else {
-      applyProgram(YAML.parse(text));
+      const machine = applyProgram(YAML.parse(text));
+      $<HTMLSelectElement>('method').value = state.method;
+      if (machine !== null && machine !== state.machineName) await selectMachine(machine);
     }
     state.selected = null;
     showPlan(null);

@@ -1,0 +1,69 @@
+// The desk's state: what is being programmed, by which method, on which machine, and what the
+// server answered; with the small helpers every part of the page uses.
+import type { Machine, PlanAnswer, Point, SimulateAnswer, Triple } from './api';
+import type { Recording } from './drive';
+
+export type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
+/** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
+export type Value = number | string;
+
+export interface Fault { kind: string; drive?: string; at: Value; fraction?: Value; offset?: Value }
+
+export const FAULT_KINDS = ['pump_drop', 'sensor_freeze', 'sensor_jump', 'valve_stuck', 'estop'];
+
+export interface Ptp1Node { x: Value; y: Value; speed: Value; heading: Value; cutting_angle: Value }
+
+/** rad; a PTP1 path that turns more than this at a clicked node slows there to CORNER_SPEED m/s. */
+export const CORNER_TURN = 0.05;
+export const CORNER_SPEED = 0.01;
+export const TIMING_MODES = ['time_optimal', 'cylinder_speed', 'trapezoid', 'proportional', 'pump'];
+
+export const state = {
+  machineName: 'exact',
+  machine: null as Machine | null,
+  method: 'ptp1' as Method,
+  /** Keys of a loaded program that the desk does not edit (sample_time, limits, simulation), sent as loaded. */
+  extra: {} as Record<string, unknown>,
+  ptp1: { total_time: 10 as Value, points: [] as Ptp1Node[] },
+  ptp2: { points: [] as Triple[], interpolation: 'linear', mode: 'time_optimal', total_time: 10 as Value },
+  cpc: {
+    type: 'line' as 'line' | 'arc', points: [] as Point[], speed: 0.15 as Value, cutting_angle: 0.3 as Value,
+    cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], close_cycle: false,
+  },
+  teach: {
+    recording: null as Recording | null, decimate: 4, close_cycle: true,
+    /** Who recorded it: the simulated drives (plant), the on-screen motion, or a file. */
+    source: 'file' as 'plant' | 'screen' | 'file',
+  },
+  /** Faults injected when simulating (program key `faults`): kind, drive, at and fraction. */
+  faults: [] as Fault[],
+  selected: null as number | null,
+  plan: null as PlanAnswer | null,
+  simulation: null as SimulateAnswer | null,
+};
+
+/** The page's element with this id. */
+export const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+
+export function element<K extends keyof HTMLElementTagNameMap>(tag: K, attributes: Record<string, string> = {},
+  children: (Node | string)[] = []): HTMLElementTagNameMap[K] {
+  const node = document.createElement(tag);
+  for (const [key, value] of Object.entries(attributes)) node.setAttribute(key, value);
+  node.append(...children);
+  return node;
+}
+
+/** What a field's text means: a number when it is one, otherwise the text (with its unit). */
+export function valueOf(text: string): Value {
+  const trimmed = text.trim();
+  return trimmed !== '' && Number.isFinite(Number(trimmed)) ? Number(trimmed) : trimmed;
+}
+
+/** A value as a number in SI; NaN for text with a unit, which only the server reads. */
+export function numeric(value: Value): number {
+  return typeof value === 'number' ? value : Number.NaN;
+}
+
+export function round(value: number, digits = 4): number {
+  return Number(value.toFixed(digits));
+}
