@@ -252,12 +252,15 @@ try {
   check(Number(recorded.split(' ')[0]) > 100, 'teach-in recorded by the simulated drives: ' + recorded);
   check((await page.locator('#view .trail').getAttribute('points')).split(' ').length > 100,
     'the recorded tip path is drawn');
-  await plan();
+  await page.click('#replay');
+  await page.waitForFunction(() => !document.querySelector('#plan').disabled);
   const teachErrors = await fieldErrors();
   check(teachErrors.length === 0 && await page.locator('figure.chart').count() === 4,
     'the recording replays as a plan ' + teachErrors.join(' | '));
   const summary = await page.locator('#summary').textContent();
   check(summary.includes('teach_in'), 'the summary names the method');
+  await page.waitForTimeout(400);
+  check(Number((await page.locator('#time').textContent()).replace(' s', '')) > 0.1, 'replay plays the reproduction');
 
   // ---- CPC: a line placed by two clicks ----
   await page.selectOption('#method', 'cpc');

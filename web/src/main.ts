@@ -290,6 +290,12 @@ function teachPanel(): HTMLElement[] {
   const close = element('input', { type: 'checkbox', 'data-key': 'close_cycle' });
   close.checked = s.close_cycle;
   close.addEventListener('change', () => { s.close_cycle = close.checked; });
+  // Replay: plan the recording (decimated, the cycle closed) and play it.
+  const replay = element('button', { type: 'button', id: 'replay' }, ['Replay']);
+  replay.addEventListener('click', async () => {
+    await run(false);
+    if (state.plan) play();
+  });
   const samples = s.recording ? s.recording.t.length : 0;
   const source = s.source === 'plant' ? ' by the simulated drives' : s.source === 'screen' ? ' as moved on screen' : '';
   return [
@@ -300,6 +306,7 @@ function teachPanel(): HTMLElement[] {
     element('p', { id: 'recorded', 'data-key': 'recording' }, [`${samples} samples recorded${source} (${(samples * 0.01).toFixed(2)} s)`]),
     field('decimate', s.decimate, (v) => { s.decimate = numeric(v); }, 'Keep every N-th sample'),
     element('label', {}, [close, ' close the cycle']),
+    replay,
   ];
 }
 
