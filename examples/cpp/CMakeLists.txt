@@ -17,3 +17,4 @@ exmo_example(03 time_optimal "time optimal: [0-9.]+ s, [0-9]+ set points.*ends a
 exmo_example(04 cpc "work-space path of 1\\.200 m at 0\\.150 m/s.*halfway: tip \\([0-9.]+, -1\\.1570\\) m")
 exmo_example(05 urdf_ros "exmo_excavator: boom 2\\.050 m.*points for boom_joint, arm_joint, bucket_joint"
   "${PROJECT_SOURCE_DIR}/examples/urdf/excavator.urdf")
+exmo_example(06 closed_loop "periods of 10 ms; largest tracking error.*final lengths 1\\.10[0-9]+, 1\\.30[0-9]+, 0\\.90[0-9]+ m")
