@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "errors.hpp"
 #include "exmo/plan.hpp"
 #include "exmo/program.hpp"
 #include "server.hpp"
@@ -118,6 +119,22 @@ TEST(Server, ServesTheDeskFromMemoryAndNothingElse) {
     EXPECT_NE(body_of(result)["error"].get<std::string>().find("no such resource"),
               std::string::npos)
         << path;
+  }
+}
+
+TEST(Server, ABusyPortIsAnErrorNamingIt) {
+  const Served served;
+  exmo::app::ServerOptions options;
+  options.port = served.port();
+  exmo::app::Server second(options);
+  try {
+    second.bind();
+    ADD_FAILURE() << "a second server bound port " << served.port();
+  } catch (const exmo::app::UsageError& error) {
+    EXPECT_EQ(std::string(error.what()),
+              fmt::format("--host 127.0.0.1 --port {}: cannot listen there (the port is in use, or "
+                          "the address is not this machine's)",
+                          served.port()));
   }
 }
 

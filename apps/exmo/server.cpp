@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "errors.hpp"
@@ -409,6 +411,10 @@ json simulation_series(const SimulationResult& result) {
 struct Server::Impl {
   ServerOptions options;
   httplib::Server http;
+  std::mutex run_mutex;  //!< orders run() and stop(), which may come from different threads
+  bool run_started{false};
+  bool stop_requested{false};
+  std::atomic<bool> run_finished{false};
   std::mutex machines_mutex;
   std::map<std::string, std::string> machine_answers;  //!< GET /api/machines/{name}, by name
 
@@ -416,6 +422,12 @@ struct Server::Impl {
     http.new_task_queue = [threads = options.worker_threads] {
       return new httplib::ThreadPool(static_cast<std::size_t>(threads));
     };
+    // SO_REUSEADDR only: a restart may bind while old connections linger, but a second server on
+    // the same port fails (httplib's default, SO_REUSEPORT, would let both listen and share it).
+    http.set_socket_options([](socket_t socket) {
+      const int yes = 1;
+      setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+    });
     http.set_payload_max_length(options.max_body_bytes);
     const auto seconds = static_cast<time_t>(options.socket_timeout.count());
     http.set_read_timeout(seconds, 0);
@@ -616,8 +628,27 @@ int Server::bind() {
   return port;
 }
 
-void Server::run() { impl_->http.listen_after_bind(); }
+void Server::run() {
+  {
+    const std::lock_guard lock(impl_->run_mutex);
+    if (impl_->stop_requested) return;
+    impl_->run_started = true;
+  }
+  impl_->http.listen_after_bind();
+  impl_->run_finished = true;
+}
 
-void Server::stop() { impl_->http.stop(); }
+void Server::stop() {
+  {
+    const std::lock_guard lock(impl_->run_mutex);
+    impl_->stop_requested = true;
+    if (!impl_->run_started) return;
+  }
+  // httplib forgets a stop that comes before its loop runs: wait for the loop (or its end).
+  while (!impl_->http.is_running() && !impl_->run_finished) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  impl_->http.stop();
+}
 
 }  // namespace exmo::app

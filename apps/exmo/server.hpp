@@ -31,7 +31,8 @@ class Server {
   int bind();
   //! Serves requests until stop(). Call after bind().
   void run();
-  //! Stops run(), from any thread.
+  //! Stops run(), from any thread, also one that has not begun serving yet (run() then returns
+  //! at once).
   void stop();
 
  private:
