@@ -13,6 +13,7 @@
 
 #include "exmo/control.hpp"
 #include "exmo/hydraulics.hpp"
+#include "exmo/methods/teach_in.hpp"
 #include "exmo/plan.hpp"
 
 namespace exmo {
@@ -125,14 +126,8 @@ LeverScript load_lever_script(const std::filesystem::path& file);
 LeverScript dig_cycle_levers(const PlantParameters& plant, const CylinderLimits& limits,
                              const Vec3& start);
 
-//! What the sensors read while the operator drove the valves directly, one row per sample.
-struct Recording {
-  std::vector<double> times;
-  std::vector<Vec3> positions;
-};
-
 //! Drives the plant from `start` by the script (no controller), sampling the sensors every
-//! `sample_time` until the script ends.
+//! `sample_time` until the script ends: what they read is a teach-in Recording.
 Recording record_manual(const PlantParameters& plant, const LeverScript& script, const Vec3& start,
                         double sample_time, unsigned seed = 1);
 
