@@ -1,40 +1,18 @@
 // The command-line contract of DESIGN.md, run against the built binary.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_run.hpp"
+
 namespace {
 
-struct CliRun {
-  int exit_code{-1};
-  std::string out;  //!< stdout
-  std::string err;  //!< stderr
-};
-
-CliRun exmo_cli(const std::string& arguments) {
-  // One stderr file per test, since ctest runs tests in parallel.
-  const auto* test = testing::UnitTest::GetInstance()->current_test_info();
-  const std::string err_file =
-      testing::TempDir() + "exmo_cli_" + test->test_suite_name() + "_" + test->name() + ".txt";
-  const std::string command = std::string(EXMO_CLI_PATH) + " " + arguments + " 2>" + err_file;
-  CliRun run;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) run.out += buffer.data();
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (FILE* err = std::fopen(err_file.c_str(), "r")) {
-    while (std::fgets(buffer.data(), buffer.size(), err)) run.err += buffer.data();
-    std::fclose(err);
-  }
-  return run;
-}
+using exmo::testing::CliRun;
+CliRun exmo_cli(const std::string& arguments) { return exmo::testing::run_cli(arguments); }
 
 TEST(Cli, FkJsonHasTheContractKeys) {
   const CliRun run = exmo_cli("fk --machine exact --cylinders 1.2,1.2,1.2 --json");

@@ -1,16 +1,14 @@
 // Machines driven in joint angles (an imported URDF's): the file, the kinematics' identity
 // drives, the validator's messages and the command line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "allocation_counter.hpp"
+#include "cli_run.hpp"
 #include "exmo/kinematics.hpp"
 #include "exmo/setpoints.hpp"
 
@@ -165,27 +163,8 @@ TEST(JointMachineValidation, NamesJointsInRadians) {
   }
 }
 
-struct CliRun {
-  int exit_code{-1};
-  std::string out, err;
-};
-
-CliRun exmo_cli(const std::string& arguments) {
-  const auto* test = testing::UnitTest::GetInstance()->current_test_info();
-  const std::string err_file = testing::TempDir() + "exmo_joint_cli_" + test->name() + ".txt";
-  const std::string command = std::string(EXMO_CLI_PATH) + " " + arguments + " 2>" + err_file;
-  CliRun run;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) run.out += buffer.data();
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_file);
-  std::stringstream text;
-  text << err.rdbuf();
-  run.err = text.str();
-  return run;
-}
+using exmo::testing::CliRun;
+CliRun exmo_cli(const std::string& arguments) { return exmo::testing::run_cli(arguments); }
 
 TEST(JointMachineCli, ImportsAUrdfAndPlansOnIt) {
   const std::string source = EXMO_SOURCE_DIR;

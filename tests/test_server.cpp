@@ -13,7 +13,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_run.hpp"
 #include "errors.hpp"
 #include "exmo/plan.hpp"
 #include "exmo/program.hpp"
@@ -66,12 +66,7 @@ json body_of(const httplib::Result& result) { return json::parse(result->body); 
 
 //! The error line the built CLI prints on stderr for `arguments`, without "exmo: ".
 std::string cli_error(const std::string& arguments) {
-  const std::string command = std::string(EXMO_CLI_PATH) + " " + arguments + " 2>&1 >/dev/null";
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
-  pclose(pipe);
+  std::string out = exmo::testing::run_cli(arguments).err;
   const std::string prefix = "exmo: ";
   if (out.starts_with(prefix)) out.erase(0, prefix.size());
   if (!out.empty() && out.back() == '\n') out.pop_back();
@@ -190,14 +185,9 @@ TEST(Server, FkAndIkAnswerAsTheCli) {
   EXPECT_NEAR(pose["fixture"]["tip"][0].get<double>(), 2.20788, 1e-5);
   pose.erase("fixture");
   // The same keys and values as `exmo fk --json`.
-  const std::string command =
-      std::string(EXMO_CLI_PATH) + " fk --machine exact --cylinders 1.2,1.2,1.2 --json";
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
-  pclose(pipe);
-  EXPECT_EQ(pose, json::parse(out));
+  EXPECT_EQ(
+      pose,
+      json::parse(exmo::testing::run_cli("fk --machine exact --cylinders 1.2,1.2,1.2 --json").out));
 
   const auto units =
       client.Post("/api/fk", R"({"cylinders": ["1200 mm", "120 cm", 1.2]})", "application/json");
