@@ -30,14 +30,26 @@ add_custom_command(
   COMMENT "Embedding uPlot and web/report/report.js into the report writer"
   VERBATIM)
 
-# Opens a report planned by the built CLI in headless Chromium (Debian's package) and checks that
-# every chart was drawn and that the page logged no error. Call after the exmo_cli target exists.
-function(exmo_add_report_browser_test)
+# Finds what every browser test runs on: node, Debian's Chromium and playwright-core from npm
+# (EXMO_NODE, EXMO_CHROMIUM). Sets `found` in the caller; when something is missing, warns that
+# `test` is not registered.
+function(exmo_browser_test_tools test found)
   find_program(EXMO_NODE node)
   find_program(EXMO_CHROMIUM NAMES chromium chromium-browser)
   if(NOT EXMO_NODE OR NOT EXMO_CHROMIUM OR NOT EXISTS "${EXMO_WEB_DIR}/node_modules/playwright-core")
-    message(WARNING "node, chromium or playwright-core is missing: the report's browser test is "
-                    "not registered (run `make deps`)")
+    message(WARNING "node, chromium or playwright-core is missing: ${test} is not registered "
+                    "(run `make deps`)")
+    set(${found} FALSE PARENT_SCOPE)
+  else()
+    set(${found} TRUE PARENT_SCOPE)
+  endif()
+endfunction()
+
+# Opens a report planned by the built CLI in headless Chromium (Debian's package) and checks that
+# every chart was drawn and that the page logged no error. Call after the exmo_cli target exists.
+function(exmo_add_report_browser_test)
+  exmo_browser_test_tools("the report's browser test" tools_found)
+  if(NOT tools_found)
     return()
   endif()
   add_test(NAME ReportBrowser.DrawsEveryChart

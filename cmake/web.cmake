@@ -41,11 +41,8 @@ add_custom_command(
 # Drives the desk served by the built `exmo serve` in headless Chromium (tests/web/check_desk.mjs).
 # Call after the exmo_cli target exists.
 function(exmo_add_web_browser_test)
-  find_program(EXMO_NODE node)
-  find_program(EXMO_CHROMIUM NAMES chromium chromium-browser)
-  if(NOT EXMO_NODE OR NOT EXMO_CHROMIUM OR NOT EXISTS "${EXMO_WEB_DIR}/node_modules/playwright-core")
-    message(WARNING "node, chromium or playwright-core is missing: the desk's browser test is "
-                    "not registered (run `make deps`)")
+  exmo_browser_test_tools("the desk's browser test" tools_found)
+  if(NOT tools_found)
     return()
   endif()
   add_test(NAME WebBrowser.Desk
