@@ -35,17 +35,39 @@ set(EXMO_PRESET_DIRS "${PROJECT_SOURCE_DIR}/machines:${CMAKE_INSTALL_FULL_DATADI
 include(cmake/report.cmake)
 include(cmake/web.cmake)
 
-file(GLOB_RECURSE EXMO_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-add_library(exmo ${EXMO_SOURCES} ${EXMO_REPORT_ASSETS_SOURCE})
+# The library in four layers (docs/architecture.md), each a target with its own folders
+# src/<layer>/ and include/exmo/<layer>/. The link dependencies are the only way one layer
+# reaches another: core <- methods, core <- sim, {core, methods, sim} <- io. exmo::exmo is all
+# four.
+function(exmo_layer layer)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS src/${layer}/*.cpp)
+  add_library(exmo_${layer} STATIC ${sources} ${ARGN})
+  add_library(exmo::${layer} ALIAS exmo_${layer})
+  target_include_directories(exmo_${layer} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(exmo_${layer} PRIVATE ${EXMO_WARNINGS})
+  set_target_properties(exmo_${layer} PROPERTIES EXPORT_NAME ${layer})
+endfunction()
+
+exmo_layer(core)
+target_link_libraries(exmo_core PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+
+exmo_layer(methods)
+target_link_libraries(exmo_methods PUBLIC exmo_core PRIVATE fmt::fmt)
+
+exmo_layer(sim)
+target_link_libraries(exmo_sim PUBLIC exmo_core PRIVATE fmt::fmt)
+
+exmo_layer(io ${EXMO_REPORT_ASSETS_SOURCE})
+target_link_libraries(exmo_io PUBLIC exmo_core exmo_methods exmo_sim nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp fmt::fmt urdfdom::urdfdom_model)
+target_compile_definitions(exmo_io PRIVATE EXMO_PRESET_DIRS="${EXMO_PRESET_DIRS}")
+
+add_library(exmo INTERFACE)
 add_library(exmo::exmo ALIAS exmo)
-target_include_directories(exmo PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(exmo PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp fmt::fmt nlohmann_json::nlohmann_json urdfdom::urdfdom_model)
-target_compile_definitions(exmo PRIVATE EXMO_PRESET_DIRS="${EXMO_PRESET_DIRS}")
-target_compile_options(exmo PRIVATE ${EXMO_WARNINGS})
+target_link_libraries(exmo INTERFACE exmo_core exmo_methods exmo_sim exmo_io)
 
 # The CLI's and the server's code, in a library of its own so that the tests can serve from it.
 file(GLOB_RECURSE EXMO_APP_SOURCES CONFIGURE_DEPENDS apps/exmo/*.cpp)

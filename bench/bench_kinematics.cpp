@@ -4,7 +4,7 @@
 #include <random>
 #include <vector>
 
-#include "exmo/kinematics.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

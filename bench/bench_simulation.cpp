@@ -3,8 +3,7 @@
 // s cycle), and one controller step on its own (what runs in the machine's 10 ms loop).
 #include <benchmark/benchmark.h>
 
-#include "exmo/plan.hpp"
-#include "exmo/simulation.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
@@ -26,7 +25,8 @@ void BM_SimulateCycle(benchmark::State& state) {
   const exmo::SimulationOptions options;
   double simulated = 0.0;
   for (auto _ : state) {
-    const exmo::SimulationResult result = exmo::simulate(plan, options);
+    const exmo::SimulationResult result =
+        exmo::simulate(plan.machine, plan.table, plan.summary.limits, options);
     simulated = result.samples.back().t;
     benchmark::DoNotOptimize(result.metrics.max_error);
   }

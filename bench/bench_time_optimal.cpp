@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "exmo/timing/time_optimal.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

@@ -5,11 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "exmo/kinematics.hpp"
-#include "exmo/machine.hpp"
-#include "exmo/path.hpp"
-#include "exmo/setpoints.hpp"
-#include "exmo/timing.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@ endfunction()
 
 file(REMOVE_RECURSE "${PREFIX}" "${CONSUMER_BUILD}")
 run("${CMAKE_COMMAND}" --install "${EXMO_BUILD_DIR}" --prefix "${PREFIX}")
-foreach(installed include/exmo/kinematics.hpp share/exmo/machines/exact.yaml)
+foreach(installed include/exmo/core/kinematics.hpp share/exmo/machines/exact.yaml)
   if(NOT EXISTS "${PREFIX}/${installed}")
     message(FATAL_ERROR "the install tree has no ${installed}")
   endif()

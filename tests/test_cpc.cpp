@@ -2,23 +2,23 @@
 
 #include <random>
 
-#include "exmo/methods/cpc.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
 exmo::Program cpc_program(const exmo::ToolPath& path, double speed, double delta, double step,
                           double low, double high, bool close = false) {
   exmo::Program program;
-  program.method = "cpc";
+  program.method = exmo::CpcProgram{};
   program.machine = exmo::load_machine("exact");
   program.limits = program.machine.hydraulics;
-  program.cpc.path = path;
-  program.cpc.speed = speed;
-  program.cpc.cutting_angle = delta;
-  program.cpc.cutting_angle_step = step;
-  program.cpc.min_cutting_angle = low;
-  program.cpc.max_cutting_angle = high;
-  program.cpc.close_cycle = close;
+  program.cpc().path = path;
+  program.cpc().speed = speed;
+  program.cpc().cutting_angle = delta;
+  program.cpc().cutting_angle_step = step;
+  program.cpc().min_cutting_angle = low;
+  program.cpc().max_cutting_angle = high;
+  program.cpc().close_cycle = close;
   return program;
 }
 
@@ -56,7 +56,7 @@ TEST(Cpc, HoldsTheCuttingAngleAtTheSetSpeedWhereItCan) {
 TEST(Cpc, Equation7RelaxesTheAngleInStepsWhereTheBucketCannotHoldIt) {
   const auto program = exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/cpc-fig7.yaml");
   const exmo::Kinematics kinematics(program.machine);
-  const auto angles = exmo::plan_cutting_angle(program.cpc, kinematics);
+  const auto angles = exmo::plan_cutting_angle(program.cpc(), kinematics);
   ASSERT_EQ(angles.changes.size(), 1u);
   const auto& change = angles.changes.front();
   EXPECT_EQ(change.from_length, 0.0);
@@ -71,7 +71,7 @@ TEST(Cpc, Equation7RelaxesTheAngleInStepsWhereTheBucketCannotHoldIt) {
     EXPECT_LE(delta, 1.2 + 1e-12);
   }
   // δ₀ itself is not reachable where it was changed (the reason for the change).
-  const auto start = program.cpc.path->at(0.0);
+  const auto start = program.cpc().path->at(0.0);
   exmo::Vec3 joints;
   EXPECT_FALSE(kinematics
                    .joints_from_tool({start.position.x(), start.position.y(),
@@ -89,7 +89,7 @@ TEST(Cpc, TheRangeLimitIsReachedNotOvershot) {
   const auto program =
       cpc_program(exmo::ToolPath::line({2.6, -1.157}, {1.5, -1.157}), 0.15, 0.3, 0.5, 0.0, 1.0);
   const exmo::Kinematics kinematics(program.machine);
-  const auto angles = exmo::plan_cutting_angle(program.cpc, kinematics);
+  const auto angles = exmo::plan_cutting_angle(program.cpc(), kinematics);
   EXPECT_NEAR(*std::max_element(angles.angles.begin(), angles.angles.end()), 1.0, 1e-12);
   EXPECT_NO_THROW(exmo::plan(program));
 }
@@ -138,7 +138,7 @@ TEST(CpcErrors, TooFastNamesTheHighestFeasibleSpeed) {
     const std::string prefix =
         "speed 2.0000 m/s is more than the cylinders allow along this path: at most ";
     ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
-    program.cpc.speed = std::stod(message.substr(prefix.size()));
+    program.cpc().speed = std::stod(message.substr(prefix.size()));
     EXPECT_NO_THROW(exmo::plan(program));
   }
 }

@@ -9,8 +9,7 @@
 #include <numbers>
 #include <random>
 
-#include "exmo/methods/cpc.hpp"
-#include "exmo/methods/cycle.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
@@ -112,9 +111,9 @@ TEST(Cycle, TrenchExampleIsThePassesMovesAndTravelsInOrder) {
   }
   // A pass takes what the same CPC cut takes alone.
   exmo::Program alone = program;
-  alone.method = "cpc";
-  alone.cpc = program.cycle.cut;
-  alone.cpc.path = exmo::cycle_pass_path(program.cycle, ground, 0.3);
+  alone.method = exmo::CpcProgram{};
+  alone.cpc() = program.cycle().cut;
+  alone.cpc().path = exmo::cycle_pass_path(program.cycle(), ground, 0.3);
   EXPECT_NEAR(passes[1].duration(), exmo::plan(alone).summary.duration, 1e-9);
   // The parts tile the table: each starts where the last ended, and they sum to its duration.
   double sum = 0.0, end = 0.0;
@@ -162,7 +161,7 @@ TEST(Cycle, TrenchExampleIsThePassesMovesAndTravelsInOrder) {
 
 TEST(Cycle, SlopeExampleCutsTheFaceShiftedDownByEachPassDepth) {
   const exmo::Program program = example("cycle-slope.yaml");
-  EXPECT_NEAR(program.cycle.grade, -std::atan(1.0 / 3.0), 1e-12);
+  EXPECT_NEAR(program.cycle().grade, -std::atan(1.0 / 3.0), 1e-12);
   const exmo::CyclePlan cycle = exmo::plan_cycle_parts(program);
   const exmo::SetPointTable& table = cycle.plan.table;
   EXPECT_NO_THROW(exmo::validate(table, program.machine, exmo::limits_of(program)));
@@ -209,9 +208,10 @@ TEST(Cycle, GradeIsAnAngleOrARiseToRunRatio) {
   const std::string slope = header +
                             "kind: slope\ndepth: 0.2\ndepth_per_pass: 0.1\nfrom_x: 2.0\nto_x: "
                             "1.5\nspeed: 0.15\ncutting_angle: 0.3\ncutting_angle_range: [0, 1.2]\n";
-  EXPECT_NEAR(parse(slope + "grade: \"1:2\"\n").cycle.grade, std::atan(0.5), 1e-12);
-  EXPECT_NEAR(parse(slope + "grade: \"-1 : 4\"\n").cycle.grade, -std::atan(0.25), 1e-12);
-  EXPECT_NEAR(parse(slope + "grade: 10 deg\n").cycle.grade, 10.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(parse(slope + "grade: \"1:2\"\n").cycle().grade, std::atan(0.5), 1e-12);
+  EXPECT_NEAR(parse(slope + "grade: \"-1 : 4\"\n").cycle().grade, -std::atan(0.25), 1e-12);
+  EXPECT_NEAR(parse(slope + "grade: 10 deg\n").cycle().grade, 10.0 * std::numbers::pi / 180.0,
+              1e-12);
   EXPECT_EQ(load_error(slope + "grade: \"1:0\"\n"),
             "c.yaml:11: grade: expected an angle (\"20 deg\") or a ratio rise:run (\"1:2\", the "
             "run positive), got '1:0'");
@@ -267,8 +267,8 @@ TEST(CycleErrors, APassOutOfReachNamesThePassAndItsDepth) {
             "is out of reach at every cutting angle in [0, 1.2] rad");
   // The same pass given past the reader: the planner names it too.
   exmo::Program program = parse(trench());
-  program.cycle.depth = 2.0;
-  program.cycle.depth_per_pass = 1.0;
+  program.cycle().depth = 2.0;
+  program.cycle().depth_per_pass = 1.0;
   try {
     exmo::plan(program);
     ADD_FAILURE() << "planned a pass out of reach";

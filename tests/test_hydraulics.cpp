@@ -4,8 +4,7 @@
 #include <cmath>
 
 #include "allocation_counter.hpp"
-#include "exmo/control.hpp"
-#include "exmo/hydraulics.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

@@ -9,8 +9,7 @@
 
 #include "allocation_counter.hpp"
 #include "cli_run.hpp"
-#include "exmo/kinematics.hpp"
-#include "exmo/setpoints.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

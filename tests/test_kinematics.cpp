@@ -4,7 +4,7 @@
 #include <random>
 
 #include "allocation_counter.hpp"
-#include "exmo/kinematics.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

@@ -3,9 +3,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "exmo/kinematics.hpp"
-#include "exmo/machine.hpp"
-#include "exmo/units.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

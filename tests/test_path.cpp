@@ -3,7 +3,7 @@
 #include <random>
 
 #include "allocation_counter.hpp"
-#include "exmo/path.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

@@ -9,8 +9,7 @@
 #include <random>
 #include <sstream>
 
-#include "exmo/methods/ptp2.hpp"
-#include "exmo/plan.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
@@ -18,11 +17,11 @@ using exmo::Vec3;
 
 exmo::Program base_program(exmo::TimingMode mode = exmo::TimingMode::TimeOptimal) {
   exmo::Program program;
-  program.method = "ptp2";
+  program.method = exmo::Ptp2Program{};
   program.machine = exmo::load_machine("exact");
   program.limits = program.machine.hydraulics;
-  program.ptp2.points = {{1.00, 1.20, 1.00}, {1.20, 1.40, 1.10}, {1.05, 1.30, 0.95}};
-  program.ptp2.timing.mode = mode;
+  program.ptp2().points = {{1.00, 1.20, 1.00}, {1.20, 1.40, 1.10}, {1.05, 1.30, 0.95}};
+  program.ptp2().timing.mode = mode;
   return program;
 }
 
@@ -110,20 +109,20 @@ TEST(Plan, EveryTimingModeGivesAValidTable) {
     exmo::Program program = base_program(mode);
     program.limits.pump_flow_m3s = 3e-3;  // so that cylinder_speed (pump-blind) is within it
     if (mode == exmo::TimingMode::Proportional) {
-      program.ptp2.interpolation = exmo::Interpolation::Cubic;
-      program.ptp2.timing.total_time = 12.0;
+      program.ptp2().interpolation = exmo::Interpolation::Cubic;
+      program.ptp2().timing.total_time = 12.0;
     }
     if (mode == exmo::TimingMode::Conventional) {
-      program.ptp2.timing.total_time = 12.0;
-      program.ptp2.timing.node_speeds = {0.0, 0.0, 0.0};
-      program.ptp2.interpolation = exmo::Interpolation::Cubic;
-      program.ptp2.timing.node_speeds = {0.0, 0.05, 0.0};
+      program.ptp2().timing.total_time = 12.0;
+      program.ptp2().timing.node_speeds = {0.0, 0.0, 0.0};
+      program.ptp2().interpolation = exmo::Interpolation::Cubic;
+      program.ptp2().timing.node_speeds = {0.0, 0.05, 0.0};
     }
     const exmo::Plan plan = exmo::plan(program);
     EXPECT_EQ(validation_error(plan.table, program), "(valid)") << name(mode);
     EXPECT_GT(plan.summary.duration, 0.5) << name(mode);
-    EXPECT_LT((plan.table.rows.back().cylinders - program.ptp2.points.back()).norm(), 1e-9);
-    EXPECT_LT((plan.table.rows.front().cylinders - program.ptp2.points.front()).norm(), 1e-12);
+    EXPECT_LT((plan.table.rows.back().cylinders - program.ptp2().points.back()).norm(), 1e-9);
+    EXPECT_LT((plan.table.rows.front().cylinders - program.ptp2().points.front()).norm(), 1e-12);
   }
 }
 
@@ -139,7 +138,7 @@ TEST(Plan, TimeOptimalIsTheFastestMode) {
 
 TEST(PlanErrors, ProportionalOnALinearPathSaysWhy) {
   exmo::Program program = base_program(exmo::TimingMode::Proportional);
-  program.ptp2.timing.total_time = 30.0;
+  program.ptp2().timing.total_time = 30.0;
   try {
     exmo::plan(program);
     FAIL();
@@ -155,8 +154,8 @@ TEST(PlanErrors, ProportionalOnALinearPathSaysWhy) {
 
 TEST(PlanErrors, TooShortTotalTimeNamesTheMinimum) {
   exmo::Program program = base_program(exmo::TimingMode::Proportional);
-  program.ptp2.interpolation = exmo::Interpolation::Cubic;
-  program.ptp2.timing.total_time = 0.5;
+  program.ptp2().interpolation = exmo::Interpolation::Cubic;
+  program.ptp2().timing.total_time = 0.5;
   try {
     exmo::plan(program);
     FAIL();
@@ -168,7 +167,7 @@ TEST(PlanErrors, TooShortTotalTimeNamesTheMinimum) {
               0u)
         << message;
     // The minimum it names really is feasible.
-    program.ptp2.timing.total_time =
+    program.ptp2().timing.total_time =
         std::stod(message.substr(message.rfind(' ', message.size() - 3)));
     EXPECT_NO_THROW(exmo::plan(program));
   }
@@ -176,7 +175,7 @@ TEST(PlanErrors, TooShortTotalTimeNamesTheMinimum) {
 
 TEST(PlanErrors, StartCurrentNeedsTheCurrentPosition) {
   exmo::Program program = base_program(exmo::TimingMode::Pump);
-  program.ptp2.start_current = true;
+  program.ptp2().start_current = true;
   EXPECT_THROW(exmo::plan(program), exmo::PlanError);
   try {
     exmo::plan(program, Vec3(1.0, 2.0, 1.0));
@@ -194,12 +193,12 @@ TEST(PlanErrors, StartCurrentNeedsTheCurrentPosition) {
 double deviation_with_nodes(int nodes) {
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   exmo::Program program = base_program(exmo::TimingMode::Pump);
-  program.ptp2.points.clear();
+  program.ptp2().points.clear();
   for (int k = 0; k < nodes; ++k) {
     const double f = static_cast<double>(k) / (nodes - 1);
     Vec3 lengths;
     EXPECT_TRUE(kinematics.cylinders_from_tool({2.6 - f, -1.1, -1.6 - 0.8 * f}, lengths).ok());
-    program.ptp2.points.push_back(lengths);
+    program.ptp2().points.push_back(lengths);
   }
   return exmo::plan(program).summary.tool_deviation_from_chord;
 }
@@ -298,7 +297,7 @@ TEST_P(RandomPrograms, NoEmittedTableBreaksALimit) {
   const int count = random_programs();
   for (int n = 0; n < count; ++n) {
     exmo::Program program = base_program(mode);
-    auto& ptp2 = program.ptp2;
+    auto& ptp2 = program.ptp2();
     ptp2.space = unit(random) < 0.5 ? exmo::Space::Cylinders : exmo::Space::Joints;
     const int nodes = 2 + static_cast<int>(unit(random) * 3);
     ptp2.points.clear();

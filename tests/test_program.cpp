@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "exmo/program.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
@@ -37,14 +37,14 @@ TEST(ProgramFile, LoadsWithUnitsAndDefaults) {
   const exmo::Program program = exmo::parse_program(
       replaced("sample_time: 10 ms", "sample_time: 20 ms\nlimits: {pump_flow: \"30 l/min\"}"),
       EXMO_SOURCE_DIR, "test.yaml");
-  EXPECT_EQ(program.method, "ptp2");
+  EXPECT_EQ(program.method_name(), "ptp2");
   EXPECT_EQ(program.machine.name, "eXact arm");
   EXPECT_DOUBLE_EQ(program.sample_time, 0.02);
   EXPECT_NEAR(program.limits.pump_flow_m3s, 0.0005, 1e-15);
   EXPECT_EQ(program.limits.max_speed, program.machine.hydraulics.max_speed);
-  ASSERT_EQ(program.ptp2.points.size(), 2u);
-  EXPECT_EQ(program.ptp2.points[1], exmo::Vec3(1.20, 1.40, 1.10));
-  EXPECT_EQ(program.ptp2.timing.mode, exmo::TimingMode::TimeOptimal);
+  ASSERT_EQ(program.ptp2().points.size(), 2u);
+  EXPECT_EQ(program.ptp2().points[1], exmo::Vec3(1.20, 1.40, 1.10));
+  EXPECT_EQ(program.ptp2().timing.mode, exmo::TimingMode::TimeOptimal);
 }
 
 TEST(ProgramFile, MachinePathIsRelativeToTheProgram) {
@@ -61,9 +61,9 @@ TEST(ProgramFile, JsonIsAcceptedToo) {
           "points": [[0.5, -1.2, -1.5], ["30 deg", "-60 deg", -1.0]],
           "timing": {"mode": "proportional", "total_time": "12 s"}})",
       EXMO_SOURCE_DIR, "request");
-  EXPECT_EQ(program.ptp2.space, exmo::Space::Joints);
-  EXPECT_NEAR(program.ptp2.points[1][0], M_PI / 6, 1e-15);
-  EXPECT_DOUBLE_EQ(*program.ptp2.timing.total_time, 12.0);
+  EXPECT_EQ(program.ptp2().space, exmo::Space::Joints);
+  EXPECT_NEAR(program.ptp2().points[1][0], M_PI / 6, 1e-15);
+  EXPECT_DOUBLE_EQ(*program.ptp2().timing.total_time, 12.0);
 }
 
 TEST(ProgramErrors, BadFaultsAndSimulationSettingsAreNamed) {

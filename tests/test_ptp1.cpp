@@ -3,17 +3,17 @@
 #include <numbers>
 #include <random>
 
-#include "exmo/methods/ptp1.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
 exmo::Program ptp1_program(std::vector<exmo::Ptp1Node> nodes, double total_time) {
   exmo::Program program;
-  program.method = "ptp1";
+  program.method = exmo::Ptp1Program{};
   program.machine = exmo::load_machine("exact");
   program.limits = program.machine.hydraulics;
-  program.ptp1.points = std::move(nodes);
-  program.ptp1.total_time = total_time;
+  program.ptp1().points = std::move(nodes);
+  program.ptp1().total_time = total_time;
   return program;
 }
 
@@ -60,7 +60,7 @@ TEST(Ptp1, TheFig1ExamplePlansAValidTable) {
   const auto program =
       exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/ptp1-fig1.yaml");
   const auto plan = exmo::plan(program);
-  EXPECT_NEAR(plan.summary.duration, program.ptp1.total_time, 0.01);
+  EXPECT_NEAR(plan.summary.duration, program.ptp1().total_time, 0.01);
   EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
   // The triangle closes: it ends where it starts.
   EXPECT_NEAR(plan.table.rows.back().tool.x, plan.table.rows.front().tool.x, 1e-9);
@@ -114,7 +114,7 @@ TEST(Ptp1Errors, TotalTimeTooShortNamesTheMinimum) {
         "total_time 0.500 s is shorter than the limits allow for the programmed conventional "
         "speeds: the minimum feasible time is ";
     ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
-    program.ptp1.total_time = std::stod(message.substr(prefix.size()));
+    program.ptp1().total_time = std::stod(message.substr(prefix.size()));
     EXPECT_NO_THROW(exmo::plan(program));
   }
 }

@@ -9,8 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "exmo/plan.hpp"
-#include "exmo/report.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

@@ -23,8 +23,7 @@
 
 #include "cli_run.hpp"
 #include "errors.hpp"
-#include "exmo/plan.hpp"
-#include "exmo/program.hpp"
+#include "exmo/exmo.hpp"
 #include "server.hpp"
 
 // After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.

@@ -8,8 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "exmo/report.hpp"
-#include "exmo/simulation.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
@@ -29,11 +28,11 @@ struct Simulated {
 };
 
 Simulated run(const std::string& text, const std::vector<exmo::Fault>& faults = {}) {
-  const exmo::Program program = exmo::parse_program(text, EXMO_SOURCE_DIR, "test.yaml");
-  Simulated r{exmo::plan(program), {}};
-  exmo::SimulationOptions options = exmo::options_of(program);
+  const exmo::ProgramFile file = exmo::parse_program_file(text, EXMO_SOURCE_DIR, "test.yaml");
+  Simulated r{exmo::plan(file.program), {}};
+  exmo::SimulationOptions options = file.simulation;
   options.faults.insert(options.faults.end(), faults.begin(), faults.end());
-  r.result = exmo::simulate_program(program, r.plan, options);
+  r.result = exmo::simulate_program(file.program, r.plan, options);
   return r;
 }
 
@@ -78,14 +77,14 @@ TEST(Simulation, PlainMotionTracksAndSettles) {
   EXPECT_EQ(csv.str().substr(0, csv.str().find('\n')),
             "t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u,x_set,y_set,"
             "phi_set,x,y,phi,pump_flow,flow_shared");
-  const auto metrics = nlohmann::json::parse(exmo::metrics_json(r.result));
+  const auto metrics = exmo::metrics_json(r.result);
   for (const char* key : {"rms_error", "max_error", "path_deviation_max", "peak_pump_flow",
                           "events", "settling_time", "flow_sharing"}) {
     EXPECT_TRUE(metrics.contains(key)) << key;
   }
   EXPECT_DOUBLE_EQ(metrics["max_error"]["arm"].get<double>(), m.max_error[1]);
   // The report carries Fig. 6's series.
-  const auto data = nlohmann::json::parse(exmo::report_data_json(r.plan, &r.result));
+  const auto data = exmo::report_data_json(r.plan, &r.result);
   EXPECT_EQ(data["simulation"]["series"]["t"].size(), r.result.samples.size());
   EXPECT_TRUE(data["simulation"]["series"]["output_percent"].contains("bucket"));
 }
@@ -133,10 +132,10 @@ struct ExampleBound {
 class EveryExample : public testing::TestWithParam<ExampleBound> {};
 
 TEST_P(EveryExample, TracksWithinItsBoundAndNeverStops) {
-  const exmo::Program program =
-      exmo::load_program(std::filesystem::path(EXMO_SOURCE_DIR) / "examples" / GetParam().file);
-  const exmo::Plan plan = exmo::plan(program);
-  const Simulated r{plan, exmo::simulate_program(program, plan, exmo::options_of(program))};
+  const exmo::ProgramFile file = exmo::load_program_file(std::filesystem::path(EXMO_SOURCE_DIR) /
+                                                         "examples" / GetParam().file);
+  const exmo::Plan plan = exmo::plan(file.program);
+  const Simulated r{plan, exmo::simulate_program(file.program, plan, file.simulation)};
   const auto& m = r.result.metrics;
   EXPECT_FALSE(find_event(r.result, "stop")) << find_event(r.result, "stop")->detail;
   EXPECT_LT(m.max_error.maxCoeff(), GetParam().max_error);
@@ -232,16 +231,16 @@ TEST(Faults, PumpDropLimitsTheFlowAndTheLagStops) {
 }
 
 TEST(Faults, ProgramAndCommandLineFormsAreRead) {
-  const exmo::Program program = exmo::parse_program(
+  const exmo::ProgramFile program = exmo::parse_program_file(
       moving_program +
           "faults: [{kind: pump_drop, at: 2 s, fraction: 0.3}, {kind: sensor_freeze, drive: arm, "
           "at: 3 s}, {kind: valve_stuck, drive: bucket, at: 3 s}, {kind: estop, at: 4 s}]\n",
       EXMO_SOURCE_DIR, "test.yaml");
-  ASSERT_EQ(program.faults.size(), 4u);
-  EXPECT_EQ(program.faults[0].kind, exmo::FaultKind::PumpDrop);
-  EXPECT_DOUBLE_EQ(program.faults[0].fraction, 0.3);
-  EXPECT_EQ(program.faults[1].drive, exmo::Drive::Arm);
-  EXPECT_DOUBLE_EQ(program.faults[3].at, 4.0);
+  ASSERT_EQ(program.simulation.faults.size(), 4u);
+  EXPECT_EQ(program.simulation.faults[0].kind, exmo::FaultKind::PumpDrop);
+  EXPECT_DOUBLE_EQ(program.simulation.faults[0].fraction, 0.3);
+  EXPECT_EQ(program.simulation.faults[1].drive, exmo::Drive::Arm);
+  EXPECT_DOUBLE_EQ(program.simulation.faults[3].at, 4.0);
   const exmo::Fault parsed =
       exmo::parse_fault("{kind: sensor_jump, drive: bucket, at: 1500 ms, offset: 20 mm}");
   EXPECT_EQ(parsed.kind, exmo::FaultKind::SensorJump);
@@ -273,7 +272,8 @@ TEST(ManualTeachIn, ManualDigCycleIsRecordedAndReproducedThroughTheController) {
       "true\n",
       directory, "teach-in.yaml");
   const exmo::Plan plan = exmo::plan(program);
-  const exmo::SimulationResult result = exmo::simulate(plan, {});
+  const exmo::SimulationResult result =
+      exmo::simulate(plan.machine, plan.table, plan.summary.limits, {});
   EXPECT_FALSE(result.metrics.stop_time);
   // The reproduction, sample by sample over the taught part, against what was taught.
   double largest = 0.0, squares = 0.0;

@@ -13,9 +13,7 @@
 #include <random>
 #include <sstream>
 
-#include "exmo/methods/ptp2.hpp"
-#include "exmo/methods/teach_in.hpp"
-#include "exmo/plan.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
@@ -25,13 +23,13 @@ constexpr double ts = 0.01;
 
 exmo::Program teach_program(std::vector<Vec3> positions, int decimate = 1) {
   exmo::Program program;
-  program.method = "teach_in";
+  program.method = exmo::TeachInProgram{};
   program.machine = exmo::load_machine("exact");
   program.limits = program.machine.hydraulics;
   program.sample_time = ts;
-  for (std::size_t k = 0; k < positions.size(); ++k) program.teach_in.times.push_back(k * ts);
-  program.teach_in.positions = std::move(positions);
-  program.teach_in.decimate = decimate;
+  for (std::size_t k = 0; k < positions.size(); ++k) program.teach_in().times.push_back(k * ts);
+  program.teach_in().positions = std::move(positions);
+  program.teach_in().decimate = decimate;
   return program;
 }
 
@@ -69,13 +67,13 @@ std::string plan_error(const exmo::Program& program) {
 
 std::string dig_cycle_csv() {
   exmo::Program program;
-  program.method = "ptp2";
+  program.method = exmo::Ptp2Program{};
   program.machine = exmo::load_machine("exact");
   program.limits = program.machine.hydraulics;
   program.limits.pump_flow_m3s *= 0.7;
   program.limits.max_speed *= 0.7;
   program.limits.max_acceleration *= 0.7;
-  program.ptp2.points = {
+  program.ptp2().points = {
       {1.202496, 1.286704, 1.001872},  // tip (2.6, -0.2), bucket angle -1.2: above the cut
       {1.102384, 1.201781, 1.056119},  // (2.6, -1.0), -1.6: penetrated
       {1.097240, 1.316954, 1.087222},  // (1.9, -1.1), -2.2: dragging
@@ -83,8 +81,8 @@ std::string dig_cycle_csv() {
       {1.165269, 1.368172, 1.225801},  // (1.6, 0.0), -3.4: lifting
       {1.180340, 1.321675, 1.247716}   // (1.8, 0.3), -3.6: lifted, bucket curled
   };
-  program.ptp2.interpolation = exmo::Interpolation::Cubic;
-  program.ptp2.timing.mode = exmo::TimingMode::TimeOptimal;
+  program.ptp2().interpolation = exmo::Interpolation::Cubic;
+  program.ptp2().timing.mode = exmo::TimingMode::TimeOptimal;
   const exmo::Plan plan = exmo::plan_ptp2(program);
   const double duration = plan.table.duration();
   const Vec3 amplitude(0.002, 0.003, 0.002), frequency(0.7, 1.1, 1.6), phase(0.0, 1.0, 2.0);
@@ -118,16 +116,16 @@ TEST(TeachInExample, RecordingIsWhatItsGeneratorWrites) {
 
 TEST(TeachInExample, PlansIntoAValidClosedTable) {
   const exmo::Program program = exmo::load_program(example_dir / "teach-in-cycle.yaml");
-  EXPECT_EQ(program.method, "teach_in");
-  EXPECT_EQ(program.teach_in.decimate, 4);
-  EXPECT_TRUE(program.teach_in.close_cycle);
+  EXPECT_EQ(program.method_name(), "teach_in");
+  EXPECT_EQ(program.teach_in().decimate, 4);
+  EXPECT_TRUE(program.teach_in().close_cycle);
   const exmo::Plan plan = exmo::plan(program);
   EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
   EXPECT_EQ(plan.summary.method, "teach_in");
   EXPECT_EQ(plan.summary.timing, "recorded");
-  const std::size_t recorded = program.teach_in.positions.size();
+  const std::size_t recorded = program.teach_in().positions.size();
   EXPECT_GT(plan.table.rows.size(), recorded);
-  EXPECT_LT((plan.table.rows.back().cylinders - program.teach_in.positions.front()).norm(), 1e-9);
+  EXPECT_LT((plan.table.rows.back().cylinders - program.teach_in().positions.front()).norm(), 1e-9);
   const auto out = std::filesystem::path(testing::TempDir()) / "teach-in-cycle";
   exmo::write_plan(plan, out);
   EXPECT_TRUE(std::filesystem::exists(out / "setpoints.csv"));
@@ -177,12 +175,12 @@ TEST(TeachInStudy, DecimationOfTheDigCycle) {
 TEST(TeachInReproduction, WithoutDecimationTheRecordingIsTheTable) {
   const exmo::Program program = exmo::load_program(example_dir / "teach-in-cycle.yaml");
   exmo::Program every = program;
-  every.teach_in.decimate = 1;
-  every.teach_in.close_cycle = false;
+  every.teach_in().decimate = 1;
+  every.teach_in().close_cycle = false;
   const exmo::Plan plan = exmo::plan_teach_in(every);
-  ASSERT_EQ(plan.table.rows.size(), program.teach_in.positions.size());
+  ASSERT_EQ(plan.table.rows.size(), program.teach_in().positions.size());
   for (std::size_t k = 0; k < plan.table.rows.size(); ++k) {
-    EXPECT_EQ(plan.table.rows[k].cylinders, program.teach_in.positions[k]) << "sample " << k;
+    EXPECT_EQ(plan.table.rows[k].cylinders, program.teach_in().positions[k]) << "sample " << k;
     EXPECT_NEAR(plan.table.rows[k].t, k * ts, 1e-12);
   }
   EXPECT_EQ(plan.summary.nodal_points, plan.summary.samples);
@@ -257,17 +255,17 @@ TEST(TeachInReproduction, NodeDerivativesAreLimitedSoNothingOvershoots) {
 TEST(TeachInReproduction, JointSpaceRecordingsAreReproducedInJoints) {
   const exmo::Program cylinders = teach_program(cubic_recording(), 8);
   exmo::Program joints = cylinders;
-  joints.teach_in.space = exmo::Space::Joints;
+  joints.teach_in().space = exmo::Space::Joints;
   const exmo::Kinematics kinematics(cylinders.machine);
-  for (Vec3& position : joints.teach_in.positions) {
+  for (Vec3& position : joints.teach_in().positions) {
     Vec3 angles;
     ASSERT_TRUE(kinematics.joints_from_cylinders(position, angles).ok());
     position = angles;
   }
   const exmo::Plan plan = exmo::plan_teach_in(joints);
   EXPECT_EQ(plan.table.space, exmo::Space::Joints);
-  EXPECT_EQ(plan.table.rows[8].q, joints.teach_in.positions[8]);
-  EXPECT_LT((plan.table.rows[8].cylinders - cylinders.teach_in.positions[8]).norm(), 1e-12);
+  EXPECT_EQ(plan.table.rows[8].q, joints.teach_in().positions[8]);
+  EXPECT_LT((plan.table.rows[8].cylinders - cylinders.teach_in().positions[8]).norm(), 1e-12);
   // Joint angles are not cubic in time here, so decimation deviates, but little.
   const auto reproduction = exmo::reproduce_teach_in(joints);
   EXPECT_GT(reproduction.cylinder_deviation.maxCoeff(), 0.0);
@@ -279,19 +277,19 @@ TEST(TeachInReproduction, JointSpaceRecordingsAreReproducedInJoints) {
 
 TEST(TeachInCloseCycle, EndsAtTheFirstPositionAtRest) {
   exmo::Program program = teach_program(cubic_recording(), 4);
-  program.teach_in.close_cycle = true;
+  program.teach_in().close_cycle = true;
   const exmo::Plan plan = exmo::plan_teach_in(program);
-  const std::size_t recorded = program.teach_in.positions.size();
+  const std::size_t recorded = program.teach_in().positions.size();
   ASSERT_GT(plan.table.rows.size(), recorded + 2);
   EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
   // The recorded part is untouched, the supplement starts at rest at the last position one
   // period later and ends at rest at the first.
-  EXPECT_EQ(plan.table.rows[recorded - 1].cylinders, program.teach_in.positions.back());
-  EXPECT_LT((plan.table.rows[recorded].cylinders - program.teach_in.positions.back()).norm(),
+  EXPECT_EQ(plan.table.rows[recorded - 1].cylinders, program.teach_in().positions.back());
+  EXPECT_LT((plan.table.rows[recorded].cylinders - program.teach_in().positions.back()).norm(),
             1e-12);
   EXPECT_EQ(plan.table.rows[recorded].cylinder_rates, Vec3::Zero());
   const exmo::SetPoint& last = plan.table.rows.back();
-  EXPECT_LT((last.cylinders - program.teach_in.positions.front()).norm(), 1e-9);
+  EXPECT_LT((last.cylinders - program.teach_in().positions.front()).norm(), 1e-9);
   EXPECT_LT(last.cylinder_rates.norm(), 1e-12);
   for (std::size_t k = 0; k < plan.table.rows.size(); ++k) {
     EXPECT_NEAR(plan.table.rows[k].t, k * ts, 1e-9);
@@ -301,7 +299,7 @@ TEST(TeachInCloseCycle, EndsAtTheFirstPositionAtRest) {
     for (int i = 0; i < 3; ++i) {
       const double step = plan.table.rows[k].cylinders[i] - plan.table.rows[k - 1].cylinders[i];
       const double way =
-          program.teach_in.positions.front()[i] - program.teach_in.positions.back()[i];
+          program.teach_in().positions.front()[i] - program.teach_in().positions.back()[i];
       EXPECT_GE(step * way, -1e-15);
     }
   }
@@ -313,7 +311,7 @@ TEST(TeachInCloseCycle, AClosedRecordingNeedsNoSupplement) {
   std::reverse(back.begin(), back.end());
   there.insert(there.end(), back.begin() + 1, back.end());
   exmo::Program program = teach_program(there, 4);
-  program.teach_in.close_cycle = true;
+  program.teach_in().close_cycle = true;
   const exmo::Plan plan = exmo::plan_teach_in(program);
   EXPECT_EQ(plan.table.rows.size(), there.size());
   EXPECT_EQ(plan.summary.warnings.front(),
@@ -325,10 +323,10 @@ TEST(TeachInCloseCycle, AClosedRecordingNeedsNoSupplement) {
 
 TEST(TeachInTolerance, KeepsTheDeviationUnderTheTolerance) {
   exmo::Program program = exmo::load_program(example_dir / "teach-in-cycle.yaml");
-  program.teach_in.close_cycle = false;
-  int previous_kept = static_cast<int>(program.teach_in.positions.size()) + 1;
+  program.teach_in().close_cycle = false;
+  int previous_kept = static_cast<int>(program.teach_in().positions.size()) + 1;
   for (const double tolerance : {0.01e-3, 0.05e-3, 0.2e-3, 1e-3, 5e-3}) {
-    program.teach_in.tolerance = tolerance;
+    program.teach_in().tolerance = tolerance;
     const auto reproduction = exmo::reproduce_teach_in(program);
     EXPECT_LT(reproduction.cylinder_deviation.maxCoeff(), tolerance) << tolerance;
     const int kept = static_cast<int>(reproduction.kept.size());
@@ -343,13 +341,13 @@ TEST(TeachInTolerance, KeepsTheDeviationUnderTheTolerance) {
     EXPECT_EQ(plan.summary.nodal_points, kept);
   }
   // Fewer nodes than every 4th sample for the same deviation: 1 mm needs far fewer than 125.
-  program.teach_in.tolerance = 1e-3;
+  program.teach_in().tolerance = 1e-3;
   EXPECT_LT(exmo::reproduce_teach_in(program).kept.size(), 40u);
 }
 
 TEST(TeachInTolerance, ACubicNeedsOnlyItsEnds) {
   exmo::Program program = teach_program(cubic_recording());
-  program.teach_in.tolerance = 1e-6;
+  program.teach_in().tolerance = 1e-6;
   EXPECT_EQ(exmo::reproduce_teach_in(program).kept, (std::vector<int>{0, 400}));
 }
 
@@ -517,12 +515,12 @@ TEST(TeachInErrors, ProgramFileValues) {
   std::ofstream(dir / "taught.csv") << csv_with(0, "");
   std::ofstream(dir / "prog.yaml") << program_text << "tolerance: 2 mm\nclose_cycle: true\n";
   const exmo::Program program = exmo::load_program(dir / "prog.yaml");
-  EXPECT_EQ(program.teach_in.recording, dir / "taught.csv");
-  EXPECT_EQ(program.teach_in.positions.size(), 20u);
-  EXPECT_DOUBLE_EQ(*program.teach_in.tolerance, 0.002);
-  EXPECT_TRUE(program.teach_in.close_cycle);
-  EXPECT_EQ(program.teach_in.decimate, 1);
-  EXPECT_EQ(program.teach_in.space, exmo::Space::Cylinders);
+  EXPECT_EQ(program.teach_in().recording, dir / "taught.csv");
+  EXPECT_EQ(program.teach_in().positions.size(), 20u);
+  EXPECT_DOUBLE_EQ(*program.teach_in().tolerance, 0.002);
+  EXPECT_TRUE(program.teach_in().close_cycle);
+  EXPECT_EQ(program.teach_in().decimate, 1);
+  EXPECT_EQ(program.teach_in().space, exmo::Space::Cylinders);
 }
 
 TEST(TeachInErrors, RecordingsThatBreakALimit) {
@@ -540,12 +538,12 @@ TEST(TeachInErrors, RecordingsThatBreakALimit) {
       << plan_error(teach_program(moving));
   // Programs built in code are checked too.
   exmo::Program uneven = teach_program(cubic_recording());
-  uneven.teach_in.times[7] += 0.002;
+  uneven.teach_in().times[7] += 0.002;
   EXPECT_EQ(plan_error(uneven),
             "teach-in: recorded sample 7 at t = 0.072000 s is off the sampling "
             "grid of 0.01 s (expected 0.070000 s)");
   exmo::Program outside = teach_program(cubic_recording());
-  outside.teach_in.positions[9][1] = 1.6;
+  outside.teach_in().positions[9][1] = 1.6;
   EXPECT_EQ(plan_error(outside),
             "recorded sample 9: arm: 1.600000 m is outside its stroke [1.046000, 1.556000] m");
   exmo::Program one = teach_program({Vec3(1.1, 1.3, 1.0)});
@@ -612,12 +610,12 @@ TEST(TeachInProperty, RandomRecordingsPlanValidOrAreRefused) {
   int valid = 0, refused = 0;
   for (int trial = 0; trial < 200; ++trial) {
     exmo::Program program = teach_program(random_recording(random, machine));
-    program.teach_in.decimate = std::array{1, 2, 4, 8, 16, 32}[trial % 6];
-    program.teach_in.close_cycle = unit(random) < 0.5;
-    if (trial % 5 == 4) program.teach_in.tolerance = 0.0001 + 0.005 * unit(random);
+    program.teach_in().decimate = std::array{1, 2, 4, 8, 16, 32}[trial % 6];
+    program.teach_in().close_cycle = unit(random) < 0.5;
+    if (trial % 5 == 4) program.teach_in().tolerance = 0.0001 + 0.005 * unit(random);
     if (trial % 7 == 3) {
-      program.teach_in.space = exmo::Space::Joints;
-      for (Vec3& position : program.teach_in.positions) {
+      program.teach_in().space = exmo::Space::Joints;
+      for (Vec3& position : program.teach_in().positions) {
         Vec3 joints;
         ASSERT_TRUE(kinematics.joints_from_cylinders(position, joints).ok());
         position = joints;
@@ -627,11 +625,12 @@ TEST(TeachInProperty, RandomRecordingsPlanValidOrAreRefused) {
       const exmo::Plan plan = exmo::plan_teach_in(program);
       EXPECT_NO_THROW(exmo::validate(plan.table, machine, exmo::limits_of(program))) << trial;
       const auto reproduction = exmo::reproduce_teach_in(program);
-      if (program.teach_in.tolerance) {
-        EXPECT_LT(reproduction.cylinder_deviation.maxCoeff(), *program.teach_in.tolerance) << trial;
+      if (program.teach_in().tolerance) {
+        EXPECT_LT(reproduction.cylinder_deviation.maxCoeff(), *program.teach_in().tolerance)
+            << trial;
       }
-      if (program.teach_in.close_cycle) {
-        Vec3 first = program.teach_in.positions.front();
+      if (program.teach_in().close_cycle) {
+        Vec3 first = program.teach_in().positions.front();
         EXPECT_LT((plan.table.rows.back().q - first).norm(), 1e-9) << trial;
       }
       ++valid;

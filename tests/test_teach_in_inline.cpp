@@ -6,9 +6,7 @@
 #include <fstream>
 #include <string>
 
-#include "exmo/methods/teach_in.hpp"
-#include "exmo/plan.hpp"
-#include "exmo/program.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 
@@ -45,12 +43,12 @@ const std::string head = "machine: exact\nmethod: teach_in\ndecimate: 4\nclose_c
 
 TEST(TeachInInline, PlansAsTheSameRecordingFromItsCsv) {
   const exmo::Program from_csv = exmo::load_program(example_dir / "teach-in-cycle.yaml");
-  const std::size_t rows = from_csv.teach_in.times.size();
+  const std::size_t rows = from_csv.teach_in().times.size();
   const exmo::Program inline_program =
       exmo::parse_program(head + "recording: " + inline_recording(rows) + "\n", example_dir);
-  EXPECT_TRUE(inline_program.teach_in.recording.empty());
-  ASSERT_EQ(inline_program.teach_in.times.size(), rows);
-  EXPECT_EQ(inline_program.teach_in.positions.back(), from_csv.teach_in.positions.back());
+  EXPECT_TRUE(inline_program.teach_in().recording.empty());
+  ASSERT_EQ(inline_program.teach_in().times.size(), rows);
+  EXPECT_EQ(inline_program.teach_in().positions.back(), from_csv.teach_in().positions.back());
   const exmo::Plan a = exmo::plan(from_csv), b = exmo::plan(inline_program);
   ASSERT_EQ(a.table.rows.size(), b.table.rows.size());
   for (std::size_t k = 0; k < a.table.rows.size(); k += 50) {

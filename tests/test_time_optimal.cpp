@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "exmo/timing/time_optimal.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

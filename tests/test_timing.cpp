@@ -26,11 +26,7 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
-#include "exmo/kinematics.hpp"
-#include "exmo/machine.hpp"
-#include "exmo/path.hpp"
-#include "exmo/setpoints.hpp"
-#include "exmo/timing.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

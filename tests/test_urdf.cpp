@@ -13,11 +13,7 @@
 #include <random>
 #include <string>
 
-#include "exmo/joint_trajectory.hpp"
-#include "exmo/kinematics.hpp"
-#include "exmo/plan.hpp"
-#include "exmo/program.hpp"
-#include "exmo/urdf.hpp"
+#include "exmo/exmo.hpp"
 
 namespace {
 

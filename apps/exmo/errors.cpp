@@ -1,21 +1,12 @@
 #include "errors.hpp"
 
-#include "exmo/machine.hpp"
-#include "exmo/plan.hpp"
-#include "exmo/program.hpp"
-#include "exmo/setpoints.hpp"
-
 namespace exmo::app {
 
 std::optional<InputError> input_error(const std::exception& error) {
-  if (dynamic_cast<const UsageError*>(&error) || dynamic_cast<const MachineError*>(&error) ||
-      dynamic_cast<const ProgramError*>(&error)) {
-    return InputError{InputFault::Unreadable, error.what()};
-  }
-  if (dynamic_cast<const PlanError*>(&error) || dynamic_cast<const ValidationError*>(&error)) {
-    return InputError{InputFault::Infeasible, error.what()};
-  }
-  return std::nullopt;
+  const auto* input = dynamic_cast<const Error*>(&error);
+  if (!input) return std::nullopt;
+  return InputError{is_infeasible(input->kind()) ? InputFault::Infeasible : InputFault::Unreadable,
+                    input->what(), input->kind(), input->context()};
 }
 
 }  // namespace exmo::app

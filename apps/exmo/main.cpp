@@ -11,14 +11,7 @@
 #include <vector>
 
 #include "errors.hpp"
-#include "exmo/joint_trajectory.hpp"
-#include "exmo/kinematics.hpp"
-#include "exmo/machine.hpp"
-#include "exmo/plan.hpp"
-#include "exmo/program.hpp"
-#include "exmo/simulation.hpp"
-#include "exmo/units.hpp"
-#include "exmo/urdf.hpp"
+#include "exmo/exmo.hpp"
 #include "queries.hpp"
 #include "server.hpp"
 
@@ -173,9 +166,9 @@ void run_urdf_import(UrdfImport& import) {
 //! --current b,a,k in the program's PTP2 space, when given.
 std::optional<Vec3> current_position(const exmo::Program& program, const std::string& text) {
   if (text.empty()) return std::nullopt;
-  const auto values = parse_list(
-      "--current", text, 3,
-      program.ptp2.space == exmo::Space::Cylinders ? Dimension::Length : Dimension::Angle);
+  const auto values =
+      parse_list("--current", text, 3,
+                 program.space() == exmo::Space::Cylinders ? Dimension::Length : Dimension::Angle);
   return Vec3(values[0], values[1], values[2]);
 }
 
@@ -188,13 +181,14 @@ std::string per_drive_mm(const Vec3& values) {
 void run_simulate(const std::string& program_file, const std::string& out_directory,
                   const std::string& current_text, const std::vector<std::string>& fault_texts,
                   bool feedforward, bool as_json) {
-  exmo::Program program = exmo::load_program(program_file);
-  for (const auto& text : fault_texts) program.faults.push_back(exmo::parse_fault(text));
-  if (feedforward) program.velocity_feedforward = true;
+  exmo::ProgramFile file = exmo::load_program_file(program_file);
+  const exmo::Program& program = file.program;
+  for (const auto& text : fault_texts) file.simulation.faults.push_back(exmo::parse_fault(text));
+  if (feedforward) file.simulation.velocity_feedforward = true;
   const exmo::Plan plan = exmo::plan(program, current_position(program, current_text));
   exmo::SimulationResult result;
   try {
-    result = exmo::simulate_program(program, plan, exmo::options_of(program));
+    result = exmo::simulate_program(program, plan, file.simulation);
   } catch (const std::invalid_argument& error) {
     throw UsageError(fmt::format("{}: {}", program_file, error.what()));
   }
@@ -204,7 +198,7 @@ void run_simulate(const std::string& program_file, const std::string& out_direct
     throw UsageError(fmt::format("--out {}: {}", out_directory, error.what()));
   }
   if (as_json) {
-    std::cout << exmo::metrics_json(result);
+    std::cout << exmo::metrics_json(result).dump(2) << "\n";
     return;
   }
   const auto& m = result.metrics;
@@ -420,7 +414,7 @@ int run(int argc, char** argv) {
       throw UsageError(fmt::format("--out {}: {}", out_directory, error.what()));
     }
     if (as_json) {
-      std::cout << exmo::summary_json(result.summary) << "\n";
+      std::cout << exmo::summary_json(result.summary).dump(2) << "\n";
     } else {
       const auto& s = result.summary;
       fmt::print("{} on {}: {}timing {}\n", s.method, s.machine,

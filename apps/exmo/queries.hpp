@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string_view>
 
-#include "exmo/kinematics.hpp"
+#include "exmo/core/kinematics.hpp"
 
 namespace exmo::app {
 

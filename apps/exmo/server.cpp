@@ -15,14 +15,7 @@
 #include <vector>
 
 #include "errors.hpp"
-#include "exmo/kinematics.hpp"
-#include "exmo/machine.hpp"
-#include "exmo/plan.hpp"
-#include "exmo/program.hpp"
-#include "exmo/report.hpp"
-#include "exmo/setpoints.hpp"
-#include "exmo/simulation.hpp"
-#include "exmo/units.hpp"
+#include "exmo/exmo.hpp"
 #include "queries.hpp"
 
 // After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
@@ -340,7 +333,7 @@ json teach(const httplib::Request& request) {
 
 //! A program given in a request, checked for what only the server forbids, then read by the
 //! library exactly as a file would be.
-Program program_of(const json& value) {
+ProgramFile program_of(const json& value) {
   if (!value.is_object()) throw UsageError("program: expected a map of keys, as in a program file");
   if (value.contains("machine")) preset_name(value["machine"], "program: machine");
   if (value.contains("recording") && value["recording"].is_string()) {
@@ -348,7 +341,7 @@ Program program_of(const json& value) {
         "program: recording: the server reads no files; give the recording inline, as "
         "{t: [...], boom: [...], arm: [...], bucket: [...]}");
   }
-  return parse_program(value.dump(), std::filesystem::path(), "program");
+  return parse_program_file(value.dump(), std::filesystem::path(), "program");
 }
 
 std::string csv_text(const SetPointTable& table) {
@@ -546,25 +539,25 @@ struct Server::Impl {
 
   //! A plan or simulate request: the program read as a file is, and the plan of it.
   struct Planned {
-    Program program;
+    ProgramFile file;
     Plan plan;
   };
 
   Planned plan_request(const httplib::Request& request) {
     const json body = parse_body(request);
     expect_keys(body, {"program"}, {"current"});
-    Program program = program_of(body["program"]);
+    ProgramFile file = program_of(body["program"]);
+    const Program& program = file.program;
     std::optional<Vec3> current;
     if (body.contains("current")) {
-      current =
-          triple(body["current"], "current",
-                 program.ptp2.space == Space::Cylinders ? Dimension::Length : Dimension::Angle);
+      current = triple(body["current"], "current",
+                       program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle);
     }
     Plan result = plan(program, current);
     require_answerable(result.table.rows.size(),
                        fmt::format("the plan has {} set points", result.table.rows.size()),
                        result.table.sample_time, "exmo plan");
-    return {std::move(program), std::move(result)};
+    return {std::move(file), std::move(result)};
   }
 
   //! Refuses an answer of more than max_samples rows, which the CLI writes to files instead.
@@ -578,9 +571,9 @@ struct Server::Impl {
   }
 
   static json plan_json(const Plan& result) {
-    return {{"summary", json::parse(summary_json(result.summary))},
+    return {{"summary", summary_json(result.summary)},
             {"table", csv_text(result.table)},
-            {"plot", json::parse(report_data_json(result))},
+            {"plot", report_data_json(result)},
             {"animation", animation_json(result)}};
   }
 
@@ -594,7 +587,7 @@ struct Server::Impl {
     const Planned planned = plan_request(request);
     SimulationResult result;
     try {
-      result = simulate_program(planned.program, planned.plan, options_of(planned.program));
+      result = simulate_program(planned.file.program, planned.plan, planned.file.simulation);
     } catch (const std::invalid_argument& error) {
       throw UsageError(fmt::format("program: {}", error.what()));
     }
@@ -602,7 +595,7 @@ struct Server::Impl {
                        fmt::format("the simulation has {} samples", result.samples.size()),
                        result.sample_time, "exmo simulate");
     json out = plan_json(planned.plan);
-    out["metrics"] = json::parse(metrics_json(result));
+    out["metrics"] = metrics_json(result);
     std::ostringstream tracking;
     write_tracking_csv(result, tracking);
     out["tracking"] = tracking.str();

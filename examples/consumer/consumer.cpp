@@ -1,7 +1,8 @@
 // Uses an installed exmo: forward kinematics of the machine file given as the argument.
 #include <cstdio>
 
-#include "exmo/kinematics.hpp"
+#include "exmo/core/kinematics.hpp"
+#include "exmo/io/machine_file.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;

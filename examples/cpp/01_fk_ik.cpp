@@ -2,7 +2,8 @@
 // back (docs/api/kinematics.md).
 #include <cstdio>
 
-#include "exmo/kinematics.hpp"
+#include "exmo/core/kinematics.hpp"
+#include "exmo/io/machine_file.hpp"
 
 int main() {
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));

@@ -4,7 +4,8 @@
 #include <array>
 #include <cstdio>
 
-#include "exmo/timing.hpp"
+#include "exmo/core/timing.hpp"
+#include "exmo/io/machine_file.hpp"
 
 int main() {
   const exmo::Machine machine = exmo::load_machine("exact");

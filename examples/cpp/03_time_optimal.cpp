@@ -3,7 +3,8 @@
 // (docs/api/path.md, timing.md, setpoints.md).
 #include <cstdio>
 
-#include "exmo/setpoints.hpp"
+#include "exmo/core/setpoints.hpp"
+#include "exmo/io/machine_file.hpp"
 
 int main() {
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));

@@ -3,7 +3,8 @@
 // (docs/api/program.md, plan.md, methods.md).
 #include <cstdio>
 
-#include "exmo/plan.hpp"
+#include "exmo/io/program_file.hpp"
+#include "exmo/methods/planner.hpp"
 
 int main() {
   const exmo::Program program = exmo::parse_program(R"(

@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "exmo/joint_trajectory.hpp"
-#include "exmo/urdf.hpp"
+#include "exmo/io/joint_trajectory.hpp"
+#include "exmo/io/program_file.hpp"
+#include "exmo/io/urdf.hpp"
+#include "exmo/methods/planner.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -5,8 +5,9 @@
 #include <array>
 #include <cstdio>
 
-#include "exmo/control.hpp"
-#include "exmo/hydraulics.hpp"
+#include "exmo/io/machine_file.hpp"
+#include "exmo/sim/control.hpp"
+#include "exmo/sim/hydraulics.hpp"
 
 int main() {
   const exmo::Machine machine = exmo::load_machine("exact");

@@ -6,30 +6,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "methods/readers.hpp"
+#include "methods/planning.hpp"
 
 namespace exmo {
 namespace {
 
 constexpr double two_pi = 2.0 * std::numbers::pi;
-
-//! The nearest angle to `angle` inside the intervals, or NaN when there are none.
-double nearest_in(const std::vector<AngleInterval>& intervals, double angle) {
-  double best = std::numeric_limits<double>::quiet_NaN(), distance = two_pi;
-  for (const AngleInterval& interval : intervals) {
-    // Bring the angle into the interval's turn before comparing.
-    const double shifted =
-        interval.low +
-        std::remainder(angle - interval.low - 0.5 * (interval.high - interval.low), two_pi) +
-        0.5 * (interval.high - interval.low);
-    const double candidate = std::clamp(shifted, interval.low, interval.high);
-    if (std::abs(candidate - shifted) < distance) {
-      distance = std::abs(candidate - shifted);
-      best = angle + (candidate - shifted);
-    }
-  }
-  return best;
-}
 
 }  // namespace
 
@@ -37,63 +19,8 @@ double bucket_angle_of(const Ptp1Node& node, const Machine& machine) {
   return node.heading + node.cutting_angle - machine.teeth_angle;
 }
 
-Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
-                      const Kinematics& kinematics) {
-  reader.expect_keys(root, "", {"machine", "method", "points", "total_time"},
-                     {"sample_time", "limits", "faults", "simulation"});
-  Ptp1Program ptp1;
-  ptp1.total_time = reader.positive(root["total_time"], "total_time", Dimension::Time);
-  const YAML::Node points = root["points"];
-  if (!points.IsSequence() || points.size() < 2) {
-    reader.fail(points, "points",
-                "expected a list of at least 2 nodal points {x, y, speed, heading, cutting_angle}");
-  }
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const std::string key = fmt::format("points[{}]", k);
-    const YAML::Node point = points[k];
-    reader.expect_keys(point, key, {"x", "y", "speed", "heading", "cutting_angle"}, {});
-    Ptp1Node node;
-    node.x = reader.quantity(point["x"], key + ".x", Dimension::Length);
-    node.y = reader.quantity(point["y"], key + ".y", Dimension::Length);
-    node.speed = reader.quantity(point["speed"], key + ".speed", Dimension::Speed);
-    node.heading = reader.quantity(point["heading"], key + ".heading", Dimension::Angle);
-    node.cutting_angle =
-        reader.quantity(point["cutting_angle"], key + ".cutting_angle", Dimension::Angle);
-    if (!(node.speed > 0.0)) {
-      reader.fail(point["speed"], key + ".speed",
-                  fmt::format("node {}: the conventional speed must be positive, got {} m/s (the "
-                              "tool starts and ends at rest by itself)",
-                              k, node.speed));
-    }
-    // The node must be reachable, with the bucket at the angle it programs.
-    Vec3 joints;
-    const double phi = bucket_angle_of(node, kinematics.machine());
-    const KinematicsResult result = kinematics.joints_from_tool({node.x, node.y, phi}, joints);
-    if (!result.ok()) {
-      const auto intervals = kinematics.bucket_angle_intervals(node.x, node.y);
-      if (result.status == KinematicsStatus::OutOfReach || intervals.empty()) {
-        reader.fail(point, key,
-                    fmt::format("node {} at ({}, {}) m is out of reach: {}", k, node.x, node.y,
-                                describe(result)));
-      }
-      const double nearest = nearest_in(intervals, phi);
-      reader.fail(
-          point["cutting_angle"], key + ".cutting_angle",
-          fmt::format("node {}: the bucket cannot take cutting angle {:.4f} rad at ({}, {}) "
-                      "m ({}); the nearest feasible cutting angle there is {:.4f} rad",
-                      k, node.cutting_angle, node.x, node.y, describe(result),
-                      node.cutting_angle + (nearest - phi)));
-    }
-    if (k > 0 && node.x == ptp1.points.back().x && node.y == ptp1.points.back().y) {
-      reader.fail(point, key, fmt::format("node {} is at the same place as node {}", k, k - 1));
-    }
-    ptp1.points.push_back(node);
-  }
-  return ptp1;
-}
-
 Plan plan_ptp1(const Program& program) {
-  const Ptp1Program& ptp1 = program.ptp1;
+  const Ptp1Program& ptp1 = program.ptp1();
   const Kinematics kinematics(program.machine);
   const CylinderLimits limits = limits_of(program);
   const std::size_t n = ptp1.points.size();
@@ -148,8 +75,8 @@ Plan plan_ptp1(const Program& program) {
   speeds.push_back(0.0);
   try {
     const TimeLaw law = paced_law(grid, speeds, ptp1.total_time);
-    require_feasible_total_time(law, drive, limits, ptp1.total_time, "total_time",
-                                "the programmed conventional speeds");
+    detail::require_feasible_total_time(law, drive, limits, ptp1.total_time, "total_time",
+                                        "the programmed conventional speeds");
     plan.table = sample_table(kinematics, drive, law, program.sample_time);
   } catch (const std::invalid_argument& error) {
     throw PlanError(error.what());
@@ -176,7 +103,7 @@ Plan plan_ptp1(const Program& program) {
                     "{}{}",
                     error.what(), along, nearest, hint));
   }
-  summarize_table(plan.table, positions, summary);
+  detail::summarize_table(plan.table, positions, summary);
   return plan;
 }
 

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "methods/planning.hpp"
+
 namespace exmo {
 namespace {
 
@@ -25,7 +27,7 @@ std::string validation_hint(const Ptp2Program& program, const ValidationError& e
 }  // namespace
 
 Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
-  const Ptp2Program& ptp2 = program.ptp2;
+  const Ptp2Program& ptp2 = program.ptp2();
   const Kinematics kinematics(program.machine);
   const CylinderLimits limits = limits_of(program);
   std::vector<Vec3> nodes = ptp2.points;
@@ -106,8 +108,9 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
             law.dilation()));
       }
       if (timing.total_time) {
-        require_feasible_total_time(law, drive, limits, *timing.total_time, "timing.total_time",
-                                    fmt::format("timing mode {}", name(timing.mode)));
+        detail::require_feasible_total_time(law, drive, limits, *timing.total_time,
+                                            "timing.total_time",
+                                            fmt::format("timing mode {}", name(timing.mode)));
       }
       plan.table = sample_table(kinematics, drive, law, program.sample_time);
     }
@@ -128,8 +131,14 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
     const ToolPose tip = kinematics.tool_from_joints(joints);
     node_tips.emplace_back(tip.x, tip.y);
   }
-  summarize_table(plan.table, node_tips, summary);
+  detail::summarize_table(plan.table, node_tips, summary);
   return plan;
+}
+
+bool runs_online(const Program& program) {
+  const auto* ptp2 = std::get_if<Ptp2Program>(&program.method);
+  return ptp2 && ptp2->timing.mode == TimingMode::Pump && ptp2->space == Space::Cylinders &&
+         ptp2->interpolation == Interpolation::Linear;
 }
 
 }  // namespace exmo

@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "exmo/plan.hpp"
+#include "exmo/methods/plan.hpp"
 
 namespace exmo {
 

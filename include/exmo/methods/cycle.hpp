@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "exmo/plan.hpp"
+#include "exmo/methods/plan.hpp"
 
 namespace exmo {
 

@@ -4,7 +4,7 @@
 // segments in inverse proportion to their conventional speeds; IK gives the cylinder set points.
 #pragma once
 
-#include "exmo/plan.hpp"
+#include "exmo/methods/plan.hpp"
 
 namespace exmo {
 

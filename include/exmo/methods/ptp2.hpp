@@ -3,7 +3,7 @@
 // paper's own being `pump`: the online law under the pump output.
 #pragma once
 
-#include "exmo/plan.hpp"
+#include "exmo/methods/plan.hpp"
 
 namespace exmo {
 
@@ -12,5 +12,9 @@ namespace exmo {
 //! Throws PlanError naming the input and the limit it broke; never returns a table that breaks
 //! a limit.
 Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current = std::nullopt);
+
+//! Whether a program's set points are computed online on the machine: PTP2 timed by the pump on
+//! linear cylinder paths, the paper's real-time law.
+bool runs_online(const Program& program);
 
 }  // namespace exmo

@@ -5,32 +5,14 @@
 // supplementary set points from the last back to the first position.
 #pragma once
 
-#include <iosfwd>
 #include <span>
 #include <string>
 #include <vector>
 
-#include "exmo/plan.hpp"
+#include "exmo/core/recording.hpp"
+#include "exmo/methods/plan.hpp"
 
 namespace exmo {
-
-//! A recorded table as read from its CSV.
-struct Recording {
-  std::vector<double> times;    //!< s, uniform at the sample time
-  std::vector<Vec3> positions;  //!< m (cylinders) or rad (joints), one per row
-};
-
-//! Reads a teach-in CSV: a header naming the columns `t,boom,arm,bucket` (in SI: s, and m or
-//! rad; further columns are ignored, so exmo's own setpoints.csv can be replayed), then one row
-//! per sample. Time must increase uniformly at `sample_time` (each t within 1e-6 s of
-//! t₀ + k·sample_time) and every position must lie inside the strokes. Throws ProgramError
-//! naming `origin`, the line (the header is line 1) and the column: "taught.csv:14: bucket:
-//! 1.300000 m is outside its stroke [0.840000, 1.260000] m".
-Recording read_recording_csv(std::istream& in, const std::string& origin, Space space,
-                             double sample_time, const Kinematics& kinematics);
-
-//! s; how far a recorded time may lie from its sampling instant.
-constexpr double recording_time_tolerance{1e-6};
 
 //! A recording reduced to nodal points and reproduced between them.
 struct TeachInReproduction {

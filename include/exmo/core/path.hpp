@@ -1,0 +1,199 @@
+// Paths: curves in configuration space through nodal points (the paper's section 2), and the
+// tool's curves in the work space (eq. 4) mapped to configuration space through IK (eq. 5).
+#pragma once
+
+#include <array>
+#include <string_view>
+#include <vector>
+
+#include "exmo/core/kinematics.hpp"
+
+namespace exmo {
+
+//! How a configuration-space path runs between its nodal points.
+enum class Interpolation {
+  Linear,  //!< straight segments; dq/ds jumps at interior nodes, so motion stops there
+  Blend,   //!< straight segments glued by parabolic blends at interior nodes (C¹)
+  Cubic    //!< the paper's third-degree polynomials, eq. (1)–(3) (C¹)
+};
+
+//! "linear", "blend" or "cubic", as in program files.
+std::string_view name(Interpolation interpolation);
+
+//! The coefficients a0…a3 of eq. (1), Q(l) = a0 + a1·l + a2·l² + a3·l³ on l ∈ [0, l_k].
+struct CubicCoefficients {
+  double a0{0.0}, a1{0.0}, a2{0.0}, a3{0.0};
+};
+
+//! Eq. (3): the cubic with Q(0) = q_start, Q(l_k) = q_end, Q'(0) = dq_start, Q'(l_k) = dq_end.
+CubicCoefficients cubic_coefficients(double q_start, double q_end, double dq_start, double dq_end,
+                                     double segment_length);
+
+//! A point of a path: the coordinates and their first and second derivatives along s.
+struct PathPoint {
+  Vec3 q{Vec3::Zero()};
+  Vec3 dq{Vec3::Zero()};   //!< dq/ds
+  Vec3 ddq{Vec3::Zero()};  //!< d²q/ds²
+};
+
+//! A path q(s) through nodal points q₀…qₙ. Node k sits at s = k, so each segment's parameter is
+//! the paper's normalized l ∈ [0, 1] and every drive reaches a node at the same s, and so at the
+//! same time.
+class ConfigurationPath {
+ public:
+  //! Default half-width of a parabolic blend, in units of s (segments are 1 long).
+  constexpr static double default_blend{0.2};
+
+  //! Throws std::invalid_argument for fewer than two nodes or a blend outside (0, 0.5].
+  static ConfigurationPath linear(std::vector<Vec3> nodes);
+  static ConfigurationPath blend(std::vector<Vec3> nodes, double half_width = default_blend);
+  //! `derivatives` are dq/dl at the nodes; empty chooses them: zero at the ends (rest), and at
+  //! an interior node the mean of the adjacent chords, limited (Fritsch–Carlson) so that no
+  //! coordinate overshoots its nodes' range; zero where the coordinate turns back.
+  static ConfigurationPath cubic(std::vector<Vec3> nodes, std::vector<Vec3> derivatives = {});
+
+  Interpolation interpolation() const { return interpolation_; }
+  const std::vector<Vec3>& nodes() const { return nodes_; }
+  int segments() const { return static_cast<int>(nodes_.size()) - 1; }
+  //! s at the end of the path (the number of segments).
+  double length() const { return segments(); }
+
+  //! q and its exact derivatives at s ∈ [0, length()] (clamped). At an interior node of a linear
+  //! path the outgoing segment's derivative is given. No allocation.
+  PathPoint at(double s) const;
+  //! The segment containing s (the last one for s = length()).
+  int segment_at(double s) const;
+  //! Whether the motion must stop at interior nodes (dq/ds is discontinuous there).
+  bool stops_at_nodes() const { return interpolation_ == Interpolation::Linear; }
+  //! The node derivatives a cubic path uses (empty for other interpolations).
+  const std::vector<Vec3>& node_derivatives() const { return derivatives_; }
+
+ private:
+  ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes);
+  Interpolation interpolation_;
+  std::vector<Vec3> nodes_;
+  std::vector<Vec3> derivatives_;                         //!< cubic only
+  std::vector<std::array<CubicCoefficients, 3>> cubics_;  //!< cubic only, per segment and drive
+  double blend_{default_blend};
+};
+
+//! The tool tip's path in the work space, parametrized by its length l from the start (eq. 4).
+class ToolPath {
+ public:
+  //! A point of the tool path.
+  struct Point {
+    Vec2 position{Vec2::Zero()};
+    Vec2 tangent{1.0, 0.0};  //!< unit, d position / dl
+    double curvature{0.0};   //!< 1/m, d(heading)/dl, counter-clockwise positive
+  };
+
+  //! Throws std::invalid_argument for a zero-length segment or a zero radius.
+  static ToolPath line(const Vec2& from, const Vec2& to);
+  static ToolPath polyline(std::vector<Vec2> points);
+  //! Counter-clockwise when to_angle > from_angle; angles of the radius from the x axis.
+  static ToolPath arc(const Vec2& center, double radius, double from_angle, double to_angle);
+
+  double length() const { return cumulative_.back(); }
+  //! The point at length l ∈ [0, length()] (clamped). No allocation.
+  Point at(double l) const;
+  //! Lengths at which the heading jumps (the interior vertices of a polyline).
+  std::vector<double> corners() const;
+
+ private:
+  ToolPath() = default;
+  std::vector<Vec2> vertices_;      //!< line and polyline
+  std::vector<double> cumulative_;  //!< length at each vertex (arc: {0, length})
+  bool is_arc_{false};
+  Vec2 center_{Vec2::Zero()};
+  double radius_{0.0}, from_angle_{0.0}, direction_{1.0};  //!< arc
+};
+
+//! The tool's motion at one instant of a work-space path: pose and its derivatives along l.
+struct ToolMotion {
+  ToolPose pose{};
+  Vec3 rate{Vec3::Zero()};          //!< d(x, y, φ)/dl
+  Vec3 acceleration{Vec3::Zero()};  //!< d²(x, y, φ)/dl²
+};
+
+//! Eq. (5): a work-space point mapped to cylinder lengths and joint angles with exact first and
+//! second derivatives, through the IK and the Jacobians of the kinematics. Fails where IK fails.
+KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
+                                            PathPoint& cylinders, PathPoint& joints);
+
+//! A point of a path seen both ways: in cylinder lengths and in joint angles.
+struct DrivePoint {
+  PathPoint cylinders;
+  PathPoint joints;
+  ToolPose tool{};               //!< the tool's pose there
+  Vec3 tool_rate{Vec3::Zero()};  //!< d(x, y, φ)/ds
+};
+
+//! A configuration-space point (cylinder lengths or joint angles, with its derivatives along
+//! s) completed into a DrivePoint: the other coordinates, the tool pose and its rate, from one
+//! state solve. What every configuration-space DrivePath's evaluate() returns. Joint to
+//! cylinder derivatives: L' = (dL/dθ)·θ', L'' = (dL/dθ)·θ'' + (d²L/dθ²)·θ'², and the inverse.
+//! Fails outside the strokes.
+KinematicsResult drive_point_from_configuration(const Kinematics& kinematics, Space space,
+                                                const PathPoint& q, DrivePoint& point);
+
+//! The same, filling a DrivePoint (tool pose and rate included) from one state solve.
+KinematicsResult drive_point_from_tool_motion(const Kinematics& kinematics,
+                                              const ToolMotion& motion, DrivePoint& point);
+
+//! Any path as the time parametrization and the sampler see it: cylinder lengths and joint
+//! angles with their derivatives along s ∈ [0, length()].
+class DrivePath {
+ public:
+  virtual ~DrivePath() = default;
+  virtual double length() const = 0;
+  //! The point at s. No allocation.
+  virtual KinematicsResult evaluate(double s, DrivePoint& point) const = 0;
+  //! Interior values of s where the motion must come to rest (corners), ascending.
+  virtual std::vector<double> stops() const = 0;
+  //! What the program's generalized coordinates are.
+  virtual Space space() const = 0;
+};
+
+//! A configuration-space path in cylinder lengths or joint angles, on a machine.
+class ConfigurationDrivePath final : public DrivePath {
+ public:
+  ConfigurationDrivePath(const Kinematics& kinematics, ConfigurationPath path, Space space);
+  double length() const override { return path_.length(); }
+  KinematicsResult evaluate(double s, DrivePoint& point) const override;
+  std::vector<double> stops() const override;
+  Space space() const override { return space_; }
+  const ConfigurationPath& path() const { return path_; }
+
+ private:
+  const Kinematics& kinematics_;
+  ConfigurationPath path_;
+  Space space_;
+};
+
+//! The tool's pose along a work-space path, as a DrivePath in cylinder space: the tip on a
+//! ToolPath (s is the path's length l) and the bucket angle
+//! φ(l) = (holds_heading ? heading(l) : 0) + offset(l), with offset piecewise linear in l
+//! between knots. PTP1 interpolates φ itself (holds_heading false); CPC holds the teeth at a
+//! cutting angle δ to the direction of motion, φ = heading + δ − teeth_angle (holds_heading).
+class ToolDrivePath final : public DrivePath {
+ public:
+  //! `knots` are ascending lengths from 0 to path.length(), `offsets` the offset at each.
+  ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::vector<double> knots,
+                std::vector<double> offsets, bool holds_heading);
+  double length() const override { return path_.length(); }
+  KinematicsResult evaluate(double s, DrivePoint& point) const override;
+  //! The polyline's corners, where the direction of motion jumps.
+  std::vector<double> stops() const override { return path_.corners(); }
+  Space space() const override { return Space::Cylinders; }
+  //! The tool's pose, its rate and its acceleration along l at l = s.
+  ToolMotion motion(double s) const;
+  const ToolPath& path() const { return path_; }
+
+ private:
+  const Kinematics& kinematics_;
+  ToolPath path_;
+  std::vector<double> knots_, offsets_;
+  bool holds_heading_;
+};
+
+}  // namespace exmo

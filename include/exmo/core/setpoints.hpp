@@ -1,0 +1,79 @@
+// Set-point tables: a trajectory sampled at the sampling period (the paper's "set point
+// tables"), and the validator that every table passes before it leaves exmo.
+#pragma once
+
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "exmo/core/error.hpp"
+#include "exmo/core/path.hpp"
+#include "exmo/core/timing.hpp"
+
+namespace exmo {
+
+//! One sampling instant: what the cylinders' position controllers get, and what it means.
+struct SetPoint {
+  double t{0.0};                              //!< s
+  double s{0.0};                              //!< path parameter
+  Vec3 q{Vec3::Zero()};                       //!< generalized coordinates (the table's space)
+  Vec3 q_rate{Vec3::Zero()};                  //!< dq/dt
+  Vec3 q_acceleration{Vec3::Zero()};          //!< d²q/dt²
+  Vec3 cylinders{Vec3::Zero()};               //!< m, pin to pin; a joint machine's joint angles
+  Vec3 cylinder_rates{Vec3::Zero()};          //!< m/s
+  Vec3 cylinder_accelerations{Vec3::Zero()};  //!< m/s²
+  Vec3 joints{Vec3::Zero()};                  //!< rad
+  ToolPose tool{};                            //!< tip and bucket angle
+  double cutting_angle{0.0};  //!< rad, velocity direction to teeth direction; held at rest
+  double pump_flow{0.0};      //!< m³/s, Σ area·|v| with the piston area extending
+};
+
+//! A trajectory sampled every `sample_time`, starting at t = 0.
+struct SetPointTable {
+  Space space{Space::Cylinders};
+  //! The machine's own coordinates: a joint machine's table has no cylinder-length columns.
+  Space drives{Space::Cylinders};
+  double sample_time{0.01};  //!< s
+  std::vector<SetPoint> rows;
+  double duration() const { return rows.empty() ? 0.0 : rows.back().t; }
+};
+
+//! Samples a path under a time law at t = 0, Ts, 2Ts, … up to the first sample at or past the
+//! law's end (where it rests). Throws std::invalid_argument if the path leaves the workspace.
+SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
+                           double sample_time);
+//! The same from the path parameter's state at each sample (the online stepper's output).
+SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
+                           const std::vector<TimeLaw::Sample>& law, double sample_time);
+
+//! A table that breaks a limit: which sample, when, which drive, what value and which limit.
+class ValidationError : public Error {
+ public:
+  ValidationError(int sample, double time, Drive drive, std::string quantity, double value,
+                  double limit, const std::string& message)
+      : Error(ErrorKind::Limit, message, ErrorContext::of_value(value, limit)),
+        sample(sample),
+        time(time),
+        drive(drive),
+        quantity(std::move(quantity)),
+        value(value),
+        limit(limit) {}
+  int sample;
+  double time;  //!< s
+  Drive drive;
+  std::string quantity;  //!< "length", "speed", "acceleration", "pump flow", "step", "time"
+  double value;
+  double limit;
+};
+
+//! Checks every row: cylinder lengths within their strokes; speeds, accelerations (the change
+//! of velocity between samples, from rest before the first and to rest after the last) and the
+//! pump flow within `limits`; position steps no longer than the speed limit allows; uniform
+//! time; finite values. Throws ValidationError at the first violation.
+void validate(const SetPointTable& table, const Machine& machine, const CylinderLimits& limits);
+
+//! Relative slack the validator allows for rounding, on speed, acceleration and pump limits.
+constexpr double validation_tolerance{1e-6};
+
+}  // namespace exmo

@@ -1,0 +1,162 @@
+// Time parametrization of a path (the paper's section 3): laws s(t) for every timing mode of
+// DESIGN.md, and PTP2's online stepper that times a path in real time under the pump output.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "exmo/core/path.hpp"
+
+namespace exmo {
+
+struct PathGrid;
+
+//! Cylinder limits the time law must respect (SI). Speeds and accelerations must be > 0.
+struct CylinderLimits {
+  Vec3 max_speed{Vec3::Zero()};         //!< m/s per cylinder
+  Vec3 max_acceleration{Vec3::Zero()};  //!< m/s² per cylinder
+  double pump_flow_m3s{0.0};            //!< m³/s, the pump's output; 0 = no pump limit
+  Vec3 extend_area{Vec3::Zero()};       //!< m², oil-fed area when extending (piston side)
+  Vec3 retract_area{Vec3::Zero()};      //!< m², oil-fed area when retracting (annulus side)
+
+  //! The machine's `hydraulics` and cylinder areas. Throws std::invalid_argument without them.
+  static CylinderLimits from(const Machine& machine);
+  //! Only the machine's cylinder areas (every limit zero), for measuring the pump flow.
+  static CylinderLimits areas_of(const Machine& machine);
+  //! m³/s, the pump flow that cylinder rates draw: Σ area·|v|, the piston area extending and
+  //! the annulus retracting.
+  double flow(const Vec3& rates) const;
+};
+
+//! A time law s(t) on a grid: ṡ² at every grid point, constant s̈ within every interval.
+class TimeLaw {
+ public:
+  //! The state of the path parameter at one time.
+  struct Sample {
+    double s{0.0};      //!< path parameter
+    double sdot{0.0};   //!< ds/dt, 1/s
+    double sddot{0.0};  //!< d²s/dt², 1/s², that of the interval containing t
+  };
+
+  //! s, ṡ, s̈ at time t, clamped to [0, duration()]. O(log n), no allocation.
+  Sample evaluate(double t) const;
+  //! s, total time from the first to the last grid point.
+  double duration() const { return times_.empty() ? 0.0 : times_.back(); }
+  //! The grid s_k.
+  const std::vector<double>& grid() const { return grid_; }
+  //! ṡ² at each grid point, 1/s².
+  const std::vector<double>& sdot_squared() const { return sdot_squared_; }
+  //! s̈ within each interval [s_k, s_k+1], 1/s²; one fewer than grid points.
+  const std::vector<double>& sddot() const { return sddot_; }
+  //! s, the time at which each grid point is reached.
+  const std::vector<double>& times() const { return times_; }
+  //! The uniform time dilation c ≥ 1 the safety check applied (1 when none was needed).
+  double dilation() const { return dilation_; }
+
+  //! A law with ṡ² given at grid points and constant s̈ between them (an interval of zero length
+  //! lets ṡ jump). Throws std::invalid_argument for a malformed grid, a negative ṡ², or an
+  //! interval of positive length with ṡ = 0 at both ends.
+  static TimeLaw from_grid(std::vector<double> grid, std::vector<double> sdot_squared);
+
+ private:
+  friend TimeLaw time_optimal(const PathGrid&, const CylinderLimits&, double, double);
+  std::vector<double> grid_, sdot_squared_, sddot_, times_;
+  double dilation_{1.0};
+};
+
+// The offline laws below come to rest at the path's ends and at its stops (the corners of a
+// linear path), except `proportional`, which moves at one pace from start to end. Bounds of a
+// section (the path between stops) are its largest |dL/ds|, |d²L/ds²| and pump coefficient,
+// sampled at 256 points per unit s and widened by 1% for what lies between the samples.
+
+//! `proportional`: s = S·t/T, the paper's "proportional dependence between parameter l and t".
+TimeLaw proportional_law(const DrivePath& path, double total_time);
+
+//! ṡ given at grid points up to a common factor, changing linearly in time between them, and
+//! scaled so that the motion takes total_time. The law behind `conventional` and PTP1.
+TimeLaw paced_law(std::vector<double> grid, const std::vector<double>& sdot, double total_time);
+
+//! `conventional`: total_time plus a conventional speed at each node (per second, in the path's
+//! coordinates). At each node ṡ makes the path speed |dq/dt| equal its conventional speed; ṡ
+//! changes linearly in time between nodes; all speeds are scaled together so that the motion
+//! takes total_time, so segments share it about as chord / mean speed.
+TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
+                         const std::vector<double>& node_speeds);
+
+//! `trapezoid`: rectangular acceleration and trapezoidal ṡ on every section between stops. Without
+//! total_time each section is the fastest trapezoid the speed, acceleration and pump limits allow
+//! (bounds taken over the section); with it the sections share total_time in proportion to their
+//! fastest times, each ramping for `ramp_fraction` of its time at both ends. Throws
+//! std::invalid_argument naming the minimum feasible total time when total_time is too short.
+TimeLaw trapezoid_law(const DrivePath& path, const CylinderLimits& limits,
+                      std::optional<double> total_time, double ramp_fraction);
+
+//! `cylinder_speed`: each section as fast as its slowest cylinder's speed and acceleration limit
+//! allow, all cylinders arriving together. The pump is not considered (the validator still is).
+TimeLaw cylinder_speed_law(const DrivePath& path, const CylinderLimits& limits);
+
+//! `time_optimal` on a DrivePath: a grid of about `grid_points` along s (two points at each stop,
+//! where ṡ = 0), then the reachability solver of timing/time_optimal.hpp.
+TimeLaw time_optimal_law(const DrivePath& path, const CylinderLimits& limits, int grid_points);
+
+//! What the online stepper reports after each sampling period.
+struct StepperOutput {
+  Vec3 position{Vec3::Zero()};  //!< m, the cylinder set points
+  Vec3 velocity{Vec3::Zero()};  //!< m/s
+  double pump_flow{0.0};        //!< m³/s the motion draws
+  int segment{0};               //!< the segment being travelled
+  TimeLaw::Sample state{};      //!< s (global: node k at s = k), ṡ, mean s̈ over the period
+};
+
+enum class StepperResult { Working, Finished, Error };
+
+//! PTP2's real-time law (the paper's 4.1): linear segments of cylinder length between stored
+//! nodal points; each sampling period the permissible advance of every cylinder is computed from
+//! its speed and acceleration limits and the pump output, Σ area·|v| ≤ Q (piston area extending,
+//! annulus retracting), braking in time to stop at every node. `step()` is O(1) and allocates
+//! nothing; it is what would run in the machine's 10 ms loop.
+//!
+//!     OnlineStepper stepper(limits, 0.01);
+//!     stepper.start(current_lengths, nodes);
+//!     StepperOutput out;
+//!     while (stepper.step(out) == StepperResult::Working) send(out.position);
+class OnlineStepper {
+ public:
+  //! Nodal points one motion can hold, so that start() needs no allocation.
+  constexpr static int max_nodes{128};
+
+  OnlineStepper(const CylinderLimits& limits, double sample_time);
+
+  //! Starts from the fixture's present cylinder lengths through `nodes`. Error when there are
+  //! no nodes or more than max_nodes - 1, a point is not finite, or a limit or the sample time
+  //! is not positive; the stepper then holds no motion.
+  StepperResult start(const Vec3& current, std::span<const Vec3> nodes);
+  //! Advances one sampling period and writes the new set points. Finished when the last node is
+  //! reached at rest (that call's output is the final set point, repeated by later calls).
+  //! Error, with zero velocity and the position left as it was, when no motion was started.
+  StepperResult step(StepperOutput& output);
+
+  int nodes() const { return node_count_; }
+
+ private:
+  struct Segment {
+    Vec3 chord{Vec3::Zero()};  //!< m per unit s
+    double max_sdot{0.0};      //!< 1/s, from speed and pump limits
+    double max_sddot{0.0};     //!< 1/s², from acceleration limits
+  };
+  Segment segment(int k) const;
+
+  CylinderLimits limits_;
+  double sample_time_{0.01};
+  std::array<Vec3, max_nodes> nodes_{};
+  int node_count_{0};
+  int segment_index_{0};
+  Segment current_{};
+  double s_{0.0};     //!< within the segment, [0, 1]
+  double sdot_{0.0};  //!< 1/s
+  bool finished_{true};
+};
+
+}  // namespace exmo

@@ -1,0 +1,48 @@
+// URDF import (docs/urdf.md): an excavator described in URDF, parsed by urdfdom, becomes a
+// machine driven in joint angles. The boom, arm and bucket joints and the tip are projected onto
+// the fixture's plane, the x-z plane of the boom joint's parent link (x forward, z up).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "exmo/core/error.hpp"
+#include "exmo/core/machine.hpp"
+
+namespace exmo {
+
+//! Which parts of the URDF are the fixture. An empty joint name is found by walking the chain.
+struct UrdfImportOptions {
+  std::string boom_joint;    //!< empty: the third movable joint above the tip link
+  std::string arm_joint;     //!< empty: the second
+  std::string bucket_joint;  //!< empty: the first
+  std::string tip_link;      //!< the link whose origin is the teeth tip; empty: the leaf link
+                             //!< with the most movable joints above it
+  //! rad/s² per joint; URDF has no acceleration limits, so without them a program must give
+  //! them.
+  std::optional<Vec3> max_acceleration;
+};
+
+//! A URDF that is malformed or does not describe a planar boom-arm-bucket fixture; the message
+//! names the file and the joint or link at fault.
+class UrdfError : public Error {
+ public:
+  explicit UrdfError(const std::string& message, ErrorKind kind = ErrorKind::Value,
+                     ErrorContext context = {})
+      : Error(kind, message, std::move(context)) {}
+};
+
+//! Imports a URDF file as a machine driven in joint angles: link lengths and the tip projected
+//! onto the plane, joint and velocity limits, and per joint θ = urdf_sign·q_urdf + urdf_offset.
+//! The machine's ground is the URDF root link's z = 0 (base_footprint, say), with every joint
+//! above the boom at zero. Throws UrdfError.
+Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& options = {});
+
+//! The machine file of a machine driven in joint angles (DESIGN.md "Machine file"), which
+//! load_machine_file reads back to the same machine. Throws std::invalid_argument for a
+//! cylinder machine.
+std::string joint_machine_yaml(const Machine& machine);
+
+}  // namespace exmo

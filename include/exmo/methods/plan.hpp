@@ -1,0 +1,60 @@
+// A plan: what every method makes of a program, a validated set-point table and what
+// summary.json says of it. methods/planner.hpp plans any program by its method; io/plan_files.hpp
+// writes a plan's files.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "exmo/core/error.hpp"
+#include "exmo/core/setpoints.hpp"
+#include "exmo/methods/program.hpp"
+
+namespace exmo {
+
+//! What `summary.json` says of a plan.
+struct PlanSummary {
+  std::string method;
+  std::string machine;
+  std::string timing;  //!< the timing mode's name
+  std::string path;    //!< what was planned, in words ("work-space polyline through 8 nodes")
+  Space space{Space::Cylinders};
+  Interpolation interpolation{Interpolation::Linear};
+  int nodal_points{0};
+  double sample_time{0.01};  //!< s
+  double duration{0.0};      //!< s
+  int samples{0};
+  Vec3 peak_speeds{Vec3::Zero()};         //!< m/s per cylinder
+  Vec3 peak_accelerations{Vec3::Zero()};  //!< m/s² per cylinder, from the sampled velocities
+  double peak_pump_flow{0.0};             //!< m³/s
+  CylinderLimits limits{};                //!< the limits the table was timed and checked against
+  double tool_deviation_from_chord{
+      0.0};  //!< m, largest distance of the tip from the start–end line
+  double tool_deviation_from_nodes{0.0};  //!< m, from the polyline through the nodes' tip positions
+  double dilation{1.0};                   //!< time_optimal's safety slow-down factor (1 = none)
+  std::vector<std::string> warnings;
+};
+
+struct Plan {
+  SetPointTable table;
+  PlanSummary summary;
+  Machine machine;  //!< the machine it was planned on (for drawing it)
+};
+
+//! A program that cannot be planned: which input, and which limit it broke.
+class PlanError : public Error {
+ public:
+  explicit PlanError(const std::string& message, ErrorKind kind = ErrorKind::Limit,
+                     ErrorContext context = {})
+      : Error(kind, message, std::move(context)) {}
+  //! A plan that failed on `cause` (a validation, a path off the workspace): its kind and
+  //! context are kept, the message says what was being planned.
+  PlanError(const std::string& message, const Error& cause)
+      : Error(cause.kind(), message, cause.context()) {}
+};
+
+}  // namespace exmo

@@ -1,0 +1,143 @@
+// Programs (DESIGN.md "Program file"): what to plan, on which machine, under which limits, by
+// which of the methods. The readers of program files are in io/program_file.hpp.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "exmo/core/machine.hpp"
+#include "exmo/core/path.hpp"
+#include "exmo/core/timing.hpp"
+
+namespace exmo {
+
+//! How a path is parametrized in time (DESIGN.md "timing modes").
+enum class TimingMode {
+  Proportional,   //!< s ∝ t over total_time
+  Conventional,   //!< total_time shared by the segments by their conventional speeds at the nodes
+  Trapezoid,      //!< rectangular acceleration, trapezoidal velocity in s
+  CylinderSpeed,  //!< each segment as fast as its slowest cylinder allows, all arriving together
+  Pump,           //!< online: each sampling period the permissible advance under the pump output
+  TimeOptimal     //!< the shortest time under speed, acceleration and pump-flow limits
+};
+std::string_view name(TimingMode mode);
+
+struct TimingSpec {
+  TimingMode mode{TimingMode::TimeOptimal};
+  std::optional<double> total_time;  //!< s; required by proportional and conventional
+  std::vector<double> node_speeds;   //!< conventional speeds at the nodes, coordinate units/s
+  double ramp_fraction{0.25};        //!< trapezoid with total_time: share of it spent ramping up
+  int grid_points{1000};             //!< time_optimal: grid size along s
+};
+
+//! A PTP2 program: nodal points in configuration space (the paper's 4.1, Fig. 3–4).
+struct Ptp2Program {
+  Space space{Space::Cylinders};
+  std::vector<Vec3> points;  //!< m or rad
+  Interpolation interpolation{Interpolation::Linear};
+  std::vector<Vec3> derivatives;                   //!< cubic: dq/dl at the nodes; empty = chosen
+  double blend{ConfigurationPath::default_blend};  //!< blend half-width, share of a segment
+  bool start_current{false};  //!< the fixture's present position is the first node
+  TimingSpec timing;
+};
+
+//! A PTP1 nodal point (the paper's 4.1, Fig. 1): the tool's (x, y), the conventional velocity's
+//! module r and angle g against the horizontal, and the cutting angle f.
+struct Ptp1Node {
+  double x{0.0}, y{0.0};      //!< m, machine frame
+  double speed{0.0};          //!< m/s, r
+  double heading{0.0};        //!< rad, g
+  double cutting_angle{0.0};  //!< rad, f
+};
+
+//! A PTP1 program: nodal points in the work space and the motion's total time.
+struct Ptp1Program {
+  std::vector<Ptp1Node> points;
+  double total_time{0.0};  //!< s
+};
+
+//! A teach-in program (the paper's 4.2): a recorded table of positions at the sampling period.
+struct TeachInProgram {
+  std::filesystem::path recording;  //!< the CSV it came from
+  Space space{Space::Cylinders};    //!< what the recorded columns are
+  std::vector<double> times;        //!< s, one per recorded row
+  std::vector<Vec3> positions;      //!< m or rad, one per recorded row
+  int decimate{1};                  //!< keep every N-th sample
+  std::optional<double> tolerance;  //!< m: keep only nodes so that the deviation stays under it
+  bool close_cycle{false};          //!< add set points from the last back to the first position
+};
+
+//! A CPC program (the paper's 4.3): a work-space path followed at a speed, cutting angle held.
+struct CpcProgram {
+  std::optional<ToolPath> path;
+  double speed{0.0};                //!< m/s along the path
+  double cutting_angle{0.0};        //!< rad, δ₀
+  double cutting_angle_step{0.05};  //!< rad, Δδ of eq. (7)
+  double min_cutting_angle{0.0};    //!< rad, the allowed range of δ
+  double max_cutting_angle{0.0};
+  bool close_cycle{false};
+};
+
+//! What a work cycle digs: a trench (a level bottom) or a slope (a face at a grade).
+enum class CycleKind { Trench, Slope };
+//! The surface a cycle's depths are measured from: "ground" (trench) or "face" (slope).
+std::string_view name(CycleKind kind);
+
+//! A work cycle (the paper's section 2): CPC passes along a design line, deeper by
+//! depth_per_pass each, repeated at `stations` places with travel of the machine between them.
+struct CycleProgram {
+  CycleKind kind{CycleKind::Trench};
+  double depth{0.0};            //!< m, the last pass's depth below the ground (slope: the face)
+  double depth_per_pass{0.0};   //!< m, how much deeper each pass cuts
+  double grade{0.0};            //!< rad, the face's angle from horizontal, + rising away; slope
+  double from_x{0.0};           //!< m, machine frame; where each pass starts (the far end)
+  double to_x{0.0};             //!< m, where it ends, nearer the machine; the face meets the ground
+  double clearance{0.2};        //!< m, the tip's height over the surface between passes
+  CpcProgram cut;               //!< speed and cutting angle of every pass (path unset)
+  double travel_distance{0.0};  //!< m, how far the machine moves back between stations
+  double travel_speed{0.0};     //!< m/s
+  int stations{1};              //!< how many places the passes are cut at
+};
+
+//! What a program's method plans: one of the paper's four methods, or a work cycle.
+using MethodProgram =
+    std::variant<Ptp1Program, Ptp2Program, TeachInProgram, CpcProgram, CycleProgram>;
+
+//! The method's name as a program file gives it: "ptp1", "ptp2", "teach_in", "cpc" or "cycle".
+std::string_view method_name(const MethodProgram& method);
+
+//! A program as planned: its machine, its limits and its method's content. What a program file
+//! says about simulating it is not part of it (io/program_file.hpp: ProgramFile), so that the
+//! methods know nothing of the simulation.
+struct Program {
+  std::filesystem::path file;  //!< where it came from; empty for one given as text
+  Machine machine;
+  double sample_time{0.01};  //!< s
+  Hydraulics limits;         //!< the machine's hydraulics, tightened by the program's `limits`
+  MethodProgram method{Ptp2Program{}};
+
+  std::string_view method_name() const { return exmo::method_name(method); }
+  //! The space its positions are given in (PTP2's and teach-in's own; else the machine's), and
+  //! so the space of `start: current`'s present position.
+  Space space() const;
+  //! The method's content; std::bad_variant_access when the program is of another method.
+  const Ptp1Program& ptp1() const { return std::get<Ptp1Program>(method); }
+  Ptp1Program& ptp1() { return std::get<Ptp1Program>(method); }
+  const Ptp2Program& ptp2() const { return std::get<Ptp2Program>(method); }
+  Ptp2Program& ptp2() { return std::get<Ptp2Program>(method); }
+  const TeachInProgram& teach_in() const { return std::get<TeachInProgram>(method); }
+  TeachInProgram& teach_in() { return std::get<TeachInProgram>(method); }
+  const CpcProgram& cpc() const { return std::get<CpcProgram>(method); }
+  CpcProgram& cpc() { return std::get<CpcProgram>(method); }
+  const CycleProgram& cycle() const { return std::get<CycleProgram>(method); }
+  CycleProgram& cycle() { return std::get<CycleProgram>(method); }
+};
+
+//! The cylinder limits of a program: its machine's areas with its (tightened) hydraulics.
+CylinderLimits limits_of(const Program& program);
+
+}  // namespace exmo

@@ -1,0 +1,34 @@
+// Manual control (the paper's 4.2): the operator at the desk driving the valves by hand, with no
+// position controller, while the sensors are recorded every sampling period: the recording that
+// the teach-in method reproduces.
+#pragma once
+
+#include <vector>
+
+#include "exmo/core/recording.hpp"
+#include "exmo/core/timing.hpp"
+#include "exmo/sim/hydraulics.hpp"
+
+namespace exmo {
+
+//! An operator's levers at the desk: times and lever positions in [−1, 1] (+ extends), held
+//! linear between rows.
+struct LeverScript {
+  std::vector<double> times;
+  std::vector<Vec3> levers;
+  Vec3 at(double t) const;
+  double duration() const { return times.empty() ? 0.0 : times.back(); }
+};
+
+//! A generated dig cycle: lower and reach out, drag the arm in while curling the bucket, lift,
+//! dump, from `start` (cylinder lengths). The levers are sized so that the motion stays within
+//! the strokes, 80% of each planning speed and 90% of the pump's flow.
+LeverScript dig_cycle_levers(const PlantParameters& plant, const CylinderLimits& limits,
+                             const Vec3& start);
+
+//! Drives the plant from `start` by the script (no controller), sampling the sensors every
+//! `sample_time` until the script ends: what they read is a teach-in Recording.
+Recording record_manual(const PlantParameters& plant, const LeverScript& script, const Vec3& start,
+                        double sample_time, unsigned seed = 1);
+
+}  // namespace exmo

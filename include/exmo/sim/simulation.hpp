@@ -1,0 +1,89 @@
+// Closed-loop simulation: a planned set-point table (or PTP2's online stepper) through the
+// position controllers into the hydraulic plant, with loads and faults, and what came of it
+// (DESIGN.md "Simulation"; its files are written by io/simulation_files.hpp).
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "exmo/core/setpoints.hpp"
+#include "exmo/sim/control.hpp"
+#include "exmo/sim/hydraulics.hpp"
+
+namespace exmo {
+
+//! How to run a simulation. Everything has a default; a program's `faults` and `simulation`
+//! sections fill the rest (options_of).
+struct SimulationOptions {
+  std::vector<Fault> faults;
+  LoadModel load;
+  std::optional<std::array<PidGains, 3>> gains;  //!< default_gains when unset
+  std::optional<SupervisionLimits> supervision;  //!< default_supervision when unset
+  bool velocity_feedforward{false};  //!< add the set points' speed to the PI (FixtureController)
+  double settle_time{2.0};           //!< s simulated after the last set point
+  double settle_tolerance{1e-3};     //!< m, every cylinder this close to its last set point
+  unsigned seed{1};                  //!< the sensors' noise
+};
+
+//! One sampling period of the closed loop.
+struct TrackingSample {
+  double t{0.0};                 //!< s
+  Vec3 set_point{Vec3::Zero()};  //!< m, what the controllers were given
+  Vec3 actual{Vec3::Zero()};     //!< m, the true cylinder lengths
+  Vec3 measured{Vec3::Zero()};   //!< m, what the sensors read
+  Vec3 command{Vec3::Zero()};    //!< the controllers' outputs, valve commands in [−1, 1]
+  ToolPose planned_tool{};       //!< the tool pose of the set points
+  ToolPose tool{};               //!< the tool pose of the actual lengths
+  double pump_flow{0.0};         //!< m³/s, the largest the valves drew in the period
+  bool flow_shared{false};       //!< the pump limited the motion in this period
+};
+
+//! Something that happened, for metrics.json's `events`.
+struct SimulationEvent {
+  double time{0.0};  //!< s
+  std::string kind;  //!< "fault", "flow_sharing", "stop", "estop", "at_rest", "settled"
+  std::string detail;
+};
+
+struct SimulationMetrics {
+  Vec3 rms_error{Vec3::Zero()};    //!< m per cylinder, set point − actual, while tracking
+  Vec3 max_error{Vec3::Zero()};    //!< m
+  double tracking_until{0.0};      //!< s, errors are measured up to here: the end, or a stop
+  double path_deviation_max{0.0};  //!< m, the actual tip's largest distance from the planned path
+  double peak_pump_flow{0.0};      //!< m³/s
+  int flow_sharing_periods{0};     //!< sampling periods in which the pump limited the motion
+  double min_sharing_ratio{1.0};   //!< the deepest cut of the valves' flows
+  std::optional<double> settling_time;  //!< s after the last set point; none if not settled
+  Vec3 final_error{Vec3::Zero()};       //!< m, at the end of the run
+  std::optional<double> stop_time;      //!< s, when the controller began a stop
+  std::optional<double> rest_time;      //!< s, when every cylinder was then at rest
+  Vec3 min_length{Vec3::Zero()};        //!< m, the shortest each cylinder was
+  Vec3 max_length{Vec3::Zero()};        //!< m, the longest
+};
+
+struct SimulationResult {
+  std::vector<TrackingSample> samples;
+  SimulationMetrics metrics;
+  std::vector<SimulationEvent> events;
+  PlantParameters plant;
+  std::array<PidGains, 3> gains;
+  double sample_time{0.01};
+};
+
+//! Runs a planned table through the closed loop, from its first set point at rest. The table
+//! gives the set points and the planned tool path; `limits`, those it was planned to, size the
+//! supervision. Throws MachineError when the machine cannot be simulated, std::invalid_argument
+//! for options out of range (naming them).
+SimulationResult simulate(const Machine& machine, const SetPointTable& table,
+                          const CylinderLimits& limits, const SimulationOptions& options);
+
+//! The same with the set points from `source` (PTP2's online stepper, say) instead of the table.
+SimulationResult simulate(const Machine& machine, const SetPointTable& table,
+                          const CylinderLimits& limits, SetPointSource& source,
+                          const SimulationOptions& options);
+
+}  // namespace exmo

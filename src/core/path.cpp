@@ -1,0 +1,348 @@
+#include "exmo/core/path.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace exmo {
+
+std::string_view name(Interpolation interpolation) {
+  switch (interpolation) {
+    case Interpolation::Blend:
+      return "blend";
+    case Interpolation::Cubic:
+      return "cubic";
+    case Interpolation::Linear:
+      break;
+  }
+  return "linear";
+}
+
+CubicCoefficients cubic_coefficients(double q_start, double q_end, double dq_start, double dq_end,
+                                     double segment_length) {
+  // Eq. (3) of the paper.
+  const double l = segment_length;
+  const double rise = q_end - q_start;
+  return {q_start, dq_start, 3.0 / (l * l) * rise - 2.0 / l * dq_start - 1.0 / l * dq_end,
+          -2.0 / (l * l * l) * rise + 1.0 / (l * l) * (dq_end + dq_start)};
+}
+
+ConfigurationPath::ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes)
+    : interpolation_(interpolation), nodes_(std::move(nodes)) {
+  if (nodes_.size() < 2) {
+    throw std::invalid_argument(
+        fmt::format("a path needs at least 2 nodal points, got {}", nodes_.size()));
+  }
+  for (std::size_t k = 0; k < nodes_.size(); ++k) {
+    if (!nodes_[k].allFinite()) {
+      throw std::invalid_argument(fmt::format("nodal point {} is not finite", k));
+    }
+    if (k > 0 && nodes_[k] == nodes_[k - 1]) {
+      throw std::invalid_argument(
+          fmt::format("nodal points {} and {} coincide: a segment needs a length", k - 1, k));
+    }
+  }
+}
+
+ConfigurationPath ConfigurationPath::linear(std::vector<Vec3> nodes) {
+  return ConfigurationPath(Interpolation::Linear, std::move(nodes));
+}
+
+ConfigurationPath ConfigurationPath::blend(std::vector<Vec3> nodes, double half_width) {
+  if (!(half_width > 0.0 && half_width <= 0.5)) {
+    throw std::invalid_argument(
+        fmt::format("blend half-width {} is outside (0, 0.5] of a segment", half_width));
+  }
+  ConfigurationPath path(Interpolation::Blend, std::move(nodes));
+  path.blend_ = half_width;
+  return path;
+}
+
+ConfigurationPath ConfigurationPath::cubic(std::vector<Vec3> nodes, std::vector<Vec3> derivatives) {
+  ConfigurationPath path(Interpolation::Cubic, std::move(nodes));
+  const std::vector<Vec3>& q = path.nodes_;
+  const std::size_t n = q.size();
+  if (derivatives.empty()) {
+    derivatives.assign(n, Vec3::Zero());
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      for (int i = 0; i < 3; ++i) {
+        const double before = q[k][i] - q[k - 1][i], after = q[k + 1][i] - q[k][i];
+        if (before * after <= 0.0) continue;  // the coordinate turns back (or rests): stop it
+        const double mean = 0.5 * (before + after);
+        const double limit = 3.0 * std::min(std::abs(before), std::abs(after));
+        derivatives[k][i] = std::clamp(mean, -limit, limit);
+      }
+    }
+  } else if (derivatives.size() != n) {
+    throw std::invalid_argument(fmt::format(
+        "derivatives: {} given for {} nodal points; give one per node", derivatives.size(), n));
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!derivatives[k].allFinite()) {
+      throw std::invalid_argument(fmt::format("derivatives: node {} is not finite", k));
+    }
+  }
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    std::array<CubicCoefficients, 3> segment;
+    for (int i = 0; i < 3; ++i) {
+      segment[i] =
+          cubic_coefficients(q[k][i], q[k + 1][i], derivatives[k][i], derivatives[k + 1][i], 1.0);
+    }
+    path.cubics_.push_back(segment);
+  }
+  path.derivatives_ = std::move(derivatives);
+  return path;
+}
+
+int ConfigurationPath::segment_at(double s) const {
+  const int last = segments() - 1;
+  if (!(s > 0.0)) return 0;
+  return std::min(static_cast<int>(std::floor(s)), last);
+}
+
+PathPoint ConfigurationPath::at(double s) const {
+  s = std::clamp(s, 0.0, length());
+  const int k = segment_at(s);
+  const double l = s - k;
+  const Vec3 chord = nodes_[k + 1] - nodes_[k];
+  PathPoint point;
+  switch (interpolation_) {
+    case Interpolation::Linear:
+      point.q = nodes_[k] + l * chord;
+      point.dq = chord;
+      return point;
+    case Interpolation::Blend: {
+      // Near interior node j, u = s − j ∈ [−b, b] runs on the parabola that leaves the incoming
+      // chord at u = −b and joins the outgoing one at u = b.
+      int node = -1;
+      if (l < blend_ && k > 0) node = k;
+      if (l > 1.0 - blend_ && k + 1 < segments()) node = k + 1;
+      if (node < 0) {
+        point.q = nodes_[k] + l * chord;
+        point.dq = chord;
+        return point;
+      }
+      const Vec3 incoming = nodes_[node] - nodes_[node - 1];
+      const Vec3 outgoing = nodes_[node + 1] - nodes_[node];
+      const double u = s - node, from_start = u + blend_;
+      const Vec3 bend = (outgoing - incoming) / (2.0 * blend_);
+      point.q = nodes_[node] + u * incoming + 0.5 * bend * from_start * from_start;
+      point.dq = incoming + bend * from_start;
+      point.ddq = bend;
+      return point;
+    }
+    case Interpolation::Cubic:
+      for (int i = 0; i < 3; ++i) {
+        const CubicCoefficients& c = cubics_[k][i];
+        point.q[i] = c.a0 + l * (c.a1 + l * (c.a2 + l * c.a3));
+        point.dq[i] = c.a1 + l * (2.0 * c.a2 + 3.0 * l * c.a3);
+        point.ddq[i] = 2.0 * c.a2 + 6.0 * l * c.a3;
+      }
+      return point;
+  }
+  return point;
+}
+
+ToolPath ToolPath::polyline(std::vector<Vec2> points) {
+  if (points.size() < 2) {
+    throw std::invalid_argument(
+        fmt::format("a polyline needs at least 2 points, got {}", points.size()));
+  }
+  ToolPath path;
+  path.cumulative_.push_back(0.0);
+  for (std::size_t k = 0; k + 1 < points.size(); ++k) {
+    const double length = (points[k + 1] - points[k]).norm();
+    if (!(length > 0.0)) {
+      throw std::invalid_argument(
+          fmt::format("path points {} and {} coincide: a segment needs a length", k, k + 1));
+    }
+    path.cumulative_.push_back(path.cumulative_.back() + length);
+  }
+  path.vertices_ = std::move(points);
+  return path;
+}
+
+ToolPath ToolPath::line(const Vec2& from, const Vec2& to) { return polyline({from, to}); }
+
+ToolPath ToolPath::arc(const Vec2& center, double radius, double from_angle, double to_angle) {
+  if (!(radius > 0.0) || !std::isfinite(radius)) {
+    throw std::invalid_argument(fmt::format("arc radius {} must be positive", radius));
+  }
+  if (!(std::abs(to_angle - from_angle) > 0.0)) {
+    throw std::invalid_argument("arc from_angle and to_angle are equal: the arc has no length");
+  }
+  ToolPath path;
+  path.is_arc_ = true;
+  path.center_ = center;
+  path.radius_ = radius;
+  path.from_angle_ = from_angle;
+  path.direction_ = to_angle > from_angle ? 1.0 : -1.0;
+  path.cumulative_ = {0.0, radius * std::abs(to_angle - from_angle)};
+  return path;
+}
+
+ToolPath::Point ToolPath::at(double l) const {
+  l = std::clamp(l, 0.0, length());
+  Point point;
+  if (is_arc_) {
+    const double angle = from_angle_ + direction_ * l / radius_;
+    const Vec2 radial(std::cos(angle), std::sin(angle));
+    point.position = center_ + radius_ * radial;
+    point.tangent = direction_ * Vec2(-radial.y(), radial.x());
+    point.curvature = direction_ / radius_;
+    return point;
+  }
+  const auto after = std::upper_bound(cumulative_.begin() + 1, cumulative_.end() - 1, l);
+  const std::size_t k = static_cast<std::size_t>(after - cumulative_.begin()) - 1;
+  const Vec2 chord = vertices_[k + 1] - vertices_[k];
+  const double segment_length = cumulative_[k + 1] - cumulative_[k];
+  point.tangent = chord / segment_length;
+  point.position = vertices_[k] + (l - cumulative_[k]) * point.tangent;
+  return point;
+}
+
+std::vector<double> ToolPath::corners() const {
+  std::vector<double> lengths;
+  for (std::size_t k = 1; k + 1 < vertices_.size(); ++k) {
+    const Vec2 before = vertices_[k] - vertices_[k - 1], after = vertices_[k + 1] - vertices_[k];
+    const double turn = before.x() * after.y() - before.y() * after.x();
+    if (std::abs(turn) > 1e-12 * before.norm() * after.norm() || before.dot(after) < 0.0) {
+      lengths.push_back(cumulative_[k]);
+    }
+  }
+  return lengths;
+}
+
+namespace {
+
+// With s-derivatives θ' and θ'', L' = (dL/dθ)·θ' and L'' = (dL/dθ)·θ'' + (d²L/dθ²)·θ'²; the
+// inverse solves the same for θ.
+void cylinders_from_state(const LinkageState& state, const PathPoint& joints,
+                          PathPoint& cylinders) {
+  cylinders.q = state.lengths;
+  cylinders.dq = state.length_rates.cwiseProduct(joints.dq);
+  cylinders.ddq = state.length_rates.cwiseProduct(joints.ddq) +
+                  state.length_curvatures.cwiseProduct(joints.dq.cwiseAbs2());
+}
+
+void joints_from_state(const LinkageState& state, const PathPoint& cylinders, PathPoint& joints) {
+  joints.q = state.joints;
+  joints.dq = cylinders.dq.cwiseQuotient(state.length_rates);
+  joints.ddq = (cylinders.ddq - state.length_curvatures.cwiseProduct(joints.dq.cwiseAbs2()))
+                   .cwiseQuotient(state.length_rates);
+}
+
+}  // namespace
+
+KinematicsResult drive_point_from_configuration(const Kinematics& kinematics, Space space,
+                                                const PathPoint& q, DrivePoint& point) {
+  LinkageState state;
+  if (space == Space::Cylinders) {
+    point.cylinders = q;
+    if (const KinematicsResult result = kinematics.state_from_cylinders(q.q, state); !result.ok()) {
+      return result;
+    }
+    joints_from_state(state, point.cylinders, point.joints);
+  } else {
+    point.joints = q;
+    if (const KinematicsResult result = kinematics.state_from_joints(q.q, state); !result.ok()) {
+      return result;
+    }
+    cylinders_from_state(state, point.joints, point.cylinders);
+  }
+  point.tool = state.tool;
+  point.tool_rate = state.tool_jacobian * point.joints.dq;
+  return {};
+}
+
+KinematicsResult drive_point_from_tool_motion(const Kinematics& kinematics,
+                                              const ToolMotion& motion, DrivePoint& point) {
+  Vec3 joints;
+  if (const KinematicsResult result = kinematics.joints_from_tool(motion.pose, joints);
+      !result.ok()) {
+    return result;
+  }
+  LinkageState state;
+  if (const KinematicsResult result = kinematics.state_from_joints(joints, state); !result.ok()) {
+    return result;
+  }
+  // θ' = J⁻¹·p' and θ'' = J⁻¹·(p'' − bias(θ, θ')), J = d(x, y, φ)/dθ, regular inside the strokes
+  // (its determinant is l_boom·l_arm·sin θ_arm).
+  const Eigen::PartialPivLU<Mat3> tool_jacobian(state.tool_jacobian);
+  point.joints.q = joints;
+  point.joints.dq = tool_jacobian.solve(motion.rate);
+  point.joints.ddq = tool_jacobian.solve(
+      motion.acceleration - kinematics.tool_acceleration_bias(joints, point.joints.dq));
+  cylinders_from_state(state, point.joints, point.cylinders);
+  point.tool = state.tool;
+  point.tool_rate = motion.rate;
+  return {};
+}
+
+KinematicsResult cylinders_from_tool_motion(const Kinematics& kinematics, const ToolMotion& motion,
+                                            PathPoint& cylinders, PathPoint& joints) {
+  DrivePoint point;
+  const KinematicsResult result = drive_point_from_tool_motion(kinematics, motion, point);
+  cylinders = point.cylinders;
+  joints = point.joints;
+  return result;
+}
+
+ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics, ConfigurationPath path,
+                                               Space space)
+    : kinematics_(kinematics), path_(std::move(path)), space_(space) {}
+
+KinematicsResult ConfigurationDrivePath::evaluate(double s, DrivePoint& point) const {
+  return drive_point_from_configuration(kinematics_, space_, path_.at(s), point);
+}
+
+std::vector<double> ConfigurationDrivePath::stops() const {
+  std::vector<double> stops;
+  if (path_.stops_at_nodes()) {
+    for (int k = 1; k < path_.segments(); ++k) stops.push_back(k);
+  }
+  return stops;
+}
+
+ToolDrivePath::ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::vector<double> knots,
+                             std::vector<double> offsets, bool holds_heading)
+    : kinematics_(kinematics),
+      path_(std::move(path)),
+      knots_(std::move(knots)),
+      offsets_(std::move(offsets)),
+      holds_heading_(holds_heading) {
+  if (knots_.size() < 2 || knots_.size() != offsets_.size() ||
+      !std::is_sorted(knots_.begin(), knots_.end())) {
+    throw std::invalid_argument(
+        "bucket-angle knots must be ascending, at least 2, one offset each");
+  }
+}
+
+ToolMotion ToolDrivePath::motion(double s) const {
+  s = std::clamp(s, 0.0, path_.length());
+  const ToolPath::Point point = path_.at(s);
+  // The knot interval holding s (the last one at the end).
+  const auto after = std::upper_bound(knots_.begin() + 1, knots_.end() - 1, s);
+  const std::size_t k = static_cast<std::size_t>(after - knots_.begin()) - 1;
+  const double span = knots_[k + 1] - knots_[k];
+  const double slope = span > 0.0 ? (offsets_[k + 1] - offsets_[k]) / span : 0.0;
+  double phi = offsets_[k] + slope * (s - knots_[k]);
+  double phi_rate = slope;
+  if (holds_heading_) {
+    phi += std::atan2(point.tangent.y(), point.tangent.x());
+    phi_rate += point.curvature;
+  }
+  const Vec2 turning = point.curvature * Vec2(-point.tangent.y(), point.tangent.x());
+  return {{point.position.x(), point.position.y(), phi},
+          {point.tangent.x(), point.tangent.y(), phi_rate},
+          {turning.x(), turning.y(), 0.0}};
+}
+
+KinematicsResult ToolDrivePath::evaluate(double s, DrivePoint& point) const {
+  return drive_point_from_tool_motion(kinematics_, motion(s), point);
+}
+
+}  // namespace exmo

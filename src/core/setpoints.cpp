@@ -1,0 +1,168 @@
+#include "exmo/core/setpoints.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <cmath>
+#include <numbers>
+#include <ostream>
+
+namespace exmo {
+namespace {
+
+//! m/s; below this tool speed the cutting angle is undefined and the last one is held.
+constexpr double resting_tool_speed = 1e-6;
+//! m; rounding allowance on the stroke ends.
+constexpr double length_slack = 1e-9;
+
+}  // namespace
+
+SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
+                           double sample_time) {
+  if (!(sample_time > 0.0)) {
+    throw std::invalid_argument(fmt::format("sample_time {} s must be positive", sample_time));
+  }
+  const auto samples = static_cast<std::size_t>(std::ceil(law.duration() / sample_time - 1e-9));
+  std::vector<TimeLaw::Sample> states;
+  states.reserve(samples + 1);
+  for (std::size_t k = 0; k <= samples; ++k) states.push_back(law.evaluate(k * sample_time));
+  return sample_table(kinematics, path, states, sample_time);
+}
+
+SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
+                           const std::vector<TimeLaw::Sample>& law, double sample_time) {
+  const Machine& machine = kinematics.machine();
+  const CylinderLimits areas = CylinderLimits::areas_of(machine);
+  SetPointTable table;
+  // A joint machine's generalized coordinates are its joint angles whatever the path's space.
+  table.space = machine.coordinates == Space::Joints ? Space::Joints : path.space();
+  table.drives = machine.coordinates;
+  table.sample_time = sample_time;
+  table.rows.resize(law.size());
+  int first_defined_angle = -1;
+  for (std::size_t k = 0; k < law.size(); ++k) {
+    const TimeLaw::Sample& state = law[k];
+    DrivePoint point;
+    if (const KinematicsResult result = path.evaluate(state.s, point); !result.ok()) {
+      throw std::invalid_argument(fmt::format("the path leaves the workspace at s = {:.6f}: {}",
+                                              state.s, describe(result)));
+    }
+    const PathPoint& q = table.space == Space::Cylinders ? point.cylinders : point.joints;
+    SetPoint& row = table.rows[k];
+    row.t = k * sample_time;
+    row.s = state.s;
+    row.q = q.q;
+    row.q_rate = q.dq * state.sdot;
+    row.q_acceleration = q.dq * state.sddot + q.ddq * state.sdot * state.sdot;
+    row.cylinders = point.cylinders.q;
+    row.cylinder_rates = point.cylinders.dq * state.sdot;
+    row.cylinder_accelerations =
+        point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
+    row.joints = point.joints.q;
+    row.tool = point.tool;
+    row.pump_flow = areas.flow(row.cylinder_rates);
+    const Vec3 tool_rate = point.tool_rate * state.sdot;
+    if (std::hypot(tool_rate.x(), tool_rate.y()) > resting_tool_speed) {
+      const double teeth = row.tool.phi + machine.teeth_angle;
+      row.cutting_angle =
+          std::remainder(teeth - std::atan2(tool_rate.y(), tool_rate.x()), 2.0 * std::numbers::pi);
+      if (first_defined_angle < 0) first_defined_angle = static_cast<int>(k);
+    } else if (k > 0) {
+      row.cutting_angle = table.rows[k - 1].cutting_angle;
+    }
+  }
+  // Before the tool first moves, hold the angle it will start cutting at.
+  for (int k = 0; k < first_defined_angle; ++k) {
+    table.rows[k].cutting_angle = table.rows[first_defined_angle].cutting_angle;
+  }
+  return table;
+}
+
+void validate(const SetPointTable& table, const Machine& machine, const CylinderLimits& limits) {
+  const double ts = table.sample_time;
+  // A joint machine's drives are checked as joints, in rad.
+  const bool joints = machine.coordinates == Space::Joints;
+  const char* drive_kind = joints ? "joint" : "cylinder";
+  const char* unit = joints ? "rad" : "m";
+  const Vec3 low = machine.min_coordinates(), high = machine.max_coordinates();
+  const auto fail = [&](std::size_t k, Drive drive, const std::string& quantity, double value,
+                        double limit, const std::string& what) {
+    const double time = k < table.rows.size() ? table.rows[k].t : table.duration() + ts;
+    throw ValidationError(static_cast<int>(k), time, drive, quantity, value, limit,
+                          fmt::format("set point {} at t = {:.3f} s: {}", k, time, what));
+  };
+  Vec3 previous_rates = Vec3::Zero();
+  for (std::size_t k = 0; k <= table.rows.size(); ++k) {
+    const bool after_end = k == table.rows.size();
+    // After the last row the fixture must be able to stop within one period.
+    const Vec3 rates = after_end ? Vec3::Zero() : table.rows[k].cylinder_rates;
+    for (const Drive drive : drives) {
+      const int i = index(drive);
+      const double change = std::abs(rates[i] - previous_rates[i]) / ts;
+      const double max_change = limits.max_acceleration[i] * (1.0 + validation_tolerance);
+      if (change > max_change) {
+        fail(k, drive, "acceleration", change, limits.max_acceleration[i],
+             fmt::format("{} {} velocity changes by {:.6f} {}/s in one period: {:.4f} {}/s² "
+                         "exceeds its acceleration limit {:.4f} {}/s²{}",
+                         name(drive), drive_kind, rates[i] - previous_rates[i], unit, change, unit,
+                         limits.max_acceleration[i], unit,
+                         k == 0      ? " (the table must start at rest)"
+                         : after_end ? " (the table must end at rest)"
+                                     : ""));
+      }
+    }
+    if (after_end) break;
+    const SetPoint& row = table.rows[k];
+    if (std::abs(row.t - k * ts) > 1e-9) {
+      fail(k, Drive::Boom, "time", row.t, k * ts,
+           fmt::format("time {:.9f} s is not {} × the sample time {} s", row.t, k, ts));
+    }
+    const bool finite = row.q.allFinite() && row.q_rate.allFinite() &&
+                        row.q_acceleration.allFinite() && row.cylinders.allFinite() &&
+                        row.cylinder_rates.allFinite() && row.cylinder_accelerations.allFinite() &&
+                        row.joints.allFinite() && std::isfinite(row.tool.x) &&
+                        std::isfinite(row.tool.y) && std::isfinite(row.tool.phi) &&
+                        std::isfinite(row.cutting_angle) && std::isfinite(row.pump_flow);
+    if (!finite) fail(k, Drive::Boom, "finite", NAN, 0.0, "a value is not finite");
+    for (const Drive drive : drives) {
+      const int i = index(drive);
+      const double length = row.cylinders[i];
+      if (length < low[i] - length_slack || length > high[i] + length_slack) {
+        fail(k, drive, "length", length, length < low[i] ? low[i] : high[i],
+             joints ? fmt::format("{} joint angle {:.6f} rad is outside its limits [{:.6f}, "
+                                  "{:.6f}] rad",
+                                  name(drive), length, low[i], high[i])
+                    : fmt::format("{} cylinder length {:.6f} m is outside its stroke [{:.6f}, "
+                                  "{:.6f}] m",
+                                  name(drive), length, low[i], high[i]));
+      }
+      const double speed = std::abs(row.cylinder_rates[i]);
+      if (speed > limits.max_speed[i] * (1.0 + validation_tolerance)) {
+        fail(k, drive, "speed", speed, limits.max_speed[i],
+             fmt::format("{} {} speed {:.6f} {}/s exceeds its limit {:.6f} {}/s", name(drive),
+                         drive_kind, speed, unit, limits.max_speed[i], unit));
+      }
+      if (k > 0) {
+        const double step = std::abs(length - table.rows[k - 1].cylinders[i]);
+        const double max_step = limits.max_speed[i] * ts * (1.0 + validation_tolerance) + 1e-12;
+        if (step > max_step) {
+          fail(k, drive, "step", step, limits.max_speed[i] * ts,
+               fmt::format("{} {} moves {:.6f} {} in one period, more than its speed limit "
+                           "allows ({:.6f} {})",
+                           name(drive), drive_kind, step, unit, limits.max_speed[i] * ts, unit));
+        }
+      }
+    }
+    if (limits.pump_flow_m3s > 0.0) {
+      const double flow = limits.flow(row.cylinder_rates);
+      if (flow > limits.pump_flow_m3s * (1.0 + validation_tolerance)) {
+        fail(k, Drive::Boom, "pump flow", flow, limits.pump_flow_m3s,
+             fmt::format("pump flow {:.3f} l/min exceeds the pump's output {:.3f} l/min",
+                         flow * 60e3, limits.pump_flow_m3s * 60e3));
+      }
+    }
+    previous_rates = rates;
+  }
+}
+
+}  // namespace exmo

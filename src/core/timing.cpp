@@ -1,0 +1,445 @@
+#include "exmo/core/timing.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "exmo/core/timing/time_optimal.hpp"
+
+namespace exmo {
+namespace {
+
+constexpr double infinity = std::numeric_limits<double>::infinity();
+//! Samples per unit s when bounding a section's derivatives.
+constexpr int bound_samples_per_unit = 256;
+//! Widening of sampled bounds, for what lies between the samples.
+constexpr double bound_margin = 1.01;
+
+//! The stretch of a path between two stops, with bounds on its derivatives.
+struct Section {
+  double start{0.0}, end{0.0};
+  Vec3 max_first{Vec3::Zero()};   //!< max |dL/ds|
+  Vec3 max_second{Vec3::Zero()};  //!< max |d²L/ds²|
+  double max_flow_per_sdot{0.0};  //!< max Σ A_i |L_i'|, m³ per unit s
+  double length() const { return end - start; }
+};
+
+std::vector<Section> sections_of(const DrivePath& path, const CylinderLimits& limits) {
+  std::vector<double> ends = path.stops();
+  ends.push_back(path.length());
+  std::vector<Section> sections;
+  double start = 0.0;
+  for (const double end : ends) {
+    Section section{start, end};
+    const int samples = std::max(64, static_cast<int>(bound_samples_per_unit * (end - start)));
+    for (int j = 0; j <= samples; ++j) {
+      // Stay just inside the section so that a corner's other side is not seen.
+      const double s =
+          start + (end - start) * std::clamp(static_cast<double>(j) / samples, 1e-12, 1.0 - 1e-12);
+      DrivePoint point;
+      if (const KinematicsResult result = path.evaluate(s, point); !result.ok()) {
+        throw std::invalid_argument(
+            fmt::format("the path leaves the workspace at s = {:.6f}: {}", s, describe(result)));
+      }
+      const Vec3& first = point.cylinders.dq;
+      section.max_first = section.max_first.cwiseMax(first.cwiseAbs());
+      section.max_second = section.max_second.cwiseMax(point.cylinders.ddq.cwiseAbs());
+      section.max_flow_per_sdot = std::max(section.max_flow_per_sdot, limits.flow(first));
+    }
+    section.max_first *= bound_margin;
+    section.max_second *= bound_margin;
+    section.max_flow_per_sdot *= bound_margin;
+    sections.push_back(section);
+    start = end;
+  }
+  return sections;
+}
+
+//! The largest ṡ and s̈ a section allows: speed and pump bound ṡ; acceleration bounds
+//! |L'|·|s̈| + |L''|·ṡ² ≤ a, with ṡ lowered if the curvature alone would use over half of a.
+void section_rates(const Section& section, const CylinderLimits& limits, bool with_pump,
+                   double& max_sdot, double& max_sddot) {
+  max_sdot = infinity;
+  for (int i = 0; i < 3; ++i) {
+    if (section.max_first[i] > 0.0)
+      max_sdot = std::min(max_sdot, limits.max_speed[i] / section.max_first[i]);
+    if (section.max_second[i] > 0.0) {
+      max_sdot =
+          std::min(max_sdot, std::sqrt(0.5 * limits.max_acceleration[i] / section.max_second[i]));
+    }
+  }
+  if (with_pump && limits.pump_flow_m3s > 0.0 && section.max_flow_per_sdot > 0.0) {
+    max_sdot = std::min(max_sdot, limits.pump_flow_m3s / section.max_flow_per_sdot);
+  }
+  max_sddot = infinity;
+  for (int i = 0; i < 3; ++i) {
+    if (section.max_first[i] > 0.0) {
+      max_sddot = std::min(
+          max_sddot, (limits.max_acceleration[i] - section.max_second[i] * max_sdot * max_sdot) /
+                         section.max_first[i]);
+    }
+  }
+  if (!std::isfinite(max_sdot) || !std::isfinite(max_sddot)) {
+    throw std::invalid_argument("a path section does not move any cylinder");
+  }
+}
+
+//! Appends a rest-to-rest trapezoid (or triangle) in ṡ over [start, end].
+void append_trapezoid(std::vector<double>& grid, std::vector<double>& sdot_squared, double start,
+                      double end, double cruise_sdot, double ramp_sddot) {
+  const double length = end - start;
+  const double ramp = cruise_sdot * cruise_sdot / (2.0 * ramp_sddot);
+  if (grid.empty() || grid.back() != start) {
+    grid.push_back(start);
+    sdot_squared.push_back(0.0);
+  }
+  if (2.0 * ramp < length) {
+    grid.insert(grid.end(), {start + ramp, end - ramp, end});
+    sdot_squared.insert(sdot_squared.end(),
+                        {cruise_sdot * cruise_sdot, cruise_sdot * cruise_sdot, 0.0});
+  } else {
+    grid.insert(grid.end(), {start + 0.5 * length, end});
+    sdot_squared.insert(sdot_squared.end(), {ramp_sddot * length, 0.0});
+  }
+}
+
+TimeLaw fastest_trapezoids(const DrivePath& path, const CylinderLimits& limits, bool with_pump) {
+  std::vector<double> grid, sdot_squared;
+  for (const Section& section : sections_of(path, limits)) {
+    double max_sdot = 0.0, max_sddot = 0.0;
+    section_rates(section, limits, with_pump, max_sdot, max_sddot);
+    append_trapezoid(grid, sdot_squared, section.start, section.end, max_sdot, max_sddot);
+  }
+  return TimeLaw::from_grid(std::move(grid), std::move(sdot_squared));
+}
+
+}  // namespace
+
+CylinderLimits CylinderLimits::from(const Machine& machine) {
+  if (!machine.hydraulics.given) {
+    throw std::invalid_argument(fmt::format(
+        "machine '{}' has no hydraulics: no cylinder limits to plan against", machine.name));
+  }
+  CylinderLimits limits = areas_of(machine);
+  limits.max_speed = machine.hydraulics.max_speed;
+  limits.max_acceleration = machine.hydraulics.max_acceleration;
+  limits.pump_flow_m3s = machine.hydraulics.pump_flow_m3s;
+  return limits;
+}
+
+double CylinderLimits::flow(const Vec3& rates) const {
+  double total = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    total += (rates[i] >= 0.0 ? extend_area[i] : retract_area[i]) * std::abs(rates[i]);
+  }
+  return total;
+}
+
+CylinderLimits CylinderLimits::areas_of(const Machine& machine) {
+  CylinderLimits limits;
+  for (int i = 0; i < 3; ++i) {
+    limits.extend_area[i] = machine.cylinders[i].piston_area();
+    limits.retract_area[i] = machine.cylinders[i].annulus_area();
+  }
+  return limits;
+}
+
+TimeLaw TimeLaw::from_grid(std::vector<double> grid, std::vector<double> sdot_squared) {
+  const std::size_t n = grid.size();
+  if (n < 2 || sdot_squared.size() != n) {
+    throw std::invalid_argument(
+        fmt::format("a time law needs at least 2 grid points with one sdot² each, got {} and {}", n,
+                    sdot_squared.size()));
+  }
+  TimeLaw law;
+  law.times_.assign(n, 0.0);
+  law.sddot_.assign(n - 1, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(sdot_squared[k] >= 0.0) || !std::isfinite(sdot_squared[k]) || !std::isfinite(grid[k])) {
+      throw std::invalid_argument(
+          fmt::format("time law grid point {}: sdot² = {} at s = {}", k, sdot_squared[k], grid[k]));
+    }
+    if (k == 0) continue;
+    const double delta = grid[k] - grid[k - 1];
+    if (delta < 0.0) {
+      throw std::invalid_argument(
+          fmt::format("time law grid point {}: s = {} goes back", k, grid[k]));
+    }
+    if (delta == 0.0) {  // ṡ jumps here; no time passes
+      law.times_[k] = law.times_[k - 1];
+      continue;
+    }
+    const double sdot_sum = std::sqrt(sdot_squared[k - 1]) + std::sqrt(sdot_squared[k]);
+    if (!(sdot_sum > 0.0)) {
+      throw std::invalid_argument(fmt::format(
+          "time law grid points {} and {} (s = {} to {}) both rest: the path is not traversed",
+          k - 1, k, grid[k - 1], grid[k]));
+    }
+    law.sddot_[k - 1] = (sdot_squared[k] - sdot_squared[k - 1]) / (2.0 * delta);
+    law.times_[k] = law.times_[k - 1] + 2.0 * delta / sdot_sum;
+  }
+  law.grid_ = std::move(grid);
+  law.sdot_squared_ = std::move(sdot_squared);
+  return law;
+}
+
+TimeLaw::Sample TimeLaw::evaluate(double t) const {
+  const std::size_t intervals = sddot_.size();
+  const double clamped = std::clamp(t, 0.0, duration());
+  const auto after = std::upper_bound(times_.begin(), times_.end(), clamped);
+  std::size_t k =
+      after == times_.begin() ? 0 : static_cast<std::size_t>(after - times_.begin()) - 1;
+  k = std::min(k, intervals - 1);
+  const double tau = clamped - times_[k];
+  const double u = sddot_[k];
+  const double sdot_start = std::sqrt(sdot_squared_[k]);
+  Sample sample;
+  sample.s = std::clamp(grid_[k] + sdot_start * tau + 0.5 * u * tau * tau, grid_[k], grid_[k + 1]);
+  sample.sdot = std::max(0.0, sdot_start + u * tau);
+  sample.sddot = u;
+  return sample;
+}
+
+TimeLaw proportional_law(const DrivePath& path, double total_time) {
+  if (!(total_time > 0.0)) {
+    throw std::invalid_argument(fmt::format("total_time {} s must be positive", total_time));
+  }
+  const double sdot = path.length() / total_time;
+  return TimeLaw::from_grid({0.0, path.length()}, {sdot * sdot, sdot * sdot});
+}
+
+TimeLaw paced_law(std::vector<double> grid, const std::vector<double>& sdot, double total_time) {
+  if (!(total_time > 0.0) || grid.size() != sdot.size() || grid.size() < 2) {
+    throw std::invalid_argument(fmt::format(
+        "a paced law needs a positive total_time and one sdot per grid point (total_time {} s, "
+        "{} grid points, {} sdots)",
+        total_time, grid.size(), sdot.size()));
+  }
+  // Constant s̈ between grid points takes 2Δs / (ṡ_k + ṡ_k+1); scaling every ṡ by c divides
+  // the duration by c.
+  double duration = 0.0;
+  for (std::size_t k = 1; k < grid.size(); ++k) {
+    const double delta = grid[k] - grid[k - 1];
+    if (delta > 0.0) {
+      if (!(sdot[k - 1] + sdot[k] > 0.0)) {
+        throw std::invalid_argument(
+            fmt::format("grid points {} and {} (s = {} to {}) both have zero speed", k - 1, k,
+                        grid[k - 1], grid[k]));
+      }
+      duration += 2.0 * delta / (sdot[k - 1] + sdot[k]);
+    }
+  }
+  const double scale = duration / total_time;
+  std::vector<double> sdot_squared;
+  for (const double value : sdot) sdot_squared.push_back(value * value * scale * scale);
+  return TimeLaw::from_grid(std::move(grid), std::move(sdot_squared));
+}
+
+TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
+                         const std::vector<double>& node_speeds) {
+  const std::vector<Vec3>& nodes = path.nodes();
+  if (node_speeds.size() != nodes.size()) {
+    throw std::invalid_argument(fmt::format("timing.speeds: {} given for {} nodal points",
+                                            node_speeds.size(), nodes.size()));
+  }
+  // ṡ at a node is its conventional speed over the path's rate |dq/ds| there, so the speed
+  // |dq/dt| passes the node at the conventional value; a linear path has a rate per segment
+  // (its chord), a smooth one a single rate at each node. Between nodes ṡ changes linearly in
+  // time. All speeds are then scaled together so that the motion takes total_time: segments
+  // share it about as chord / mean speed, the paper's division of the time "in the inversely
+  // proportional manner" to the conventional speeds.
+  const bool per_segment = path.stops_at_nodes();
+  const auto node_sdot = [&](int k, int segment) {
+    const Vec3 chord = nodes[segment + 1] - nodes[segment];
+    const double rate = per_segment ? chord.norm() : path.at(k).dq.norm();
+    return node_speeds[k] / (rate > 1e-9 * chord.norm() ? rate : chord.norm());
+  };
+  std::vector<double> grid, sdot;
+  for (int k = 0; k < path.segments(); ++k) {
+    const double start = node_sdot(k, k), end = node_sdot(k + 1, k);
+    if (!(start + end > 0.0)) {
+      throw std::invalid_argument(fmt::format(
+          "timing.speeds: segment {} has zero conventional speed at both its nodes ({} and {})", k,
+          k, k + 1));
+    }
+    grid.insert(grid.end(), {static_cast<double>(k), static_cast<double>(k + 1)});
+    sdot.insert(sdot.end(), {start, end});
+  }
+  return paced_law(std::move(grid), sdot, total_time);
+}
+
+TimeLaw trapezoid_law(const DrivePath& path, const CylinderLimits& limits,
+                      std::optional<double> total_time, double ramp_fraction) {
+  if (!total_time) return fastest_trapezoids(path, limits, true);
+  if (!(ramp_fraction > 0.0 && ramp_fraction <= 0.5)) {
+    throw std::invalid_argument(
+        fmt::format("timing.ramp_fraction {} is outside (0, 0.5]", ramp_fraction));
+  }
+  // A section of length d in time T cruises at v = d / (T(1 − f)) after ramping at
+  // v / (fT): so T ≥ d / ((1 − f)·ṡmax) and T² ≥ (|L'|·d / (f(1 − f)) + |L''|·d² / (1 − f)²) / a.
+  const std::vector<Section> sections = sections_of(path, limits);
+  const double f = ramp_fraction;
+  std::vector<double> minimum(sections.size());
+  double total_minimum = 0.0;
+  for (std::size_t k = 0; k < sections.size(); ++k) {
+    const Section& section = sections[k];
+    const double d = section.length();
+    double max_sdot = 0.0, max_sddot = 0.0;
+    section_rates(section, limits, true, max_sdot, max_sddot);
+    double time = d / ((1.0 - f) * max_sdot);
+    for (int i = 0; i < 3; ++i) {
+      const double need = (section.max_first[i] * d / (f * (1.0 - f)) +
+                           section.max_second[i] * d * d / ((1.0 - f) * (1.0 - f))) /
+                          limits.max_acceleration[i];
+      time = std::max(time, std::sqrt(need));
+    }
+    minimum[k] = time;
+    total_minimum += time;
+  }
+  if (*total_time < total_minimum) {
+    // Rounded up to the printed millisecond, so that the time named is itself feasible.
+    throw std::invalid_argument(fmt::format(
+        "timing.total_time {:.3f} s is shorter than the limits allow for a trapezoid ramping for "
+        "{:.0f}% of each section: the minimum feasible time is {:.3f} s",
+        *total_time, 100.0 * f, std::ceil(total_minimum * 1e3) / 1e3));
+  }
+  std::vector<double> grid, sdot_squared;
+  for (std::size_t k = 0; k < sections.size(); ++k) {
+    const double time = *total_time * minimum[k] / total_minimum;
+    const double cruise = sections[k].length() / (time * (1.0 - f));
+    append_trapezoid(grid, sdot_squared, sections[k].start, sections[k].end, cruise,
+                     cruise / (f * time));
+  }
+  return TimeLaw::from_grid(std::move(grid), std::move(sdot_squared));
+}
+
+TimeLaw cylinder_speed_law(const DrivePath& path, const CylinderLimits& limits) {
+  return fastest_trapezoids(path, limits, false);
+}
+
+TimeLaw time_optimal_law(const DrivePath& path, const CylinderLimits& limits, int grid_points) {
+  std::vector<double> ends = path.stops();
+  ends.push_back(path.length());
+  PathGrid grid;
+  double start = 0.0;
+  for (std::size_t section = 0; section < ends.size(); ++section) {
+    const double end = ends[section];
+    const int points =
+        std::max(8, static_cast<int>(std::ceil(grid_points * (end - start) / path.length())));
+    for (int j = 0; j <= points; ++j) {
+      const bool at_stop_end = j == points && section + 1 < ends.size();
+      const bool at_stop_start = j == 0 && section > 0;
+      double s = start + (end - start) * j / points;
+      // At a stop evaluate just inside the section, for that side's derivatives.
+      if (at_stop_end) s = end - 1e-12 * std::max(1.0, end);
+      if (at_stop_start) s = start + 1e-12 * std::max(1.0, start);
+      DrivePoint point;
+      if (const KinematicsResult result = path.evaluate(s, point); !result.ok()) {
+        throw std::invalid_argument(
+            fmt::format("the path leaves the workspace at s = {:.6f}: {}", s, describe(result)));
+      }
+      grid.s.push_back(at_stop_end ? end : at_stop_start ? start : s);
+      grid.first.push_back(point.cylinders.dq);
+      grid.second.push_back(point.cylinders.ddq);
+      grid.max_sdot_squared.push_back(at_stop_end || at_stop_start ? 0.0 : infinity);
+    }
+    start = end;
+  }
+  return time_optimal(grid, limits);
+}
+
+OnlineStepper::OnlineStepper(const CylinderLimits& limits, double sample_time)
+    : limits_(limits), sample_time_(sample_time) {}
+
+OnlineStepper::Segment OnlineStepper::segment(int k) const {
+  Segment segment;
+  segment.chord = nodes_[k + 1] - nodes_[k];
+  segment.max_sdot = infinity;
+  segment.max_sddot = infinity;
+  for (int i = 0; i < 3; ++i) {
+    const double magnitude = std::abs(segment.chord[i]);
+    if (magnitude == 0.0) continue;
+    segment.max_sdot = std::min(segment.max_sdot, limits_.max_speed[i] / magnitude);
+    segment.max_sddot = std::min(segment.max_sddot, limits_.max_acceleration[i] / magnitude);
+  }
+  const double flow_per_sdot = limits_.flow(segment.chord);
+  if (limits_.pump_flow_m3s > 0.0 && flow_per_sdot > 0.0) {
+    segment.max_sdot = std::min(segment.max_sdot, limits_.pump_flow_m3s / flow_per_sdot);
+  }
+  return segment;
+}
+
+StepperResult OnlineStepper::start(const Vec3& current, std::span<const Vec3> nodes) {
+  // A refused motion leaves none behind: step() then reports Error and moves nothing.
+  finished_ = true;
+  node_count_ = 0;
+  if (nodes.empty() || static_cast<int>(nodes.size()) > max_nodes - 1 || !current.allFinite() ||
+      !(sample_time_ > 0.0) || !(limits_.max_speed.array() > 0.0).all() ||
+      !(limits_.max_acceleration.array() > 0.0).all() ||
+      !std::all_of(nodes.begin(), nodes.end(), [](const Vec3& node) { return node.allFinite(); })) {
+    return StepperResult::Error;
+  }
+  // The present position is the first nodal point; repeated points are skipped (no motion).
+  nodes_[node_count_++] = current;
+  for (const Vec3& node : nodes) {
+    if (node != nodes_[node_count_ - 1]) nodes_[node_count_++] = node;
+  }
+  segment_index_ = 0;
+  s_ = 0.0;
+  sdot_ = 0.0;
+  finished_ = node_count_ < 2;
+  if (!finished_) current_ = segment(0);
+  return finished_ ? StepperResult::Finished : StepperResult::Working;
+}
+
+StepperResult OnlineStepper::step(StepperOutput& output) {
+  if (finished_) {
+    output.velocity.setZero();
+    output.pump_flow = 0.0;
+    if (node_count_ == 0) return StepperResult::Error;  // no motion: hold the set point
+    output.position = nodes_[node_count_ - 1];
+    return StepperResult::Finished;
+  }
+  const double ts = sample_time_;
+  const double accel = current_.max_sddot;
+  const double remaining = 1.0 - s_;
+  // The fastest next ṡ that can still stop at the node: with trapezoidal integration of s,
+  // ṡ'² + a·Ts·ṡ' ≤ 2a·(remaining − ṡ·Ts/2), i.e. ṡ'² ≤ 2a·(what remains after the step).
+  const double budget = std::max(0.0, remaining - 0.5 * sdot_ * ts);
+  const double braking =
+      0.5 * (-accel * ts + std::sqrt(accel * accel * ts * ts + 8.0 * accel * budget));
+  double next = std::min({sdot_ + accel * ts, current_.max_sdot, braking});
+  next = std::max({next, sdot_ - accel * ts, 0.0});
+  double advanced = s_ + 0.5 * (sdot_ + next) * ts;
+  const bool arrived = advanced >= 1.0 - 1e-12 || (next == 0.0 && sdot_ == 0.0 && braking == 0.0);
+  if (arrived) {
+    advanced = 1.0;
+    next = 0.0;
+  }
+  output.state = {segment_index_ + advanced, next, (next - sdot_) / ts};
+  output.segment = segment_index_;
+  // On arrival the node itself: node + (next − node) need not round to next.
+  output.position = arrived ? nodes_[segment_index_ + 1]
+                            : Vec3(nodes_[segment_index_] + advanced * current_.chord);
+  output.velocity = next * current_.chord;
+  output.pump_flow = limits_.flow(output.velocity);
+  s_ = advanced;
+  sdot_ = next;
+  if (arrived) {
+    ++segment_index_;
+    s_ = 0.0;
+    if (segment_index_ >= node_count_ - 1) {
+      finished_ = true;
+      --segment_index_;  // report the last segment
+      output.state.s = node_count_ - 1;
+      return StepperResult::Finished;
+    }
+    current_ = segment(segment_index_);
+  }
+  return StepperResult::Working;
+}
+
+}  // namespace exmo

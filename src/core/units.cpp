@@ -1,0 +1,98 @@
+#include "exmo/core/units.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace exmo {
+namespace {
+
+struct Unit {
+  std::string_view symbol;
+  double to_si;
+};
+
+struct DimensionInfo {
+  std::string_view name;
+  std::array<Unit, 4> units;  // empty symbols pad the list
+};
+
+constexpr double degree = std::numbers::pi / 180.0;
+
+constexpr DimensionInfo info(Dimension dimension) {
+  switch (dimension) {
+    case Dimension::Length:
+      return {"a length", {{{"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}, {"", 0}}}};
+    case Dimension::Angle:
+      return {"an angle", {{{"deg", degree}, {"rad", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::Time:
+      return {"a time", {{{"ms", 1e-3}, {"s", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::Flow:
+      return {"a flow", {{{"l/min", 1e-3 / 60.0}, {"m3/s", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::Pressure:
+      return {"a pressure", {{{"bar", 1e5}, {"MPa", 1e6}, {"kPa", 1e3}, {"Pa", 1.0}}}};
+    case Dimension::Speed:
+      return {"a speed", {{{"mm/s", 1e-3}, {"m/s", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::Acceleration:
+      return {"an acceleration", {{{"mm/s2", 1e-3}, {"m/s2", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::AngularSpeed:
+      return {"an angular speed", {{{"deg/s", degree}, {"rad/s", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::AngularAcceleration:
+      return {"an angular acceleration", {{{"deg/s2", degree}, {"rad/s2", 1.0}, {"", 0}, {"", 0}}}};
+    case Dimension::Mass:
+      return {"a mass", {{{"kg", 1.0}, {"t", 1e3}, {"", 0}, {"", 0}}}};
+    case Dimension::ForcePerLength:
+      return {"a force per length", {{{"N/m", 1.0}, {"kN/m", 1e3}, {"", 0}, {"", 0}}}};
+    case Dimension::Dimensionless:
+      break;
+  }
+  return {"a number", {{{"", 0}, {"", 0}, {"", 0}, {"", 0}}}};
+}
+
+std::string_view trim(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  const auto last = text.find_last_not_of(" \t");
+  return text.substr(first, last - first + 1);
+}
+
+}  // namespace
+
+std::string describe(Dimension dimension) {
+  const DimensionInfo dim = info(dimension);
+  std::string units;
+  for (const Unit& unit : dim.units) {
+    if (unit.symbol.empty()) continue;
+    units += units.empty() ? "" : ", ";
+    units += unit.symbol;
+  }
+  if (units.empty()) return std::string(dim.name);
+  return fmt::format("{} (a number in SI, or a string with a unit: {})", dim.name, units);
+}
+
+double parse_quantity(std::string_view text, Dimension dimension) {
+  const std::string_view body = trim(text);
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(body.data(), body.data() + body.size(), value);
+  if (error != std::errc{} || end == body.data()) {
+    throw std::invalid_argument(
+        fmt::format("'{}' is not {}", std::string(text), describe(dimension)));
+  }
+  if (!std::isfinite(value)) {
+    throw std::invalid_argument(fmt::format("'{}' is not finite", std::string(text)));
+  }
+  const std::string_view symbol = trim(body.substr(static_cast<std::size_t>(end - body.data())));
+  if (symbol.empty()) return value;
+  for (const Unit& unit : info(dimension).units) {
+    if (!unit.symbol.empty() && unit.symbol == symbol) return value * unit.to_si;
+  }
+  throw std::invalid_argument(fmt::format("unknown unit '{}' in '{}': expected {}",
+                                          std::string(symbol), std::string(text),
+                                          describe(dimension)));
+}
+
+}  // namespace exmo

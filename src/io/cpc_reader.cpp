@@ -1,0 +1,108 @@
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "exmo/methods/cpc.hpp"
+#include "io/method_readers.hpp"
+
+namespace exmo {
+namespace {
+
+ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
+  if (!node.IsMap() || !node["type"]) reader.fail(node, "path", "expected a map with a type");
+  const std::string type = reader.string(node["type"], "path.type");
+  try {
+    if (type == "line") {
+      reader.expect_keys(node, "path", {"type", "from", "to"}, {});
+      return ToolPath::line(reader.point(node["from"], "path.from"),
+                            reader.point(node["to"], "path.to"));
+    }
+    if (type == "arc") {
+      reader.expect_keys(node, "path", {"type", "center", "radius", "from_angle", "to_angle"}, {});
+      return ToolPath::arc(reader.point(node["center"], "path.center"),
+                           reader.positive(node["radius"], "path.radius", Dimension::Length),
+                           reader.quantity(node["from_angle"], "path.from_angle", Dimension::Angle),
+                           reader.quantity(node["to_angle"], "path.to_angle", Dimension::Angle));
+    }
+    if (type == "polyline") {
+      reader.expect_keys(node, "path", {"type", "points"}, {});
+      const YAML::Node points = node["points"];
+      if (!points.IsSequence()) reader.fail(points, "path.points", "expected a list of [x, y]");
+      std::vector<Vec2> vertices;
+      for (std::size_t k = 0; k < points.size(); ++k) {
+        vertices.push_back(reader.point(points[k], fmt::format("path.points[{}]", k)));
+      }
+      ToolPath path = ToolPath::polyline(vertices);
+      const std::vector<double> corners = path.corners();
+      if (!corners.empty()) {
+        // The corner's vertex: the one whose length along the path is the first corner's.
+        double length = 0.0;
+        std::size_t k = 1;
+        for (; k + 1 < vertices.size(); ++k) {
+          length += (vertices[k] - vertices[k - 1]).norm();
+          if (std::abs(length - corners.front()) < 1e-12) break;
+        }
+        reader.fail(points[k], fmt::format("path.points[{}]", k),
+                    "the path turns here: a cutting angle to the direction of motion cannot be "
+                    "held through a corner; use an arc, or one program per straight part");
+      }
+      return path;
+    }
+  } catch (const std::invalid_argument& error) {
+    reader.fail(node, "path", error.what());
+  }
+  reader.fail(node["type"], "path.type",
+              fmt::format("expected line, polyline or arc, got '{}'", type));
+}
+
+}  // namespace
+
+CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
+                    const Kinematics& kinematics) {
+  reader.expect_keys(root, "", {"machine", "method", "path", "speed", "cutting_angle"},
+                     {"sample_time", "limits", "faults", "simulation", "cutting_angle_step",
+                      "cutting_angle_range", "close_cycle"});
+  CpcProgram cpc;
+  cpc.path = read_path(reader, root["path"]);
+  cpc.speed = reader.positive(root["speed"], "speed", Dimension::Speed);
+  cpc.cutting_angle = reader.quantity(root["cutting_angle"], "cutting_angle", Dimension::Angle);
+  if (root["cutting_angle_step"]) {
+    cpc.cutting_angle_step =
+        reader.positive(root["cutting_angle_step"], "cutting_angle_step", Dimension::Angle);
+  }
+  cpc.min_cutting_angle = cpc.max_cutting_angle = cpc.cutting_angle;
+  if (root["cutting_angle_range"]) {
+    const auto range =
+        reader.list(root["cutting_angle_range"], "cutting_angle_range", 2, Dimension::Angle);
+    if (!(range[0] <= cpc.cutting_angle && cpc.cutting_angle <= range[1])) {
+      reader.fail(root["cutting_angle_range"], "cutting_angle_range",
+                  fmt::format("[{}, {}] rad must contain the cutting angle {} rad", range[0],
+                              range[1], cpc.cutting_angle));
+    }
+    cpc.min_cutting_angle = range[0];
+    cpc.max_cutting_angle = range[1];
+  }
+  if (root["close_cycle"]) {
+    const std::string close = reader.string(root["close_cycle"], "close_cycle");
+    if (close != "true" && close != "false") {
+      reader.fail(root["close_cycle"], "close_cycle", "expected true or false");
+    }
+    cpc.close_cycle = close == "true";
+  }
+  // The path's start must be reachable at some allowed cutting angle; the rest is planned.
+  const ToolPath::Point start = cpc.path->at(0.0);
+  const bool reachable =
+      holdable_cutting_angle(cpc, kinematics, start.position, start.tangent).has_value();
+  if (!reachable) {
+    reader.fail(root["path"], "path",
+                fmt::format("its start ({}, {}) m is out of reach at every cutting angle in "
+                            "[{}, {}] rad",
+                            start.position.x(), start.position.y(), cpc.min_cutting_angle,
+                            cpc.max_cutting_angle));
+  }
+  return cpc;
+}
+
+}  // namespace exmo

@@ -1,0 +1,501 @@
+#include "exmo/io/program_file.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <tuple>
+
+#include "exmo/core/kinematics.hpp"
+#include "exmo/core/timing.hpp"
+#include "exmo/io/machine_file.hpp"
+#include "io/method_readers.hpp"
+#include "io/yaml_reader.hpp"
+
+namespace exmo {
+
+namespace {
+
+constexpr std::array<TimingMode, 6> timing_modes{
+    TimingMode::Proportional,  TimingMode::Conventional, TimingMode::Trapezoid,
+    TimingMode::CylinderSpeed, TimingMode::Pump,         TimingMode::TimeOptimal};
+
+TimingSpec read_timing(const YamlReader& reader, const YAML::Node& node, std::size_t nodes) {
+  reader.expect_keys(node, "timing", {"mode"},
+                     {"total_time", "speeds", "ramp_fraction", "grid_points"});
+  TimingSpec timing;
+  const std::string mode = reader.string(node["mode"], "timing.mode");
+  std::string known;
+  bool found = false;
+  for (const TimingMode candidate : timing_modes) {
+    known += (known.empty() ? "" : ", ") + std::string(name(candidate));
+    if (mode == name(candidate)) {
+      timing.mode = candidate;
+      found = true;
+    }
+  }
+  if (!found) {
+    reader.fail(node["mode"], "timing.mode",
+                fmt::format("unknown timing mode '{}' (expected one of: {})", mode, known));
+  }
+  if (node["total_time"]) {
+    timing.total_time = reader.positive(node["total_time"], "timing.total_time", Dimension::Time);
+  }
+  const bool needs_total =
+      timing.mode == TimingMode::Proportional || timing.mode == TimingMode::Conventional;
+  if (needs_total && !timing.total_time) {
+    reader.fail(node, "timing.total_time", fmt::format("required by timing mode {}", mode));
+  }
+  const bool takes_total = needs_total || timing.mode == TimingMode::Trapezoid;
+  if (timing.total_time && !takes_total) {
+    reader.fail(node["total_time"], "timing.total_time",
+                fmt::format("timing mode {} finds its own duration; remove total_time", mode));
+  }
+  if (timing.mode == TimingMode::Conventional) {
+    if (!node["speeds"]) {
+      reader.fail(node, "timing.speeds", "required by timing mode conventional, one per node");
+    }
+    timing.node_speeds =
+        reader.list(node["speeds"], "timing.speeds", nodes, Dimension::Dimensionless);
+    for (std::size_t k = 0; k < nodes; ++k) {
+      if (timing.node_speeds[k] < 0.0) {
+        reader.fail(node["speeds"][k], fmt::format("timing.speeds[{}]", k),
+                    fmt::format("a speed cannot be negative, got {}", timing.node_speeds[k]));
+      }
+    }
+  } else if (node["speeds"]) {
+    reader.fail(node["speeds"], "timing.speeds", "only timing mode conventional takes speeds");
+  }
+  if (node["ramp_fraction"]) {
+    timing.ramp_fraction =
+        reader.quantity(node["ramp_fraction"], "timing.ramp_fraction", Dimension::Dimensionless);
+    if (!(timing.ramp_fraction > 0.0 && timing.ramp_fraction <= 0.5)) {
+      reader.fail(node["ramp_fraction"], "timing.ramp_fraction",
+                  fmt::format("must be in (0, 0.5], got {}", timing.ramp_fraction));
+    }
+  }
+  if (node["grid_points"]) {
+    timing.grid_points = reader.positive_integer(node["grid_points"], "timing.grid_points");
+    if (timing.grid_points < 10 || timing.grid_points > 100000) {
+      reader.fail(node["grid_points"], "timing.grid_points",
+                  fmt::format("must be in [10, 100000], got {}", timing.grid_points));
+    }
+  }
+  return timing;
+}
+
+//! A joint machine's speed and acceleration limits, tightened by the program's `limits`, which
+//! must give the accelerations the machine lacks. There is no pump limit without cylinders.
+Hydraulics read_joint_limits(const YamlReader& reader, const YAML::Node& root,
+                             const Machine& machine) {
+  Hydraulics limits = machine.hydraulics;
+  const YAML::Node node = root["limits"];
+  if (node) reader.expect_keys(node, "limits", {}, {"pump_flow", "max_speed", "max_acceleration"});
+  if (node && node["pump_flow"]) {
+    reader.fail(node["pump_flow"], "limits.pump_flow",
+                fmt::format("machine '{}' is driven in joint angles and has no cylinders, so no "
+                            "pump flow can be counted",
+                            machine.name));
+  }
+  for (const auto& [key, dimension, target, unit] :
+       {std::tuple{"max_speed", Dimension::AngularSpeed, &limits.max_speed, "rad/s"},
+        std::tuple{"max_acceleration", Dimension::AngularAcceleration, &limits.max_acceleration,
+                   "rad/s2"}}) {
+    const bool given = node && node[key];
+    const YAML::Node triple = given ? node[key] : root;
+    if (given) {
+      reader.expect_keys(triple, std::string("limits.") + key, {}, {"boom", "arm", "bucket"});
+    }
+    for (const Drive drive : drives) {
+      const std::string drive_name(name(drive));
+      const std::string limit_key = std::string("limits.") + key + "." + drive_name;
+      double& limit = (*target)[index(drive)];
+      if (given && triple[drive_name]) {
+        const double wanted = reader.positive(triple[drive_name], limit_key, dimension);
+        if (limit > 0.0 && wanted > limit * (1.0 + 1e-12)) {
+          reader.fail(triple[drive_name], limit_key,
+                      fmt::format("{:.6g} {} exceeds the machine's {:.6g} {}; a program may only "
+                                  "lower a limit",
+                                  wanted, unit, limit, unit));
+        }
+        limit = wanted;
+      }
+      if (!(limit > 0.0)) {
+        reader.fail(given ? triple : (node ? node : root), limit_key,
+                    fmt::format("machine '{}' gives no joints.{}.{} (URDF has no acceleration "
+                                "limits), so the program's limits must give it",
+                                machine.name, drive_name, key));
+      }
+    }
+  }
+  limits.given = true;
+  return limits;
+}
+
+//! The machine's hydraulics, tightened by the program's `limits`. A program may lower a limit,
+//! never raise it above the machine's.
+Hydraulics read_limits(const YamlReader& reader, const YAML::Node& root, const Machine& machine) {
+  if (machine.coordinates == Space::Joints) return read_joint_limits(reader, root, machine);
+  Hydraulics limits = machine.hydraulics;
+  const YAML::Node node = root["limits"];
+  if (!node) {
+    if (!limits.given) {
+      reader.fail(root, "limits",
+                  fmt::format("machine '{}' has no hydraulics, so the program must give limits "
+                              "(pump_flow, max_speed, max_acceleration) to time and check it",
+                              machine.name));
+    }
+    return limits;
+  }
+  reader.expect_keys(node, "limits", {}, {"pump_flow", "max_speed", "max_acceleration"});
+  const auto tighten = [&](const YAML::Node& value, const std::string& key, Dimension dimension,
+                           double& limit, const char* unit, double to_unit) {
+    const double wanted = reader.positive(value, key, dimension);
+    if (limits.given && wanted > limit * (1.0 + 1e-12)) {
+      reader.fail(value, key,
+                  fmt::format("{:.6g} {} exceeds the machine's {:.6g} {}; a program may only lower "
+                              "a limit",
+                              wanted * to_unit, unit, limit * to_unit, unit));
+    }
+    limit = wanted;
+  };
+  if (node["pump_flow"]) {
+    tighten(node["pump_flow"], "limits.pump_flow", Dimension::Flow, limits.pump_flow_m3s, "l/min",
+            60e3);
+  }
+  for (const auto& [key, dimension, target, unit] :
+       {std::tuple{"max_speed", Dimension::Speed, &limits.max_speed, "m/s"},
+        std::tuple{"max_acceleration", Dimension::Acceleration, &limits.max_acceleration,
+                   "m/s2"}}) {
+    const YAML::Node triple = node[key];
+    if (!triple) continue;
+    const std::string prefix = std::string("limits.") + key;
+    reader.expect_keys(triple, prefix, {}, {"boom", "arm", "bucket"});
+    for (const Drive drive : drives) {
+      const std::string drive_name(name(drive));
+      if (triple[drive_name]) {
+        tighten(triple[drive_name], prefix + "." + drive_name, dimension, (*target)[index(drive)],
+                unit, 1.0);
+      }
+    }
+  }
+  if (!limits.given) {
+    const bool complete = node["pump_flow"] && node["max_speed"] && node["max_acceleration"] &&
+                          (limits.max_speed.array() > 0.0).all() &&
+                          (limits.max_acceleration.array() > 0.0).all();
+    if (!complete) {
+      reader.fail(node, "limits",
+                  fmt::format("machine '{}' has no hydraulics, so limits must give pump_flow and "
+                              "max_speed and max_acceleration for every drive",
+                              machine.name));
+    }
+    // The pump limit is Σ area·|v|: without a bore and rod it would count no flow at all.
+    for (const Drive drive : drives) {
+      const Cylinder& cylinder = machine.cylinder(drive);
+      if (!(cylinder.bore > 0.0 && cylinder.rod > 0.0)) {
+        reader.fail(node["pump_flow"], "limits.pump_flow",
+                    fmt::format("machine '{}' gives no bore and rod for its {} cylinder, so the "
+                                "pump flow it draws cannot be known",
+                                machine.name, name(drive)));
+      }
+    }
+    limits.given = true;
+  }
+  return limits;
+}
+
+Drive read_drive(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
+  const std::string text = reader.string(node, key);
+  for (const Drive drive : drives) {
+    if (name(drive) == text) return drive;
+  }
+  reader.fail(node, key, fmt::format("unknown drive '{}' (expected boom, arm or bucket)", text));
+}
+
+Fault read_fault(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
+  if (!node.IsMap()) reader.fail(node, key, "a fault is a map {kind, at, ...}");
+  if (!node["kind"]) reader.fail(node, key + ".kind", "missing required key", ErrorKind::Key);
+  const std::string kind_text = reader.string(node["kind"], key + ".kind");
+  const std::optional<FaultKind> kind = fault_kind(kind_text);
+  if (!kind) {
+    reader.fail(node["kind"], key + ".kind",
+                fmt::format("unknown fault '{}' (expected pump_drop, sensor_freeze, sensor_jump, "
+                            "valve_stuck or estop)",
+                            kind_text));
+  }
+  Fault fault;
+  fault.kind = *kind;
+  switch (fault.kind) {
+    case FaultKind::PumpDrop:
+      reader.expect_keys(node, key, {"kind", "at", "fraction"}, {});
+      break;
+    case FaultKind::SensorFreeze:
+    case FaultKind::ValveStuck:
+      reader.expect_keys(node, key, {"kind", "at", "drive"}, {});
+      break;
+    case FaultKind::SensorJump:
+      reader.expect_keys(node, key, {"kind", "at", "drive"}, {"offset"});
+      break;
+    case FaultKind::EmergencyStop:
+      reader.expect_keys(node, key, {"kind", "at"}, {});
+      break;
+  }
+  fault.at = reader.quantity(node["at"], key + ".at", Dimension::Time);
+  if (fault.at < 0.0)
+    reader.fail(node["at"], key + ".at", fmt::format("must be >= 0 s, got {} s", fault.at));
+  if (node["drive"]) fault.drive = read_drive(reader, node["drive"], key + ".drive");
+  if (node["fraction"]) {
+    fault.fraction = reader.quantity(node["fraction"], key + ".fraction", Dimension::Dimensionless);
+    if (!(fault.fraction >= 0.0 && fault.fraction <= 1.0)) {
+      reader.fail(node["fraction"], key + ".fraction",
+                  fmt::format("the share of the pump's flow left must lie in [0, 1], got {}",
+                              fault.fraction));
+    }
+  }
+  if (node["offset"])
+    fault.offset = reader.quantity(node["offset"], key + ".offset", Dimension::Length);
+  return fault;
+}
+
+bool read_bool(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
+  try {
+    return node.as<bool>();
+  } catch (const YAML::Exception&) {
+    reader.fail(node, key, "expected true or false");
+  }
+}
+
+void read_simulation(const YamlReader& reader, const YAML::Node& root, const Machine& machine,
+                     SimulationOptions& options) {
+  if (const YAML::Node faults = root["faults"]) {
+    if (!faults.IsSequence()) reader.fail(faults, "faults", "expected a list of faults");
+    for (std::size_t k = 0; k < faults.size(); ++k) {
+      options.faults.push_back(read_fault(reader, faults[k], fmt::format("faults[{}]", k)));
+    }
+  }
+  const YAML::Node node = root["simulation"];
+  if (!node) return;
+  reader.expect_keys(node, "simulation", {}, {"load", "settle_time", "seed", "feedforward"});
+  if (node["feedforward"])
+    options.velocity_feedforward = read_bool(reader, node["feedforward"], "simulation.feedforward");
+  if (node["settle_time"]) {
+    options.settle_time =
+        reader.quantity(node["settle_time"], "simulation.settle_time", Dimension::Time);
+    if (options.settle_time < 0.0 || options.settle_time > 600.0) {
+      reader.fail(node["settle_time"], "simulation.settle_time",
+                  fmt::format("{} s is outside [0 s, 600 s]", options.settle_time));
+    }
+  }
+  if (node["seed"])
+    options.seed = static_cast<unsigned>(reader.positive_integer(node["seed"], "simulation.seed"));
+  if (const YAML::Node load = node["load"]) {
+    reader.expect_keys(load, "simulation.load", {}, {"gravity", "cutting_resistance"});
+    if (load["gravity"]) {
+      options.load.gravity = read_bool(reader, load["gravity"], "simulation.load.gravity");
+      if (options.load.gravity && machine.masses.isZero()) {
+        reader.fail(load["gravity"], "simulation.load.gravity",
+                    fmt::format("machine '{}' gives no masses, so there is no weight to load",
+                                machine.name));
+      }
+    }
+    if (load["cutting_resistance"]) {
+      options.load.cutting_resistance =
+          reader.quantity(load["cutting_resistance"], "simulation.load.cutting_resistance",
+                          Dimension::ForcePerLength);
+      if (options.load.cutting_resistance < 0.0) {
+        reader.fail(load["cutting_resistance"], "simulation.load.cutting_resistance",
+                    fmt::format("must be >= 0 N/m, got {}", options.load.cutting_resistance));
+      }
+    }
+  }
+}
+
+ProgramFile parse(const YamlReader& reader, const std::filesystem::path& base_directory) {
+  const YAML::Node& root = reader.root();
+  if (!root.IsMap()) reader.fail(root, "", "a program is a map of keys", ErrorKind::Key);
+  if (!root["method"]) reader.fail(root, "method", "missing required key", ErrorKind::Key);
+  ProgramFile parsed;
+  Program& program = parsed.program;
+  program.file = reader.file();
+  const std::string method = reader.string(root["method"], "method");
+  constexpr std::array<std::string_view, 5> methods{"ptp1", "ptp2", "teach_in", "cpc", "cycle"};
+  if (std::find(methods.begin(), methods.end(), method) == methods.end()) {
+    reader.fail(root["method"], "method",
+                fmt::format("unknown method '{}' (expected one of: ptp1, ptp2, teach_in, cpc, "
+                            "cycle)",
+                            method));
+  }
+  if (!root["machine"]) reader.fail(root, "machine", "missing required key", ErrorKind::Key);
+  const std::string machine = reader.string(root["machine"], "machine");
+  try {
+    program.machine =
+        load_machine(names_a_file(machine) ? (base_directory / machine).string() : machine);
+  } catch (const MachineError& error) {
+    reader.fail(root["machine"], "machine", error.what(), error.kind());
+  }
+  if (root["sample_time"]) {
+    program.sample_time = reader.positive(root["sample_time"], "sample_time", Dimension::Time);
+    if (program.sample_time < 1e-4 || program.sample_time > 1.0) {
+      reader.fail(root["sample_time"], "sample_time",
+                  fmt::format("{} s is outside [0.1 ms, 1 s]", program.sample_time));
+    }
+  }
+  program.limits = read_limits(reader, root, program.machine);
+  read_simulation(reader, root, program.machine, parsed.simulation);
+  const Kinematics kinematics(program.machine);
+  if (method == "ptp1") program.method = read_ptp1(reader, root, kinematics);
+  if (method == "ptp2") program.method = read_ptp2(reader, root, kinematics);
+  if (method == "cpc") program.method = read_cpc(reader, root, kinematics);
+  if (method == "cycle") program.method = read_cycle(reader, root, kinematics);
+  if (method == "teach_in") {
+    program.method = read_teach_in(reader, root, kinematics, base_directory);
+  }
+  return parsed;
+}
+
+void throw_program_error(const std::string& message, ErrorKind kind, const ErrorContext& context) {
+  throw ProgramError(message, kind, context);
+}
+
+}  // namespace
+
+Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine& machine) {
+  const bool joint_machine = machine.coordinates == Space::Joints;
+  if (!root["space"]) return machine.coordinates;
+  const std::string space = reader.string(root["space"], "space");
+  if (space == "joints") return Space::Joints;
+  if (space != "cylinders") {
+    reader.fail(root["space"], "space",
+                fmt::format("expected cylinders or joints, got '{}'", space));
+  }
+  if (joint_machine) {
+    reader.fail(root["space"], "space",
+                fmt::format("machine '{}' is driven in joint angles and has no cylinders: use "
+                            "space: joints",
+                            machine.name));
+  }
+  return Space::Cylinders;
+}
+
+Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
+                      const Kinematics& kinematics) {
+  reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
+                     {"sample_time", "limits", "faults", "simulation", "space", "interpolation",
+                      "derivatives", "blend", "start"});
+  Ptp2Program ptp2;
+  ptp2.space = read_space(reader, root, kinematics.machine());
+  const YAML::Node points = root["points"];
+  if (!points.IsSequence() || points.size() < 1) {
+    reader.fail(points, "points", "expected a list of nodal points [boom, arm, bucket]");
+  }
+  const Dimension dimension = ptp2.space == Space::Cylinders ? Dimension::Length : Dimension::Angle;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::string key = fmt::format("points[{}]", k);
+    const auto values = reader.list(points[k], key, 3, dimension);
+    const Vec3 point(values[0], values[1], values[2]);
+    Vec3 other;
+    const KinematicsResult result = ptp2.space == Space::Cylinders
+                                        ? kinematics.joints_from_cylinders(point, other)
+                                        : kinematics.cylinders_from_joints(point, other);
+    if (!result.ok())
+      reader.fail(points[k], key, fmt::format("nodal point {}: {}", k, describe(result)));
+    ptp2.points.push_back(point);
+  }
+  ptp2.start_current = false;
+  if (root["start"]) {
+    const std::string start = reader.string(root["start"], "start");
+    if (start != "current") {
+      reader.fail(root["start"], "start", fmt::format("expected 'current', got '{}'", start));
+    }
+    ptp2.start_current = true;
+  }
+  const std::size_t nodes = ptp2.points.size() + (ptp2.start_current ? 1 : 0);
+  if (nodes < 2) {
+    reader.fail(points, "points",
+                "a path needs at least 2 nodal points (or 1 with start: current)");
+  }
+  const std::string interpolation =
+      root["interpolation"] ? reader.string(root["interpolation"], "interpolation") : "linear";
+  if (interpolation == "blend") {
+    ptp2.interpolation = Interpolation::Blend;
+  } else if (interpolation == "cubic") {
+    ptp2.interpolation = Interpolation::Cubic;
+  } else if (interpolation != "linear") {
+    reader.fail(root["interpolation"], "interpolation",
+                fmt::format("expected linear, blend or cubic, got '{}'", interpolation));
+  }
+  if (root["derivatives"]) {
+    if (ptp2.interpolation != Interpolation::Cubic) {
+      reader.fail(root["derivatives"], "derivatives",
+                  "only interpolation: cubic takes derivatives");
+    }
+    const YAML::Node derivatives = root["derivatives"];
+    if (!derivatives.IsSequence() || derivatives.size() != nodes) {
+      reader.fail(
+          derivatives, "derivatives",
+          fmt::format("expected one derivative [boom, arm, bucket] per nodal point ({})", nodes));
+    }
+    for (std::size_t k = 0; k < nodes; ++k) {
+      const auto values = reader.list(derivatives[k], fmt::format("derivatives[{}]", k), 3,
+                                      Dimension::Dimensionless);
+      ptp2.derivatives.emplace_back(values[0], values[1], values[2]);
+    }
+  }
+  if (root["blend"]) {
+    if (ptp2.interpolation != Interpolation::Blend) {
+      reader.fail(root["blend"], "blend", "only interpolation: blend takes a blend width");
+    }
+    ptp2.blend = reader.quantity(root["blend"], "blend", Dimension::Dimensionless);
+    if (!(ptp2.blend > 0.0 && ptp2.blend <= 0.5)) {
+      reader.fail(root["blend"], "blend",
+                  fmt::format("must be in (0, 0.5] of a segment, got {}", ptp2.blend));
+    }
+  }
+  if (!root["timing"]) reader.fail(root, "timing", "missing required key", ErrorKind::Key);
+  ptp2.timing = read_timing(reader, root["timing"], nodes);
+  if (ptp2.timing.mode == TimingMode::Pump && static_cast<int>(nodes) > OnlineStepper::max_nodes) {
+    reader.fail(
+        points, "points",
+        fmt::format("{} nodal points: the online stepper (timing mode pump) holds at most {}",
+                    nodes, OnlineStepper::max_nodes));
+  }
+  if (ptp2.timing.mode == TimingMode::Pump && kinematics.machine().coordinates == Space::Joints) {
+    reader.fail(root["timing"]["mode"], "timing.mode",
+                fmt::format("pump times the motion under the pump output, and machine '{}' is "
+                            "driven in joint angles with no cylinders to draw it",
+                            kinematics.machine().name));
+  }
+  if (ptp2.timing.mode == TimingMode::Pump &&
+      !(ptp2.space == Space::Cylinders && ptp2.interpolation == Interpolation::Linear)) {
+    reader.fail(root["timing"]["mode"], "timing.mode",
+                "pump is the paper's online PTP2 law: it needs space: cylinders and "
+                "interpolation: linear");
+  }
+  return ptp2;
+}
+
+ProgramFile load_program_file(const std::filesystem::path& file) {
+  const YamlReader reader = YamlReader::open(file, throw_program_error);
+  return parse(reader, file.parent_path());
+}
+
+ProgramFile parse_program_file(const std::string& text, const std::filesystem::path& base_directory,
+                               const std::string& origin) {
+  const YamlReader reader = YamlReader::parse(text, origin, throw_program_error);
+  return parse(reader, base_directory);
+}
+
+Program load_program(const std::filesystem::path& file) { return load_program_file(file).program; }
+
+Program parse_program(const std::string& text, const std::filesystem::path& base_directory,
+                      const std::string& origin) {
+  return parse_program_file(text, base_directory, origin).program;
+}
+
+Fault parse_fault(const std::string& text) {
+  const YamlReader reader = YamlReader::parse(text, "--fault", throw_program_error);
+  return read_fault(reader, reader.root(), "fault");
+}
+
+}  // namespace exmo

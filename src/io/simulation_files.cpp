@@ -1,0 +1,151 @@
+#include "exmo/io/simulation_files.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "exmo/io/plan_files.hpp"
+#include "exmo/io/program_file.hpp"
+#include "exmo/io/report.hpp"
+
+namespace exmo {
+
+namespace {
+using json = nlohmann::json;
+}  // namespace
+
+void write_tracking_csv(const SimulationResult& result, std::ostream& out) {
+  out << "t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u,"
+         "x_set,y_set,phi_set,x,y,phi,pump_flow,flow_shared\n";
+  for (const TrackingSample& s : result.samples) {
+    out << fmt::format(
+        "{:.4f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},"
+        "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.8f},{}\n",
+        s.t, s.set_point[0], s.set_point[1], s.set_point[2], s.actual[0], s.actual[1], s.actual[2],
+        s.command[0], s.command[1], s.command[2], s.planned_tool.x, s.planned_tool.y,
+        s.planned_tool.phi, s.tool.x, s.tool.y, s.tool.phi, s.pump_flow, s.flow_shared ? 1 : 0);
+  }
+}
+
+nlohmann::json metrics_json(const SimulationResult& result) {
+  const SimulationMetrics& m = result.metrics;
+  const auto triple = [](const Vec3& v) {
+    return json{{"boom", v[0]}, {"arm", v[1]}, {"bucket", v[2]}};
+  };
+  const auto optional = [](const std::optional<double>& value) {
+    return value ? json(*value) : json(nullptr);
+  };
+  json events = json::array();
+  for (const SimulationEvent& e : result.events) {
+    events.push_back({{"time", e.time}, {"kind", e.kind}, {"detail", e.detail}});
+  }
+  json gains;
+  for (const Drive drive : drives) {
+    const PidGains& g = result.gains[index(drive)];
+    gains[std::string(name(drive))] = {
+        {"Kreg", g.gain}, {"Tireg", g.integral_time}, {"Tdreg", g.derivative_time}};
+  }
+  const PlantParameters& p = result.plant;
+  json out = {{"rms_error", triple(m.rms_error)},
+              {"max_error", triple(m.max_error)},
+              {"tracking_until", m.tracking_until},
+              {"path_deviation_max", m.path_deviation_max},
+              {"peak_pump_flow", m.peak_pump_flow},
+              {"pump_flow_limit", p.pump_flow},
+              {"flow_sharing",
+               {{"periods", m.flow_sharing_periods},
+                {"time", m.flow_sharing_periods * result.sample_time},
+                {"min_ratio", m.min_sharing_ratio}}},
+              {"settling_time", optional(m.settling_time)},
+              {"final_error", triple(m.final_error)},
+              {"stop_time", optional(m.stop_time)},
+              {"rest_time", optional(m.rest_time)},
+              {"stroke_used", {{"min", triple(m.min_length)}, {"max", triple(m.max_length)}}},
+              {"gains", gains},
+              {"plant",
+               {{"integration_step", p.integration_step},
+                {"valve_time_constant", p.valve_time_constant},
+                {"valve_dead_band", p.valve_dead_band},
+                {"valve_flow", triple(p.valve_flow)},
+                {"max_pressure", p.max_pressure},
+                {"sensor_resolution", p.sensor_resolution},
+                {"sensor_noise", p.sensor_noise},
+                {"transport_delay", p.transport_delay}}},
+              {"sample_time", result.sample_time},
+              {"duration", result.samples.empty() ? 0.0 : result.samples.back().t},
+              {"events", events}};
+  return out;
+}
+
+void write_simulation(const Plan& plan, const SimulationResult& result,
+                      const std::filesystem::path& directory) {
+  write_plan(plan, directory);
+  const auto write = [&](const std::string& file_name, const auto& fill) {
+    const std::filesystem::path file = directory / file_name;
+    std::ofstream out(file, std::ios::binary);
+    fill(out);
+    if (!out) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
+  };
+  write("tracking.csv", [&](std::ostream& out) { write_tracking_csv(result, out); });
+  write("metrics.json", [&](std::ostream& out) { out << metrics_json(result).dump(2) << "\n"; });
+  write("report.html", [&](std::ostream& out) { out << report_html(plan, &result); });
+}
+
+LeverScript load_lever_script(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in)
+    throw std::invalid_argument(fmt::format("{}: cannot read the lever script", file.string()));
+  std::string line;
+  std::getline(in, line);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != "t,boom,arm,bucket") {
+    throw std::invalid_argument(
+        fmt::format("{}:1: the header must be t,boom,arm,bucket, got '{}'", file.string(), line));
+  }
+  constexpr std::array<const char*, 4> columns{"t", "boom", "arm", "bucket"};
+  LeverScript script;
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    std::stringstream cells(line);
+    std::array<double, 4> values{};
+    for (std::size_t c = 0; c < values.size(); ++c) {
+      std::string cell;
+      if (!std::getline(cells, cell, ',')) {
+        throw std::invalid_argument(
+            fmt::format("{}:{}: column {} is missing", file.string(), row, columns[c]));
+      }
+      std::size_t used = 0;
+      try {
+        values[c] = std::stod(cell, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || !std::isfinite(values[c])) {
+        throw std::invalid_argument(fmt::format("{}:{}: column {}: '{}' is not a number",
+                                                file.string(), row, columns[c], cell));
+      }
+      if (c > 0 && std::abs(values[c]) > 1.0) {
+        throw std::invalid_argument(fmt::format("{}:{}: column {}: lever {} is outside [-1, 1]",
+                                                file.string(), row, columns[c], values[c]));
+      }
+    }
+    if (!script.times.empty() && !(values[0] > script.times.back())) {
+      throw std::invalid_argument(fmt::format("{}:{}: column t: {} s does not come after {} s",
+                                              file.string(), row, values[0], script.times.back()));
+    }
+    script.times.push_back(values[0]);
+    script.levers.emplace_back(values[1], values[2], values[3]);
+  }
+  if (script.times.size() < 2) {
+    throw std::invalid_argument(
+        fmt::format("{}: a lever script needs at least two rows", file.string()));
+  }
+  return script;
+}
+
+}  // namespace exmo

@@ -1,0 +1,141 @@
+#include "io/yaml_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <vector>
+
+namespace exmo {
+
+YamlReader::YamlReader(std::filesystem::path file, YAML::Node root, Thrower thrower)
+    : file_(std::move(file)), root_(std::move(root)), thrower_(std::move(thrower)) {}
+
+YamlReader YamlReader::open(const std::filesystem::path& file, Thrower thrower) {
+  try {
+    return YamlReader(file, YAML::LoadFile(file.string()), thrower);
+  } catch (const YAML::BadFile&) {
+    thrower(fmt::format("{}: cannot open the file", file.string()), ErrorKind::Syntax,
+            ErrorContext::in_file(file.string()));
+  } catch (const YAML::ParserException& error) {
+    thrower(fmt::format("{}:{}: malformed YAML: {}", file.string(), error.mark.line + 1, error.msg),
+            ErrorKind::Syntax, ErrorContext::in_file(file.string(), error.mark.line + 1));
+  }
+  throw std::logic_error("YamlReader thrower returned");
+}
+
+YamlReader YamlReader::parse(const std::string& text, const std::string& origin, Thrower thrower) {
+  try {
+    return YamlReader(origin, YAML::Load(text), thrower);
+  } catch (const YAML::ParserException& error) {
+    thrower(fmt::format("{}:{}: malformed YAML: {}", origin, error.mark.line + 1, error.msg),
+            ErrorKind::Syntax, ErrorContext::in_file(origin, error.mark.line + 1));
+  }
+  throw std::logic_error("YamlReader thrower returned");
+}
+
+void YamlReader::fail(const YAML::Node& node, const std::string& key, const std::string& message,
+                      ErrorKind kind) const {
+  int line = 0;
+  if (node.IsDefined() && node.Mark().line >= 0) line = node.Mark().line + 1;
+  const std::string where = line > 0 ? fmt::format("{}:{}", file_.string(), line) : file_.string();
+  thrower_(key.empty() ? fmt::format("{}: {}", where, message)
+                       : fmt::format("{}: {}: {}", where, key, message),
+           kind, ErrorContext::in_file(file_.string(), line, key));
+  throw std::logic_error("YamlReader thrower returned");
+}
+
+void YamlReader::expect_keys(const YAML::Node& node, const std::string& key,
+                             std::initializer_list<const char*> required,
+                             std::initializer_list<const char*> optional) const {
+  if (!node.IsMap()) fail(node, key, "expected a map of keys", ErrorKind::Key);
+  const auto known = [&](const std::string& candidate) {
+    const auto matches = [&](const char* name) { return candidate == name; };
+    return std::any_of(required.begin(), required.end(), matches) ||
+           std::any_of(optional.begin(), optional.end(), matches);
+  };
+  const std::string prefix = key.empty() ? "" : key + ".";
+  for (const auto& entry : node) {
+    const std::string child = entry.first.Scalar();
+    if (!known(child)) {
+      std::string expected;
+      for (const auto& list : {required, optional}) {
+        for (const char* name : list)
+          expected += (expected.empty() ? "" : ", ") + std::string(name);
+      }
+      fail(entry.first, prefix + child, fmt::format("unknown key (expected one of: {})", expected),
+           ErrorKind::Key);
+    }
+  }
+  for (const char* name : required) {
+    if (!node[name]) fail(node, prefix + name, "missing required key", ErrorKind::Key);
+  }
+}
+
+double YamlReader::quantity(const YAML::Node& node, const std::string& key,
+                            Dimension dimension) const {
+  if (!node.IsScalar()) fail(node, key, "expected " + describe(dimension));
+  try {
+    return parse_quantity(node.Scalar(), dimension);
+  } catch (const std::invalid_argument& error) {
+    fail(node, key, error.what());
+  }
+}
+
+double YamlReader::positive(const YAML::Node& node, const std::string& key,
+                            Dimension dimension) const {
+  const double value = quantity(node, key, dimension);
+  if (!(value > 0.0)) fail(node, key, fmt::format("must be positive, got {}", node.Scalar()));
+  return value;
+}
+
+int YamlReader::positive_integer(const YAML::Node& node, const std::string& key) const {
+  const double value = quantity(node, key, Dimension::Dimensionless);
+  if (!(value >= 1.0 && value == static_cast<int>(value))) {
+    fail(node, key, fmt::format("expected a positive integer, got {}", node.Scalar()));
+  }
+  return static_cast<int>(value);
+}
+
+std::string YamlReader::string(const YAML::Node& node, const std::string& key) const {
+  if (!node.IsScalar()) fail(node, key, "expected a string");
+  return node.Scalar();
+}
+
+std::vector<double> YamlReader::list(const YAML::Node& node, const std::string& key,
+                                     std::size_t count, Dimension dimension) const {
+  if (!node.IsSequence() || node.size() != count) {
+    fail(node, key,
+         fmt::format("expected a list of {} values, each {}", count, describe(dimension)));
+  }
+  std::vector<double> values;
+  for (std::size_t i = 0; i < count; ++i) {
+    values.push_back(quantity(node[i], fmt::format("{}[{}]", key, i), dimension));
+  }
+  return values;
+}
+
+Eigen::Vector2d YamlReader::point(const YAML::Node& node, const std::string& key) const {
+  if (!node.IsSequence() || node.size() != 2) {
+    fail(node, key, "expected a point [x, y] of two lengths");
+  }
+  return {quantity(node[0], key + "[0]", Dimension::Length),
+          quantity(node[1], key + "[1]", Dimension::Length)};
+}
+
+YAML::Node YamlReader::find(const std::string& dotted_key) const {
+  std::vector<YAML::Node> path{root_};
+  std::size_t start = 0;
+  while (start < dotted_key.size()) {
+    const std::size_t end = std::min(dotted_key.find('.', start), dotted_key.size());
+    const YAML::Node& parent = path.back();
+    const YAML::Node child =
+        parent.IsMap() ? parent[dotted_key.substr(start, end - start)] : YAML::Node();
+    if (!child.IsDefined()) break;
+    path.push_back(child);
+    start = end + 1;
+  }
+  return path.back();
+}
+
+}  // namespace exmo

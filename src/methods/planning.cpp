@@ -1,0 +1,86 @@
+#include "methods/planning.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace exmo::detail {
+namespace {
+
+double distance_to_segment(const Vec2& point, const Vec2& start, const Vec2& end) {
+  const Vec2 chord = end - start;
+  const double squared = chord.squaredNorm();
+  const double along =
+      squared > 0.0 ? std::clamp((point - start).dot(chord) / squared, 0.0, 1.0) : 0.0;
+  return (point - (start + along * chord)).norm();
+}
+
+}  // namespace
+
+double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimits& limits) {
+  constexpr int samples = 2000;
+  double ratio = 0.0;
+  for (int k = 0; k <= samples; ++k) {
+    const TimeLaw::Sample state = law.evaluate(law.duration() * k / samples);
+    DrivePoint point;
+    if (!path.evaluate(state.s, point).ok()) continue;
+    const Vec3 rates = point.cylinders.dq * state.sdot;
+    const Vec3 accelerations =
+        point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
+    for (int i = 0; i < 3; ++i) {
+      ratio = std::max(ratio, std::abs(rates[i]) / limits.max_speed[i]);
+      ratio = std::max(ratio, std::sqrt(std::abs(accelerations[i]) / limits.max_acceleration[i]));
+    }
+    if (limits.pump_flow_m3s > 0.0) {
+      ratio = std::max(ratio, limits.flow(rates) / limits.pump_flow_m3s);
+    }
+  }
+  return ratio;
+}
+
+void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
+                                 const CylinderLimits& limits, double total_time,
+                                 std::string_view key, std::string_view what) {
+  const double ratio = limit_ratio(law, path, limits);
+  if (ratio > 1.0 + validation_tolerance) {
+    // Rounded up to the next millisecond, so that the time named is itself feasible.
+    const double minimum = std::ceil(total_time * ratio * 1e3) / 1e3;
+    throw PlanError(
+        fmt::format("{} {:.3f} s is shorter than the limits allow for {}: the minimum feasible "
+                    "time is {:.3f} s",
+                    key, total_time, what, minimum));
+  }
+}
+
+void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_tips,
+                     PlanSummary& summary) {
+  summary.duration = table.duration();
+  summary.samples = static_cast<int>(table.rows.size());
+  summary.peak_speeds.setZero();
+  summary.peak_accelerations.setZero();
+  summary.peak_pump_flow = 0.0;
+  summary.tool_deviation_from_chord = summary.tool_deviation_from_nodes = 0.0;
+  Vec3 previous = Vec3::Zero();
+  for (const SetPoint& row : table.rows) {
+    summary.peak_speeds = summary.peak_speeds.cwiseMax(row.cylinder_rates.cwiseAbs());
+    summary.peak_accelerations = summary.peak_accelerations.cwiseMax(
+        (row.cylinder_rates - previous).cwiseAbs() / table.sample_time);
+    previous = row.cylinder_rates;
+    summary.peak_pump_flow = std::max(summary.peak_pump_flow, row.pump_flow);
+    if (node_tips.size() >= 2) {
+      const Vec2 tip(row.tool.x, row.tool.y);
+      summary.tool_deviation_from_chord =
+          std::max(summary.tool_deviation_from_chord,
+                   distance_to_segment(tip, node_tips.front(), node_tips.back()));
+      double nearest = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k + 1 < node_tips.size(); ++k) {
+        nearest = std::min(nearest, distance_to_segment(tip, node_tips[k], node_tips[k + 1]));
+      }
+      summary.tool_deviation_from_nodes = std::max(summary.tool_deviation_from_nodes, nearest);
+    }
+  }
+}
+
+}  // namespace exmo::detail

@@ -1,0 +1,29 @@
+// What every method's planner shares (not installed): the program's limits, the feasibility of a
+// total time, and the summary of a sampled table.
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+#include "exmo/core/timing.hpp"
+#include "exmo/methods/plan.hpp"
+#include "exmo/methods/program.hpp"
+
+namespace exmo::detail {
+
+//! How far a law goes past the limits, evaluated at 2,000 instants: the largest of |v|/v_max,
+//! √(|a|/a_max) and Q/Q_max. Stretched in time by this factor, the law just meets them, which
+//! is how a too-short total_time is turned into the minimum feasible one.
+double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimits& limits);
+
+//! Throws PlanError naming `key`, the time and the minimum feasible time when a law timed to
+//! `total_time` breaks the limits; `what` says for what ("timing mode proportional").
+void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
+                                 const CylinderLimits& limits, double total_time,
+                                 std::string_view key, std::string_view what);
+
+//! Fills the table's statistics into the summary (peaks, duration, tool-path deviation).
+void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_tips,
+                     PlanSummary& summary);
+
+}  // namespace exmo::detail

@@ -1,0 +1,34 @@
+#include "exmo/methods/program.hpp"
+
+#include <array>
+
+namespace exmo {
+
+std::string_view name(TimingMode mode) {
+  constexpr std::array<std::string_view, 6> names{"proportional",   "conventional", "trapezoid",
+                                                  "cylinder_speed", "pump",         "time_optimal"};
+  return names[static_cast<int>(mode)];
+}
+
+std::string_view name(CycleKind kind) { return kind == CycleKind::Trench ? "ground" : "face"; }
+
+std::string_view method_name(const MethodProgram& method) {
+  constexpr std::array<std::string_view, 5> names{"ptp1", "ptp2", "teach_in", "cpc", "cycle"};
+  return names[method.index()];
+}
+
+Space Program::space() const {
+  if (const auto* ptp2 = std::get_if<Ptp2Program>(&method)) return ptp2->space;
+  if (const auto* teach_in = std::get_if<TeachInProgram>(&method)) return teach_in->space;
+  return machine.coordinates;
+}
+
+CylinderLimits limits_of(const Program& program) {
+  CylinderLimits limits = CylinderLimits::areas_of(program.machine);
+  limits.max_speed = program.limits.max_speed;
+  limits.max_acceleration = program.limits.max_acceleration;
+  limits.pump_flow_m3s = program.limits.pump_flow_m3s;
+  return limits;
+}
+
+}  // namespace exmo

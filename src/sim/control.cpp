@@ -1,0 +1,188 @@
+#include "exmo/sim/control.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace exmo {
+
+namespace {
+
+//! 1/s per unit of valve output: how fast the error, as a share of the stroke, closes.
+double loop_integrator_gain(const PlantParameters& plant, int i) {
+  return plant.valve_flow[i] / (plant.extend_area[i] * (plant.max_length[i] - plant.min_length[i]));
+}
+
+//! The derivative filter's time constant as a share of Tdreg (the usual N = 10).
+constexpr double derivative_filter_share{0.1};
+
+}  // namespace
+
+std::array<PidGains, 3> default_gains(const PlantParameters& plant) {
+  const int boom = index(Drive::Boom), arm = index(Drive::Arm);
+  PidGains boom_gains = paper_arm_gains;
+  boom_gains.gain *= loop_integrator_gain(plant, arm) / loop_integrator_gain(plant, boom);
+  return {boom_gains, paper_arm_gains, paper_bucket_gains};
+}
+
+PositionController::PositionController(const PidGains& gains, double stroke, double sample_time)
+    : gains_(gains), scale_(1.0 / stroke), sample_time_(sample_time) {}
+
+void PositionController::reset() {
+  integral_ = 0.0;
+  derivative_ = 0.0;
+  started_ = false;
+}
+
+double PositionController::step(double set_point, double measured, double feedforward) {
+  const double error = (set_point - measured) * scale_;
+  if (gains_.derivative_time > 0.0) {
+    // Backward difference of −measurement through a first-order filter.
+    const double filter = derivative_filter_share * gains_.derivative_time;
+    const double rate = started_ ? -(measured - last_measured_) * scale_ / sample_time_ : 0.0;
+    derivative_ += sample_time_ / (filter + sample_time_) * (rate - derivative_);
+  }
+  last_measured_ = measured;
+  started_ = true;
+  const double integral_rate = gains_.integral_time > 0.0 ? error / gains_.integral_time : 0.0;
+  const double candidate_integral = integral_ + integral_rate * sample_time_;
+  const double unsaturated = feedforward + gains_.gain * (error + candidate_integral +
+                                                          gains_.derivative_time * derivative_);
+  const double output = std::clamp(unsaturated, -1.0, 1.0);
+  // Conditional integration: the integral grows only while it does not drive the output
+  // further into saturation, so it does not wind up during a long saturated approach.
+  if (output == unsaturated || unsaturated * integral_rate < 0.0) integral_ = candidate_integral;
+  return output;
+}
+
+SupervisionLimits default_supervision(const PlantParameters& plant, const CylinderLimits& limits,
+                                      double sample_time) {
+  SupervisionLimits s;
+  double brake_time = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    s.max_tracking_error[i] = 0.1 * (plant.max_length[i] - plant.min_length[i]);
+    const double fastest =
+        plant.valve_flow[i] / std::min(plant.extend_area[i], plant.retract_area[i]);
+    s.max_sensor_step[i] =
+        2.0 * fastest * sample_time + 10.0 * plant.sensor_noise + 2.0 * plant.sensor_resolution;
+    brake_time = std::max(brake_time, limits.max_speed[i] / limits.max_acceleration[i]);
+  }
+  s.stale_time = 0.1 + plant.transport_delay;
+  s.stop_time = brake_time;
+  return s;
+}
+
+std::string_view name(StopCause cause) {
+  switch (cause) {
+    case StopCause::None:
+      return "none";
+    case StopCause::TrackingError:
+      return "tracking_error";
+    case StopCause::StaleSensor:
+      return "stale_sensor";
+    case StopCause::ImplausibleSensor:
+      return "implausible_sensor";
+    case StopCause::EmergencyStop:
+      return "estop";
+  }
+  return "";
+}
+
+FixtureController::FixtureController(const std::array<PidGains, 3>& gains,
+                                     const PlantParameters& plant, const SupervisionLimits& limits,
+                                     double sample_time, bool velocity_feedforward)
+    : controllers_{PositionController(gains[0], plant.max_length[0] - plant.min_length[0],
+                                      sample_time),
+                   PositionController(gains[1], plant.max_length[1] - plant.min_length[1],
+                                      sample_time),
+                   PositionController(gains[2], plant.max_length[2] - plant.min_length[2],
+                                      sample_time)},
+      plant_(plant),
+      velocity_feedforward_(velocity_feedforward),
+      limits_(limits),
+      sample_time_(sample_time) {}
+
+double FixtureController::feedforward(int i, double speed) const {
+  if (speed == 0.0) return 0.0;
+  const double area = speed > 0.0 ? plant_.extend_area[i] : plant_.retract_area[i];
+  const double opening = std::min(1.0, std::abs(speed) * area / plant_.valve_flow[i]);
+  return std::copysign(plant_.valve_dead_band + opening * (1.0 - plant_.valve_dead_band), speed);
+}
+
+void FixtureController::begin_stop(StopCause cause, Drive drive, double value) {
+  cause_ = cause;
+  stop_drive_ = drive;
+  stop_value_ = value;
+  stop_from_ = output_.commands;
+  stopping_for_ = 0.0;
+  output_.state = ControllerState::Stopping;
+}
+
+const ControlOutput& FixtureController::step(const Vec3& set_points, const Vec3& measured,
+                                             bool emergency_stop) {
+  if (emergency_stop && cause_ != StopCause::EmergencyStop) {
+    cause_ = StopCause::EmergencyStop;
+    stop_value_ = 0.0;
+    output_.state = ControllerState::Stopped;
+  }
+  if (output_.state == ControllerState::Running) {
+    for (int i = 0; i < 3 && output_.state == ControllerState::Running; ++i) {
+      const Drive drive = drives[i];
+      const double sensor_step = std::abs(measured[i] - last_measured_[i]);
+      const bool open = std::abs(output_.commands[i]) > limits_.stale_command;
+      stale_for_[i] =
+          started_ && open && measured[i] == last_measured_[i] ? stale_for_[i] + sample_time_ : 0.0;
+      const double error = std::abs(set_points[i] - measured[i]);
+      if (started_ && sensor_step > limits_.max_sensor_step[i]) {
+        begin_stop(StopCause::ImplausibleSensor, drive, sensor_step);
+      } else if (stale_for_[i] >= limits_.stale_time - 1e-9) {
+        begin_stop(StopCause::StaleSensor, drive, stale_for_[i]);
+      } else if (error > limits_.max_tracking_error[i]) {
+        begin_stop(StopCause::TrackingError, drive, error);
+      }
+    }
+  }
+  last_measured_ = measured;
+  const bool had_started = started_;
+  started_ = true;
+  switch (output_.state) {
+    case ControllerState::Running:
+      for (int i = 0; i < 3; ++i) {
+        const double speed =
+            had_started ? (set_points[i] - last_set_points_[i]) / sample_time_ : 0.0;
+        const double ahead = velocity_feedforward_ ? feedforward(i, speed) : 0.0;
+        output_.commands[i] = controllers_[i].step(set_points[i], measured[i], ahead);
+      }
+      break;
+    case ControllerState::Stopping: {
+      stopping_for_ += sample_time_;
+      const double left = std::max(0.0, 1.0 - stopping_for_ / limits_.stop_time);
+      output_.commands = stop_from_ * left;
+      if (left == 0.0) output_.state = ControllerState::Stopped;
+      break;
+    }
+    case ControllerState::Stopped:
+      output_.commands.setZero();
+      break;
+  }
+  last_set_points_ = set_points;
+  output_.unload_pump = output_.state == ControllerState::Stopped;
+  return output_;
+}
+
+bool TableSetPoints::next(Vec3& set_points) {
+  if (rows_.empty()) return false;
+  set_points = rows_[std::min(row_, rows_.size() - 1)].cylinders;
+  return ++row_ < rows_.size();
+}
+
+bool OnlineSetPoints::next(Vec3& set_points) {
+  if (at_start_) {
+    at_start_ = false;
+  } else if (!finished_) {
+    finished_ = stepper_.step(output_) != StepperResult::Working;
+  }
+  set_points = output_.position;
+  return !finished_;
+}
+
+}  // namespace exmo
