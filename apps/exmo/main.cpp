@@ -189,8 +189,11 @@ void run_simulate(const std::string& program_file, const std::string& out_direct
   exmo::SimulationResult result;
   try {
     result = exmo::simulate_program(program, plan, file.simulation);
+  } catch (const exmo::MachineError&) {
+    throw;  // it names the machine and what it lacks
   } catch (const std::invalid_argument& error) {
-    throw UsageError(fmt::format("{}: {}", program_file, error.what()));
+    throw UsageError(fmt::format("{}: {}", program_file, error.what()),
+                     exmo::ErrorContext::in_file(program_file));
   }
   try {
     exmo::write_simulation(plan, result, out_directory);

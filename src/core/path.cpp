@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "exmo/core/error.hpp"
+
 namespace exmo {
 
 std::string_view name(Interpolation interpolation) {
@@ -33,15 +35,16 @@ CubicCoefficients cubic_coefficients(double q_start, double q_end, double dq_sta
 ConfigurationPath::ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes)
     : interpolation_(interpolation), nodes_(std::move(nodes)) {
   if (nodes_.size() < 2) {
-    throw std::invalid_argument(
-        fmt::format("a path needs at least 2 nodal points, got {}", nodes_.size()));
+    throw Error(ErrorKind::Value,
+                fmt::format("a path needs at least 2 nodal points, got {}", nodes_.size()));
   }
   for (std::size_t k = 0; k < nodes_.size(); ++k) {
     if (!nodes_[k].allFinite()) {
-      throw std::invalid_argument(fmt::format("nodal point {} is not finite", k));
+      throw Error(ErrorKind::Value, fmt::format("nodal point {} is not finite", k));
     }
     if (k > 0 && nodes_[k] == nodes_[k - 1]) {
-      throw std::invalid_argument(
+      throw Error(
+          ErrorKind::Value,
           fmt::format("nodal points {} and {} coincide: a segment needs a length", k - 1, k));
     }
   }
@@ -53,8 +56,8 @@ ConfigurationPath ConfigurationPath::linear(std::vector<Vec3> nodes) {
 
 ConfigurationPath ConfigurationPath::blend(std::vector<Vec3> nodes, double half_width) {
   if (!(half_width > 0.0 && half_width <= 0.5)) {
-    throw std::invalid_argument(
-        fmt::format("blend half-width {} is outside (0, 0.5] of a segment", half_width));
+    throw Error(ErrorKind::Value,
+                fmt::format("blend half-width {} is outside (0, 0.5] of a segment", half_width));
   }
   ConfigurationPath path(Interpolation::Blend, std::move(nodes));
   path.blend_ = half_width;
@@ -77,12 +80,13 @@ ConfigurationPath ConfigurationPath::cubic(std::vector<Vec3> nodes, std::vector<
       }
     }
   } else if (derivatives.size() != n) {
-    throw std::invalid_argument(fmt::format(
-        "derivatives: {} given for {} nodal points; give one per node", derivatives.size(), n));
+    throw Error(ErrorKind::Value,
+                fmt::format("derivatives: {} given for {} nodal points; give one per node",
+                            derivatives.size(), n));
   }
   for (std::size_t k = 0; k < n; ++k) {
     if (!derivatives[k].allFinite()) {
-      throw std::invalid_argument(fmt::format("derivatives: node {} is not finite", k));
+      throw Error(ErrorKind::Value, fmt::format("derivatives: node {} is not finite", k));
     }
   }
   for (std::size_t k = 0; k + 1 < n; ++k) {
@@ -148,15 +152,16 @@ PathPoint ConfigurationPath::at(double s) const {
 
 ToolPath ToolPath::polyline(std::vector<Vec2> points) {
   if (points.size() < 2) {
-    throw std::invalid_argument(
-        fmt::format("a polyline needs at least 2 points, got {}", points.size()));
+    throw Error(ErrorKind::Value,
+                fmt::format("a polyline needs at least 2 points, got {}", points.size()));
   }
   ToolPath path;
   path.cumulative_.push_back(0.0);
   for (std::size_t k = 0; k + 1 < points.size(); ++k) {
     const double length = (points[k + 1] - points[k]).norm();
     if (!(length > 0.0)) {
-      throw std::invalid_argument(
+      throw Error(
+          ErrorKind::Value,
           fmt::format("path points {} and {} coincide: a segment needs a length", k, k + 1));
     }
     path.cumulative_.push_back(path.cumulative_.back() + length);
@@ -169,10 +174,10 @@ ToolPath ToolPath::line(const Vec2& from, const Vec2& to) { return polyline({fro
 
 ToolPath ToolPath::arc(const Vec2& center, double radius, double from_angle, double to_angle) {
   if (!(radius > 0.0) || !std::isfinite(radius)) {
-    throw std::invalid_argument(fmt::format("arc radius {} must be positive", radius));
+    throw Error(ErrorKind::Value, fmt::format("arc radius {} must be positive", radius));
   }
   if (!(std::abs(to_angle - from_angle) > 0.0)) {
-    throw std::invalid_argument("arc from_angle and to_angle are equal: the arc has no length");
+    throw Error(ErrorKind::Value, "arc from_angle and to_angle are equal: the arc has no length");
   }
   ToolPath path;
   path.is_arc_ = true;
@@ -316,8 +321,8 @@ ToolDrivePath::ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::v
       holds_heading_(holds_heading) {
   if (knots_.size() < 2 || knots_.size() != offsets_.size() ||
       !std::is_sorted(knots_.begin(), knots_.end())) {
-    throw std::invalid_argument(
-        "bucket-angle knots must be ascending, at least 2, one offset each");
+    throw Error(ErrorKind::Value,
+                "bucket-angle knots must be ascending, at least 2, one offset each");
   }
 }
 

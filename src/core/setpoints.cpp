@@ -7,6 +7,8 @@
 #include <numbers>
 #include <ostream>
 
+#include "exmo/core/error.hpp"
+
 namespace exmo {
 namespace {
 
@@ -20,7 +22,7 @@ constexpr double length_slack = 1e-9;
 SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
                            double sample_time) {
   if (!(sample_time > 0.0)) {
-    throw std::invalid_argument(fmt::format("sample_time {} s must be positive", sample_time));
+    throw Error(ErrorKind::Value, fmt::format("sample_time {} s must be positive", sample_time));
   }
   const auto samples = static_cast<std::size_t>(std::ceil(law.duration() / sample_time - 1e-9));
   std::vector<TimeLaw::Sample> states;
@@ -44,8 +46,9 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
     const TimeLaw::Sample& state = law[k];
     DrivePoint point;
     if (const KinematicsResult result = path.evaluate(state.s, point); !result.ok()) {
-      throw std::invalid_argument(fmt::format("the path leaves the workspace at s = {:.6f}: {}",
-                                              state.s, describe(result)));
+      throw Error(ErrorKind::Unreachable,
+                  fmt::format("the path leaves the workspace at s = {:.6f}: {}", state.s,
+                              describe(result)));
     }
     const PathPoint& q = table.space == Space::Cylinders ? point.cylinders : point.joints;
     SetPoint& row = table.rows[k];

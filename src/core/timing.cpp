@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "exmo/core/error.hpp"
 #include "exmo/core/timing/time_optimal.hpp"
 
 namespace exmo {
@@ -41,8 +42,8 @@ std::vector<Section> sections_of(const DrivePath& path, const CylinderLimits& li
           start + (end - start) * std::clamp(static_cast<double>(j) / samples, 1e-12, 1.0 - 1e-12);
       DrivePoint point;
       if (const KinematicsResult result = path.evaluate(s, point); !result.ok()) {
-        throw std::invalid_argument(
-            fmt::format("the path leaves the workspace at s = {:.6f}: {}", s, describe(result)));
+        throw Error(ErrorKind::Value, fmt::format("the path leaves the workspace at s = {:.6f}: {}",
+                                                  s, describe(result)));
       }
       const Vec3& first = point.cylinders.dq;
       section.max_first = section.max_first.cwiseMax(first.cwiseAbs());
@@ -83,7 +84,7 @@ void section_rates(const Section& section, const CylinderLimits& limits, bool wi
     }
   }
   if (!std::isfinite(max_sdot) || !std::isfinite(max_sddot)) {
-    throw std::invalid_argument("a path section does not move any cylinder");
+    throw Error(ErrorKind::Value, "a path section does not move any cylinder");
   }
 }
 
@@ -120,8 +121,9 @@ TimeLaw fastest_trapezoids(const DrivePath& path, const CylinderLimits& limits, 
 
 CylinderLimits CylinderLimits::from(const Machine& machine) {
   if (!machine.hydraulics.given) {
-    throw std::invalid_argument(fmt::format(
-        "machine '{}' has no hydraulics: no cylinder limits to plan against", machine.name));
+    throw Error(ErrorKind::Value,
+                fmt::format("machine '{}' has no hydraulics: no cylinder limits to plan against",
+                            machine.name));
   }
   CylinderLimits limits = areas_of(machine);
   limits.max_speed = machine.hydraulics.max_speed;
@@ -150,7 +152,8 @@ CylinderLimits CylinderLimits::areas_of(const Machine& machine) {
 TimeLaw TimeLaw::from_grid(std::vector<double> grid, std::vector<double> sdot_squared) {
   const std::size_t n = grid.size();
   if (n < 2 || sdot_squared.size() != n) {
-    throw std::invalid_argument(
+    throw Error(
+        ErrorKind::Value,
         fmt::format("a time law needs at least 2 grid points with one sdot² each, got {} and {}", n,
                     sdot_squared.size()));
   }
@@ -159,14 +162,14 @@ TimeLaw TimeLaw::from_grid(std::vector<double> grid, std::vector<double> sdot_sq
   law.sddot_.assign(n - 1, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
     if (!(sdot_squared[k] >= 0.0) || !std::isfinite(sdot_squared[k]) || !std::isfinite(grid[k])) {
-      throw std::invalid_argument(
-          fmt::format("time law grid point {}: sdot² = {} at s = {}", k, sdot_squared[k], grid[k]));
+      throw Error(ErrorKind::Value, fmt::format("time law grid point {}: sdot² = {} at s = {}", k,
+                                                sdot_squared[k], grid[k]));
     }
     if (k == 0) continue;
     const double delta = grid[k] - grid[k - 1];
     if (delta < 0.0) {
-      throw std::invalid_argument(
-          fmt::format("time law grid point {}: s = {} goes back", k, grid[k]));
+      throw Error(ErrorKind::Value,
+                  fmt::format("time law grid point {}: s = {} goes back", k, grid[k]));
     }
     if (delta == 0.0) {  // ṡ jumps here; no time passes
       law.times_[k] = law.times_[k - 1];
@@ -174,9 +177,11 @@ TimeLaw TimeLaw::from_grid(std::vector<double> grid, std::vector<double> sdot_sq
     }
     const double sdot_sum = std::sqrt(sdot_squared[k - 1]) + std::sqrt(sdot_squared[k]);
     if (!(sdot_sum > 0.0)) {
-      throw std::invalid_argument(fmt::format(
-          "time law grid points {} and {} (s = {} to {}) both rest: the path is not traversed",
-          k - 1, k, grid[k - 1], grid[k]));
+      throw Error(
+          ErrorKind::Value,
+          fmt::format(
+              "time law grid points {} and {} (s = {} to {}) both rest: the path is not traversed",
+              k - 1, k, grid[k - 1], grid[k]));
     }
     law.sddot_[k - 1] = (sdot_squared[k] - sdot_squared[k - 1]) / (2.0 * delta);
     law.times_[k] = law.times_[k - 1] + 2.0 * delta / sdot_sum;
@@ -205,7 +210,7 @@ TimeLaw::Sample TimeLaw::evaluate(double t) const {
 
 TimeLaw proportional_law(const DrivePath& path, double total_time) {
   if (!(total_time > 0.0)) {
-    throw std::invalid_argument(fmt::format("total_time {} s must be positive", total_time));
+    throw Error(ErrorKind::Value, fmt::format("total_time {} s must be positive", total_time));
   }
   const double sdot = path.length() / total_time;
   return TimeLaw::from_grid({0.0, path.length()}, {sdot * sdot, sdot * sdot});
@@ -213,10 +218,12 @@ TimeLaw proportional_law(const DrivePath& path, double total_time) {
 
 TimeLaw paced_law(std::vector<double> grid, const std::vector<double>& sdot, double total_time) {
   if (!(total_time > 0.0) || grid.size() != sdot.size() || grid.size() < 2) {
-    throw std::invalid_argument(fmt::format(
-        "a paced law needs a positive total_time and one sdot per grid point (total_time {} s, "
-        "{} grid points, {} sdots)",
-        total_time, grid.size(), sdot.size()));
+    throw Error(
+        ErrorKind::Value,
+        fmt::format(
+            "a paced law needs a positive total_time and one sdot per grid point (total_time {} s, "
+            "{} grid points, {} sdots)",
+            total_time, grid.size(), sdot.size()));
   }
   // Constant s̈ between grid points takes 2Δs / (ṡ_k + ṡ_k+1); scaling every ṡ by c divides
   // the duration by c.
@@ -225,9 +232,9 @@ TimeLaw paced_law(std::vector<double> grid, const std::vector<double>& sdot, dou
     const double delta = grid[k] - grid[k - 1];
     if (delta > 0.0) {
       if (!(sdot[k - 1] + sdot[k] > 0.0)) {
-        throw std::invalid_argument(
-            fmt::format("grid points {} and {} (s = {} to {}) both have zero speed", k - 1, k,
-                        grid[k - 1], grid[k]));
+        throw Error(ErrorKind::Value,
+                    fmt::format("grid points {} and {} (s = {} to {}) both have zero speed", k - 1,
+                                k, grid[k - 1], grid[k]));
       }
       duration += 2.0 * delta / (sdot[k - 1] + sdot[k]);
     }
@@ -242,8 +249,8 @@ TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
                          const std::vector<double>& node_speeds) {
   const std::vector<Vec3>& nodes = path.nodes();
   if (node_speeds.size() != nodes.size()) {
-    throw std::invalid_argument(fmt::format("timing.speeds: {} given for {} nodal points",
-                                            node_speeds.size(), nodes.size()));
+    throw Error(ErrorKind::Value, fmt::format("timing.speeds: {} given for {} nodal points",
+                                              node_speeds.size(), nodes.size()));
   }
   // ṡ at a node is its conventional speed over the path's rate |dq/ds| there, so the speed
   // |dq/dt| passes the node at the conventional value; a linear path has a rate per segment
@@ -261,9 +268,11 @@ TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
   for (int k = 0; k < path.segments(); ++k) {
     const double start = node_sdot(k, k), end = node_sdot(k + 1, k);
     if (!(start + end > 0.0)) {
-      throw std::invalid_argument(fmt::format(
-          "timing.speeds: segment {} has zero conventional speed at both its nodes ({} and {})", k,
-          k, k + 1));
+      throw Error(
+          ErrorKind::Value,
+          fmt::format(
+              "timing.speeds: segment {} has zero conventional speed at both its nodes ({} and {})",
+              k, k, k + 1));
     }
     grid.insert(grid.end(), {static_cast<double>(k), static_cast<double>(k + 1)});
     sdot.insert(sdot.end(), {start, end});
@@ -275,8 +284,8 @@ TimeLaw trapezoid_law(const DrivePath& path, const CylinderLimits& limits,
                       std::optional<double> total_time, double ramp_fraction) {
   if (!total_time) return fastest_trapezoids(path, limits, true);
   if (!(ramp_fraction > 0.0 && ramp_fraction <= 0.5)) {
-    throw std::invalid_argument(
-        fmt::format("timing.ramp_fraction {} is outside (0, 0.5]", ramp_fraction));
+    throw Error(ErrorKind::Value,
+                fmt::format("timing.ramp_fraction {} is outside (0, 0.5]", ramp_fraction));
   }
   // A section of length d in time T cruises at v = d / (T(1 − f)) after ramping at
   // v / (fT): so T ≥ d / ((1 − f)·ṡmax) and T² ≥ (|L'|·d / (f(1 − f)) + |L''|·d² / (1 − f)²) / a.
@@ -301,10 +310,11 @@ TimeLaw trapezoid_law(const DrivePath& path, const CylinderLimits& limits,
   }
   if (*total_time < total_minimum) {
     // Rounded up to the printed millisecond, so that the time named is itself feasible.
-    throw std::invalid_argument(fmt::format(
-        "timing.total_time {:.3f} s is shorter than the limits allow for a trapezoid ramping for "
-        "{:.0f}% of each section: the minimum feasible time is {:.3f} s",
-        *total_time, 100.0 * f, std::ceil(total_minimum * 1e3) / 1e3));
+    throw Error(ErrorKind::Value,
+                fmt::format("timing.total_time {:.3f} s is shorter than the limits allow for a "
+                            "trapezoid ramping for "
+                            "{:.0f}% of each section: the minimum feasible time is {:.3f} s",
+                            *total_time, 100.0 * f, std::ceil(total_minimum * 1e3) / 1e3));
   }
   std::vector<double> grid, sdot_squared;
   for (std::size_t k = 0; k < sections.size(); ++k) {
@@ -338,8 +348,8 @@ TimeLaw time_optimal_law(const DrivePath& path, const CylinderLimits& limits, in
       if (at_stop_start) s = start + 1e-12 * std::max(1.0, start);
       DrivePoint point;
       if (const KinematicsResult result = path.evaluate(s, point); !result.ok()) {
-        throw std::invalid_argument(
-            fmt::format("the path leaves the workspace at s = {:.6f}: {}", s, describe(result)));
+        throw Error(ErrorKind::Value, fmt::format("the path leaves the workspace at s = {:.6f}: {}",
+                                                  s, describe(result)));
       }
       grid.s.push_back(at_stop_end ? end : at_stop_start ? start : s);
       grid.first.push_back(point.cylinders.dq);

@@ -8,6 +8,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "exmo/core/error.hpp"
+
 namespace exmo {
 namespace {
 
@@ -79,20 +81,20 @@ double parse_quantity(std::string_view text, Dimension dimension) {
   double value = 0.0;
   const auto [end, error] = std::from_chars(body.data(), body.data() + body.size(), value);
   if (error != std::errc{} || end == body.data()) {
-    throw std::invalid_argument(
-        fmt::format("'{}' is not {}", std::string(text), describe(dimension)));
+    throw Error(ErrorKind::Value,
+                fmt::format("'{}' is not {}", std::string(text), describe(dimension)));
   }
   if (!std::isfinite(value)) {
-    throw std::invalid_argument(fmt::format("'{}' is not finite", std::string(text)));
+    throw Error(ErrorKind::Value, fmt::format("'{}' is not finite", std::string(text)));
   }
   const std::string_view symbol = trim(body.substr(static_cast<std::size_t>(end - body.data())));
   if (symbol.empty()) return value;
   for (const Unit& unit : info(dimension).units) {
     if (!unit.symbol.empty() && unit.symbol == symbol) return value * unit.to_si;
   }
-  throw std::invalid_argument(fmt::format("unknown unit '{}' in '{}': expected {}",
-                                          std::string(symbol), std::string(text),
-                                          describe(dimension)));
+  throw Error(ErrorKind::Value,
+              fmt::format("unknown unit '{}' in '{}': expected {}", std::string(symbol),
+                          std::string(text), describe(dimension)));
 }
 
 }  // namespace exmo

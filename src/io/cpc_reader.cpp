@@ -50,6 +50,8 @@ ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
       }
       return path;
     }
+  } catch (const ProgramError&) {
+    throw;  // the reader's own, already at its key
   } catch (const std::invalid_argument& error) {
     reader.fail(node, "path", error.what());
   }

@@ -147,16 +147,11 @@ Plan plan_cpc(const Program& program) {
   for (const double delta : angles.angles) offsets.push_back(delta - program.machine.teeth_angle);
   const ToolDrivePath drive(kinematics, path, angles.lengths, offsets, true);
 
-  Plan plan;
+  Plan plan = detail::begin_plan(program, limits, "constant speed");
   PlanSummary& summary = plan.summary;
-  summary.method = "cpc";
-  summary.machine = program.machine.name;
-  summary.timing = "constant speed";
   summary.path = fmt::format("work-space path of {:.3f} m at {:.3f} m/s, cutting angle {:.3f} rad",
                              path.length(), cpc.speed, cpc.cutting_angle);
   summary.nodal_points = 0;
-  summary.sample_time = program.sample_time;
-  summary.limits = limits;
   for (const CuttingAngleChange& change : angles.changes) {
     summary.warnings.push_back(fmt::format(
         "cutting angle changed by eq. (7) from {:.3f} to {:.3f} rad (n = {}) between {:.3f} and "
@@ -219,14 +214,11 @@ Plan plan_cpc(const Program& program) {
           period));
     }
   } catch (const std::invalid_argument& error) {
-    throw PlanError(error.what());
+    throw PlanError(error.what(), error);
   }
-  try {
-    validate(plan.table, program.machine, limits);
-  } catch (const ValidationError& error) {
-    throw PlanError(fmt::format("cpc breaks a limit: {}", error.what()));
-  }
-  detail::summarize_table(plan.table, {}, summary);
+  detail::finish_plan(plan, limits, [](const ValidationError& error) {
+    return fmt::format("cpc breaks a limit: {}", error.what());
+  });
   PlanSummary of_cut;
   detail::summarize_table(cut, {path.at(0.0).position, path.at(path.length()).position}, of_cut);
   summary.tool_deviation_from_chord = of_cut.tool_deviation_from_chord;

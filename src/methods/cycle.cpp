@@ -64,7 +64,7 @@ SetPointTable move_table(const Kinematics& kinematics, const CylinderLimits& lim
     const TimeLaw law = time_optimal_law(path, limits, move_grid_points);
     return sample_table(kinematics, path, law, sample_time);
   } catch (const std::invalid_argument& error) {
-    throw PlanError(fmt::format("cycle: {}: {}", what, error.what()));
+    throw PlanError(fmt::format("cycle: {}: {}", what, error.what()), error);
   }
 }
 
@@ -185,7 +185,8 @@ CyclePlan plan_cycle_parts(const Program& program) {
       cuts.push_back(plan_cpc(pass));
     } catch (const PlanError& error) {
       throw PlanError(fmt::format("cycle: pass {} of {}, {:.3f} m below the {}: {}", k + 1, passes,
-                                  depths[k], surface, error.what()));
+                                  depths[k], surface, error.what()),
+                      error);
     }
   }
   // Where the bucket is held out of the cut: `clearance` over the surface above each pass's
@@ -253,18 +254,14 @@ CyclePlan plan_cycle_parts(const Program& program) {
       table.rest(travel_samples, {CyclePartKind::Travel, station, 0, 0.0});
     }
   }
+  plan = detail::begin_plan(program, limits, "constant speed cuts, time_optimal moves");
   plan.table = std::move(table.table());
   plan.table.space = plan.table.drives = program.machine.coordinates;
 
   PlanSummary& summary = plan.summary;
-  summary.method = "cycle";
-  summary.machine = program.machine.name;
-  summary.timing = "constant speed cuts, time_optimal moves";
   summary.path = fmt::format("{} passes at each of {} stations along the design line",
                              depths.size(), cycle.stations);
   summary.nodal_points = 0;
-  summary.sample_time = ts;
-  summary.limits = limits;
   std::string listed;
   for (const double depth : depths)
     listed += fmt::format("{}{:.3f}", listed.empty() ? "" : ", ", depth);
@@ -304,12 +301,9 @@ CyclePlan plan_cycle_parts(const Program& program) {
         "stations",
         cycle.travel_distance, cut_length, cycle.travel_distance - cut_length));
   }
-  try {
-    validate(plan.table, program.machine, limits);
-  } catch (const ValidationError& error) {
-    throw PlanError(fmt::format("cycle breaks a limit: {}", error.what()));
-  }
-  detail::summarize_table(plan.table, {}, summary);
+  detail::finish_plan(plan, limits, [](const ValidationError& error) {
+    return fmt::format("cycle breaks a limit: {}", error.what());
+  });
   return result;
 }
 

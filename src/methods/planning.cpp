@@ -83,4 +83,26 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
   }
 }
 
+Plan begin_plan(const Program& program, const CylinderLimits& limits, std::string timing) {
+  Plan plan;
+  plan.machine = program.machine;
+  PlanSummary& summary = plan.summary;
+  summary.method = std::string(program.method_name());
+  summary.machine = program.machine.name;
+  summary.timing = std::move(timing);
+  summary.sample_time = program.sample_time;
+  summary.limits = limits;
+  return plan;
+}
+
+void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescription& describe,
+                 const std::vector<Vec2>& node_tips) {
+  try {
+    validate(plan.table, plan.machine, limits);
+  } catch (const ValidationError& error) {
+    throw PlanError(describe(error), error);
+  }
+  summarize_table(plan.table, node_tips, plan.summary);
+}
+
 }  // namespace exmo::detail

@@ -2,6 +2,8 @@
 // total time, and the summary of a sampled table.
 #pragma once
 
+#include <functional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -21,6 +23,20 @@ double limit_ratio(const TimeLaw& law, const DrivePath& path, const CylinderLimi
 void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
                                  const CylinderLimits& limits, double total_time,
                                  std::string_view key, std::string_view what);
+
+//! A plan begun for `program` by method `method`: its summary's method, machine, timing, sample
+//! time and limits filled in.
+Plan begin_plan(const Program& program, const CylinderLimits& limits, std::string timing);
+
+//! How a method words a table that breaks a limit: the validator's message in the method's
+//! words, with where it happened and a hint.
+using BreakDescription = std::function<std::string(const ValidationError&)>;
+
+//! The tail every method's planner ends with: the table checked against the limits (a break is
+//! thrown as a PlanError in the method's words, keeping the validator's kind, value and limit),
+//! then its statistics summarized; `node_tips` are the nodes' tip positions for the deviations.
+void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescription& describe,
+                 const std::vector<Vec2>& node_tips = {});
 
 //! Fills the table's statistics into the summary (peaks, duration, tool-path deviation).
 void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_tips,

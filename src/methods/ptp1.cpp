@@ -37,16 +37,11 @@ Plan plan_ptp1(const Program& program) {
   }
   const ToolDrivePath drive(kinematics, path, knots, offsets, false);
 
-  Plan plan;
+  Plan plan = detail::begin_plan(program, limits, "conventional speeds");
   PlanSummary& summary = plan.summary;
-  summary.method = "ptp1";
-  summary.machine = program.machine.name;
-  summary.timing = "conventional speeds";
   summary.path =
       fmt::format("work-space polyline through {} nodal points, {:.3f} m", n, path.length());
   summary.nodal_points = static_cast<int>(n);
-  summary.sample_time = program.sample_time;
-  summary.limits = limits;
   for (std::size_t k = 0; k + 1 < n; ++k) {
     const Vec2 chord = positions[k + 1] - positions[k];
     const double direction = std::atan2(chord.y(), chord.x());
@@ -79,31 +74,29 @@ Plan plan_ptp1(const Program& program) {
                                         "the programmed conventional speeds");
     plan.table = sample_table(kinematics, drive, law, program.sample_time);
   } catch (const std::invalid_argument& error) {
-    throw PlanError(error.what());
+    throw PlanError(error.what(), error);
   }
-  try {
-    validate(plan.table, program.machine, limits);
-  } catch (const ValidationError& error) {
-    std::string hint;
-    if (error.quantity == "acceleration") {
-      hint =
-          " (the velocity jumps where the path turns or the bucket angle's rate changes at a "
-          "node: slow the tool there with a lower speed at that node, as the paper's extra "
-          "nodes do)";
-    }
-    // Say where along the path, and which node is nearest.
-    const std::size_t row = std::min<std::size_t>(error.sample, plan.table.rows.size() - 1);
-    const double along = plan.table.rows[row].s;
-    std::size_t nearest = 0;
-    for (std::size_t k = 1; k < n; ++k) {
-      if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
-    }
-    throw PlanError(
-        fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node "
-                    "{}{}",
-                    error.what(), along, nearest, hint));
-  }
-  detail::summarize_table(plan.table, positions, summary);
+  detail::finish_plan(
+      plan, limits,
+      [&](const ValidationError& error) {
+        std::string hint;
+        if (error.quantity == "acceleration") {
+          hint =
+              " (the velocity jumps where the path turns or the bucket angle's rate changes at a "
+              "node: slow the tool there with a lower speed at that node, as the paper's extra "
+              "nodes do)";
+        }
+        // Say where along the path, and which node is nearest.
+        const std::size_t row = std::min<std::size_t>(error.sample, plan.table.rows.size() - 1);
+        const double along = plan.table.rows[row].s;
+        std::size_t nearest = 0;
+        for (std::size_t k = 1; k < n; ++k) {
+          if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
+        }
+        return fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node {}{}",
+                           error.what(), along, nearest, hint);
+      },
+      positions);
   return plan;
 }
 

@@ -44,19 +44,14 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
     nodes.insert(nodes.begin(), *current);
   }
 
-  Plan plan;
+  Plan plan = detail::begin_plan(program, limits, std::string(name(ptp2.timing.mode)));
   PlanSummary& summary = plan.summary;
-  summary.method = "ptp2";
-  summary.machine = program.machine.name;
-  summary.timing = std::string(name(ptp2.timing.mode));
   summary.space = ptp2.space;
   summary.interpolation = ptp2.interpolation;
   summary.nodal_points = static_cast<int>(nodes.size());
   summary.path = fmt::format("{} space, {} interpolation, {} nodal points",
                              ptp2.space == Space::Cylinders ? "cylinder" : "joint",
                              name(ptp2.interpolation), nodes.size());
-  summary.sample_time = program.sample_time;
-  summary.limits = limits;
   if (ptp2.start_current)
     summary.warnings.push_back("the first nodal point is the fixture's present position");
 
@@ -115,15 +110,9 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
       plan.table = sample_table(kinematics, drive, law, program.sample_time);
     }
   } catch (const std::invalid_argument& error) {
-    throw PlanError(error.what());
+    throw PlanError(error.what(), error);
   }
 
-  try {
-    validate(plan.table, program.machine, limits);
-  } catch (const ValidationError& error) {
-    throw PlanError(fmt::format("the {} timing breaks a limit: {}{}", name(ptp2.timing.mode),
-                                error.what(), validation_hint(ptp2, error)));
-  }
   std::vector<Vec2> node_tips;
   for (const Vec3& node : nodes) {
     Vec3 joints = node;
@@ -131,7 +120,13 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
     const ToolPose tip = kinematics.tool_from_joints(joints);
     node_tips.emplace_back(tip.x, tip.y);
   }
-  detail::summarize_table(plan.table, node_tips, summary);
+  detail::finish_plan(
+      plan, limits,
+      [&](const ValidationError& error) {
+        return fmt::format("the {} timing breaks a limit: {}{}", name(ptp2.timing.mode),
+                           error.what(), validation_hint(ptp2, error));
+      },
+      node_tips);
   return plan;
 }
 

@@ -412,18 +412,13 @@ Plan plan_teach_in(const Program& program) {
   const TeachInReproduction& result = reproduced.result;
   const int n = static_cast<int>(teach_in.positions.size());
 
-  Plan plan;
+  Plan plan = detail::begin_plan(program, limits, "recorded");
   PlanSummary& summary = plan.summary;
-  summary.method = "teach_in";
-  summary.machine = program.machine.name;
-  summary.timing = "recorded";
   summary.path =
       fmt::format("recording of {} samples, {} kept as nodal points", n, result.kept.size());
   summary.space = teach_in.space;
   summary.interpolation = Interpolation::Cubic;
   summary.nodal_points = static_cast<int>(result.kept.size());
-  summary.sample_time = ts;
-  summary.limits = limits;
 
   int closing_rows = 0;
   try {
@@ -455,12 +450,16 @@ Plan plan_teach_in(const Program& program) {
           closing_rows, closing_rows * ts));
     }
   } catch (const std::invalid_argument& error) {
-    throw PlanError(fmt::format("teach-in: {}", error.what()));
+    throw PlanError(fmt::format("teach-in: {}", error.what()), error);
   }
 
-  try {
-    validate(plan.table, program.machine, limits);
-  } catch (const ValidationError& error) {
+  std::vector<Vec2> node_tips;
+  for (const int k : result.kept) {
+    const ToolPose tip = kinematics.tool_from_joints(reproduced.recorded.joints[k]);
+    node_tips.emplace_back(tip.x, tip.y);
+  }
+  if (closing_rows > 0) node_tips.push_back(node_tips.front());  // the closing segment's chord
+  const auto describe = [&](const ValidationError& error) {
     const bool recorded_part = closing_rows == 0 || error.sample < n;
     const std::string where =
         !recorded_part     ? "in the close_cycle set points"
@@ -477,17 +476,9 @@ Plan plan_teach_in(const Program& program) {
                   " (reproduced from {} kept samples; a smaller decimate or tolerance "
                   "follows the recording more closely)",
                   result.kept.size());
-    throw PlanError(
-        fmt::format("the teach-in table breaks a limit {}: {}{}", where, error.what(), hint));
-  }
-
-  std::vector<Vec2> node_tips;
-  for (const int k : result.kept) {
-    const ToolPose tip = kinematics.tool_from_joints(reproduced.recorded.joints[k]);
-    node_tips.emplace_back(tip.x, tip.y);
-  }
-  if (closing_rows > 0) node_tips.push_back(node_tips.front());  // the closing segment's chord
-  detail::summarize_table(plan.table, node_tips, summary);
+    return fmt::format("the teach-in table breaks a limit {}: {}{}", where, error.what(), hint);
+  };
+  detail::finish_plan(plan, limits, describe, node_tips);
   const std::string reduction =
       teach_in.tolerance
           ? fmt::format("the nodes a tolerance of {:.3f} mm needs", *teach_in.tolerance * 1e3)

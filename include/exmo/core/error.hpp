@@ -55,10 +55,12 @@ struct ErrorContext {
   }
 };
 
-class Error : public std::runtime_error {
+//! An error the user's input caused. It is a std::invalid_argument, so that a caller that only
+//! asks whether the input was at fault can catch that.
+class Error : public std::invalid_argument {
  public:
   Error(ErrorKind kind, const std::string& message, ErrorContext context = {})
-      : std::runtime_error(message), kind_(kind), context_(std::move(context)) {}
+      : std::invalid_argument(message), kind_(kind), context_(std::move(context)) {}
 
   ErrorKind kind() const { return kind_; }
   const ErrorContext& context() const { return context_; }

@@ -51,10 +51,15 @@ class PlanError : public Error {
   explicit PlanError(const std::string& message, ErrorKind kind = ErrorKind::Limit,
                      ErrorContext context = {})
       : Error(kind, message, std::move(context)) {}
-  //! A plan that failed on `cause` (a validation, a path off the workspace): its kind and
-  //! context are kept, the message says what was being planned.
-  PlanError(const std::string& message, const Error& cause)
-      : Error(cause.kind(), message, cause.context()) {}
+  //! A plan that failed on `cause` (a validation, a path off the workspace): the message says
+  //! what was being planned; the kind and context are the cause's when it is an exmo::Error.
+  PlanError(const std::string& message, const std::exception& cause)
+      : PlanError(message, dynamic_cast<const Error*>(&cause)) {}
+
+ private:
+  PlanError(const std::string& message, const Error* cause)
+      : Error(cause ? cause->kind() : ErrorKind::Limit, message,
+              cause ? cause->context() : ErrorContext{}) {}
 };
 
 }  // namespace exmo

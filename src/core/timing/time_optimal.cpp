@@ -10,6 +10,8 @@
 #include <string>
 #include <utility>
 
+#include "exmo/core/error.hpp"
+
 namespace exmo {
 namespace {
 
@@ -208,7 +210,7 @@ void control_range(const IntervalConstraints& c, double delta, double x, double&
 }
 
 [[noreturn]] void fail(const std::string& message) {
-  throw std::invalid_argument("time_optimal: " + message);
+  throw Error(ErrorKind::Value, "time_optimal: " + message);
 }
 
 //! Throws when the condition fails; the message is only formatted then.
