@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <random>
@@ -138,7 +139,12 @@ TEST(CpcErrors, TooFastNamesTheHighestFeasibleSpeed) {
     const std::string prefix =
         "speed 2.0000 m/s is more than the cylinders allow along this path: at most ";
     ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
-    program.cpc().speed = std::stod(message.substr(prefix.size()));
+    EXPECT_EQ(error.kind(), exmo::ErrorKind::Limit);
+    EXPECT_EQ(error.key(), "speed");
+    ASSERT_TRUE(error.context().limit);
+    EXPECT_NE(message.find(fmt::format("at most {:.4f} m/s", *error.context().limit)),
+              std::string::npos);
+    program.cpc().speed = *error.context().limit;
     EXPECT_NO_THROW(exmo::plan(program));
   }
 }

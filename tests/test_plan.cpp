@@ -167,8 +167,12 @@ TEST(PlanErrors, TooShortTotalTimeNamesTheMinimum) {
               0u)
         << message;
     // The minimum it names really is feasible.
-    program.ptp2().timing.total_time =
-        std::stod(message.substr(message.rfind(' ', message.size() - 3)));
+    EXPECT_EQ(error.kind(), exmo::ErrorKind::Limit);
+    EXPECT_EQ(error.key(), "timing.total_time");
+    EXPECT_EQ(error.context().value, 0.5);
+    ASSERT_TRUE(error.context().limit);
+    EXPECT_NE(message.find(fmt::format("is {:.3f} s", *error.context().limit)), std::string::npos);
+    program.ptp2().timing.total_time = error.context().limit;
     EXPECT_NO_THROW(exmo::plan(program));
   }
 }

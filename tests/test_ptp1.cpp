@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <numbers>
@@ -114,7 +115,10 @@ TEST(Ptp1Errors, TotalTimeTooShortNamesTheMinimum) {
         "total_time 0.500 s is shorter than the limits allow for the programmed conventional "
         "speeds: the minimum feasible time is ";
     ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
-    program.ptp1().total_time = std::stod(message.substr(prefix.size()));
+    EXPECT_EQ(error.key(), "total_time");
+    ASSERT_TRUE(error.context().limit);
+    EXPECT_EQ(message.substr(prefix.size()), fmt::format("{:.3f} s", *error.context().limit));
+    program.ptp1().total_time = *error.context().limit;
     EXPECT_NO_THROW(exmo::plan(program));
   }
 }

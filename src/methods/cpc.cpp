@@ -168,9 +168,15 @@ Plan plan_cpc(const Program& program) {
         TimeLaw::from_grid({0.0, ramp, path.length() - ramp, path.length()}, {0.0, v2, v2, 0.0});
     const double ratio = detail::limit_ratio(law, drive, limits);
     if (ratio > 1.0 + validation_tolerance) {
-      throw PlanError(fmt::format(
-          "speed {:.4f} m/s is more than the cylinders allow along this path: at most {:.4f} m/s",
-          cpc.speed, std::floor(cpc.speed / ratio * 1e4) / 1e4));
+      const double highest = std::floor(cpc.speed / ratio * 1e4) / 1e4;
+      ErrorContext context = ErrorContext::of_value(cpc.speed, highest);
+      context.key = "speed";
+      throw PlanError(
+          fmt::format(
+              "speed {:.4f} m/s is more than the cylinders allow along this path: at most {:.4f} "
+              "m/s",
+              cpc.speed, highest),
+          ErrorKind::Limit, std::move(context));
     }
     plan.table = sample_table(kinematics, drive, law, program.sample_time);
     cut = plan.table;
