@@ -32,7 +32,8 @@ CubicCoefficients cubic_coefficients(double q_start, double q_end, double dq_sta
           -2.0 / (l * l * l) * rise + 1.0 / (l * l) * (dq_end + dq_start)};
 }
 
-ConfigurationPath::ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes)
+ConfigurationPath::ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes,
+                                     bool nodes_may_repeat)
     : interpolation_(interpolation), nodes_(std::move(nodes)) {
   if (nodes_.size() < 2) {
     throw Error(ErrorKind::Value,
@@ -42,7 +43,7 @@ ConfigurationPath::ConfigurationPath(Interpolation interpolation, std::vector<Ve
     if (!nodes_[k].allFinite()) {
       throw Error(ErrorKind::Value, fmt::format("nodal point {} is not finite", k));
     }
-    if (k > 0 && nodes_[k] == nodes_[k - 1]) {
+    if (!nodes_may_repeat && k > 0 && nodes_[k] == nodes_[k - 1]) {
       throw Error(
           ErrorKind::Value,
           fmt::format("nodal points {} and {} coincide: a segment needs a length", k - 1, k));
@@ -101,16 +102,58 @@ ConfigurationPath ConfigurationPath::cubic(std::vector<Vec3> nodes, std::vector<
   return path;
 }
 
+ConfigurationPath ConfigurationPath::cubic_on_grid(std::vector<Vec3> nodes,
+                                                   std::vector<Vec3> derivatives,
+                                                   const std::vector<int>& grid_indices,
+                                                   double grid_step) {
+  // Time passes between knots, so a node may repeat: the fixture rests there.
+  ConfigurationPath path(Interpolation::Cubic, std::move(nodes), true);
+  const std::vector<Vec3>& q = path.nodes_;
+  const std::size_t n = q.size();
+  if (derivatives.size() != n || grid_indices.size() != n) {
+    throw Error(ErrorKind::Value,
+                fmt::format("a cubic on a grid needs one derivative and one knot per nodal point "
+                            "({}), got {} and {}",
+                            n, derivatives.size(), grid_indices.size()));
+  }
+  if (!(grid_step > 0.0)) {
+    throw Error(ErrorKind::Value, fmt::format("grid step {} must be positive", grid_step));
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k > 0 && grid_indices[k] <= grid_indices[k - 1]) {
+      throw Error(ErrorKind::Value, fmt::format("knot {} does not come after knot {}", k, k - 1));
+    }
+    if (!derivatives[k].allFinite()) {
+      throw Error(ErrorKind::Value, fmt::format("derivatives: node {} is not finite", k));
+    }
+    path.knots_.push_back(grid_indices[k] * grid_step);
+  }
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    // The segment's length from the indices, not the knots' difference, so that it is exact.
+    const double length = (grid_indices[k + 1] - grid_indices[k]) * grid_step;
+    std::array<CubicCoefficients, 3> segment;
+    for (int i = 0; i < 3; ++i) {
+      segment[i] = cubic_coefficients(q[k][i], q[k + 1][i], derivatives[k][i],
+                                      derivatives[k + 1][i], length);
+    }
+    path.cubics_.push_back(segment);
+  }
+  path.derivatives_ = std::move(derivatives);
+  return path;
+}
+
 int ConfigurationPath::segment_at(double s) const {
   const int last = segments() - 1;
   if (!(s > 0.0)) return 0;
-  return std::min(static_cast<int>(std::floor(s)), last);
+  if (knots_.empty()) return std::min(static_cast<int>(std::floor(s)), last);
+  const auto after = std::upper_bound(knots_.begin(), knots_.end(), s);
+  return std::min(static_cast<int>(after - knots_.begin()) - 1, last);
 }
 
 PathPoint ConfigurationPath::at(double s) const {
   s = std::clamp(s, 0.0, length());
   const int k = segment_at(s);
-  const double l = s - k;
+  const double l = s - knot(k);
   const Vec3 chord = nodes_[k + 1] - nodes_[k];
   PathPoint point;
   switch (interpolation_) {
@@ -144,6 +187,12 @@ PathPoint ConfigurationPath::at(double s) const {
         point.q[i] = c.a0 + l * (c.a1 + l * (c.a2 + l * c.a3));
         point.dq[i] = c.a1 + l * (2.0 * c.a2 + 3.0 * l * c.a3);
         point.ddq[i] = 2.0 * c.a2 + 6.0 * l * c.a3;
+      }
+      if (!knots_.empty() && s == length()) {
+        // A cubic on a grid reproduces recorded samples: it ends on the last one exactly, not
+        // on the polynomial's rounding of it.
+        point.q = nodes_.back();
+        point.dq = derivatives_.back();
       }
       return point;
   }
@@ -307,7 +356,7 @@ KinematicsResult ConfigurationDrivePath::evaluate(double s, DrivePoint& point) c
 std::vector<double> ConfigurationDrivePath::stops() const {
   std::vector<double> stops;
   if (path_.stops_at_nodes()) {
-    for (int k = 1; k < path_.segments(); ++k) stops.push_back(k);
+    for (int k = 1; k < path_.segments(); ++k) stops.push_back(path_.knot(k));
   }
   return stops;
 }

@@ -145,69 +145,6 @@ std::vector<Vec3> limited_derivatives(const std::vector<Vec3>& q, const std::vec
   }
 }
 
-//! The reproduction as a path with s = t (s): between kept samples the cubics of eq. (3), with
-//! l = t − t_j over the segment's duration. At a node it is the recorded position exactly.
-class TeachInPath final : public DrivePath {
- public:
-  TeachInPath(const Kinematics& kinematics, Space space, const std::vector<Vec3>& q,
-              const std::vector<int>& kept, const std::vector<Vec3>& derivatives, double ts)
-      : kinematics_(kinematics), space_(space) {
-    for (std::size_t j = 0; j < kept.size(); ++j) {
-      node_times_.push_back(kept[j] * ts);
-      nodes_.push_back(q[kept[j]]);
-    }
-    derivatives_ = derivatives;
-    for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
-      std::array<CubicCoefficients, 3> segment;
-      for (int i = 0; i < 3; ++i) {
-        segment[i] =
-            segment_cubic(q, kept[j], kept[j + 1], derivatives[j][i], derivatives[j + 1][i], i, ts);
-      }
-      cubics_.push_back(segment);
-    }
-  }
-
-  double length() const override { return node_times_.back(); }
-  std::vector<double> stops() const override { return {}; }
-  Space space() const override { return space_; }
-
-  //! q(t) and its derivatives in the program's space.
-  PathPoint at(double s) const {
-    const auto after = std::upper_bound(node_times_.begin(), node_times_.end(), s);
-    const int node = static_cast<int>(after - node_times_.begin()) - 1;
-    const int last_segment = static_cast<int>(cubics_.size()) - 1;
-    const int segment = std::clamp(node, 0, last_segment);
-    const double l = std::max(0.0, s - node_times_[segment]);
-    PathPoint point;
-    for (int i = 0; i < 3; ++i) {
-      const CubicCoefficients& c = cubics_[segment][i];
-      point.q[i] = cubic_value(c, l);
-      point.dq[i] = c.a1 + l * (2.0 * c.a2 + 3.0 * l * c.a3);
-      point.ddq[i] = 2.0 * c.a2 + 6.0 * l * c.a3;
-    }
-    if (node >= static_cast<int>(nodes_.size()) - 1) {  // at the last node: exactly recorded
-      point.q = nodes_.back();
-      point.dq = derivatives_.back();
-    } else if (node >= 0 && s == node_times_[node]) {
-      point.q = nodes_[node];
-      point.dq = derivatives_[node];
-    }
-    return point;
-  }
-
-  KinematicsResult evaluate(double s, DrivePoint& point) const override {
-    return drive_point_from_configuration(kinematics_, space_, at(s), point);
-  }
-
- private:
-  const Kinematics& kinematics_;
-  Space space_;
-  std::vector<double> node_times_;  //!< s
-  std::vector<Vec3> nodes_;
-  std::vector<Vec3> derivatives_;                         //!< dq/dt at the nodes
-  std::vector<std::array<CubicCoefficients, 3>> cubics_;  //!< per segment and coordinate
-};
-
 //! The reproduction in the program's space at every recorded sample, straight from the cubics.
 std::vector<Vec3> reproduce_samples(const std::vector<Vec3>& q, const std::vector<int>& kept,
                                     const std::vector<Vec3>& derivatives, double ts) {
@@ -422,8 +359,15 @@ Plan plan_teach_in(const Program& program) {
 
   int closing_rows = 0;
   try {
-    const TeachInPath path(kinematics, teach_in.space, teach_in.positions, result.kept,
-                           result.derivatives, ts);
+    // Between kept samples the cubics of eq. (3), with s = t: l runs over the segment's
+    // duration, so the recorded timing is kept; at a node the path is the recorded position.
+    std::vector<Vec3> kept_positions;
+    for (const int k : result.kept) kept_positions.push_back(teach_in.positions[k]);
+    const ConfigurationDrivePath path(
+        kinematics,
+        ConfigurationPath::cubic_on_grid(std::move(kept_positions), result.derivatives, result.kept,
+                                         ts),
+        teach_in.space);
     std::vector<TimeLaw::Sample> states(n);
     for (int k = 0; k < n; ++k) states[k] = {k * ts, 1.0, 0.0};
     plan.table = sample_table(kinematics, path, states, ts);

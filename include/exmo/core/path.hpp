@@ -36,9 +36,10 @@ struct PathPoint {
   Vec3 ddq{Vec3::Zero()};  //!< d²q/ds²
 };
 
-//! A path q(s) through nodal points q₀…qₙ. Node k sits at s = k, so each segment's parameter is
-//! the paper's normalized l ∈ [0, 1] and every drive reaches a node at the same s, and so at the
-//! same time.
+//! A path q(s) through nodal points q₀…qₙ. Node k sits at its knot s_k: s_k = k for the paths
+//! of PTP2, so each segment's parameter is the paper's normalized l ∈ [0, 1]; a cubic may have its
+//! knots on a grid (cubic_on_grid), as teach-in's reproduction has them at the recorded times.
+//! Every drive reaches a node at the same s, and so at the same time.
 class ConfigurationPath {
  public:
   //! Default half-width of a parabolic blend, in units of s (segments are 1 long).
@@ -51,15 +52,23 @@ class ConfigurationPath {
   //! an interior node the mean of the adjacent chords, limited (Fritsch–Carlson) so that no
   //! coordinate overshoots its nodes' range; zero where the coordinate turns back.
   static ConfigurationPath cubic(std::vector<Vec3> nodes, std::vector<Vec3> derivatives = {});
+  //! Eq. (1)–(3) with node k at s_k = grid_indices[k]·grid_step (ascending indices), so that
+  //! segment k's l runs over (grid_indices[k+1] − grid_indices[k])·grid_step; `derivatives` are
+  //! dq/ds at the nodes, one per node. Teach-in's kept samples: s is the recording's time.
+  static ConfigurationPath cubic_on_grid(std::vector<Vec3> nodes, std::vector<Vec3> derivatives,
+                                         const std::vector<int>& grid_indices, double grid_step);
 
   Interpolation interpolation() const { return interpolation_; }
   const std::vector<Vec3>& nodes() const { return nodes_; }
   int segments() const { return static_cast<int>(nodes_.size()) - 1; }
-  //! s at the end of the path (the number of segments).
-  double length() const { return segments(); }
+  //! s at node k: k, or its grid knot.
+  double knot(int k) const { return knots_.empty() ? k : knots_[k]; }
+  //! s at the end of the path (the number of segments, or the last knot).
+  double length() const { return knot(segments()); }
 
-  //! q and its exact derivatives at s ∈ [0, length()] (clamped). At an interior node of a linear
-  //! path the outgoing segment's derivative is given. No allocation.
+  //! q and its exact derivatives at s ∈ [0, length()] (clamped); a cubic on a grid ends on its
+  //! last node exactly. At an interior node the outgoing segment's derivatives are given. No
+  //! allocation.
   PathPoint at(double s) const;
   //! The segment containing s (the last one for s = length()).
   int segment_at(double s) const;
@@ -69,11 +78,13 @@ class ConfigurationPath {
   const std::vector<Vec3>& node_derivatives() const { return derivatives_; }
 
  private:
-  ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes);
+  ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes,
+                    bool nodes_may_repeat = false);
   Interpolation interpolation_;
   std::vector<Vec3> nodes_;
   std::vector<Vec3> derivatives_;                         //!< cubic only
   std::vector<std::array<CubicCoefficients, 3>> cubics_;  //!< cubic only, per segment and drive
+  std::vector<double> knots_;  //!< s at each node; empty when node k is at s = k
   double blend_{default_blend};
 };
 
