@@ -1,4 +1,4 @@
-// The command-line contract of DESIGN.md, run against the built binary.
+// The command-line contract of README.md ("Command line"), run against the built binary.
 #include <gtest/gtest.h>
 
 #include <algorithm>

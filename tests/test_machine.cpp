@@ -72,7 +72,7 @@ TEST(MachineFile, EveryPresetHasASourceAndLoads) {
 }
 
 TEST(MachineFile, Mid20tRegressionAtMidStroke) {
-  // Independent numbers from the preset's design script (same conventions as DESIGN.md).
+  // Independent numbers from the preset's design script (same conventions as docs/formats.md).
   const exmo::Kinematics kinematics(exmo::load_machine("mid20t"));
   exmo::Vec3 joints;
   ASSERT_TRUE(kinematics.joints_from_cylinders({2.895, 2.885, 2.415}, joints).ok());

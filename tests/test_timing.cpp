@@ -1,4 +1,4 @@
-// Known answers for every timing mode of DESIGN.md on straight cylinder-space paths of the
+// Known answers for every timing mode (docs/formats.md) on straight cylinder-space paths of the
 // `exact` preset, derived by hand, and the online PTP2 stepper's limits, stops and allocations.
 //
 // The `exact` preset's hydraulics (machines/exact.yaml):

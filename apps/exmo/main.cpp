@@ -1,4 +1,4 @@
-// exmo's command line: thin, calling only the public API (DESIGN.md "Command line").
+// exmo's command line: thin, calling only the public API (README.md "Command line").
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>

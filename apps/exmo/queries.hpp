@@ -9,8 +9,8 @@
 
 namespace exmo::app {
 
-//! {"joints": [..], "tip": [x, y], "bucket_angle": phi, "cylinders": [..]} (DESIGN.md); a joint
-//! machine's pose has no "cylinders".
+//! {"joints": [..], "tip": [x, y], "bucket_angle": phi, "cylinders": [..]} (docs/formats.md
+//! "Pose JSON"); a joint machine's pose has no "cylinders".
 nlohmann::json pose_json(const Machine& machine, const Vec3& joints, const ToolPose& pose,
                          const Vec3& lengths);
 

@@ -1,4 +1,4 @@
-// `exmo serve`: the web desk and its JSON API (DESIGN.md "HTTP API", docs/web.md), over the same
+// `exmo serve`: the web desk and its JSON API (docs/web.md), over the same
 // library calls and the same messages as the CLI. It serves only the front end built into the
 // binary, reads no file a request names (machines are presets, recordings come inline), and
 // bounds what a request may cost: its body size, its socket time and the table it may return.

@@ -1,4 +1,4 @@
-// The program the desk sends and saves, in the program file's schema (DESIGN.md), and the
+// The program the desk sends and saves, in the program file's schema (docs/formats.md), and the
 // files it loads: a program (YAML or JSON) or a teach-in recording (CSV).
 import type { Point } from './api';
 import type { Recording } from './drive';

@@ -1,5 +1,5 @@
-// The machine: the fixture's geometry, its cylinders and its hydraulic limits (DESIGN.md "Machine
-// file").
+// The machine: the fixture's geometry, its cylinders and its hydraulic limits (docs/formats.md
+// "Machine file").
 #pragma once
 
 #include <Eigen/Core>
@@ -51,7 +51,7 @@ struct Cylinder {
 
 //! A joint of a machine whose generalized coordinates are joint angles (one imported from URDF).
 struct JointLimits {
-  double min{0.0};               //!< rad, exmo's joint angle θ (DESIGN.md "Joint angles")
+  double min{0.0};               //!< rad, exmo's joint angle θ (docs/formats.md)
   double max{0.0};               //!< rad
   double max_speed{0.0};         //!< rad/s
   double max_acceleration{0.0};  //!< rad/s²; 0 when not given (URDF has none)
@@ -77,10 +77,10 @@ struct Hydraulics {
   std::optional<double> transport_delay;      //!< s
 };
 
-//! Geometry in the frames of DESIGN.md: machine frame at the boom foot pin, and one frame per
-//! body with its origin at the body's proximal pin and x towards the next pin. A joint machine
-//! (coordinates Joints) has only the link lengths, the teeth angle and `joints`: no cylinder
-//! pins, no four-bar, no cylinders.
+//! Geometry in the frames of docs/formats.md: machine frame at the boom foot pin, and one frame
+//! per body with its origin at the body's proximal pin and x towards the next pin. A joint
+//! machine (coordinates Joints) has only the link lengths, the teeth angle and `joints`: no
+//! cylinder pins, no four-bar, no cylinders.
 struct Machine {
   std::string name;
   Space coordinates{Space::Cylinders};  //!< the generalized coordinates it is driven in

@@ -1,5 +1,6 @@
-// Time parametrization of a path (the paper's section 3): laws s(t) for every timing mode of
-// DESIGN.md, and PTP2's online stepper that times a path in real time under the pump output.
+// Time parametrization of a path (the paper's section 3): laws s(t) for every timing mode
+// (docs/formats.md "Timing modes", docs/planning.md), and PTP2's online stepper that times a
+// path in real time under the pump output.
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Machine files (DESIGN.md "Machine file") and the bundled presets: reading a machine's YAML
+// Machine files (docs/formats.md "Machine file") and the bundled presets: reading a machine's YAML
 // strictly, with the file, line and key of every fault.
 #pragma once
 

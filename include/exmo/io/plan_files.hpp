@@ -1,5 +1,5 @@
-// The files that carry a plan out of exmo (DESIGN.md "Outputs"): setpoints.csv, summary.json and
-// report.html.
+// The files that carry a plan out of exmo (docs/formats.md "Outputs"): setpoints.csv,
+// summary.json and report.html.
 #pragma once
 
 #include <filesystem>

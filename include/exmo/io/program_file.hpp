@@ -1,5 +1,5 @@
-// Program files (DESIGN.md "Program file"): a program read from YAML or JSON, strictly, with the
-// file, line and key of every fault, and what the file says about simulating it.
+// Program files (docs/formats.md "Program file"): a program read from YAML or JSON, strictly,
+// with the file, line and key of every fault, and what the file says about simulating it.
 #pragma once
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// The plan report (DESIGN.md "Outputs"): report.html, one page that shows a planned table the way
+// The plan report (docs/report.md): report.html, one page that shows a planned table the way
 // the paper's figures do. It holds the set-point runs of each cylinder (Fig. 2), their
 // velocities, the pump flow against its limit, the cutting angle, and the tool path in the x–y
 // plane over the fixture drawn at several instants. The page is self-contained: the plotting

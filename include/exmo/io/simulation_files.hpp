@@ -1,4 +1,4 @@
-// The files of a simulation (DESIGN.md "Outputs"): tracking.csv and metrics.json beside the
+// The files of a simulation (docs/formats.md "Outputs"): tracking.csv and metrics.json beside the
 // plan's files, and an operator's lever script for manual control.
 #pragma once
 

@@ -40,7 +40,7 @@ class UrdfError : public Error {
 //! above the boom at zero. Throws UrdfError.
 Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& options = {});
 
-//! The machine file of a machine driven in joint angles (DESIGN.md "Machine file"), which
+//! The machine file of a machine driven in joint angles (docs/formats.md "Joint machine"), which
 //! load_machine_file reads back to the same machine. Throws std::invalid_argument for a
 //! cylinder machine.
 std::string joint_machine_yaml(const Machine& machine);

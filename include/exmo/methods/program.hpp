@@ -1,5 +1,5 @@
-// Programs (DESIGN.md "Program file"): what to plan, on which machine, under which limits, by
-// which of the methods. The readers of program files are in io/program_file.hpp.
+// Programs (docs/formats.md "Program file"): what to plan, on which machine, under which limits,
+// by which of the methods. The readers of program files are in io/program_file.hpp.
 #pragma once
 
 #include <filesystem>
@@ -15,7 +15,7 @@
 
 namespace exmo {
 
-//! How a path is parametrized in time (DESIGN.md "timing modes").
+//! How a path is parametrized in time (docs/formats.md "Timing modes", docs/planning.md).
 enum class TimingMode {
   Proportional,   //!< s ∝ t over total_time
   Conventional,   //!< total_time shared by the segments by their conventional speeds at the nodes

@@ -14,7 +14,7 @@ constexpr double ptp1_ramp_share{0.1};
 constexpr double ptp1_max_ramp{0.1};  //!< m
 
 //! The bucket angle a node programs: its velocity's direction g plus its cutting angle f, less
-//! the teeth's angle on the bucket (DESIGN.md: teeth direction = φ + teeth_angle).
+//! the teeth's angle on the bucket (docs/formats.md: teeth direction = φ + teeth_angle).
 double bucket_angle_of(const Ptp1Node& node, const Machine& machine);
 
 //! Plans a PTP1 program. The tool runs the polyline through the nodes; its speed changes

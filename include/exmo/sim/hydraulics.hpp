@@ -119,7 +119,7 @@ class PositionSensors {
   bool started_{false};
 };
 
-//! A fault injected into a simulation (DESIGN.md "faults").
+//! A fault injected into a simulation (docs/formats.md "faults", docs/simulation.md).
 enum class FaultKind { PumpDrop, SensorFreeze, SensorJump, ValveStuck, EmergencyStop };
 std::string_view name(FaultKind kind);
 std::optional<FaultKind> fault_kind(std::string_view name);

@@ -1,6 +1,6 @@
 // Closed-loop simulation: a planned set-point table (or PTP2's online stepper) through the
 // position controllers into the hydraulic plant, with loads and faults, and what came of it
-// (DESIGN.md "Simulation"; its files are written by io/simulation_files.hpp).
+// (docs/simulation.md; its files are written by io/simulation_files.hpp, docs/formats.md).
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Time-optimal parametrization of a path in cylinder-length space (DESIGN.md "timing modes",
+// Time-optimal parametrization of a path in cylinder-length space (docs/time_optimal.md, mode
 // `time_optimal`): the paper's time parametrization "by some functional minimization" under the
 // "maximum permissible velocities for the individual fixture cylinders" and "the hydraulic pump
 // characteristics" (section 3), plus cylinder acceleration limits.
