@@ -38,3 +38,4 @@
 #include "exmo/io/run.hpp"
 #include "exmo/io/simulation_files.hpp"
 #include "exmo/io/urdf.hpp"
+#include "exmo/io/vocabulary.hpp"
