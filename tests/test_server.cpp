@@ -63,6 +63,12 @@ class Served {
 
 json body_of(const httplib::Result& result) { return json::parse(result->body); }
 
+//! An error answer's error: {"error": {"message", "kind", "key", "line"}}.
+json error_of(const httplib::Result& result) { return body_of(result)["error"]; }
+std::string message_of(const httplib::Result& result) {
+  return error_of(result)["message"].get<std::string>();
+}
+
 //! The error line the built CLI prints on stderr for `arguments`, without "exmo: ".
 std::string cli_error(const std::string& arguments) {
   std::string out = exmo::testing::run_cli(arguments).err;
@@ -110,9 +116,7 @@ TEST(Server, ServesTheDeskFromMemoryAndNothingElse) {
     const auto result = client.Get(path);
     ASSERT_TRUE(result) << path;
     EXPECT_EQ(result->status, 404) << path;
-    EXPECT_NE(body_of(result)["error"].get<std::string>().find("no such resource"),
-              std::string::npos)
-        << path;
+    EXPECT_NE(message_of(result).find("no such resource"), std::string::npos) << path;
   }
 }
 
@@ -166,8 +170,36 @@ TEST(Server, ListsAndDescribesTheMachines) {
   const auto missing = client.Get("/api/machines/nosuch");
   ASSERT_TRUE(missing);
   EXPECT_EQ(missing->status, 404);
-  EXPECT_EQ(body_of(missing)["error"],
-            "machine 'nosuch': no such preset (the presets: exact, mid20t)");
+  EXPECT_EQ(message_of(missing), "machine 'nosuch': no such preset (the presets: exact, mid20t)");
+  EXPECT_EQ(error_of(missing)["kind"], "value");
+  EXPECT_EQ(error_of(missing)["key"], nullptr);
+}
+
+TEST(Server, SchemaListsTheLibrarysNames) {
+  const Served served;
+  auto client = served.client();
+  const auto result = client.Get("/api/schema");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200);
+  const json schema = body_of(result);
+  EXPECT_EQ(schema["methods"], json({"ptp1", "ptp2", "teach_in", "cpc", "cycle"}));
+  EXPECT_EQ(schema["timing_modes"], json({"proportional", "conventional", "trapezoid",
+                                          "cylinder_speed", "pump", "time_optimal"}));
+  EXPECT_EQ(schema["interpolations"], json({"linear", "blend", "cubic"}));
+  EXPECT_EQ(schema["spaces"], json({"cylinders", "joints"}));
+  EXPECT_EQ(schema["fault_kinds"],
+            json({"pump_drop", "sensor_freeze", "sensor_jump", "valve_stuck", "estop"}));
+  EXPECT_EQ(schema["drives"], json({"boom", "arm", "bucket"}));
+  ASSERT_EQ(schema["error_kinds"].size(), 6u);
+  EXPECT_EQ(schema["error_kinds"][1], json({{"name", "key"}, {"infeasible", false}}));
+  EXPECT_EQ(schema["error_kinds"][5], json({{"name", "limit"}, {"infeasible", true}}));
+  // The names are the library's: each one is what the readers take back.
+  for (const auto& kind : schema["fault_kinds"]) {
+    EXPECT_TRUE(exmo::fault_kind(kind.get<std::string>())) << kind;
+  }
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(schema["timing_modes"][k], exmo::name(static_cast<exmo::TimingMode>(k)));
+  }
 }
 
 TEST(Server, FkAndIkAnswerAsTheCli) {
@@ -215,7 +247,10 @@ TEST(Server, FkAndIkAnswerAsTheCli) {
   EXPECT_EQ(stroke->status, 400);
   std::string expected = cli_error("fk --machine exact --cylinders 1.2,1.7,1.2");
   ASSERT_TRUE(expected.starts_with("--cylinders: ")) << expected;
-  EXPECT_EQ(body_of(stroke)["error"], expected.substr(2));
+  EXPECT_EQ(message_of(stroke), expected.substr(2));
+  EXPECT_EQ(error_of(stroke)["kind"], "value");
+  EXPECT_EQ(error_of(stroke)["key"], "cylinders");
+  EXPECT_EQ(error_of(stroke)["line"], nullptr);
 
   const auto reach =
       client.Post("/api/ik", R"({"tip": [5, 0], "bucket_angle": 0})", "application/json");
@@ -223,7 +258,7 @@ TEST(Server, FkAndIkAnswerAsTheCli) {
   EXPECT_EQ(reach->status, 400);
   expected = cli_error("ik --machine exact --tip 5,0 --bucket-angle 0");
   const std::string reason = expected.substr(expected.find(": ") + 2);
-  EXPECT_EQ(body_of(reach)["error"], "tip [5,0], bucket_angle 0: " + reason);
+  EXPECT_EQ(message_of(reach), "tip [5,0], bucket_angle 0: " + reason);
   EXPECT_NE(reason.find("out of reach"), std::string::npos);
 }
 
@@ -330,8 +365,8 @@ TEST(Server, SimulatesAsExmoSimulateDoes) {
       client.Post("/api/simulate", json{{"program", bad_fault}}.dump(), "application/json");
   ASSERT_TRUE(refused);
   EXPECT_EQ(refused->status, 400);
-  EXPECT_NE(body_of(refused)["error"].get<std::string>().find("faults[0].drive"), std::string::npos)
-      << refused->body;
+  EXPECT_NE(message_of(refused).find("faults[0].drive"), std::string::npos) << refused->body;
+  EXPECT_EQ(error_of(refused)["key"], "program.faults[0].drive") << refused->body;
 }
 
 //! A lever script: the boom's lever eased open to `lever` over 0.5 s, held, eased shut.
@@ -380,7 +415,7 @@ TEST(Server, TeachRecordsTheSimulatedDrivesForATeachInProgram) {
     EXPECT_TRUE(answer);
     if (!answer) return std::string();
     EXPECT_EQ(answer->status, 400) << answer->body;
-    return body_of(answer)["error"].get<std::string>();
+    return message_of(answer);
   };
   EXPECT_EQ(error_of({{"levers", boom_levers(1.5, 1.0)}}),
             "levers.boom[1]: 1.5 is outside [-1, 1]");
@@ -413,9 +448,14 @@ TEST(Server, ProgramErrorsAreTheLibrarysMessagesWith4xx) {
   } catch (const exmo::ProgramError& error) {
     expected = error.what();
   }
-  EXPECT_EQ(body_of(result)["error"], expected);
+  EXPECT_EQ(message_of(result), expected);
   EXPECT_NE(expected.find("points[1]: node 1 at (6, -0.9) m is out of reach"), std::string::npos)
       << expected;
+  // The key path from the request's root, the line the message names (the program's JSON text
+  // is one line) and the kind, as the library gave them.
+  EXPECT_EQ(error_of(result)["key"], "program.points[1]");
+  EXPECT_EQ(error_of(result)["line"], 1);
+  EXPECT_EQ(error_of(result)["kind"], "value");
 
   // Read, but not feasible: 422, naming the key and the limit.
   json hurried = ptp1_program;
@@ -424,17 +464,29 @@ TEST(Server, ProgramErrorsAreTheLibrarysMessagesWith4xx) {
       client.Post("/api/plan", json{{"program", hurried}}.dump(), "application/json");
   ASSERT_TRUE(infeasible);
   EXPECT_EQ(infeasible->status, 422);
-  EXPECT_NE(body_of(infeasible)["error"].get<std::string>().find("total_time 0.500 s is shorter"),
-            std::string::npos)
+  EXPECT_NE(message_of(infeasible).find("total_time 0.500 s is shorter"), std::string::npos)
       << infeasible->body;
+  EXPECT_EQ(error_of(infeasible)["kind"], "limit");
 
   json typo = ptp2_program;
   typo["timming"] = 1;
   const auto unknown = client.Post("/api/plan", json{{"program", typo}}.dump(), "application/json");
   ASSERT_TRUE(unknown);
   EXPECT_EQ(unknown->status, 400);
-  EXPECT_NE(body_of(unknown)["error"].get<std::string>().find("timming: unknown key"),
-            std::string::npos);
+  EXPECT_NE(message_of(unknown).find("timming: unknown key"), std::string::npos);
+  EXPECT_EQ(error_of(unknown)["kind"], "key");
+  EXPECT_EQ(error_of(unknown)["key"], "program.timming");
+  EXPECT_EQ(error_of(unknown)["line"], 1);
+
+  // A field of the request that the server reads itself: its key, from the body's root.
+  const auto current =
+      client.Post("/api/plan", json{{"program", ptp2_program}, {"current", {1.0, 1.2}}}.dump(),
+                  "application/json");
+  ASSERT_TRUE(current);
+  EXPECT_EQ(current->status, 400);
+  EXPECT_EQ(error_of(current)["kind"], "key");
+  EXPECT_EQ(error_of(current)["key"], "current");
+  EXPECT_EQ(error_of(current)["line"], nullptr);
 }
 
 TEST(Server, ReadsNoFileARequestNames) {
@@ -446,9 +498,11 @@ TEST(Server, ReadsNoFileARequestNames) {
       client.Post("/api/plan", json{{"program", machine_file}}.dump(), "application/json");
   ASSERT_TRUE(result);
   EXPECT_EQ(result->status, 400);
-  EXPECT_EQ(body_of(result)["error"],
+  EXPECT_EQ(message_of(result),
             "program: machine: '../../etc/passwd' names a file; the server plans on presets only "
             "(exact, mid20t)");
+  EXPECT_EQ(error_of(result)["kind"], "unsupported");
+  EXPECT_EQ(error_of(result)["key"], "program.machine");
   result = client.Post("/api/fk", R"({"machine": "/etc/exmo.yaml", "cylinders": [1, 1, 1]})",
                        "application/json");
   ASSERT_TRUE(result);
@@ -458,8 +512,8 @@ TEST(Server, ReadsNoFileARequestNames) {
   result = client.Post("/api/plan", json{{"program", recording_file}}.dump(), "application/json");
   ASSERT_TRUE(result);
   EXPECT_EQ(result->status, 400);
-  EXPECT_NE(body_of(result)["error"].get<std::string>().find("give the recording inline"),
-            std::string::npos);
+  EXPECT_NE(message_of(result).find("give the recording inline"), std::string::npos);
+  EXPECT_EQ(error_of(result)["key"], "program.recording");
 }
 
 TEST(Server, BadRequestsGetAJsonErrorAndTheServerStaysUp) {
@@ -467,43 +521,69 @@ TEST(Server, BadRequestsGetAJsonErrorAndTheServerStaysUp) {
   options.max_body_bytes = 4096;
   const Served served(options);
   auto client = served.client();
-  const auto error_of = [&](const httplib::Result& result, int status) {
+  const auto message_at = [&](const httplib::Result& result, int status) {
     EXPECT_TRUE(result);
     if (!result) return std::string();
     EXPECT_EQ(result->status, status) << result->body;
-    return body_of(result)["error"].get<std::string>();
+    return message_of(result);
   };
-  EXPECT_NE(error_of(client.Post("/api/plan", "{\"program\": ", "application/json"), 400)
+  //! The error's kind and key, [kind, key].
+  const auto fault_of = [&](const httplib::Result& result) {
+    if (!result) return json();
+    return json{error_of(result)["kind"], error_of(result)["key"]};
+  };
+  EXPECT_NE(message_at(client.Post("/api/plan", "{\"program\": ", "application/json"), 400)
                 .find("request body: malformed JSON"),
             std::string::npos);
-  EXPECT_EQ(error_of(client.Post("/api/fk", "[1, 2, 3]", "application/json"), 400),
+  EXPECT_EQ(message_at(client.Post("/api/fk", "[1, 2, 3]", "application/json"), 400),
             "request body: expected a JSON object");
-  EXPECT_EQ(error_of(client.Post("/api/fk", "", "application/json"), 400).find("malformed JSON"),
+  EXPECT_EQ(message_at(client.Post("/api/fk", "", "application/json"), 400).find("malformed JSON"),
             14u);
   EXPECT_EQ(
-      error_of(client.Post("/api/fk", R"({"cylinders": [1.2, 1.2]})", "application/json"), 400),
+      message_at(client.Post("/api/fk", R"({"cylinders": [1.2, 1.2]})", "application/json"), 400),
       "cylinders: expected a list of 3 values, each a length (a number in SI, or a string with "
       "a unit: mm, cm, m)");
   EXPECT_EQ(
-      error_of(client.Post("/api/fk", R"({"cylinders": [1.2, "x", 1.2]})", "application/json"), 400)
+      message_at(client.Post("/api/fk", R"({"cylinders": [1.2, "x", 1.2]})", "application/json"),
+                 400)
           .rfind("cylinders[1]: ", 0),
       0u);
   EXPECT_EQ(
-      error_of(client.Post("/api/fk", R"({"cylinders": [1.2, null, 1.2]})", "application/json"),
-               400),
+      message_at(client.Post("/api/fk", R"({"cylinders": [1.2, null, 1.2]})", "application/json"),
+                 400),
       "cylinders[1]: expected a length (a number in SI, or a string with a unit: mm, cm, m), "
       "got null");
-  EXPECT_EQ(error_of(client.Post("/api/fk", R"({"cylinder": [1, 1, 1]})", "application/json"), 400),
-            "cylinder: unknown key (expected one of: machine, cylinders, joints)");
-  EXPECT_EQ(error_of(client.Post("/api/ik", R"({"tip": [2, 0]})", "application/json"), 400),
+  EXPECT_EQ(
+      message_at(client.Post("/api/fk", R"({"cylinder": [1, 1, 1]})", "application/json"), 400),
+      "cylinder: unknown key (expected one of: machine, cylinders, joints)");
+  EXPECT_EQ(message_at(client.Post("/api/ik", R"({"tip": [2, 0]})", "application/json"), 400),
             "bucket_angle: missing required key");
-  EXPECT_EQ(error_of(client.Post("/api/plan", R"({"program": 3})", "application/json"), 400),
+  EXPECT_EQ(message_at(client.Post("/api/plan", R"({"program": 3})", "application/json"), 400),
             "program: expected a map of keys, as in a program file");
-  EXPECT_EQ(error_of(client.Post("/api/fk", std::string(5000, ' '), "application/json"), 413),
+  EXPECT_EQ(message_at(client.Post("/api/fk", std::string(5000, ' '), "application/json"), 413),
             "request body: larger than the server's limit of 4096 bytes");
-  EXPECT_EQ(error_of(client.Get("/api/plan"), 404), "no such resource: GET /api/plan");
-  EXPECT_EQ(error_of(client.Delete("/api/machines"), 404),
+  EXPECT_EQ(message_at(client.Get("/api/plan"), 404), "no such resource: GET /api/plan");
+  EXPECT_EQ(message_at(client.Delete("/api/machines"), 404),
             "no such resource: DELETE /api/machines");
+  // Each answer's kind, and the key it names (from the body's root), whatever the route.
+  EXPECT_EQ(fault_of(client.Post("/api/plan", "{\"program\": ", "application/json")),
+            json({"syntax", nullptr}));
+  EXPECT_EQ(fault_of(client.Post("/api/fk", R"({"cylinder": [1, 1, 1]})", "application/json")),
+            json({"key", "cylinder"}));
+  EXPECT_EQ(fault_of(client.Post("/api/ik", R"({"tip": [2, 0]})", "application/json")),
+            json({"key", "bucket_angle"}));
+  EXPECT_EQ(
+      fault_of(client.Post("/api/fk", R"({"cylinders": [1.2, null, 1.2]})", "application/json")),
+      json({"key", "cylinders[1]"}));
+  EXPECT_EQ(fault_of(client.Post("/api/fk", R"({"cylinders": [1.2, "1.2 kg", 1.2]})",
+                                 "application/json")),
+            json({"value", "cylinders[1]"}));
+  EXPECT_EQ(fault_of(client.Post("/api/teach", R"({"levers": {"t": [0, 1], "boom": [0, 1]}})",
+                                 "application/json")),
+            json({"key", "levers.arm"}));
+  EXPECT_EQ(fault_of(client.Post("/api/fk", std::string(5000, ' '), "application/json")),
+            json({"limit", nullptr}));
+  EXPECT_EQ(fault_of(client.Get("/api/plan")), json({nullptr, nullptr}));
   // Still serving.
   const auto list = client.Get("/api/machines");
   ASSERT_TRUE(list);
@@ -520,9 +600,10 @@ TEST(Server, RefusesToAnswerWithATableLongerThanItsLimit) {
   ASSERT_TRUE(result);
   EXPECT_EQ(result->status, 422);
   EXPECT_EQ(
-      body_of(result)["error"],
+      message_of(result),
       "the plan has 1201 set points; the server answers with at most 50 (0.5 s at 10 ms): run "
       "`exmo plan` instead");
+  EXPECT_EQ(error_of(result)["kind"], "limit");
 }
 
 TEST(Server, DropsAClientThatStallsMidRequest) {
@@ -559,10 +640,16 @@ TEST(Server, DropsAClientThatStallsMidRequest) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   close(stalled);
   EXPECT_TRUE(answer.starts_with("HTTP/1.1 400")) << answer;
-  const std::string expected =
-      "{\"error\":\"POST /api/fk: the request could not be read (malformed, or not complete within "
-      "1 s)\"}";
-  EXPECT_NE(answer.find(expected), std::string::npos) << answer;
+  const auto body = answer.find("\r\n\r\n");
+  ASSERT_NE(body, std::string::npos) << answer;
+  EXPECT_EQ(json::parse(answer.substr(body + 4)),
+            json({{"error",
+                   {{"message",
+                     "POST /api/fk: the request could not be read (malformed, or not complete "
+                     "within 1 s)"},
+                    {"kind", "syntax"},
+                    {"key", nullptr},
+                    {"line", nullptr}}}}));
   EXPECT_GT(waited, 0.5);
   EXPECT_LT(waited, 4.0);
 }

@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string_view>
 #include <thread>
@@ -40,11 +41,69 @@ constexpr int workspace_cells_per_reach{100};
 //! Cylinder positions sampled per stroke to shade the workspace (boom, arm, bucket).
 constexpr std::array<int, 3> workspace_samples{121, 121, 41};
 
-//! An answer other than 200, with its message.
+//! An answer other than 200 that no input error gives, with its message and, when the input is at
+//! fault, its kind (the sample cap: Limit).
 struct HttpError : std::runtime_error {
-  HttpError(int status, const std::string& message) : std::runtime_error(message), status(status) {}
+  HttpError(int status, const std::string& message, std::optional<ErrorKind> kind = std::nullopt)
+      : std::runtime_error(message), status(status), kind(kind) {}
   int status;
+  std::optional<ErrorKind> kind;
 };
+
+//! Every error answer: {"error": {message, kind, key, line}}; kind null when the input is not at
+//! fault (an unknown route, exmo's own error), key null when no key is named, line null when the
+//! line is not known.
+json error_json(const std::string& message, std::optional<ErrorKind> kind = std::nullopt,
+                const ErrorContext& context = {}) {
+  const auto or_null = [](bool present, json value) { return present ? value : json(nullptr); };
+  return {{"error",
+           {{"message", message},
+            {"kind", or_null(kind.has_value(), kind ? json(std::string(name(*kind))) : json())},
+            {"key", or_null(!context.key.empty(), context.key)},
+            {"line", or_null(context.line > 0, context.line)}}}};
+}
+
+//! The kind of an error answer httplib gives before a handler runs: a body over the limit (413),
+//! a request that cannot be read (400); none for an unknown route (404).
+std::optional<ErrorKind> transport_fault(int status) {
+  if (status == 413) return ErrorKind::Limit;
+  if (status == 400) return ErrorKind::Syntax;
+  return std::nullopt;
+}
+
+//! A field of the request at fault: its key path from the body's root (`levers.t[2]`).
+[[noreturn]] void fail(ErrorKind kind, std::string key, const std::string& message) {
+  throw UsageError(message, ErrorContext::at_key(std::move(key)), kind);
+}
+
+//! Runs `call`, and gives an exmo::Error it throws the key path it has in the request: `key` when
+//! the library named none (a query's input), or its own key under `prefix` (a program's keys under
+//! `program`).
+template <class Call>
+auto keyed(std::string_view key, std::string_view prefix, Call&& call) -> decltype(call()) {
+  try {
+    return call();
+  } catch (const Error& error) {
+    ErrorContext context = error.context();
+    if (context.key.empty()) {
+      context.key = std::string(key);
+    } else if (!prefix.empty()) {
+      context.key = fmt::format("{}.{}", prefix, context.key);
+    }
+    if (context.key == error.key()) throw;
+    throw Error(error.kind(), error.what(), std::move(context));
+  }
+}
+//! The library's errors for an input that is one field of the request.
+template <class Call>
+auto at_field(std::string_view key, Call&& call) -> decltype(call()) {
+  return keyed(key, {}, std::forward<Call>(call));
+}
+//! The library's errors for the request's program: its keys under `program`.
+template <class Call>
+auto in_program(Call&& call) -> decltype(call()) {
+  return keyed({}, "program", std::forward<Call>(call));
+}
 
 double rounded(double value, int digits) {
   const double scale = std::pow(10.0, digits);
@@ -126,15 +185,22 @@ json parse_body(const httplib::Request& request) {
   try {
     body = json::parse(request.body);
   } catch (const json::parse_error& error) {
-    throw UsageError(fmt::format("request body: malformed JSON: {}", error.what()));
+    throw UsageError(fmt::format("request body: malformed JSON: {}", error.what()), {},
+                     ErrorKind::Syntax);
   }
-  if (!body.is_object()) throw UsageError("request body: expected a JSON object");
+  if (!body.is_object()) {
+    throw UsageError("request body: expected a JSON object", {}, ErrorKind::Syntax);
+  }
   return body;
 }
 
-//! The body's keys must all be known, and the required ones present, as in the files.
+//! The body's keys (or the keys of its map at `prefix`) must all be known, and the required ones
+//! present, as in the files.
 void expect_keys(const json& body, std::initializer_list<std::string_view> required,
-                 std::initializer_list<std::string_view> optional) {
+                 std::initializer_list<std::string_view> optional, std::string_view prefix = {}) {
+  const auto path = [&](std::string_view key) {
+    return prefix.empty() ? std::string(key) : fmt::format("{}.{}", prefix, key);
+  };
   std::string known;
   for (const auto list : {required, optional}) {
     for (const auto key : list) known += (known.empty() ? "" : ", ") + std::string(key);
@@ -144,11 +210,14 @@ void expect_keys(const json& body, std::initializer_list<std::string_view> requi
       return std::find(list.begin(), list.end(), key) != list.end();
     };
     if (!listed(required) && !listed(optional)) {
-      throw UsageError(fmt::format("{}: unknown key (expected one of: {})", key, known));
+      fail(ErrorKind::Key, path(key),
+           fmt::format("{}: unknown key (expected one of: {})", key, known));
     }
   }
   for (const auto key : required) {
-    if (!body.contains(key)) throw UsageError(fmt::format("{}: missing required key", key));
+    if (!body.contains(key)) {
+      fail(ErrorKind::Key, path(key), fmt::format("{}: missing required key", key));
+    }
   }
 }
 
@@ -156,25 +225,26 @@ void expect_keys(const json& body, std::initializer_list<std::string_view> requi
 double quantity(const json& value, const std::string& key, Dimension dimension) {
   if (value.is_number()) {
     const double number = value.get<double>();
-    if (!std::isfinite(number)) throw UsageError(fmt::format("{}: not a finite number", key));
+    if (!std::isfinite(number)) fail(ErrorKind::Value, key, key + ": not a finite number");
     return number;
   }
   if (value.is_string()) {
     try {
       return parse_quantity(value.get<std::string>(), dimension);
     } catch (const std::invalid_argument& error) {
-      throw UsageError(fmt::format("{}: {}", key, error.what()));
+      fail(ErrorKind::Value, key, fmt::format("{}: {}", key, error.what()));
     }
   }
-  throw UsageError(fmt::format("{}: expected {}, got {}", key, describe(dimension),
-                               std::string(value.type_name())));
+  fail(ErrorKind::Key, key,
+       fmt::format("{}: expected {}, got {}", key, describe(dimension),
+                   std::string(value.type_name())));
 }
 
 std::vector<double> quantities(const json& value, const std::string& key, std::size_t count,
                                Dimension dimension) {
   if (!value.is_array() || value.size() != count) {
-    throw UsageError(
-        fmt::format("{}: expected a list of {} values, each {}", key, count, describe(dimension)));
+    fail(ErrorKind::Key, key,
+         fmt::format("{}: expected a list of {} values, each {}", key, count, describe(dimension)));
   }
   std::vector<double> out;
   for (std::size_t i = 0; i < count; ++i) {
@@ -190,19 +260,23 @@ Vec3 triple(const json& value, const std::string& key, Dimension dimension) {
 
 //! The machine a request names: a preset, never a file (a request must not make the server read
 //! files of its choosing).
-std::string preset_name(const json& value, const std::string& key) {
-  if (!value.is_string()) throw UsageError(fmt::format("{}: expected a preset name", key));
+//! `key` is its key path, `label` how the message names it.
+std::string preset_name(const json& value, const std::string& key, const std::string& label) {
+  if (!value.is_string())
+    fail(ErrorKind::Key, key, fmt::format("{}: expected a preset name", label));
   const std::string name = value.get<std::string>();
   if (names_a_file(name)) {
-    throw UsageError(fmt::format("{}: '{}' names a file; the server plans on presets only ({})",
-                                 key, name, fmt::join(preset_names(), ", ")));
+    fail(ErrorKind::Unsupported, key,
+         fmt::format("{}: '{}' names a file; the server plans on presets only ({})", label, name,
+                     fmt::join(preset_names(), ", ")));
   }
   return name;
 }
 
 Kinematics machine_of(const json& body) {
-  return Kinematics(load_machine(body.contains("machine") ? preset_name(body["machine"], "machine")
-                                                          : std::string("exact")));
+  if (!body.contains("machine")) return Kinematics(load_machine("exact"));
+  const std::string name = preset_name(body["machine"], "machine", "machine");
+  return at_field("machine", [&] { return Kinematics(load_machine(name)); });
 }
 
 json with_fixture(json pose, const Kinematics& kinematics) {
@@ -216,15 +290,21 @@ json forward(const httplib::Request& request) {
   const json body = parse_body(request);
   expect_keys(body, {}, {"machine", "cylinders", "joints"});
   if (body.contains("cylinders") == body.contains("joints")) {
-    throw UsageError("give exactly one of cylinders [b, a, k] or joints [b, a, k]");
+    fail(ErrorKind::Key, "cylinders",
+         "give exactly one of cylinders [b, a, k] or joints [b, a, k]");
   }
   const Kinematics kinematics = machine_of(body);
   if (body.contains("cylinders")) {
     const Vec3 lengths = triple(body["cylinders"], "cylinders", Dimension::Length);
-    return with_fixture(forward_from_cylinders(kinematics, lengths, "cylinders"), kinematics);
+    return with_fixture(
+        at_field("cylinders",
+                 [&] { return forward_from_cylinders(kinematics, lengths, "cylinders"); }),
+        kinematics);
   }
   const Vec3 joints = triple(body["joints"], "joints", Dimension::Angle);
-  return with_fixture(forward_from_joints(kinematics, joints, "joints"), kinematics);
+  return with_fixture(
+      at_field("joints", [&] { return forward_from_joints(kinematics, joints, "joints"); }),
+      kinematics);
 }
 
 json inverse_kinematics(const httplib::Request& request) {
@@ -233,9 +313,12 @@ json inverse_kinematics(const httplib::Request& request) {
   const Kinematics kinematics = machine_of(body);
   const auto tip = quantities(body["tip"], "tip", 2, Dimension::Length);
   const double phi = quantity(body["bucket_angle"], "bucket_angle", Dimension::Angle);
-  return with_fixture(inverse(kinematics, ToolPose{tip[0], tip[1], phi},
-                              fmt::format("tip {}, bucket_angle {}", body["tip"].dump(),
-                                          body["bucket_angle"].dump())),
+  const std::string input =
+      fmt::format("tip {}, bucket_angle {}", body["tip"].dump(), body["bucket_angle"].dump());
+  return with_fixture(at_field("tip",
+                               [&] {
+                                 return inverse(kinematics, ToolPose{tip[0], tip[1], phi}, input);
+                               }),
                       kinematics);
 }
 
@@ -272,33 +355,37 @@ json teach(const httplib::Request& request) {
                          : Vec3((machine.min_lengths() + machine.max_lengths()) / 2.0);
   Vec3 joints;
   if (const auto result = kinematics.joints_from_cylinders(start, joints); !result.ok()) {
-    throw UsageError("start: " + describe(result));
+    fail(ErrorKind::Value, "start", "start: " + describe(result));
   }
   const json& levers = body["levers"];
   if (!levers.is_object()) {
-    throw UsageError("levers: expected {t: [...], boom: [...], arm: [...], bucket: [...]}");
+    fail(ErrorKind::Key, "levers",
+         "levers: expected {t: [...], boom: [...], arm: [...], bucket: [...]}");
   }
-  expect_keys(levers, {"t", "boom", "arm", "bucket"}, {});
+  expect_keys(levers, {"t", "boom", "arm", "bucket"}, {}, "levers");
   const std::size_t rows = levers["t"].is_array() ? levers["t"].size() : 0;
   for (const char* column : {"t", "boom", "arm", "bucket"}) {
     if (!levers[column].is_array() || levers[column].size() != rows || rows < 2) {
-      throw UsageError(fmt::format(
-          "levers.{}: expected a list of numbers as long as levers.t's, with at least 2 rows (t "
-          "has {})",
-          column, rows));
+      fail(ErrorKind::Key, fmt::format("levers.{}", column),
+           fmt::format("levers.{}: expected a list of numbers as long as levers.t's, with at least "
+                       "2 rows (t has {})",
+                       column, rows));
     }
   }
   LeverScript script;
   for (std::size_t k = 0; k < rows; ++k) {
-    const double t = quantity(levers["t"][k], fmt::format("levers.t[{}]", k), Dimension::Time);
+    const std::string time_key = fmt::format("levers.t[{}]", k);
+    const double t = quantity(levers["t"][k], time_key, Dimension::Time);
     if (k == 0 ? t != 0.0 : !(t > script.times.back())) {
-      throw UsageError(fmt::format(
-          "levers.t[{}]: {} s {}", k, t,
-          k == 0 ? "is not 0: the script starts at 0 s" : "is not after the previous row's"));
+      fail(ErrorKind::Value, time_key,
+           fmt::format(
+               "{}: {} s {}", time_key, t,
+               k == 0 ? "is not 0: the script starts at 0 s" : "is not after the previous row's"));
     }
     if (t > max_teach_seconds) {
-      throw UsageError(fmt::format("levers.t[{}]: {} s is longer than the server records ({} s)", k,
-                                   t, max_teach_seconds));
+      fail(ErrorKind::Value, time_key,
+           fmt::format("{}: {} s is longer than the server records ({} s)", time_key, t,
+                       max_teach_seconds));
     }
     Vec3 lever;
     for (const Drive drive : drives) {
@@ -306,7 +393,8 @@ json teach(const httplib::Request& request) {
       lever[index(drive)] =
           quantity(levers[std::string(name(drive))][k], key, Dimension::Dimensionless);
       if (std::abs(lever[index(drive)]) > 1.0) {
-        throw UsageError(fmt::format("{}: {} is outside [-1, 1]", key, lever[index(drive)]));
+        fail(ErrorKind::Value, key,
+             fmt::format("{}: {} is outside [-1, 1]", key, lever[index(drive)]));
       }
     }
     script.times.push_back(t);
@@ -334,14 +422,19 @@ json teach(const httplib::Request& request) {
 //! A program given in a request, checked for what only the server forbids, then read by the
 //! library exactly as a file would be.
 ProgramFile program_of(const json& value) {
-  if (!value.is_object()) throw UsageError("program: expected a map of keys, as in a program file");
-  if (value.contains("machine")) preset_name(value["machine"], "program: machine");
-  if (value.contains("recording") && value["recording"].is_string()) {
-    throw UsageError(
-        "program: recording: the server reads no files; give the recording inline, as "
-        "{t: [...], boom: [...], arm: [...], bucket: [...]}");
+  if (!value.is_object()) {
+    fail(ErrorKind::Key, "program", "program: expected a map of keys, as in a program file");
   }
-  return parse_program_file(value.dump(), std::filesystem::path(), "program");
+  if (value.contains("machine")) {
+    preset_name(value["machine"], "program.machine", "program: machine");
+  }
+  if (value.contains("recording") && value["recording"].is_string()) {
+    fail(ErrorKind::Unsupported, "program.recording",
+         "program: recording: the server reads no files; give the recording inline, as "
+         "{t: [...], boom: [...], arm: [...], bucket: [...]}");
+  }
+  return in_program(
+      [&] { return parse_program_file(value.dump(), std::filesystem::path(), "program"); });
 }
 
 std::string csv_text(const SetPointTable& table) {
@@ -442,11 +535,16 @@ struct Server::Impl {
         message =
             fmt::format("{} {}: HTTP status {}", request.method, request.path, response.status);
       }
-      response.set_content(json{{"error", message}}.dump(), "application/json");
+      response.set_content(error_json(message, transport_fault(response.status)).dump(),
+                           "application/json");
     });
     serve_front_end();
     http.Get("/api/machines", [](const httplib::Request&, httplib::Response& response) {
       answer(response, [] { return json(preset_names()).dump(); });
+    });
+    http.Get("/api/schema", [](const httplib::Request&, httplib::Response& response) {
+      static const std::string schema = vocabulary_json().dump();
+      answer(response, [] { return schema; });
     });
     http.Get(R"(/api/machines/([^/]+))",
              [this](const httplib::Request& request, httplib::Response& response) {
@@ -483,13 +581,12 @@ struct Server::Impl {
       body = make();
     } catch (const HttpError& error) {
       status = error.status;
-      body = json{{"error", error.what()}}.dump();
+      body = error_json(error.what(), error.kind).dump();
     } catch (const std::exception& error) {
       const auto input = input_error(error);
       status = !input ? 500 : input->fault == InputFault::Infeasible ? 422 : 400;
-      body =
-          json{{"error", input ? input->message : fmt::format("internal error: {}", error.what())}}
-              .dump();
+      body = input ? error_json(input->message, input->kind, input->context).dump()
+                   : error_json(fmt::format("internal error: {}", error.what())).dump();
     }
     response.status = status;
     response.set_content(body, "application/json");
@@ -511,8 +608,10 @@ struct Server::Impl {
     }
     const auto presets = preset_names();
     if (std::find(presets.begin(), presets.end(), name) == presets.end()) {
-      throw HttpError(404, fmt::format("machine '{}': no such preset (the presets: {})", name,
-                                       fmt::join(presets, ", ")));
+      throw HttpError(404,
+                      fmt::format("machine '{}': no such preset (the presets: {})", name,
+                                  fmt::join(presets, ", ")),
+                      ErrorKind::Value);
     }
     const Kinematics kinematics(load_machine(name));
     json out = machine_json(kinematics);
@@ -553,7 +652,7 @@ struct Server::Impl {
       current = triple(body["current"], "current",
                        program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle);
     }
-    Plan result = plan(program, current);
+    Plan result = in_program([&] { return plan(program, current); });
     require_answerable(result.table.rows.size(),
                        fmt::format("the plan has {} set points", result.table.rows.size()),
                        result.table.sample_time, "exmo plan");
@@ -564,10 +663,12 @@ struct Server::Impl {
   void require_answerable(std::size_t rows, const std::string& what, double sample_time,
                           const char* command) const {
     if (rows <= options.max_samples) return;
-    throw HttpError(422, fmt::format("{}; the server answers with at most {} ({:g} s at {:g} ms): "
-                                     "run `{}` instead",
-                                     what, options.max_samples, options.max_samples * sample_time,
-                                     sample_time * 1e3, command));
+    throw HttpError(422,
+                    fmt::format("{}; the server answers with at most {} ({:g} s at {:g} ms): "
+                                "run `{}` instead",
+                                what, options.max_samples, options.max_samples * sample_time,
+                                sample_time * 1e3, command),
+                    ErrorKind::Limit);
   }
 
   static json plan_json(const Plan& result) {
@@ -587,9 +688,11 @@ struct Server::Impl {
     const Planned planned = plan_request(request);
     SimulationResult result;
     try {
-      result = simulate_program(planned.file.program, planned.plan, planned.file.simulation);
+      result = in_program([&] {
+        return simulate_program(planned.file.program, planned.plan, planned.file.simulation);
+      });
     } catch (const std::invalid_argument& error) {
-      throw UsageError(fmt::format("program: {}", error.what()));
+      fail(ErrorKind::Value, "program", fmt::format("program: {}", error.what()));
     }
     require_answerable(result.samples.size(),
                        fmt::format("the simulation has {} samples", result.samples.size()),
@@ -613,10 +716,10 @@ int Server::bind() {
                    : impl_->http.bind_to_port(options.host, options.port) ? options.port
                                                                           : -1;
   if (port <= 0) {
-    throw UsageError(
-        fmt::format("--host {} --port {}: cannot listen there (the port is in use, or "
-                    "the address is not this machine's)",
-                    options.host, options.port));
+    throw UsageError(fmt::format("--host {} --port {}: cannot listen there (the port is in use, or "
+                                 "the address is not this machine's)",
+                                 options.host, options.port),
+                     ErrorContext::at_key("--port"));
   }
   return port;
 }

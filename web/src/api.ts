@@ -86,11 +86,40 @@ export interface SimulateAnswer extends PlanAnswer {
   };
 }
 
-/** An answer with an error: its message, as the CLI would print it. */
+/** An error answer's body: `{"error": {message, kind, key, line}}` (docs/web.md). */
+export interface ErrorBody {
+  /** The one line the CLI prints for the same input. */
+  message: string;
+  /** exmo::Error's kind (`key`, `value`, `unreachable`, `limit`, …); null when the input is not at fault. */
+  kind: string | null;
+  /** The key path of the input at fault from the request's root (`program.points[1].x`); null when none. */
+  key: string | null;
+  /** The line the message names; null when not known. */
+  line: number | null;
+}
+
+/** An answer with an error: its message, as the CLI would print it, its kind and the key at fault. */
 export class ApiError extends Error {
-  constructor(readonly status: number, message: string) {
-    super(message);
+  readonly kind: string | null;
+  readonly key: string | null;
+  readonly line: number | null;
+  constructor(readonly status: number, body: ErrorBody) {
+    super(body.message);
+    this.kind = body.kind;
+    this.key = body.key;
+    this.line = body.line;
   }
+}
+
+/** The enums a program uses, as the library names them (`GET /api/schema`). */
+export interface Schema {
+  methods: string[];
+  timing_modes: string[];
+  interpolations: string[];
+  spaces: string[];
+  fault_kinds: string[];
+  drives: string[];
+  error_kinds: { name: string; infeasible: boolean }[];
 }
 
 async function call<T>(method: 'GET' | 'POST', path: string, body?: unknown): Promise<T> {
@@ -100,11 +129,14 @@ async function call<T>(method: 'GET' | 'POST', path: string, body?: unknown): Pr
     body: body === undefined ? undefined : JSON.stringify(body),
   });
   const answer = await response.json();
-  if (!response.ok) throw new ApiError(response.status, answer.error ?? response.statusText);
+  if (!response.ok) {
+    throw new ApiError(response.status, answer.error ?? { message: response.statusText, kind: null, key: null, line: null });
+  }
   return answer as T;
 }
 
 export const api = {
+  schema: () => call<Schema>('GET', '/api/schema'),
   machines: () => call<string[]>('GET', '/api/machines'),
   machine: (name: string) => call<Machine>('GET', '/api/machines/' + encodeURIComponent(name)),
   fk: (machine: string, cylinders: Triple) => call<Pose>('POST', '/api/fk', { machine, cylinders }),
