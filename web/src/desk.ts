@@ -1,7 +1,8 @@
-// The desk's state: what is being programmed, by which method, on which machine, and what the
-// server answered; with the small helpers every part of the page uses.
+// The desk's state, all of it: what is being programmed, by which method, on which machine, what
+// the server answered, the hand levers and the animation; with the small helpers every part of the
+// page uses. The other modules keep no state of their own.
 import type { Machine, PlanAnswer, Point, SimulateAnswer, Triple } from './api';
-import type { Recording } from './drive';
+import type { HandDrive, Recording } from './drive';
 
 export type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
 /** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
@@ -40,6 +41,14 @@ export const state = {
   selected: null as number | null,
   plan: null as PlanAnswer | null,
   simulation: null as SimulateAnswer | null,
+  /** The levers moving the fixture by hand (PTP2, teach-in), made with the first machine. */
+  drive: null as HandDrive | null,
+  /** The tip's positions drawn while recording. */
+  trail: [] as Point[],
+  /** Drawing the fixture as it is moved: the fk request under way, and the latest lengths wanted. */
+  pose: { request: null as Promise<void> | null, wanted: null as Triple | null },
+  /** The animation frame while the plan plays; null when paused. */
+  playing: null as number | null,
 };
 
 /** The page's element with this id. */

@@ -1,0 +1,41 @@
+// CPC's panel: a line through two clicked points or an arc through three (start, on, end), its
+// speed and cutting angle, Δδ of eq. (7) and its range.
+import type { Point } from './api';
+import { element, numeric, state } from './desk';
+import { field, nodeTable } from './page';
+import { renderPanel } from './panels';
+
+export function cpcPanel(): HTMLElement[] {
+  const s = state.cpc;
+  const type = element('select', { 'data-key': 'path.type' }, [
+    element('option', { value: 'line' }, ['line (2 points)']), element('option', { value: 'arc' }, ['arc (start, on, end)'])]);
+  type.value = s.type;
+  type.addEventListener('change', () => { s.type = type.value as 'line' | 'arc'; s.points = s.points.slice(0, s.type === 'line' ? 2 : 3); renderPanel(); });
+  const close = element('input', { type: 'checkbox', 'data-key': 'close_cycle' });
+  close.checked = s.close_cycle;
+  close.addEventListener('change', () => { s.close_cycle = close.checked; });
+  const rows = s.points.map((point, k) => [0, 1].map((c) =>
+    field(`path.points[${k}][${c}]`, point[c], (v) => { point[c] = numeric(v); })));
+  return [
+    element('p', { class: 'hint' }, ['Click the picture to place the path\'s points, drag them to move them.']),
+    element('label', {}, ['Path ', type]),
+    field('speed', s.speed, (v) => { s.speed = v; }, 'Speed [m/s]'),
+    field('cutting_angle', s.cutting_angle, (v) => { s.cutting_angle = v; }, 'Cutting angle δ₀ [rad]'),
+    field('cutting_angle_step', s.cutting_angle_step, (v) => { s.cutting_angle_step = v; }, 'Step Δδ [rad]'),
+    element('span', { 'data-key': 'cutting_angle_range' }, [
+      field('cutting_angle_range[0]', s.range[0], (v) => { s.range[0] = v; }, 'Range [rad]'),
+      field('cutting_angle_range[1]', s.range[1], (v) => { s.range[1] = v; }, '…')]),
+    element('label', {}, [close, ' close the cycle']),
+    nodeTable(['x [m]', 'y [m]'], rows, (k) => s.points.splice(k, 1)),
+  ];
+}
+
+/** A click on the picture at `p`: the path's next point, while it has fewer than it needs.
+ * Whether it was placed. */
+export function addCpcPoint(p: Point): boolean {
+  const needed = state.cpc.type === 'line' ? 2 : 3;
+  if (state.cpc.points.length >= needed) return false;
+  state.cpc.points.push(p);
+  state.selected = state.cpc.points.length - 1;
+  return true;
+}

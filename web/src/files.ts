@@ -1,0 +1,39 @@
+// Files: the set points, the tracking table and the program downloaded; a program (YAML or JSON)
+// or a teach-in recording (CSV) loaded into the desk.
+import YAML from 'yaml';
+import { $, element, state } from './desk';
+import { clearErrors, showError } from './errors';
+import { selectMachine } from './machine';
+import { renderPanel } from './panels';
+import { showPlan } from './plan';
+import { applyProgram, parseRecordingCsv } from './program';
+
+export function download(name: string, text: string, type: string): void {
+  const link = element('a', { href: URL.createObjectURL(new Blob([text], { type })), download: name });
+  document.body.append(link);
+  link.click();
+  link.remove();
+  setTimeout(() => URL.revokeObjectURL(link.href), 1000);
+}
+
+export async function loadFile(file: File): Promise<void> {
+  clearErrors();
+  const text = await file.text();
+  try {
+    if (file.name.toLowerCase().endsWith('.csv')) {
+      state.teach.recording = parseRecordingCsv(text);
+      state.teach.source = 'file';
+      state.method = 'teach_in';
+      $<HTMLSelectElement>('method').value = 'teach_in';
+    } else {
+      const machine = applyProgram(YAML.parse(text));
+      $<HTMLSelectElement>('method').value = state.method;
+      if (machine !== null && machine !== state.machineName) await selectMachine(machine);
+    }
+    state.selected = null;
+    showPlan(null);
+    renderPanel();
+  } catch (error) {
+    showError(`${file.name}: ${error instanceof Error ? error.message : String(error)}`, $('load'));
+  }
+}

@@ -1,0 +1,84 @@
+// The machine, and its fixture moved by hand: choosing a preset draws it and its workspace; the
+// sliders and the levers (drive.ts) move the fixture, which the server solves and the page draws.
+import { api, ApiError, type Triple } from './api';
+import { $, element, round, state } from './desk';
+import { HandDrive, LEVER_KEYS } from './drive';
+import { view } from './page';
+import { renderPanel } from './panels';
+import { showPlan } from './plan';
+import { DRIVES } from './plots';
+
+export async function selectMachine(name: string): Promise<void> {
+  const error = $('machine-error');
+  error.hidden = true;
+  try {
+    const machine = await api.machine(name);
+    state.machineName = name;
+    state.machine = machine;
+    $<HTMLSelectElement>('machine').value = name;
+    view.setMachine(machine);
+    const middle: Triple = [machine.cylinders.boom, machine.cylinders.arm, machine.cylinders.bucket]
+      .map((c) => round((c.min_length + c.max_length) / 2, 6)) as Triple;
+    if (state.drive) state.drive.setMachine(machine, middle); else state.drive = new HandDrive(machine, middle);
+    state.drive.onMove = showPose;
+    showPose(middle);
+    showPlan(null);
+    renderPanel();
+  } catch (failure) {
+    error.textContent = failure instanceof ApiError ? failure.message : String(failure);
+    error.hidden = false;
+  }
+}
+
+/** Sliders and number fields per cylinder, moving the fixture (PTP2 and teach-in). */
+export function cylinderControls(): HTMLElement {
+  const drive = state.drive!;
+  const box = element('div', { class: 'cylinders' });
+  DRIVES.forEach((name, i) => {
+    const [low, high] = drive.range(i);
+    const slider = element('input', { type: 'range', min: String(low), max: String(high), step: '0.001',
+      value: String(drive.position[i]), 'aria-label': name + ' cylinder', id: 'slider-' + name });
+    const number = element('output', { id: 'length-' + name }, [drive.position[i].toFixed(3)]);
+    slider.addEventListener('input', () => state.drive!.set(i, Number(slider.value)));
+    const keys = Object.entries(LEVER_KEYS).filter(([, [d]]) => d === i).map(([k]) => k.toUpperCase()).join('/');
+    box.append(element('label', { class: 'cylinder' }, [`${name} [m] (${keys}) `, slider, ' ', number]));
+  });
+  return box;
+}
+
+/** Solves and draws the fixture at `lengths`; one request at a time, the latest position wins. */
+export function showPose(lengths: Triple): void {
+  const pose = state.pose;
+  pose.wanted = [...lengths];
+  DRIVES.forEach((name, i) => {
+    const slider = document.getElementById('slider-' + name) as HTMLInputElement | null;
+    if (slider && document.activeElement !== slider) slider.value = String(lengths[i]);
+    const output = document.getElementById('length-' + name);
+    if (output) output.textContent = lengths[i].toFixed(3);
+  });
+  if (pose.request) return;
+  pose.request = (async () => {
+    while (pose.wanted) {
+      const wanted = pose.wanted;
+      pose.wanted = null;
+      try {
+        const answer = await api.fk(state.machineName, wanted);
+        view.drawFixture(answer.fixture);
+        if (state.drive?.recording) {
+          state.trail.push(answer.tip);
+          view.setTrail(state.trail);
+        }
+        $('hint').textContent = `tip x ${answer.tip[0].toFixed(3)} m, y ${answer.tip[1].toFixed(3)} m, ` +
+          `bucket angle ${answer.bucket_angle.toFixed(3)} rad`;
+      } catch (error) {
+        $('hint').textContent = error instanceof Error ? error.message : String(error);
+      }
+    }
+    pose.request = null;
+  })();
+  const drive = state.drive;
+  if (drive?.recording) {
+    const recorded = document.getElementById('recorded');
+    if (recorded) recorded.textContent = `recording: ${drive.recording.t.length} samples`;
+  }
+}

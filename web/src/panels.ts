@@ -1,0 +1,18 @@
+// The method panel: the present method's panel (ptp1.ts, ptp2.ts, cpc.ts, teach.ts) with the
+// faults under it, drawn afresh from the state whenever it changes.
+import { cpcPanel } from './cpc';
+import { state } from './desk';
+import { clearErrors } from './errors';
+import { faultsPanel } from './faults';
+import { panel, redrawNodes, view } from './page';
+import { ptp1Panel } from './ptp1';
+import { ptp2Panel } from './ptp2';
+import { teachPanel } from './teach';
+
+export function renderPanel(): void {
+  clearErrors();
+  const parts = { ptp1: ptp1Panel, ptp2: ptp2Panel, cpc: cpcPanel, teach_in: teachPanel }[state.method]();
+  panel.replaceChildren(...parts, faultsPanel());
+  redrawNodes();
+  view.setTrail(state.method === 'teach_in' ? state.trail : []);
+}
