@@ -47,10 +47,13 @@ void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
   if (ratio > 1.0 + validation_tolerance) {
     // Rounded up to the next millisecond, so that the time named is itself feasible.
     const double minimum = std::ceil(total_time * ratio * 1e3) / 1e3;
+    ErrorContext context = ErrorContext::of_value(total_time, minimum);
+    context.key = std::string(key);
     throw PlanError(
         fmt::format("{} {:.3f} s is shorter than the limits allow for {}: the minimum feasible "
                     "time is {:.3f} s",
-                    key, total_time, what, minimum));
+                    key, total_time, what, minimum),
+        ErrorKind::Limit, std::move(context));
   }
 }
 

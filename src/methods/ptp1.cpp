@@ -98,10 +98,12 @@ Plan plan_ptp1(const Program& program) {
     for (std::size_t k = 1; k < n; ++k) {
       if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
     }
-    throw PlanError(
-        fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node "
-                    "{}{}",
-                    error.what(), along, nearest, hint));
+    ErrorContext context = error.context();
+    context.key = fmt::format("points[{}]", nearest);
+    throw PlanError(fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node "
+                                "{}{}",
+                                error.what(), along, nearest, hint),
+                    ErrorKind::Limit, std::move(context));
   }
   detail::summarize_table(plan.table, positions, summary);
   return plan;
