@@ -200,6 +200,14 @@ try {
   await plan();
   check((await fieldErrors()).length === 0 && await page.locator('figure.chart').count() === 4,
     'the loaded program plans ' + (await fieldErrors()).join(' | '));
+  // An infeasible total time: the server names its key, and the error goes under that field.
+  await page.fill('[data-key="total_time"]', '1 s');
+  await page.press('[data-key="total_time"]', 'Tab');
+  await plan();
+  const timeError = page.locator('label:has([data-key="total_time"]) + p.field-error');
+  const timeText = (await timeError.count()) ? await timeError.textContent() : '';
+  check(timeText.includes('total_time 1.000 s is shorter'), 'an infeasible total time\'s error is under its field: ' + timeText);
+  check((await page.locator('#plan-error').isHidden()), 'and not under the Plan button');
   await page.locator('#load').setInputFiles(yamlFile);
   await page.waitForFunction(() => document.querySelectorAll('table.nodes tbody tr[data-key]').length === 3);
   check(await page.locator('[data-key="points[1].x"]').inputValue() === '6', 'the downloaded YAML loads back as it was');

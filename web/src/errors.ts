@@ -1,7 +1,10 @@
-// Errors next to the input that caused them: under its row or field, the nodal point marked on
-// the picture; an error naming no input the desk shows goes under the Plan button.
+// Errors next to the input that caused them: the server names the input by its key path
+// (`program.points[1].x`, docs/web.md), and the error goes under the row or field whose program
+// key is that key or holds it (`recording` holds `recording.bucket[12]`), its nodal point marked
+// on the picture; an error naming no input the panel shows goes under the Plan button.
+import { ApiError } from './api';
 import { $, element } from './desk';
-import { panel, pointKey, redrawNodes } from './page';
+import { panel, redrawNodes } from './page';
 
 export function clearErrors(): void {
   for (const node of document.querySelectorAll('.field-error')) node.remove();
@@ -11,26 +14,29 @@ export function clearErrors(): void {
   general.textContent = '';
 }
 
-/** The input a message is about: the longest program key it names (or names a part of), or the
- * node it is nearest. */
-function inputOf(message: string): HTMLElement | null {
-  const keyed = [...panel.querySelectorAll<HTMLElement>('[data-key]')]
-    .map((node) => node.dataset.key!).filter((key) => key !== '')
-    .sort((a, b) => b.length - a.length);
-  const escaped = (key: string) => key.replace(/[.[\]]/g, (c) => '\\' + c);
-  for (const key of keyed) {
-    // The key itself, or a key inside it (recording.bucket[12] is about `recording`).
-    if (new RegExp('(^|[\\s:])' + escaped(key) + '([:\\s.[]|$)').test(message)) {
-      return panel.querySelector<HTMLElement>(`[data-key="${key}"]`);
-    }
+/** The prefix of the keys of the request's program; the panel's inputs carry the program's keys. */
+const PROGRAM = 'program.';
+
+/** The panel's input for a key path of the request: the one with the longest program key that is
+ * the key or holds it; null for a key outside the program or one no input shows. */
+export function inputAt(key: string | null): HTMLElement | null {
+  if (!key?.startsWith(PROGRAM)) return null;
+  const wanted = key.slice(PROGRAM.length);
+  let best: HTMLElement | null = null;
+  for (const node of panel.querySelectorAll<HTMLElement>('[data-key]')) {
+    const candidate = node.dataset.key!;
+    const holds = candidate !== '' && (wanted === candidate || wanted.startsWith(candidate + '.') ||
+      wanted.startsWith(candidate + '['));
+    if (holds && (!best || candidate.length > best.dataset.key!.length)) best = node;
   }
-  const nearest = /nearest node (\d+)/.exec(message);
-  if (nearest) return panel.querySelector<HTMLElement>(`[data-key="${pointKey(Number(nearest[1]))}"]`);
-  return null;
+  return best;
 }
 
-export function showError(message: string, near?: HTMLElement | null): void {
-  const target = near ?? inputOf(message);
+/** Shows an error next to `near`, or next to the input its key names (an ApiError's), or under
+ * the Plan button. */
+export function showError(error: unknown, near?: HTMLElement | null): void {
+  const message = error instanceof Error ? error.message : String(error);
+  const target = near ?? (error instanceof ApiError ? inputAt(error.key) : null);
   if (!target) {
     const general = $('plan-error');
     general.textContent = message;
@@ -46,6 +52,6 @@ export function showError(message: string, near?: HTMLElement | null): void {
   } else {
     (target.closest('label') ?? target).after(element('p', { class: 'field-error error', role: 'alert' }, [message]));
   }
-  const index = /points\[(\d+)\]/.exec(target.closest('tr')?.dataset.key ?? target.dataset.key ?? '');
-  if (index) redrawNodes(new Set([Number(index[1])]));
+  const node = target.closest<HTMLElement>('[data-node]')?.dataset.node;
+  if (node !== undefined) redrawNodes(new Set([Number(node)]));
 }

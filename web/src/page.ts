@@ -41,7 +41,7 @@ export function nodeTable(headers: string[], rows: HTMLElement[][], remove: (ind
   rows.forEach((cells, index) => {
     const button = element('button', { type: 'button', title: 'delete nodal point ' + index }, ['✕']);
     button.addEventListener('click', () => { remove(index); state.selected = null; renderPanel(); });
-    const row = element('tr', { 'data-key': pointKey(index) },
+    const row = element('tr', { 'data-key': pointKey(index), 'data-node': String(index) },
       [element('td', {}, [String(index)]), ...cells.map((cell) => element('td', {}, [cell])), element('td', {}, [button])]);
     if (index === state.selected) row.classList.add('selected');
     body.append(row);

@@ -27,7 +27,7 @@ export async function run(simulate: boolean): Promise<void> {
     }
   } catch (error) {
     showPlan(null);
-    showError(error instanceof Error ? error.message : String(error));
+    showError(error);
   } finally {
     for (const button of buttons) button.disabled = false;
   }

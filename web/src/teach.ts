@@ -70,6 +70,6 @@ async function finishRecording(session: Session): Promise<void> {
   } catch (error) {
     s.recording = null;
     renderPanel();
-    showError(error instanceof Error ? error.message : String(error), $('record'));
+    showError(error, $('record'));
   }
 }
