@@ -79,6 +79,15 @@ try {
     'the reachable workspace is shaded');
   check(await page.locator('#view .fixture .cylinder').count() === 3, 'the fixture is drawn with its three cylinders');
 
+  // The enum lists are the library's (GET /api/schema): every method listed, those without a panel
+  // not offered.
+  const schema = await page.evaluate(() => fetch('/api/schema').then((r) => r.json()));
+  const methods = await page.locator('#method option').evaluateAll((options) =>
+    options.map((o) => ({ value: o.value, disabled: o.disabled })));
+  check(JSON.stringify(methods.map((m) => m.value)) === JSON.stringify(schema.methods) &&
+    methods.filter((m) => m.disabled).map((m) => m.value).join() === 'cycle',
+    'the methods are the schema\'s, cycle not offered: ' + JSON.stringify(methods));
+
   /** Where a machine-frame point is on the screen. */
   const screen = (x, y) => page.evaluate(([x, y]) => {
     const world = document.querySelector('#view g');
@@ -151,6 +160,8 @@ try {
   // Simulate with a fault: actual against set point for each cylinder, the valve commands, the
   // metrics and the fault among the events; the tracking table as CSV.
   await page.click('#add-fault');
+  const faultKinds = await page.locator('fieldset.faults .fault select').first().locator('option').allTextContents();
+  check(JSON.stringify(faultKinds) === JSON.stringify(schema.fault_kinds), 'the fault kinds are the schema\'s: ' + faultKinds.join(', '));
   await page.click('#simulate');
   await page.waitForFunction(() => !document.querySelector('#simulate').disabled);
   const simErrors = await fieldErrors();
@@ -214,6 +225,8 @@ try {
 
   // ---- PTP2: poses stored from the keyboard ----
   await page.selectOption('#method', 'ptp2');
+  const modes = await page.locator('[data-key="timing.mode"] option').allTextContents();
+  check(JSON.stringify(modes) === JSON.stringify(schema.timing_modes), 'the timing modes are the schema\'s: ' + modes.join(', '));
   await page.locator('#view').focus();
   await page.click('#store');
   await page.keyboard.down('w');

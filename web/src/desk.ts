@@ -1,25 +1,34 @@
 // The desk's state, all of it: what is being programmed, by which method, on which machine, what
 // the server answered, the hand levers and the animation; with the small helpers every part of the
 // page uses. The other modules keep no state of their own.
-import type { Machine, PlanAnswer, Point, SimulateAnswer, Triple } from './api';
+import type { Machine, PlanAnswer, Point, Schema, SimulateAnswer, Triple } from './api';
 import type { HandDrive, Recording } from './drive';
 
+/** The methods the desk has a panel for; the library's other methods (GET /api/schema) are listed, not offered. */
 export type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
+export const METHOD_LABELS: Record<Method, string> = {
+  ptp1: 'PTP1: nodal points in the work space',
+  ptp2: 'PTP2: nodal points by moving the fixture',
+  teach_in: 'Teach-in: record, then replay',
+  cpc: 'CPC: a path at a cutting angle',
+};
+export const DESK_METHODS = Object.keys(METHOD_LABELS) as Method[];
 /** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
 export type Value = number | string;
 
 export interface Fault { kind: string; drive?: string; at: Value; fraction?: Value; offset?: Value }
-
-export const FAULT_KINDS = ['pump_drop', 'sensor_freeze', 'sensor_jump', 'valve_stuck', 'estop'];
 
 export interface Ptp1Node { x: Value; y: Value; speed: Value; heading: Value; cutting_angle: Value }
 
 /** rad; a PTP1 path that turns more than this at a clicked node slows there to CORNER_SPEED m/s. */
 export const CORNER_TURN = 0.05;
 export const CORNER_SPEED = 0.01;
-export const TIMING_MODES = ['time_optimal', 'cylinder_speed', 'trapezoid', 'proportional', 'pump'];
+/** The timing modes that take `timing.total_time` (required by proportional and conventional). */
+export const TIMED_MODES = ['proportional', 'conventional', 'trapezoid'];
 
 export const state = {
+  /** The library's enums (GET /api/schema), read before the first panel is drawn. */
+  schema: null as Schema | null,
   machineName: 'exact',
   machine: null as Machine | null,
   method: 'ptp1' as Method,

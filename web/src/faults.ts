@@ -1,15 +1,14 @@
 // The faults a simulation injects (the program's `faults`), one row each, under every method's
 // panel.
-import { element, FAULT_KINDS, state } from './desk';
+import { element, state } from './desk';
 import { field } from './page';
 import { renderPanel } from './panels';
-import { DRIVES } from './plots';
 
 /** The faults a simulation injects, one row each (the program's `faults`). */
 export function faultsPanel(): HTMLElement {
   const box = element('fieldset', { class: 'faults', 'data-key': 'faults' }, [element('legend', {}, ['Faults to simulate'])]);
   state.faults.forEach((fault, k) => {
-    const kind = element('select', { 'data-key': `faults[${k}].kind` }, FAULT_KINDS.map((name) => element('option', { value: name }, [name])));
+    const kind = element('select', { 'data-key': `faults[${k}].kind` }, state.schema!.fault_kinds.map((name) => element('option', { value: name }, [name])));
     kind.value = fault.kind;
     kind.addEventListener('change', () => {
       state.faults[k] = { kind: kind.value, at: fault.at };
@@ -20,7 +19,7 @@ export function faultsPanel(): HTMLElement {
     });
     const row = element('div', { class: 'fault', 'data-key': `faults[${k}]` }, [kind]);
     if (fault.drive !== undefined) {
-      const drive = element('select', { 'data-key': `faults[${k}].drive` }, DRIVES.map((name) => element('option', { value: name }, [name])));
+      const drive = element('select', { 'data-key': `faults[${k}].drive` }, state.schema!.drives.map((name) => element('option', { value: name }, [name])));
       drive.value = fault.drive;
       drive.addEventListener('change', () => { fault.drive = drive.value; });
       row.append(drive);

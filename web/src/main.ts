@@ -7,7 +7,7 @@
 // page's controls to them and starts the desk.
 import YAML from 'yaml';
 import { api } from './api';
-import { $, element, state, type Method } from './desk';
+import { $, DESK_METHODS, element, METHOD_LABELS, state, type Method } from './desk';
 import { LEVER_KEYS } from './drive';
 import { download, loadFile } from './files';
 import { selectMachine } from './machine';
@@ -73,7 +73,20 @@ $('load').addEventListener('change', (event) => {
   if (file) void loadFile(file);
 });
 
+/** The library's methods, those the desk has a panel for offered, the others listed as not. */
+function methodOptions(): HTMLOptionElement[] {
+  return state.schema!.methods.map((name) => {
+    const method = DESK_METHODS.find((known) => known === name);
+    return method ? element('option', { value: method }, [METHOD_LABELS[method]])
+      : element('option', { value: name, disabled: '' }, [`${name}: not edited on the desk (plan it with exmo plan)`]);
+  });
+}
+
 async function start(): Promise<void> {
+  state.schema = await api.schema();
+  const methods = $<HTMLSelectElement>('method');
+  methods.replaceChildren(...methodOptions());
+  methods.value = state.method;
   const select = $<HTMLSelectElement>('machine');
   const names = await api.machines();
   select.replaceChildren(...names.map((name) => element('option', { value: name }, [name])));

@@ -2,7 +2,7 @@
 // files it loads: a program (YAML or JSON) or a teach-in recording (CSV).
 import type { Point } from './api';
 import type { Recording } from './drive';
-import { round, state, type Fault, type Method, type Value } from './desk';
+import { DESK_METHODS, round, state, TIMED_MODES, type Fault, type Method, type Value } from './desk';
 
 /** The program being edited, as `POST /api/plan` takes it and as the YAML download holds it. */
 export function program(): Record<string, unknown> {
@@ -13,7 +13,7 @@ export function program(): Record<string, unknown> {
       return { ...base, total_time: state.ptp1.total_time, points: state.ptp1.points };
     case 'ptp2': {
       const timing: Record<string, Value> = { mode: state.ptp2.mode };
-      if (['proportional', 'trapezoid'].includes(state.ptp2.mode)) timing.total_time = state.ptp2.total_time;
+      if (TIMED_MODES.includes(state.ptp2.mode)) timing.total_time = state.ptp2.total_time;
       return { ...base, space: 'cylinders', points: state.ptp2.points, interpolation: state.ptp2.interpolation, timing };
     }
     case 'cpc':
@@ -67,8 +67,9 @@ export function parseRecordingCsv(text: string): Recording {
  * edit is kept as loaded. Returns the machine the program names, for the caller to select. */
 export function applyProgram(file: Record<string, unknown>): string | null {
   const method = file.method as Method;
-  if (!['ptp1', 'ptp2', 'teach_in', 'cpc'].includes(method)) {
-    throw new Error(`method: the desk edits ptp1, ptp2, teach_in and cpc programs, not '${String(file.method)}'`);
+  if (!DESK_METHODS.includes(method)) {
+    const [last, ...others] = [...DESK_METHODS].reverse();
+    throw new Error(`method: the desk edits ${others.reverse().join(', ')} and ${last} programs, not '${String(file.method)}'`);
   }
   const { machine, method: _method, sample_time, limits, faults, simulation, ...rest } = file;
   void _method;

@@ -1,7 +1,7 @@
 // PTP2's panel: nodal points stored from the fixture's present position (moved by the sliders,
 // the keys or a gamepad), their interpolation and timing.
 import type { Triple } from './api';
-import { element, numeric, round, state, TIMING_MODES } from './desk';
+import { element, numeric, round, state, TIMED_MODES } from './desk';
 import { cylinderControls } from './machine';
 import { field, nodeTable } from './page';
 import { renderPanel } from './panels';
@@ -11,11 +11,11 @@ export function ptp2Panel(): HTMLElement[] {
   const store = element('button', { type: 'button', id: 'store' }, ['Store pose (Enter)']);
   store.addEventListener('click', storePose);
   const interpolation = element('select', { 'data-key': 'interpolation' },
-    ['linear', 'blend', 'cubic'].map((name) => element('option', { value: name }, [name])));
+    state.schema!.interpolations.map((name) => element('option', { value: name }, [name])));
   interpolation.value = s.interpolation;
   interpolation.addEventListener('change', () => { s.interpolation = interpolation.value; });
   const mode = element('select', { 'data-key': 'timing.mode' },
-    TIMING_MODES.map((name) => element('option', { value: name }, [name])));
+    state.schema!.timing_modes.map((name) => element('option', { value: name }, [name])));
   mode.value = s.mode;
   mode.addEventListener('change', () => { s.mode = mode.value; renderPanel(); });
   const rows = s.points.map((point, k) => [0, 1, 2].map((c) =>
@@ -27,7 +27,7 @@ export function ptp2Panel(): HTMLElement[] {
     element('label', {}, ['Interpolation ', interpolation]),
     element('label', {}, ['Timing ', mode]),
   ];
-  if (['proportional', 'trapezoid'].includes(s.mode)) {
+  if (TIMED_MODES.includes(s.mode)) {
     parts.push(field('timing.total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]'));
   }
   parts.push(nodeTable(['boom [m]', 'arm [m]', 'bucket [m]'], rows, (k) => s.points.splice(k, 1)));
