@@ -36,10 +36,6 @@ using nlohmann::json;
 
 //! How many fixture poses a plan's answer carries for the animation, evenly spaced in time.
 constexpr std::size_t animation_frames{400};
-//! Cells per maximum reach across the shaded workspace.
-constexpr int workspace_cells_per_reach{100};
-//! Cylinder positions sampled per stroke to shade the workspace (boom, arm, bucket).
-constexpr std::array<int, 3> workspace_samples{121, 121, 41};
 
 //! An answer other than 200 that no input error gives, with its message and, when the input is at
 //! fault, its kind (the sample cap: Limit).
@@ -135,49 +131,12 @@ json fixture_at(const Kinematics& kinematics, const Vec3& joints) {
   return fixture_json(points);
 }
 
-//! The cells of a grid over the machine frame that the teeth tip reaches at some bucket angle,
-//! found by sampling the three strokes, as runs [row, first column, last column].
+//! The shaded workspace: its grid and the runs of reached cells, [row, first column, last column].
 json workspace_json(const Kinematics& kinematics) {
-  const Machine& machine = kinematics.machine();
-  const WorkspaceSummary summary = kinematics.summarize_workspace();
-  const double cell = summary.max_reach / workspace_cells_per_reach;
-  const double x0 = -summary.max_reach, y0 = summary.min_y - cell;
-  const int columns = static_cast<int>(std::ceil((summary.max_x + cell - x0) / cell));
-  const int rows = static_cast<int>(std::ceil((summary.max_y + cell - y0) / cell));
-  std::vector<char> reached(static_cast<std::size_t>(columns * rows), 0);
-  const Vec3 low = machine.min_lengths(), high = machine.max_lengths();
-  Vec3 lengths, joints;
-  ToolPose pose;
-  for (int i = 0; i < workspace_samples[0]; ++i) {
-    lengths[0] = low[0] + (high[0] - low[0]) * i / (workspace_samples[0] - 1);
-    for (int j = 0; j < workspace_samples[1]; ++j) {
-      lengths[1] = low[1] + (high[1] - low[1]) * j / (workspace_samples[1] - 1);
-      for (int k = 0; k < workspace_samples[2]; ++k) {
-        lengths[2] = low[2] + (high[2] - low[2]) * k / (workspace_samples[2] - 1);
-        if (!kinematics.tool_from_cylinders(lengths, joints, pose).ok()) continue;
-        const int column = static_cast<int>(std::floor((pose.x - x0) / cell));
-        const int row = static_cast<int>(std::floor((pose.y - y0) / cell));
-        if (column >= 0 && column < columns && row >= 0 && row < rows) {
-          reached[static_cast<std::size_t>(row * columns + column)] = 1;
-        }
-      }
-    }
-  }
+  const WorkspaceGrid grid = rasterize_workspace(kinematics);
   json runs = json::array();
-  for (int row = 0; row < rows; ++row) {
-    for (int column = 0; column < columns;) {
-      if (!reached[static_cast<std::size_t>(row * columns + column)]) {
-        ++column;
-        continue;
-      }
-      const int first = column;
-      while (column < columns && reached[static_cast<std::size_t>(row * columns + column)]) {
-        ++column;
-      }
-      runs.push_back({row, first, column - 1});
-    }
-  }
-  return {{"cell", cell}, {"x0", x0}, {"y0", y0}, {"runs", runs}};
+  for (const WorkspaceRun& run : grid.runs) runs.push_back({run.row, run.first, run.last});
+  return {{"cell", grid.cell}, {"x0", grid.x0}, {"y0", grid.y0}, {"runs", runs}};
 }
 
 json parse_body(const httplib::Request& request) {

@@ -11,6 +11,7 @@
 #include "exmo/core/timing.hpp"
 #include "exmo/core/timing/time_optimal.hpp"
 #include "exmo/core/units.hpp"
+#include "exmo/core/workspace_grid.hpp"
 
 // methods
 #include "exmo/methods/cpc.hpp"
