@@ -1,0 +1,164 @@
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+
+#include "server_request.hpp"
+#include "server_routes.hpp"
+
+namespace exmo::app {
+
+using nlohmann::json;
+
+namespace {
+
+//! How many fixture poses a plan's answer carries for the animation, evenly spaced in time.
+constexpr std::size_t animation_frames{400};
+
+//! A program given in a request, checked for what only the server forbids, then read by the
+//! library exactly as a file would be.
+ProgramFile program_of(const json& value) {
+  if (!value.is_object()) {
+    fail(ErrorKind::Key, "program", "program: expected a map of keys, as in a program file");
+  }
+  if (value.contains("machine")) {
+    preset_name(value["machine"], "program.machine", "program: machine");
+  }
+  if (value.contains("recording") && value["recording"].is_string()) {
+    fail(ErrorKind::Unsupported, "program.recording",
+         "program: recording: the server reads no files; give the recording inline, as "
+         "{t: [...], boom: [...], arm: [...], bucket: [...]}");
+  }
+  return in_program(
+      [&] { return parse_program_file(value.dump(), std::filesystem::path(), "program"); });
+}
+
+std::string csv_text(const SetPointTable& table) {
+  std::ostringstream out;
+  write_csv(table, out);
+  return out.str();
+}
+
+//! The fixture at up to `animation_frames` instants, evenly spaced, with the last sample.
+json animation_json(const Plan& plan) {
+  const Kinematics kinematics(plan.machine);
+  const auto& rows = plan.table.rows;
+  json times = json::array(), poses = json::array();
+  if (rows.empty()) return {{"t", times}, {"fixture", poses}};
+  const std::size_t stride = std::max<std::size_t>(1, rows.size() / animation_frames);
+  for (std::size_t k = 0;; k = std::min(k + stride, rows.size() - 1)) {
+    times.push_back(rounded(rows[k].t, 6));
+    poses.push_back(fixture_at(kinematics, rows[k].joints));
+    if (k == rows.size() - 1) break;
+  }
+  return {{"t", times}, {"fixture", poses}};
+}
+
+//! The closed loop's runs against time, per drive: set point, actual length and controller output
+//! (tracking.csv's columns), and the actual tool path, at most max_path_points of it.
+json simulation_series(const SimulationResult& result) {
+  constexpr std::size_t max_path_points{2000};
+  json t = json::array(), set = json::object(), actual = json::object(), command = json::object();
+  for (const Drive drive : drives) {
+    const std::string key(name(drive));
+    set[key] = json::array();
+    actual[key] = json::array();
+    command[key] = json::array();
+  }
+  for (const TrackingSample& sample : result.samples) {
+    t.push_back(rounded(sample.t, 6));
+    for (const Drive drive : drives) {
+      const std::string key(name(drive));
+      set[key].push_back(rounded(sample.set_point[index(drive)], 7));
+      actual[key].push_back(rounded(sample.actual[index(drive)], 7));
+      command[key].push_back(rounded(sample.command[index(drive)], 5));
+    }
+  }
+  json xs = json::array(), ys = json::array();
+  const std::size_t stride =
+      std::max<std::size_t>(1, (result.samples.size() + max_path_points - 1) / max_path_points);
+  for (std::size_t k = 0; k < result.samples.size(); k += stride) {
+    xs.push_back(rounded(result.samples[k].tool.x, 5));
+    ys.push_back(rounded(result.samples[k].tool.y, 5));
+  }
+  return {{"t", t},
+          {"set_point", set},
+          {"actual", actual},
+          {"command", command},
+          {"tool_path", json::array({xs, ys})}};
+}
+
+//! Refuses an answer of more than max_samples rows, which the CLI writes to files instead.
+void require_answerable(std::size_t max_samples, std::size_t rows, const std::string& what,
+                        double sample_time, const char* command) {
+  if (rows <= max_samples) return;
+  throw HttpError(
+      422,
+      fmt::format("{}; the server answers with at most {} ({:g} s at {:g} ms): "
+                  "run `{}` instead",
+                  what, max_samples, max_samples * sample_time, sample_time * 1e3, command),
+      ErrorKind::Limit);
+}
+
+//! A plan or simulate request: the program read as a file is, and the plan of it.
+struct Planned {
+  ProgramFile file;
+  Plan plan;
+};
+
+Planned plan_request(const json& body, std::size_t max_samples) {
+  expect_keys(body, {"program"}, {"current"});
+  ProgramFile file = program_of(body["program"]);
+  const Program& program = file.program;
+  std::optional<Vec3> current;
+  if (body.contains("current")) {
+    current = triple(body["current"], "current",
+                     program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle);
+  }
+  Plan result = in_program([&] { return plan(program, current); });
+  require_answerable(max_samples, result.table.rows.size(),
+                     fmt::format("the plan has {} set points", result.table.rows.size()),
+                     result.table.sample_time, "exmo plan");
+  return {std::move(file), std::move(result)};
+}
+
+json plan_json(const Plan& result) {
+  return {{"summary", summary_json(result.summary)},
+          {"table", csv_text(result.table)},
+          {"plot", report_data_json(result)},
+          {"animation", animation_json(result)}};
+}
+
+}  // namespace
+
+json plan_answer(const json& body, std::size_t max_samples) {
+  return plan_json(plan_request(body, max_samples).plan);
+}
+
+//! The plan, then the closed loop as `exmo simulate` runs it: metrics.json, tracking.csv, and
+//! the runs to plot over the set points.
+json simulate_answer(const json& body, std::size_t max_samples) {
+  const Planned planned = plan_request(body, max_samples);
+  SimulationResult result;
+  try {
+    result = in_program([&] {
+      return simulate_program(planned.file.program, planned.plan, planned.file.simulation);
+    });
+  } catch (const std::invalid_argument& error) {
+    fail(ErrorKind::Value, "program", fmt::format("program: {}", error.what()));
+  }
+  require_answerable(max_samples, result.samples.size(),
+                     fmt::format("the simulation has {} samples", result.samples.size()),
+                     result.sample_time, "exmo simulate");
+  json out = plan_json(planned.plan);
+  out["metrics"] = metrics_json(result);
+  std::ostringstream tracking;
+  write_tracking_csv(result, tracking);
+  out["tracking"] = tracking.str();
+  out["simulation"] = simulation_series(result);
+  return out;
+}
+
+}  // namespace exmo::app
