@@ -43,37 +43,41 @@ json teach_answer(const json& body) {
   expect_keys(levers, {"t", "boom", "arm", "bucket"}, {}, "levers");
   const std::size_t rows = levers["t"].is_array() ? levers["t"].size() : 0;
   for (const char* column : {"t", "boom", "arm", "bucket"}) {
-    if (!levers[column].is_array() || levers[column].size() != rows || rows < 2) {
+    if (!levers[column].is_array() || levers[column].size() != rows || rows < min_lever_rows) {
       fail(ErrorKind::Key, fmt::format("levers.{}", column),
            fmt::format("levers.{}: expected a list of numbers as long as levers.t's, with at least "
-                       "2 rows (t has {})",
-                       column, rows));
+                       "{} rows (t has {})",
+                       column, min_lever_rows, rows));
     }
   }
+  const auto lever_key = [](Drive drive, std::size_t k) {
+    return fmt::format("levers.{}[{}]", name(drive), k);
+  };
   LeverScript script;
   for (std::size_t k = 0; k < rows; ++k) {
     const std::string time_key = fmt::format("levers.t[{}]", k);
     const double t = quantity(levers["t"][k], time_key, Dimension::Time);
-    if (k == 0 ? t != 0.0 : !(t > script.times.back())) {
+    if (k == 0 && t != 0.0) {
       fail(ErrorKind::Value, time_key,
-           fmt::format(
-               "{}: {} s {}", time_key, t,
-               k == 0 ? "is not 0: the script starts at 0 s" : "is not after the previous row's"));
+           fmt::format("{}: {} s is not 0: the script starts at 0 s", time_key, t));
+    }
+    Vec3 lever;
+    for (const Drive drive : drives) {
+      lever[index(drive)] = quantity(levers[std::string(name(drive))][k], lever_key(drive, k),
+                                     Dimension::Dimensionless);
+    }
+    if (const auto fault = lever_row_fault(script, t, lever)) {
+      if (fault->what == LeverRowFault::What::TimeNotAfter) {
+        fail(ErrorKind::Value, time_key,
+             fmt::format("{}: {} s is not after the previous row's", time_key, t));
+      }
+      const std::string key = lever_key(fault->drive, k);
+      fail(ErrorKind::Value, key, fmt::format("{}: {} is outside [-1, 1]", key, fault->value));
     }
     if (t > max_teach_seconds) {
       fail(ErrorKind::Value, time_key,
            fmt::format("{}: {} s is longer than the server records ({} s)", time_key, t,
                        max_teach_seconds));
-    }
-    Vec3 lever;
-    for (const Drive drive : drives) {
-      const std::string key = fmt::format("levers.{}[{}]", name(drive), k);
-      lever[index(drive)] =
-          quantity(levers[std::string(name(drive))][k], key, Dimension::Dimensionless);
-      if (std::abs(lever[index(drive)]) > 1.0) {
-        fail(ErrorKind::Value, key,
-             fmt::format("{}: {} is outside [-1, 1]", key, lever[index(drive)]));
-      }
     }
     script.times.push_back(t);
     script.levers.push_back(lever);

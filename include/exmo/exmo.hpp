@@ -31,6 +31,7 @@
 
 // io
 #include "exmo/io/joint_trajectory.hpp"
+#include "exmo/io/lever_script.hpp"
 #include "exmo/io/machine_file.hpp"
 #include "exmo/io/plan_files.hpp"
 #include "exmo/io/program_file.hpp"

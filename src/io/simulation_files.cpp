@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "exmo/io/lever_script.hpp"
 #include "exmo/io/plan_files.hpp"
 #include "exmo/io/program_file.hpp"
 #include "exmo/io/report.hpp"
@@ -129,19 +130,21 @@ LeverScript load_lever_script(const std::filesystem::path& file) {
         throw std::invalid_argument(fmt::format("{}:{}: column {}: '{}' is not a number",
                                                 file.string(), row, columns[c], cell));
       }
-      if (c > 0 && std::abs(values[c]) > 1.0) {
-        throw std::invalid_argument(fmt::format("{}:{}: column {}: lever {} is outside [-1, 1]",
-                                                file.string(), row, columns[c], values[c]));
-      }
     }
-    if (!script.times.empty() && !(values[0] > script.times.back())) {
+    const Vec3 levers(values[1], values[2], values[3]);
+    if (const auto fault = lever_row_fault(script, values[0], levers)) {
+      if (fault->what == LeverRowFault::What::LeverOutside) {
+        throw std::invalid_argument(fmt::format("{}:{}: column {}: lever {} is outside [-1, 1]",
+                                                file.string(), row, name(fault->drive),
+                                                fault->value));
+      }
       throw std::invalid_argument(fmt::format("{}:{}: column t: {} s does not come after {} s",
-                                              file.string(), row, values[0], script.times.back()));
+                                              file.string(), row, fault->value, fault->previous));
     }
     script.times.push_back(values[0]);
-    script.levers.emplace_back(values[1], values[2], values[3]);
+    script.levers.push_back(levers);
   }
-  if (script.times.size() < 2) {
+  if (script.times.size() < min_lever_rows) {
     throw std::invalid_argument(
         fmt::format("{}: a lever script needs at least two rows", file.string()));
   }
