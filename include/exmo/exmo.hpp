@@ -11,6 +11,7 @@
 #include "exmo/core/timing.hpp"
 #include "exmo/core/timing/time_optimal.hpp"
 #include "exmo/core/units.hpp"
+#include "exmo/core/workspace_grid.hpp"
 
 // methods
 #include "exmo/methods/cpc.hpp"
@@ -30,6 +31,7 @@
 
 // io
 #include "exmo/io/joint_trajectory.hpp"
+#include "exmo/io/lever_script.hpp"
 #include "exmo/io/machine_file.hpp"
 #include "exmo/io/plan_files.hpp"
 #include "exmo/io/program_file.hpp"
@@ -38,3 +40,4 @@
 #include "exmo/io/run.hpp"
 #include "exmo/io/simulation_files.hpp"
 #include "exmo/io/urdf.hpp"
+#include "exmo/io/vocabulary.hpp"

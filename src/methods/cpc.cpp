@@ -223,7 +223,7 @@ Plan plan_cpc(const Program& program) {
     throw PlanError(error.what(), error);
   }
   detail::finish_plan(plan, limits, [](const ValidationError& error) {
-    return fmt::format("cpc breaks a limit: {}", error.what());
+    return PlanError(fmt::format("cpc breaks a limit: {}", error.what()), error);
   });
   PlanSummary of_cut;
   detail::summarize_table(cut, {path.at(0.0).position, path.at(path.length()).position}, of_cut);

@@ -302,7 +302,7 @@ CyclePlan plan_cycle_parts(const Program& program) {
         cycle.travel_distance, cut_length, cycle.travel_distance - cut_length));
   }
   detail::finish_plan(plan, limits, [](const ValidationError& error) {
-    return fmt::format("cycle breaks a limit: {}", error.what());
+    return PlanError(fmt::format("cycle breaks a limit: {}", error.what()), error);
   });
   return result;
 }

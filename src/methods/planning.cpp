@@ -103,7 +103,7 @@ void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescriptio
   try {
     validate(plan.table, plan.machine, limits);
   } catch (const ValidationError& error) {
-    throw PlanError(describe(error), error);
+    throw describe(error);
   }
   summarize_table(plan.table, node_tips, plan.summary);
 }

@@ -28,13 +28,14 @@ void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
 //! time and limits filled in.
 Plan begin_plan(const Program& program, const CylinderLimits& limits, std::string timing);
 
-//! How a method words a table that breaks a limit: the validator's message in the method's
-//! words, with where it happened and a hint.
-using BreakDescription = std::function<std::string(const ValidationError&)>;
+//! How a method reports a table that breaks a limit: the validator's message in the method's
+//! words, with where it happened and a hint, as the PlanError to throw (usually
+//! PlanError(message, error), which keeps the validator's kind, value and limit).
+using BreakDescription = std::function<PlanError(const ValidationError&)>;
 
 //! The tail every method's planner ends with: the table checked against the limits (a break is
-//! thrown as a PlanError in the method's words, keeping the validator's kind, value and limit),
-//! then its statistics summarized; `node_tips` are the nodes' tip positions for the deviations.
+//! thrown as the method describes it), then its statistics summarized; `node_tips` are the
+//! nodes' tip positions for the deviations.
 void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescription& describe,
                  const std::vector<Vec2>& node_tips = {});
 

@@ -93,8 +93,13 @@ Plan plan_ptp1(const Program& program) {
         for (std::size_t k = 1; k < n; ++k) {
           if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
         }
-        return fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node {}{}",
-                           error.what(), along, nearest, hint);
+        // Placed at the nearest node, with the validator's value and limit.
+        ErrorContext context = error.context();
+        context.key = fmt::format("points[{}]", nearest);
+        return PlanError(
+            fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node {}{}",
+                        error.what(), along, nearest, hint),
+            ErrorKind::Limit, std::move(context));
       },
       positions);
   return plan;

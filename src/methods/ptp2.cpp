@@ -123,8 +123,9 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
   detail::finish_plan(
       plan, limits,
       [&](const ValidationError& error) {
-        return fmt::format("the {} timing breaks a limit: {}{}", name(ptp2.timing.mode),
-                           error.what(), validation_hint(ptp2, error));
+        return PlanError(fmt::format("the {} timing breaks a limit: {}{}", name(ptp2.timing.mode),
+                                     error.what(), validation_hint(ptp2, error)),
+                         error);
       },
       node_tips);
   return plan;

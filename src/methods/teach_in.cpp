@@ -420,7 +420,9 @@ Plan plan_teach_in(const Program& program) {
                   " (reproduced from {} kept samples; a smaller decimate or tolerance "
                   "follows the recording more closely)",
                   result.kept.size());
-    return fmt::format("the teach-in table breaks a limit {}: {}{}", where, error.what(), hint);
+    return PlanError(
+        fmt::format("the teach-in table breaks a limit {}: {}{}", where, error.what(), hint),
+        error);
   };
   detail::finish_plan(plan, limits, describe, node_tips);
   const std::string reduction =

@@ -79,6 +79,15 @@ try {
     'the reachable workspace is shaded');
   check(await page.locator('#view .fixture .cylinder').count() === 3, 'the fixture is drawn with its three cylinders');
 
+  // The enum lists are the library's (GET /api/schema): every method listed, those without a panel
+  // not offered.
+  const schema = await page.evaluate(() => fetch('/api/schema').then((r) => r.json()));
+  const methods = await page.locator('#method option').evaluateAll((options) =>
+    options.map((o) => ({ value: o.value, disabled: o.disabled })));
+  check(JSON.stringify(methods.map((m) => m.value)) === JSON.stringify(schema.methods) &&
+    methods.filter((m) => m.disabled).map((m) => m.value).join() === 'cycle',
+    'the methods are the schema\'s, cycle not offered: ' + JSON.stringify(methods));
+
   /** Where a machine-frame point is on the screen. */
   const screen = (x, y) => page.evaluate(([x, y]) => {
     const world = document.querySelector('#view g');
@@ -151,6 +160,8 @@ try {
   // Simulate with a fault: actual against set point for each cylinder, the valve commands, the
   // metrics and the fault among the events; the tracking table as CSV.
   await page.click('#add-fault');
+  const faultKinds = await page.locator('fieldset.faults .fault select').first().locator('option').allTextContents();
+  check(JSON.stringify(faultKinds) === JSON.stringify(schema.fault_kinds), 'the fault kinds are the schema\'s: ' + faultKinds.join(', '));
   await page.click('#simulate');
   await page.waitForFunction(() => !document.querySelector('#simulate').disabled);
   const simErrors = await fieldErrors();
@@ -200,12 +211,22 @@ try {
   await plan();
   check((await fieldErrors()).length === 0 && await page.locator('figure.chart').count() === 4,
     'the loaded program plans ' + (await fieldErrors()).join(' | '));
+  // An infeasible total time: the server names its key, and the error goes under that field.
+  await page.fill('[data-key="total_time"]', '1 s');
+  await page.press('[data-key="total_time"]', 'Tab');
+  await plan();
+  const timeError = page.locator('label:has([data-key="total_time"]) + p.field-error');
+  const timeText = (await timeError.count()) ? await timeError.textContent() : '';
+  check(timeText.includes('total_time 1.000 s is shorter'), 'an infeasible total time\'s error is under its field: ' + timeText);
+  check((await page.locator('#plan-error').isHidden()), 'and not under the Plan button');
   await page.locator('#load').setInputFiles(yamlFile);
   await page.waitForFunction(() => document.querySelectorAll('table.nodes tbody tr[data-key]').length === 3);
   check(await page.locator('[data-key="points[1].x"]').inputValue() === '6', 'the downloaded YAML loads back as it was');
 
   // ---- PTP2: poses stored from the keyboard ----
   await page.selectOption('#method', 'ptp2');
+  const modes = await page.locator('[data-key="timing.mode"] option').allTextContents();
+  check(JSON.stringify(modes) === JSON.stringify(schema.timing_modes), 'the timing modes are the schema\'s: ' + modes.join(', '));
   await page.locator('#view').focus();
   await page.click('#store');
   await page.keyboard.down('w');
