@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "exmo/exmo.hpp"
 
@@ -122,6 +125,59 @@ simulation: {feedforward: true}
         << "sample " << k;
   }
   EXPECT_TRUE(r.result.metrics.settling_time);
+}
+
+//! What simulate_program says when the online stepper refuses the motion of a program that
+//! planned, after `spoil` changed the program or its plan.
+template <typename Spoil>
+std::string online_refusal(Spoil spoil) {
+  const std::string text = R"(machine: exact
+method: ptp2
+points: [[1.00, 1.15, 0.95], [1.20, 1.45, 1.15], [1.05, 1.30, 1.00]]
+timing: {mode: pump}
+)";
+  const exmo::ProgramFile file = exmo::parse_program_file(text, EXMO_SOURCE_DIR, "test.yaml");
+  exmo::Program program = file.program;
+  exmo::Plan plan = exmo::plan(program);
+  spoil(program, plan);
+  try {
+    exmo::simulate_program(program, plan, file.simulation);
+  } catch (const std::invalid_argument& error) {
+    return error.what();
+  }
+  return "no error";
+}
+
+TEST(Simulation, OnlineStepperRefusalsNameTheirCause) {
+  const std::string prefix = "the online stepper cannot start this program's motion ";
+  EXPECT_EQ(
+      online_refusal([](exmo::Program& program, exmo::Plan&) { program.ptp2().points.resize(1); }),
+      prefix + "(no_nodes): no nodal point to move to");
+  EXPECT_EQ(online_refusal([](exmo::Program& program, exmo::Plan&) {
+              program.ptp2().points.resize(exmo::OnlineStepper::max_nodes + 1, Vec3(1.1, 1.3, 1.0));
+            }),
+            prefix +
+                "(too_many_nodes): more nodal points than the stepper holds, 128 after the "
+                "start, at most 127");
+  EXPECT_EQ(online_refusal([](exmo::Program&, exmo::Plan& plan) {
+              plan.table.rows.front().cylinders[1] = NAN;
+            }),
+            prefix + "(current_not_finite): the present cylinder lengths are not finite");
+  EXPECT_EQ(online_refusal([](exmo::Program& program, exmo::Plan&) {
+              program.ptp2().points[2][0] = INFINITY;
+            }),
+            prefix + "(node_not_finite): a nodal point is not finite: points[2]");
+  EXPECT_EQ(online_refusal([](exmo::Program&, exmo::Plan& plan) { plan.table.sample_time = 0.0; }),
+            prefix + "(sample_time_not_positive): the sample time is not positive");
+  EXPECT_EQ(online_refusal(
+                [](exmo::Program&, exmo::Plan& plan) { plan.summary.limits.max_speed[0] = 0.0; }),
+            prefix + "(speed_limit_not_positive): a cylinder's speed limit is not positive");
+  EXPECT_EQ(online_refusal([](exmo::Program&, exmo::Plan& plan) {
+              plan.summary.limits.max_acceleration[2] = -1.0;
+            }),
+            prefix +
+                "(acceleration_limit_not_positive): a cylinder's acceleration limit is not "
+                "positive");
 }
 
 struct ExampleBound {

@@ -462,8 +462,8 @@ TEST(TimingTimeOptimal, StopsAtCornersOfALinearPath) {
 
 //! Everything one stepper run produced, after start().
 struct StepperRun {
-  StepperResult start{StepperResult::Error};
-  StepperResult last{StepperResult::Error};
+  StepperResult start{StepperResult::NotStarted};
+  StepperResult last{StepperResult::NotStarted};
   std::vector<StepperOutput> outputs;  //!< one per step, the first at t = Ts
 };
 
@@ -661,7 +661,7 @@ TEST(StepperOnline, NodeEqualToCurrentIsSkipped) {
   }
 }
 
-TEST(StepperOnline, ErrorsForTooManyNodesAndBadInput) {
+TEST(StepperOnline, HoldsUpToMaxNodesAndRefusesOneMore) {
   OnlineStepper stepper(limits(), sample_time);
   std::vector<Vec3> nodes;
   for (int k = 0; k < OnlineStepper::max_nodes - 1; ++k)
@@ -669,27 +669,144 @@ TEST(StepperOnline, ErrorsForTooManyNodesAndBadInput) {
   EXPECT_EQ(stepper.start(start_a, nodes), StepperResult::Working);  // 127 nodes + current
   EXPECT_EQ(stepper.nodes(), OnlineStepper::max_nodes);
   nodes.push_back(end_b);
-  EXPECT_EQ(stepper.start(start_a, nodes), StepperResult::Error);  // 128 nodes
-  EXPECT_EQ(stepper.start(start_a, std::vector<Vec3>{}), StepperResult::Error);
-  EXPECT_EQ(stepper.start(start_a, std::vector<Vec3>{end_a, Vec3(NAN, 1.0, 1.0)}),
-            StepperResult::Error);
-  EXPECT_EQ(stepper.start(Vec3(INFINITY, 1.0, 1.0), std::vector<Vec3>{end_a}),
-            StepperResult::Error);
-  CylinderLimits no_speed = limits();
-  no_speed.max_speed[1] = 0.0;
-  EXPECT_EQ(OnlineStepper(no_speed, sample_time).start(start_a, std::vector<Vec3>{end_a}),
-            StepperResult::Error);
-  EXPECT_EQ(OnlineStepper(limits(), 0.0).start(start_a, std::vector<Vec3>{end_a}),
-            StepperResult::Error);
+  EXPECT_EQ(stepper.start(start_a, nodes), StepperResult::TooManyNodes);  // 128 nodes
+  EXPECT_EQ(stepper.nodes(), 0);
 }
 
-TEST(StepperOnline, StepAfterAFailedStartReportsErrorAndMovesNothing) {
-  // A failed start() must not leave a motion behind: step() reports Error and leaves the set
-  // point where it was, rather than jumping to a node of the rejected (or a previous) motion.
+//! One input start() refuses, and the code it must refuse it with.
+struct Refusal {
+  const char* what;
+  CylinderLimits limits;
+  double sample_time;
+  Vec3 current;
+  std::vector<Vec3> nodes;
+  StepperResult expected;
+  const char* name;
+  const char* description;
+};
+
+TEST(StepperOnline, EachRefusalHasItsOwnCodeNameAndDescription) {
+  CylinderLimits no_speed = limits();
+  no_speed.max_speed[1] = 0.0;
+  CylinderLimits nan_speed = limits();
+  nan_speed.max_speed[2] = NAN;
+  CylinderLimits no_acceleration = limits();
+  no_acceleration.max_acceleration[0] = -1.0;
+  const std::vector<Vec3> too_many(OnlineStepper::max_nodes, end_a);
+  const std::vector<Refusal> refusals{
+      {"no nodes",
+       limits(),
+       sample_time,
+       start_a,
+       {},
+       StepperResult::NoNodes,
+       "no_nodes",
+       "no nodal point to move to"},
+      {"128 nodes", limits(), sample_time, start_a, too_many, StepperResult::TooManyNodes,
+       "too_many_nodes", "more nodal points than the stepper holds"},
+      {"infinite current",
+       limits(),
+       sample_time,
+       Vec3(INFINITY, 1.0, 1.0),
+       {end_a},
+       StepperResult::CurrentNotFinite,
+       "current_not_finite",
+       "the present cylinder lengths are not finite"},
+      {"NaN node",
+       limits(),
+       sample_time,
+       start_a,
+       {end_a, Vec3(NAN, 1.0, 1.0)},
+       StepperResult::NodeNotFinite,
+       "node_not_finite",
+       "a nodal point is not finite"},
+      {"zero sample time",
+       limits(),
+       0.0,
+       start_a,
+       {end_a},
+       StepperResult::SampleTimeNotPositive,
+       "sample_time_not_positive",
+       "the sample time is not positive"},
+      {"NaN sample time",
+       limits(),
+       NAN,
+       start_a,
+       {end_a},
+       StepperResult::SampleTimeNotPositive,
+       "sample_time_not_positive",
+       "the sample time is not positive"},
+      {"zero arm speed",
+       no_speed,
+       sample_time,
+       start_a,
+       {end_a},
+       StepperResult::SpeedLimitNotPositive,
+       "speed_limit_not_positive",
+       "a cylinder's speed limit is not positive"},
+      {"NaN bucket speed",
+       nan_speed,
+       sample_time,
+       start_a,
+       {end_a},
+       StepperResult::SpeedLimitNotPositive,
+       "speed_limit_not_positive",
+       "a cylinder's speed limit is not positive"},
+      {"negative boom acceleration",
+       no_acceleration,
+       sample_time,
+       start_a,
+       {end_a},
+       StepperResult::AccelerationLimitNotPositive,
+       "acceleration_limit_not_positive",
+       "a cylinder's acceleration limit is not positive"},
+  };
+  for (const Refusal& refusal : refusals) {
+    OnlineStepper stepper(refusal.limits, refusal.sample_time);
+    const StepperResult result = stepper.start(refusal.current, refusal.nodes);
+    EXPECT_EQ(result, refusal.expected) << refusal.what;
+    EXPECT_TRUE(exmo::failed(result)) << refusal.what;
+    EXPECT_EQ(exmo::name(result), refusal.name) << refusal.what;
+    EXPECT_EQ(exmo::describe(result), refusal.description) << refusal.what;
+    EXPECT_EQ(stepper.nodes(), 0) << refusal.what;
+    StepperOutput output;
+    EXPECT_EQ(stepper.step(output), StepperResult::NotStarted) << refusal.what;
+  }
+}
+
+TEST(StepperOnline, SettingsAreCheckedBeforeTheMotion) {
+  // A stepper that can run nothing says so whatever it is given; then the count of nodes comes
+  // before the present position, and that before the nodes themselves.
+  EXPECT_EQ(OnlineStepper(limits(), 0.0).start(Vec3(NAN, 1.0, 1.0), std::vector<Vec3>{}),
+            StepperResult::SampleTimeNotPositive);
+  CylinderLimits no_speed = limits();
+  no_speed.max_speed[0] = 0.0;
+  no_speed.max_acceleration[0] = 0.0;
+  EXPECT_EQ(OnlineStepper(no_speed, sample_time).start(start_a, std::vector<Vec3>{}),
+            StepperResult::SpeedLimitNotPositive);
+  OnlineStepper stepper(limits(), sample_time);
+  EXPECT_EQ(stepper.start(Vec3(NAN, 1.0, 1.0), std::vector<Vec3>{}), StepperResult::NoNodes);
+  EXPECT_EQ(stepper.start(Vec3(NAN, 1.0, 1.0), std::vector<Vec3>{Vec3(NAN, 1.0, 1.0)}),
+            StepperResult::CurrentNotFinite);
+}
+
+TEST(StepperOnline, WorkingFinishedAndNotStartedHaveNamesToo) {
+  EXPECT_FALSE(exmo::failed(StepperResult::Working));
+  EXPECT_FALSE(exmo::failed(StepperResult::Finished));
+  EXPECT_TRUE(exmo::failed(StepperResult::NotStarted));
+  EXPECT_EQ(exmo::name(StepperResult::Working), "working");
+  EXPECT_EQ(exmo::name(StepperResult::Finished), "finished");
+  EXPECT_EQ(exmo::name(StepperResult::NotStarted), "not_started");
+  EXPECT_EQ(exmo::describe(StepperResult::NotStarted), "no motion was started");
+}
+
+TEST(StepperOnline, StepAfterAFailedStartReportsNotStartedAndMovesNothing) {
+  // A failed start() must not leave a motion behind: step() reports NotStarted and leaves the
+  // set point where it was, rather than jumping to a node of the rejected (or a previous) motion.
   OnlineStepper stepper(limits(), sample_time);
   StepperOutput output;
   output.position = start_a;
-  EXPECT_EQ(stepper.step(output), StepperResult::Error);  // never started
+  EXPECT_EQ(stepper.step(output), StepperResult::NotStarted);  // never started
   EXPECT_EQ(output.position, start_a);
   ASSERT_EQ(stepper.start(start_a, std::vector<Vec3>{end_b}), StepperResult::Working);
   while (stepper.step(output) == StepperResult::Working) {
@@ -697,8 +814,8 @@ TEST(StepperOnline, StepAfterAFailedStartReportsErrorAndMovesNothing) {
   EXPECT_EQ(output.position, end_b);
   // Now at end_b, a motion whose second node is not finite is refused.
   EXPECT_EQ(stepper.start(end_b, std::vector<Vec3>{end_a, Vec3(NAN, 1.0, 1.0)}),
-            StepperResult::Error);
-  EXPECT_EQ(stepper.step(output), StepperResult::Error);
+            StepperResult::NodeNotFinite);
+  EXPECT_EQ(stepper.step(output), StepperResult::NotStarted);
   EXPECT_EQ(output.position, end_b);
   EXPECT_EQ(output.velocity, Vec3::Zero());
 }

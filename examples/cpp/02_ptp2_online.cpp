@@ -3,6 +3,7 @@
 // step() allocates nothing; this is the loop that would run on the machine (docs/api/timing.md).
 #include <array>
 #include <cstdio>
+#include <string_view>
 
 #include "exmo/core/timing.hpp"
 #include "exmo/io/machine_file.hpp"
@@ -15,7 +16,13 @@ int main() {
 
   const exmo::Vec3 current(1.0, 1.2, 1.0);  // m, the cylinders' present lengths
   const std::array<exmo::Vec3, 2> nodes{exmo::Vec3(1.2, 1.4, 1.1), exmo::Vec3(1.1, 1.3, 0.9)};
-  if (stepper.start(current, nodes) != exmo::StepperResult::Working) return 1;
+  if (const exmo::StepperResult started = stepper.start(current, nodes);
+      started != exmo::StepperResult::Working) {
+    const std::string_view why = exmo::describe(started);
+    std::fprintf(stderr, "the stepper cannot start: %.*s\n", static_cast<int>(why.size()),
+                 why.data());
+    return 1;
+  }
 
   exmo::StepperOutput out;
   int periods = 0;

@@ -372,16 +372,78 @@ OnlineStepper::Segment OnlineStepper::segment(int k) const {
   return segment;
 }
 
+std::string_view name(StepperResult result) {
+  switch (result) {
+    case StepperResult::Working:
+      return "working";
+    case StepperResult::Finished:
+      return "finished";
+    case StepperResult::NoNodes:
+      return "no_nodes";
+    case StepperResult::TooManyNodes:
+      return "too_many_nodes";
+    case StepperResult::CurrentNotFinite:
+      return "current_not_finite";
+    case StepperResult::NodeNotFinite:
+      return "node_not_finite";
+    case StepperResult::SampleTimeNotPositive:
+      return "sample_time_not_positive";
+    case StepperResult::SpeedLimitNotPositive:
+      return "speed_limit_not_positive";
+    case StepperResult::AccelerationLimitNotPositive:
+      return "acceleration_limit_not_positive";
+    case StepperResult::NotStarted:
+      return "not_started";
+  }
+  return "unknown";
+}
+
+std::string_view describe(StepperResult result) {
+  switch (result) {
+    case StepperResult::Working:
+      return "the motion goes on";
+    case StepperResult::Finished:
+      return "the last nodal point is reached at rest";
+    case StepperResult::NoNodes:
+      return "no nodal point to move to";
+    case StepperResult::TooManyNodes:
+      return "more nodal points than the stepper holds";
+    case StepperResult::CurrentNotFinite:
+      return "the present cylinder lengths are not finite";
+    case StepperResult::NodeNotFinite:
+      return "a nodal point is not finite";
+    case StepperResult::SampleTimeNotPositive:
+      return "the sample time is not positive";
+    case StepperResult::SpeedLimitNotPositive:
+      return "a cylinder's speed limit is not positive";
+    case StepperResult::AccelerationLimitNotPositive:
+      return "a cylinder's acceleration limit is not positive";
+    case StepperResult::NotStarted:
+      return "no motion was started";
+  }
+  return "unknown stepper result";
+}
+
+StepperResult OnlineStepper::check(const Vec3& current, std::span<const Vec3> nodes) const {
+  if (!(sample_time_ > 0.0)) return StepperResult::SampleTimeNotPositive;
+  if (!(limits_.max_speed.array() > 0.0).all()) return StepperResult::SpeedLimitNotPositive;
+  if (!(limits_.max_acceleration.array() > 0.0).all()) {
+    return StepperResult::AccelerationLimitNotPositive;
+  }
+  if (nodes.empty()) return StepperResult::NoNodes;
+  if (static_cast<int>(nodes.size()) > max_nodes - 1) return StepperResult::TooManyNodes;
+  if (!current.allFinite()) return StepperResult::CurrentNotFinite;
+  if (!std::all_of(nodes.begin(), nodes.end(), [](const Vec3& node) { return node.allFinite(); })) {
+    return StepperResult::NodeNotFinite;
+  }
+  return StepperResult::Working;
+}
+
 StepperResult OnlineStepper::start(const Vec3& current, std::span<const Vec3> nodes) {
-  // A refused motion leaves none behind: step() then reports Error and moves nothing.
+  // A refused motion leaves none behind: step() then reports NotStarted and moves nothing.
   finished_ = true;
   node_count_ = 0;
-  if (nodes.empty() || static_cast<int>(nodes.size()) > max_nodes - 1 || !current.allFinite() ||
-      !(sample_time_ > 0.0) || !(limits_.max_speed.array() > 0.0).all() ||
-      !(limits_.max_acceleration.array() > 0.0).all() ||
-      !std::all_of(nodes.begin(), nodes.end(), [](const Vec3& node) { return node.allFinite(); })) {
-    return StepperResult::Error;
-  }
+  if (const StepperResult refused = check(current, nodes); failed(refused)) return refused;
   // The present position is the first nodal point; repeated points are skipped (no motion).
   nodes_[node_count_++] = current;
   for (const Vec3& node : nodes) {
@@ -399,7 +461,7 @@ StepperResult OnlineStepper::step(StepperOutput& output) {
   if (finished_) {
     output.velocity.setZero();
     output.pump_flow = 0.0;
-    if (node_count_ == 0) return StepperResult::Error;  // no motion: hold the set point
+    if (node_count_ == 0) return StepperResult::NotStarted;  // no motion: hold the set point
     output.position = nodes_[node_count_ - 1];
     return StepperResult::Finished;
   }

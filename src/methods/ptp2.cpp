@@ -77,9 +77,15 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
     if (timing.mode == TimingMode::Pump) {
       OnlineStepper stepper(limits, program.sample_time);
       std::vector<TimeLaw::Sample> states{TimeLaw::Sample{}};
-      if (stepper.start(nodes.front(), std::span(nodes).subspan(1)) == StepperResult::Error) {
+      const StepperResult started = stepper.start(nodes.front(), std::span(nodes).subspan(1));
+      if (started == StepperResult::TooManyNodes) {
         throw PlanError(fmt::format("the online stepper holds at most {} nodal points, got {}",
                                     OnlineStepper::max_nodes, nodes.size()));
+      }
+      if (failed(started)) {
+        throw PlanError(fmt::format("the online stepper cannot start this motion ({}): {}",
+                                    name(started), describe(started)),
+                        ErrorKind::Value);
       }
       StepperOutput output;
       while (stepper.step(output) == StepperResult::Working) states.push_back(output.state);

@@ -5,6 +5,7 @@
 #include <array>
 #include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "exmo/core/path.hpp"
@@ -110,7 +111,30 @@ struct StepperOutput {
   TimeLaw::Sample state{};      //!< s (global: node k at s = k), ṡ, mean s̈ over the period
 };
 
-enum class StepperResult { Working, Finished, Error };
+//! What OnlineStepper's start() and step() report: the motion goes on, is finished, or why the
+//! stepper holds none (every value after Finished is an error; failed() tells them apart).
+enum class StepperResult {
+  Working,   //!< the motion goes on
+  Finished,  //!< the last node is reached at rest
+  // start() refused the motion:
+  NoNodes,                       //!< no nodal point was given
+  TooManyNodes,                  //!< more than max_nodes - 1 nodal points
+  CurrentNotFinite,              //!< the present lengths are not finite
+  NodeNotFinite,                 //!< a nodal point is not finite
+  SampleTimeNotPositive,         //!< the sample time is not > 0
+  SpeedLimitNotPositive,         //!< a cylinder's max_speed is not > 0
+  AccelerationLimitNotPositive,  //!< a cylinder's max_acceleration is not > 0
+  // step() has nothing to advance:
+  NotStarted  //!< start() was not called, or refused its motion
+};
+//! Whether `result` is one of the errors (neither Working nor Finished).
+constexpr bool failed(StepperResult result) {
+  return result != StepperResult::Working && result != StepperResult::Finished;
+}
+//! The value's name in snake case: "working", "too_many_nodes", "not_started", ...
+std::string_view name(StepperResult result);
+//! What the value means, one clause for a message: "more nodal points than the stepper holds".
+std::string_view describe(StepperResult result);
 
 //! PTP2's real-time law (the paper's 4.1): linear segments of cylinder length between stored
 //! nodal points; each sampling period the permissible advance of every cylinder is computed from
@@ -129,13 +153,16 @@ class OnlineStepper {
 
   OnlineStepper(const CylinderLimits& limits, double sample_time);
 
-  //! Starts from the fixture's present cylinder lengths through `nodes`. Error when there are
-  //! no nodes or more than max_nodes - 1, a point is not finite, or a limit or the sample time
-  //! is not positive; the stepper then holds no motion.
+  //! Starts from the fixture's present cylinder lengths through `nodes`: Working, or Finished
+  //! when every node equals the present position. Otherwise the first of these that applies,
+  //! and the stepper then holds no motion: SampleTimeNotPositive, SpeedLimitNotPositive,
+  //! AccelerationLimitNotPositive (the stepper's own settings), NoNodes, TooManyNodes (more than
+  //! max_nodes - 1), CurrentNotFinite, NodeNotFinite.
   StepperResult start(const Vec3& current, std::span<const Vec3> nodes);
   //! Advances one sampling period and writes the new set points. Finished when the last node is
   //! reached at rest (that call's output is the final set point, repeated by later calls).
-  //! Error, with zero velocity and the position left as it was, when no motion was started.
+  //! NotStarted, with zero velocity and the position left as it was, when no motion was started
+  //! or start() refused it.
   StepperResult step(StepperOutput& output);
 
   int nodes() const { return node_count_; }
@@ -147,6 +174,8 @@ class OnlineStepper {
     double max_sddot{0.0};     //!< 1/s², from acceleration limits
   };
   Segment segment(int k) const;
+  //! Working, or why start() refuses this motion.
+  StepperResult check(const Vec3& current, std::span<const Vec3> nodes) const;
 
   CylinderLimits limits_;
   double sample_time_{0.01};
