@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <optional>
 #include <stdexcept>
+#include <vector>
 
 #include "events.hpp"
 #include "exmo/core/kinematics.hpp"
