@@ -70,7 +70,7 @@ add_library(exmo::exmo ALIAS exmo)
 target_link_libraries(exmo INTERFACE exmo_core exmo_methods exmo_sim exmo_io)
 
 # The CLI's and the server's code, in a library of its own so that the tests can serve from it.
-file(GLOB_RECURSE EXMO_APP_SOURCES CONFIGURE_DEPENDS apps/exmo/*.cpp)
+file(GLOB EXMO_APP_SOURCES CONFIGURE_DEPENDS apps/exmo/*.cpp)
 list(REMOVE_ITEM EXMO_APP_SOURCES "${PROJECT_SOURCE_DIR}/apps/exmo/main.cpp")
 add_library(exmo_app STATIC ${EXMO_APP_SOURCES} ${EXMO_WEB_ASSETS_SOURCE})
 target_include_directories(exmo_app PUBLIC ${PROJECT_SOURCE_DIR}/apps/exmo)
@@ -78,7 +78,9 @@ target_link_libraries(exmo_app PUBLIC exmo::exmo nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt PkgConfig::HTTPLIB)
 target_compile_options(exmo_app PRIVATE ${EXMO_WARNINGS})
 
-add_executable(exmo_cli apps/exmo/main.cpp)
+# The command line: one file per subcommand in apps/exmo/cli/.
+file(GLOB EXMO_CLI_SOURCES CONFIGURE_DEPENDS apps/exmo/cli/*.cpp)
+add_executable(exmo_cli apps/exmo/main.cpp ${EXMO_CLI_SOURCES})
 set_target_properties(exmo_cli PROPERTIES OUTPUT_NAME exmo RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(exmo_cli PRIVATE exmo_app CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(exmo_cli PRIVATE ${EXMO_WARNINGS})

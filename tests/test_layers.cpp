@@ -112,7 +112,8 @@ TEST(Layers, PublicHeadersIncludeNoPrivateOnes) {
 TEST(Layers, TheAppsUseOnlyThePublicApi) {
   for (const auto& file : sources_under(source_dir / "apps")) {
     for (const std::string& include : includes_of(file)) {
-      const bool own = include.find('/') == std::string::npos;  // the app's own headers
+      // The app's own headers, found from the app's folder.
+      const bool own = std::filesystem::exists(source_dir / "apps" / "exmo" / include);
       EXPECT_TRUE(own || include.starts_with("exmo/"))
           << file << " includes " << include << ", not part of the public API";
     }

@@ -276,7 +276,9 @@ TEST(Faults, PumpDropLimitsTheFlowAndTheLagStops) {
   const Simulated r = run(moving_program, {drop});
   const double left = 0.2 * r.result.plant.pump_flow;
   for (const auto& s : r.result.samples) {
-    if (s.t > 2.0) EXPECT_LE(s.pump_flow, left * (1 + 1e-9)) << s.t;
+    if (s.t > 2.0) {
+      EXPECT_LE(s.pump_flow, left * (1 + 1e-9)) << s.t;
+    }
   }
   EXPECT_TRUE(find_event(r.result, "flow_sharing"));
   const auto* stop = find_event(r.result, "stop");

@@ -96,13 +96,12 @@ void write_simulation(const Plan& plan, const SimulationResult& result,
 
 LeverScript load_lever_script(const std::filesystem::path& file) {
   std::ifstream in(file);
-  if (!in)
-    throw std::invalid_argument(fmt::format("{}: cannot read the lever script", file.string()));
+  if (!in) throw ProgramError(fmt::format("{}: cannot read the lever script", file.string()));
   std::string line;
   std::getline(in, line);
   if (!line.empty() && line.back() == '\r') line.pop_back();
   if (line != "t,boom,arm,bucket") {
-    throw std::invalid_argument(
+    throw ProgramError(
         fmt::format("{}:1: the header must be t,boom,arm,bucket, got '{}'", file.string(), line));
   }
   constexpr std::array<const char*, 4> columns{"t", "boom", "arm", "bucket"};
@@ -117,7 +116,7 @@ LeverScript load_lever_script(const std::filesystem::path& file) {
     for (std::size_t c = 0; c < values.size(); ++c) {
       std::string cell;
       if (!std::getline(cells, cell, ',')) {
-        throw std::invalid_argument(
+        throw ProgramError(
             fmt::format("{}:{}: column {} is missing", file.string(), row, columns[c]));
       }
       std::size_t used = 0;
@@ -127,26 +126,24 @@ LeverScript load_lever_script(const std::filesystem::path& file) {
         used = 0;
       }
       if (used == 0 || !std::isfinite(values[c])) {
-        throw std::invalid_argument(fmt::format("{}:{}: column {}: '{}' is not a number",
-                                                file.string(), row, columns[c], cell));
+        throw ProgramError(fmt::format("{}:{}: column {}: '{}' is not a number", file.string(), row,
+                                       columns[c], cell));
       }
     }
     const Vec3 levers(values[1], values[2], values[3]);
     if (const auto fault = lever_row_fault(script, values[0], levers)) {
       if (fault->what == LeverRowFault::What::LeverOutside) {
-        throw std::invalid_argument(fmt::format("{}:{}: column {}: lever {} is outside [-1, 1]",
-                                                file.string(), row, name(fault->drive),
-                                                fault->value));
+        throw ProgramError(fmt::format("{}:{}: column {}: lever {} is outside [-1, 1]",
+                                       file.string(), row, name(fault->drive), fault->value));
       }
-      throw std::invalid_argument(fmt::format("{}:{}: column t: {} s does not come after {} s",
-                                              file.string(), row, fault->value, fault->previous));
+      throw ProgramError(fmt::format("{}:{}: column t: {} s does not come after {} s",
+                                     file.string(), row, fault->value, fault->previous));
     }
     script.times.push_back(values[0]);
     script.levers.push_back(levers);
   }
   if (script.times.size() < min_lever_rows) {
-    throw std::invalid_argument(
-        fmt::format("{}: a lever script needs at least two rows", file.string()));
+    throw ProgramError(fmt::format("{}: a lever script needs at least two rows", file.string()));
   }
   return script;
 }

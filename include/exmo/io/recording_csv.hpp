@@ -2,13 +2,18 @@
 // t,boom,arm,bucket, then one row per sampling instant.
 #pragma once
 
+#include <array>
 #include <iosfwd>
 #include <string>
+#include <string_view>
 
 #include "exmo/core/kinematics.hpp"
 #include "exmo/core/recording.hpp"
 
 namespace exmo {
+
+//! The columns a recording must have, in the order of its triples (time first).
+constexpr std::array<std::string_view, 4> recording_columns{"t", "boom", "arm", "bucket"};
 
 //! Reads a teach-in CSV: a header naming the columns `t,boom,arm,bucket` (in SI: s, and m or
 //! rad; further columns are ignored, so exmo's own setpoints.csv can be replayed), then one row
@@ -21,5 +26,11 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
 
 //! Writes a recording as the teach-in method reads it: header t,boom,arm,bucket.
 void write_recording_csv(const Recording& recording, std::ostream& out);
+
+//! The teach-in program that reproduces a recording file (decimated, the cycle closed), as
+//! `exmo teach` writes it beside the recording: `machine` is a preset name or an absolute path,
+//! `recorded_from` says in the comment what drove the valves.
+std::string teach_in_program_yaml(const std::string& machine, const std::string& recording_file,
+                                  int decimate, const std::string& recorded_from);
 
 }  // namespace exmo

@@ -26,6 +26,15 @@ struct LeverScript {
 LeverScript dig_cycle_levers(const PlantParameters& plant, const CylinderLimits& limits,
                              const Vec3& start);
 
+//! The plant a teach-in recording is made on, at the desk and by `exmo teach` alike: the
+//! machine's own, with sensors that read without noise (still quantized to their resolution).
+//! Teach-in estimates the speed at a recording's ends by one-sided differences, which turn
+//! noise at rest into a start faster than the acceleration limits allow.
+PlantParameters recording_plant(const Machine& machine);
+
+//! Where manual control starts when no start is given: every cylinder at mid-stroke.
+Vec3 mid_stroke(const Machine& machine);
+
 //! Drives the plant from `start` by the script (no controller), sampling the sensors every
 //! `sample_time` until the script ends: what they read is a teach-in Recording.
 Recording record_manual(const PlantParameters& plant, const LeverScript& script, const Vec3& start,

@@ -1,0 +1,55 @@
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+#include "cli/commands.hpp"
+#include "errors.hpp"
+
+namespace exmo::cli {
+namespace {
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    parts.push_back(text.substr(start, comma - start));
+    if (comma == std::string::npos) return parts;
+    start = comma + 1;
+  }
+}
+
+}  // namespace
+
+std::vector<double> parse_list(const std::string& option, const std::string& text,
+                               std::size_t count, Dimension dimension) {
+  const auto parts = split(text);
+  if (parts.size() != count) {
+    throw app::UsageError(fmt::format("{}: expected {} comma-separated values, got {} in '{}'",
+                                      option, count, parts.size(), text),
+                          ErrorContext::at_key(option));
+  }
+  std::vector<double> values;
+  for (const auto& part : parts) {
+    try {
+      values.push_back(parse_quantity(part, dimension));
+    } catch (const std::invalid_argument& error) {
+      throw app::UsageError(fmt::format("{}: {}", option, error.what()),
+                            ErrorContext::at_key(option));
+    }
+  }
+  return values;
+}
+
+Vec3 parse_triple(const std::string& option, const std::string& text, Dimension dimension) {
+  const auto values = parse_list(option, text, 3, dimension);
+  return Vec3(values[0], values[1], values[2]);
+}
+
+std::optional<Vec3> current_position(const Program& program, const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  return parse_triple("--current", text,
+                      program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle);
+}
+
+}  // namespace exmo::cli

@@ -1,0 +1,93 @@
+// exmo teach: the operator drives the valves (a lever script or a generated dig cycle); the
+// recording and a teach-in program that reproduces it are written.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "errors.hpp"
+#include "server.hpp"
+
+namespace exmo::cli {
+namespace {
+
+struct TeachArguments {
+  std::string machine{"exact"};
+  std::string levers_file, start, out_directory;
+  bool dig_cycle{false};
+  int decimate{4};
+};
+
+void run_teach(const TeachArguments& a) {
+  if (a.levers_file.empty() == !a.dig_cycle) {
+    throw app::UsageError("teach: give exactly one of --levers FILE.csv or --dig-cycle");
+  }
+  const Machine machine = load_machine(a.machine);
+  const Kinematics kinematics(machine);
+  const PlantParameters plant = recording_plant(machine);
+  const Vec3 start =
+      a.start.empty() ? mid_stroke(machine) : parse_triple("--start", a.start, Dimension::Length);
+  Vec3 joints;
+  if (const auto result = kinematics.joints_from_cylinders(start, joints); !result.ok()) {
+    throw app::UsageError("--start: " + describe(result), ErrorContext::at_key("--start"));
+  }
+  const LeverScript script = a.dig_cycle
+                                 ? dig_cycle_levers(plant, CylinderLimits::from(machine), start)
+                                 : load_lever_script(a.levers_file);
+  const Recording recording = record_manual(plant, script, start, Program{}.sample_time);
+  const std::filesystem::path out(a.out_directory);
+  std::filesystem::create_directories(out);
+  std::ofstream csv(out / "recording.csv", std::ios::binary);
+  write_recording_csv(recording, csv);
+  std::ofstream yaml(out / "teach-in.yaml", std::ios::binary);
+  const std::string machine_ref =
+      names_a_file(a.machine) ? std::filesystem::absolute(a.machine).string() : a.machine;
+  yaml << teach_in_program_yaml(machine_ref, "recording.csv", a.decimate,
+                                a.dig_cycle ? "a generated dig cycle" : a.levers_file);
+  if (!csv || !yaml) {
+    throw app::UsageError(fmt::format("--out {}: cannot write", a.out_directory),
+                          ErrorContext::at_key("--out"));
+  }
+  fmt::print("recorded {:.2f} s ({} samples) on {} -> {}/recording.csv, {}/teach-in.yaml\n",
+             recording.times.back(), recording.times.size(), machine.name, a.out_directory,
+             a.out_directory);
+}
+
+}  // namespace
+
+Command add_teach(CLI::App& app) {
+  auto a = std::make_shared<TeachArguments>();
+  auto* teach = app.add_subcommand(
+      "teach", "drive the simulated valves by hand and record a teach-in program");
+  teach->add_option("--machine", a->machine, "preset name or machine file")->capture_default_str();
+  teach->add_option("--levers", a->levers_file,
+                    "CSV of lever positions t,boom,arm,bucket in [-1, 1]");
+  teach->add_flag("--dig-cycle", a->dig_cycle, "a generated dig cycle instead of a lever script");
+  teach->add_option("--start", a->start, "cylinder lengths b,a,k to start from (mid-stroke)");
+  teach->add_option("--decimate", a->decimate, "the teach-in program's decimate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  teach->add_option("--out", a->out_directory, "directory for recording.csv and teach-in.yaml")
+      ->required();
+  return {teach, [a] { run_teach(*a); }};
+}
+
+Command add_serve(CLI::App& app) {
+  auto options = std::make_shared<app::ServerOptions>();
+  auto* serve = app.add_subcommand("serve", "the web desk and its JSON API (docs/web.md)");
+  serve->add_option("--port", options->port, "TCP port; 0 picks a free one")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65535));
+  serve->add_option("--host", options->host, "address to bind")->capture_default_str();
+  return {serve, [options] {
+            app::Server server(*options);
+            const int port = server.bind();
+            fmt::print("exmo serve: http://{}:{}/\n", options->host, port);
+            std::fflush(stdout);
+            server.run();
+          }};
+}
+
+}  // namespace exmo::cli
