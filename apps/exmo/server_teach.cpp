@@ -23,14 +23,9 @@ json teach_answer(const json& body) {
   expect_keys(body, {"levers"}, {"machine", "start"});
   const Kinematics kinematics = machine_of(body);
   const Machine& machine = kinematics.machine();
-  PlantParameters plant = plant_parameters(machine);
-  // The sensors read without noise (still quantized to their resolution): teach-in estimates the
-  // speed at a recording's ends by one-sided differences, which turn noise at rest into a start
-  // or stop faster than the acceleration limits allow.
-  plant.sensor_noise = 0.0;
-  const Vec3 start = body.contains("start")
-                         ? triple(body["start"], "start", Dimension::Length)
-                         : Vec3((machine.min_lengths() + machine.max_lengths()) / 2.0);
+  const PlantParameters plant = recording_plant(machine);
+  const Vec3 start = body.contains("start") ? triple(body["start"], "start", Dimension::Length)
+                                            : mid_stroke(machine);
   Vec3 joints;
   if (const auto result = kinematics.joints_from_cylinders(start, joints); !result.ok()) {
     fail(ErrorKind::Value, "start", "start: " + describe(result));
