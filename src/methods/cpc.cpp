@@ -11,6 +11,17 @@
 namespace exmo {
 namespace {
 
+//! m; the grid along the path on which the cutting angle is planned.
+constexpr double cpc_grid_step{0.002};
+//! rad/m; how fast the held cutting angle may change along the path, so that one step Δδ of
+//! eq. (7) is spread over Δδ / this metres rather than jumping.
+constexpr double cpc_max_angle_rate{2.0};
+//! m; the changes of the cutting angle are smoothed over this length, so that the bucket's
+//! rate of turn has no jumps.
+constexpr double cpc_smoothing_length{0.1};
+//! m; the tool gathers speed from rest over at most this length, and stops over as much.
+constexpr double cpc_ramp_length{0.05};
+
 double heading_of(const Vec2& tangent) { return std::atan2(tangent.y(), tangent.x()); }
 
 //! The bucket angle that holds cutting angle δ at a point moving along `tangent`.
@@ -18,7 +29,10 @@ double bucket_angle(const Vec2& tangent, double cutting_angle, const Machine& ma
   return heading_of(tangent) + cutting_angle - machine.teeth_angle;
 }
 
-}  // namespace
+//! Eq. (7)'s candidates in the order they are tried: δ = δ₀ − n·Δδ for n = 0, +1, −1, +2, −2,
+//! …, each clamped into the allowed range, so that its limit itself is used rather than
+//! overshot.
+std::vector<double> cutting_angle_candidates(const CpcProgram& cpc);
 
 std::vector<double> cutting_angle_candidates(const CpcProgram& cpc) {
   const double delta0 = cpc.cutting_angle, increment = cpc.cutting_angle_step;
@@ -37,6 +51,8 @@ std::vector<double> cutting_angle_candidates(const CpcProgram& cpc) {
   }
   return candidates;
 }
+
+}  // namespace
 
 std::optional<double> holdable_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics,
                                              const Vec2& position, const Vec2& tangent) {

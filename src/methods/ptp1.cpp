@@ -11,6 +11,11 @@
 namespace exmo {
 namespace {
 
+//! Share of the first and last segments (at most ptp1_max_ramp) over which the tool gathers
+//! speed from rest and comes back to rest: the fixture starts and stops at rest.
+constexpr double ptp1_ramp_share{0.1};
+constexpr double ptp1_max_ramp{0.1};  //!< m
+
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
 }  // namespace

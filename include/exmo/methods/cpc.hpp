@@ -12,17 +12,6 @@
 
 namespace exmo {
 
-//! m; the grid along the path on which the cutting angle is planned.
-constexpr double cpc_grid_step{0.002};
-//! rad/m; how fast the held cutting angle may change along the path, so that one step Δδ of
-//! eq. (7) is spread over Δδ / this metres rather than jumping.
-constexpr double cpc_max_angle_rate{2.0};
-//! m; the changes of the cutting angle are smoothed over this length, so that the bucket's
-//! rate of turn has no jumps.
-constexpr double cpc_smoothing_length{0.1};
-//! m; the tool gathers speed from rest over at most this length, and stops over as much.
-constexpr double cpc_ramp_length{0.05};
-
 //! One stretch of the path over which the cutting angle was changed by eq. (7).
 struct CuttingAngleChange {
   double from_length{0.0}, to_length{0.0};  //!< m along the path
@@ -36,11 +25,6 @@ struct CuttingAnglePlan {
   std::vector<double> angles;   //!< rad, δ at each grid point
   std::vector<CuttingAngleChange> changes;
 };
-
-//! Eq. (7)'s candidates in the order they are tried: δ = δ₀ − n·Δδ for n = 0, +1, −1, +2, −2,
-//! …, each clamped into the allowed range, so that its limit itself is used rather than
-//! overshot.
-std::vector<double> cutting_angle_candidates(const CpcProgram& cpc);
 
 //! The first candidate at which the tip can be at `position` moving along `tangent`, if any.
 std::optional<double> holdable_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics,

@@ -8,11 +8,6 @@
 
 namespace exmo {
 
-//! Share of the first and last segments (at most ptp1_max_ramp) over which the tool gathers
-//! speed from rest and comes back to rest: the fixture starts and stops at rest.
-constexpr double ptp1_ramp_share{0.1};
-constexpr double ptp1_max_ramp{0.1};  //!< m
-
 //! The bucket angle a node programs: its velocity's direction g plus its cutting angle f, less
 //! the teeth's angle on the bucket (docs/formats.md: teeth direction = φ + teeth_angle).
 double bucket_angle_of(const Ptp1Node& node, const Machine& machine);
