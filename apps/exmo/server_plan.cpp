@@ -26,10 +26,16 @@ ProgramFile program_of(const json& value) {
   if (value.contains("machine")) {
     preset_name(value["machine"], "program.machine", "program: machine");
   }
-  if (value.contains("recording") && value["recording"].is_string()) {
-    fail(ErrorKind::Unsupported, "program.recording",
-         "program: recording: the server reads no files; give the recording inline, as "
-         "{t: [...], boom: [...], arm: [...], bucket: [...]}");
+  // The library reads a recording that is not a map as a file name (`true` as ./true, `123` as
+  // ./123): the server takes the inline form only, checked here before the library sees it.
+  if (value.contains("recording") && !value["recording"].is_object()) {
+    const json& recording = value["recording"];
+    fail(recording.is_string() ? ErrorKind::Unsupported : ErrorKind::Key, "program.recording",
+         fmt::format("program: recording: {}; give the recording inline, as "
+                     "{{t: [...], boom: [...], arm: [...], bucket: [...]}}",
+                     recording.is_string() ? "the server reads no files"
+                                           : fmt::format("expected a map of columns, got {}",
+                                                         std::string(recording.type_name()))));
   }
   return in_program(
       [&] { return parse_program_file(value.dump(), std::filesystem::path(), "program"); });

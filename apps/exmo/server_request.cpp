@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace exmo::app {
 
@@ -64,17 +65,161 @@ json with_fixture(json pose, const Kinematics& kinematics) {
   return pose;
 }
 
+std::string json_text(const json& value) {
+  return value.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+namespace {
+
+//! The offset of the first byte of `text` that is not part of a well-formed UTF-8 sequence
+//! (overlong forms, surrogates and code points past U+10FFFF included), or npos.
+std::size_t invalid_utf8_at(std::string_view text) {
+  std::size_t k = 0;
+  while (k < text.size()) {
+    const auto byte = static_cast<unsigned char>(text[k]);
+    if (byte < 0x80) {
+      ++k;
+      continue;
+    }
+    std::size_t length = 0;
+    unsigned char low = 0x80, high = 0xBF;  // the range of the second byte
+    if (byte >= 0xC2 && byte <= 0xDF) {
+      length = 2;
+    } else if (byte >= 0xE0 && byte <= 0xEF) {
+      length = 3;
+      if (byte == 0xE0) low = 0xA0;
+      if (byte == 0xED) high = 0x9F;
+    } else if (byte >= 0xF0 && byte <= 0xF4) {
+      length = 4;
+      if (byte == 0xF0) low = 0x90;
+      if (byte == 0xF4) high = 0x8F;
+    } else {
+      return k;
+    }
+    if (k + length > text.size()) return k;
+    for (std::size_t i = 1; i < length; ++i) {
+      const auto next = static_cast<unsigned char>(text[k + i]);
+      if (next < (i == 1 ? low : 0x80) || next > (i == 1 ? high : 0xBF)) return k;
+    }
+    k += length;
+  }
+  return std::string_view::npos;
+}
+
+//! Refuses a body nested deeper than max_json_depth, by its brackets outside strings, before
+//! the parser builds anything.
+void check_depth(std::string_view text) {
+  std::size_t depth = 0;
+  bool in_string = false;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (in_string) {
+      if (c == '\\') {
+        ++k;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_json_depth) {
+        throw UsageError(
+            fmt::format("request body: arrays and objects nested deeper than the server's limit "
+                        "of {} (at byte {})",
+                        max_json_depth, k),
+            {}, ErrorKind::Syntax);
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+//! Refuses a number the parser read as infinite (`1e999`), naming its key. The depth is bounded
+//! by check_depth, and so is this recursion.
+void check_finite(const json& value, const std::string& key) {
+  if (value.is_number_float() && !std::isfinite(value.get<double>())) {
+    fail(ErrorKind::Value, key,
+         fmt::format("{}: the number is out of range (not a finite double)",
+                     key.empty() ? "request body" : key));
+  }
+  if (value.is_object()) {
+    for (const auto& entry : value.items()) {
+      check_finite(entry.value(), key.empty() ? entry.key() : key + "." + entry.key());
+    }
+  } else if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      check_finite(value[i], fmt::format("{}[{}]", key, i));
+    }
+  }
+}
+
+}  // namespace
+
 json parse_body(const std::string& text) {
+  if (const std::size_t bad = invalid_utf8_at(text); bad != std::string_view::npos) {
+    throw UsageError(fmt::format("request body: not valid UTF-8 (byte {}, 0x{:02X}); send the JSON "
+                                 "text as UTF-8",
+                                 bad, static_cast<unsigned char>(text[bad])),
+                     {}, ErrorKind::Syntax);
+  }
+  check_depth(text);
+  // Where the parser is, for a number it cannot hold (`1e999` throws out_of_range): one frame
+  // per open array or object, with the key or the count of elements read so far.
+  struct Frame {
+    bool array;
+    std::string key;
+    std::size_t elements{0};
+  };
+  std::vector<Frame> frames;
+  const auto element_begins = [&] {
+    if (!frames.empty() && frames.back().array) ++frames.back().elements;
+  };
+  const json::parser_callback_t track = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        element_begins();
+        frames.push_back({event == json::parse_event_t::array_start, {}, 0});
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        if (!frames.empty()) frames.pop_back();
+        break;
+      case json::parse_event_t::key:
+        if (!frames.empty()) frames.back().key = parsed.get<std::string>();
+        break;
+      case json::parse_event_t::value:
+        element_begins();
+        break;
+    }
+    return true;
+  };
   json body;
   try {
-    body = json::parse(text);
+    body = json::parse(text, track);
   } catch (const json::parse_error& error) {
     throw UsageError(fmt::format("request body: malformed JSON: {}", error.what()), {},
                      ErrorKind::Syntax);
+  } catch (const json::out_of_range& error) {
+    // The failing value has not begun in its array yet: it is element `elements` there.
+    std::string key;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const Frame& frame = frames[k];
+      if (frame.array) {
+        key += fmt::format("[{}]", k + 1 == frames.size() ? frame.elements : frame.elements - 1);
+      } else {
+        key += (key.empty() ? "" : ".") + frame.key;
+      }
+    }
+    fail(ErrorKind::Value, key,
+         fmt::format("{}: the number is out of range (not a finite double)",
+                     key.empty() ? "request body" : key));
   }
   if (!body.is_object()) {
     throw UsageError("request body: expected a JSON object", {}, ErrorKind::Syntax);
   }
+  check_finite(body, "");
   return body;
 }
 
@@ -143,10 +288,17 @@ std::string preset_name(const json& value, const std::string& key, const std::st
   if (!value.is_string())
     fail(ErrorKind::Key, key, fmt::format("{}: expected a preset name", label));
   const std::string name = value.get<std::string>();
+  const auto presets = preset_names();
   if (names_a_file(name)) {
     fail(ErrorKind::Unsupported, key,
          fmt::format("{}: '{}' names a file; the server plans on presets only ({})", label, name,
-                     fmt::join(preset_names(), ", ")));
+                     fmt::join(presets, ", ")));
+  }
+  // Only a listed preset reaches load_machine: no other name becomes a file name.
+  if (std::find(presets.begin(), presets.end(), name) == presets.end()) {
+    fail(ErrorKind::Value, key,
+         fmt::format("{}: unknown machine '{}' (the presets: {})", label, name,
+                     fmt::join(presets, ", ")));
   }
   return name;
 }

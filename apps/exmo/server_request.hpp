@@ -64,7 +64,17 @@ auto in_program(Call&& call) -> decltype(call()) {
   return keyed({}, "program", std::forward<Call>(call));
 }
 
-//! The request body: a JSON object.
+//! How deep a request body may nest arrays and objects. What reads a body after the parser
+//! recurses (the dump of a program and its reading as YAML, the check for non-finite numbers), so
+//! the depth is checked on the text before anything builds a value from it.
+inline constexpr std::size_t max_json_depth{64};
+
+//! `value` as JSON text; a string that is not UTF-8 (a path from a URL) has its bad bytes
+//! replaced, so that an answer can always be written.
+std::string json_text(const nlohmann::json& value);
+
+//! The request body: a JSON object, in UTF-8, nested at most max_json_depth deep, with finite
+//! numbers only (`1e999` is refused naming its key).
 nlohmann::json parse_body(const std::string& text);
 //! The body's keys (or the keys of its map at `prefix`) must all be known, and the required ones
 //! present, as in the files.
@@ -75,8 +85,9 @@ double quantity(const nlohmann::json& value, const std::string& key, Dimension d
 std::vector<double> quantities(const nlohmann::json& value, const std::string& key,
                                std::size_t count, Dimension dimension);
 Vec3 triple(const nlohmann::json& value, const std::string& key, Dimension dimension);
-//! The machine a request names: a preset, never a file (a request must not make the server read
-//! files of its choosing). `key` is its key path, `label` how the message names it.
+//! The machine a request names: a preset (one of preset_names()), never a file (a request must not
+//! make the server read files of its choosing). `key` is its key path, `label` how the message
+//! names it.
 std::string preset_name(const nlohmann::json& value, const std::string& key,
                         const std::string& label);
 //! The body's `machine`, a preset; `exact` when it names none.
