@@ -617,7 +617,10 @@ TEST(Server, DropsAClientThatStallsMidRequest) {
   address.sin_port = htons(static_cast<uint16_t>(served.port()));
   inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
   ASSERT_EQ(connect(stalled, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
-  const std::string partial = "POST /api/fk HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{";
+  const std::string partial = fmt::format(
+      "POST /api/fk HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: application/json\r\n"
+      "Content-Length: 100\r\n\r\n{{",
+      served.port());
   ASSERT_EQ(send(stalled, partial.data(), partial.size(), 0), static_cast<ssize_t>(partial.size()));
   const auto start = std::chrono::steady_clock::now();
   // Others are served while it stalls.

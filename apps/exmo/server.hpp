@@ -1,7 +1,8 @@
 // `exmo serve`: the web desk and its JSON API (docs/web.md), over the same
 // library calls and the same messages as the CLI. It serves only the front end built into the
 // binary, reads no file a request names (machines are presets, recordings come inline), and
-// bounds what a request may cost: its body size, its socket time and the table it may return.
+// bounds what a request may cost: its body size, its time to arrive, the connections a client
+// holds and the table it may return (docs/reliability.md).
 #pragma once
 
 #include <chrono>
@@ -13,11 +14,15 @@ namespace exmo::app {
 
 struct ServerOptions {
   std::string host{"127.0.0.1"};
-  int port{8080};                           //!< 0 picks a free port
-  std::size_t max_body_bytes{1 << 20};      //!< a larger request body is refused (413)
-  std::chrono::seconds socket_timeout{10};  //!< to receive a request or send an answer
-  std::size_t max_samples{360000};          //!< the most set points a plan may return
-  int worker_threads{16};                   //!< requests served at once
+  int port{8080};                       //!< 0 picks a free port
+  std::size_t max_body_bytes{1 << 20};  //!< a larger request body is refused (413)
+  //! To receive a whole request (its line, headers and body: one deadline, not one per read),
+  //! to send each piece of an answer, and to wait for the next request on a kept-alive connection.
+  std::chrono::seconds socket_timeout{10};
+  std::size_t max_samples{360000};     //!< the most set points a plan may return
+  int worker_threads{16};              //!< requests answered (planned, simulated) at once
+  int max_connections{64};             //!< connections open at once; more are refused with 503
+  int max_connections_per_client{32};  //!< the same from one client address
 };
 
 class Server {

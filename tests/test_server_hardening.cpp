@@ -1,0 +1,471 @@
+// The reproducers of issue 19 (docs/reliability.md): each one a request that killed, stalled or
+// misled `exmo serve`, answered now with a 4xx, and the server still answers GET /api/machines
+// afterwards. Raw sockets on 127.0.0.1 only; every loop is bounded in count and in time.
+#include <arpa/inet.h>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "exmo/exmo.hpp"
+#include "server.hpp"
+
+// After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
+#include <httplib.h>
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+class Served {
+ public:
+  explicit Served(exmo::app::ServerOptions options = {})
+      : server_([&] {
+          options.port = 0;
+          return options;
+        }()) {
+    port_ = server_.bind();
+    thread_ = std::thread([this] { server_.run(); });
+  }
+  ~Served() {
+    server_.stop();
+    thread_.join();
+  }
+  int port() const { return port_; }
+  httplib::Client client() const {
+    httplib::Client client("127.0.0.1", port_);
+    client.set_connection_timeout(5, 0);
+    client.set_read_timeout(10, 0);
+    return client;
+  }
+  //! The server still answers, at once.
+  void expect_up() const {
+    auto c = client();
+    const auto start = Clock::now();
+    const auto list = c.Get("/api/machines");
+    ASSERT_TRUE(list) << "the server no longer answers";
+    EXPECT_EQ(list->status, 200);
+    EXPECT_EQ(json::parse(list->body), json({"exact", "mid20t"}));
+    EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 2.0);
+  }
+
+ private:
+  exmo::app::Server server_;
+  int port_{0};
+  std::thread thread_;
+};
+
+//! A raw TCP connection to the server on 127.0.0.1.
+class Raw {
+ public:
+  explicit Raw(int port) : socket_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<uint16_t>(port));
+    inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
+    connected_ = socket_ >= 0 &&
+                 connect(socket_, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0;
+  }
+  ~Raw() {
+    if (socket_ >= 0) close(socket_);
+  }
+  Raw(const Raw&) = delete;
+  Raw& operator=(const Raw&) = delete;
+  bool connected() const { return connected_; }
+  //! Sends all of `text`, or false when the server closed (or stopped reading) meanwhile.
+  bool send_all(const std::string& text, double seconds = 2.0) {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    std::size_t sent = 0;
+    while (sent < text.size()) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+      pollfd wait{socket_, POLLOUT, 0};
+      if (left.count() <= 0 || poll(&wait, 1, static_cast<int>(left.count())) != 1) return false;
+      const ssize_t n = ::send(socket_, text.data() + sent, text.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) return false;
+      sent += static_cast<std::size_t>(n);
+    }
+    return true;
+  }
+  //! Whether the server has something to say (an answer, or the end of the connection) within
+  //! `seconds`.
+  bool answers_within(double seconds) {
+    pollfd wait{socket_, POLLIN, 0};
+    return poll(&wait, 1, static_cast<int>(seconds * 1000)) == 1;
+  }
+  //! Everything the server sends until it closes, at most `seconds`.
+  std::string receive(double seconds = 5.0) {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    std::string text;
+    std::array<char, 4096> buffer{};
+    while (true) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+      pollfd wait{socket_, POLLIN, 0};
+      if (left.count() <= 0 || poll(&wait, 1, static_cast<int>(left.count())) != 1) break;
+      const ssize_t n = recv(socket_, buffer.data(), buffer.size(), 0);
+      if (n <= 0) break;
+      text.append(buffer.data(), static_cast<std::size_t>(n));
+      // One answer is enough: stop at the end of its body.
+      const auto head = text.find("\r\n\r\n");
+      const auto length_at = text.find("Content-Length: ");
+      if (head != std::string::npos && length_at != std::string::npos && length_at < head) {
+        const std::size_t length = std::stoul(text.substr(length_at + 16));
+        if (text.size() >= head + 4 + length) break;
+      }
+    }
+    return text;
+  }
+
+ private:
+  int socket_;
+  bool connected_{false};
+};
+
+int status_of(const std::string& answer) {
+  if (!answer.starts_with("HTTP/1.1 ") || answer.size() < 12) return 0;
+  return std::stoi(answer.substr(9, 3));
+}
+json error_in(const std::string& answer) {
+  const auto body = answer.find("\r\n\r\n");
+  if (body == std::string::npos) return json();
+  return json::parse(answer.substr(body + 4), nullptr, false)["error"];
+}
+
+std::string host_of(const Served& served) { return fmt::format("127.0.0.1:{}", served.port()); }
+
+//! A raw request's answer: `head` (its request line and headers, CRLF-separated, without the
+//! blank line), then `body`.
+std::string ask(const Served& served, const std::string& head, const std::string& body = "",
+                double seconds = 5.0) {
+  Raw raw(served.port());
+  EXPECT_TRUE(raw.connected());
+  raw.send_all(head + "\r\n\r\n" + body, seconds);
+  return raw.receive(seconds);
+}
+
+std::string post_head(const Served& served, const std::string& path, const std::string& extra) {
+  return fmt::format("POST {} HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json{}", path,
+                     host_of(served), extra);
+}
+
+// 1. A path with an invalid UTF-8 escape aborted the server while it wrote the 404.
+TEST(ServerHardening, AnInvalidUtf8PathIsA404) {
+  const Served served;
+  auto client = served.client();
+  for (const char* path : {"/%ff", "/%c3%28", "/api/%ed%a0%80", "/api/machines/%fe%ff", "/%80"}) {
+    const auto result = client.Get(path);
+    ASSERT_TRUE(result) << path;
+    EXPECT_EQ(result->status, 404) << path;
+    const json error = json::parse(result->body)["error"];
+    EXPECT_TRUE(error["message"].get<std::string>().find("\xEF\xBF\xBD") != std::string::npos)
+        << path << ": " << result->body;
+  }
+  served.expect_up();
+}
+
+// 1. 100,000 nested `[` (200 KB) crashed the server by recursion; the depth is checked first.
+TEST(ServerHardening, ADeeplyNestedBodyIsRefusedNamingTheLimit) {
+  const Served served;
+  auto client = served.client();
+  for (const char* route : {"/api/plan", "/api/simulate", "/api/fk"}) {
+    for (const std::string& body :
+         {std::string(100000, '['),
+          "{\"program\": " + std::string(100000, '[') + "1" + std::string(100000, ']') + "}"}) {
+      const auto result = client.Post(route, body, "application/json");
+      ASSERT_TRUE(result) << route;
+      EXPECT_EQ(result->status, 400) << route;
+      const json error = json::parse(result->body)["error"];
+      EXPECT_EQ(
+          error["message"].get<std::string>().rfind(
+              "request body: arrays and objects nested deeper than the server's limit of 64", 0),
+          0u)
+          << error;
+      EXPECT_EQ(error["kind"], "syntax");
+    }
+  }
+  // 64 levels are read (and then refused for what they say), 65 are not.
+  const auto nested = [](int depth) {
+    return "{\"program\": " + std::string(depth - 1, '[') + std::string(depth - 1, ']') + "}";
+  };
+  const auto at_limit = client.Post("/api/plan", nested(64), "application/json");
+  ASSERT_TRUE(at_limit);
+  EXPECT_EQ(at_limit->status, 400);
+  EXPECT_EQ(json::parse(at_limit->body)["error"]["key"], "program") << at_limit->body;
+  const auto over = client.Post("/api/plan", nested(65), "application/json");
+  ASSERT_TRUE(over);
+  EXPECT_EQ(json::parse(over->body)["error"]["key"], nullptr) << over->body;
+  EXPECT_NE(over->body.find("deeper than the server's limit of 64"), std::string::npos);
+  served.expect_up();
+}
+
+// 2. Invalid UTF-8 in a body got an empty message.
+TEST(ServerHardening, InvalidUtf8InABodyIsNamed) {
+  const Served served;
+  auto client = served.client();
+  const auto result =
+      client.Post("/api/fk", std::string("{\"machine\": \"ex\xff\"}"), "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 400);
+  const json error = json::parse(result->body)["error"];
+  EXPECT_EQ(error["message"],
+            "request body: not valid UTF-8 (byte 15, 0xFF); send the JSON text as UTF-8");
+  EXPECT_EQ(error["kind"], "syntax");
+  // An overlong form and a lone surrogate, encoded, are not UTF-8 either.
+  for (const std::string& bad :
+       std::vector<std::string>{"{\"a\": \"\xC0\xAF\"}", "{\"a\": \"\xED\xA0\x80\"}"}) {
+    const auto refused = client.Post("/api/fk", bad, "application/json");
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->status, 400);
+    EXPECT_NE(refused->body.find("not valid UTF-8 (byte 7"), std::string::npos) << refused->body;
+  }
+  served.expect_up();
+}
+
+// 2. A number out of double's range gave a 500.
+TEST(ServerHardening, ANumberOutOfRangeIs400NamingItsKey) {
+  const Served served;
+  auto client = served.client();
+  const auto fk = client.Post("/api/fk", R"({"cylinders": [1.2, 1e999, 1.2]})", "application/json");
+  ASSERT_TRUE(fk);
+  EXPECT_EQ(fk->status, 400);
+  json error = json::parse(fk->body)["error"];
+  EXPECT_EQ(error["key"], "cylinders[1]");
+  EXPECT_EQ(error["kind"], "value");
+  EXPECT_EQ(error["message"], "cylinders[1]: the number is out of range (not a finite double)");
+  const std::string program =
+      R"({"program": {"machine": "exact", "method": "ptp1", "total_time": -1e999, "points": []}})";
+  for (const char* route : {"/api/plan", "/api/simulate"}) {
+    const auto result = client.Post(route, program, "application/json");
+    ASSERT_TRUE(result);
+    EXPECT_EQ(result->status, 400) << route;
+    error = json::parse(result->body)["error"];
+    EXPECT_EQ(error["key"], "program.total_time") << result->body;
+  }
+  served.expect_up();
+}
+
+// 3. A chunked body went past the limit (500 MB were taken).
+TEST(ServerHardening, TheBodyLimitHoldsForChunkedBodies) {
+  exmo::app::ServerOptions options;
+  options.max_body_bytes = 64 * 1024;
+  const Served served(options);
+  // Over the limit: answered 413 once the limit is reached, while the client still sends.
+  {
+    Raw raw(served.port());
+    ASSERT_TRUE(raw.connected());
+    ASSERT_TRUE(
+        raw.send_all(post_head(served, "/api/fk", "\r\nTransfer-Encoding: chunked") + "\r\n\r\n"));
+    const std::string chunk = fmt::format("{:x}\r\n{}\r\n", 4096, std::string(4096, ' '));
+    const auto start = Clock::now();
+    // Up to 2 MiB, but the answer comes after the first 64 KiB and a little more.
+    int sent = 0;
+    for (; sent < 512 && !raw.answers_within(0.005); ++sent) {
+      if (!raw.send_all(chunk, 1.0)) break;  // the server stopped reading
+    }
+    const std::string answer = raw.receive(5.0);
+    EXPECT_EQ(status_of(answer), 413) << answer.substr(0, 200);
+    EXPECT_EQ(error_in(answer)["message"],
+              "request body: larger than the server's limit of 65536 bytes");
+    EXPECT_LT(sent, 100);
+    EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 5.0);
+  }
+  // Under the limit, chunked: read as any body.
+  {
+    const std::string body = R"({"cylinders": [1.2, 1.2, 1.2]})";
+    const std::string answer =
+        ask(served, post_head(served, "/api/fk", "\r\nTransfer-Encoding: chunked"),
+            fmt::format("{:x}\r\n{}\r\n{:x}\r\n{}\r\n0\r\n\r\n", 10, body.substr(0, 10),
+                        body.size() - 10, body.substr(10)));
+    EXPECT_EQ(status_of(answer), 200) << answer;
+  }
+  served.expect_up();
+}
+
+// 3. A Content-Length that is negative, not a number or huge, or promises 40 MB that never come.
+TEST(ServerHardening, BadContentLengthsAreAnsweredAtOnce) {
+  const Served served;
+  const auto start = Clock::now();
+  for (const auto& [length, status] :
+       std::vector<std::pair<std::string, int>>{{"-1", 400},
+                                                {"1e3", 400},
+                                                {"99999999999999999999999999", 400},
+                                                {"18446744073709551615", 400},
+                                                {"1000000000000000000", 413},
+                                                {"41943040", 413}}) {
+    const std::string answer =
+        ask(served, post_head(served, "/api/plan", "\r\nContent-Length: " + length), "{", 3.0);
+    EXPECT_EQ(status_of(answer), status) << length << ": " << answer.substr(0, 300);
+  }
+  // Both framings at once, and a transfer coding other than chunked.
+  EXPECT_EQ(status_of(ask(
+                served,
+                post_head(served, "/api/fk", "\r\nContent-Length: 3\r\nTransfer-Encoding: chunked"),
+                "{}\n", 3.0)),
+            400);
+  EXPECT_EQ(
+      status_of(ask(served, post_head(served, "/api/fk", "\r\nTransfer-Encoding: gzip, chunked"),
+                    "", 3.0)),
+      400);
+  // No framing at all: a POST must say how long its body is.
+  EXPECT_EQ(status_of(ask(served, post_head(served, "/api/fk", ""), "{}", 3.0)), 411);
+  // None of them waited for a body.
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 3.0);
+  served.expect_up();
+}
+
+// 4. `"recording": true` made the library open ./true, and 123 ./123.
+TEST(ServerHardening, NoFileNameIsBuiltFromARequest) {
+  const Served served;
+  auto client = served.client();
+  for (const json& recording : {json(true), json(123), json(nullptr), json::array({1, 2})}) {
+    const json program = {{"machine", "exact"}, {"method", "teach_in"}, {"recording", recording}};
+    const auto result =
+        client.Post("/api/plan", json{{"program", program}}.dump(), "application/json");
+    ASSERT_TRUE(result);
+    EXPECT_EQ(result->status, 400) << recording;
+    const json error = json::parse(result->body)["error"];
+    EXPECT_EQ(error["key"], "program.recording");
+    EXPECT_EQ(error["message"],
+              fmt::format("program: recording: expected a map of columns, got {}; give the "
+                          "recording inline, as {{t: [...], boom: [...], arm: [...], bucket: "
+                          "[...]}}",
+                          recording.type_name()));
+  }
+  // A machine that is no preset never reaches the library's lookup of preset files.
+  const auto unknown = client.Post(
+      "/api/fk", R"({"machine": "bagger", "cylinders": [1.2, 1.2, 1.2]})", "application/json");
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->status, 400);
+  EXPECT_EQ(json::parse(unknown->body)["error"]["message"],
+            "machine: unknown machine 'bagger' (the presets: exact, mid20t)");
+  served.expect_up();
+}
+
+// 5. A page of another site could POST text/plain (a "simple" request, sent without asking).
+TEST(ServerHardening, PostsMustBeJsonFromThisServersOwnPage) {
+  const Served served;
+  auto client = served.client();
+  const std::string body = R"({"cylinders": [1.2, 1.2, 1.2]})";
+  for (const char* type : {"text/plain", "application/x-www-form-urlencoded", "multipart/form-data",
+                           "application/jsonx"}) {
+    const auto result = client.Post("/api/fk", body, type);
+    ASSERT_TRUE(result) << type;
+    EXPECT_EQ(result->status, 415) << type;
+    EXPECT_EQ(json::parse(result->body)["error"]["kind"], "unsupported");
+  }
+  const auto charset = client.Post("/api/fk", body, "application/json; charset=utf-8");
+  ASSERT_TRUE(charset);
+  EXPECT_EQ(charset->status, 200);
+
+  const auto with = [&](const httplib::Headers& headers) {
+    const auto result = client.Post("/api/fk", headers, body, "application/json");
+    return result ? result->status : 0;
+  };
+  const std::string self = fmt::format("http://127.0.0.1:{}", served.port());
+  EXPECT_EQ(with({{"Origin", self}}), 200);
+  EXPECT_EQ(with({{"Origin", fmt::format("http://localhost:{}", served.port())}}), 200);
+  EXPECT_EQ(with({{"Origin", "http://evil.example"}}), 403);
+  EXPECT_EQ(with({{"Origin", fmt::format("http://127.0.0.1:{}", served.port() + 1)}}), 403);
+  EXPECT_EQ(with({{"Origin", "null"}}), 403);
+  // DNS rebinding: another name that resolves here; and another port.
+  for (const std::string& host :
+       {fmt::format("evil.example:{}", served.port()), std::string("127.0.0.1"),
+        fmt::format("127.0.0.2:{}", served.port()), fmt::format("127.0.0.1:{}x", served.port())}) {
+    const std::string answer =
+        ask(served, fmt::format("GET /api/machines HTTP/1.1\r\nHost: {}", host));
+    EXPECT_EQ(status_of(answer), 403) << host;
+  }
+  EXPECT_EQ(status_of(ask(served, "GET /api/machines HTTP/1.1")), 403);
+  EXPECT_EQ(status_of(ask(served, fmt::format("GET /api/machines HTTP/1.1\r\nHost: localhost:{}",
+                                              served.port()))),
+            200);
+  served.expect_up();
+}
+
+// 6. Sixteen connections each sending a header line every few seconds kept the server
+// unreachable: httplib's timeout is per read.
+TEST(ServerHardening, SlowClientsAreDroppedAtTheirDeadlineAndOthersServed) {
+  exmo::app::ServerOptions options;
+  options.socket_timeout = std::chrono::seconds(2);
+  const Served served(options);
+  constexpr int slow = 16;
+  std::vector<std::unique_ptr<Raw>> clients;
+  for (int k = 0; k < slow; ++k) {
+    clients.push_back(std::make_unique<Raw>(served.port()));
+    ASSERT_TRUE(clients.back()->connected());
+    ASSERT_TRUE(clients.back()->send_all(
+        fmt::format("GET /api/machines HTTP/1.1\r\nHost: {}\r\n", host_of(served))));
+  }
+  const auto start = Clock::now();
+  // While they trickle, one header line each every 0.5 s (inside the 2 s per-read timeout the
+  // server used to have), others are served at once; each slow one is dropped at its deadline.
+  std::vector<bool> dropped(slow, false);
+  int rounds = 0;
+  for (; rounds < 10; ++rounds) {
+    served.expect_up();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    for (int k = 0; k < slow; ++k) {
+      if (dropped[k]) continue;
+      if (clients[k]->answers_within(0.0)) {
+        dropped[k] = true;
+        continue;
+      }
+      clients[k]->send_all(fmt::format("X-Slow-{}: {}\r\n", rounds, k), 0.2);
+    }
+    if (std::count(dropped.begin(), dropped.end(), true) == slow) break;
+  }
+  const double waited = std::chrono::duration<double>(Clock::now() - start).count();
+  EXPECT_EQ(std::count(dropped.begin(), dropped.end(), true), slow);
+  EXPECT_LT(waited, 4.5);
+  served.expect_up();
+}
+
+// 6. One client address holds at most so many connections, and all clients together so many;
+// the others are refused at once with 503 instead of waiting for a worker.
+TEST(ServerHardening, ConnectionsAreBoundedPerClientAndInAll) {
+  for (const auto& [per_client, total] : {std::pair{3, 100}, std::pair{100, 3}}) {
+    exmo::app::ServerOptions options;
+    options.socket_timeout = std::chrono::seconds(3);
+    options.max_connections_per_client = per_client;
+    options.max_connections = total;
+    const Served served(options);
+    std::vector<std::unique_ptr<Raw>> idle;
+    for (int k = 0; k < 3; ++k) {
+      idle.push_back(std::make_unique<Raw>(served.port()));
+      ASSERT_TRUE(idle.back()->connected());
+      ASSERT_TRUE(idle.back()->send_all("GET /api/machines HTTP/1.1\r\n"));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const auto start = Clock::now();
+    const std::string refused = ask(
+        served, fmt::format("GET /api/machines HTTP/1.1\r\nHost: {}", host_of(served)), "", 2.0);
+    EXPECT_EQ(status_of(refused), 503) << refused;
+    EXPECT_EQ(error_in(refused)["message"],
+              fmt::format("too many connections (at most {} in all, {} from one address); try "
+                          "again",
+                          total, per_client));
+    EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 1.0);
+    idle.clear();
+    // Their slots are free again once they close.
+    bool served_again = false;
+    for (int attempt = 0; attempt < 20 && !served_again; ++attempt) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      auto client = served.client();
+      const auto list = client.Get("/api/machines");
+      served_again = list && list->status == 200;
+    }
+    EXPECT_TRUE(served_again);
+  }
+}
+
+}  // namespace
