@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include <random>
 #include <string>
 
+#include "cli_run.hpp"
 #include "exmo/exmo.hpp"
 
 namespace {
@@ -84,7 +86,11 @@ std::string number(double value) {
 std::string urdf_text(const std::vector<TestJoint>& joints) {
   std::string text = "<?xml version=\"1.0\"?>\n<robot name=\"test_excavator\">\n";
   std::vector<std::string> links{joints.front().parent};
-  for (const auto& joint : joints) links.push_back(joint.child);
+  for (const auto& joint : joints) {
+    if (std::find(links.begin(), links.end(), joint.child) == links.end()) {
+      links.push_back(joint.child);
+    }
+  }
   for (const auto& link : links) text += "  <link name=\"" + link + "\"/>\n";
   const auto triple = [](const Eigen::Vector3d& v) {
     return number(v.x()) + " " + number(v.y()) + " " + number(v.z());
@@ -280,6 +286,70 @@ TEST(UrdfImport, ErrorsNameTheJointAndTheRule) {
       {"tooth_mount", "fixed", "bucket", "tooth", {0.4, 0, 0}, {0, 0, 0}, {1, 0, 0}});
   EXPECT_NE(import_error(urdf_text(two_tips)).find("name it with --tip-link"), std::string::npos);
   EXPECT_EQ(import_error(urdf_text(two_tips), {"", "", "", "bucket_tip", {}}), "(no error)");
+}
+
+// Issue 19: 100,000 nested elements (700 KB) crashed urdfdom's recursive XML reader.
+TEST(UrdfImport, DeeplyNestedXmlIsRefusedBeforeParsing) {
+  std::string deep = "<?xml version=\"1.0\"?>\n<!-- <a> <b> --><robot name=\"deep\">";
+  for (int k = 0; k < 100000; ++k) deep += "<link>";
+  for (int k = 0; k < 100000; ++k) deep += "</link>";
+  deep += "</robot>\n";
+  ASSERT_GT(deep.size(), 700000u);
+  const std::string file = (std::filesystem::path(testing::TempDir()) / "exmo_bad.urdf").string();
+  EXPECT_EQ(import_error(deep),
+            file +
+                ": XML elements nested deeper than 64 (at byte 435); a URDF needs a handful "
+                "of levels");
+  // The CLI: the same message, exit code 2 (the input's fault), not a crash.
+  const auto run = exmo::testing::run_cli("machine import-urdf " + file);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("nested deeper than 64"), std::string::npos) << run.err;
+  // 64 levels pass the check (and are refused by the importer for what they say), as do
+  // self-closing elements, comments and quoted '>'s, which open no level.
+  std::string opening = "<robot name=\"x\">", closing;
+  for (int k = 1; k < 64; ++k) {
+    opening += "<a b=\">\"/><c>";
+    closing += "</c>";
+  }
+  EXPECT_EQ(import_error(opening + closing + "</robot>").find("nested deeper"), std::string::npos);
+  EXPECT_NE(import_error(opening + "<c></c>" + closing + "</robot>").find("nested deeper"),
+            std::string::npos);
+}
+
+// Issue 19: a joint whose parent and child are the same link made the walk up from the tip loop
+// until memory ran out (past 2 GB).
+TEST(UrdfImport, SelfJointsAndLoopsAreRefusedNamingTheJoint) {
+  auto joints = excavator();
+  auto self = joints;
+  self.push_back({"knot", "fixed", "arm", "arm", {0, 0, 0}, {0, 0, 0}, {1, 0, 0}});
+  EXPECT_NE(import_error(urdf_text(self))
+                .find(": joint 'knot' joins link 'arm' to itself (its parent and child)"),
+            std::string::npos)
+      << import_error(urdf_text(self));
+  const auto file = (std::filesystem::path(testing::TempDir()) / "exmo_bad.urdf").string();
+  const auto run = exmo::testing::run_cli("machine import-urdf " + file);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("joint 'knot'"), std::string::npos) << run.err;
+
+  // A second parent: the boom's link hangs from the bucket too.
+  auto twice = joints;
+  twice.push_back({"back", "fixed", "bucket", "boom", {0, 0, 0}, {0, 0, 0}, {1, 0, 0}});
+  EXPECT_NE(import_error(urdf_text(twice))
+                .find(": link 'boom' is the child of two joints, 'back' and 'boom_joint': URDF "
+                      "links form a tree"),
+            std::string::npos)
+      << import_error(urdf_text(twice));
+  // A loop of links each with one parent, beside the tree.
+  auto loop = joints;
+  loop.push_back({"there", "fixed", "bucket_tip", "ring_a", {0, 0, 0}, {0, 0, 0}, {1, 0, 0}});
+  std::string text = urdf_text(loop);
+  text.replace(text.find("<parent link=\"bucket_tip\"/>"), 27, "<parent link=\"ring_b\"/>");
+  text.replace(text.find("</robot>"), 8,
+               "  <link name=\"ring_b\"/>\n  <joint name=\"back_again\" type=\"fixed\">\n"
+               "    <parent link=\"ring_a\"/>\n    <child link=\"ring_b\"/>\n  </joint>\n"
+               "</robot>\n");
+  const std::string looped = import_error(text);
+  EXPECT_NE(looped.find("closes a loop of links"), std::string::npos) << looped;
 }
 
 TEST(UrdfImport, AMissingFileIsNamed) {

@@ -8,7 +8,12 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <map>
 #include <numbers>
+#include <set>
+#include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "exmo/core/kinematics.hpp"
@@ -111,6 +116,98 @@ std::string vector_text(const Eigen::Vector3d& v) {
 
 double wrap(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
 
+//! Refuses XML nested deeper than max_urdf_depth before urdfdom's parser (TinyXML, which recurses
+//! once per level) sees it. Counts start and end tags outside comments, CDATA, processing
+//! instructions, declarations and quoted attribute values; what it does not understand it leaves
+//! to the parser.
+void check_xml_depth(std::string_view text, const std::string& file) {
+  std::size_t depth = 0;
+  const auto skip_past = [&](std::size_t from, std::string_view end) {
+    const std::size_t at = text.find(end, from);
+    return at == std::string_view::npos ? text.size() : at + end.size();
+  };
+  std::size_t k = 0;
+  while (k < text.size()) {
+    k = text.find('<', k);
+    if (k == std::string_view::npos) break;
+    const std::string_view rest = text.substr(k);
+    if (rest.starts_with("<!--")) {
+      k = skip_past(k + 4, "-->");
+    } else if (rest.starts_with("<![CDATA[")) {
+      k = skip_past(k + 9, "]]>");
+    } else if (rest.starts_with("<?")) {
+      k = skip_past(k + 2, "?>");
+    } else if (rest.starts_with("<!")) {
+      // A declaration (DOCTYPE), with an internal subset in brackets.
+      int brackets = 0;
+      for (++k; k < text.size(); ++k) {
+        if (text[k] == '[') ++brackets;
+        if (text[k] == ']') --brackets;
+        if (text[k] == '>' && brackets <= 0) break;
+      }
+      ++k;
+    } else if (rest.starts_with("</")) {
+      if (depth > 0) --depth;
+      k = skip_past(k + 2, ">");
+    } else {
+      char quote = 0;
+      std::size_t end = k + 1;
+      for (; end < text.size(); ++end) {
+        const char c = text[end];
+        if (quote) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '>') {
+          break;
+        }
+      }
+      if (end >= text.size()) break;
+      if (text[end - 1] != '/' && ++depth > max_urdf_depth) {
+        throw UrdfError(fmt::format("{}: XML elements nested deeper than {} (at byte {}); a URDF "
+                                    "needs a handful of levels",
+                                    file, max_urdf_depth, k),
+                        ErrorKind::Syntax);
+      }
+      k = end + 1;
+    }
+  }
+}
+
+//! Refuses a joint that joins a link to itself, and joints that close a loop: URDF is a tree, and
+//! the walks up from a link (joints_above) would not end.
+void check_tree(const urdf::ModelInterface& model, const std::string& file) {
+  for (const auto& [name, joint] : model.joints_) {
+    if (joint && joint->parent_link_name == joint->child_link_name) {
+      throw UrdfError(fmt::format("{}: joint '{}' joins link '{}' to itself (its parent and child)",
+                                  file, name, joint->child_link_name));
+    }
+  }
+  std::map<std::string, std::string> parent_joint;  // by child link
+  for (const auto& [name, joint] : model.joints_) {
+    if (!joint) continue;
+    const auto [at, first] = parent_joint.emplace(joint->child_link_name, name);
+    if (!first) {
+      throw UrdfError(fmt::format(
+          "{}: link '{}' is the child of two joints, '{}' and '{}': URDF links form a tree", file,
+          joint->child_link_name, std::min(at->second, name), std::max(at->second, name)));
+    }
+  }
+  std::vector<urdf::LinkSharedPtr> links;
+  model.getLinks(links);
+  for (const auto& start : links) {
+    std::set<const urdf::Link*> seen;
+    for (urdf::LinkConstSharedPtr link = start; link && link->parent_joint;
+         link = link->getParent()) {
+      if (!seen.insert(link.get()).second) {
+        throw UrdfError(fmt::format(
+            "{}: joint '{}' closes a loop of links (through link '{}'): URDF links form a tree",
+            file, link->parent_joint->name, link->name));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& options) {
@@ -118,16 +215,27 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
   if (!std::filesystem::is_regular_file(file)) {
     throw UrdfError(fmt::format("URDF file '{}' does not exist", file_name));
   }
+  std::string text;
+  {
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream read;
+    read << in.rdbuf();
+    if (!in) throw UrdfError(fmt::format("URDF file '{}' cannot be read", file_name));
+    text = std::move(read).str();
+  }
+  check_xml_depth(text, file_name);
   urdf::ModelInterfaceSharedPtr model;
   {
     CapturedLog log;
-    model = urdf::parseURDFFile(file_name);
+    model = urdf::parseURDF(text);
     if (!model) {
       throw UrdfError(
           fmt::format("{}: not a valid URDF: {}", file_name,
                       log.first_error.empty() ? "urdfdom could not parse it" : log.first_error));
     }
   }
+
+  check_tree(*model, file_name);
 
   const std::string tip_name =
       options.tip_link.empty() ? find_tip_link(*model, file_name) : options.tip_link;

@@ -3,6 +3,7 @@
 // the fixture's plane, the x-z plane of the boom joint's parent link (x forward, z up).
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -34,10 +35,15 @@ class UrdfError : public Error {
       : Error(kind, message, std::move(context)) {}
 };
 
+//! How deep a URDF's XML elements may nest: its reader recurses once per level, so deeper files
+//! are refused before it reads them.
+inline constexpr std::size_t max_urdf_depth{64};
+
 //! Imports a URDF file as a machine driven in joint angles: link lengths and the tip projected
 //! onto the plane, joint and velocity limits, and per joint θ = urdf_sign·q_urdf + urdf_offset.
 //! The machine's ground is the URDF root link's z = 0 (base_footprint, say), with every joint
-//! above the boom at zero. Throws UrdfError.
+//! above the boom at zero. Throws UrdfError, also for XML nested deeper than max_urdf_depth, a
+//! joint whose parent is its child, and joints that close a loop.
 Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& options = {});
 
 //! The machine file of a machine driven in joint angles (docs/formats.md "Joint machine"), which
