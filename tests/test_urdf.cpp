@@ -150,8 +150,11 @@ Vec2 in_plane(const Eigen::Vector3d& p, const Eigen::Vector3d& boom_pin) {
   return {p.x() - boom_pin.x(), p.z() - boom_pin.z()};
 }
 
-std::string import_error(const std::string& text, const exmo::UrdfImportOptions& options = {}) {
-  const auto file = write_temp("exmo_bad.urdf", text);
+//! The error importing `text` gives, from a file of `name` (each test its own: ctest runs them
+//! in parallel).
+std::string import_error(const std::string& text, const exmo::UrdfImportOptions& options = {},
+                         const std::string& name = "exmo_bad.urdf") {
+  const auto file = write_temp(name, text);
   try {
     exmo::import_urdf(file, options);
   } catch (const exmo::UrdfError& error) {
@@ -295,8 +298,8 @@ TEST(UrdfImport, DeeplyNestedXmlIsRefusedBeforeParsing) {
   for (int k = 0; k < 100000; ++k) deep += "</link>";
   deep += "</robot>\n";
   ASSERT_GT(deep.size(), 700000u);
-  const std::string file = (std::filesystem::path(testing::TempDir()) / "exmo_bad.urdf").string();
-  EXPECT_EQ(import_error(deep),
+  const std::string file = (std::filesystem::path(testing::TempDir()) / "exmo_deep.urdf").string();
+  EXPECT_EQ(import_error(deep, {}, "exmo_deep.urdf"),
             file +
                 ": XML elements nested deeper than 64 (at byte 435); a URDF needs a handful "
                 "of levels");
@@ -311,8 +314,11 @@ TEST(UrdfImport, DeeplyNestedXmlIsRefusedBeforeParsing) {
     opening += "<a b=\">\"/><c>";
     closing += "</c>";
   }
-  EXPECT_EQ(import_error(opening + closing + "</robot>").find("nested deeper"), std::string::npos);
-  EXPECT_NE(import_error(opening + "<c></c>" + closing + "</robot>").find("nested deeper"),
+  EXPECT_EQ(
+      import_error(opening + closing + "</robot>", {}, "exmo_deep.urdf").find("nested deeper"),
+      std::string::npos);
+  EXPECT_NE(import_error(opening + "<c></c>" + closing + "</robot>", {}, "exmo_deep.urdf")
+                .find("nested deeper"),
             std::string::npos);
 }
 
@@ -322,11 +328,11 @@ TEST(UrdfImport, SelfJointsAndLoopsAreRefusedNamingTheJoint) {
   auto joints = excavator();
   auto self = joints;
   self.push_back({"knot", "fixed", "arm", "arm", {0, 0, 0}, {0, 0, 0}, {1, 0, 0}});
-  EXPECT_NE(import_error(urdf_text(self))
+  EXPECT_NE(import_error(urdf_text(self), {}, "exmo_loop.urdf")
                 .find(": joint 'knot' joins link 'arm' to itself (its parent and child)"),
             std::string::npos)
-      << import_error(urdf_text(self));
-  const auto file = (std::filesystem::path(testing::TempDir()) / "exmo_bad.urdf").string();
+      << import_error(urdf_text(self), {}, "exmo_loop.urdf");
+  const auto file = (std::filesystem::path(testing::TempDir()) / "exmo_loop.urdf").string();
   const auto run = exmo::testing::run_cli("machine import-urdf " + file);
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find("joint 'knot'"), std::string::npos) << run.err;
@@ -334,11 +340,11 @@ TEST(UrdfImport, SelfJointsAndLoopsAreRefusedNamingTheJoint) {
   // A second parent: the boom's link hangs from the bucket too.
   auto twice = joints;
   twice.push_back({"back", "fixed", "bucket", "boom", {0, 0, 0}, {0, 0, 0}, {1, 0, 0}});
-  EXPECT_NE(import_error(urdf_text(twice))
+  EXPECT_NE(import_error(urdf_text(twice), {}, "exmo_loop.urdf")
                 .find(": link 'boom' is the child of two joints, 'back' and 'boom_joint': URDF "
                       "links form a tree"),
             std::string::npos)
-      << import_error(urdf_text(twice));
+      << import_error(urdf_text(twice), {}, "exmo_loop.urdf");
   // A loop of links each with one parent, beside the tree.
   auto loop = joints;
   loop.push_back({"there", "fixed", "bucket_tip", "ring_a", {0, 0, 0}, {0, 0, 0}, {1, 0, 0}});
@@ -348,7 +354,7 @@ TEST(UrdfImport, SelfJointsAndLoopsAreRefusedNamingTheJoint) {
                "  <link name=\"ring_b\"/>\n  <joint name=\"back_again\" type=\"fixed\">\n"
                "    <parent link=\"ring_a\"/>\n    <child link=\"ring_b\"/>\n  </joint>\n"
                "</robot>\n");
-  const std::string looped = import_error(text);
+  const std::string looped = import_error(text, {}, "exmo_loop.urdf");
   EXPECT_NE(looped.find("closes a loop of links"), std::string::npos) << looped;
 }
 
