@@ -1,0 +1,314 @@
+#include "methods/teach_in_reduction.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "exmo/core/recording.hpp"
+#include "exmo/methods/plan.hpp"
+
+namespace exmo::detail {
+namespace {
+
+//! m or rad; rounding allowance when a reproduced sample is compared with the recorded range.
+constexpr double range_slack{1e-9};
+//! Passes of derivative limiting before the remaining offenders are set to zero.
+constexpr int limiting_passes{100};
+
+RecordedDrives drives_of(const Kinematics& kinematics, Space space,
+                         const std::vector<Vec3>& positions) {
+  RecordedDrives drives;
+  drives.cylinders.resize(positions.size());
+  drives.joints.resize(positions.size());
+  for (std::size_t k = 0; k < positions.size(); ++k) {
+    const KinematicsResult result =
+        space == Space::Cylinders
+            ? kinematics.joints_from_cylinders(positions[k], drives.joints[k])
+            : kinematics.cylinders_from_joints(positions[k], drives.cylinders[k]);
+    if (!result.ok()) {
+      const auto [column, message] = stroke_failure(result, space, positions[k]);
+      throw PlanError(fmt::format("recorded sample {}: {}: {}", k, column, message));
+    }
+    if (space == Space::Cylinders)
+      drives.cylinders[k] = positions[k];
+    else
+      drives.joints[k] = positions[k];
+  }
+  return drives;
+}
+
+//! dq/dt at every sample of a uniformly sampled recording: five-point differences (central
+//! inside, one-sided at the ends), exact for polynomials up to degree four; fewer points for a
+//! recording of fewer than five samples.
+std::vector<Vec3> estimate_derivatives(const std::vector<Vec3>& q, double h) {
+  const std::size_t n = q.size();
+  std::vector<Vec3> d(n, Vec3::Zero());
+  if (n < 2) return d;
+  if (n == 2) {
+    d[0] = d[1] = (q[1] - q[0]) / h;
+    return d;
+  }
+  if (n < 5) {
+    d[0] = (-3.0 * q[0] + 4.0 * q[1] - q[2]) / (2.0 * h);
+    for (std::size_t k = 1; k + 1 < n; ++k) d[k] = (q[k + 1] - q[k - 1]) / (2.0 * h);
+    d[n - 1] = (3.0 * q[n - 1] - 4.0 * q[n - 2] + q[n - 3]) / (2.0 * h);
+    return d;
+  }
+  const double w = 12.0 * h;
+  d[0] = (-25.0 * q[0] + 48.0 * q[1] - 36.0 * q[2] + 16.0 * q[3] - 3.0 * q[4]) / w;
+  d[1] = (-3.0 * q[0] - 10.0 * q[1] + 18.0 * q[2] - 6.0 * q[3] + q[4]) / w;
+  for (std::size_t k = 2; k + 2 < n; ++k) {
+    d[k] = (q[k - 2] - 8.0 * q[k - 1] + 8.0 * q[k + 1] - q[k + 2]) / w;
+  }
+  d[n - 2] = (3.0 * q[n - 1] + 10.0 * q[n - 2] - 18.0 * q[n - 3] + 6.0 * q[n - 4] - q[n - 5]) / w;
+  d[n - 1] =
+      (25.0 * q[n - 1] - 48.0 * q[n - 2] + 36.0 * q[n - 3] - 16.0 * q[n - 4] + 3.0 * q[n - 5]) / w;
+  return d;
+}
+
+double cubic_value(const CubicCoefficients& c, double l) {
+  return c.a0 + l * (c.a1 + l * (c.a2 + l * c.a3));
+}
+
+//! Eq. (3) for coordinate i between recorded samples a and b, l running over their duration.
+CubicCoefficients segment_cubic(const std::vector<Vec3>& q, int a, int b, double da, double db,
+                                int i, double ts) {
+  return cubic_coefficients(q[a][i], q[b][i], da, db, (b - a) * ts);
+}
+
+//! Whether the cubic of coordinate i keeps every sample between a and b inside the range the
+//! recording spans there: the "no overshoot" of the node derivatives.
+bool stays_in_range(const std::vector<Vec3>& q, int a, int b, double da, double db, int i,
+                    double ts) {
+  double low = q[a][i], high = q[a][i];
+  for (int k = a + 1; k <= b; ++k) {
+    low = std::min(low, q[k][i]);
+    high = std::max(high, q[k][i]);
+  }
+  const CubicCoefficients cubic = segment_cubic(q, a, b, da, db, i, ts);
+  for (int k = a + 1; k < b; ++k) {
+    const double value = cubic_value(cubic, (k - a) * ts);
+    if (value < low - range_slack || value > high + range_slack) return false;
+  }
+  return true;
+}
+
+//! The largest common factor c ∈ [0, 1] of both node derivatives that keeps the segment in its
+//! range. c = 0 always does: the cubic then runs monotonically from one node to the other.
+double limit_factor(const std::vector<Vec3>& q, int a, int b, double da, double db, int i,
+                    double ts) {
+  if (stays_in_range(q, a, b, da, db, i, ts)) return 1.0;
+  double good = 0.0, bad = 1.0;
+  for (int iteration = 0; iteration < 30; ++iteration) {
+    const double middle = 0.5 * (good + bad);
+    (stays_in_range(q, a, b, middle * da, middle * db, i, ts) ? good : bad) = middle;
+  }
+  return good;
+}
+
+//! The node derivatives for the kept samples: the recording's estimates, shrunk segment by
+//! segment until no segment overshoots (a node shared by two segments takes the smaller).
+std::vector<Vec3> limited_derivatives(const std::vector<Vec3>& q, const std::vector<int>& kept,
+                                      const std::vector<Vec3>& estimates, double ts) {
+  std::vector<Vec3> d(kept.size());
+  for (std::size_t j = 0; j < kept.size(); ++j) d[j] = estimates[kept[j]];
+  for (int pass = 0;; ++pass) {
+    bool changed = false;
+    for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+      for (int i = 0; i < 3; ++i) {
+        if (stays_in_range(q, kept[j], kept[j + 1], d[j][i], d[j + 1][i], i, ts)) continue;
+        const double factor = pass < limiting_passes ? limit_factor(q, kept[j], kept[j + 1],
+                                                                    d[j][i], d[j + 1][i], i, ts)
+                                                     : 0.0;
+        d[j][i] *= factor;
+        d[j + 1][i] *= factor;
+        changed = true;
+      }
+    }
+    if (!changed) return d;
+  }
+}
+
+//! The reproduction in the program's space at every recorded sample, straight from the cubics.
+std::vector<Vec3> reproduce_samples(const std::vector<Vec3>& q, const std::vector<int>& kept,
+                                    const std::vector<Vec3>& derivatives, double ts) {
+  std::vector<Vec3> out(q.size());
+  for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+    const int a = kept[j], b = kept[j + 1];
+    for (int i = 0; i < 3; ++i) {
+      const CubicCoefficients c =
+          segment_cubic(q, a, b, derivatives[j][i], derivatives[j + 1][i], i, ts);
+      for (int k = a + 1; k < b; ++k) out[k][i] = cubic_value(c, (k - a) * ts);
+    }
+    out[a] = q[a];
+    out[b] = q[b];
+  }
+  return out;
+}
+
+//! Cylinder lengths of a reproduced sample (it is in the program's space). False outside.
+bool cylinders_of(const Kinematics& kinematics, Space space, const Vec3& position, Vec3& lengths) {
+  if (space == Space::Cylinders) {
+    lengths = position;
+    return true;
+  }
+  return kinematics.cylinders_from_joints(position, lengths).ok();
+}
+
+//! The largest cylinder deviation from the recording over samples a…b of one segment reproduced
+//! on its own (its derivatives limited for it alone); infinite where it leaves the strokes.
+double segment_deviation(const Kinematics& kinematics, Space space, const std::vector<Vec3>& q,
+                         const RecordedDrives& recorded, const std::vector<Vec3>& estimates, int a,
+                         int b, double ts) {
+  std::array<CubicCoefficients, 3> cubics;
+  for (int i = 0; i < 3; ++i) {
+    const double da = estimates[a][i], db = estimates[b][i];
+    const double factor = limit_factor(q, a, b, da, db, i, ts);
+    cubics[i] = segment_cubic(q, a, b, factor * da, factor * db, i, ts);
+  }
+  double deviation = 0.0;
+  for (int k = a + 1; k < b; ++k) {
+    Vec3 position, lengths;
+    for (int i = 0; i < 3; ++i) position[i] = cubic_value(cubics[i], (k - a) * ts);
+    if (!cylinders_of(kinematics, space, position, lengths)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    deviation = std::max(deviation, (lengths - recorded.cylinders[k]).cwiseAbs().maxCoeff());
+  }
+  return deviation;
+}
+
+//! Largest cylinder deviation per segment of a whole reproduction.
+std::vector<double> segment_deviations(const Kinematics& kinematics, Space space,
+                                       const std::vector<int>& kept,
+                                       const std::vector<Vec3>& reproduced,
+                                       const RecordedDrives& recorded) {
+  std::vector<double> deviations(kept.size() - 1, 0.0);
+  for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+    for (int k = kept[j] + 1; k < kept[j + 1]; ++k) {
+      Vec3 lengths;
+      const double deviation = cylinders_of(kinematics, space, reproduced[k], lengths)
+                                   ? (lengths - recorded.cylinders[k]).cwiseAbs().maxCoeff()
+                                   : std::numeric_limits<double>::infinity();
+      deviations[j] = std::max(deviations[j], deviation);
+    }
+  }
+  return deviations;
+}
+
+//! Every N-th sample and the last.
+std::vector<int> decimated_nodes(int samples, int decimate) {
+  std::vector<int> kept;
+  for (int k = 0; k < samples - 1; k += decimate) kept.push_back(k);
+  kept.push_back(samples - 1);
+  return kept;
+}
+
+//! The nodal points a tolerance needs: greedily, each segment as long as it stays under the
+//! tolerance on its own; then, with the derivatives limited over the whole reproduction, any
+//! segment still at or over it is split at its middle sample until none is.
+std::vector<int> tolerance_nodes(const Kinematics& kinematics, Space space,
+                                 const std::vector<Vec3>& q, const RecordedDrives& recorded,
+                                 const std::vector<Vec3>& estimates, double ts, double tolerance) {
+  const int n = static_cast<int>(q.size());
+  std::vector<int> kept{0};
+  for (int a = 0; a < n - 1;) {
+    int b = a + 1;
+    while (b + 1 < n &&
+           segment_deviation(kinematics, space, q, recorded, estimates, a, b + 1, ts) < tolerance) {
+      ++b;
+    }
+    kept.push_back(b);
+    a = b;
+  }
+  while (true) {
+    const std::vector<Vec3> derivatives = limited_derivatives(q, kept, estimates, ts);
+    const std::vector<double> deviations = segment_deviations(
+        kinematics, space, kept, reproduce_samples(q, kept, derivatives, ts), recorded);
+    std::vector<int> refined;
+    for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
+      refined.push_back(kept[j]);
+      if (deviations[j] >= tolerance) refined.push_back((kept[j] + kept[j + 1]) / 2);
+    }
+    refined.push_back(kept.back());
+    if (refined.size() == kept.size()) return kept;
+    kept = std::move(refined);
+  }
+}
+
+void check_recording(const Program& program) {
+  const TeachInProgram& teach_in = program.teach_in();
+  const std::size_t n = teach_in.positions.size();
+  if (teach_in.times.size() != n) {
+    throw PlanError(fmt::format("teach-in: {} recorded times for {} recorded positions",
+                                teach_in.times.size(), n));
+  }
+  if (n < 2)
+    throw PlanError(fmt::format("teach-in: a recording needs at least 2 samples, got {}", n));
+  if (teach_in.decimate < 1) {
+    throw PlanError(
+        fmt::format("teach-in: decimate must be at least 1, got {}", teach_in.decimate));
+  }
+  if (teach_in.tolerance && !(*teach_in.tolerance > 0.0)) {
+    throw PlanError(
+        fmt::format("teach-in: tolerance must be positive, got {} m", *teach_in.tolerance));
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const double expected = teach_in.times[0] + k * program.sample_time;
+    if (!(std::abs(teach_in.times[k] - expected) <= recording_time_tolerance)) {
+      throw PlanError(fmt::format(
+          "teach-in: recorded sample {} at t = {:.6f} s is off the sampling grid of {} s "
+          "(expected {:.6f} s)",
+          k, teach_in.times[k], program.sample_time, expected));
+    }
+    if (!teach_in.positions[k].allFinite()) {
+      throw PlanError(fmt::format("teach-in: recorded sample {} is not finite", k));
+    }
+  }
+}
+
+}  // namespace
+
+Reproduced reproduce(const Program& program, const Kinematics& kinematics) {
+  check_recording(program);
+  const TeachInProgram& teach_in = program.teach_in();
+  const std::vector<Vec3>& q = teach_in.positions;
+  const double ts = program.sample_time;
+  const int n = static_cast<int>(q.size());
+  Reproduced out;
+  out.recorded = drives_of(kinematics, teach_in.space, q);
+  const std::vector<Vec3> estimates = estimate_derivatives(q, ts);
+  TeachInReproduction& result = out.result;
+  result.kept = teach_in.tolerance ? tolerance_nodes(kinematics, teach_in.space, q, out.recorded,
+                                                     estimates, ts, *teach_in.tolerance)
+                                   : decimated_nodes(n, teach_in.decimate);
+  result.derivatives = limited_derivatives(q, result.kept, estimates, ts);
+  result.positions = reproduce_samples(q, result.kept, result.derivatives, ts);
+  for (int k = 0; k < n; ++k) {
+    Vec3 lengths, joints;
+    const KinematicsResult status =
+        teach_in.space == Space::Cylinders
+            ? kinematics.joints_from_cylinders(result.positions[k], joints)
+            : kinematics.cylinders_from_joints(result.positions[k], lengths);
+    if (!status.ok()) {
+      throw PlanError(fmt::format(
+          "teach-in: the reproduction leaves the workspace at sample {}: {}", k, describe(status)));
+    }
+    if (teach_in.space == Space::Cylinders)
+      lengths = result.positions[k];
+    else
+      joints = result.positions[k];
+    result.cylinder_deviation =
+        result.cylinder_deviation.cwiseMax((lengths - out.recorded.cylinders[k]).cwiseAbs());
+    const ToolPose tip = kinematics.tool_from_joints(joints);
+    const ToolPose recorded_tip = kinematics.tool_from_joints(out.recorded.joints[k]);
+    result.tool_deviation =
+        std::max(result.tool_deviation, std::hypot(tip.x - recorded_tip.x, tip.y - recorded_tip.y));
+  }
+  return out;
+}
+
+}  // namespace exmo::detail

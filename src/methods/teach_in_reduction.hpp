@@ -1,0 +1,30 @@
+// Teach-in's reduction (the paper's 4.2), private to the methods: a recording reduced to the
+// nodal points that decimation or a tolerance keeps, the recording's derivatives at them limited
+// so that no segment overshoots, and the reproduction at every recorded sample.
+#pragma once
+
+#include <vector>
+
+#include "exmo/core/kinematics.hpp"
+#include "exmo/methods/program.hpp"
+#include "exmo/methods/teach_in.hpp"
+
+namespace exmo::detail {
+
+//! The recorded positions as cylinder lengths, and their joint angles.
+struct RecordedDrives {
+  std::vector<Vec3> cylinders;  //!< m
+  std::vector<Vec3> joints;     //!< rad
+};
+
+//! A reproduction and what it was made from.
+struct Reproduced {
+  TeachInReproduction result;
+  RecordedDrives recorded;
+};
+
+//! Checks the program's recording (at least 2 samples on the sampling grid, finite) and reduces
+//! and reproduces it. Throws PlanError.
+Reproduced reproduce(const Program& program, const Kinematics& kinematics);
+
+}  // namespace exmo::detail
