@@ -51,7 +51,7 @@ class Served {
   int port() const { return port_; }
   httplib::Client client() const {
     httplib::Client client("127.0.0.1", port_);
-    client.set_read_timeout(30, 0);
+    client.set_read_timeout(120, 0);  // a sanitized build rasterizes the workspace slowly
     return client;
   }
 
