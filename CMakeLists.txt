@@ -14,6 +14,23 @@ option(EXMO_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(EXMO_BUILD_EXAMPLES "Build the numbered examples in examples/cpp" ON)
 option(EXMO_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
+# The Python binding (python/, docs/python.md), on when pybind11 is found. Its interpreter is
+# Debian's, for which `make deps` installs numpy and pytest, unless -DPython3_EXECUTABLE says.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+set(EXMO_PYBIND11_FOUND OFF)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  set(EXMO_PYBIND11_FOUND ${pybind11_FOUND})
+endif()
+option(EXMO_BUILD_PYTHON "Build the Python module exmo (needs pybind11)" ${EXMO_PYBIND11_FOUND})
+if(EXMO_BUILD_PYTHON)
+  # The static layers are linked into the module, a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -107,6 +124,8 @@ endif()
 if(EXMO_BUILD_EXAMPLES)
   add_subdirectory(examples/cpp)
 endif()
+
+add_subdirectory(python)
 
 if(EXMO_BUILD_BENCH)
   find_package(benchmark REQUIRED)

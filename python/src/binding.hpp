@@ -1,0 +1,25 @@
+// The Python module's parts (docs/python.md): each file binds one area of the public API.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+#include "exmo/core/error.hpp"
+
+namespace exmo::python {
+
+namespace py = pybind11;
+
+//! Machine and its vectorized fk/ik (kinematics.cpp).
+void bind_kinematics(py::module_& m);
+//! plan and simulate, their results and files (planning.cpp).
+void bind_planning(py::module_& m);
+
+//! A bad argument to the binding itself, as an exmo::Error naming it.
+[[noreturn]] inline void argument_error(const std::string& key, const std::string& message,
+                                        ErrorKind kind = ErrorKind::Value) {
+  throw Error(kind, key + ": " + message, ErrorContext::at_key(key));
+}
+
+}  // namespace exmo::python

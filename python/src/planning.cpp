@@ -1,0 +1,310 @@
+// exmo.plan and exmo.simulate: a program (JSON text from a dict, or a file) read by io's strict
+// reader, planned by its method and simulated as `exmo simulate` runs it, with the GIL released;
+// the results as the columns of setpoints.csv and tracking.csv, and summary.json and
+// metrics.json as their JSON text.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "binding.hpp"
+#include "exmo/exmo.hpp"
+
+namespace exmo::python {
+namespace {
+
+//! A program as the Python side hands it over: JSON text (from a dict) or a file's path.
+struct Source {
+  std::string text_or_path;
+  bool is_text{false};
+  std::string base_directory;  //!< where a text's `machine` path is relative to
+};
+
+ProgramFile load(const Source& source) {
+  if (source.is_text) return parse_program_file(source.text_or_path, source.base_directory);
+  return load_program_file(source.text_or_path);
+}
+
+//! `current`: three numbers in the program's space (SI) or quantities with units ("1.2 m").
+std::optional<Vec3> current_of(const Program& program, const py::object& current) {
+  if (current.is_none()) return std::nullopt;
+  const Dimension dimension =
+      program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle;
+  std::vector<py::object> items;
+  try {
+    for (const auto item : current) items.push_back(py::reinterpret_borrow<py::object>(item));
+  } catch (const py::error_already_set&) {
+    argument_error("current", "expected three values b, a, k");
+  }
+  if (items.size() != 3) argument_error("current", "expected three values b, a, k");
+  Vec3 values;
+  for (int i = 0; i < 3; ++i) {
+    if (py::isinstance<py::str>(items[i])) {
+      try {
+        values[i] = parse_quantity(items[i].cast<std::string>(), dimension);
+      } catch (const std::invalid_argument& error) {
+        argument_error("current", error.what());
+      }
+    } else {
+      try {
+        values[i] = items[i].cast<double>();
+      } catch (const py::cast_error&) {
+        argument_error("current", "expected numbers or quantities with units");
+      }
+    }
+  }
+  return values;
+}
+
+py::array_t<double> column(const std::vector<double>& values) {
+  py::array_t<double> out(static_cast<py::ssize_t>(values.size()));
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
+}
+
+//! setpoints.csv's columns, in its order, at full precision (plan_files.hpp's write_csv).
+py::dict table_columns(const SetPointTable& table) {
+  const bool cylinders = table.space == Space::Cylinders;
+  const bool other_columns = table.drives == Space::Cylinders;
+  std::vector<std::string> names = {"t",     "boom",     "arm",    "bucket", "boom_v",
+                                    "arm_v", "bucket_v", "boom_a", "arm_a",  "bucket_a"};
+  if (other_columns) {
+    for (const char* name :
+         cylinders ? std::vector<const char*>{"boom_angle", "arm_angle", "bucket_angle"}
+                   : std::vector<const char*>{"boom_length", "arm_length", "bucket_length"}) {
+      names.push_back(name);
+    }
+  }
+  for (const char* name : {"x", "y", "phi", "cutting_angle", "pump_flow"}) names.push_back(name);
+  std::vector<std::vector<double>> values(names.size());
+  for (auto& v : values) v.reserve(table.rows.size());
+  for (const SetPoint& row : table.rows) {
+    std::size_t c = 0;
+    values[c++].push_back(row.t);
+    for (const Vec3* v : {&row.q, &row.q_rate, &row.q_acceleration})
+      for (int k = 0; k < 3; ++k) values[c++].push_back((*v)[k]);
+    if (other_columns) {
+      const Vec3& other = cylinders ? row.joints : row.cylinders;
+      for (int k = 0; k < 3; ++k) values[c++].push_back(other[k]);
+    }
+    for (const double v : {row.tool.x, row.tool.y, row.tool.phi, row.cutting_angle, row.pump_flow})
+      values[c++].push_back(v);
+  }
+  py::dict out;
+  for (std::size_t c = 0; c < names.size(); ++c) out[py::str(names[c])] = column(values[c]);
+  return out;
+}
+
+//! tracking.csv's columns, in its order (simulation_files.hpp's write_tracking_csv).
+py::dict tracking_columns(const SimulationResult& result) {
+  const std::vector<std::string> names = {
+      "t",        "boom_set", "arm_set", "bucket_set", "boom", "arm", "bucket", "boom_u",   "arm_u",
+      "bucket_u", "x_set",    "y_set",   "phi_set",    "x",    "y",   "phi",    "pump_flow"};
+  std::vector<std::vector<double>> values(names.size());
+  std::vector<bool> shared;
+  for (const TrackingSample& s : result.samples) {
+    std::size_t c = 0;
+    values[c++].push_back(s.t);
+    for (const Vec3* v : {&s.set_point, &s.actual, &s.command})
+      for (int k = 0; k < 3; ++k) values[c++].push_back((*v)[k]);
+    for (const ToolPose* p : {&s.planned_tool, &s.tool}) {
+      values[c++].push_back(p->x);
+      values[c++].push_back(p->y);
+      values[c++].push_back(p->phi);
+    }
+    values[c++].push_back(s.pump_flow);
+    shared.push_back(s.flow_shared);
+  }
+  py::dict out;
+  for (std::size_t c = 0; c < names.size(); ++c) out[py::str(names[c])] = column(values[c]);
+  py::array_t<bool> flags(static_cast<py::ssize_t>(shared.size()));
+  for (std::size_t i = 0; i < shared.size(); ++i) flags.mutable_data()[i] = shared[i];
+  out["flow_shared"] = flags;
+  return out;
+}
+
+std::optional<TrajectoryFormat> format_of(const py::object& format) {
+  if (format.is_none()) return std::nullopt;
+  const std::string text = py::str(format);
+  if (text == "ros") return TrajectoryFormat::Ros;
+  if (text == "json") return TrajectoryFormat::Json;
+  argument_error("format", "expected None, 'ros' or 'json', got '" + text + "'");
+}
+
+//! Runs `write`, reporting a directory it cannot write as an exmo error naming it.
+template <typename Write>
+void write_into(const std::string& directory, const Write& write) {
+  try {
+    py::gil_scoped_release release;
+    write();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& error) {
+    throw Error(ErrorKind::Syntax, directory + ": " + error.what(),
+                ErrorContext::in_file(directory, 0, "directory"));
+  }
+}
+
+struct PyPlan {
+  std::shared_ptr<const Plan> plan;
+
+  py::dict table() const { return table_columns(plan->table); }
+  std::string summary() const { return summary_json(plan->summary).dump(); }
+  void write(const std::string& directory, const py::object& format) const {
+    const std::optional<TrajectoryFormat> trajectory = format_of(format);
+    write_into(directory, [&] {
+      write_plan(*plan, directory);
+      if (trajectory) write_joint_trajectory(*plan, directory, *trajectory);
+    });
+  }
+};
+
+struct PySimulation {
+  std::shared_ptr<const Plan> plan;
+  std::shared_ptr<const SimulationResult> result;
+
+  py::dict tracking() const { return tracking_columns(*result); }
+  std::string metrics() const { return metrics_json(*result).dump(); }
+  py::list events() const {
+    py::list out;
+    for (const SimulationEvent& e : result->events) {
+      py::dict event;
+      event["time"] = e.time;
+      event["kind"] = e.kind;
+      event["detail"] = e.detail;
+      out.append(event);
+    }
+    return out;
+  }
+  void write(const std::string& directory) const {
+    write_into(directory, [&] { write_simulation(*plan, *result, directory); });
+  }
+};
+
+PyPlan plan_program(const Source& source, const py::object& current) {
+  ProgramFile file;
+  {
+    py::gil_scoped_release release;
+    file = load(source);
+  }
+  const std::optional<Vec3> position = current_of(file.program, current);
+  auto result = std::make_shared<Plan>();
+  {
+    py::gil_scoped_release release;
+    *result = plan(file.program, position);
+  }
+  return PyPlan{std::move(result)};
+}
+
+//! The keyword options of exmo.simulate, over the program's `simulation` section.
+void apply_options(SimulationOptions& options, const py::dict& kwargs) {
+  for (const auto& [key_handle, value] : kwargs) {
+    const std::string key = py::str(key_handle);
+    const std::string place = "simulation." + key;
+    try {
+      if (key == "feedforward") {
+        options.velocity_feedforward = value.cast<bool>();
+      } else if (key == "gravity") {
+        options.load.gravity = value.cast<bool>();
+      } else if (key == "seed") {
+        const long long seed = value.cast<long long>();
+        if (seed < 1 || seed > 4294967295LL) argument_error(place, "must be a positive integer");
+        options.seed = static_cast<unsigned>(seed);
+      } else if (key == "settle_time" || key == "cutting_resistance") {
+        const bool time = key == "settle_time";
+        const double number =
+            py::isinstance<py::str>(value)
+                ? parse_quantity(value.cast<std::string>(),
+                                 time ? Dimension::Time : Dimension::ForcePerLength)
+                : value.cast<double>();
+        (time ? options.settle_time : options.load.cutting_resistance) = number;
+      } else {
+        argument_error(place,
+                       "unknown option; expected feedforward, settle_time, seed, gravity or "
+                       "cutting_resistance",
+                       ErrorKind::Key);
+      }
+    } catch (const py::cast_error&) {
+      argument_error(place, "wrong type");
+    } catch (const Error&) {
+      throw;
+    } catch (const std::invalid_argument& error) {
+      argument_error(place, error.what());
+    }
+  }
+}
+
+PySimulation simulate_program_source(const Source& source, const py::object& current,
+                                     const std::vector<std::string>& faults,
+                                     const py::dict& options) {
+  ProgramFile file;
+  {
+    py::gil_scoped_release release;
+    file = load(source);
+  }
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    try {
+      file.simulation.faults.push_back(parse_fault(faults[i]));
+    } catch (const Error& error) {
+      ErrorContext context = error.context();
+      const std::string place =
+          "faults[" + std::to_string(i) + "]" + (context.key.empty() ? "" : "." + context.key);
+      context.key = place;
+      throw Error(error.kind(), place + ": " + error.what(), context);
+    }
+  }
+  apply_options(file.simulation, options);
+  const std::optional<Vec3> position = current_of(file.program, current);
+  auto planned = std::make_shared<Plan>();
+  auto result = std::make_shared<SimulationResult>();
+  {
+    py::gil_scoped_release release;
+    *planned = plan(file.program, position);
+    *result = simulate_program(file.program, *planned, file.simulation);
+  }
+  return PySimulation{std::move(planned), std::move(result)};
+}
+
+//! Seconds per call of the C++ read and plan of a program, for benchmarks/python.
+double time_plan(const Source& source, int repeats) {
+  py::gil_scoped_release release;
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < repeats; ++i) {
+    const ProgramFile file = load(source);
+    const Plan planned = plan(file.program);
+    if (planned.table.rows.empty()) return 0.0;
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / repeats;
+}
+
+}  // namespace
+
+void bind_planning(py::module_& m) {
+  py::class_<Source>(m, "_Source")
+      .def(py::init([](std::string text_or_path, bool is_text, std::string base_directory) {
+             return Source{std::move(text_or_path), is_text, std::move(base_directory)};
+           }),
+           py::arg("text_or_path"), py::arg("is_text"), py::arg("base_directory") = ".");
+  py::class_<PyPlan>(m, "_Plan")
+      .def_property_readonly("table", &PyPlan::table)
+      .def_property_readonly("summary_json", &PyPlan::summary)
+      .def_property_readonly("machine", [](const PyPlan& self) { return self.plan->machine.name; })
+      .def("write", &PyPlan::write, py::arg("directory"), py::arg("format") = py::none());
+  py::class_<PySimulation>(m, "_Simulation")
+      .def_property_readonly("plan", [](const PySimulation& self) { return PyPlan{self.plan}; })
+      .def_property_readonly("tracking", &PySimulation::tracking)
+      .def_property_readonly("metrics_json", &PySimulation::metrics)
+      .def_property_readonly("events", &PySimulation::events)
+      .def("write", &PySimulation::write, py::arg("directory"));
+  m.def("_plan", &plan_program, py::arg("source"), py::arg("current") = py::none());
+  m.def("_simulate", &simulate_program_source, py::arg("source"), py::arg("current") = py::none(),
+        py::arg("faults") = std::vector<std::string>{}, py::arg("options") = py::dict());
+  m.def("_time_plan", &time_plan, py::arg("source"), py::arg("repeats") = 1);
+}
+
+}  // namespace exmo::python

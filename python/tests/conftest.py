@@ -1,0 +1,56 @@
+"""Shared fixtures of the Python binding's tests: the CLI binary and the source tree (set by
+ctest, python/CMakeLists.txt), and readers of the CLI's files."""
+
+import csv
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+SOURCE_DIR = pathlib.Path(os.environ.get("EXMO_SOURCE_DIR",
+                                         pathlib.Path(__file__).resolve().parents[2]))
+CLI = os.environ.get("EXMO_CLI", str(SOURCE_DIR / "build" / "exmo"))
+EXAMPLES = SOURCE_DIR / "examples"
+
+
+def run_cli(*args, check=True):
+    """Runs build/exmo; returns the completed process (text)."""
+    result = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True)
+    if check and result.returncode != 0:
+        raise AssertionError(f"exmo {' '.join(map(str, args))} failed: {result.stderr}")
+    return result
+
+
+def cli_json(*args):
+    return json.loads(run_cli(*args, "--json").stdout)
+
+
+def read_csv(path):
+    """A CSV file as its header and a dict of float arrays, column by column."""
+    with open(path, newline="") as file:
+        rows = list(csv.reader(file))
+    header = rows[0]
+    values = np.array([[float(v) for v in row] for row in rows[1:]])
+    return header, {name: values[:, i] for i, name in enumerate(header)}
+
+
+def assert_columns_match(ours, theirs, header, decimals):
+    """Our full-precision columns against a CSV's, at the CSV's precision: `decimals` maps a
+    column to its decimal places, or to "e" for 9 significant digits."""
+    assert list(ours) == header
+    for name in header:
+        places = decimals.get(name, 9)
+        a, b = np.asarray(ours[name], dtype=float), theirs[name]
+        assert a.shape == b.shape, name
+        if places == "e":
+            np.testing.assert_allclose(a, b, rtol=1e-8, atol=1e-300, err_msg=name)
+        else:
+            np.testing.assert_allclose(a, b, rtol=0, atol=0.51 * 10.0 ** -places, err_msg=name)
+
+
+@pytest.fixture
+def cli():
+    return run_cli
