@@ -16,6 +16,11 @@ if(NOT EXMO_BUILD_PYTHON)
   return()
 endif()
 
+if(NOT EXMO_PYBIND11_FOUND)
+  message(FATAL_ERROR "EXMO_BUILD_PYTHON is ON but pybind11 (or Python's headers) was not found: "
+                      "`make deps` installs them, or configure with -DEXMO_BUILD_PYTHON=OFF")
+endif()
+
 set(EXMO_PYTHON_PACKAGE_DIR "${PROJECT_BINARY_DIR}/python/exmo")
 
 pybind11_add_module(_exmo

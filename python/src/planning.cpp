@@ -61,11 +61,38 @@ std::optional<Vec3> current_of(const Program& program, const py::object& current
   return values;
 }
 
-py::array_t<double> column(const std::vector<double>& values) {
-  py::array_t<double> out(static_cast<py::ssize_t>(values.size()));
-  std::copy(values.begin(), values.end(), out.mutable_data());
-  return out;
-}
+//! Named columns of `rows` doubles each, filled row by row in place.
+class Columns {
+ public:
+  Columns(const std::vector<std::string>& names, std::size_t rows) : names_(names) {
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      arrays_.emplace_back(static_cast<py::ssize_t>(rows));
+      data_.push_back(arrays_.back().mutable_data());
+    }
+  }
+  //! Row `i` of columns `first`, `first + 1`, … from `values`.
+  template <typename... Values>
+  std::size_t set(std::size_t i, std::size_t first, Values... values) {
+    ((data_[first++][i] = values), ...);
+    return first;
+  }
+  std::size_t set(std::size_t i, std::size_t first, const Vec3& v) {
+    return set(i, first, v[0], v[1], v[2]);
+  }
+  std::size_t set(std::size_t i, std::size_t first, const ToolPose& p) {
+    return set(i, first, p.x, p.y, p.phi);
+  }
+  py::dict dict() const {
+    py::dict out;
+    for (std::size_t c = 0; c < names_.size(); ++c) out[py::str(names_[c])] = arrays_[c];
+    return out;
+  }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<py::array_t<double>> arrays_;
+  std::vector<double*> data_;
+};
 
 //! setpoints.csv's columns, in its order, at full precision (plan_files.hpp's write_csv).
 py::dict table_columns(const SetPointTable& table) {
@@ -74,30 +101,24 @@ py::dict table_columns(const SetPointTable& table) {
   std::vector<std::string> names = {"t",     "boom",     "arm",    "bucket", "boom_v",
                                     "arm_v", "bucket_v", "boom_a", "arm_a",  "bucket_a"};
   if (other_columns) {
-    for (const char* name :
-         cylinders ? std::vector<const char*>{"boom_angle", "arm_angle", "bucket_angle"}
-                   : std::vector<const char*>{"boom_length", "arm_length", "bucket_length"}) {
-      names.push_back(name);
-    }
+    const std::vector<std::string> other =
+        cylinders ? std::vector<std::string>{"boom_angle", "arm_angle", "bucket_angle"}
+                  : std::vector<std::string>{"boom_length", "arm_length", "bucket_length"};
+    names.insert(names.end(), other.begin(), other.end());
   }
   for (const char* name : {"x", "y", "phi", "cutting_angle", "pump_flow"}) names.push_back(name);
-  std::vector<std::vector<double>> values(names.size());
-  for (auto& v : values) v.reserve(table.rows.size());
-  for (const SetPoint& row : table.rows) {
-    std::size_t c = 0;
-    values[c++].push_back(row.t);
-    for (const Vec3* v : {&row.q, &row.q_rate, &row.q_acceleration})
-      for (int k = 0; k < 3; ++k) values[c++].push_back((*v)[k]);
-    if (other_columns) {
-      const Vec3& other = cylinders ? row.joints : row.cylinders;
-      for (int k = 0; k < 3; ++k) values[c++].push_back(other[k]);
-    }
-    for (const double v : {row.tool.x, row.tool.y, row.tool.phi, row.cutting_angle, row.pump_flow})
-      values[c++].push_back(v);
+  Columns columns(names, table.rows.size());
+  for (std::size_t i = 0; i < table.rows.size(); ++i) {
+    const SetPoint& row = table.rows[i];
+    std::size_t c = columns.set(i, 0, row.t);
+    c = columns.set(i, c, row.q);
+    c = columns.set(i, c, row.q_rate);
+    c = columns.set(i, c, row.q_acceleration);
+    if (other_columns) c = columns.set(i, c, cylinders ? row.joints : row.cylinders);
+    c = columns.set(i, c, row.tool);
+    columns.set(i, c, row.cutting_angle, row.pump_flow);
   }
-  py::dict out;
-  for (std::size_t c = 0; c < names.size(); ++c) out[py::str(names[c])] = column(values[c]);
-  return out;
+  return columns.dict();
 }
 
 //! tracking.csv's columns, in its order (simulation_files.hpp's write_tracking_csv).
@@ -105,25 +126,22 @@ py::dict tracking_columns(const SimulationResult& result) {
   const std::vector<std::string> names = {
       "t",        "boom_set", "arm_set", "bucket_set", "boom", "arm", "bucket", "boom_u",   "arm_u",
       "bucket_u", "x_set",    "y_set",   "phi_set",    "x",    "y",   "phi",    "pump_flow"};
-  std::vector<std::vector<double>> values(names.size());
-  std::vector<bool> shared;
-  for (const TrackingSample& s : result.samples) {
-    std::size_t c = 0;
-    values[c++].push_back(s.t);
-    for (const Vec3* v : {&s.set_point, &s.actual, &s.command})
-      for (int k = 0; k < 3; ++k) values[c++].push_back((*v)[k]);
-    for (const ToolPose* p : {&s.planned_tool, &s.tool}) {
-      values[c++].push_back(p->x);
-      values[c++].push_back(p->y);
-      values[c++].push_back(p->phi);
-    }
-    values[c++].push_back(s.pump_flow);
-    shared.push_back(s.flow_shared);
+  const std::size_t n = result.samples.size();
+  Columns columns(names, n);
+  py::array_t<bool> flags(static_cast<py::ssize_t>(n));
+  bool* shared = flags.mutable_data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const TrackingSample& s = result.samples[i];
+    std::size_t c = columns.set(i, 0, s.t);
+    c = columns.set(i, c, s.set_point);
+    c = columns.set(i, c, s.actual);
+    c = columns.set(i, c, s.command);
+    c = columns.set(i, c, s.planned_tool);
+    c = columns.set(i, c, s.tool);
+    columns.set(i, c, s.pump_flow);
+    shared[i] = s.flow_shared;
   }
-  py::dict out;
-  for (std::size_t c = 0; c < names.size(); ++c) out[py::str(names[c])] = column(values[c]);
-  py::array_t<bool> flags(static_cast<py::ssize_t>(shared.size()));
-  for (std::size_t i = 0; i < shared.size(); ++i) flags.mutable_data()[i] = shared[i];
+  py::dict out = columns.dict();
   out["flow_shared"] = flags;
   return out;
 }
