@@ -2,7 +2,7 @@
 # ${PROJECT_BINARY_DIR}/python/exmo/ (importable with PYTHONPATH=build/python) and installed into
 # the interpreter's platform site-packages.
 
-set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples)
+set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples test_install)
 
 if(NOT EXMO_BUILD_PYTHON)
   # Without pybind11 there is no module: the tests say so and are skipped, not failed.
@@ -76,6 +76,6 @@ if(EXMO_BUILD_TESTS)
       WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
     set_tests_properties(Python.${test} PROPERTIES
       TIMEOUT 300
-      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;EXMO_CLI=$<TARGET_FILE:exmo_cli>;EXMO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;EXMO_CLI=$<TARGET_FILE:exmo_cli>;EXMO_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXMO_BUILD_DIR=${PROJECT_BINARY_DIR};CMAKE_COMMAND=${CMAKE_COMMAND}")
   endforeach()
 endif()

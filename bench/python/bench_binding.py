@@ -74,3 +74,10 @@ for name, program in (("ptp2 trapezoid 20 s", ptp2), ("ptp1 fig1 22 s", ptp1)):
     samples = exmo.plan(program).summary["samples"]
     print(f"plan {name} ({samples} set points): C++ read + plan {cpp * 1e3:.3f} ms, "
           f"exmo.plan(dict).table {python * 1e3:.3f} ms, overhead {100 * (python / cpp - 1):+.1f} %")
+    # The binding's own work, each part timed alone (less noisy than the difference above): the
+    # dict as JSON text, the call into C++ and back with its Plan, the table's columns.
+    core = _exmo._plan(source)
+    many = 200
+    own = (best(lambda: [exmo._source(program) for _ in range(many)]) / many
+           + best(lambda: [exmo.Plan(core).table for _ in range(many)]) / many)
+    print(f"  binding's own work {own * 1e6:.0f} us per plan, {100 * own / cpp:.1f} % of C++")
