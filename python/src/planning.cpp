@@ -269,11 +269,19 @@ PySimulation simulate_program_source(const Source& source, const py::object& cur
     try {
       file.simulation.faults.push_back(parse_fault(faults[i]));
     } catch (const Error& error) {
-      ErrorContext context = error.context();
-      const std::string place =
-          "faults[" + std::to_string(i) + "]" + (context.key.empty() ? "" : "." + context.key);
-      context.key = place;
-      throw Error(error.kind(), place + ": " + error.what(), context);
+      // parse_fault reads its text as the file "--fault" with keys under "fault"; here the key
+      // is the argument's, faults[i].drive.
+      const ErrorContext& context = error.context();
+      std::string message = error.what();
+      const std::string prefix =
+          context.file + ":" + std::to_string(context.line) + ": " + context.key + ": ";
+      if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+      std::string inner = context.key;
+      if (inner.rfind("fault", 0) == 0) inner = inner.substr(5);
+      ErrorContext place = ErrorContext::at_key("faults[" + std::to_string(i) + "]" + inner);
+      place.value = context.value;
+      place.limit = context.limit;
+      throw Error(error.kind(), place.key + ": " + message, place);
     }
   }
   apply_options(file.simulation, options);
@@ -283,7 +291,17 @@ PySimulation simulate_program_source(const Source& source, const py::object& cur
   {
     py::gil_scoped_release release;
     *planned = plan(file.program, position);
-    *result = simulate_program(file.program, *planned, file.simulation);
+    try {
+      *result = simulate_program(file.program, *planned, file.simulation);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::invalid_argument& error) {
+      // An option out of range, named first in the message ("simulation.settle_time must …").
+      const std::string message = error.what();
+      std::string key;
+      if (message.rfind("simulation.", 0) == 0) key = message.substr(0, message.find(' '));
+      throw Error(ErrorKind::Value, message, ErrorContext::at_key(key));
+    }
   }
   return PySimulation{std::move(planned), std::move(result)};
 }

@@ -107,7 +107,8 @@ def test_bad_current_faults_options_and_directories(tmp_path):
         assert raised.value.key == "current"
     with pytest.raises(exmo.Error) as raised:
         exmo.simulate(FIG3, faults=[{"kind": "valve_stuck", "drive": "shovel", "at": 1}])
-    assert raised.value.key.startswith("faults[0]")
+    assert raised.value.key == "faults[0].drive" and str(raised.value).startswith(
+        "faults[0].drive: unknown drive 'shovel'")
     with pytest.raises(exmo.Error) as raised:
         exmo.simulate(FIG3, faults=[5])
     assert raised.value.key == "faults[0]"
@@ -117,8 +118,9 @@ def test_bad_current_faults_options_and_directories(tmp_path):
     with pytest.raises(exmo.Error) as raised:
         exmo.simulate(FIG3, seed="many")
     assert raised.value.key == "simulation.seed"
-    with pytest.raises(exmo.Error):
+    with pytest.raises(exmo.Error) as raised:
         exmo.simulate(FIG3, settle_time=-1.0)
+    assert raised.value.key == "simulation.settle_time"
     planned = exmo.plan(FIG3)
     blocker = tmp_path / "file"
     blocker.write_text("")
