@@ -25,7 +25,13 @@ if(Python3_FOUND)
   find_package(pybind11 2.6 CONFIG QUIET)
   set(EXMO_PYBIND11_FOUND ${pybind11_FOUND})
 endif()
-option(EXMO_BUILD_PYTHON "Build the Python module exmo (needs pybind11)" ${EXMO_PYBIND11_FOUND})
+# A sanitized module cannot be loaded into an interpreter that is not (`make check`), so there
+# the default is off.
+set(EXMO_PYTHON_DEFAULT ${EXMO_PYBIND11_FOUND})
+if(EXMO_SANITIZE)
+  set(EXMO_PYTHON_DEFAULT OFF)
+endif()
+option(EXMO_BUILD_PYTHON "Build the Python module exmo (needs pybind11)" ${EXMO_PYTHON_DEFAULT})
 if(EXMO_BUILD_PYTHON)
   # The static layers are linked into the module, a shared object.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)

@@ -6,10 +6,16 @@ set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_e
 
 if(NOT EXMO_BUILD_PYTHON)
   # Without pybind11 there is no module: the tests say so and are skipped, not failed.
+  set(reason "pybind11 not found")
+  if(EXMO_PYBIND11_FOUND AND EXMO_SANITIZE)
+    set(reason "a sanitized build")
+  elseif(EXMO_PYBIND11_FOUND)
+    set(reason "EXMO_BUILD_PYTHON is OFF")
+  endif()
   if(EXMO_BUILD_TESTS)
     foreach(test ${EXMO_PYTHON_TESTS})
       add_test(NAME Python.${test}
-        COMMAND "${CMAKE_COMMAND}" -E echo "SKIPPED: the Python module is not built (pybind11 not found)")
+        COMMAND "${CMAKE_COMMAND}" -E echo "SKIPPED: the Python module is not built (${reason})")
       set_tests_properties(Python.${test} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
     endforeach()
   endif()
