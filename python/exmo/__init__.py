@@ -76,7 +76,7 @@ def preset_names() -> list:
 
 def load_machine(name_or_path: Union[str, os.PathLike]) -> Machine:
     """Loads a preset by name ("exact") or a machine file (a path, or a name ending in .yaml)."""
-    return _exmo.Machine(os.fspath(name_or_path))
+    return _exmo.Machine(name_or_path)
 
 
 def _source(program: Any) -> Any:

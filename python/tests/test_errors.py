@@ -136,3 +136,29 @@ def test_a_joint_machine_cannot_be_simulated():
     with pytest.raises(exmo.Error) as raised:
         exmo.simulate(EXAMPLES / "urdf" / "ptp2-joints.yaml")
     assert raised.value.kind in ("unsupported", "value")
+
+
+def test_odd_inputs_raise_errors_not_crashes():
+    machine = exmo.load_machine("exact")
+    odd = [None, "1.2", [[1.2, 1.2, 1.2], [1.2]], {"a": 1}, np.zeros((2, 3, 1)),
+           np.array([[1.2, 1.2, 1.2]], dtype=object), [[1.2, 1.2, complex(1, 1)]], [],
+           np.full((1, 3), np.inf), object()]
+    for value in odd:
+        try:
+            machine.fk(cylinders=value, errors="nan")
+        except exmo.Error as error:
+            assert error.key is not None
+    for value in odd:
+        try:
+            machine.ik(value, value)
+        except exmo.Error:
+            pass
+    for program in [{}, {"machine": None}, {"machine": "exact", "method": 5}, [], "",
+                    {"machine": "exact", "method": "ptp2", "points": "x", "timing": "y"},
+                    {"machine": "exact", "method": "cpc"}, {"machine": "exact", "method": "cycle"},
+                    {"machine": "exact", "method": "teach_in", "recording": "missing.csv"}]:
+        with pytest.raises(exmo.Error):
+            exmo.plan(program)
+    for machine_name in ("", "nonesuch.yaml", 5, None):
+        with pytest.raises(exmo.Error):
+            exmo.load_machine(machine_name)
