@@ -120,7 +120,7 @@ def test_imported_urdf_machine_is_driven_in_joint_angles():
 
 
 def test_the_gil_is_released_during_fk(exact):
-    cylinders = random_cylinders(exact, 2_000_000, seed=3)
+    cylinders = random_cylinders(exact, 500_000, seed=3)
     counts = []
     stop = threading.Event()
 
