@@ -74,14 +74,27 @@ endforeach()
 
 # pytest, one ctest test per file of python/tests (and the examples/python scripts), against the
 # module in the build tree and the CLI beside it.
+set(environment "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+list(APPEND environment "EXMO_CLI=$<TARGET_FILE:exmo_cli>;EXMO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+list(APPEND environment "EXMO_BUILD_DIR=${PROJECT_BINARY_DIR};CMAKE_COMMAND=${CMAKE_COMMAND}")
+set(timeout 300)
+if(EXMO_SANITIZE)
+  # A sanitized module (-DEXMO_SANITIZE=ON -DEXMO_BUILD_PYTHON=ON) loads into an uninstrumented
+  # interpreter only with the ASan runtime preloaded, and libstdc++ with it (ASan intercepts its
+  # __cxa_throw); the interpreter's own allocations are not checked for leaks.
+  execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
+                  OUTPUT_VARIABLE asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libstdc++.so
+                  OUTPUT_VARIABLE stdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND environment "LD_PRELOAD=${asan}:${stdcxx};ASAN_OPTIONS=detect_leaks=0")
+  set(timeout 1500)
+endif()
 if(EXMO_BUILD_TESTS)
   foreach(test ${EXMO_PYTHON_TESTS})
     add_test(NAME Python.${test}
       COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
               "${CMAKE_CURRENT_SOURCE_DIR}/tests/${test}.py"
       WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
-    set_tests_properties(Python.${test} PROPERTIES
-      TIMEOUT 300
-      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;EXMO_CLI=$<TARGET_FILE:exmo_cli>;EXMO_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXMO_BUILD_DIR=${PROJECT_BINARY_DIR};CMAKE_COMMAND=${CMAKE_COMMAND}")
+    set_tests_properties(Python.${test} PROPERTIES TIMEOUT ${timeout} ENVIRONMENT "${environment}")
   endforeach()
 endif()
