@@ -6,8 +6,7 @@ include(CMakePackageConfigHelpers)
 set(EXMO_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/exmo")
 install(TARGETS exmo exmo_core exmo_methods exmo_sim exmo_io EXPORT exmoTargets INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 install(TARGETS exmo_cli)
-install(DIRECTORY include/exmo DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
-        PATTERN detail EXCLUDE)
+install(DIRECTORY include/exmo DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 install(DIRECTORY machines/ DESTINATION "${CMAKE_INSTALL_DATADIR}/exmo/machines"
         FILES_MATCHING PATTERN "*.yaml")
 install(EXPORT exmoTargets NAMESPACE exmo:: DESTINATION "${EXMO_CMAKE_DIR}")
