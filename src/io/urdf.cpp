@@ -235,7 +235,19 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
     }
   }
 
-  check_tree(*model, file_name);
+  try {
+    check_tree(*model, file_name);
+  } catch (const UrdfError&) {
+    // A graph that is no tree holds links among their own children, a cycle of shared pointers
+    // that would never be freed: unlink every link's children before the model goes.
+    std::vector<urdf::LinkSharedPtr> links;
+    model->getLinks(links);
+    for (const auto& link : links) {
+      link->child_links.clear();
+      link->child_joints.clear();
+    }
+    throw;
+  }
 
   const std::string tip_name =
       options.tip_link.empty() ? find_tip_link(*model, file_name) : options.tip_link;
