@@ -29,37 +29,11 @@
 // After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
 #include <httplib.h>
 
+#include "served.hpp"
+
 namespace {
 
 using nlohmann::json;
-
-//! A server on a free port, serving from its own thread for the test's lifetime.
-class Served {
- public:
-  explicit Served(exmo::app::ServerOptions options = {})
-      : server_([&] {
-          options.port = 0;
-          return options;
-        }()) {
-    port_ = server_.bind();
-    thread_ = std::thread([this] { server_.run(); });
-  }
-  ~Served() {
-    server_.stop();
-    thread_.join();
-  }
-  int port() const { return port_; }
-  httplib::Client client() const {
-    httplib::Client client("127.0.0.1", port_);
-    client.set_read_timeout(120, 0);  // a sanitized build rasterizes the workspace slowly
-    return client;
-  }
-
- private:
-  exmo::app::Server server_;
-  int port_{0};
-  std::thread thread_;
-};
 
 json body_of(const httplib::Result& result) { return json::parse(result->body); }
 

@@ -23,48 +23,23 @@
 // After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
 #include <httplib.h>
 
+#include "served.hpp"
+
 namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-class Served {
- public:
-  explicit Served(exmo::app::ServerOptions options = {})
-      : server_([&] {
-          options.port = 0;
-          return options;
-        }()) {
-    port_ = server_.bind();
-    thread_ = std::thread([this] { server_.run(); });
-  }
-  ~Served() {
-    server_.stop();
-    thread_.join();
-  }
-  int port() const { return port_; }
-  httplib::Client client() const {
-    httplib::Client client("127.0.0.1", port_);
-    client.set_connection_timeout(5, 0);
-    client.set_read_timeout(10, 0);
-    return client;
-  }
-  //! The server still answers, at once.
-  void expect_up() const {
-    auto c = client();
-    const auto start = Clock::now();
-    const auto list = c.Get("/api/machines");
-    ASSERT_TRUE(list) << "the server no longer answers";
-    EXPECT_EQ(list->status, 200);
-    EXPECT_EQ(json::parse(list->body), json({"exact", "mid20t"}));
-    EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 2.0);
-  }
-
- private:
-  exmo::app::Server server_;
-  int port_{0};
-  std::thread thread_;
-};
+//! The server still answers, at once.
+void expect_up(const Served& served) {
+  auto c = served.client(std::chrono::seconds(10));
+  const auto start = Clock::now();
+  const auto list = c.Get("/api/machines");
+  ASSERT_TRUE(list) << "the server no longer answers";
+  EXPECT_EQ(list->status, 200);
+  EXPECT_EQ(json::parse(list->body), json({"exact", "mid20t"}));
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 2.0);
+}
 
 //! A raw TCP connection to the server on 127.0.0.1.
 class Raw {
@@ -161,7 +136,7 @@ std::string post_head(const Served& served, const std::string& path, const std::
 // 1. A path with an invalid UTF-8 escape aborted the server while it wrote the 404.
 TEST(ServerHardening, AnInvalidUtf8PathIsA404) {
   const Served served;
-  auto client = served.client();
+  auto client = served.client(std::chrono::seconds(10));
   for (const char* path : {"/%ff", "/%c3%28", "/api/%ed%a0%80", "/api/machines/%fe%ff", "/%80"}) {
     const auto result = client.Get(path);
     ASSERT_TRUE(result) << path;
@@ -170,13 +145,13 @@ TEST(ServerHardening, AnInvalidUtf8PathIsA404) {
     EXPECT_TRUE(error["message"].get<std::string>().find("\xEF\xBF\xBD") != std::string::npos)
         << path << ": " << result->body;
   }
-  served.expect_up();
+  expect_up(served);
 }
 
 // 1. 100,000 nested `[` (200 KB) crashed the server by recursion; the depth is checked first.
 TEST(ServerHardening, ADeeplyNestedBodyIsRefusedNamingTheLimit) {
   const Served served;
-  auto client = served.client();
+  auto client = served.client(std::chrono::seconds(10));
   for (const char* route : {"/api/plan", "/api/simulate", "/api/fk"}) {
     for (const std::string& body :
          {std::string(100000, '['),
@@ -205,13 +180,13 @@ TEST(ServerHardening, ADeeplyNestedBodyIsRefusedNamingTheLimit) {
   ASSERT_TRUE(over);
   EXPECT_EQ(json::parse(over->body)["error"]["key"], nullptr) << over->body;
   EXPECT_NE(over->body.find("deeper than the server's limit of 64"), std::string::npos);
-  served.expect_up();
+  expect_up(served);
 }
 
 // 2. Invalid UTF-8 in a body got an empty message.
 TEST(ServerHardening, InvalidUtf8InABodyIsNamed) {
   const Served served;
-  auto client = served.client();
+  auto client = served.client(std::chrono::seconds(10));
   const auto result =
       client.Post("/api/fk", std::string("{\"machine\": \"ex\xff\"}"), "application/json");
   ASSERT_TRUE(result);
@@ -228,13 +203,13 @@ TEST(ServerHardening, InvalidUtf8InABodyIsNamed) {
     EXPECT_EQ(refused->status, 400);
     EXPECT_NE(refused->body.find("not valid UTF-8 (byte 7"), std::string::npos) << refused->body;
   }
-  served.expect_up();
+  expect_up(served);
 }
 
 // 2. A number out of double's range gave a 500.
 TEST(ServerHardening, ANumberOutOfRangeIs400NamingItsKey) {
   const Served served;
-  auto client = served.client();
+  auto client = served.client(std::chrono::seconds(10));
   const auto fk = client.Post("/api/fk", R"({"cylinders": [1.2, 1e999, 1.2]})", "application/json");
   ASSERT_TRUE(fk);
   EXPECT_EQ(fk->status, 400);
@@ -251,7 +226,7 @@ TEST(ServerHardening, ANumberOutOfRangeIs400NamingItsKey) {
     error = json::parse(result->body)["error"];
     EXPECT_EQ(error["key"], "program.total_time") << result->body;
   }
-  served.expect_up();
+  expect_up(served);
 }
 
 // 3. A chunked body went past the limit (500 MB were taken).
@@ -288,7 +263,7 @@ TEST(ServerHardening, TheBodyLimitHoldsForChunkedBodies) {
                         body.size() - 10, body.substr(10)));
     EXPECT_EQ(status_of(answer), 200) << answer;
   }
-  served.expect_up();
+  expect_up(served);
 }
 
 // 3. A Content-Length that is negative, not a number or huge, or promises 40 MB that never come.
@@ -320,13 +295,13 @@ TEST(ServerHardening, BadContentLengthsAreAnsweredAtOnce) {
   EXPECT_EQ(status_of(ask(served, post_head(served, "/api/fk", ""), "{}", 3.0)), 411);
   // None of them waited for a body.
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 3.0);
-  served.expect_up();
+  expect_up(served);
 }
 
 // 4. `"recording": true` made the library open ./true, and 123 ./123.
 TEST(ServerHardening, NoFileNameIsBuiltFromARequest) {
   const Served served;
-  auto client = served.client();
+  auto client = served.client(std::chrono::seconds(10));
   for (const json& recording : {json(true), json(123), json(nullptr), json::array({1, 2})}) {
     const json program = {{"machine", "exact"}, {"method", "teach_in"}, {"recording", recording}};
     const auto result =
@@ -348,13 +323,13 @@ TEST(ServerHardening, NoFileNameIsBuiltFromARequest) {
   EXPECT_EQ(unknown->status, 400);
   EXPECT_EQ(json::parse(unknown->body)["error"]["message"],
             "machine: unknown machine 'bagger' (the presets: exact, mid20t)");
-  served.expect_up();
+  expect_up(served);
 }
 
 // 5. A page of another site could POST text/plain (a "simple" request, sent without asking).
 TEST(ServerHardening, PostsMustBeJsonFromThisServersOwnPage) {
   const Served served;
-  auto client = served.client();
+  auto client = served.client(std::chrono::seconds(10));
   const std::string body = R"({"cylinders": [1.2, 1.2, 1.2]})";
   for (const char* type : {"text/plain", "application/x-www-form-urlencoded", "multipart/form-data",
                            "application/jsonx"}) {
@@ -389,7 +364,7 @@ TEST(ServerHardening, PostsMustBeJsonFromThisServersOwnPage) {
   EXPECT_EQ(status_of(ask(served, fmt::format("GET /api/machines HTTP/1.1\r\nHost: localhost:{}",
                                               served.port()))),
             200);
-  served.expect_up();
+  expect_up(served);
 }
 
 // 6. Sixteen connections each sending a header line every few seconds kept the server
@@ -412,7 +387,7 @@ TEST(ServerHardening, SlowClientsAreDroppedAtTheirDeadlineAndOthersServed) {
   std::vector<bool> dropped(slow, false);
   int rounds = 0;
   for (; rounds < 10; ++rounds) {
-    served.expect_up();
+    expect_up(served);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     for (int k = 0; k < slow; ++k) {
       if (dropped[k]) continue;
@@ -427,7 +402,7 @@ TEST(ServerHardening, SlowClientsAreDroppedAtTheirDeadlineAndOthersServed) {
   const double waited = std::chrono::duration<double>(Clock::now() - start).count();
   EXPECT_EQ(std::count(dropped.begin(), dropped.end(), true), slow);
   EXPECT_LT(waited, 4.5);
-  served.expect_up();
+  expect_up(served);
 }
 
 // 6. One client address holds at most so many connections, and all clients together so many;
@@ -460,7 +435,7 @@ TEST(ServerHardening, ConnectionsAreBoundedPerClientAndInAll) {
     bool served_again = false;
     for (int attempt = 0; attempt < 20 && !served_again; ++attempt) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      auto client = served.client();
+      auto client = served.client(std::chrono::seconds(10));
       const auto list = client.Get("/api/machines");
       served_again = list && list->status == 200;
     }

@@ -6,6 +6,7 @@ import json
 import os
 import pathlib
 import subprocess
+import threading
 
 import numpy as np
 import pytest
@@ -54,3 +55,28 @@ def assert_columns_match(ours, theirs, header, decimals):
 @pytest.fixture
 def cli():
     return run_cli
+
+
+def counted_while(call):
+    """Runs call() while another Python thread counts; returns call's result and how many
+    thousands that thread counted meanwhile: more than none only if call released the GIL."""
+    counts = []
+    stop = threading.Event()
+
+    def count():
+        n = 0
+        while not stop.is_set():
+            n += 1
+            if n % 1000 == 0:
+                counts.append(n)
+
+    thread = threading.Thread(target=count)
+    thread.start()
+    try:
+        before = len(counts)
+        result = call()
+        during = len(counts) - before
+    finally:
+        stop.set()
+        thread.join()
+    return result, during

@@ -1,13 +1,12 @@
 """Machine: vectorized fk/ik against the scalar C++ (the CLI's fk/ik and known answers), the
 limits and workspace against `exmo machine show`, and an imported URDF machine."""
 
-import threading
 
 import numpy as np
 import pytest
 
 import exmo
-from conftest import EXAMPLES, cli_json
+from conftest import EXAMPLES, cli_json, counted_while
 
 
 @pytest.fixture(scope="module")
@@ -121,23 +120,5 @@ def test_imported_urdf_machine_is_driven_in_joint_angles():
 
 def test_the_gil_is_released_during_fk(exact):
     cylinders = random_cylinders(exact, 500_000, seed=3)
-    counts = []
-    stop = threading.Event()
-
-    def count():
-        n = 0
-        while not stop.is_set():
-            n += 1
-            if n % 1000 == 0:
-                counts.append(n)
-
-    thread = threading.Thread(target=count)
-    thread.start()
-    try:
-        before = len(counts)
-        exact.fk(cylinders=cylinders)
-        during = len(counts) - before
-    finally:
-        stop.set()
-        thread.join()
+    _, during = counted_while(lambda: exact.fk(cylinders=cylinders))
     assert during > 0

@@ -1,13 +1,12 @@
 """exmo.simulate against `exmo simulate` on the same programs, with faults and options."""
 
 import json
-import threading
 
 import numpy as np
 import pytest
 
 import exmo
-from conftest import EXAMPLES, assert_columns_match, read_csv, run_cli
+from conftest import EXAMPLES, assert_columns_match, counted_while, read_csv, run_cli
 
 TRACKING_DECIMALS = {"t": 4, "boom_u": 5, "arm_u": 5, "bucket_u": 5, "pump_flow": 8,
                      "flow_shared": 0}
@@ -85,24 +84,6 @@ def test_simulation_write_writes_what_the_cli_writes(tmp_path):
 
 
 def test_the_gil_is_released_during_simulate():
-    counts = []
-    stop = threading.Event()
-
-    def count():
-        n = 0
-        while not stop.is_set():
-            n += 1
-            if n % 1000 == 0:
-                counts.append(n)
-
-    thread = threading.Thread(target=count)
-    thread.start()
-    try:
-        before = len(counts)
-        run = exmo.simulate(EXAMPLES / "cycle-trench.yaml")
-        during = len(counts) - before
-    finally:
-        stop.set()
-        thread.join()
+    run, during = counted_while(lambda: exmo.simulate(EXAMPLES / "cycle-trench.yaml"))
     assert run.tracking["t"].size > 0 and during > 0
     np.testing.assert_array_equal(run.plan.table["t"][:3], [0.0, 0.01, 0.02])

@@ -1,0 +1,43 @@
+// A server for the tests: on a free port of 127.0.0.1, serving from its own thread for the
+// test's lifetime.
+#pragma once
+
+#include <httplib.h>
+
+#include <chrono>
+#include <thread>
+
+#include "server.hpp"
+
+class Served {
+ public:
+  explicit Served(exmo::app::ServerOptions options = {})
+      : server_([&] {
+          options.port = 0;
+          return options;
+        }()) {
+    port_ = server_.bind();
+    thread_ = std::thread([this] { server_.run(); });
+  }
+  ~Served() {
+    server_.stop();
+    thread_.join();
+  }
+  Served(const Served&) = delete;
+  Served& operator=(const Served&) = delete;
+
+  int port() const { return port_; }
+  //! A client of it; the default read timeout leaves room for a sanitized build, which
+  //! rasterizes the workspace slowly.
+  httplib::Client client(std::chrono::seconds read_timeout = std::chrono::seconds(120)) const {
+    httplib::Client client("127.0.0.1", port_);
+    client.set_connection_timeout(5, 0);
+    client.set_read_timeout(read_timeout.count(), 0);
+    return client;
+  }
+
+ private:
+  exmo::app::Server server_;
+  int port_{0};
+  std::thread thread_;
+};
