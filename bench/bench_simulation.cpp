@@ -36,6 +36,33 @@ void BM_SimulateCycle(benchmark::State& state) {
 }
 BENCHMARK(BM_SimulateCycle)->Unit(benchmark::kMillisecond);
 
+//! A cycle time-optimal to the planning limits whose pump drops to half at 1 s: the set-point
+//! clock runs slow for most of it, so this is the closed loop with time scaling at work.
+void BM_SimulateTimeScaledCycle(benchmark::State& state) {
+  const exmo::Program program = exmo::parse_program(R"(machine: exact
+method: ptp2
+points: [[1.0, 1.2, 1.0], [1.2, 1.45, 1.15], [1.1, 1.1, 0.9], [1.0, 1.2, 1.0]]
+timing: {mode: time_optimal}
+)",
+                                                    ".", "bench.yaml");
+  const exmo::Plan plan = exmo::plan(program);
+  exmo::SimulationOptions options;
+  options.faults.push_back(exmo::parse_fault("{kind: pump_drop, at: 1 s, fraction: 0.5}"));
+  double simulated = 0.0, scaled = 0.0;
+  for (auto _ : state) {
+    const exmo::SimulationResult result =
+        exmo::simulate(plan.machine, plan.table, plan.summary.limits, options);
+    simulated = result.samples.back().t;
+    scaled = result.metrics.scaled_periods * result.sample_time;
+    benchmark::DoNotOptimize(result.metrics.max_error);
+  }
+  state.counters["simulated_s"] = simulated;
+  state.counters["scaled_s"] = scaled;
+  state.counters["real_time_factor"] = benchmark::Counter(
+      simulated * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimulateTimeScaledCycle)->Unit(benchmark::kMillisecond);
+
 void BM_FixtureControllerStep(benchmark::State& state) {
   const exmo::Machine machine = exmo::load_machine("exact");
   const exmo::PlantParameters plant = exmo::plant_parameters(machine);

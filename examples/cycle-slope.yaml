@@ -19,6 +19,3 @@ cutting_angle_range: [0.0, 1.2]
 clearance: 0.3 m
 stations: 2
 travel: {distance: 1.5 m, speed: 0.5 m/s}
-# The cycle is timed to the pump's full flow, which leaves the paper's PI alone no reserve: it
-# lags until its tracking bound stops the fixture. With the set points' speed fed forward it keeps up.
-simulation: {feedforward: true}

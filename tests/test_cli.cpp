@@ -167,8 +167,10 @@ TEST(Cli, SimulateWritesTrackingMetricsAndTheReport) {
   const CliRun run =
       exmo_cli("simulate " + std::string(EXMO_SOURCE_DIR) + "/examples/ptp2-fig4.yaml --out " +
                directory + " --fault \"{kind: estop, at: 1 s}\" --json");
-  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // A run that ended in a stop exits 3, with its files written.
+  ASSERT_EQ(run.exit_code, 3) << run.err;
   const auto metrics = nlohmann::json::parse(run.out);
+  EXPECT_TRUE(metrics["stopped"].get<bool>());
   ASSERT_FALSE(metrics["events"].empty());
   EXPECT_EQ(metrics["events"][0]["kind"], "fault");
   EXPECT_EQ(metrics["events"][1]["kind"], "estop");
@@ -181,6 +183,25 @@ TEST(Cli, SimulateWritesTrackingMetricsAndTheReport) {
   for (const char* file : {"/metrics.json", "/setpoints.csv", "/summary.json", "/report.html"}) {
     EXPECT_TRUE(std::ifstream(directory + file).good()) << file;
   }
+}
+
+TEST(Cli, SimulateSaysItStoppedAndANominalRunExitsZero) {
+  const std::string program = std::string(EXMO_SOURCE_DIR) + "/examples/ptp2-fig4.yaml";
+  const std::string directory = testing::TempDir() + "exmo_cli_simulate_stop";
+  const CliRun stopped = exmo_cli("simulate " + program + " --out " + directory +
+                                  " --fault \"{kind: sensor_freeze, drive: arm, at: 0.5 s}\"");
+  EXPECT_EQ(stopped.exit_code, 3) << stopped.err;
+  EXPECT_NE(stopped.out.find("STOPPED at"), std::string::npos) << stopped.out;
+  EXPECT_TRUE(std::ifstream(directory + "/tracking.csv").good());
+  const CliRun nominal = exmo_cli("simulate " + program + " --out " + directory + " --json");
+  EXPECT_EQ(nominal.exit_code, 0) << nominal.err;
+  EXPECT_FALSE(nlohmann::json::parse(nominal.out)["stopped"].get<bool>());
+  const CliRun pi = exmo_cli("simulate " + program + " --out " + directory +
+                             " --controller pi --no-time-scaling --json");
+  EXPECT_EQ(pi.exit_code, 0) << pi.err;
+  const CliRun bad = exmo_cli("simulate " + program + " --out " + directory + " --controller pid");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--controller"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, SimulateBadFaultExitsTwoNamingIt) {

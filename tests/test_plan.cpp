@@ -48,7 +48,8 @@ TEST(Validator, RejectsACylinderBeyondItsStroke) {
   const std::string error = validation_error(plan.table, base_program());
   EXPECT_EQ(error,
             "set point 40 at t = 0.400 s: bucket cylinder length 1.270000 m is outside its "
-            "stroke [0.840000, 1.260000] m");
+            "stroke [0.840000, 1.260000] m; every break: bucket length at t = 0.400 s, bucket "
+            "step 73.1× at t = 0.400 s");
 }
 
 TEST(Validator, RejectsASpeedAboveTheLimit) {
@@ -56,7 +57,7 @@ TEST(Validator, RejectsASpeedAboveTheLimit) {
   exmo::Program slower = base_program();
   slower.limits.max_speed[1] = 0.9 * plan.summary.peak_speeds[1];
   const std::string error = validation_error(plan.table, slower);
-  // The first sample over the lowered limit is named, with its speed and the limit.
+  // The worst sample over the lowered limit is named, with its speed and the limit.
   EXPECT_NE(error.find(fmt::format("m/s exceeds its limit {:.6f} m/s", slower.limits.max_speed[1])),
             std::string::npos)
       << error;

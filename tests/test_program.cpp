@@ -86,8 +86,11 @@ TEST(ProgramErrors, BadFaultsAndSimulationSettingsAreNamed) {
   EXPECT_NE(program_error(base_program + "simulation: {load: {cutting_resistance: -5 kN/m}}\n")
                 .find("simulation.load.cutting_resistance: must be >= 0 N/m"),
             std::string::npos);
-  EXPECT_NE(program_error(base_program + "simulation: {feedforward: maybe}\n")
-                .find("simulation.feedforward: expected true or false"),
+  EXPECT_NE(program_error(base_program + "simulation: {time_scaling: maybe}\n")
+                .find("simulation.time_scaling: expected true or false"),
+            std::string::npos);
+  EXPECT_NE(program_error(base_program + "simulation: {controller: pid}\n")
+                .find("simulation.controller: expected feedforward or pi, got 'pid'"),
             std::string::npos);
 }
 

@@ -6,6 +6,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -326,7 +327,11 @@ TEST(Server, SimulatesAsExmoSimulateDoes) {
   const std::string command = std::string(EXMO_CLI_PATH) + " simulate " +
                               (dir / "program.json").string() + " --out " + (dir / "out").string() +
                               " --json > /dev/null";
-  ASSERT_EQ(std::system(command.c_str()), 0);
+  // The stuck valve ends the run in a stop: exit code 3 there, `stopped` here.
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);
+  EXPECT_TRUE(answer["stopped"].get<bool>());
   std::ifstream metrics_file(dir / "out" / "metrics.json");
   const json metrics = json::parse(metrics_file);
   EXPECT_EQ(answer["metrics"], metrics);

@@ -79,7 +79,7 @@ TEST(Simulation, PlainMotionTracksAndSettles) {
   exmo::write_tracking_csv(r.result, csv);
   EXPECT_EQ(csv.str().substr(0, csv.str().find('\n')),
             "t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u,x_set,y_set,"
-            "phi_set,x,y,phi,pump_flow,flow_shared");
+            "phi_set,x,y,phi,pump_flow,flow_shared,plan_t,rate");
   const auto metrics = exmo::metrics_json(r.result);
   for (const char* key : {"rms_error", "max_error", "path_deviation_max", "peak_pump_flow",
                           "events", "settling_time", "flow_sharing"}) {
@@ -93,8 +93,8 @@ TEST(Simulation, PlainMotionTracksAndSettles) {
 }
 
 TEST(Simulation, FeedforwardTracksCloserThanPiAlone) {
-  const Simulated pi = run(moving_program);
-  const Simulated ff = run(moving_program + "simulation: {feedforward: true}\n");
+  const Simulated pi = run(moving_program + "simulation: {controller: pi}\n");
+  const Simulated ff = run(moving_program);
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(ff.result.metrics.max_error[i], 0.5 * pi.result.metrics.max_error[i]) << i;
   }
@@ -113,7 +113,7 @@ TEST(Simulation, OnlineStepperDrivesThePumpTimedPtp2) {
 method: ptp2
 points: [[1.00, 1.15, 0.95], [1.20, 1.45, 1.15], [1.05, 1.30, 1.00]]
 timing: {mode: pump}
-simulation: {feedforward: true}
+simulation: {time_scaling: false}
 )";
   const exmo::Program program = exmo::parse_program(text, EXMO_SOURCE_DIR, "test.yaml");
   ASSERT_TRUE(exmo::runs_online(program));
@@ -169,11 +169,12 @@ TEST(Simulation, OnlineStepperRefusalsNameTheirCause) {
             prefix + "(node_not_finite): a nodal point is not finite: points[2]");
   EXPECT_EQ(online_refusal([](exmo::Program&, exmo::Plan& plan) { plan.table.sample_time = 0.0; }),
             prefix + "(sample_time_not_positive): the sample time is not positive");
-  EXPECT_EQ(online_refusal(
-                [](exmo::Program&, exmo::Plan& plan) { plan.summary.limits.max_speed[0] = 0.0; }),
+  EXPECT_EQ(online_refusal([](exmo::Program&, exmo::Plan& plan) {
+              plan.summary.planning_limits.max_speed[0] = 0.0;
+            }),
             prefix + "(speed_limit_not_positive): a cylinder's speed limit is not positive");
   EXPECT_EQ(online_refusal([](exmo::Program&, exmo::Plan& plan) {
-              plan.summary.limits.max_acceleration[2] = -1.0;
+              plan.summary.planning_limits.max_acceleration[2] = -1.0;
             }),
             prefix +
                 "(acceleration_limit_not_positive): a cylinder's acceleration limit is not "
@@ -270,7 +271,7 @@ TEST(Faults, JumpingSensorIsImplausibleAndStops) {
   expect_safe(r);
 }
 
-TEST(Faults, PumpDropLimitsTheFlowAndTheLagStops) {
+TEST(Faults, PumpDropToAFifthSlowsTheRunToThePumpsPace) {
   exmo::Fault drop = fault(exmo::FaultKind::PumpDrop, 2.0);
   drop.fraction = 0.2;
   const Simulated r = run(moving_program, {drop});
@@ -281,11 +282,21 @@ TEST(Faults, PumpDropLimitsTheFlowAndTheLagStops) {
     }
   }
   EXPECT_TRUE(find_event(r.result, "flow_sharing"));
-  const auto* stop = find_event(r.result, "stop");
-  ASSERT_TRUE(stop) << "a fifth of the flow cannot keep up with this motion";
+  // Time scaling slows the set points to what a fifth of the flow can feed: the run goes on,
+  // slower, along its path, and ends where it was planned to.
+  const auto& m = r.result.metrics;
+  EXPECT_FALSE(find_event(r.result, "stop"));
+  EXPECT_GT(m.motion_time, 1.5 * m.plan_duration);
+  EXPECT_LT(m.path_deviation_max, 0.01);
+  EXPECT_LT(m.final_error.cwiseAbs().maxCoeff(), 0.005);
+  // Without time scaling, the lag grows past the tracking bound and the fixture stops.
+  const Simulated fixed =
+      run(moving_program + "simulation: {time_scaling: false, controller: pi}\n", {drop});
+  const auto* stop = find_event(fixed.result, "stop");
+  ASSERT_TRUE(stop) << "a fifth of the flow cannot keep up with this motion on its own clock";
   EXPECT_NE(stop->detail.find("tracking_error"), std::string::npos);
-  EXPECT_LE(stop->time - 2.0, 3.0);
   expect_safe(r);
+  expect_safe(fixed);
 }
 
 TEST(Faults, ProgramAndCommandLineFormsAreRead) {

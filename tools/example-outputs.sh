@@ -26,7 +26,7 @@ for program in "$root"/examples/*.yaml "$root"/examples/urdf/cpc-line.yaml "$roo
   run "plan-$name-ros" "$exmo" plan "$program" --out "plan-$name-ros" --format ros
   run "plan-$name-trajectory-json" "$exmo" plan "$program" --out "plan-$name-tj" --format json
   run "simulate-$name" "$exmo" simulate "$program" --out "simulate-$name"
-  run "simulate-$name-ff" "$exmo" simulate "$program" --out "simulate-$name-ff" --feedforward
+  run "simulate-$name-pi" "$exmo" simulate "$program" --out "simulate-$name-pi" --controller pi
 done
 run fk "$exmo" fk --machine exact --cylinders 1.2,1.2,1.2 --json
 run fk-joints "$exmo" fk --machine exact --joints 0.5,-1.5,-1.0 --json

@@ -27,7 +27,10 @@ int run(int argc, char** argv) {
     return 2;
   }
   for (const auto& command : commands) {
-    if (command.node->parsed()) command.run();
+    if (command.node->parsed()) {
+      command.run();
+      return command.exit_code();
+    }
   }
   return 0;
 }

@@ -160,6 +160,8 @@ json simulate_answer(const json& body, std::size_t max_samples) {
                      result.sample_time, "exmo simulate");
   json out = plan_json(planned.plan);
   out["metrics"] = metrics_json(result);
+  // As `exmo simulate`'s exit code 3: the run ended in a stop.
+  out["stopped"] = result.metrics.stop_time.has_value();
   std::ostringstream tracking;
   write_tracking_csv(result, tracking);
   out["tracking"] = tracking.str();

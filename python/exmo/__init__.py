@@ -217,8 +217,9 @@ def simulate(program: Union[Mapping, str, os.PathLike], faults: Iterable[Any] = 
 
     faults: dicts (or their YAML text) as the program's `faults` entries, added to the
     program's own, e.g. {"kind": "valve_stuck", "drive": "bucket", "at": "3 s"}.
-    options, over the program's `simulation` section: feedforward (bool), settle_time (s or
-    "2 s"), seed (positive int), gravity (bool), cutting_resistance (N/m or "5 kN/m").
+    options, over the program's `simulation` section: feedforward (bool, default True; False is
+    the paper's PI alone), time_scaling (bool, default True), settle_time (s or "2 s"), seed
+    (positive int), gravity (bool), cutting_resistance (N/m or "5 kN/m").
     The GIL is released while planning and simulating. Raises exmo.Error.
     """
     texts = [_fault_text(fault, i) for i, fault in enumerate(faults)]

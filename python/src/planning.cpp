@@ -128,6 +128,7 @@ py::dict tracking_columns(const SimulationResult& result) {
       "bucket_u", "x_set",    "y_set",   "phi_set",    "x",    "y",   "phi",    "pump_flow"};
   const std::size_t n = result.samples.size();
   Columns columns(names, n);
+  Columns clock({"plan_t", "rate"}, n);
   py::array_t<bool> flags(static_cast<py::ssize_t>(n));
   bool* shared = flags.mutable_data();
   for (std::size_t i = 0; i < n; ++i) {
@@ -140,9 +141,11 @@ py::dict tracking_columns(const SimulationResult& result) {
     c = columns.set(i, c, s.tool);
     columns.set(i, c, s.pump_flow);
     shared[i] = s.flow_shared;
+    clock.set(i, 0, s.plan_time, s.rate);
   }
   py::dict out = columns.dict();
   out["flow_shared"] = flags;
+  for (const auto item : clock.dict()) out[item.first] = item.second;
   return out;
 }
 
@@ -227,6 +230,8 @@ void apply_options(SimulationOptions& options, const py::dict& kwargs) {
     try {
       if (key == "feedforward") {
         options.velocity_feedforward = value.cast<bool>();
+      } else if (key == "time_scaling") {
+        options.time_scaling.enabled = value.cast<bool>();
       } else if (key == "gravity") {
         options.load.gravity = value.cast<bool>();
       } else if (key == "seed") {
@@ -243,8 +248,8 @@ void apply_options(SimulationOptions& options, const py::dict& kwargs) {
         (time ? options.settle_time : options.load.cutting_resistance) = number;
       } else {
         argument_error(place,
-                       "unknown option; expected feedforward, settle_time, seed, gravity or "
-                       "cutting_resistance",
+                       "unknown option; expected feedforward, time_scaling, settle_time, seed, "
+                       "gravity or cutting_resistance",
                        ErrorKind::Key);
       }
     } catch (const py::cast_error&) {

@@ -9,7 +9,7 @@ import exmo
 from conftest import EXAMPLES, assert_columns_match, counted_while, read_csv, run_cli
 
 TRACKING_DECIMALS = {"t": 4, "boom_u": 5, "arm_u": 5, "bucket_u": 5, "pump_flow": 8,
-                     "flow_shared": 0}
+                     "flow_shared": 0, "plan_t": 6, "rate": 5}
 for name in ("boom_set", "arm_set", "bucket_set", "boom", "arm", "bucket", "x_set", "y_set",
              "phi_set", "x", "y", "phi"):
     TRACKING_DECIMALS[name] = 6
@@ -19,7 +19,9 @@ STUCK = {"kind": "valve_stuck", "drive": "bucket", "at": "3 s"}
 
 def cli_simulation(tmp_path, program, *args):
     out = tmp_path / "cli"
-    run_cli("simulate", program, "--out", out, *args)
+    # A run that ends in a stop exits 3, and still writes its files.
+    result = run_cli("simulate", program, "--out", out, *args, check=False)
+    assert result.returncode in (0, 3), result.stderr
     header, columns = read_csv(out / "tracking.csv")
     with open(out / "metrics.json") as file:
         return header, columns, json.load(file)
@@ -53,7 +55,7 @@ def test_simulation_matches_the_cli(program, tmp_path):
 def test_a_fault_and_options_as_on_the_command_line(tmp_path):
     program = EXAMPLES / "ptp1-fig1.yaml"
     header, columns, metrics = cli_simulation(
-        tmp_path, program, "--fault", json.dumps(STUCK), "--feedforward")
+        tmp_path, program, "--fault", json.dumps(STUCK), "--controller", "feedforward")
     run = exmo.simulate(program, faults=[STUCK], feedforward=True)
     assert_columns_match(run.tracking, columns, header, TRACKING_DECIMALS)
     assert_json_close(run.metrics, metrics)

@@ -3,9 +3,14 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "exmo/core/error.hpp"
 
@@ -81,6 +86,64 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
   return table;
 }
 
+namespace {
+
+//! The breaks of one table: the worst of each drive and quantity, and which is worst of all. A
+//! stroke break outranks every ratio (no time scaling cures it); the rest rank by value / limit.
+class Breaks {
+ public:
+  //! Notes a break; `describe` words it, and is called only when it is its kind's worst so far.
+  template <typename Describe>
+  void note(std::size_t sample, double time, Drive drive, const char* quantity, double value,
+            double limit, Describe&& describe) {
+    const bool stroke = std::string_view(quantity) == "length";
+    const double rank = stroke ? std::numeric_limits<double>::infinity() : value / limit;
+    for (Break& known : breaks_) {
+      if (known.drive == drive && known.quantity == quantity) {
+        if (rank > known.rank)
+          known = {sample, time, drive, quantity, value, limit, rank, describe()};
+        return;
+      }
+    }
+    breaks_.push_back({sample, time, drive, quantity, value, limit, rank, describe()});
+  }
+
+  //! Throws the worst break, its message listing every drive and quantity that breaks.
+  void throw_worst() const {
+    if (breaks_.empty()) return;
+    const auto worst =
+        std::max_element(breaks_.begin(), breaks_.end(),
+                         [](const Break& a, const Break& b) { return a.rank < b.rank; });
+    std::string message =
+        fmt::format("set point {} at t = {:.3f} s: {}", worst->sample, worst->time, worst->what);
+    if (breaks_.size() > 1) {
+      message += "; every break:";
+      for (const Break& known : breaks_) {
+        message += &known == &breaks_.front() ? " " : ", ";
+        if (known.quantity != "pump flow") message += fmt::format("{} ", name(known.drive));
+        message += known.quantity;
+        if (known.quantity != "length") message += fmt::format(" {:.3g}×", known.rank);
+        message += fmt::format(" at t = {:.3f} s", known.time);
+      }
+    }
+    throw ValidationError(static_cast<int>(worst->sample), worst->time, worst->drive,
+                          worst->quantity, worst->value, worst->limit, message);
+  }
+
+ private:
+  struct Break {
+    std::size_t sample;
+    double time;
+    Drive drive;
+    std::string quantity;
+    double value, limit, rank;
+    std::string what;
+  };
+  std::vector<Break> breaks_;
+};
+
+}  // namespace
+
 void validate(const SetPointTable& table, const Machine& machine, const CylinderLimits& limits) {
   const double ts = table.sample_time;
   // A joint machine's drives are checked as joints, in rad.
@@ -88,37 +151,43 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
   const char* drive_kind = joints ? "joint" : "cylinder";
   const char* unit = joints ? "rad" : "m";
   const Vec3 low = machine.min_coordinates(), high = machine.max_coordinates();
-  const auto fail = [&](std::size_t k, Drive drive, const std::string& quantity, double value,
-                        double limit, const std::string& what) {
-    const double time = k < table.rows.size() ? table.rows[k].t : table.duration() + ts;
-    throw ValidationError(static_cast<int>(k), time, drive, quantity, value, limit,
-                          fmt::format("set point {} at t = {:.3f} s: {}", k, time, what));
+  const auto time_of = [&](std::size_t k) {
+    return k < table.rows.size() ? table.rows[k].t : table.duration() + ts;
   };
+  // A table whose times or values are broken is refused at once; the limits are all checked.
+  const auto refuse = [&](std::size_t k, const char* quantity, double value, double limit,
+                          const std::string& what) {
+    throw ValidationError(static_cast<int>(k), time_of(k), Drive::Boom, quantity, value, limit,
+                          fmt::format("set point {} at t = {:.3f} s: {}", k, time_of(k), what));
+  };
+  Breaks breaks;
   Vec3 previous_rates = Vec3::Zero();
   for (std::size_t k = 0; k <= table.rows.size(); ++k) {
     const bool after_end = k == table.rows.size();
+    const double time = time_of(k);
     // After the last row the fixture must be able to stop within one period.
     const Vec3 rates = after_end ? Vec3::Zero() : table.rows[k].cylinder_rates;
     for (const Drive drive : drives) {
       const int i = index(drive);
       const double change = std::abs(rates[i] - previous_rates[i]) / ts;
-      const double max_change = limits.max_acceleration[i] * (1.0 + validation_tolerance);
-      if (change > max_change) {
-        fail(k, drive, "acceleration", change, limits.max_acceleration[i],
-             fmt::format("{} {} velocity changes by {:.6f} {}/s in one period: {:.4f} {}/s² "
-                         "exceeds its acceleration limit {:.4f} {}/s²{}",
-                         name(drive), drive_kind, rates[i] - previous_rates[i], unit, change, unit,
-                         limits.max_acceleration[i], unit,
-                         k == 0      ? " (the table must start at rest)"
-                         : after_end ? " (the table must end at rest)"
-                                     : ""));
+      if (change > limits.max_acceleration[i] * (1.0 + validation_tolerance)) {
+        breaks.note(k, time, drive, "acceleration", change, limits.max_acceleration[i], [&] {
+          return fmt::format(
+              "{} {} velocity changes by {:.6f} {}/s in one period: {:.4f} {}/s² "
+              "exceeds its acceleration limit {:.4f} {}/s²{}",
+              name(drive), drive_kind, rates[i] - previous_rates[i], unit, change, unit,
+              limits.max_acceleration[i], unit,
+              k == 0      ? " (the table must start at rest)"
+              : after_end ? " (the table must end at rest)"
+                          : "");
+        });
       }
     }
     if (after_end) break;
     const SetPoint& row = table.rows[k];
     if (std::abs(row.t - k * ts) > 1e-9) {
-      fail(k, Drive::Boom, "time", row.t, k * ts,
-           fmt::format("time {:.9f} s is not {} × the sample time {} s", row.t, k, ts));
+      refuse(k, "time", row.t, k * ts,
+             fmt::format("time {:.9f} s is not {} × the sample time {} s", row.t, k, ts));
     }
     const bool finite = row.q.allFinite() && row.q_rate.allFinite() &&
                         row.q_acceleration.allFinite() && row.cylinders.allFinite() &&
@@ -126,46 +195,57 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
                         row.joints.allFinite() && std::isfinite(row.tool.x) &&
                         std::isfinite(row.tool.y) && std::isfinite(row.tool.phi) &&
                         std::isfinite(row.cutting_angle) && std::isfinite(row.pump_flow);
-    if (!finite) fail(k, Drive::Boom, "finite", NAN, 0.0, "a value is not finite");
+    if (!finite) refuse(k, "finite", NAN, 0.0, "a value is not finite");
     for (const Drive drive : drives) {
       const int i = index(drive);
       const double length = row.cylinders[i];
       if (length < low[i] - length_slack || length > high[i] + length_slack) {
-        fail(k, drive, "length", length, length < low[i] ? low[i] : high[i],
-             joints ? fmt::format("{} joint angle {:.6f} rad is outside its limits [{:.6f}, "
-                                  "{:.6f}] rad",
-                                  name(drive), length, low[i], high[i])
-                    : fmt::format("{} cylinder length {:.6f} m is outside its stroke [{:.6f}, "
-                                  "{:.6f}] m",
-                                  name(drive), length, low[i], high[i]));
+        breaks.note(k, time, drive, "length", length, length < low[i] ? low[i] : high[i], [&] {
+          return joints ? fmt::format(
+                              "{} joint angle {:.6f} rad is outside its limits [{:.6f}, "
+                              "{:.6f}] rad",
+                              name(drive), length, low[i], high[i])
+                        : fmt::format(
+                              "{} cylinder length {:.6f} m is outside its stroke "
+                              "[{:.6f}, {:.6f}] m",
+                              name(drive), length, low[i], high[i]);
+        });
       }
       const double speed = std::abs(row.cylinder_rates[i]);
-      if (speed > limits.max_speed[i] * (1.0 + validation_tolerance)) {
-        fail(k, drive, "speed", speed, limits.max_speed[i],
-             fmt::format("{} {} speed {:.6f} {}/s exceeds its limit {:.6f} {}/s", name(drive),
-                         drive_kind, speed, unit, limits.max_speed[i], unit));
+      const bool too_fast = speed > limits.max_speed[i] * (1.0 + validation_tolerance);
+      if (too_fast) {
+        breaks.note(k, time, drive, "speed", speed, limits.max_speed[i], [&] {
+          return fmt::format("{} {} speed {:.6f} {}/s exceeds its limit {:.6f} {}/s", name(drive),
+                             drive_kind, speed, unit, limits.max_speed[i], unit);
+        });
       }
-      if (k > 0) {
+      // A step too long for the speed limit is its own break only where the stated speed is
+      // within it: otherwise it is the same break, already noted as the speed.
+      if (k > 0 && !too_fast) {
         const double step = std::abs(length - table.rows[k - 1].cylinders[i]);
-        const double max_step = limits.max_speed[i] * ts * (1.0 + validation_tolerance) + 1e-12;
-        if (step > max_step) {
-          fail(k, drive, "step", step, limits.max_speed[i] * ts,
-               fmt::format("{} {} moves {:.6f} {} in one period, more than its speed limit "
-                           "allows ({:.6f} {})",
-                           name(drive), drive_kind, step, unit, limits.max_speed[i] * ts, unit));
+        const double max_step = limits.max_speed[i] * ts;
+        if (step > max_step * (1.0 + validation_tolerance) + 1e-12) {
+          breaks.note(k, time, drive, "step", step, max_step, [&] {
+            return fmt::format(
+                "{} {} moves {:.6f} {} in one period, more than its speed limit "
+                "allows ({:.6f} {})",
+                name(drive), drive_kind, step, unit, max_step, unit);
+          });
         }
       }
     }
     if (limits.pump_flow_m3s > 0.0) {
       const double flow = limits.flow(row.cylinder_rates);
       if (flow > limits.pump_flow_m3s * (1.0 + validation_tolerance)) {
-        fail(k, Drive::Boom, "pump flow", flow, limits.pump_flow_m3s,
-             fmt::format("pump flow {:.3f} l/min exceeds the pump's output {:.3f} l/min",
-                         flow * 60e3, limits.pump_flow_m3s * 60e3));
+        breaks.note(k, time, Drive::Boom, "pump flow", flow, limits.pump_flow_m3s, [&] {
+          return fmt::format("pump flow {:.3f} l/min exceeds the pump's output {:.3f} l/min",
+                             flow * 60e3, limits.pump_flow_m3s * 60e3);
+        });
       }
     }
     previous_rates = rates;
   }
+  breaks.throw_worst();
 }
 
 }  // namespace exmo

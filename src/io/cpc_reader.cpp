@@ -64,8 +64,8 @@ ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
 CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
                     const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "path", "speed", "cutting_angle"},
-                     {"sample_time", "limits", "faults", "simulation", "cutting_angle_step",
-                      "cutting_angle_range", "close_cycle"});
+                     {"sample_time", "limits", "utilization", "faults", "simulation",
+                      "cutting_angle_step", "cutting_angle_range", "close_cycle"});
   CpcProgram cpc;
   cpc.path = read_path(reader, root["path"]);
   cpc.speed = reader.positive(root["speed"], "speed", Dimension::Speed);

@@ -15,6 +15,12 @@ nlohmann::json triple(const Vec3& value) {
   return {{"boom", value[0]}, {"arm", value[1]}, {"bucket", value[2]}};
 }
 
+nlohmann::json limits_json(const CylinderLimits& limits) {
+  return {{"pump_flow", limits.pump_flow_m3s},
+          {"max_speed", triple(limits.max_speed)},
+          {"max_acceleration", triple(limits.max_acceleration)}};
+}
+
 }  // namespace
 
 void write_csv(const SetPointTable& table, std::ostream& out) {
@@ -53,10 +59,8 @@ nlohmann::json summary_json(const PlanSummary& s) {
                                {"peak_accelerations", triple(s.peak_accelerations)},
                                {"peak_pump_flow", s.peak_pump_flow},
                                {"peak_pump_flow_l_min", s.peak_pump_flow * 60e3},
-                               {"limits",
-                                {{"pump_flow", s.limits.pump_flow_m3s},
-                                 {"max_speed", triple(s.limits.max_speed)},
-                                 {"max_acceleration", triple(s.limits.max_acceleration)}}},
+                               {"limits", limits_json(s.limits)},
+                               {"planning_limits", limits_json(s.planning_limits)},
                                {"tool_path",
                                 {{"deviation_from_chord_max", s.tool_deviation_from_chord},
                                  {"deviation_from_nodes_max", s.tool_deviation_from_nodes}}},

@@ -266,6 +266,26 @@ bool read_bool(const YamlReader& reader, const YAML::Node& node, const std::stri
   }
 }
 
+//! The program's `utilization`: the shares of the limits a plan may use, each in (0, 1].
+Utilization read_utilization(const YamlReader& reader, const YAML::Node& root) {
+  Utilization utilization;
+  const YAML::Node node = root["utilization"];
+  if (!node) return utilization;
+  reader.expect_keys(node, "utilization", {}, {"pump", "speed", "acceleration"});
+  for (const auto& [key, share] :
+       {std::pair{"pump", &utilization.pump}, std::pair{"speed", &utilization.speed},
+        std::pair{"acceleration", &utilization.acceleration}}) {
+    if (!node[key]) continue;
+    const std::string dotted = std::string("utilization.") + key;
+    *share = reader.quantity(node[key], dotted, Dimension::Dimensionless);
+    if (!(*share > 0.0 && *share <= 1.0)) {
+      reader.fail(node[key], dotted,
+                  fmt::format("{} is outside (0, 1]: a share of the machine's limit", *share));
+    }
+  }
+  return utilization;
+}
+
 void read_simulation(const YamlReader& reader, const YAML::Node& root, const Machine& machine,
                      SimulationOptions& options) {
   if (const YAML::Node faults = root["faults"]) {
@@ -276,9 +296,20 @@ void read_simulation(const YamlReader& reader, const YAML::Node& root, const Mac
   }
   const YAML::Node node = root["simulation"];
   if (!node) return;
-  reader.expect_keys(node, "simulation", {}, {"load", "settle_time", "seed", "feedforward"});
-  if (node["feedforward"])
-    options.velocity_feedforward = read_bool(reader, node["feedforward"], "simulation.feedforward");
+  reader.expect_keys(node, "simulation", {},
+                     {"load", "settle_time", "seed", "controller", "time_scaling"});
+  if (node["controller"]) {
+    const std::string controller = reader.string(node["controller"], "simulation.controller");
+    if (controller != "feedforward" && controller != "pi") {
+      reader.fail(node["controller"], "simulation.controller",
+                  fmt::format("expected feedforward or pi, got '{}'", controller));
+    }
+    options.velocity_feedforward = controller == "feedforward";
+  }
+  if (node["time_scaling"]) {
+    options.time_scaling.enabled =
+        read_bool(reader, node["time_scaling"], "simulation.time_scaling");
+  }
   if (node["settle_time"]) {
     options.settle_time =
         reader.quantity(node["settle_time"], "simulation.settle_time", Dimension::Time);
@@ -342,6 +373,7 @@ ProgramFile parse(const YamlReader& reader, const std::filesystem::path& base_di
     }
   }
   program.limits = read_limits(reader, root, program.machine);
+  program.utilization = read_utilization(reader, root);
   read_simulation(reader, root, program.machine, parsed.simulation);
   const Kinematics kinematics(program.machine);
   if (method == "ptp1") program.method = read_ptp1(reader, root, kinematics);
@@ -381,8 +413,8 @@ Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
-                     {"sample_time", "limits", "faults", "simulation", "space", "interpolation",
-                      "derivatives", "blend", "start"});
+                     {"sample_time", "limits", "utilization", "faults", "simulation", "space",
+                      "interpolation", "derivatives", "blend", "start"});
   Ptp2Program ptp2;
   ptp2.space = read_space(reader, root, kinematics.machine());
   const YAML::Node points = root["points"];

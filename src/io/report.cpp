@@ -195,8 +195,13 @@ nlohmann::json report_data_json(const Plan& plan, const SimulationResult* simula
   series["cutting_angle_deg"] = column(
       rows, [](const SetPoint& r) { return r.cutting_angle * to_deg; }, 3);
   data["series"] = series;
-  data["limits"] = {{"pump_flow_l_min", plan.summary.limits.pump_flow_m3s * to_l_min},
-                    {"max_speed", triple(plan.summary.limits.max_speed, 6)}};
+  const auto limits = [&](const CylinderLimits& of) {
+    return json{{"pump_flow_l_min", of.pump_flow_m3s * to_l_min},
+                {"max_speed", triple(of.max_speed, 6)},
+                {"max_acceleration", triple(of.max_acceleration, 6)}};
+  };
+  data["limits"] = limits(plan.summary.limits);
+  data["planning_limits"] = limits(plan.summary.planning_limits);
 
   const std::size_t stride =
       std::max<std::size_t>(1, (rows.size() + max_path_points - 1) / max_path_points);

@@ -40,7 +40,7 @@ SimulationResult simulate_program(const Program& program, const Plan& plan,
   const Vec3 start = plan.table.rows.front().cylinders;
   std::vector<Vec3> nodes = program.ptp2().points;
   if (program.ptp2().start_current) nodes.insert(nodes.begin(), start);
-  OnlineStepper stepper(plan.summary.limits, plan.table.sample_time);
+  OnlineStepper stepper(plan.summary.planning_limits, plan.table.sample_time);
   const std::span<const Vec3> all(nodes);
   const std::span<const Vec3> after_start = all.empty() ? all : all.subspan(1);
   if (const StepperResult started = stepper.start(start, after_start); failed(started)) {

@@ -19,14 +19,15 @@ using json = nlohmann::json;
 
 void write_tracking_csv(const SimulationResult& result, std::ostream& out) {
   out << "t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u,"
-         "x_set,y_set,phi_set,x,y,phi,pump_flow,flow_shared\n";
+         "x_set,y_set,phi_set,x,y,phi,pump_flow,flow_shared,plan_t,rate\n";
   for (const TrackingSample& s : result.samples) {
     out << fmt::format(
         "{:.4f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},"
-        "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.8f},{}\n",
+        "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.8f},{},{:.6f},{:.5f}\n",
         s.t, s.set_point[0], s.set_point[1], s.set_point[2], s.actual[0], s.actual[1], s.actual[2],
         s.command[0], s.command[1], s.command[2], s.planned_tool.x, s.planned_tool.y,
-        s.planned_tool.phi, s.tool.x, s.tool.y, s.tool.phi, s.pump_flow, s.flow_shared ? 1 : 0);
+        s.planned_tool.phi, s.tool.x, s.tool.y, s.tool.phi, s.pump_flow, s.flow_shared ? 1 : 0,
+        s.plan_time, s.rate);
   }
 }
 
@@ -59,6 +60,13 @@ nlohmann::json metrics_json(const SimulationResult& result) {
                {{"periods", m.flow_sharing_periods},
                 {"time", m.flow_sharing_periods * result.sample_time},
                 {"min_ratio", m.min_sharing_ratio}}},
+              {"time_scaling",
+               {{"plan_duration", m.plan_duration},
+                {"motion_time", m.motion_time},
+                {"stretch", m.motion_time - m.plan_duration},
+                {"min_rate", m.min_rate},
+                {"periods", m.scaled_periods}}},
+              {"stopped", m.stop_time.has_value()},
               {"settling_time", optional(m.settling_time)},
               {"final_error", triple(m.final_error)},
               {"stop_time", optional(m.stop_time)},

@@ -156,7 +156,7 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
 Plan plan_cpc(const Program& program) {
   const CpcProgram& cpc = program.cpc();
   const Kinematics kinematics(program.machine);
-  const CylinderLimits limits = limits_of(program);
+  const CylinderLimits limits = planning_limits_of(program);
   const ToolPath& path = *cpc.path;
   const CuttingAnglePlan angles = plan_cutting_angle(cpc, kinematics);
   std::vector<double> offsets;
@@ -238,7 +238,7 @@ Plan plan_cpc(const Program& program) {
   } catch (const std::invalid_argument& error) {
     throw PlanError(error.what(), error);
   }
-  detail::finish_plan(plan, limits, [](const ValidationError& error) {
+  detail::finish_plan(plan, limits_of(program), [](const ValidationError& error) {
     return PlanError(fmt::format("cpc breaks a limit: {}", error.what()), error);
   });
   PlanSummary of_cut;

@@ -166,7 +166,7 @@ double cycle_travel_time(const CycleProgram& cycle, double sample_time) {
 CyclePlan plan_cycle_parts(const Program& program) {
   const CycleProgram& cycle = program.cycle();
   const Kinematics kinematics(program.machine);
-  const CylinderLimits limits = limits_of(program);
+  const CylinderLimits limits = planning_limits_of(program);
   const double ts = program.sample_time;
   const double ground_y = program.machine.ground_y;
   const std::vector<double> depths = cycle_pass_depths(cycle);
@@ -301,7 +301,7 @@ CyclePlan plan_cycle_parts(const Program& program) {
         "stations",
         cycle.travel_distance, cut_length, cycle.travel_distance - cut_length));
   }
-  detail::finish_plan(plan, limits, [](const ValidationError& error) {
+  detail::finish_plan(plan, limits_of(program), [](const ValidationError& error) {
     return PlanError(fmt::format("cycle breaks a limit: {}", error.what()), error);
   });
   return result;

@@ -86,7 +86,7 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
   }
 }
 
-Plan begin_plan(const Program& program, const CylinderLimits& limits, std::string timing) {
+Plan begin_plan(const Program& program, const CylinderLimits& planning_limits, std::string timing) {
   Plan plan;
   plan.machine = program.machine;
   PlanSummary& summary = plan.summary;
@@ -94,7 +94,8 @@ Plan begin_plan(const Program& program, const CylinderLimits& limits, std::strin
   summary.machine = program.machine.name;
   summary.timing = std::move(timing);
   summary.sample_time = program.sample_time;
-  summary.limits = limits;
+  summary.limits = limits_of(program);
+  summary.planning_limits = planning_limits;
   return plan;
 }
 

@@ -25,15 +25,16 @@ void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
                                  std::string_view key, std::string_view what);
 
 //! A plan begun for `program` by method `method`: its summary's method, machine, timing, sample
-//! time and limits filled in.
-Plan begin_plan(const Program& program, const CylinderLimits& limits, std::string timing);
+//! time and limits filled in (the machine's, and `planning_limits`, which the method times to).
+Plan begin_plan(const Program& program, const CylinderLimits& planning_limits, std::string timing);
 
 //! How a method reports a table that breaks a limit: the validator's message in the method's
 //! words, with where it happened and a hint, as the PlanError to throw (usually
 //! PlanError(message, error), which keeps the validator's kind, value and limit).
 using BreakDescription = std::function<PlanError(const ValidationError&)>;
 
-//! The tail every method's planner ends with: the table checked against the limits (a break is
+//! The tail every method's planner ends with: the table checked against the machine's limits,
+//! `limits_of(program)` (a break is
 //! thrown as the method describes it), then its statistics summarized; `node_tips` are the
 //! nodes' tip positions for the deviations.
 void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescription& describe,

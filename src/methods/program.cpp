@@ -31,4 +31,12 @@ CylinderLimits limits_of(const Program& program) {
   return limits;
 }
 
+CylinderLimits planning_limits_of(const Program& program) {
+  CylinderLimits limits = limits_of(program);
+  limits.max_speed *= program.utilization.speed;
+  limits.max_acceleration *= program.utilization.acceleration;
+  limits.pump_flow_m3s *= program.utilization.pump;
+  return limits;
+}
+
 }  // namespace exmo

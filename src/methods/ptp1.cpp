@@ -27,7 +27,7 @@ double bucket_angle_of(const Ptp1Node& node, const Machine& machine) {
 Plan plan_ptp1(const Program& program) {
   const Ptp1Program& ptp1 = program.ptp1();
   const Kinematics kinematics(program.machine);
-  const CylinderLimits limits = limits_of(program);
+  const CylinderLimits limits = planning_limits_of(program);
   const std::size_t n = ptp1.points.size();
 
   std::vector<Vec2> positions;
@@ -82,7 +82,7 @@ Plan plan_ptp1(const Program& program) {
     throw PlanError(error.what(), error);
   }
   detail::finish_plan(
-      plan, limits,
+      plan, limits_of(program),
       [&](const ValidationError& error) {
         std::string hint;
         if (error.quantity == "acceleration") {

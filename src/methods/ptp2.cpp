@@ -29,7 +29,7 @@ std::string validation_hint(const Ptp2Program& program, const ValidationError& e
 Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
   const Ptp2Program& ptp2 = program.ptp2();
   const Kinematics kinematics(program.machine);
-  const CylinderLimits limits = limits_of(program);
+  const CylinderLimits limits = planning_limits_of(program);
   std::vector<Vec3> nodes = ptp2.points;
   if (ptp2.start_current) {
     if (!current) {
@@ -127,7 +127,7 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
     node_tips.emplace_back(tip.x, tip.y);
   }
   detail::finish_plan(
-      plan, limits,
+      plan, limits_of(program),
       [&](const ValidationError& error) {
         return PlanError(fmt::format("the {} timing breaks a limit: {}{}", name(ptp2.timing.mode),
                                      error.what(), validation_hint(ptp2, error)),

@@ -29,7 +29,7 @@ TeachInReproduction reproduce_teach_in(const Program& program) {
 Plan plan_teach_in(const Program& program) {
   const TeachInProgram& teach_in = program.teach_in();
   const Kinematics kinematics(program.machine);
-  const CylinderLimits limits = limits_of(program);
+  const CylinderLimits limits = planning_limits_of(program);
   const double ts = program.sample_time;
   const detail::Reproduced reproduced = detail::reproduce(program, kinematics);
   const TeachInReproduction& result = reproduced.result;
@@ -110,7 +110,7 @@ Plan plan_teach_in(const Program& program) {
         fmt::format("the teach-in table breaks a limit {}: {}{}", where, error.what(), hint),
         error);
   };
-  detail::finish_plan(plan, limits, describe, node_tips);
+  detail::finish_plan(plan, limits_of(program), describe, node_tips);
   const std::string reduction =
       teach_in.tolerance
           ? fmt::format("the nodes a tolerance of {:.3f} mm needs", *teach_in.tolerance * 1e3)

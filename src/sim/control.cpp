@@ -83,6 +83,8 @@ std::string_view name(StopCause cause) {
       return "implausible_sensor";
     case StopCause::EmergencyStop:
       return "estop";
+    case StopCause::Stalled:
+      return "stalled";
   }
   return "";
 }
@@ -98,6 +100,7 @@ FixtureController::FixtureController(const std::array<PidGains, 3>& gains,
                                       sample_time)},
       plant_(plant),
       velocity_feedforward_(velocity_feedforward),
+      feedforward_lead_(plant.valve_time_constant + plant.transport_delay + sample_time),
       limits_(limits),
       sample_time_(sample_time) {}
 
@@ -115,6 +118,10 @@ void FixtureController::begin_stop(StopCause cause, Drive drive, double value) {
   stop_from_ = output_.commands;
   stopping_for_ = 0.0;
   output_.state = ControllerState::Stopping;
+}
+
+void FixtureController::stop(StopCause cause, Drive drive, double value) {
+  if (output_.state == ControllerState::Running) begin_stop(cause, drive, value);
 }
 
 const ControlOutput& FixtureController::step(const Vec3& set_points, const Vec3& measured,
@@ -149,7 +156,13 @@ const ControlOutput& FixtureController::step(const Vec3& set_points, const Vec3&
       for (int i = 0; i < 3; ++i) {
         const double speed =
             had_started ? (set_points[i] - last_set_points_[i]) / sample_time_ : 0.0;
-        const double ahead = velocity_feedforward_ ? feedforward(i, speed) : 0.0;
+        // The flow a command asks for arrives after the spool's lag and the transport delay,
+        // and the backward difference and the held command lag half a period each: the speed
+        // fed forward is the set points' speed that much ahead.
+        const double acceleration = (speed - last_set_speeds_[i]) / sample_time_;
+        const double ahead_speed = speed + feedforward_lead_ * acceleration;
+        last_set_speeds_[i] = speed;
+        const double ahead = velocity_feedforward_ ? feedforward(i, ahead_speed) : 0.0;
         output_.commands[i] = controllers_[i].step(set_points[i], measured[i], ahead);
       }
       break;

@@ -27,6 +27,11 @@ std::string stop_detail(const FixtureController& controller, const SupervisionLi
       return fmt::format(
           "the {} sensor moved {:.1f} mm in one sample, more than the cylinder can ({:.1f} mm)",
           drive, value * 1e3, supervision.max_sensor_step[i] * 1e3);
+    case StopCause::Stalled:
+      return fmt::format(
+          "the {} did not follow its set points: time scaling held them, and its error stayed at "
+          "{:.1f} mm",
+          drive, value * 1e3);
     case StopCause::EmergencyStop:
     case StopCause::None:
       break;

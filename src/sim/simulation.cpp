@@ -11,6 +11,7 @@
 
 #include "events.hpp"
 #include "exmo/core/kinematics.hpp"
+#include "exmo/sim/time_scaling.hpp"
 #include "faults.hpp"
 #include "loads.hpp"
 #include "metrics.hpp"
@@ -18,6 +19,9 @@
 namespace exmo {
 
 namespace {
+
+//! How many times the plan's duration a run may take before it is ended.
+constexpr std::size_t max_stretch{10};
 
 void check_options(const SimulationOptions& options) {
   if (!(options.settle_time >= 0.0) || !std::isfinite(options.settle_time)) {
@@ -54,7 +58,9 @@ class ClosedLoop {
                     options.velocity_feedforward),
         faults_(options.faults),
         loads_(machine, result.plant, options.load, sample_time_),
-        sharing_(result.plant.pump_flow) {}
+        sharing_(result.plant.pump_flow),
+        scaling_(options.time_scaling, supervision.max_tracking_error, sample_time_),
+        held_time_(options.time_scaling.held_time) {}
 
   //! The sampling period from sample.t to its set point (both given): the faults that fall due,
   //! then sensing and control, the fixture's pose and loads, and the plant's integration.
@@ -63,12 +69,17 @@ class ClosedLoop {
     control(sample);
     locate(sample);
     integrate(sample);
+    scale(sample);
   }
 
-  //! After the last sample: closes the flow-sharing events.
+  //! The set-point clock's rate for the next period.
+  double rate() const { return scaling_.rate(); }
+
+  //! After the last sample: closes the flow-sharing and time-scaling events.
   void finish() {
     const double last = result_.samples.back().t;
     sharing_.finish(last + sample_time_, last, result_.events);
+    close_slow_interval(last + sample_time_);
   }
 
  private:
@@ -76,6 +87,8 @@ class ClosedLoop {
   void locate(TrackingSample& sample);
   void integrate(TrackingSample& sample);
   void note_rest(double t);
+  void scale(TrackingSample& sample);
+  void close_slow_interval(double now);
 
   SimulationResult& result_;
   double sample_time_;
@@ -88,7 +101,15 @@ class ClosedLoop {
   detail::FaultSchedule faults_;
   detail::SampledLoads loads_;
   detail::FlowSharingEvents sharing_;
+  TimeScaling scaling_;
+  double held_time_;
+  double sharing_ratio_{1.0};  //!< the last period's lowest
   LinkageState state_;
+  //! The open interval of a slow clock: since when, how slow at most, and why then.
+  std::optional<double> slow_since_;
+  double slow_min_{1.0};
+  ScalingCause slow_cause_{ScalingCause::None};
+  double behind_at_slow_start_{0.0};
 };
 
 //! What the sensors read, what the controller commands, and a stop if it began one.
@@ -135,6 +156,7 @@ void ClosedLoop::integrate(TrackingSample& sample) {
     m.max_length = m.max_length.cwiseMax(hydraulics_.lengths());
   }
   sample.flow_shared = lowest_ratio < 1.0 - 1e-12 && !hydraulics_.pump_unloaded();
+  sharing_ratio_ = hydraulics_.pump_unloaded() ? 1.0 : lowest_ratio;
   if (sample.flow_shared) {
     ++m.flow_sharing_periods;
     m.min_sharing_ratio = std::min(m.min_sharing_ratio, lowest_ratio);
@@ -142,6 +164,50 @@ void ClosedLoop::integrate(TrackingSample& sample) {
   sharing_.sample(sample.t, sample.flow_shared, lowest_ratio, result_.events);
   m.peak_pump_flow = std::max(m.peak_pump_flow, sample.pump_flow);
   note_rest(sample.t);
+}
+
+//! The clock's rate for the next period from this one, its events, and a stop when it has held
+//! the set points so long that a drive plainly cannot follow.
+void ClosedLoop::scale(TrackingSample& sample) {
+  const Vec3 errors = sample.set_point - sample.measured;
+  sample.rate = scaling_.update(errors, sample.command, sharing_ratio_);
+  SimulationMetrics& m = result_.metrics;
+  if (controller_.state() != ControllerState::Running) return;
+  if (sample.rate < 1.0) {
+    ++m.scaled_periods;
+    m.min_rate = std::min(m.min_rate, sample.rate);
+    if (!slow_since_) {
+      slow_since_ = sample.t;
+      slow_min_ = 1.0;
+      behind_at_slow_start_ = sample.t - sample.plan_time;
+    }
+    if (sample.rate < slow_min_) {
+      slow_min_ = sample.rate;
+      slow_cause_ = scaling_.cause();
+    }
+  } else {
+    close_slow_interval(sample.t);
+  }
+  if (scaling_.held_for() >= held_time_ - 1e-9) {
+    int worst = 0;
+    errors.cwiseAbs().maxCoeff(&worst);
+    controller_.stop(StopCause::Stalled, drives[worst], std::abs(errors[worst]));
+    result_.metrics.stop_time = sample.t;
+    result_.events.push_back(detail::stop_event(controller_, supervision_, sample.t));
+  }
+}
+
+//! Ends an interval of slow clock with its event: how slow, why, and the time it lost.
+void ClosedLoop::close_slow_interval(double now) {
+  if (!slow_since_) return;
+  const double behind = now - result_.samples.back().plan_time - sample_time_;
+  result_.events.push_back(
+      {*slow_since_, "time_scaling",
+       fmt::format("until {:.2f} s the set points slowed to {:.0f}% of the plan's pace at the "
+                   "least ({}), losing {:.2f} s",
+                   now, slow_min_ * 100.0, name(slow_cause_),
+                   std::max(0.0, behind - behind_at_slow_start_))});
+  slow_since_.reset();
 }
 
 //! After a stop, the end of the first period in which every cylinder came to rest.
@@ -181,24 +247,36 @@ SimulationResult simulate(const Machine& machine, const SetPointTable& table,
   const SupervisionLimits supervision =
       options.supervision.value_or(default_supervision(result.plant, limits, sample_time));
   ClosedLoop loop(machine, rows.front().cylinders, substeps, supervision, options, result);
+  ScaledSetPoints clock(source);
 
   const auto settle_samples =
       static_cast<std::size_t>(std::ceil(options.settle_time / sample_time));
-  // The online stepper's motion ends when it says so; the cap only guards against one that never
-  // does, at twice the planned table.
-  const std::size_t cap = 2 * rows.size() + settle_samples + 1;
+  // The motion ends when the set points reach the plan's last; the cap only guards against a
+  // clock that never gets there (an online stepper that never finishes, a pump lost for good).
+  const std::size_t cap = max_stretch * rows.size() + settle_samples + 1;
   result.samples.reserve(rows.size() + settle_samples + 1);
   result.metrics.min_length = result.metrics.max_length = rows.front().cylinders;
   std::optional<std::size_t> motion_end;
   for (std::size_t k = 0; k < cap; ++k) {
     TrackingSample sample;
     sample.t = static_cast<double>(k) * sample_time;
-    if (!source.next(sample.set_point) && !motion_end) motion_end = k;
+    clock.set_rate(loop.rate());
+    if (!clock.next(sample.set_point) && !motion_end) motion_end = k;
+    sample.plan_time = clock.clock() * sample_time;
     loop.run(sample);
     result.samples.push_back(sample);
     if (motion_end && k >= *motion_end + settle_samples) break;
   }
   loop.finish();
+  result.metrics.plan_duration = table.duration();
+  result.metrics.motion_time = motion_end ? result.samples[*motion_end].t : result.samples.back().t;
+  if (!motion_end) {
+    result.events.push_back(
+        {result.samples.back().t, "time_scaling",
+         fmt::format("the run was ended at {:.2f} s, {} times the plan, before its set points "
+                     "reached the last",
+                     result.samples.back().t, max_stretch)});
+  }
 
   detail::measure_tracking(result);
   detail::measure_settling(result, motion_end, options.settle_tolerance);

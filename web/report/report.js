@@ -39,6 +39,16 @@
     }).join(', ');
   }
 
+  // The shares of the machine's limits that the plan was timed to, as percentages.
+  function utilization(limits, planning) {
+    const share = (used, of) => (of > 0 ? fixed((100 * used) / of, 0) + '%' : 'n/a');
+    const parts = [];
+    if (!JOINTS) parts.push('pump ' + share(planning.pump_flow, limits.pump_flow));
+    parts.push('speed ' + share(planning.max_speed.boom, limits.max_speed.boom));
+    parts.push('acceleration ' + share(planning.max_acceleration.boom, limits.max_acceleration.boom));
+    return parts.join(', ');
+  }
+
   // ---- The header: the summary of the plan ----
   function header() {
     const limits = summary.limits;
@@ -54,6 +64,8 @@
       ['Peak accel.', perDrive(summary.peak_accelerations, 2, limits.max_acceleration) + ' ' + UNIT + '/s²'],
       ['Peak pump flow', JOINTS ? 'none: driven in joint angles, no cylinders'
         : fixed(summary.peak_pump_flow_l_min, 1) + pumpLimit + ' l/min'],
+      ['Planned to', utilization(limits, summary.planning_limits) +
+        ' of the limits above (the rest is the controllers\' reserve)'],
       ['Tool path', fixed(summary.tool_path.deviation_from_chord_max * 1e3, 1) +
         ' mm from the start–end line at most, ' +
         fixed(summary.tool_path.deviation_from_nodes_max * 1e3, 1) + ' mm from the polyline through the nodes'],

@@ -13,10 +13,12 @@
 
 namespace exmo::cli {
 
-//! A subcommand: its CLI11 node, and what runs when it was given.
+//! A subcommand: its CLI11 node, what runs when it was given, and the exit code after it ran
+//! (0; `simulate` gives 3 for a run that ended in a stop).
 struct Command {
   CLI::App* node{nullptr};
   std::function<void()> run;
+  std::function<int()> exit_code{[] { return 0; }};
 };
 
 Command add_fk(CLI::App& app);

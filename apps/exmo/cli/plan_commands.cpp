@@ -11,10 +11,11 @@ namespace exmo::cli {
 namespace {
 
 struct PlanArguments {
-  std::string program_file, out_directory, current, trajectory_format;
+  std::string program_file, out_directory, current, trajectory_format, controller;
   std::vector<std::string> faults;
-  bool feedforward{false};
+  bool no_time_scaling{false};
   bool as_json{false};
+  bool stopped{false};  //!< the simulation ended in a stop (exit code 3)
 };
 
 //! Writes the plan's files into --out; a failure names --out.
@@ -94,10 +95,18 @@ void print_simulation(const Program& program, const Plan& plan, const Simulation
       "l/min; flow sharing in {} periods\n",
       m.path_deviation_max * 1e3, m.peak_pump_flow * 60e3, result.plant.pump_flow * 60e3,
       m.flow_sharing_periods);
+  if (m.scaled_periods > 0) {
+    fmt::print(
+        "  time scaling: the set points took {:.2f} s for the plan's {:.2f} s, at {:.0f}% of its "
+        "pace at the least\n",
+        m.motion_time, m.plan_duration, m.min_rate * 100.0);
+  }
   for (const auto& event : result.events) {
     fmt::print("  {:8.3f} s  {}: {}\n", event.time, event.kind, event.detail);
   }
-  if (!m.stop_time && !m.settling_time) {
+  if (m.stop_time) {
+    fmt::print("  STOPPED at {:.3f} s: the run did not complete (exit code 3)\n", *m.stop_time);
+  } else if (!m.settling_time) {
     fmt::print("  not settled within {:.1f} mm: final error {}\n", 1.0,
                per_drive_mm(m.final_error));
   }
@@ -105,11 +114,12 @@ void print_simulation(const Program& program, const Plan& plan, const Simulation
 }
 
 //! exmo simulate: plan, then the closed loop; writes the plan's files, tracking and metrics.
-void run_simulate(const PlanArguments& a) {
+void run_simulate(PlanArguments& a) {
   ProgramFile file = load_program_file(a.program_file);
   const Program& program = file.program;
   for (const auto& text : a.faults) file.simulation.faults.push_back(parse_fault(text));
-  if (a.feedforward) file.simulation.velocity_feedforward = true;
+  if (!a.controller.empty()) file.simulation.velocity_feedforward = a.controller == "feedforward";
+  if (a.no_time_scaling) file.simulation.time_scaling.enabled = false;
   const Plan planned = plan(program, current_position(program, a.current));
   SimulationResult result;
   try {
@@ -131,6 +141,7 @@ void run_simulate(const PlanArguments& a) {
   } else {
     print_simulation(program, planned, result, a.out_directory);
   }
+  a.stopped = result.metrics.stop_time.has_value();
 }
 
 }  // namespace
@@ -162,11 +173,15 @@ Command add_simulate(CLI::App& app) {
                        "the fixture's present position b,a,k, for start: current");
   simulate->add_option("--fault", a->faults,
                        "inject a fault, e.g. \"{kind: valve_stuck, drive: bucket, at: 3 s}\"");
-  simulate->add_flag(
-      "--feedforward", a->feedforward,
-      "the controllers add the set points' speed to the PI (the paper's is PI alone)");
+  simulate
+      ->add_option("--controller", a->controller,
+                   "feedforward (the default: PI plus the set points' speed through the valve's "
+                   "inverse law) or pi (the paper's PI alone, Fig. 6)")
+      ->check(CLI::IsMember({"feedforward", "pi"}));
+  simulate->add_flag("--no-time-scaling", a->no_time_scaling,
+                     "run the set points on the plan's own clock, even when the drives lag");
   simulate->add_flag("--json", a->as_json, "print metrics.json");
-  return {simulate, [a] { run_simulate(*a); }};
+  return {simulate, [a] { run_simulate(*a); }, [a] { return a->stopped ? 3 : 0; }};
 }
 
 }  // namespace exmo::cli

@@ -70,7 +70,9 @@ class ValidationError : public Error {
 //! Checks every row: cylinder lengths within their strokes; speeds, accelerations (the change
 //! of velocity between samples, from rest before the first and to rest after the last) and the
 //! pump flow within `limits`; position steps no longer than the speed limit allows; uniform
-//! time; finite values. Throws ValidationError at the first violation.
+//! time; finite values. Throws ValidationError for a broken time or value at once; otherwise,
+//! after every row, for the worst break (a stroke first, then the largest ratio of value to
+//! limit), its message listing every drive and quantity that breaks with its worst ratio.
 void validate(const SetPointTable& table, const Machine& machine, const CylinderLimits& limits);
 
 //! Relative slack the validator allows for rounding, on speed, acceleration and pump limits.

@@ -31,7 +31,8 @@ struct PlanSummary {
   Vec3 peak_speeds{Vec3::Zero()};         //!< m/s per cylinder
   Vec3 peak_accelerations{Vec3::Zero()};  //!< m/s² per cylinder, from the sampled velocities
   double peak_pump_flow{0.0};             //!< m³/s
-  CylinderLimits limits{};                //!< the limits the table was timed and checked against
+  CylinderLimits limits{};           //!< the machine's limits, which the table was checked against
+  CylinderLimits planning_limits{};  //!< the limits it was timed to: `limits` × utilization
   double tool_deviation_from_chord{
       0.0};  //!< m, largest distance of the tip from the start–end line
   double tool_deviation_from_nodes{0.0};  //!< m, from the polyline through the nodes' tip positions

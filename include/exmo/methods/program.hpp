@@ -110,6 +110,16 @@ using MethodProgram =
 //! The method's name as a program file gives it: "ptp1", "ptp2", "teach_in", "cpc" or "cycle".
 std::string_view method_name(const MethodProgram& method);
 
+//! How much of the machine's limits a plan may use (a program's `utilization`): plans are timed
+//! against the machine's limits times these shares, and the rest is the position controllers'
+//! reserve to recover a lag (docs/planning.md says how the defaults were measured). The
+//! validator still holds every table to the machine's full limits. Each share is in (0, 1].
+struct Utilization {
+  double pump{0.9};
+  double speed{0.95};
+  double acceleration{0.9};
+};
+
 //! A program as planned: its machine, its limits and its method's content. What a program file
 //! says about simulating it is not part of it (io/program_file.hpp: ProgramFile), so that the
 //! methods know nothing of the simulation.
@@ -118,6 +128,7 @@ struct Program {
   Machine machine;
   double sample_time{0.01};  //!< s
   Hydraulics limits;         //!< the machine's hydraulics, tightened by the program's `limits`
+  Utilization utilization;   //!< the share of `limits` that planning may use
   MethodProgram method{Ptp2Program{}};
 
   std::string_view method_name() const { return exmo::method_name(method); }
@@ -137,7 +148,10 @@ struct Program {
   CycleProgram& cycle() { return std::get<CycleProgram>(method); }
 };
 
-//! The cylinder limits of a program: its machine's areas with its (tightened) hydraulics.
+//! The cylinder limits of a program: its machine's areas with its (tightened) hydraulics. Every
+//! table is validated against these.
 CylinderLimits limits_of(const Program& program);
+//! The limits a program is planned to: limits_of(program) times its utilization.
+CylinderLimits planning_limits_of(const Program& program);
 
 }  // namespace exmo

@@ -68,7 +68,14 @@ SupervisionLimits default_supervision(const PlantParameters& plant, const Cylind
 enum class ControllerState { Running, Stopping, Stopped };
 
 //! Why the controller stopped the fixture.
-enum class StopCause { None, TrackingError, StaleSensor, ImplausibleSensor, EmergencyStop };
+enum class StopCause {
+  None,
+  TrackingError,
+  StaleSensor,
+  ImplausibleSensor,
+  EmergencyStop,
+  Stalled  //!< time scaling held the set points, and a drive still did not follow
+};
 std::string_view name(StopCause cause);
 
 //! What one step of the fixture controller gives.
@@ -83,8 +90,8 @@ struct ControlOutput {
 //! emergency stop closes the valves and unloads the pump at once.
 //!
 //! With `velocity_feedforward`, each valve is also given the opening that the set points' own
-//! speed needs (through the dead band), so the PI only corrects. The paper's stand ran PI alone,
-//! which is the default.
+//! speed needs (through the dead band), taken as far ahead as the spool lags, so the PI only
+//! corrects. The paper's stand ran PI alone.
 class FixtureController {
  public:
   FixtureController(const std::array<PidGains, 3>& gains, const PlantParameters& plant,
@@ -93,6 +100,10 @@ class FixtureController {
 
   //! One sampling period: set points and measured lengths in, valve commands out.
   const ControlOutput& step(const Vec3& set_points, const Vec3& measured, bool emergency_stop);
+
+  //! A controlled stop for a cause found outside the controller (time_scaling.hpp's held
+  //! clock); nothing when it is already stopping.
+  void stop(StopCause cause, Drive drive, double value);
 
   ControllerState state() const { return output_.state; }
   StopCause stop_cause() const { return cause_; }
@@ -110,7 +121,9 @@ class FixtureController {
   std::array<PositionController, 3> controllers_;
   PlantParameters plant_;
   bool velocity_feedforward_;
+  double feedforward_lead_;  //!< s the speed fed forward is taken ahead (the spool's lag, …)
   Vec3 last_set_points_{Vec3::Zero()};
+  Vec3 last_set_speeds_{Vec3::Zero()};
   SupervisionLimits limits_;
   double sample_time_;
   ControlOutput output_{};

@@ -13,6 +13,7 @@
 #include "exmo/core/setpoints.hpp"
 #include "exmo/sim/control.hpp"
 #include "exmo/sim/hydraulics.hpp"
+#include "exmo/sim/time_scaling.hpp"
 
 namespace exmo {
 
@@ -23,7 +24,10 @@ struct SimulationOptions {
   LoadModel load;
   std::optional<std::array<PidGains, 3>> gains;  //!< default_gains when unset
   std::optional<SupervisionLimits> supervision;  //!< default_supervision when unset
-  bool velocity_feedforward{false};  //!< add the set points' speed to the PI (FixtureController)
+  //! Add the set points' speed to the PI through the valve's inverse law (FixtureController);
+  //! false is the paper's PI alone (docs/simulation.md has the measurements behind the default).
+  bool velocity_feedforward{true};
+  TimeScalingSettings time_scaling;  //!< the set-point clock's rate (time_scaling.hpp)
   double settle_time{2.0};           //!< s simulated after the last set point
   double settle_tolerance{1e-3};     //!< m, every cylinder this close to its last set point
   unsigned seed{1};                  //!< the sensors' noise
@@ -32,6 +36,8 @@ struct SimulationOptions {
 //! One sampling period of the closed loop.
 struct TrackingSample {
   double t{0.0};                 //!< s
+  double plan_time{0.0};         //!< s, the set-point clock: where in the plan the set point is
+  double rate{1.0};              //!< the clock's rate over the period to the next sample
   Vec3 set_point{Vec3::Zero()};  //!< m, what the controllers were given
   Vec3 actual{Vec3::Zero()};     //!< m, the true cylinder lengths
   Vec3 measured{Vec3::Zero()};   //!< m, what the sensors read
@@ -45,7 +51,8 @@ struct TrackingSample {
 //! Something that happened, for metrics.json's `events`.
 struct SimulationEvent {
   double time{0.0};  //!< s
-  std::string kind;  //!< "fault", "flow_sharing", "stop", "estop", "at_rest", "settled"
+  //! "fault", "flow_sharing", "time_scaling", "stop", "estop", "at_rest", "settled"
+  std::string kind;
   std::string detail;
 };
 
@@ -61,8 +68,12 @@ struct SimulationMetrics {
   Vec3 final_error{Vec3::Zero()};       //!< m, at the end of the run
   std::optional<double> stop_time;      //!< s, when the controller began a stop
   std::optional<double> rest_time;      //!< s, when every cylinder was then at rest
-  Vec3 min_length{Vec3::Zero()};        //!< m, the shortest each cylinder was
-  Vec3 max_length{Vec3::Zero()};        //!< m, the longest
+  double plan_duration{0.0};            //!< s, the planned motion: the table's last set point
+  double motion_time{0.0};  //!< s, when the set points reached the plan's last (or the run ended)
+  double min_rate{1.0};     //!< the slowest the set-point clock ran
+  int scaled_periods{0};    //!< sampling periods in which it ran below full rate
+  Vec3 min_length{Vec3::Zero()};  //!< m, the shortest each cylinder was
+  Vec3 max_length{Vec3::Zero()};  //!< m, the longest
 };
 
 struct SimulationResult {
