@@ -257,10 +257,12 @@ TEST(TimeOptimalCorner, PolylineCornerAsTwoPointsWithTheSameS) {
     second.setZero();
   };
   EXPECT_LE(worst_limit_ratio(law, polyline, test_limits()), 1.0 + limit_tolerance);
-  // Zero-length intervals without a forced stop are refused.
-  grid.max_sdot_squared[501] = 1.0;
-  EXPECT_NE(error_of(grid, test_limits(), 0, 0).find("a corner needs max_sdot_squared = 0"),
-            std::string::npos);
+  // Without the forced stop the two points are a break: ṡ goes on through it, unchanged.
+  grid.max_sdot_squared[500] = grid.max_sdot_squared[501] = 1.0;
+  const TimeLaw through = exmo::time_optimal(grid, test_limits());
+  EXPECT_GT(through.sdot_squared()[500], 0.0);
+  EXPECT_EQ(through.sdot_squared()[500], through.sdot_squared()[501]);
+  EXPECT_EQ(through.times()[500], through.times()[501]);
 }
 
 TEST(TimeOptimalLimits, CurvedPathBreaksNoLimitBetweenGridPoints) {

@@ -9,8 +9,8 @@
 //   annulus areas    π/4·(0.063² − 0.035²) = 2.15513e-3 (boom, arm), π/4·(0.05² − 0.03²) =
 //                    1.25664e-3 m² (bucket)
 // On a straight segment L(s) = L0 + s·d (s ∈ [0, 1], L'' = 0) the path speed ṡ is capped by
-// v_i/|d_i| and by Q / Σ A_i|d_i|, and s̈ by a_i/|d_i|. The offline laws widen every section's
-// bound on |L'| by 1% (timing.hpp), so their caps are those divided by 1.01.
+// v_i/|d_i| and by Q / Σ A_i|d_i|, and s̈ by a_i/|d_i|. The offline laws take these caps exactly
+// on a path straight in cylinder lengths (timing.hpp).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -47,8 +47,9 @@ constexpr double exact_tolerance = 1e-9;
 constexpr double optimum_tolerance = 0.005;
 //! Relative slack on the stepper's limits (rounding only).
 constexpr double stepper_slack = 1e-9;
-//! The offline laws' widening of sampled bounds (timing.hpp).
-constexpr double bound_margin = 1.01;
+//! The offline laws' widening of sampled bounds (timing.hpp): none on these straight paths,
+//! whose sections take their chord's caps exactly.
+constexpr double bound_margin = 1.0;
 
 // The preset's areas and pump, by hand from bore and rod.
 const double boom_piston = std::numbers::pi / 4.0 * 0.063 * 0.063;  // 3.11725e-3 m²
@@ -130,7 +131,7 @@ constexpr double acceleration_cap_b = 4.0;
 
 // Segment T (triangle): (1.0, 1.2, 1.0) → (1.02, 1.2, 1.0), d = (0.02, 0, 0), boom only:
 //   ṡ ≤ min(0.25/0.02 = 12.5, Q/(0.02·3.11725e-3) = 10.6932); s̈ ≤ 1/0.02 = 50.
-//   With the 1% widening cap²/a = (10.6932/1.01)²/(50/1.01) = 2.264 > 1: a triangle.
+//   cap²/a = 10.6932²/50 = 2.287 > 1: a triangle.
 const Vec3 end_t{1.02, 1.2, 1.0};
 constexpr double acceleration_cap_t = 50.0;
 
@@ -249,15 +250,15 @@ TEST(TimingConventional, SpeedErrorsAreNamed) {
 // trapezoid
 
 TEST(TimingTrapezoid, FastestTrapezoidOnAPumpBoundSegment) {
-  // Segment A with the 1% widening: cruise ṡ = 0.461921/1.01 = 0.457347, ramps at
-  // s̈ = 5/1.01 = 4.950495 over s = 0.457347²/(2·4.950495) = 0.021126 each.
-  // T = 1/cruise + cruise/s̈ = 1.01/0.461921 + 0.461921/5 = 2.186520 + 0.092384 = 2.278904 s.
+  // Segment A at its chord's caps: cruise ṡ = 0.461921, ramps at s̈ = 5 over
+  // s = 0.461921²/(2·5) = 0.021337 each.
+  // T = 1/cruise + cruise/s̈ = 1/0.461921 + 0.461921/5 = 2.164872 + 0.092384 = 2.257256 s.
   const ConfigurationDrivePath path = cylinder_path({start_a, end_a});
   const TimeLaw law = exmo::trapezoid_law(path, limits(), std::nullopt, 0.25);
   const double cruise = pump_cap_a / bound_margin;
   const double ramp = acceleration_cap_a / bound_margin;
   const double expected = 1.0 / cruise + cruise / ramp;
-  EXPECT_NEAR(expected, 2.278904, 1e-6);
+  EXPECT_NEAR(expected, 2.257256, 1e-6);
   EXPECT_NEAR(law.duration(), expected, exact_tolerance * expected);
   EXPECT_NEAR(law.evaluate(0.5 * law.duration()).sdot, cruise, 1e-12);
   EXPECT_NEAR(law.evaluate(0.01).sddot, ramp, 1e-9);
@@ -267,13 +268,13 @@ TEST(TimingTrapezoid, FastestTrapezoidOnAPumpBoundSegment) {
 }
 
 TEST(TimingTrapezoid, FastestTriangleOnAShortSegment) {
-  // Segment T with the widening: s̈ = 50/1.01 and a cap of 10.6932/1.01 that is never reached:
-  // the peak at s = 1/2 is √(s̈·1) = 7.0359 1/s, and T = 2/√(s̈) = 2·√(1.01/50) = 0.284253 s.
+  // Segment T: s̈ = 50 and a cap of 10.6932 that is never reached: the peak at s = 1/2 is
+  // √(s̈·1) = 7.0711 1/s, and T = 2/√(s̈) = 2·√(1/50) = 0.282843 s.
   const ConfigurationDrivePath path = cylinder_path({start_a, end_t});
   const TimeLaw law = exmo::trapezoid_law(path, limits(), std::nullopt, 0.25);
   const double ramp = acceleration_cap_t / bound_margin;
   const double expected = 2.0 / std::sqrt(ramp);
-  EXPECT_NEAR(expected, 0.284253, 1e-6);
+  EXPECT_NEAR(expected, 0.282843, 1e-6);
   EXPECT_NEAR(law.duration(), expected, exact_tolerance * expected);
   EXPECT_NEAR(law.evaluate(0.5 * law.duration()).sdot, std::sqrt(ramp), 1e-9);
   EXPECT_NEAR(law.evaluate(0.5 * law.duration()).s, 0.5, 1e-9);
@@ -305,11 +306,11 @@ TEST(TimingTrapezoid, TotalTimeSetsRampsAndCruise) {
 
 TEST(TimingTrapezoid, TotalTimeIsSharedBySectionsInProportionToTheirMinimum) {
   // Segments A then B, f = 0.25. Each section's minimum is the larger of
-  //   speed: 1/((1 − f)·cap/1.01) and acceleration: max_i √(1.01|d_i|/(f(1 − f)a_i)).
-  // A: cap 0.461921 (pump) → 2.915360 s; acceleration max √(0.202/0.1875/1) = 1.037947 s.
-  // B: cap min(1, 0.629880 pump) = 0.629880 → 1.01/(0.75·0.629880) = 2.137973 s; acceleration:
-  //    arm √(1.01·0.3/0.1875/1.2) = 1.160460 s. Total minimum 5.053333 s; with T = 10 s the
-  //    sections take 10·2.915360/5.053333 = 5.769182 s and 4.230818 s.
+  //   speed: 1/((1 − f)·cap) and acceleration: max_i √(|d_i|/(f(1 − f)a_i)).
+  // A: cap 0.461921 (pump) → 2.886495 s; acceleration max √(0.2/0.1875/1) = 1.032796 s.
+  // B: cap min(1, 0.629880 pump) = 0.629880 → 1/(0.75·0.629880) = 2.116805 s; acceleration:
+  //    arm √(0.3/0.1875/1.2) = 1.154701 s. Total minimum 5.003300 s; with T = 10 s the
+  //    sections take 10·2.886495/5.003300 = 5.769182 s and 4.230818 s.
   const ConfigurationDrivePath path = cylinder_path({start_a, end_a, end_b});
   const double pump_cap_b = pump / (0.4 * boom_annulus + 0.1 * bucket_piston);
   EXPECT_NEAR(pump_cap_b, 0.629880, 1e-6);
@@ -327,25 +328,25 @@ TEST(TimingTrapezoid, TotalTimeIsSharedBySectionsInProportionToTheirMinimum) {
 }
 
 TEST(TimingTrapezoid, TooShortTotalTimeNamesTheMinimum) {
-  // Segment A, f = 0.25: the minimum is 1.01/(0.75·0.461921) = 2.915360 s (see above), named
-  // rounded up to the millisecond, 2.916 s, so that the time the message names is feasible.
+  // Segment A, f = 0.25: the minimum is 1/(0.75·0.461921) = 2.886495 s (see above), named
+  // rounded up to the millisecond, 2.887 s, so that the time the message names is feasible.
   const ConfigurationDrivePath path = cylinder_path({start_a, end_a});
   const double minimum = bound_margin / (0.75 * pump_cap_a);
-  EXPECT_NEAR(minimum, 2.915360, 1e-6);
+  EXPECT_NEAR(minimum, 2.886495, 1e-6);
   try {
     exmo::trapezoid_law(path, limits(), 2.5, 0.25);
-    ADD_FAILURE() << "no error for total_time 2.5 s < 2.915 s";
+    ADD_FAILURE() << "no error for total_time 2.5 s < 2.887 s";
   } catch (const std::invalid_argument& error) {
     const std::string message = error.what();
     EXPECT_NE(message.find("timing.total_time 2.500 s is shorter than the limits allow"),
               std::string::npos)
         << message;
     EXPECT_NE(message.find("ramping for 25% of each section"), std::string::npos) << message;
-    EXPECT_NE(message.find("the minimum feasible time is 2.916 s"), std::string::npos) << message;
+    EXPECT_NE(message.find("the minimum feasible time is 2.887 s"), std::string::npos) << message;
   }
   // The time named is feasible, and its table passes; just below the true minimum is not.
-  const TimeLaw law = exmo::trapezoid_law(path, limits(), 2.916, 0.25);
-  EXPECT_NEAR(law.duration(), 2.916, 1e-12);
+  const TimeLaw law = exmo::trapezoid_law(path, limits(), 2.887, 0.25);
+  EXPECT_NEAR(law.duration(), 2.887, 1e-12);
   expect_valid_table(path, law, limits());
   EXPECT_THROW(exmo::trapezoid_law(path, limits(), minimum * (1.0 - 1e-6), 0.25),
                std::invalid_argument);
@@ -368,20 +369,20 @@ TEST(TimingTrapezoid, RampFractionOutsideRangeIsAnError) {
 // cylinder_speed
 
 TEST(TimingCylinderSpeed, StopsAtEveryNodeAndIgnoresThePump) {
-  // Segments A then B, pump ignored, 1% widening:
-  //   A: ṡ ≤ 1.25/1.01 (boom speed), s̈ ≤ 5/1.01: T_A = 1.01/1.25 + 1.25/5 = 0.808 + 0.25
-  //      = 1.058 s (cap²/a = 0.3125 < 1: a trapezoid);
-  //   B: ṡ ≤ 1/1.01 (arm speed), s̈ ≤ 4/1.01: T_B = 1.01/1 + 1/4 = 1.26 s (cap²/a = 0.25).
-  // Total 2.318 s, at rest at s = 1 (t = 1.058 s).
-  // The pump would bind on both: A at ṡ = 1.25/1.01 draws 1.44325e-3·1.23762 = 1.786e-3 m³/s,
-  // B at ṡ = 1/1.01 draws 1.05840e-3/1.01 = 1.048e-3 m³/s, against Q = 6.667e-4 m³/s.
+  // Segments A then B, pump ignored, at their chords' caps:
+  //   A: ṡ ≤ 1.25 (boom speed), s̈ ≤ 5: T_A = 1/1.25 + 1.25/5 = 0.8 + 0.25 = 1.05 s
+  //      (cap²/a = 0.3125 < 1: a trapezoid);
+  //   B: ṡ ≤ 1 (arm speed), s̈ ≤ 4: T_B = 1/1 + 1/4 = 1.25 s (cap²/a = 0.25).
+  // Total 2.3 s, at rest at s = 1 (t = 1.05 s).
+  // The pump would bind on both: A at ṡ = 1.25 draws 1.44325e-3·1.25 = 1.804e-3 m³/s,
+  // B at ṡ = 1 draws 1.05840e-3 m³/s, against Q = 6.667e-4 m³/s.
   const ConfigurationDrivePath path = cylinder_path({start_a, end_a, end_b});
   const TimeLaw law = exmo::cylinder_speed_law(path, limits());
   const double time_a = bound_margin / speed_cap_a + speed_cap_a / acceleration_cap_a;
   const double time_b = bound_margin / speed_cap_b + speed_cap_b / acceleration_cap_b;
-  EXPECT_NEAR(time_a, 1.058, 1e-12);
-  EXPECT_NEAR(time_b, 1.26, 1e-12);
-  EXPECT_NEAR(law.duration(), time_a + time_b, exact_tolerance * 2.318);
+  EXPECT_NEAR(time_a, 1.05, 1e-12);
+  EXPECT_NEAR(time_b, 1.25, 1e-12);
+  EXPECT_NEAR(law.duration(), time_a + time_b, exact_tolerance * 2.3);
   const auto stop = std::find(law.grid().begin(), law.grid().end(), 1.0);
   ASSERT_NE(stop, law.grid().end());
   const std::size_t k = static_cast<std::size_t>(stop - law.grid().begin());

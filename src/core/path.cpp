@@ -150,9 +150,11 @@ int ConfigurationPath::segment_at(double s) const {
   return std::min(static_cast<int>(after - knots_.begin()) - 1, last);
 }
 
-PathPoint ConfigurationPath::at(double s) const {
+PathPoint ConfigurationPath::at(double s, Side side) const {
   s = std::clamp(s, 0.0, length());
-  const int k = segment_at(s);
+  int k = segment_at(s);
+  // Arriving at an interior knot is the end of the segment before it.
+  if (side == Side::Before && k > 0 && s == knot(k)) --k;
   const double l = s - knot(k);
   const Vec3 chord = nodes_[k + 1] - nodes_[k];
   PathPoint point;
@@ -163,10 +165,19 @@ PathPoint ConfigurationPath::at(double s) const {
       return point;
     case Interpolation::Blend: {
       // Near interior node j, u = s − j ∈ [−b, b] runs on the parabola that leaves the incoming
-      // chord at u = −b and joins the outgoing one at u = b.
+      // chord at u = −b and joins the outgoing one at u = b; at u = ±b `side` picks the piece.
+      // The parabola's ends are compared as breaks() computes them, j ± b, so that a grid
+      // point at a break gets the side it asks for whatever the rounding of s − j.
+      const bool after = side == Side::After;
       int node = -1;
-      if (l < blend_ && k > 0) node = k;
-      if (l > 1.0 - blend_ && k + 1 < segments()) node = k + 1;
+      for (const int j : {static_cast<int>(std::floor(s)), static_cast<int>(std::floor(s)) + 1}) {
+        if (j < 1 || j >= segments()) continue;
+        const double from = j - blend_, to = j + blend_;
+        if (after ? (s >= from && s < to) : (s > from && s <= to)) {
+          node = j;
+          break;
+        }
+      }
       if (node < 0) {
         point.q = nodes_[k] + l * chord;
         point.dq = chord;
@@ -197,6 +208,20 @@ PathPoint ConfigurationPath::at(double s) const {
       return point;
   }
   return point;
+}
+
+std::vector<double> ConfigurationPath::breaks() const {
+  std::vector<double> values;
+  for (int k = 1; k < segments(); ++k) {
+    if (interpolation_ != Interpolation::Blend) {
+      values.push_back(knot(k));
+      continue;
+    }
+    // A blend of half-width 0.5 ends where the next begins: one break there.
+    if (values.empty() || values.back() < k - blend_) values.push_back(k - blend_);
+    values.push_back(k + blend_);
+  }
+  return values;
 }
 
 ToolPath ToolPath::polyline(std::vector<Vec2> points) {
@@ -238,7 +263,7 @@ ToolPath ToolPath::arc(const Vec2& center, double radius, double from_angle, dou
   return path;
 }
 
-ToolPath::Point ToolPath::at(double l) const {
+ToolPath::Point ToolPath::at(double l, Side side) const {
   l = std::clamp(l, 0.0, length());
   Point point;
   if (is_arc_) {
@@ -250,7 +275,8 @@ ToolPath::Point ToolPath::at(double l) const {
     return point;
   }
   const auto after = std::upper_bound(cumulative_.begin() + 1, cumulative_.end() - 1, l);
-  const std::size_t k = static_cast<std::size_t>(after - cumulative_.begin()) - 1;
+  std::size_t k = static_cast<std::size_t>(after - cumulative_.begin()) - 1;
+  if (side == Side::Before && k > 0 && l == cumulative_[k]) --k;  // arriving at vertex k
   const Vec2 chord = vertices_[k + 1] - vertices_[k];
   const double segment_length = cumulative_[k + 1] - cumulative_[k];
   point.tangent = chord / segment_length;
@@ -349,8 +375,12 @@ ConfigurationDrivePath::ConfigurationDrivePath(const Kinematics& kinematics, Con
                                                Space space)
     : kinematics_(kinematics), path_(std::move(path)), space_(space) {}
 
-KinematicsResult ConfigurationDrivePath::evaluate(double s, DrivePoint& point) const {
-  return drive_point_from_configuration(kinematics_, space_, path_.at(s), point);
+KinematicsResult ConfigurationDrivePath::evaluate(double s, DrivePoint& point, Side side) const {
+  return drive_point_from_configuration(kinematics_, space_, path_.at(s, side), point);
+}
+
+std::vector<double> ConfigurationDrivePath::breaks() const {
+  return path_.stops_at_nodes() ? std::vector<double>{} : path_.breaks();
 }
 
 std::vector<double> ConfigurationDrivePath::stops() const {
@@ -375,12 +405,13 @@ ToolDrivePath::ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::v
   }
 }
 
-ToolMotion ToolDrivePath::motion(double s) const {
+ToolMotion ToolDrivePath::motion(double s, Side side) const {
   s = std::clamp(s, 0.0, path_.length());
-  const ToolPath::Point point = path_.at(s);
-  // The knot interval holding s (the last one at the end).
+  const ToolPath::Point point = path_.at(s, side);
+  // The knot interval holding s (the last one at the end; arriving at a knot, the one before).
   const auto after = std::upper_bound(knots_.begin() + 1, knots_.end() - 1, s);
-  const std::size_t k = static_cast<std::size_t>(after - knots_.begin()) - 1;
+  std::size_t k = static_cast<std::size_t>(after - knots_.begin()) - 1;
+  if (side == Side::Before && k > 0 && s == knots_[k]) --k;
   const double span = knots_[k + 1] - knots_[k];
   const double slope = span > 0.0 ? (offsets_[k + 1] - offsets_[k]) / span : 0.0;
   double phi = offsets_[k] + slope * (s - knots_[k]);
@@ -395,8 +426,22 @@ ToolMotion ToolDrivePath::motion(double s) const {
           {turning.x(), turning.y(), 0.0}};
 }
 
-KinematicsResult ToolDrivePath::evaluate(double s, DrivePoint& point) const {
-  return drive_point_from_tool_motion(kinematics_, motion(s), point);
+KinematicsResult ToolDrivePath::evaluate(double s, DrivePoint& point, Side side) const {
+  return drive_point_from_tool_motion(kinematics_, motion(s, side), point);
+}
+
+std::vector<double> ToolDrivePath::breaks() const {
+  const std::vector<double> corners = path_.corners();
+  std::vector<double> values;
+  for (std::size_t k = 1; k + 1 < knots_.size(); ++k) {
+    const double s = knots_[k];
+    const bool new_value = values.empty() || values.back() < s;
+    if (s > 0.0 && s < length() && new_value &&
+        !std::binary_search(corners.begin(), corners.end(), s)) {
+      values.push_back(s);
+    }
+  }
+  return values;
 }
 
 }  // namespace exmo

@@ -16,6 +16,23 @@ namespace {
 constexpr double resting_tool_speed = 1e-6;
 //! m; rounding allowance on the stroke ends.
 constexpr double length_slack = 1e-9;
+//! A move between rests is shown to the validator with at least this many sample periods.
+constexpr int periods_per_move = 4;
+
+//! s, the time of the shortest move between two rests of the law (ṡ = 0 at a grid point inside
+//! it, or at its ends); the whole duration when it never rests inside.
+double shortest_move(const TimeLaw& law) {
+  const std::vector<double>& x = law.sdot_squared();
+  const std::vector<double>& times = law.times();
+  double shortest = law.duration();
+  double rest_time = 0.0;
+  for (std::size_t k = 1; k < x.size(); ++k) {
+    if (x[k] != 0.0 && k + 1 < x.size()) continue;
+    if (times[k] > rest_time) shortest = std::min(shortest, times[k] - rest_time);
+    rest_time = times[k];
+  }
+  return shortest;
+}
 
 }  // namespace
 
@@ -23,6 +40,16 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, 
                            double sample_time) {
   if (!(sample_time > 0.0)) {
     throw Error(ErrorKind::Value, fmt::format("sample_time {} s must be positive", sample_time));
+  }
+  // Coarser periods would hide a move between two rows at rest, and with it whatever it breaks.
+  const double largest_period = shortest_move(law) / periods_per_move;
+  if (sample_time > largest_period) {
+    throw Error(ErrorKind::Value,
+                fmt::format("sample_time {} s is too coarse for this motion: its shortest move "
+                            "between rests takes {:.4f} s and must span {} sample periods; the "
+                            "largest sample_time allowed is {:.6f} s",
+                            sample_time, shortest_move(law), periods_per_move,
+                            std::floor(largest_period * 1e6) / 1e6));
   }
   const auto samples = static_cast<std::size_t>(std::ceil(law.duration() / sample_time - 1e-9));
   std::vector<TimeLaw::Sample> states;
@@ -56,11 +83,8 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
     row.s = state.s;
     row.q = q.q;
     row.q_rate = q.dq * state.sdot;
-    row.q_acceleration = q.dq * state.sddot + q.ddq * state.sdot * state.sdot;
     row.cylinders = point.cylinders.q;
     row.cylinder_rates = point.cylinders.dq * state.sdot;
-    row.cylinder_accelerations =
-        point.cylinders.dq * state.sddot + point.cylinders.ddq * state.sdot * state.sdot;
     row.joints = point.joints.q;
     row.tool = point.tool;
     row.pump_flow = areas.flow(row.cylinder_rates);
@@ -73,6 +97,15 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
     } else if (k > 0) {
       row.cutting_angle = table.rows[k - 1].cutting_angle;
     }
+  }
+  // The acceleration columns are what validate() holds to the limits: the change of velocity
+  // from the row before over one period (from rest before the first row).
+  for (std::size_t k = 0; k < table.rows.size(); ++k) {
+    SetPoint& row = table.rows[k];
+    const SetPoint* before = k > 0 ? &table.rows[k - 1] : nullptr;
+    row.q_acceleration = (row.q_rate - (before ? before->q_rate : Vec3::Zero())) / sample_time;
+    row.cylinder_accelerations =
+        (row.cylinder_rates - (before ? before->cylinder_rates : Vec3::Zero())) / sample_time;
   }
   // Before the tool first moves, hold the angle it will start cutting at.
   for (int k = 0; k < first_defined_angle; ++k) {

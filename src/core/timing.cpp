@@ -32,14 +32,18 @@ std::vector<Section> sections_of(const DrivePath& path, const CylinderLimits& li
   std::vector<double> ends = path.stops();
   ends.push_back(path.length());
   std::vector<Section> sections;
+  const bool straight = path.straight_in_cylinders();
   double start = 0.0;
   for (const double end : ends) {
     Section section{start, end};
-    const int samples = std::max(64, static_cast<int>(bound_samples_per_unit * (end - start)));
+    // A straight section's bounds are its chord's; a curved one's are sampled and widened.
+    const int samples =
+        straight ? 0 : std::max(64, static_cast<int>(bound_samples_per_unit * (end - start)));
     for (int j = 0; j <= samples; ++j) {
       // Stay just inside the section so that a corner's other side is not seen.
-      const double s =
-          start + (end - start) * std::clamp(static_cast<double>(j) / samples, 1e-12, 1.0 - 1e-12);
+      const double fraction =
+          straight ? 0.5 : std::clamp(static_cast<double>(j) / samples, 1e-12, 1.0 - 1e-12);
+      const double s = start + (end - start) * fraction;
       DrivePoint point;
       if (const KinematicsResult result = path.evaluate(s, point); !result.ok()) {
         throw Error(ErrorKind::Value, fmt::format("the path leaves the workspace at s = {:.6f}: {}",
@@ -50,9 +54,11 @@ std::vector<Section> sections_of(const DrivePath& path, const CylinderLimits& li
       section.max_second = section.max_second.cwiseMax(point.cylinders.ddq.cwiseAbs());
       section.max_flow_per_sdot = std::max(section.max_flow_per_sdot, limits.flow(first));
     }
-    section.max_first *= bound_margin;
-    section.max_second *= bound_margin;
-    section.max_flow_per_sdot *= bound_margin;
+    if (!straight) {
+      section.max_first *= bound_margin;
+      section.max_second *= bound_margin;
+      section.max_flow_per_sdot *= bound_margin;
+    }
     sections.push_back(section);
     start = end;
   }
@@ -147,6 +153,21 @@ CylinderLimits CylinderLimits::areas_of(const Machine& machine) {
     limits.retract_area[i] = machine.cylinders[i].annulus_area();
   }
   return limits;
+}
+
+StraightCaps straight_caps(const Vec3& chord, const CylinderLimits& limits) {
+  StraightCaps caps{infinity, infinity};
+  for (int i = 0; i < 3; ++i) {
+    const double magnitude = std::abs(chord[i]);
+    if (magnitude == 0.0) continue;
+    caps.max_sdot = std::min(caps.max_sdot, limits.max_speed[i] / magnitude);
+    caps.max_sddot = std::min(caps.max_sddot, limits.max_acceleration[i] / magnitude);
+  }
+  const double flow_per_sdot = limits.flow(chord);
+  if (limits.pump_flow_m3s > 0.0 && flow_per_sdot > 0.0) {
+    caps.max_sdot = std::min(caps.max_sdot, limits.pump_flow_m3s / flow_per_sdot);
+  }
+  return caps;
 }
 
 TimeLaw TimeLaw::from_grid(std::vector<double> grid, std::vector<double> sdot_squared) {
@@ -331,32 +352,72 @@ TimeLaw cylinder_speed_law(const DrivePath& path, const CylinderLimits& limits) 
 }
 
 TimeLaw time_optimal_law(const DrivePath& path, const CylinderLimits& limits, int grid_points) {
-  std::vector<double> ends = path.stops();
-  ends.push_back(path.length());
-  PathGrid grid;
-  double start = 0.0;
-  for (std::size_t section = 0; section < ends.size(); ++section) {
-    const double end = ends[section];
-    const int points =
-        std::max(8, static_cast<int>(std::ceil(grid_points * (end - start) / path.length())));
-    for (int j = 0; j <= points; ++j) {
-      const bool at_stop_end = j == points && section + 1 < ends.size();
-      const bool at_stop_start = j == 0 && section > 0;
-      double s = start + (end - start) * j / points;
-      // At a stop evaluate just inside the section, for that side's derivatives.
-      if (at_stop_end) s = end - 1e-12 * std::max(1.0, end);
-      if (at_stop_start) s = start + 1e-12 * std::max(1.0, start);
+  if (path.straight_in_cylinders()) {
+    // Rest to rest on a line, the optimum is bang–coast–bang at the chord's caps.
+    std::vector<double> ends = path.stops();
+    ends.push_back(path.length());
+    std::vector<double> grid, sdot_squared;
+    grid.reserve(4 * ends.size());
+    sdot_squared.reserve(4 * ends.size());
+    double start = 0.0;
+    for (const double end : ends) {
       DrivePoint point;
-      if (const KinematicsResult result = path.evaluate(s, point); !result.ok()) {
+      if (const KinematicsResult result = path.evaluate(0.5 * (start + end), point); !result.ok()) {
         throw Error(ErrorKind::Value, fmt::format("the path leaves the workspace at s = {:.6f}: {}",
-                                                  s, describe(result)));
+                                                  0.5 * (start + end), describe(result)));
       }
-      grid.s.push_back(at_stop_end ? end : at_stop_start ? start : s);
-      grid.first.push_back(point.cylinders.dq);
-      grid.second.push_back(point.cylinders.ddq);
-      grid.max_sdot_squared.push_back(at_stop_end || at_stop_start ? 0.0 : infinity);
+      const StraightCaps caps = straight_caps(point.cylinders.dq, limits);
+      append_trapezoid(grid, sdot_squared, start, end, caps.max_sdot, caps.max_sddot);
+      start = end;
+    }
+    return TimeLaw::from_grid(std::move(grid), std::move(sdot_squared));
+  }
+  // The grid has a point at each end of every piece between stops and breaks, where the
+  // derivatives jump: two points share each such s, with the incoming and the outgoing side's
+  // derivatives, so that the interval on either side sees its own (L', L'') there.
+  struct Event {
+    double s;
+    bool stop;
+  };
+  std::vector<Event> events;
+  for (const double s : path.stops()) events.push_back({s, true});
+  for (const double s : path.breaks()) events.push_back({s, false});
+  std::sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.s < b.s; });
+  events.push_back({path.length(), false});
+  PathGrid grid;
+  grid.s.reserve(grid_points + 8 * events.size());
+  grid.first.reserve(grid.s.capacity());
+  grid.second.reserve(grid.s.capacity());
+  grid.max_sdot_squared.reserve(grid.s.capacity());
+  const auto add = [&](double s, Side side, double max_sdot_squared) {
+    DrivePoint point;
+    if (const KinematicsResult result = path.evaluate(s, point, side); !result.ok()) {
+      throw Error(ErrorKind::Value, fmt::format("the path leaves the workspace at s = {:.6f}: {}",
+                                                s, describe(result)));
+    }
+    grid.s.push_back(s);
+    grid.first.push_back(point.cylinders.dq);
+    grid.second.push_back(point.cylinders.ddq);
+    grid.max_sdot_squared.push_back(max_sdot_squared);
+  };
+  double start = 0.0;
+  bool start_is_stop = false;
+  for (const Event& event : events) {
+    const double end = event.s;
+    if (!(end > start)) {
+      start_is_stop = start_is_stop || event.stop;
+      continue;
+    }
+    const int points =
+        std::max(4, static_cast<int>(std::ceil(grid_points * (end - start) / path.length())));
+    for (int j = 0; j <= points; ++j) {
+      const bool first = j == 0, final = j == points;
+      const double s = final ? end : start + (end - start) * j / points;
+      const double bound = (first && start_is_stop) || (final && event.stop) ? 0.0 : infinity;
+      add(s, final ? Side::Before : Side::After, bound);
     }
     start = end;
+    start_is_stop = event.stop;
   }
   return time_optimal(grid, limits);
 }
@@ -367,18 +428,9 @@ OnlineStepper::OnlineStepper(const CylinderLimits& limits, double sample_time)
 OnlineStepper::Segment OnlineStepper::segment(int k) const {
   Segment segment;
   segment.chord = nodes_[k + 1] - nodes_[k];
-  segment.max_sdot = infinity;
-  segment.max_sddot = infinity;
-  for (int i = 0; i < 3; ++i) {
-    const double magnitude = std::abs(segment.chord[i]);
-    if (magnitude == 0.0) continue;
-    segment.max_sdot = std::min(segment.max_sdot, limits_.max_speed[i] / magnitude);
-    segment.max_sddot = std::min(segment.max_sddot, limits_.max_acceleration[i] / magnitude);
-  }
-  const double flow_per_sdot = limits_.flow(segment.chord);
-  if (limits_.pump_flow_m3s > 0.0 && flow_per_sdot > 0.0) {
-    segment.max_sdot = std::min(segment.max_sdot, limits_.pump_flow_m3s / flow_per_sdot);
-  }
+  const StraightCaps caps = straight_caps(segment.chord, limits_);
+  segment.max_sdot = caps.max_sdot;
+  segment.max_sddot = caps.max_sddot;
   return segment;
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <cmath>
 #include <fstream>
 #include <ostream>
 
@@ -27,11 +28,19 @@ void write_csv(const SetPointTable& table, std::ostream& out) {
              !other_columns ? ""
              : cylinders    ? "boom_angle,arm_angle,bucket_angle,"
                             : "boom_length,arm_length,bucket_length,");
+  // t with the fewest decimals (at least 3, ms) that write every multiple of the sample time
+  // exactly, so that no two rows print the same time.
+  int time_decimals = 3;
+  while (time_decimals < 9) {
+    const double scaled = table.sample_time * std::pow(10.0, time_decimals);
+    if (std::abs(scaled - std::round(scaled)) <= 1e-6 * scaled) break;
+    ++time_decimals;
+  }
   for (const SetPoint& row : table.rows) {
     const Vec3& other = cylinders ? row.joints : row.cylinders;
-    fmt::print(out, "{:.3f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},", row.t,
-               row.q[0], row.q[1], row.q[2], row.q_rate[0], row.q_rate[1], row.q_rate[2],
-               row.q_acceleration[0], row.q_acceleration[1], row.q_acceleration[2]);
+    fmt::print(out, "{:.{}f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},",
+               row.t, time_decimals, row.q[0], row.q[1], row.q[2], row.q_rate[0], row.q_rate[1],
+               row.q_rate[2], row.q_acceleration[0], row.q_acceleration[1], row.q_acceleration[2]);
     if (other_columns) fmt::print(out, "{:.9f},{:.9f},{:.9f},", other[0], other[1], other[2]);
     fmt::print(out, "{:.9f},{:.9f},{:.9f},{:.9f},{:.9e}\n", row.tool.x, row.tool.y, row.tool.phi,
                row.cutting_angle, row.pump_flow);

@@ -29,6 +29,10 @@ struct CubicCoefficients {
 CubicCoefficients cubic_coefficients(double q_start, double q_end, double dq_start, double dq_end,
                                      double segment_length);
 
+//! Which one-sided derivatives a path gives at a point where they jump (a node of a cubic, the
+//! ends of a blend, a corner): those of the segment leaving it, or of the one arriving at it.
+enum class Side { After, Before };
+
 //! A point of a path: the coordinates and their first and second derivatives along s.
 struct PathPoint {
   Vec3 q{Vec3::Zero()};
@@ -67,9 +71,12 @@ class ConfigurationPath {
   double length() const { return knot(segments()); }
 
   //! q and its exact derivatives at s ∈ [0, length()] (clamped); a cubic on a grid ends on its
-  //! last node exactly. At an interior node the outgoing segment's derivatives are given. No
-  //! allocation.
-  PathPoint at(double s) const;
+  //! last node exactly. Where the derivatives jump (breaks(), or a linear path's nodes) `side`
+  //! chooses the outgoing or the incoming segment's. No allocation.
+  PathPoint at(double s, Side side = Side::After) const;
+  //! Interior s where d²q/ds² (or, at a linear path's nodes, dq/ds) jumps: the interior knots of a
+  //! cubic and of a linear path, the ends s = k ± half-width of each blend. Ascending.
+  std::vector<double> breaks() const;
   //! The segment containing s (the last one for s = length()).
   int segment_at(double s) const;
   //! Whether the motion must stop at interior nodes (dq/ds is discontinuous there).
@@ -105,8 +112,9 @@ class ToolPath {
   static ToolPath arc(const Vec2& center, double radius, double from_angle, double to_angle);
 
   double length() const { return cumulative_.back(); }
-  //! The point at length l ∈ [0, length()] (clamped). No allocation.
-  Point at(double l) const;
+  //! The point at length l ∈ [0, length()] (clamped); at a vertex, the tangent of `side`'s
+  //! segment. No allocation.
+  Point at(double l, Side side = Side::After) const;
   //! Lengths at which the heading jumps (the interior vertices of a polyline).
   std::vector<double> corners() const;
 
@@ -157,12 +165,21 @@ class DrivePath {
  public:
   virtual ~DrivePath() = default;
   virtual double length() const = 0;
-  //! The point at s. No allocation.
-  virtual KinematicsResult evaluate(double s, DrivePoint& point) const = 0;
+  //! The point at s, with the derivatives of `side` where they jump. No allocation.
+  virtual KinematicsResult evaluate(double s, DrivePoint& point, Side side) const = 0;
+  KinematicsResult evaluate(double s, DrivePoint& point) const {
+    return evaluate(s, point, Side::After);
+  }
   //! Interior values of s where the motion must come to rest (corners), ascending.
   virtual std::vector<double> stops() const = 0;
+  //! Interior values of s where the derivatives along s jump but the motion goes on (a cubic's
+  //! nodes, a blend's ends, a bucket-angle knot), ascending; stops are not repeated here.
+  virtual std::vector<double> breaks() const = 0;
   //! What the program's generalized coordinates are.
   virtual Space space() const = 0;
+  //! Whether every section between stops is a straight line in cylinder lengths (L'' = 0,
+  //! L' constant), so that its time law has a closed form.
+  virtual bool straight_in_cylinders() const { return false; }
 };
 
 //! A configuration-space path in cylinder lengths or joint angles, on a machine.
@@ -170,9 +187,15 @@ class ConfigurationDrivePath final : public DrivePath {
  public:
   ConfigurationDrivePath(const Kinematics& kinematics, ConfigurationPath path, Space space);
   double length() const override { return path_.length(); }
-  KinematicsResult evaluate(double s, DrivePoint& point) const override;
+  using DrivePath::evaluate;
+  KinematicsResult evaluate(double s, DrivePoint& point, Side side) const override;
   std::vector<double> stops() const override;
+  std::vector<double> breaks() const override;
   Space space() const override { return space_; }
+  //! A linear path in cylinder lengths.
+  bool straight_in_cylinders() const override {
+    return space_ == Space::Cylinders && path_.interpolation() == Interpolation::Linear;
+  }
   const ConfigurationPath& path() const { return path_; }
 
  private:
@@ -192,12 +215,15 @@ class ToolDrivePath final : public DrivePath {
   ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::vector<double> knots,
                 std::vector<double> offsets, bool holds_heading);
   double length() const override { return path_.length(); }
-  KinematicsResult evaluate(double s, DrivePoint& point) const override;
+  using DrivePath::evaluate;
+  KinematicsResult evaluate(double s, DrivePoint& point, Side side) const override;
   //! The polyline's corners, where the direction of motion jumps.
   std::vector<double> stops() const override { return path_.corners(); }
+  //! The bucket-angle knots inside the path that are no corner.
+  std::vector<double> breaks() const override;
   Space space() const override { return Space::Cylinders; }
-  //! The tool's pose, its rate and its acceleration along l at l = s.
-  ToolMotion motion(double s) const;
+  //! The tool's pose, its rate and its acceleration along l at l = s (at a knot, of `side`).
+  ToolMotion motion(double s, Side side = Side::After) const;
   const ToolPath& path() const { return path_; }
 
  private:

@@ -15,16 +15,18 @@ namespace exmo {
 
 //! One sampling instant: what the cylinders' position controllers get, and what it means.
 struct SetPoint {
-  double t{0.0};                              //!< s
-  double s{0.0};                              //!< path parameter
-  Vec3 q{Vec3::Zero()};                       //!< generalized coordinates (the table's space)
-  Vec3 q_rate{Vec3::Zero()};                  //!< dq/dt
-  Vec3 q_acceleration{Vec3::Zero()};          //!< d²q/dt²
-  Vec3 cylinders{Vec3::Zero()};               //!< m, pin to pin; a joint machine's joint angles
-  Vec3 cylinder_rates{Vec3::Zero()};          //!< m/s
-  Vec3 cylinder_accelerations{Vec3::Zero()};  //!< m/s²
-  Vec3 joints{Vec3::Zero()};                  //!< rad
-  ToolPose tool{};                            //!< tip and bucket angle
+  double t{0.0};                      //!< s
+  double s{0.0};                      //!< path parameter
+  Vec3 q{Vec3::Zero()};               //!< generalized coordinates (the table's space)
+  Vec3 q_rate{Vec3::Zero()};          //!< dq/dt
+  Vec3 q_acceleration{Vec3::Zero()};  //!< (q_rate − the row before's) / sample time
+  Vec3 cylinders{Vec3::Zero()};       //!< m, pin to pin; a joint machine's joint angles
+  Vec3 cylinder_rates{Vec3::Zero()};  //!< m/s
+  //! m/s², (cylinder_rates − the row before's) / sample time, from rest before the first row:
+  //! the accelerations validate() holds to the limits
+  Vec3 cylinder_accelerations{Vec3::Zero()};
+  Vec3 joints{Vec3::Zero()};  //!< rad
+  ToolPose tool{};            //!< tip and bucket angle
   double cutting_angle{0.0};  //!< rad, velocity direction to teeth direction; held at rest
   double pump_flow{0.0};      //!< m³/s, Σ area·|v| with the piston area extending
 };
@@ -40,7 +42,9 @@ struct SetPointTable {
 };
 
 //! Samples a path under a time law at t = 0, Ts, 2Ts, … up to the first sample at or past the
-//! law's end (where it rests). Throws std::invalid_argument if the path leaves the workspace.
+//! law's end (where it rests). Throws std::invalid_argument if the path leaves the workspace, and
+//! when the sample time is longer than a quarter of the law's shortest move between rests (so
+//! coarse that the rows could hide a move), naming the largest sample_time allowed.
 SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
                            double sample_time);
 //! The same from the path parameter's state at each sample (the online stepper's output).

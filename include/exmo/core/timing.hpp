@@ -32,6 +32,14 @@ struct CylinderLimits {
   double flow(const Vec3& rates) const;
 };
 
+//! The caps of a straight segment in cylinder lengths, L(s) = L0 + s·chord: the speed and
+//! pump limits cap ṡ, the acceleration limits s̈ (both infinite when the chord is zero).
+struct StraightCaps {
+  double max_sdot{0.0};   //!< 1/s, min(v_i / |d_i|, Q / Σ A_i |d_i|)
+  double max_sddot{0.0};  //!< 1/s², min(a_i / |d_i|)
+};
+StraightCaps straight_caps(const Vec3& chord, const CylinderLimits& limits);
+
 //! A time law s(t) on a grid: ṡ² at every grid point, constant s̈ within every interval.
 class TimeLaw {
  public:
@@ -54,8 +62,12 @@ class TimeLaw {
   const std::vector<double>& sddot() const { return sddot_; }
   //! s, the time at which each grid point is reached.
   const std::vector<double>& times() const { return times_; }
-  //! The uniform time dilation c ≥ 1 the safety check applied (1 when none was needed).
+  //! The uniform time dilation c ≥ 1 time_optimal applies when its exact check between grid
+  //! points has not settled after its re-solves (1 when none was needed, as on every path tried).
   double dilation() const { return dilation_; }
+  //! How many times time_optimal re-solved after tightening the intervals its exact check found
+  //! over a limit (0 for the other laws).
+  int refinements() const { return refinements_; }
 
   //! A law with ṡ² given at grid points and constant s̈ between them (an interval of zero length
   //! lets ṡ jump). Throws std::invalid_argument for a malformed grid, a negative ṡ², or an
@@ -66,12 +78,14 @@ class TimeLaw {
   friend TimeLaw time_optimal(const PathGrid&, const CylinderLimits&, double, double);
   std::vector<double> grid_, sdot_squared_, sddot_, times_;
   double dilation_{1.0};
+  int refinements_{0};
 };
 
 // The offline laws below come to rest at the path's ends and at its stops (the corners of a
 // linear path), except `proportional`, which moves at one pace from start to end. Bounds of a
 // section (the path between stops) are its largest |dL/ds|, |d²L/ds²| and pump coefficient,
-// sampled at 256 points per unit s and widened by 1% for what lies between the samples.
+// sampled at 256 points per unit s and widened by 1% for what lies between the samples; on a
+// path straight in cylinder lengths they are its chord's, exactly.
 
 //! `proportional`: s = S·t/T, the paper's "proportional dependence between parameter l and t".
 TimeLaw proportional_law(const DrivePath& path, double total_time);
@@ -99,8 +113,11 @@ TimeLaw trapezoid_law(const DrivePath& path, const CylinderLimits& limits,
 //! allow, all cylinders arriving together. The pump is not considered (the validator still is).
 TimeLaw cylinder_speed_law(const DrivePath& path, const CylinderLimits& limits);
 
-//! `time_optimal` on a DrivePath: a grid of about `grid_points` along s (two points at each stop,
-//! where ṡ = 0), then the reachability solver of timing/time_optimal.hpp.
+//! `time_optimal` on a DrivePath. A path straight in cylinder lengths (straight_in_cylinders())
+//! gets each section's optimum in closed form: rest-to-rest bang–coast–bang at the
+//! straight_caps() of its chord. Any other gets a grid of about `grid_points` along s with two
+//! points at each stop (ṡ = 0) and at each break (the incoming and the outgoing derivatives),
+//! then the reachability solver of timing/time_optimal.hpp.
 TimeLaw time_optimal_law(const DrivePath& path, const CylinderLimits& limits, int grid_points);
 
 //! What the online stepper reports after each sampling period.

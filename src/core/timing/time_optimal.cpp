@@ -21,19 +21,116 @@ constexpr double zero_coefficient = 1e-12;
 //! Relative: a controllable set this much inverted, or a boundary speed this much outside its
 //! set, is rounding and is collapsed or clamped.
 constexpr double set_tolerance = 1e-9;
-//! The dilation makes the largest limit ratio found by the safety check at most 1 − this.
-constexpr double dilation_margin = 1e-5;
-//! Acceleration constraints per interval: three cylinders, at both ends.
-constexpr int max_constraints = 6;
+//! The exact check between grid points accepts a ratio to a limit up to 1 + this (rounding).
+constexpr double check_tolerance = 1e-9;
+//! An interval the check finds over a limit has that limit scaled to bring its ratio to 1 − this.
+constexpr double refinement_margin = 1e-6;
+//! Re-solves after tightening the intervals the check found over a limit.
+constexpr int max_refinements = 8;
+//! The acceleration limits hold at θ = 0, 1/2, 1 of every interval: three points per cylinder.
+constexpr int acceleration_points = 3;
+constexpr int max_constraints = 3 * acceleration_points;
 //! Interior points θ = j / interior_subdivisions of every interval at which the passes also keep
 //! the linearly interpolated ṡ² under the speed and pump bounds (those bounds are curved in s).
 constexpr int interior_subdivisions = 4;
 constexpr int interior_points = interior_subdivisions - 1;
-//! The safety check evaluates every limit at the midpoints of those sub-intervals, where the
-//! excess of a limit enforced at their ends peaks: θ = (2j + 1) / (2 · interior_subdivisions).
-constexpr int check_points = interior_subdivisions;
 
 double squared(double value) { return value * value; }
+
+//! A polynomial c0 + c1 θ + c2 θ² + c3 θ³.
+using Cubic = std::array<double, 4>;
+
+double value_at(const Cubic& c, double t) { return c[0] + t * (c[1] + t * (c[2] + t * c[3])); }
+
+//! The roots of c0 + c1 t + c2 t² in the open interval (lo, hi), ascending; returns how many.
+int quadratic_roots(double c0, double c1, double c2, double lo, double hi,
+                    std::array<double, 2>& roots) {
+  int count = 0;
+  const auto keep = [&](double t) {
+    if (t > lo && t < hi) roots[count++] = t;
+  };
+  if (c2 == 0.0) {
+    if (c1 != 0.0) keep(-c0 / c1);
+    return count;
+  }
+  const double discriminant = c1 * c1 - 4.0 * c2 * c0;
+  if (discriminant < 0.0) return 0;
+  // The stable pair of formulas: no cancellation between −c1 and the root.
+  const double q = -0.5 * (c1 + std::copysign(std::sqrt(discriminant), c1));
+  double a = q / c2, b = q != 0.0 ? c0 / q : a;
+  if (a > b) std::swap(a, b);
+  keep(a);
+  if (b != a) keep(b);
+  return count;
+}
+
+//! The roots of a cubic in (lo, hi), ascending: the interval is cut where the cubic turns, and
+//! each monotone piece with a change of sign is bisected (with a secant guess) to rounding.
+int cubic_roots(const Cubic& c, double lo, double hi, std::array<double, 3>& roots) {
+  std::array<double, 2> turns{};
+  const int turn_count = quadratic_roots(c[1], 2.0 * c[2], 3.0 * c[3], lo, hi, turns);
+  std::array<double, 4> ends{lo};
+  for (int j = 0; j < turn_count; ++j) ends[j + 1] = turns[j];
+  ends[turn_count + 1] = hi;
+  int count = 0;
+  for (int piece = 0; piece <= turn_count; ++piece) {
+    double a = ends[piece], b = ends[piece + 1];
+    double fa = value_at(c, a), fb = value_at(c, b);
+    if (fa == 0.0 || fb == 0.0 || (fa < 0.0) == (fb < 0.0)) continue;
+    for (int iteration = 0; iteration < 60 && b - a > 1e-14; ++iteration) {
+      // Secant inside the middle half, else bisection: always shrinks by a quarter or more.
+      double t = a - fa * (b - a) / (fb - fa);
+      t = std::clamp(t, a + 0.25 * (b - a), b - 0.25 * (b - a));
+      const double ft = value_at(c, t);
+      if (ft == 0.0) {
+        a = b = t;
+        break;
+      }
+      if ((ft < 0.0) == (fa < 0.0)) {
+        a = t;
+        fa = ft;
+      } else {
+        b = t;
+        fb = ft;
+      }
+    }
+    roots[count++] = 0.5 * (a + b);
+  }
+  return count;
+}
+
+//! max |c(θ)| over θ ∈ [0, 1]: the ends and the turning points, in closed form.
+double largest_magnitude(const Cubic& c) {
+  double largest = std::max(std::abs(c[0]), std::abs(c[0] + c[1] + c[2] + c[3]));
+  std::array<double, 2> turns{};
+  const int count = quadratic_roots(c[1], 2.0 * c[2], 3.0 * c[3], 0.0, 1.0, turns);
+  for (int j = 0; j < count; ++j) largest = std::max(largest, std::abs(value_at(c, turns[j])));
+  return largest;
+}
+
+//! max p(θ)² x(θ) over θ ∈ [lo, hi], x(θ) = x0 + slope θ ≥ 0: at the ends, or where
+//! d(p² x)/dθ = p (2 p' x + p x') vanishes with p ≠ 0, the roots of a cubic.
+double largest_square_times_linear(const Cubic& p, double x0, double slope, double lo, double hi) {
+  const auto at = [&](double t) { return squared(value_at(p, t)) * std::max(0.0, x0 + slope * t); };
+  double largest = std::max(at(lo), at(hi));
+  const Cubic h{2.0 * p[1] * x0 + slope * p[0], 4.0 * p[2] * x0 + 3.0 * p[1] * slope,
+                6.0 * p[3] * x0 + 5.0 * p[2] * slope, 7.0 * p[3] * slope};
+  std::array<double, 3> roots{};
+  const int count = cubic_roots(h, lo, hi, roots);
+  for (int j = 0; j < count; ++j) largest = std::max(largest, at(roots[j]));
+  return largest;
+}
+
+//! Interval k's model of dL_i/ds: the cubic Hermite interpolant in θ = (s − s_k)/Δ of the grid's
+//! (L', L'') at its two ends (one-sided at a break, so exact for a path whose L' is a polynomial
+//! of degree ≤ 3 between grid points: linear, blend and cubic paths in cylinder space).
+Cubic first_derivative_model(const PathGrid& path, std::size_t k, int i, double delta) {
+  const double f0 = path.first[k][i];
+  const double f1 = path.first[k + 1][i];
+  const double c1 = delta * path.second[k][i];
+  const double d1 = delta * path.second[k + 1][i];
+  return {f0, c1, 3.0 * (f1 - f0) - 2.0 * c1 - d1, 2.0 * (f0 - f1) + c1 + d1};
+}
 
 //! The constraints of one grid interval in (u, x_k): u ∈ [slope·x − half_width,
 //! slope·x + half_width] for each acceleration constraint, x ≤ x_max, and
@@ -43,6 +140,7 @@ struct IntervalConstraints {
   std::array<double, max_constraints> half_width{};
   int count{0};
   double x_max{infinity};
+  double x_end_max{infinity};  //!< on x_k+1, where the check tightened the interval's speed
   std::array<double, interior_points> interior{};
 };
 
@@ -51,6 +149,21 @@ using InteriorBounds = std::array<double, interior_points>;
 constexpr double interior_theta(int j) {
   return static_cast<double>(j + 1) / interior_subdivisions;
 }
+
+//! One interval's acceleration constraints, −a_i ≤ c_u u + c_x x_k ≤ a_i at θ = 0, 1/2, 1 (with
+//! x(θ) = x_k + 2Δθ u: c_u = L'(θ) + 2Δθ L''(θ), c_x = L''(θ)), and its interior speed bounds.
+struct IntervalModel {
+  std::array<double, max_constraints> u_coefficient{};
+  std::array<double, max_constraints> x_coefficient{};
+  InteriorBounds interior{};
+};
+
+//! What the exact check asks of the next solve: per interval, factors ≤ 1 on each cylinder's
+//! acceleration limit and on the speed and pump bounds of ṡ².
+struct Tightening {
+  std::vector<Vec3> acceleration;
+  std::vector<double> sdot_squared;
+};
 
 class Solver {
  public:
@@ -79,26 +192,30 @@ class Solver {
     return rate > zero_first_ * inverse_speed_.maxCoeff() ? 1.0 / squared(rate) : infinity;
   }
 
-  //! The speed and pump bounds at the interior points of interval k, with L' there the cubic
-  //! Hermite interpolant of the grid's (L', L'').
-  void interior_bounds(std::size_t k, InteriorBounds& out) const {
+  //! Interval k's acceleration coefficients and interior speed and pump bounds, from its model.
+  void model(std::size_t k, IntervalModel& out) const {
     const double delta = path_.s[k + 1] - path_.s[k];
-    const Vec3& f0 = path_.first[k];
-    const Vec3& f1 = path_.first[k + 1];
-    const Vec3 d0 = delta * path_.second[k];
-    const Vec3 d1 = delta * path_.second[k + 1];
+    if (delta == 0.0) return;  // a break: x is continuous, u means nothing
+    std::array<Cubic, 3> first;
+    for (int i = 0; i < 3; ++i) first[i] = first_derivative_model(path_, k, i, delta);
+    for (int point = 0; point < acceleration_points; ++point) {
+      const double t = 0.5 * point;
+      for (int i = 0; i < 3; ++i) {
+        const Cubic& c = first[i];
+        const double second = (c[1] + t * (2.0 * c[2] + 3.0 * t * c[3])) / delta;
+        out.u_coefficient[3 * point + i] = value_at(c, t) + 2.0 * delta * t * second;
+        out.x_coefficient[3 * point + i] = second;
+      }
+    }
     for (int j = 0; j < interior_points; ++j) {
       const double t = interior_theta(j);
-      const double t2 = t * t;
-      const double t3 = t2 * t;
-      const Vec3 first = (2 * t3 - 3 * t2 + 1) * f0 + (t3 - 2 * t2 + t) * d0 +
-                         (-2 * t3 + 3 * t2) * f1 + (t3 - t2) * d1;
-      out[j] = speed_pump_bound(first);
+      out.interior[j] =
+          speed_pump_bound({value_at(first[0], t), value_at(first[1], t), value_at(first[2], t)});
     }
   }
 
   //! The bound on x at grid point k from speed, pump, the extra bound, and the acceleration
-  //! limits of cylinders that do not move there (L' = 0: |L''| x ≤ a).
+  //! limits of cylinders that do not move there (L' = 0: |L''| x ≤ a, as at a cusp).
   double point_bound(std::size_t k) const {
     double bound = speed_pump_bound(path_.first[k]);
     for (int i = 0; i < 3; ++i) {
@@ -112,29 +229,64 @@ class Solver {
     return bound;
   }
 
-  //! Interval k's acceleration limits at s_k (with u, x_k) and at s_k+1 (with u and
-  //! x_k+1 = x_k + 2Δu), plus `x_max`, the point bound at s_k, and the interior bounds.
-  void interval_constraints(std::size_t k, double x_max, const InteriorBounds& interior,
+  //! Interval k's constraints under the tightening factors: its acceleration limits, `x_max`
+  //! (the point bound at s_k) and the interior bounds.
+  void interval_constraints(std::size_t k, const IntervalModel& model, double x_max,
+                            double x_end_max, const Tightening& tightening,
                             IntervalConstraints& out) const {
-    const double delta = path_.s[k + 1] - path_.s[k];
+    const double speed_factor = tightening.sdot_squared[k];
     out.count = 0;
-    out.x_max = x_max;
-    out.interior = interior;
-    for (int end = 0; end < 2; ++end) {
-      for (int i = 0; i < 3; ++i) {
-        const double second = path_.second[k + end][i];
-        const double u_coefficient =
-            end == 0 ? path_.first[k][i] : path_.first[k + 1][i] + 2.0 * delta * second;
-        const double limit = limits_.max_acceleration[i];
-        if (std::abs(u_coefficient) > zero_first_) {
-          const double inverse = 1.0 / u_coefficient;
-          out.slope[out.count] = -second * inverse;
-          out.half_width[out.count] = limit * std::abs(inverse);
-          ++out.count;
-        } else if (second != 0.0) {
-          out.x_max = std::min(out.x_max, limit / std::abs(second));
-        }
+    out.x_max = x_max * speed_factor;
+    out.x_end_max = speed_factor < 1.0 ? x_end_max * speed_factor : infinity;
+    for (int j = 0; j < interior_points; ++j) out.interior[j] = model.interior[j] * speed_factor;
+    if (path_.s[k + 1] == path_.s[k]) return;
+    for (int c = 0; c < max_constraints; ++c) {
+      const int i = c % 3;
+      const double u_coefficient = model.u_coefficient[c];
+      const double x_coefficient = model.x_coefficient[c];
+      const double limit = limits_.max_acceleration[i] * tightening.acceleration[k][i];
+      if (std::abs(u_coefficient) > zero_first_) {
+        const double inverse = 1.0 / u_coefficient;
+        out.slope[out.count] = -x_coefficient * inverse;
+        out.half_width[out.count] = limit * std::abs(inverse);
+        ++out.count;
+      } else if (x_coefficient != 0.0) {
+        out.x_max = std::min(out.x_max, limit / std::abs(x_coefficient));
       }
+    }
+  }
+
+  //! The exact largest ratios to their limits along interval k of the law (x_k, u), on the
+  //! interval's model of L': per cylinder acceleration, and the speed or pump ratio of ṡ².
+  void interval_ratios(std::size_t k, double x, double u, Vec3& acceleration,
+                       double& sdot_squared) const {
+    acceleration.setZero();
+    sdot_squared = 0.0;
+    const double delta = path_.s[k + 1] - path_.s[k];
+    if (delta == 0.0) return;
+    const double slope = 2.0 * u * delta;  // dx/dθ
+    std::array<Cubic, 3> first;
+    for (int i = 0; i < 3; ++i) first[i] = first_derivative_model(path_, k, i, delta);
+    const double x_end = std::max(0.0, x + slope);
+    const double x_largest = std::max(x, x_end);
+    double pump_screen = 0.0;  // an upper bound of Σ A_i |L_i'|
+    for (int i = 0; i < 3; ++i) {
+      const Cubic& c = first[i];
+      // a_i(θ) = L' u + L'' x(θ), L'' = (dL'/dθ)/Δ: a cubic in θ.
+      const double r = x / delta;
+      const Cubic a{u * c[0] + r * c[1], 3.0 * u * c[1] + 2.0 * r * c[2],
+                    5.0 * u * c[2] + 3.0 * r * c[3], 7.0 * u * c[3]};
+      acceleration[i] = largest_magnitude(a) / limits_.max_acceleration[i];
+      const double largest_first = largest_magnitude(c);
+      pump_screen += std::max(limits_.extend_area[i], limits_.retract_area[i]) * largest_first;
+      // The speed: exact only where the cheap bound max|L'|² · max x does not clear the limit.
+      const double v2 = squared(limits_.max_speed[i]);
+      double speed = squared(largest_first) * x_largest / v2;
+      if (speed > 1.0) speed = largest_square_times_linear(c, x, slope, 0.0, 1.0) / v2;
+      sdot_squared = std::max(sdot_squared, speed);
+    }
+    if (inverse_flow_ > 0.0 && squared(pump_screen * inverse_flow_) * x_largest > 1.0) {
+      sdot_squared = std::max(sdot_squared, pump_ratio(first, x, slope));
     }
   }
 
@@ -143,17 +295,49 @@ class Solver {
   Vec3 inverse_speed_;
   double inverse_flow_{0.0};  //!< 1/Q, 0 without a pump limit
   double zero_first_{0.0};
+
+ private:
+  //! max (Σ A_i |L_i'(θ)|)² x(θ) / Q² on θ ∈ [0, 1]: between the sign changes of the L_i' the
+  //! flow per unit ṡ is one cubic.
+  double pump_ratio(const std::array<Cubic, 3>& first, double x, double slope) const {
+    std::array<double, 11> cuts{0.0};
+    int count = 1;
+    for (const Cubic& c : first) {
+      std::array<double, 3> roots{};
+      const int found = cubic_roots(c, 0.0, 1.0, roots);
+      for (int j = 0; j < found; ++j) cuts[count++] = roots[j];
+    }
+    cuts[count++] = 1.0;
+    std::sort(cuts.begin(), cuts.begin() + count);
+    double largest = 0.0;
+    for (int piece = 0; piece + 1 < count; ++piece) {
+      const double lo = cuts[piece], hi = cuts[piece + 1];
+      if (!(hi > lo)) continue;
+      const double middle = 0.5 * (lo + hi);
+      Cubic flow{};
+      for (int i = 0; i < 3; ++i) {
+        const bool extending = value_at(first[i], middle) > 0.0;
+        const double area =
+            (extending ? limits_.extend_area[i] : limits_.retract_area[i]) * (extending ? 1 : -1);
+        for (int j = 0; j < 4; ++j) flow[j] += area * first[i][j];
+      }
+      largest = std::max(largest, largest_square_times_linear(flow, x, slope, lo, hi));
+    }
+    return largest * squared(inverse_flow_);
+  }
 };
 
 //! The closed-form one-step set: the x in [0, x_max] for which some u satisfies every
 //! constraint and x + 2Δu ∈ [target_lo, target_hi]. Empty when lo > hi.
 void controllable_set(const IntervalConstraints& c, double delta, double target_lo,
                       double target_hi, double& lo, double& hi) {
+  target_hi = std::min(target_hi, c.x_end_max);
   lo = 0.0;
   hi = c.x_max;
   if (delta == 0.0) {
     lo = std::max(lo, target_lo);
     hi = std::min(hi, target_hi);
+    return;
   }
   for (int i = 0; i < c.count; ++i) {
     // lo_i(x) ≤ hi_j(x) and lo_j(x) ≤ hi_i(x): |m_i − m_j| x ≤ w_i + w_j (the other side of
@@ -161,35 +345,31 @@ void controllable_set(const IntervalConstraints& c, double delta, double target_
     for (int j = 0; j < i; ++j) {
       hi = std::min(hi, (c.half_width[i] + c.half_width[j]) / std::abs(c.slope[i] - c.slope[j]));
     }
-    if (delta > 0.0) {
-      // x + 2Δ lo_i(x) ≤ target_hi and x + 2Δ hi_i(x) ≥ target_lo.
-      const double alpha = 1.0 + 2.0 * delta * c.slope[i];
-      const double reach = 2.0 * delta * c.half_width[i];
-      const double upper = target_hi + reach;  // α x ≤ upper, upper ≥ 0
-      const double lower = target_lo - reach;  // α x ≥ lower
-      if (alpha > 0.0) {
-        hi = std::min(hi, upper / alpha);
-        lo = std::max(lo, lower / alpha);
-      } else if (alpha < 0.0) {
-        hi = std::min(hi, lower / alpha);  // upper / α ≤ 0 bounds nothing
-      } else if (lower > 0.0) {
-        lo = infinity;
-      }
+    // x + 2Δ lo_i(x) ≤ target_hi and x + 2Δ hi_i(x) ≥ target_lo.
+    const double alpha = 1.0 + 2.0 * delta * c.slope[i];
+    const double reach = 2.0 * delta * c.half_width[i];
+    const double upper = target_hi + reach;  // α x ≤ upper, upper ≥ 0
+    const double lower = target_lo - reach;  // α x ≥ lower
+    if (alpha > 0.0) {
+      hi = std::min(hi, upper / alpha);
+      lo = std::max(lo, lower / alpha);
+    } else if (alpha < 0.0) {
+      hi = std::min(hi, lower / alpha);  // upper / α ≤ 0 bounds nothing
+    } else if (lower > 0.0) {
+      lo = infinity;
     }
   }
-  if (delta > 0.0) {
-    // x + 2Δθ u ≤ B at interior point θ: with the least u, x + 2Δθ lo_i(x) ≤ B; with the
-    // greatest, x + 2Δ u ≥ target_lo, so that (1 − θ) x ≤ B − θ target_lo.
-    for (int j = 0; j < interior_points; ++j) {
-      const double bound = c.interior[j];
-      if (!(bound < infinity)) continue;
-      const double theta = interior_theta(j);
-      for (int i = 0; i < c.count; ++i) {
-        const double alpha = 1.0 + 2.0 * delta * theta * c.slope[i];
-        if (alpha > 0.0) hi = std::min(hi, (bound + 2.0 * delta * theta * c.half_width[i]) / alpha);
-      }
-      hi = std::min(hi, (bound - theta * target_lo) / (1.0 - theta));
+  // x + 2Δθ u ≤ B at interior point θ: with the least u, x + 2Δθ lo_i(x) ≤ B; with the
+  // greatest, x + 2Δ u ≥ target_lo, so that (1 − θ) x ≤ B − θ target_lo.
+  for (int j = 0; j < interior_points; ++j) {
+    const double bound = c.interior[j];
+    if (!(bound < infinity)) continue;
+    const double theta = interior_theta(j);
+    for (int i = 0; i < c.count; ++i) {
+      const double alpha = 1.0 + 2.0 * delta * theta * c.slope[i];
+      if (alpha > 0.0) hi = std::min(hi, (bound + 2.0 * delta * theta * c.half_width[i]) / alpha);
     }
+    hi = std::min(hi, (bound - theta * target_lo) / (1.0 - theta));
   }
 }
 
@@ -240,13 +420,6 @@ void validate(const PathGrid& path, const CylinderLimits& limits, double start_s
       require(path.s[k + 1] >= path.s[k],
               "the grid decreases from s = {} (point {}) to s = {} (point {})", path.s[k], k,
               path.s[k + 1], k + 1);
-      if (path.s[k + 1] == path.s[k]) {
-        require(!path.max_sdot_squared.empty() && path.max_sdot_squared[k] == 0.0 &&
-                    path.max_sdot_squared[k + 1] == 0.0,
-                "grid points {} and {} share s = {}: a corner needs "
-                "max_sdot_squared = 0 at both",
-                k, k + 1, path.s[k]);
-      }
     }
   }
   require(path.s.back() > path.s.front(), "the grid has zero length");
@@ -279,68 +452,6 @@ bool clamp_with_tolerance(double& x, double lo, double hi) {
   return true;
 }
 
-//! The largest ratio of speed, pump flow and √acceleration to their limits along the law,
-//! at the check points of every interval, with L' between grid points the cubic Hermite
-//! interpolant of (L', L'') and L'' its derivative. (At grid and interior points the passes
-//! enforce the limits themselves.)
-double largest_limit_ratio(const PathGrid& path, const CylinderLimits& limits,
-                           const std::vector<double>& x, const std::vector<double>& u) {
-  constexpr int samples = check_points;
-  constexpr std::array<double, samples> theta = [] {
-    std::array<double, samples> values{};
-    for (int j = 0; j < samples; ++j) values[j] = (2.0 * j + 1.0) / (2.0 * interior_subdivisions);
-    return values;
-  }();
-  const bool pump = limits.pump_flow_m3s > 0.0;
-  // Squares avoid a square root per sample: max (L' ṡ)² and max (Σ A |L'| ṡ)².
-  Vec3 speed_squared = Vec3::Zero();  // m²/s² per cylinder
-  Vec3 acceleration = Vec3::Zero();   // max |L' s̈ + L'' ṡ²| per cylinder, m/s²
-  double flow_squared = 0.0;          // m⁶/s²
-  std::array<double, samples> xs{}, flows{};
-  for (std::size_t k = 0; k + 1 < path.s.size(); ++k) {
-    const double delta = path.s[k + 1] - path.s[k];
-    if (delta == 0.0) continue;
-    for (int j = 0; j < samples; ++j) {
-      xs[j] = std::max(0.0, x[k] + 2.0 * u[k] * delta * theta[j]);
-      flows[j] = 0.0;
-    }
-    for (int i = 0; i < 3; ++i) {
-      // L'(θ) = c0 + c1 θ + c2 θ² + c3 θ³ on θ = (s − s_k)/Δ ∈ [0, 1].
-      const double f0 = path.first[k][i];
-      const double f1 = path.first[k + 1][i];
-      const double c1 = delta * path.second[k][i];
-      const double d1 = delta * path.second[k + 1][i];
-      const double c2 = 3.0 * (f1 - f0) - 2.0 * c1 - d1;
-      const double c3 = 2.0 * (f0 - f1) + c1 + d1;
-      const double inverse_delta = 1.0 / delta;
-      const double extend = limits.extend_area[i];
-      const double retract = limits.retract_area[i];
-      double speed = 0.0;
-      double accel = 0.0;
-      for (int j = 0; j < samples; ++j) {
-        const double t = theta[j];
-        const double first = f0 + t * (c1 + t * (c2 + t * c3));
-        const double second = (c1 + t * (2.0 * c2 + t * 3.0 * c3)) * inverse_delta;
-        const double magnitude = std::abs(first);
-        speed = std::max(speed, first * first * xs[j]);
-        accel = std::max(accel, std::abs(first * u[k] + second * xs[j]));
-        flows[j] += (first > 0.0 ? extend : retract) * magnitude;
-      }
-      speed_squared[i] = std::max(speed_squared[i], speed);
-      acceleration[i] = std::max(acceleration[i], accel);
-    }
-    if (pump) {
-      for (int j = 0; j < samples; ++j) {
-        flow_squared = std::max(flow_squared, flows[j] * flows[j] * xs[j]);
-      }
-    }
-  }
-  const double speed = speed_squared.cwiseSqrt().cwiseQuotient(limits.max_speed).maxCoeff();
-  const double flow = pump ? std::sqrt(flow_squared) / limits.pump_flow_m3s : 0.0;
-  const double accel = acceleration.cwiseQuotient(limits.max_acceleration).maxCoeff();
-  return std::max({speed, flow, std::sqrt(accel)});
-}
-
 }  // namespace
 
 TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double start_sdot,
@@ -350,11 +461,12 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
   const std::size_t last = n - 1;
   const Solver solver(path, limits);
 
-  // Work arrays: point bounds, interior bounds, K_k = [lo, hi].
+  // Work arrays: point bounds, interval models, K_k = [lo, hi], the check's tightening.
   std::vector<double> bound(n), lo(n), hi(n);
-  std::vector<InteriorBounds> interior(last);
+  std::vector<IntervalModel> models(last);
+  Tightening tightening{std::vector<Vec3>(last, Vec3::Ones()), std::vector<double>(last, 1.0)};
   for (std::size_t k = 0; k < n; ++k) {
-    if (k < last) solver.interior_bounds(k, interior[k]);
+    if (k < last) solver.model(k, models[k]);
     bound[k] = solver.point_bound(k);
     require(std::isfinite(bound[k]),
             "grid point {} (s = {}): nothing bounds sdot there (dL/ds = 0 and "
@@ -362,51 +474,13 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
             "reparametrize the path",
             k, path.s[k]);
   }
-
-  // The controllable sets K_k = [lo[k], hi[k]] of x = sdot², by the backward pass.
   const double end_x = end_sdot * end_sdot;
   const double end_bound = bound[last];
   require(end_x <= end_bound * (1.0 + set_tolerance),
           "the end speed sdot = {} exceeds the largest admissible sdot = {} at the "
           "last grid point {} (s = {}) (speed, pump or max_sdot_squared limit)",
           end_sdot, std::sqrt(end_bound), last, path.s[last]);
-  lo[last] = hi[last] = std::min(end_x, end_bound);
-  IntervalConstraints constraints;
-  for (std::size_t k = last; k-- > 0;) {
-    solver.interval_constraints(k, bound[k], interior[k], constraints);
-    controllable_set(constraints, path.s[k + 1] - path.s[k], lo[k + 1], hi[k + 1], lo[k], hi[k]);
-    if (lo[k] > hi[k]) {
-      require(lo[k] - hi[k] <= set_tolerance * lo[k] && std::isfinite(lo[k]),
-              "the end speed sdot = {} at s = {} cannot be reached: at grid point "
-              "{} (s = {}) the limits allow sdot <= {}, but grid point {} (s = {}) "
-              "needs sdot >= {}, more than the acceleration limits can gain in "
-              "between",
-              end_sdot, path.s[last], k, path.s[k], std::sqrt(constraints.x_max), k + 1,
-              path.s[k + 1], std::sqrt(lo[k + 1]));
-      lo[k] = hi[k];
-    }
-  }
 
-  double x0 = start_sdot * start_sdot;
-  if (!clamp_with_tolerance(x0, lo[0], hi[0])) {
-    const double start_bound = bound[0];
-    require(x0 <= start_bound,
-            "the start speed sdot = {} exceeds the largest admissible sdot = {} at "
-            "grid point 0 (s = {}) (speed, pump or max_sdot_squared limit)",
-            start_sdot, std::sqrt(start_bound), path.s[0]);
-    require(x0 <= hi[0],
-            "the start speed sdot = {} at s = {} is too fast to slow down in time "
-            "for the limits further along the path (or for the end speed sdot = {}); "
-            "the largest admissible start speed is sdot = {}",
-            start_sdot, path.s[0], end_sdot, std::sqrt(hi[0]));
-    fail(
-        fmt::format("the end speed sdot = {} at s = {} cannot be reached from the "
-                    "start speed sdot = {}: the acceleration limits need a start "
-                    "speed of at least sdot = {} at grid point 0 (s = {})",
-                    end_sdot, path.s[last], start_sdot, std::sqrt(lo[0]), path.s[0]));
-  }
-
-  // The forward greedy pass: the largest u that keeps x_k+1 in K_k+1.
   TimeLaw law;
   law.grid_ = path.s;
   law.sdot_squared_.resize(n);
@@ -414,16 +488,61 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
   law.times_.resize(n);
   std::vector<double>& x = law.sdot_squared_;
   std::vector<double>& u = law.sddot_;
-  x[0] = x0;
-  law.times_[0] = 0.0;
-  for (std::size_t k = 0; k < last; ++k) {
-    const double delta = path.s[k + 1] - path.s[k];
-    solver.interval_constraints(k, bound[k], interior[k], constraints);
-    double u_lo = 0.0;
-    double u_hi = 0.0;
-    control_range(constraints, delta, x[k], u_lo, u_hi);
-    if (delta > 0.0) {
-      const double u_best = std::min(u_hi, (hi[k + 1] - x[k]) / (2.0 * delta));
+  IntervalConstraints constraints;
+  for (int refinement = 0;; ++refinement) {
+    // The controllable sets K_k = [lo[k], hi[k]] of x = sdot², by the backward pass.
+    lo[last] = hi[last] = std::min(end_x, end_bound);
+    for (std::size_t k = last; k-- > 0;) {
+      solver.interval_constraints(k, models[k], bound[k], bound[k + 1], tightening, constraints);
+      controllable_set(constraints, path.s[k + 1] - path.s[k], lo[k + 1], hi[k + 1], lo[k], hi[k]);
+      if (lo[k] > hi[k]) {
+        require(lo[k] - hi[k] <= set_tolerance * lo[k] && std::isfinite(lo[k]),
+                "the end speed sdot = {} at s = {} cannot be reached: at grid point "
+                "{} (s = {}) the limits allow sdot <= {}, but grid point {} (s = {}) "
+                "needs sdot >= {}, more than the acceleration limits can gain in "
+                "between",
+                end_sdot, path.s[last], k, path.s[k], std::sqrt(constraints.x_max), k + 1,
+                path.s[k + 1], std::sqrt(lo[k + 1]));
+        lo[k] = hi[k];
+      }
+    }
+
+    double x0 = start_sdot * start_sdot;
+    if (!clamp_with_tolerance(x0, lo[0], hi[0])) {
+      const double start_bound = bound[0];
+      require(x0 <= start_bound,
+              "the start speed sdot = {} exceeds the largest admissible sdot = {} at "
+              "grid point 0 (s = {}) (speed, pump or max_sdot_squared limit)",
+              start_sdot, std::sqrt(start_bound), path.s[0]);
+      require(x0 <= hi[0],
+              "the start speed sdot = {} at s = {} is too fast to slow down in time "
+              "for the limits further along the path (or for the end speed sdot = {}); "
+              "the largest admissible start speed is sdot = {}",
+              start_sdot, path.s[0], end_sdot, std::sqrt(hi[0]));
+      fail(
+          fmt::format("the end speed sdot = {} at s = {} cannot be reached from the "
+                      "start speed sdot = {}: the acceleration limits need a start "
+                      "speed of at least sdot = {} at grid point 0 (s = {})",
+                      end_sdot, path.s[last], start_sdot, std::sqrt(lo[0]), path.s[0]));
+    }
+
+    // The forward greedy pass: the largest u that keeps x_k+1 in K_k+1.
+    x[0] = x0;
+    law.times_[0] = 0.0;
+    for (std::size_t k = 0; k < last; ++k) {
+      const double delta = path.s[k + 1] - path.s[k];
+      if (delta == 0.0) {  // a break or a corner: ṡ goes on, no time passes
+        u[k] = 0.0;
+        x[k + 1] = x[k];
+        law.times_[k + 1] = law.times_[k];
+        continue;
+      }
+      solver.interval_constraints(k, models[k], bound[k], bound[k + 1], tightening, constraints);
+      double u_lo = 0.0;
+      double u_hi = 0.0;
+      control_range(constraints, delta, x[k], u_lo, u_hi);
+      const double target_hi = std::min(hi[k + 1], constraints.x_end_max);
+      const double u_best = std::min(u_hi, (target_hi - x[k]) / (2.0 * delta));
       x[k + 1] = std::max(0.0, std::clamp(x[k] + 2.0 * delta * u_best, lo[k + 1], hi[k + 1]));
       u[k] = (x[k + 1] - x[k]) / (2.0 * delta);
       const double sdot_sum = std::sqrt(x[k]) + std::sqrt(x[k + 1]);
@@ -432,22 +551,42 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
               "cannot be traversed between them",
               k, k + 1, path.s[k], path.s[k + 1]);
       law.times_[k + 1] = law.times_[k] + 2.0 * delta / sdot_sum;
-    } else {
-      u[k] = u_lo <= u_hi ? std::clamp(0.0, u_lo, u_hi) : 0.0;
-      x[k + 1] = x[k];
-      law.times_[k + 1] = law.times_[k];
     }
-  }
 
-  // The safety check between grid points, and the uniform time dilation it may call for.
-  const double ratio = largest_limit_ratio(path, limits, x, u);
-  if (ratio > 1.0 - dilation_margin) {
-    const double c = ratio / (1.0 - dilation_margin);
-    const double inverse_c2 = 1.0 / (c * c);
-    for (double& value : x) value *= inverse_c2;
-    for (double& value : u) value *= inverse_c2;
-    for (double& value : law.times_) value *= c;
-    law.dilation_ = c;
+    // The exact check between grid points: an interval over a limit has that limit tightened
+    // on it alone, and the passes run again. The law is then the optimum of its grid under
+    // constraints that hold everywhere on the grid's model of the path.
+    bool exceeded = false;
+    double worst = 0.0;  // the largest ratio of ṡ to what the limits allow
+    for (std::size_t k = 0; k < last; ++k) {
+      Vec3 acceleration;
+      double sdot_squared = 0.0;
+      solver.interval_ratios(k, x[k], u[k], acceleration, sdot_squared);
+      for (int i = 0; i < 3; ++i) {
+        worst = std::max(worst, std::sqrt(acceleration[i]));
+        if (acceleration[i] > 1.0 + check_tolerance) {
+          tightening.acceleration[k][i] *= (1.0 - refinement_margin) / acceleration[i];
+          exceeded = true;
+        }
+      }
+      worst = std::max(worst, std::sqrt(sdot_squared));
+      if (sdot_squared > 1.0 + check_tolerance) {
+        tightening.sdot_squared[k] *= (1.0 - refinement_margin) / sdot_squared;
+        exceeded = true;
+      }
+    }
+    law.refinements_ = refinement;
+    if (!exceeded) break;
+    if (refinement == max_refinements) {
+      // Not settled (never seen in the tests): a uniform slow-down keeps the guarantee.
+      const double c = worst / (1.0 - refinement_margin);
+      const double inverse_c2 = 1.0 / (c * c);
+      for (double& value : x) value *= inverse_c2;
+      for (double& value : u) value *= inverse_c2;
+      for (double& value : law.times_) value *= c;
+      law.dilation_ = c;
+      break;
+    }
   }
   return law;
 }

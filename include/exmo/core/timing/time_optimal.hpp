@@ -16,21 +16,16 @@
 //    and the annulus area when L_i' < 0;
 //    both at every grid point and at the interior points s_k + θΔ, θ = 1/4, 1/2, 3/4, where
 //    they read x + 2θΔ u ≤ bound (still linear in u and x);
-//  - acceleration, at both ends of the interval: |L_i' u + L_i'' x| ≤ a_i;
+//  - acceleration, at θ = 0, 1/2, 1: |L_i'(θ) u + L_i''(θ) x(θ)| ≤ a_i;
 //  - the optional extra bound x ≤ max_sdot_squared at every grid point.
 //
-// Safety between grid points. Between grid points the path is taken to be the cubic Hermite
-// interpolant of L' (values L', slopes L'' at the grid points; L'' its derivative), which
-// matches a smooth path to O(Δs³) in L''. After the passes the law is checked against every
-// limit at θ = 1/8, 3/8, 5/8, 7/8 of every interval, where an excess between enforced points
-// peaks. If any ratio to its limit exceeds 1 − 1e-5, the whole law is slowed by a uniform time
-// dilation c ≥ 1 (ṡ scales by 1/c, s̈ by 1/c², durations by c) that brings the largest ratio
-// to 1 − 1e-5; the margin covers what the check points miss. The optimum rides its limits, so
-// c ≈ 1 + 1e-5 on most paths; over 200 random paths on 500-point grids c − 1 stayed below
-// 6e-4, far below the 0.5% accuracy target. Being uniform, the dilation also divides the
-// boundary speeds by c; dilation() reports c. The check is only as good as the grid: sample the
-// real path densely enough that it and the Hermite model agree (relative error in L'' well
-// under 1e-5).
+// Exact between grid points. Each interval's model of L' is the cubic Hermite interpolant of
+// (L', L'') at its ends, exact for a path whose L' is a polynomial of degree ≤ 3 there (linear,
+// blend and cubic paths in cylinder space, with grid points at their breaks). After the passes
+// every interval is checked on that model exactly (acceleration a cubic in θ, speed and pump
+// from the roots of cubics); an interval over a limit has that limit tightened on it alone and
+// the passes run again, so the law is the optimum of its grid under constraints that hold at
+// every s of the model. docs/time_optimal.md has the method and its measured accuracy.
 #pragma once
 
 #include <cstddef>
@@ -41,8 +36,10 @@
 namespace exmo {
 
 //! A path in cylinder-length space sampled on a grid along its parameter s.
-//! A corner of a linear path is two grid points with the same s (incoming then outgoing
-//! derivatives), both with max_sdot_squared = 0; a zero-length interval needs that.
+//! Where the derivatives jump (a node of a cubic, a blend's end) put two grid points with the
+//! same s, the incoming then the outgoing derivatives: ṡ goes on through that zero-length
+//! interval and each side's interval holds its own limits. A corner of a linear path is such a
+//! pair with max_sdot_squared = 0 at both.
 struct PathGrid {
   std::vector<double> s;                 //!< grid, non-decreasing, at least 2 points
   std::vector<Vec3> first;               //!< m per unit s, dL/ds at each grid point
@@ -53,8 +50,8 @@ struct PathGrid {
 //! The shortest time law along `path` under `limits`, from ṡ = start_sdot to ṡ = end_sdot
 //! (1/s). Throws std::invalid_argument on a malformed grid or limits, and when no law exists
 //! (a boundary speed above the limits, or one the acceleration limits cannot reach or leave),
-//! naming the grid point, its s and the reason. Allocates the result and four work arrays, all up
-//! front; the passes themselves do not allocate.
+//! naming the grid point, its s and the reason. Allocates the result and its work arrays up
+//! front; the passes and the check do not allocate.
 TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double start_sdot = 0.0,
                      double end_sdot = 0.0);
 
