@@ -25,6 +25,8 @@ constexpr double set_tolerance = 1e-9;
 constexpr double check_tolerance = 1e-9;
 //! An interval the check finds over a limit has that limit scaled to bring its ratio to 1 − this.
 constexpr double refinement_margin = 1e-6;
+//! θ; a maximum found at a root this close to the true one is off by its square, ~1e-16.
+constexpr double root_tolerance = 1e-8;
 //! Re-solves after tightening the intervals the check found over a limit.
 constexpr int max_refinements = 8;
 //! The acceleration limits hold at θ = 0, 1/2, 1 of every interval: three points per cylinder.
@@ -34,6 +36,9 @@ constexpr int max_constraints = 3 * acceleration_points;
 //! the linearly interpolated ṡ² under the speed and pump bounds (those bounds are curved in s).
 constexpr int interior_subdivisions = 4;
 constexpr int interior_points = interior_subdivisions - 1;
+//! Speed and pump points per interval: the fixed ones and one the exact check may place at the
+//! peak of an excess it found (an exchange step: the next solve holds the bound right there).
+constexpr int speed_points = interior_points + 1;
 
 double squared(double value) { return value * value; }
 
@@ -64,8 +69,9 @@ int quadratic_roots(double c0, double c1, double c2, double lo, double hi,
   return count;
 }
 
-//! The roots of a cubic in (lo, hi), ascending: the interval is cut where the cubic turns, and
-//! each monotone piece with a change of sign is bisected (with a secant guess) to rounding.
+//! The roots of a cubic in (lo, hi), ascending, to root_tolerance: the interval is cut where the
+//! cubic turns, and each monotone piece with a change of sign is solved by regula falsi with
+//! the Illinois halving, which converges superlinearly and never leaves its bracket.
 int cubic_roots(const Cubic& c, double lo, double hi, std::array<double, 3>& roots) {
   std::array<double, 2> turns{};
   const int turn_count = quadratic_roots(c[1], 2.0 * c[2], 3.0 * c[3], lo, hi, turns);
@@ -77,10 +83,10 @@ int cubic_roots(const Cubic& c, double lo, double hi, std::array<double, 3>& roo
     double a = ends[piece], b = ends[piece + 1];
     double fa = value_at(c, a), fb = value_at(c, b);
     if (fa == 0.0 || fb == 0.0 || (fa < 0.0) == (fb < 0.0)) continue;
-    for (int iteration = 0; iteration < 60 && b - a > 1e-14; ++iteration) {
-      // Secant inside the middle half, else bisection: always shrinks by a quarter or more.
-      double t = a - fa * (b - a) / (fb - fa);
-      t = std::clamp(t, a + 0.25 * (b - a), b - 0.25 * (b - a));
+    double t = a;
+    int kept_side = 0;  // which end the last two steps kept: −1 a, +1 b
+    for (int iteration = 0; iteration < 100 && b - a > root_tolerance; ++iteration) {
+      t = (a * fb - b * fa) / (fb - fa);
       const double ft = value_at(c, t);
       if (ft == 0.0) {
         a = b = t;
@@ -89,9 +95,13 @@ int cubic_roots(const Cubic& c, double lo, double hi, std::array<double, 3>& roo
       if ((ft < 0.0) == (fa < 0.0)) {
         a = t;
         fa = ft;
+        if (kept_side == 1) fb *= 0.5;  // b kept twice: halve its value (Illinois)
+        kept_side = 1;
       } else {
         b = t;
         fb = ft;
+        if (kept_side == -1) fa *= 0.5;
+        kept_side = -1;
       }
     }
     roots[count++] = 0.5 * (a + b);
@@ -108,16 +118,25 @@ double largest_magnitude(const Cubic& c) {
   return largest;
 }
 
-//! max p(θ)² x(θ) over θ ∈ [lo, hi], x(θ) = x0 + slope θ ≥ 0: at the ends, or where
-//! d(p² x)/dθ = p (2 p' x + p x') vanishes with p ≠ 0, the roots of a cubic.
-double largest_square_times_linear(const Cubic& p, double x0, double slope, double lo, double hi) {
+//! max p(θ)² x(θ) over θ ∈ [lo, hi], x(θ) = x0 + slope θ ≥ 0, and where (`peak`): at the ends,
+//! or where d(p² x)/dθ = p (2 p' x + p x') vanishes with p ≠ 0, the roots of a cubic.
+double largest_square_times_linear(const Cubic& p, double x0, double slope, double lo, double hi,
+                                   double& peak) {
   const auto at = [&](double t) { return squared(value_at(p, t)) * std::max(0.0, x0 + slope * t); };
-  double largest = std::max(at(lo), at(hi));
+  double largest = at(lo);
+  peak = lo;
+  const auto consider = [&](double t) {
+    if (const double value = at(t); value > largest) {
+      largest = value;
+      peak = t;
+    }
+  };
+  consider(hi);
   const Cubic h{2.0 * p[1] * x0 + slope * p[0], 4.0 * p[2] * x0 + 3.0 * p[1] * slope,
                 6.0 * p[3] * x0 + 5.0 * p[2] * slope, 7.0 * p[3] * slope};
   std::array<double, 3> roots{};
   const int count = cubic_roots(h, lo, hi, roots);
-  for (int j = 0; j < count; ++j) largest = std::max(largest, at(roots[j]));
+  for (int j = 0; j < count; ++j) consider(roots[j]);
   return largest;
 }
 
@@ -134,17 +153,16 @@ Cubic first_derivative_model(const PathGrid& path, std::size_t k, int i, double 
 
 //! The constraints of one grid interval in (u, x_k): u ∈ [slope·x − half_width,
 //! slope·x + half_width] for each acceleration constraint, x ≤ x_max, and
-//! x + 2Δθ_j u ≤ interior[j] at θ_j = (j + 1) / interior_subdivisions.
+//! x + 2Δθ_j u ≤ interior[j] at the interval's interior points θ_j.
 struct IntervalConstraints {
   std::array<double, max_constraints> slope{};
   std::array<double, max_constraints> half_width{};
   int count{0};
   double x_max{infinity};
   double x_end_max{infinity};  //!< on x_k+1, where the check tightened the interval's speed
-  std::array<double, interior_points> interior{};
+  std::array<double, speed_points> theta{};
+  std::array<double, speed_points> interior{};
 };
-
-using InteriorBounds = std::array<double, interior_points>;
 
 constexpr double interior_theta(int j) {
   return static_cast<double>(j + 1) / interior_subdivisions;
@@ -155,7 +173,10 @@ constexpr double interior_theta(int j) {
 struct IntervalModel {
   std::array<double, max_constraints> u_coefficient{};
   std::array<double, max_constraints> x_coefficient{};
-  InteriorBounds interior{};
+  //! θ_j = (j + 1) / interior_subdivisions, and a last one unused (bound ∞) until the check
+  //! places it.
+  std::array<double, speed_points> theta{};
+  std::array<double, speed_points> interior{};
 };
 
 //! What the exact check asks of the next solve: per interval, factors ≤ 1 on each cylinder's
@@ -207,8 +228,11 @@ class Solver {
         out.x_coefficient[3 * point + i] = second;
       }
     }
+    out.theta[interior_points] = 0.5;
+    out.interior[interior_points] = infinity;
     for (int j = 0; j < interior_points; ++j) {
       const double t = interior_theta(j);
+      out.theta[j] = t;
       out.interior[j] =
           speed_pump_bound({value_at(first[0], t), value_at(first[1], t), value_at(first[2], t)});
     }
@@ -238,7 +262,8 @@ class Solver {
     out.count = 0;
     out.x_max = x_max * speed_factor;
     out.x_end_max = speed_factor < 1.0 ? x_end_max * speed_factor : infinity;
-    for (int j = 0; j < interior_points; ++j) out.interior[j] = model.interior[j] * speed_factor;
+    out.theta = model.theta;
+    for (int j = 0; j < speed_points; ++j) out.interior[j] = model.interior[j] * speed_factor;
     if (path_.s[k + 1] == path_.s[k]) return;
     for (int c = 0; c < max_constraints; ++c) {
       const int i = c % 3;
@@ -258,10 +283,11 @@ class Solver {
 
   //! The exact largest ratios to their limits along interval k of the law (x_k, u), on the
   //! interval's model of L': per cylinder acceleration, and the speed or pump ratio of ṡ².
-  void interval_ratios(std::size_t k, double x, double u, Vec3& acceleration,
-                       double& sdot_squared) const {
+  void interval_ratios(std::size_t k, double x, double u, Vec3& acceleration, double& sdot_squared,
+                       double& peak) const {
     acceleration.setZero();
     sdot_squared = 0.0;
+    peak = 0.5;
     const double delta = path_.s[k + 1] - path_.s[k];
     if (delta == 0.0) return;
     const double slope = 2.0 * u * delta;  // dx/dθ
@@ -282,12 +308,30 @@ class Solver {
       // The speed: exact only where the cheap bound max|L'|² · max x does not clear the limit.
       const double v2 = squared(limits_.max_speed[i]);
       double speed = squared(largest_first) * x_largest / v2;
-      if (speed > 1.0) speed = largest_square_times_linear(c, x, slope, 0.0, 1.0) / v2;
-      sdot_squared = std::max(sdot_squared, speed);
+      double at = 0.5;
+      if (speed > 1.0) speed = largest_square_times_linear(c, x, slope, 0.0, 1.0, at) / v2;
+      if (speed > sdot_squared) {
+        sdot_squared = speed;
+        peak = at;
+      }
     }
     if (inverse_flow_ > 0.0 && squared(pump_screen * inverse_flow_) * x_largest > 1.0) {
-      sdot_squared = std::max(sdot_squared, pump_ratio(first, x, slope));
+      double at = 0.5;
+      if (const double flow = pump_ratio(first, x, slope, at); flow > sdot_squared) {
+        sdot_squared = flow;
+        peak = at;
+      }
     }
+  }
+
+  //! The speed and pump bound on x at θ of interval k, on its model.
+  double bound_at(std::size_t k, double theta) const {
+    const double delta = path_.s[k + 1] - path_.s[k];
+    Vec3 first;
+    for (int i = 0; i < 3; ++i) {
+      first[i] = value_at(first_derivative_model(path_, k, i, delta), theta);
+    }
+    return speed_pump_bound(first);
   }
 
   const PathGrid& path_;
@@ -299,7 +343,7 @@ class Solver {
  private:
   //! max (Σ A_i |L_i'(θ)|)² x(θ) / Q² on θ ∈ [0, 1]: between the sign changes of the L_i' the
   //! flow per unit ṡ is one cubic.
-  double pump_ratio(const std::array<Cubic, 3>& first, double x, double slope) const {
+  double pump_ratio(const std::array<Cubic, 3>& first, double x, double slope, double& peak) const {
     std::array<double, 11> cuts{0.0};
     int count = 1;
     for (const Cubic& c : first) {
@@ -321,11 +365,41 @@ class Solver {
             (extending ? limits_.extend_area[i] : limits_.retract_area[i]) * (extending ? 1 : -1);
         for (int j = 0; j < 4; ++j) flow[j] += area * first[i][j];
       }
-      largest = std::max(largest, largest_square_times_linear(flow, x, slope, lo, hi));
+      double at = middle;
+      if (const double value = largest_square_times_linear(flow, x, slope, lo, hi, at);
+          value > largest) {
+        largest = value;
+        peak = at;
+      }
     }
     return largest * squared(inverse_flow_);
   }
 };
+
+//! The closed-form one-step set: the x in [0, x_max] for which some u satisfies every
+//! constraint and x + 2Δu ∈ [target_lo, target_hi]. Empty when lo > hi.
+//! Folds into c.x_max the bounds on x of interval c that do not depend on the next set, once
+//! per interval (not per pass): lo_i(x) ≤ hi_j(x) for every pair, |m_i − m_j| x ≤ w_i + w_j
+//! (the other side of each pair only bounds x from below by a negative number, and a zero gap
+//! gives +inf), and x + 2Δθ lo_i(x) ≤ B at every interior point.
+void fold_static_bounds(IntervalConstraints& c, double delta) {
+  if (delta == 0.0) return;
+  for (int i = 0; i < c.count; ++i) {
+    for (int j = 0; j < i; ++j) {
+      c.x_max = std::min(c.x_max,
+                         (c.half_width[i] + c.half_width[j]) / std::abs(c.slope[i] - c.slope[j]));
+    }
+  }
+  for (int j = 0; j < speed_points; ++j) {
+    const double bound = c.interior[j];
+    if (!(bound < infinity)) continue;
+    const double reach = 2.0 * delta * c.theta[j];
+    for (int i = 0; i < c.count; ++i) {
+      const double alpha = 1.0 + reach * c.slope[i];
+      if (alpha > 0.0) c.x_max = std::min(c.x_max, (bound + reach * c.half_width[i]) / alpha);
+    }
+  }
+}
 
 //! The closed-form one-step set: the x in [0, x_max] for which some u satisfies every
 //! constraint and x + 2Δu ∈ [target_lo, target_hi]. Empty when lo > hi.
@@ -340,11 +414,6 @@ void controllable_set(const IntervalConstraints& c, double delta, double target_
     return;
   }
   for (int i = 0; i < c.count; ++i) {
-    // lo_i(x) ≤ hi_j(x) and lo_j(x) ≤ hi_i(x): |m_i − m_j| x ≤ w_i + w_j (the other side of
-    // each pair only bounds x from below by a negative number). A zero gap gives +inf.
-    for (int j = 0; j < i; ++j) {
-      hi = std::min(hi, (c.half_width[i] + c.half_width[j]) / std::abs(c.slope[i] - c.slope[j]));
-    }
     // x + 2Δ lo_i(x) ≤ target_hi and x + 2Δ hi_i(x) ≥ target_lo.
     const double alpha = 1.0 + 2.0 * delta * c.slope[i];
     const double reach = 2.0 * delta * c.half_width[i];
@@ -359,16 +428,12 @@ void controllable_set(const IntervalConstraints& c, double delta, double target_
       lo = infinity;
     }
   }
-  // x + 2Δθ u ≤ B at interior point θ: with the least u, x + 2Δθ lo_i(x) ≤ B; with the
-  // greatest, x + 2Δ u ≥ target_lo, so that (1 − θ) x ≤ B − θ target_lo.
-  for (int j = 0; j < interior_points; ++j) {
+  // x + 2Δθ u ≤ B at interior point θ with the greatest u, x + 2Δ u ≥ target_lo, so that
+  // (1 − θ) x ≤ B − θ target_lo (the least u's side is folded in already).
+  for (int j = 0; j < speed_points; ++j) {
     const double bound = c.interior[j];
     if (!(bound < infinity)) continue;
-    const double theta = interior_theta(j);
-    for (int i = 0; i < c.count; ++i) {
-      const double alpha = 1.0 + 2.0 * delta * theta * c.slope[i];
-      if (alpha > 0.0) hi = std::min(hi, (bound + 2.0 * delta * theta * c.half_width[i]) / alpha);
-    }
+    const double theta = c.theta[j];
     hi = std::min(hi, (bound - theta * target_lo) / (1.0 - theta));
   }
 }
@@ -383,8 +448,8 @@ void control_range(const IntervalConstraints& c, double delta, double x, double&
     u_hi = std::min(u_hi, c.slope[i] * x + c.half_width[i]);
   }
   if (delta > 0.0) {
-    for (int j = 0; j < interior_points; ++j) {
-      u_hi = std::min(u_hi, (c.interior[j] - x) / (2.0 * delta * interior_theta(j)));
+    for (int j = 0; j < speed_points; ++j) {
+      u_hi = std::min(u_hi, (c.interior[j] - x) / (2.0 * delta * c.theta[j]));
     }
   }
 }
@@ -488,12 +553,24 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
   law.times_.resize(n);
   std::vector<double>& x = law.sdot_squared_;
   std::vector<double>& u = law.sddot_;
-  IntervalConstraints constraints;
+  // Each interval's constraints under the tightening, with its static bounds folded in.
+  std::vector<IntervalConstraints> prepared(last);
+  const auto prepare = [&](std::size_t k) {
+    solver.interval_constraints(k, models[k], bound[k], bound[k + 1], tightening, prepared[k]);
+    fold_static_bounds(prepared[k], path.s[k + 1] - path.s[k]);
+  };
+  for (std::size_t k = 0; k < last; ++k) prepare(k);
+  // A re-solve redoes only what the tightening of intervals [tight_lo, tight_hi] can change:
+  // K_k from tight_hi down to where it comes out as before, x from there up to where it does.
+  std::size_t tight_lo = 0, tight_hi = last;
+  lo[last] = hi[last] = std::min(end_x, end_bound);
   for (int refinement = 0;; ++refinement) {
+    const bool first = refinement == 0;
     // The controllable sets K_k = [lo[k], hi[k]] of x = sdot², by the backward pass.
-    lo[last] = hi[last] = std::min(end_x, end_bound);
-    for (std::size_t k = last; k-- > 0;) {
-      solver.interval_constraints(k, models[k], bound[k], bound[k + 1], tightening, constraints);
+    std::size_t lowest_changed = 0;
+    for (std::size_t k = std::min(tight_hi + 1, last); k-- > 0;) {
+      const double old_lo = lo[k], old_hi = hi[k];
+      const IntervalConstraints& constraints = prepared[k];
       controllable_set(constraints, path.s[k + 1] - path.s[k], lo[k + 1], hi[k + 1], lo[k], hi[k]);
       if (lo[k] > hi[k]) {
         require(lo[k] - hi[k] <= set_tolerance * lo[k] && std::isfinite(lo[k]),
@@ -505,74 +582,102 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
                 path.s[k + 1], std::sqrt(lo[k + 1]));
         lo[k] = hi[k];
       }
+      if (!first && k < tight_lo && lo[k] == old_lo && hi[k] == old_hi) {
+        lowest_changed = k + 1;
+        break;
+      }
     }
 
-    double x0 = start_sdot * start_sdot;
-    if (!clamp_with_tolerance(x0, lo[0], hi[0])) {
-      const double start_bound = bound[0];
-      require(x0 <= start_bound,
-              "the start speed sdot = {} exceeds the largest admissible sdot = {} at "
-              "grid point 0 (s = {}) (speed, pump or max_sdot_squared limit)",
-              start_sdot, std::sqrt(start_bound), path.s[0]);
-      require(x0 <= hi[0],
-              "the start speed sdot = {} at s = {} is too fast to slow down in time "
-              "for the limits further along the path (or for the end speed sdot = {}); "
-              "the largest admissible start speed is sdot = {}",
-              start_sdot, path.s[0], end_sdot, std::sqrt(hi[0]));
-      fail(
-          fmt::format("the end speed sdot = {} at s = {} cannot be reached from the "
-                      "start speed sdot = {}: the acceleration limits need a start "
-                      "speed of at least sdot = {} at grid point 0 (s = {})",
-                      end_sdot, path.s[last], start_sdot, std::sqrt(lo[0]), path.s[0]));
+    std::size_t start = 0;
+    if (first || lowest_changed == 0) {
+      double x0 = start_sdot * start_sdot;
+      if (!clamp_with_tolerance(x0, lo[0], hi[0])) {
+        const double start_bound = bound[0];
+        require(x0 <= start_bound,
+                "the start speed sdot = {} exceeds the largest admissible sdot = {} at "
+                "grid point 0 (s = {}) (speed, pump or max_sdot_squared limit)",
+                start_sdot, std::sqrt(start_bound), path.s[0]);
+        require(x0 <= hi[0],
+                "the start speed sdot = {} at s = {} is too fast to slow down in time "
+                "for the limits further along the path (or for the end speed sdot = {}); "
+                "the largest admissible start speed is sdot = {}",
+                start_sdot, path.s[0], end_sdot, std::sqrt(hi[0]));
+        fail(
+            fmt::format("the end speed sdot = {} at s = {} cannot be reached from the "
+                        "start speed sdot = {}: the acceleration limits need a start "
+                        "speed of at least sdot = {} at grid point 0 (s = {})",
+                        end_sdot, path.s[last], start_sdot, std::sqrt(lo[0]), path.s[0]));
+      }
+      x[0] = x0;
+    } else {
+      // x is as before up to the first interval whose end set or constraints changed.
+      start = std::min(tight_lo, lowest_changed - 1);
     }
 
     // The forward greedy pass: the largest u that keeps x_k+1 in K_k+1.
-    x[0] = x0;
-    law.times_[0] = 0.0;
-    for (std::size_t k = 0; k < last; ++k) {
+    std::size_t end = last;
+    for (std::size_t k = start; k < last; ++k) {
       const double delta = path.s[k + 1] - path.s[k];
+      const double old_next = x[k + 1];
       if (delta == 0.0) {  // a break or a corner: ṡ goes on, no time passes
         u[k] = 0.0;
         x[k + 1] = x[k];
-        law.times_[k + 1] = law.times_[k];
-        continue;
+      } else {
+        const IntervalConstraints& constraints = prepared[k];
+        double u_lo = 0.0;
+        double u_hi = 0.0;
+        control_range(constraints, delta, x[k], u_lo, u_hi);
+        const double target_hi = std::min(hi[k + 1], constraints.x_end_max);
+        const double u_best = std::min(u_hi, (target_hi - x[k]) / (2.0 * delta));
+        x[k + 1] = std::max(0.0, std::clamp(x[k] + 2.0 * delta * u_best, lo[k + 1], hi[k + 1]));
+        u[k] = (x[k + 1] - x[k]) / (2.0 * delta);
+        require(x[k] > 0.0 || x[k + 1] > 0.0,
+                "grid points {} and {} (s = {} to {}) both force sdot = 0: the path "
+                "cannot be traversed between them",
+                k, k + 1, path.s[k], path.s[k + 1]);
       }
-      solver.interval_constraints(k, models[k], bound[k], bound[k + 1], tightening, constraints);
-      double u_lo = 0.0;
-      double u_hi = 0.0;
-      control_range(constraints, delta, x[k], u_lo, u_hi);
-      const double target_hi = std::min(hi[k + 1], constraints.x_end_max);
-      const double u_best = std::min(u_hi, (target_hi - x[k]) / (2.0 * delta));
-      x[k + 1] = std::max(0.0, std::clamp(x[k] + 2.0 * delta * u_best, lo[k + 1], hi[k + 1]));
-      u[k] = (x[k + 1] - x[k]) / (2.0 * delta);
-      const double sdot_sum = std::sqrt(x[k]) + std::sqrt(x[k + 1]);
-      require(sdot_sum > 0.0,
-              "grid points {} and {} (s = {} to {}) both force sdot = 0: the path "
-              "cannot be traversed between them",
-              k, k + 1, path.s[k], path.s[k + 1]);
-      law.times_[k + 1] = law.times_[k] + 2.0 * delta / sdot_sum;
+      // Past the tightened intervals, where K is as before, the same x gives the same law.
+      if (!first && k > tight_hi && x[k + 1] == old_next) {
+        end = k + 1;
+        break;
+      }
     }
 
-    // The exact check between grid points: an interval over a limit has that limit tightened
-    // on it alone, and the passes run again. The law is then the optimum of its grid under
-    // constraints that hold everywhere on the grid's model of the path.
+    // The exact check between grid points, on the intervals the passes changed: an interval
+    // over a limit has that limit tightened on it alone, and the passes run again. The law is
+    // then the optimum of its grid under constraints that hold everywhere on the grid's model.
     bool exceeded = false;
     double worst = 0.0;  // the largest ratio of ṡ to what the limits allow
-    for (std::size_t k = 0; k < last; ++k) {
+    std::size_t next_lo = last, next_hi = 0;
+    for (std::size_t k = start; k < end; ++k) {
       Vec3 acceleration;
-      double sdot_squared = 0.0;
-      solver.interval_ratios(k, x[k], u[k], acceleration, sdot_squared);
+      double sdot_squared = 0.0, peak = 0.5;
+      solver.interval_ratios(k, x[k], u[k], acceleration, sdot_squared, peak);
+      bool over = false;
       for (int i = 0; i < 3; ++i) {
         worst = std::max(worst, std::sqrt(acceleration[i]));
         if (acceleration[i] > 1.0 + check_tolerance) {
           tightening.acceleration[k][i] *= (1.0 - refinement_margin) / acceleration[i];
-          exceeded = true;
+          over = true;
         }
       }
       worst = std::max(worst, std::sqrt(sdot_squared));
       if (sdot_squared > 1.0 + check_tolerance) {
-        tightening.sdot_squared[k] *= (1.0 - refinement_margin) / sdot_squared;
+        // The first excess gets a point of its own at its peak; a second scales the bounds.
+        IntervalModel& model = models[k];
+        if (!(model.interior[interior_points] < infinity) && peak > 0.0 && peak < 1.0) {
+          model.theta[interior_points] = peak;
+          model.interior[interior_points] = solver.bound_at(k, peak) * (1.0 - refinement_margin);
+        } else {
+          tightening.sdot_squared[k] *= (1.0 - refinement_margin) / sdot_squared;
+        }
+        over = true;
+      }
+      if (over) {
+        prepare(k);
         exceeded = true;
+        next_lo = std::min(next_lo, k);
+        next_hi = std::max(next_hi, k);
       }
     }
     law.refinements_ = refinement;
@@ -583,10 +688,18 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
       const double inverse_c2 = 1.0 / (c * c);
       for (double& value : x) value *= inverse_c2;
       for (double& value : u) value *= inverse_c2;
-      for (double& value : law.times_) value *= c;
       law.dilation_ = c;
       break;
     }
+    tight_lo = next_lo;
+    tight_hi = next_hi;
+  }
+
+  law.times_[0] = 0.0;
+  for (std::size_t k = 0; k < last; ++k) {
+    const double delta = path.s[k + 1] - path.s[k];
+    law.times_[k + 1] =
+        law.times_[k] + (delta > 0.0 ? 2.0 * delta / (std::sqrt(x[k]) + std::sqrt(x[k + 1])) : 0.0);
   }
   return law;
 }
