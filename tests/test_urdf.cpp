@@ -532,3 +532,66 @@ TEST(JointMachinePrograms, WithoutAccelerationLimitsTheProgramMustGiveThem) {
 }
 
 }  // namespace
+
+namespace {
+
+//! The chain from the root link down to `link` at URDF joint positions q = (boom, arm, bucket),
+//! every other joint at zero, composed from the file's numbers.
+Eigen::Isometry3d root_to(const std::vector<TestJoint>& joints, const Vec3& q,
+                          const std::string& link) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  const std::array<std::string, 3> moving{"boom_joint", "arm_joint", "bucket_joint"};
+  for (const auto& joint : joints) {
+    t = t * origin(joint);
+    for (int i = 0; i < 3; ++i) {
+      if (joint.name == moving[i]) t.rotate(Eigen::AngleAxisd(q[i], joint.axis.normalized()));
+    }
+    if (joint.child == link) return t;
+  }
+  ADD_FAILURE() << "no link " << link;
+  return t;
+}
+
+TEST(UrdfFrame, TheMachineFileKeepsWhereThePlaneLiesInTheRootLink) {
+  const auto joints = excavator();
+  const auto file = write_temp("exmo_excavator_frame.urdf", urdf_text(joints));
+  const exmo::Machine imported = exmo::import_urdf(file);
+  const auto yaml = write_temp("exmo_excavator_frame.yaml", exmo::joint_machine_yaml(imported));
+  const exmo::Machine machine = exmo::load_machine_file(yaml);
+  EXPECT_EQ(machine.urdf_frame.root_link, "base_footprint");
+  EXPECT_NEAR((machine.urdf_frame.rpy - imported.urdf_frame.rpy).norm(), 0.0, 1e-15);
+  const exmo::Kinematics kinematics(machine);
+  const Vec3 q(0.3, -0.4, -2.0);
+  const exmo::ToolPose pose =
+      kinematics.tool_from_joints(exmo::angles_from_urdf(machine, q));
+  // The plane drops the lateral offsets below the boom: the tip's cab-frame y is the boom's.
+  const Eigen::Isometry3d cab = root_to(joints, q, "cab");
+  Eigen::Vector3d tip = cab_to(joints, q, "bucket_tip").translation();
+  tip.y() = cab_to(joints, q, "boom").translation().y();
+  const Eigen::Vector3d expected = cab * tip;
+  EXPECT_NEAR((exmo::root_point(machine, Vec2(pose.x, pose.y)) - expected).norm(), 0.0, 1e-9);
+  const Vec2 back = exmo::plane_point(machine, Vec2(expected.x(), expected.z()));
+  EXPECT_NEAR(back.x(), pose.x, 1e-9);
+  EXPECT_NEAR(back.y(), pose.y, 1e-9);
+  // And the boom pin lies where the root chain puts it.
+  EXPECT_NEAR((machine.urdf_frame.origin - root_to(joints, q, "boom").translation()).norm(), 0.0,
+              1e-12);
+
+  // The mapping is exposed to the desk in the machine's JSON.
+  const auto show = exmo::testing::run_cli("machine show --json " + yaml.string());
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  const auto description = nlohmann::json::parse(show.out);
+  EXPECT_EQ(description["joint_values"], "urdf");
+  EXPECT_EQ(description["urdf_frame"]["root_link"], "base_footprint");
+  const auto& arm = description["joints"]["arm"];
+  EXPECT_EQ(arm["urdf_joint"], "arm_joint");
+  EXPECT_NEAR(arm["urdf_min"].get<double>(), joints[3].lower, 1e-12);
+  EXPECT_NEAR(arm["urdf_max"].get<double>(), joints[3].upper, 1e-12);
+  const auto& boom = description["joints"]["boom"];  // urdf_sign −1: min and max swap back
+  EXPECT_NEAR(boom["urdf_min"].get<double>(), joints[2].lower, 1e-12);
+  EXPECT_NEAR(boom["urdf_max"].get<double>(), joints[2].upper, 1e-12);
+  const auto preset = exmo::testing::run_cli("machine show --json exact");
+  EXPECT_FALSE(nlohmann::json::parse(preset.out).contains("joint_values"));
+}
+
+}  // namespace

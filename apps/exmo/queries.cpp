@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <string>
 
 #include "errors.hpp"
+#include "exmo/io/urdf.hpp"
 
 namespace exmo::app {
 
@@ -70,6 +72,11 @@ json machine_json(const Kinematics& kinematics) {
         out["urdf_joint"] = joint.urdf_joint;
         out["urdf_sign"] = joint.urdf_sign;
         out["urdf_offset"] = joint.urdf_offset;
+        // The URDF's own position limits, q = (θ − urdf_offset)/urdf_sign of min and max.
+        const double a = (joint.min - joint.urdf_offset) / joint.urdf_sign;
+        const double b = (joint.max - joint.urdf_offset) / joint.urdf_sign;
+        out["urdf_min"] = std::min(a, b);
+        out["urdf_max"] = std::max(a, b);
       }
       continue;
     }
@@ -97,6 +104,16 @@ json machine_json(const Kinematics& kinematics) {
         {"max_depth_below_ground", m.ground_y - workspace.min_y}}},
       {"bucket_angle", {{"min", workspace.min_phi}, {"max", workspace.max_phi}}}};
   if (!joint_machine) out["cylinders"] = cylinders;
+  if (joint_machine) {
+    // Whether joint values are the URDF's positions q (docs/urdf.md), and where the plane lies.
+    out["joint_values"] = in_urdf_positions(m) ? "urdf" : "angles";
+    const UrdfFrame& frame = m.urdf_frame;
+    if (!frame.root_link.empty()) {
+      out["urdf_frame"] = {{"root_link", frame.root_link},
+                           {"origin", {frame.origin.x(), frame.origin.y(), frame.origin.z()}},
+                           {"rpy", {frame.rpy.x(), frame.rpy.y(), frame.rpy.z()}}};
+    }
+  }
   if (m.hydraulics.given && !joint_machine) {
     const auto& h = m.hydraulics;
     out["hydraulics"] = {{"pump_flow", h.pump_flow_m3s},

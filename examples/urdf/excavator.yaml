@@ -5,6 +5,7 @@ ground_y: -1.05
 boom: {length: 2.049780476051033}
 arm: {length: 1.0501904589168578}
 bucket: {length: 0.5660388679233962, teeth_angle: 0}
+urdf_frame: {root_link: base_footprint, origin: [0.42, 0.18, 1.05], rpy: [0, 0, 0]}
 joints:
   boom: {min: -0.4737357876589571, max: 1.0922642123410429, max_speed: 0.45, max_acceleration: 0.8,
     urdf_joint: boom_joint, urdf_sign: -1, urdf_offset: 0.5970642123410429}

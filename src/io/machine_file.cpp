@@ -97,6 +97,18 @@ JointLimits read_joint(const YamlReader& reader, const YAML::Node& node, const s
   return joint;
 }
 
+//! `urdf_frame`: where an imported machine's plane lies in the URDF's root link.
+UrdfFrame read_urdf_frame(const YamlReader& reader, const YAML::Node& node) {
+  reader.expect_keys(node, "urdf_frame", {"root_link", "origin", "rpy"}, {});
+  UrdfFrame frame;
+  frame.root_link = reader.string(node["root_link"], "urdf_frame.root_link");
+  const auto origin = reader.list(node["origin"], "urdf_frame.origin", 3, Dimension::Length);
+  frame.origin = Eigen::Vector3d(origin[0], origin[1], origin[2]);
+  const auto rpy = reader.list(node["rpy"], "urdf_frame.rpy", 3, Dimension::Angle);
+  frame.rpy = Eigen::Vector3d(rpy[0], rpy[1], rpy[2]);
+  return frame;
+}
+
 //! A machine driven in joint angles: link lengths and joint limits, no cylinders or linkage.
 Machine parse_joint_machine(const YamlReader& reader, const YAML::Node& root) {
   if (root["cylinders"]) {
@@ -109,9 +121,11 @@ Machine parse_joint_machine(const YamlReader& reader, const YAML::Node& root) {
                 "a machine driven in joint angles has no cylinders, so no pump limit; its speed "
                 "and acceleration limits are joints.*.max_speed and max_acceleration");
   }
-  reader.expect_keys(root, "", {"name", "boom", "arm", "bucket", "joints"}, {"source", "ground_y"});
+  reader.expect_keys(root, "", {"name", "boom", "arm", "bucket", "joints"},
+                     {"source", "ground_y", "urdf_frame"});
   Machine m;
   m.coordinates = Space::Joints;
+  if (root["urdf_frame"]) m.urdf_frame = read_urdf_frame(reader, root["urdf_frame"]);
   m.file = reader.file();
   m.name = reader.string(root["name"], "name");
   if (root["source"]) m.source = reader.string(root["source"], "source");

@@ -116,6 +116,15 @@ std::string vector_text(const Eigen::Vector3d& v) {
 
 double wrap(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
 
+//! URDF's roll, pitch, yaw of a rotation (R = Rz(yaw)·Ry(pitch)·Rx(roll)).
+Eigen::Vector3d rpy_of(const Eigen::Matrix3d& r) {
+  const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+  if (std::abs(r(2, 0)) > 1.0 - 1e-12) {
+    return {0.0, pitch, std::atan2(-r(0, 1), r(1, 1))};  // gimbal lock: the yaw takes the roll
+  }
+  return {std::atan2(r(2, 1), r(2, 2)), pitch, std::atan2(r(1, 0), r(0, 0))};
+}
+
 //! Refuses XML nested deeper than max_urdf_depth before urdfdom's parser (TinyXML, which recurses
 //! once per level) sees it. Counts start and end tags outside comments, CDATA, processing
 //! instructions, declarations and quoted attribute values; what it does not understand it leaves
@@ -316,6 +325,7 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
     boom_in_root = boom_in_root * isometry((*joint)->parent_to_joint_origin_transform);
   }
   const std::string& reference = joints[0]->parent_link_name;
+  const Eigen::Isometry3d reference_in_root = boom_in_root * frames[0].inverse();
 
   Machine machine;
   machine.coordinates = Space::Joints;
@@ -400,12 +410,85 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
     }
   }
   machine.hydraulics = joint_hydraulics(machine.joints);
+  machine.urdf_frame.root_link = model->getRoot()->name;
+  machine.urdf_frame.origin = boom_in_root.translation();
+  machine.urdf_frame.rpy = rpy_of(reference_in_root.linear());
   machine.source = fmt::format(
       "imported from {} by exmo machine import-urdf: joints {}, {}, {} and tip link {}, in the "
       "x-z plane of link {}",
       file.filename().string(), joints[0]->name, joints[1]->name, joints[2]->name, tip_name,
       reference);
   return machine;
+}
+
+bool in_urdf_positions(const Machine& machine) {
+  return machine.coordinates == Space::Joints &&
+         std::all_of(machine.joints.begin(), machine.joints.end(),
+                     [](const JointLimits& joint) { return !joint.urdf_joint.empty(); });
+}
+
+Vec3 urdf_positions(const Machine& machine, const Vec3& angles) {
+  Vec3 positions;
+  for (int i = 0; i < 3; ++i) {
+    const JointLimits& joint = machine.joints[i];
+    positions[i] = (angles[i] - joint.urdf_offset) / joint.urdf_sign;
+  }
+  return positions;
+}
+
+Vec3 angles_from_urdf(const Machine& machine, const Vec3& positions) {
+  Vec3 angles;
+  for (int i = 0; i < 3; ++i) {
+    const JointLimits& joint = machine.joints[i];
+    angles[i] = joint.urdf_sign * positions[i] + joint.urdf_offset;
+  }
+  return angles;
+}
+
+Vec3 urdf_rates(const Machine& machine, const Vec3& rates) {
+  return rates.cwiseProduct(
+      Vec3(machine.joints[0].urdf_sign, machine.joints[1].urdf_sign, machine.joints[2].urdf_sign));
+}
+
+namespace {
+
+Eigen::Matrix3d rotation_of(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+const UrdfFrame& frame_of(const Machine& machine) {
+  if (machine.urdf_frame.root_link.empty()) {
+    throw UrdfError(fmt::format(
+        "machine '{}' has no urdf_frame, so where its plane lies in the URDF is not known; "
+        "import the URDF again with exmo machine import-urdf",
+        machine.name));
+  }
+  return machine.urdf_frame;
+}
+
+}  // namespace
+
+Eigen::Vector3d root_point(const Machine& machine, const Vec2& point) {
+  const UrdfFrame& frame = frame_of(machine);
+  return frame.origin + rotation_of(frame.rpy) * Eigen::Vector3d(point.x(), 0.0, point.y());
+}
+
+Vec2 plane_point(const Machine& machine, const Vec2& root_xz) {
+  const UrdfFrame& frame = frame_of(machine);
+  const Eigen::Matrix3d r = rotation_of(frame.rpy);
+  // The root's (x, z) of the plane's x and y axes.
+  Eigen::Matrix2d axes;
+  axes << r(0, 0), r(0, 2), r(2, 0), r(2, 2);
+  if (!(std::abs(axes.determinant()) > 1e-6)) {
+    throw UrdfError(fmt::format(
+        "machine '{}': its plane stands edge-on to the x-z plane of the root link '{}', so a point "
+        "there does not fix one in the plane; give the tip in the plane instead",
+        machine.name, frame.root_link));
+  }
+  return axes.inverse() * (root_xz - Vec2(frame.origin.x(), frame.origin.z()));
 }
 
 std::string joint_machine_yaml(const Machine& machine) {
@@ -422,9 +505,17 @@ std::string joint_machine_yaml(const Machine& machine) {
   std::string out = fmt::format(
       "# A machine driven in joint angles (docs/urdf.md): no cylinders, so no pump limit.\n"
       "name: {}\nsource: {}\nground_y: {}\nboom: {{length: {}}}\narm: {{length: {}}}\n"
-      "bucket: {{length: {}, teeth_angle: {}}}\njoints:\n",
+      "bucket: {{length: {}, teeth_angle: {}}}\n",
       scalar(machine.name), scalar(machine.source), machine.ground_y, machine.boom_length,
       machine.arm_length, machine.bucket_length, machine.teeth_angle);
+  const UrdfFrame& frame = machine.urdf_frame;
+  if (!frame.root_link.empty()) {
+    const Eigen::Vector3d& rpy = frame.rpy;
+    out += fmt::format("urdf_frame: {{root_link: {}, origin: [{}, {}, {}], rpy: [{}, {}, {}]}}\n",
+                       scalar(frame.root_link), frame.origin.x(), frame.origin.y(),
+                       frame.origin.z(), rpy.x() + 0.0, rpy.y() + 0.0, rpy.z() + 0.0);
+  }
+  out += "joints:\n";
   for (const Drive drive : drives) {
     const JointLimits& joint = machine.joints[index(drive)];
     out += fmt::format("  {}: {{min: {}, max: {}, max_speed: {}", name(drive), joint.min, joint.max,

@@ -60,6 +60,16 @@ struct JointLimits {
   double urdf_offset{0.0};       //!< rad
 };
 
+//! Where an imported machine's plane lies in the URDF's root link, with every joint above the boom
+//! at zero: the plane's point (x, y) is the root link's point origin + R(rpy)·(x, 0, y).
+struct UrdfFrame {
+  std::string root_link;                            //!< empty: not imported from URDF
+  Eigen::Vector3d origin{Eigen::Vector3d::Zero()};  //!< m, the boom joint in the root link
+  //! rad, the boom's parent link's orientation in the root link as URDF writes it: roll about
+  //! x, then pitch about y, then yaw about z, fixed axes.
+  Eigen::Vector3d rpy{Eigen::Vector3d::Zero()};
+};
+
 //! The speed, acceleration and pump limits that a trajectory has to respect.
 struct Hydraulics {
   bool given{false};                    //!< false when the machine file has no `hydraulics`
@@ -106,6 +116,7 @@ struct Machine {
   //!< boom, arm, rocker, link
   std::array<Cylinder, 3> cylinders{};  //!< boom, arm, bucket
   std::array<JointLimits, 3> joints{};  //!< boom, arm, bucket; joint machines only
+  UrdfFrame urdf_frame{};               //!< joint machines imported from URDF only
   //! Cylinder machine: from the file's `hydraulics`; joint machine: from `joints`, no pump.
   Hydraulics hydraulics{};
   Vec3 masses{Vec3::Zero()};  //!< kg of boom, arm and bucket; zero when the file gives none

@@ -3,6 +3,7 @@
 // the fixture's plane, the x-z plane of the boom joint's parent link (x forward, z up).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <filesystem>
 #include <optional>
@@ -45,6 +46,23 @@ inline constexpr std::size_t max_urdf_depth{64};
 //! above the boom at zero. Throws UrdfError, also for XML nested deeper than max_urdf_depth, a
 //! joint whose parent is its child, and joints that close a loop.
 Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& options = {});
+
+//! True when every joint of `machine` was imported from a URDF joint: then its joint values on the
+//! command line, in programs and in setpoints.csv are the URDF's joint positions q, the numbers
+//! `/joint_states` shows, and exmo's angles θ stay internal.
+bool in_urdf_positions(const Machine& machine);
+//! q = (θ − urdf_offset)/urdf_sign per joint; θ itself for a joint without a URDF joint.
+Vec3 urdf_positions(const Machine& machine, const Vec3& angles);
+//! θ = urdf_sign·q + urdf_offset, the inverse of urdf_positions.
+Vec3 angles_from_urdf(const Machine& machine, const Vec3& positions);
+//! A joint rate or acceleration either way between θ and q: times urdf_sign, its own inverse.
+Vec3 urdf_rates(const Machine& machine, const Vec3& rates);
+//! The plane's point (x, y) in the URDF's root link (Machine::urdf_frame). Throws UrdfError for
+//! a machine without one.
+Eigen::Vector3d root_point(const Machine& machine, const Vec2& point);
+//! The plane's point at the root link's (x, z); throws UrdfError for a machine without a
+//! urdf_frame, or one whose plane stands edge-on to the root's x-z plane.
+Vec2 plane_point(const Machine& machine, const Vec2& root_xz);
 
 //! The machine file of a machine driven in joint angles (docs/formats.md "Joint machine"), which
 //! load_machine_file reads back to the same machine. Throws std::invalid_argument for a
