@@ -56,11 +56,11 @@ TEST(JointMachineFile, LoadsAsAJointMachineWithItsLimits) {
 
 TEST(JointMachineFile, ErrorsNameTheKey) {
   EXPECT_EQ(load_error("joints:", "hydraulics: {pump_flow: 40 l/min}\njoints:"),
-            ":8: hydraulics: a machine driven in joint angles has no cylinders, so no pump "
+            ":9: hydraulics: a machine driven in joint angles has no cylinders, so no pump "
             "limit; its speed and acceleration limits are joints.*.max_speed and "
             "max_acceleration");
   EXPECT_EQ(load_error("joints:", "cylinders: {}\njoints:"),
-            ":8: cylinders: a machine gives either cylinders (driven by cylinder lengths) or "
+            ":9: cylinders: a machine gives either cylinders (driven by cylinder lengths) or "
             "joints (driven by joint angles), not both");
   EXPECT_NE(load_error("urdf_sign: 1,", "urdf_sign: 2,")
                 .find(": joints.arm.urdf_sign: must be 1 or -1, got 2"),
@@ -174,7 +174,10 @@ TEST(JointMachineCli, ImportsAUrdfAndPlansOnIt) {
                                  "\"0.8,1.0,1.5 rad/s2\" --out " +
                                  (directory / "excavator.yaml").string());
   ASSERT_EQ(import.exit_code, 0) << import.err;
-  EXPECT_EQ(import.out, "exmo_excavator -> " + (directory / "excavator.yaml").string() + "\n");
+  EXPECT_EQ(import.out,
+            "exmo_excavator -> " + (directory / "excavator.yaml").string() +
+                "\n  holds at 0 the movable joints that are not the fixture's: swing_joint "
+                "(continuous about (0.000000, 0.000000, 1.000000), above the boom)\n");
   std::ifstream imported(directory / "excavator.yaml");
   std::stringstream text;
   text << imported.rdbuf();
@@ -208,11 +211,12 @@ TEST(JointMachineCli, ImportsAUrdfAndPlansOnIt) {
 
 TEST(JointMachineCli, FkIkAndShowSpeakJoints) {
   const std::string machine = example_machine.string();
-  const CliRun fk = exmo_cli("fk --machine " + machine + " --joints 0.3,-1.2,-1.0 --json");
+  // An imported machine takes and gives the URDF's joint positions.
+  const CliRun fk = exmo_cli("fk --machine " + machine + " --joints 0.3,-0.2,-3.0 --json");
   ASSERT_EQ(fk.exit_code, 0) << fk.err;
   const auto pose = nlohmann::json::parse(fk.out);
   EXPECT_FALSE(pose.contains("cylinders"));
-  EXPECT_EQ(pose["joints"][1].get<double>(), -1.2);
+  EXPECT_NEAR(pose["joints"][1].get<double>(), -0.2, 1e-15);
 
   const CliRun cylinders = exmo_cli("fk --machine " + machine + " --cylinders 1,1,1");
   EXPECT_EQ(cylinders.exit_code, 2);
@@ -225,7 +229,7 @@ TEST(JointMachineCli, FkIkAndShowSpeakJoints) {
                              std::to_string(pose["tip"][1].get<double>()) + " --bucket-angle " +
                              std::to_string(pose["bucket_angle"].get<double>()) + " --json");
   ASSERT_EQ(ik.exit_code, 0) << ik.err;
-  EXPECT_NEAR(nlohmann::json::parse(ik.out)["joints"][1].get<double>(), -1.2, 1e-5);
+  EXPECT_NEAR(nlohmann::json::parse(ik.out)["joints"][1].get<double>(), -0.2, 1e-5);
 
   const CliRun show = exmo_cli("machine show " + machine);
   ASSERT_EQ(show.exit_code, 0) << show.err;

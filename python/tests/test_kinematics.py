@@ -107,7 +107,11 @@ def test_imported_urdf_machine_is_driven_in_joint_angles():
     path = EXAMPLES / "urdf" / "excavator.yaml"
     machine = exmo.load_machine(path)
     assert machine.coordinates == "joints" and machine.limits["cylinders"] is None
-    expected = cli_json("fk", "--machine", str(path), "--joints", "0.5,-1.5,-1.0")
+    # The command line takes the URDF's joint positions q; Python, exmo's angles θ = sign·q + offset.
+    joints = cli_json("machine", "show", str(path), "--json")["joints"]
+    q = [(theta - joints[drive]["urdf_offset"]) / joints[drive]["urdf_sign"]
+         for theta, drive in zip([0.5, -1.5, -1.0], ["boom", "arm", "bucket"])]
+    expected = cli_json("fk", "--machine", str(path), "--joints", ",".join(repr(v) for v in q))
     pose = machine.fk(joints=[0.5, -1.5, -1.0])
     assert "cylinders" not in pose
     np.testing.assert_allclose(pose["tip"], expected["tip"], atol=1e-12)

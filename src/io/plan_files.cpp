@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "exmo/io/report.hpp"
+#include "exmo/io/urdf.hpp"
 
 namespace exmo {
 namespace {
@@ -72,7 +73,12 @@ void write_plan(const Plan& plan, const std::filesystem::path& directory) {
     writer(out);
     if (!out) throw std::runtime_error(fmt::format("cannot write {}", (directory / name).string()));
   };
-  write("setpoints.csv", [&](std::ostream& out) { write_csv(plan.table, out); });
+  write("setpoints.csv", [&](std::ostream& out) {
+    // A machine imported from URDF shows its joints as the URDF's positions (docs/urdf.md).
+    write_csv(in_urdf_positions(plan.machine) ? urdf_position_table(plan.table, plan.machine)
+                                              : plan.table,
+              out);
+  });
   write("summary.json",
         [&](std::ostream& out) { out << summary_json(plan.summary).dump(2) << "\n"; });
   write_report(plan, directory / "report.html");

@@ -10,6 +10,7 @@
 #include "exmo/core/kinematics.hpp"
 #include "exmo/core/timing.hpp"
 #include "exmo/io/machine_file.hpp"
+#include "exmo/io/urdf.hpp"
 #include "io/method_readers.hpp"
 #include "io/yaml_reader.hpp"
 
@@ -390,10 +391,18 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
     reader.fail(points, "points", "expected a list of nodal points [boom, arm, bucket]");
   }
   const Dimension dimension = ptp2.space == Space::Cylinders ? Dimension::Length : Dimension::Angle;
+  // On a machine imported from URDF, joint nodes are the URDF's joint positions (docs/urdf.md).
+  const bool urdf_positions_given =
+      ptp2.space == Space::Joints && in_urdf_positions(kinematics.machine());
   for (std::size_t k = 0; k < points.size(); ++k) {
     const std::string key = fmt::format("points[{}]", k);
     const auto values = reader.list(points[k], key, 3, dimension);
-    const Vec3 point(values[0], values[1], values[2]);
+    Vec3 point(values[0], values[1], values[2]);
+    if (urdf_positions_given) {
+      const std::string fault = urdf_position_fault(kinematics.machine(), point);
+      if (!fault.empty()) reader.fail(points[k], key, fmt::format("nodal point {}: {}", k, fault));
+      point = angles_from_urdf(kinematics.machine(), point);
+    }
     Vec3 other;
     const KinematicsResult result = ptp2.space == Space::Cylinders
                                         ? kinematics.joints_from_cylinders(point, other)
@@ -439,7 +448,9 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
     for (std::size_t k = 0; k < nodes; ++k) {
       const auto values = reader.list(derivatives[k], fmt::format("derivatives[{}]", k), 3,
                                       Dimension::Dimensionless);
-      ptp2.derivatives.emplace_back(values[0], values[1], values[2]);
+      const Vec3 derivative(values[0], values[1], values[2]);
+      ptp2.derivatives.push_back(urdf_positions_given ? urdf_rates(kinematics.machine(), derivative)
+                                                      : derivative);
     }
   }
   if (root["blend"]) {

@@ -11,12 +11,14 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string_view>
 #include <vector>
 
 #include "exmo/core/kinematics.hpp"
+#include "io/yaml_reader.hpp"
 
 namespace exmo {
 namespace {
@@ -125,6 +127,282 @@ Eigen::Vector3d rpy_of(const Eigen::Matrix3d& r) {
   return {std::atan2(r(2, 1), r(2, 2)), pitch, std::atan2(r(1, 0), r(0, 0))};
 }
 
+//! A joint's axis in the root link, with every joint at zero; zero for a zero axis.
+Eigen::Vector3d axis_in_root(const std::vector<urdf::JointConstSharedPtr>& chain,
+                             const urdf::JointConstSharedPtr& joint) {
+  Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();
+  for (auto above = chain.rbegin(); above != chain.rend(); ++above) {
+    transform = transform * isometry((*above)->parent_to_joint_origin_transform);
+    if (*above == joint) break;
+  }
+  const Eigen::Vector3d local(joint->axis.x, joint->axis.y, joint->axis.z);
+  return local.norm() > 0.0 ? Eigen::Vector3d(transform.linear() * local.normalized())
+                            : Eigen::Vector3d::Zero();
+}
+
+bool rotational(const urdf::Joint& joint) {
+  return joint.type == urdf::Joint::REVOLUTE || joint.type == urdf::Joint::CONTINUOUS;
+}
+
+bool parallel(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return a.norm() > 0.0 && b.norm() > 0.0 && a.cross(b).norm() <= axis_tolerance;
+}
+
+std::string names_of(const std::vector<urdf::JointConstSharedPtr>& joints) {
+  std::string text;
+  for (const auto& joint : joints) text += (text.empty() ? "" : ", ") + joint->name;
+  return text.empty() ? "none" : text;
+}
+
+//! The boom, arm and bucket joints of the chain, and its other movable joints, held at zero.
+struct Fixture {
+  std::array<urdf::JointConstSharedPtr, 3> joints;
+  std::vector<urdf::JointConstSharedPtr> held;  //!< up from the tip
+};
+
+//! Picks the fixture's joints among the movable joints above the tip (`moving`, up from the tip):
+//! the named ones, else three that turn about one axis, consecutive among those that do.
+Fixture select_fixture(const urdf::ModelInterface& model,
+                       const std::vector<urdf::JointConstSharedPtr>& chain,
+                       const std::vector<urdf::JointConstSharedPtr>& moving,
+                       const UrdfImportOptions& options, const std::string& file,
+                       const std::string& tip) {
+  constexpr std::array<const char*, 3> flags{"--boom-joint", "--arm-joint", "--bucket-joint"};
+  const std::array<const std::string*, 3> requested{&options.boom_joint, &options.arm_joint,
+                                                    &options.bucket_joint};
+  const std::string root = chain.empty() ? tip : chain.back()->parent_link_name;
+  std::string up_from_tip;  // each movable joint and its axis, for the messages
+  for (const auto& joint : moving) {
+    up_from_tip += fmt::format("{}{} about {}", up_from_tip.empty() ? "" : ", ", joint->name,
+                               vector_text(axis_in_root(chain, joint)));
+  }
+  const auto position = [&](const urdf::JointConstSharedPtr& joint) {
+    return static_cast<std::size_t>(std::find(moving.begin(), moving.end(), joint) -
+                                    moving.begin());
+  };
+
+  Fixture fixture;
+  int named = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::string& wanted = *requested[i];
+    if (wanted.empty()) continue;
+    const urdf::JointConstSharedPtr joint = model.getJoint(wanted);
+    if (!joint)
+      throw UrdfError(fmt::format("{}: no joint named '{}' ({})", file, wanted, flags[i]));
+    if (std::find(chain.begin(), chain.end(), joint) == chain.end()) {
+      throw UrdfError(fmt::format(
+          "{}: joint '{}' ({}) is not above the tip link '{}' (the movable joints up from the tip "
+          "are {})",
+          file, wanted, flags[i], tip, names_of(moving)));
+    }
+    if (joint->type != urdf::Joint::REVOLUTE) {
+      throw UrdfError(fmt::format(
+          "{}: joint '{}' ({}) is of type {}, not revolute: exmo needs revolute joints with limits",
+          file, wanted, name(drives[i]), type_name(joint->type)));
+    }
+    fixture.joints[i] = joint;
+    ++named;
+  }
+
+  if (named == 3) {
+    for (int i = 0; i < 2; ++i) {
+      if (position(fixture.joints[i]) <= position(fixture.joints[i + 1])) {
+        throw UrdfError(fmt::format(
+            "{}: joint '{}' ({}) is not above '{}' ({}): the movable joints up from the tip link "
+            "'{}' are {}",
+            file, fixture.joints[i]->name, flags[i], fixture.joints[i + 1]->name, flags[i + 1], tip,
+            names_of(moving)));
+      }
+    }
+  } else {
+    // The joints about the chain's axis: a named joint's, else the axis most joints share.
+    std::vector<urdf::JointConstSharedPtr> about_axis;
+    const auto joints_about = [&](const Eigen::Vector3d& axis) {
+      std::vector<urdf::JointConstSharedPtr> joints;
+      for (const auto& joint : moving) {
+        if (rotational(*joint) && parallel(axis_in_root(chain, joint), axis)) {
+          joints.push_back(joint);
+        }
+      }
+      return joints;
+    };
+    int reference = -1;
+    for (int i = 0; i < 3 && reference < 0; ++i) {
+      if (fixture.joints[i]) reference = i;
+    }
+    if (reference >= 0) {
+      about_axis = joints_about(axis_in_root(chain, fixture.joints[reference]));
+    } else {
+      std::size_t tied = 0;
+      for (const auto& joint : moving) {
+        if (!rotational(*joint)) continue;
+        const auto group = joints_about(axis_in_root(chain, joint));
+        if (group.size() > about_axis.size()) {
+          about_axis = group;
+          tied = 0;
+        } else if (group.size() == about_axis.size() && group != about_axis) {
+          ++tied;
+        }
+      }
+      if (moving.size() < 3) {
+        const int missing = 2 - static_cast<int>(moving.size());
+        throw UrdfError(fmt::format(
+            "{}: the tip link '{}' has {} movable joints above it ({}); the {} needs a joint of "
+            "its own above the {}",
+            file, tip, moving.size(), names_of(moving), name(drives[missing]),
+            missing == 2 ? "tip" : std::string(name(drives[missing + 1]))));
+      }
+      if (about_axis.size() < 3) {
+        throw UrdfError(fmt::format(
+            "{}: no three movable joints above the tip link '{}' turn about one axis, as a planar "
+            "boom, arm and bucket do; up from the tip, in the root link '{}' with every joint at "
+            "zero: {}",
+            file, tip, root, up_from_tip));
+      }
+      if (about_axis.size() > 3 || tied > 0) {
+        throw UrdfError(fmt::format(
+            "{}: cannot tell the boom, arm and bucket: the movable joints {} above the tip link "
+            "'{}' turn about one axis; name them with --boom-joint, --arm-joint and "
+            "--bucket-joint",
+            file, names_of(about_axis), tip));
+      }
+    }
+    // Three consecutive joints about the axis, up from the tip: bucket, arm, boom.
+    std::optional<std::ptrdiff_t> bucket_at;
+    for (int i = 0; i < 3; ++i) {
+      if (!fixture.joints[i]) continue;
+      const auto at = std::find(about_axis.begin(), about_axis.end(), fixture.joints[i]);
+      if (at == about_axis.end()) {
+        throw UrdfError(fmt::format(
+            "{}: joint '{}' ({}) turns about {}, not about the axis of '{}' ({}): the fixture is "
+            "not planar",
+            file, fixture.joints[i]->name, flags[i],
+            vector_text(axis_in_root(chain, fixture.joints[i])), fixture.joints[reference]->name,
+            flags[reference]));
+      }
+      const std::ptrdiff_t bucket = (at - about_axis.begin()) - (2 - i);
+      if (bucket_at && *bucket_at != bucket) {
+        throw UrdfError(fmt::format(
+            "{}: the named joints are not consecutive among the movable joints about their axis "
+            "(up from the tip link '{}': {}); name all three",
+            file, tip, names_of(about_axis)));
+      }
+      bucket_at = bucket;
+    }
+    const std::ptrdiff_t first = bucket_at.value_or(0);
+    if (first < 0 || first + 2 >= static_cast<std::ptrdiff_t>(about_axis.size())) {
+      throw UrdfError(fmt::format(
+          "{}: joint '{}' ({}) leaves no room for the other fixture joints among the movable "
+          "joints about its axis (up from the tip link '{}': {})",
+          file, fixture.joints[reference]->name, flags[reference], tip, names_of(about_axis)));
+    }
+    for (int i = 0; i < 3; ++i) fixture.joints[i] = about_axis[first + 2 - i];
+  }
+  for (const auto& joint : moving) {
+    if (std::find(fixture.joints.begin(), fixture.joints.end(), joint) == fixture.joints.end()) {
+      fixture.held.push_back(joint);
+    }
+  }
+  return fixture;
+}
+
+//! One joint of MoveIt's joint_limits.yaml: the limits it switches on.
+struct MoveItLimits {
+  std::optional<double> min_position, max_position;  //!< rad, when has_position_limits
+  std::optional<double> velocity;                    //!< rad/s, when has_velocity_limits
+  std::optional<double> acceleration;                //!< rad/s², when has_acceleration_limits
+  bool acceleration_switched_off{false};             //!< has_acceleration_limits: false
+};
+
+//! MoveIt's joint_limits.yaml: its joints, and the scaling factors MoveIt applies to every
+//! joint's velocity and acceleration limits unless a request says otherwise.
+struct MoveItFile {
+  double velocity_factor{1.0};
+  double acceleration_factor{1.0};
+  std::map<std::string, MoveItLimits> joints;
+};
+
+void throw_urdf_error(const std::string& message, ErrorKind kind, const ErrorContext& context) {
+  throw UrdfError(message, kind, context);
+}
+
+//! Reads MoveIt's joint_limits.yaml: `joint_limits: {joint: {has_velocity_limits, max_velocity,
+//! has_acceleration_limits, max_acceleration, …}}` and the default scaling factors.
+MoveItFile read_joint_limits(const std::filesystem::path& file) {
+  const YamlReader reader = YamlReader::open(file, throw_urdf_error);
+  const YAML::Node& root = reader.root();
+  reader.expect_keys(root, "", {"joint_limits"},
+                     {"default_velocity_scaling_factor", "default_acceleration_scaling_factor"});
+  const auto factor = [&](const char* key) {
+    if (!root[key]) return 1.0;
+    const double value = reader.quantity(root[key], key, Dimension::Dimensionless);
+    if (!(value > 0.0 && value <= 1.0)) {
+      reader.fail(root[key], key, fmt::format("must be in (0, 1], got {}", value));
+    }
+    return value;
+  };
+  MoveItFile limits;
+  limits.velocity_factor = factor("default_velocity_scaling_factor");
+  limits.acceleration_factor = factor("default_acceleration_scaling_factor");
+  const YAML::Node joints = root["joint_limits"];
+  if (!joints.IsMap()) reader.fail(joints, "joint_limits", "expected a map of joint names");
+  for (const auto& entry : joints) {
+    const std::string joint = entry.first.as<std::string>();
+    const std::string key = "joint_limits." + joint;
+    const YAML::Node node = entry.second;
+    reader.expect_keys(
+        node, key, {},
+        {"has_position_limits", "min_position", "max_position", "has_velocity_limits",
+         "max_velocity", "has_acceleration_limits", "max_acceleration", "has_deceleration_limits",
+         "max_deceleration", "has_jerk_limits", "max_jerk", "has_effort_limits", "max_effort",
+         "angle_wraparound"});
+    const auto switched_on = [&](const char* flag) {
+      if (!node[flag]) return false;
+      try {
+        return node[flag].as<bool>();
+      } catch (const YAML::Exception&) {
+        reader.fail(node[flag], key + "." + flag, "expected true or false");
+      }
+    };
+    const auto required = [&](const char* flag, const char* value_key, Dimension dimension) {
+      if (!node[value_key]) {
+        reader.fail(node, key + "." + value_key,
+                    fmt::format("{} is true, so {} is needed", flag, value_key), ErrorKind::Key);
+      }
+      return reader.positive(node[value_key], key + "." + value_key, dimension);
+    };
+    MoveItLimits& out = limits.joints[joint];
+    if (switched_on("has_position_limits")) {
+      for (const char* bound : {"min_position", "max_position"}) {
+        if (!node[bound]) {
+          reader.fail(node, key + "." + bound,
+                      fmt::format("has_position_limits is true, so {} is needed", bound),
+                      ErrorKind::Key);
+        }
+      }
+      out.min_position =
+          reader.quantity(node["min_position"], key + ".min_position", Dimension::Angle);
+      out.max_position =
+          reader.quantity(node["max_position"], key + ".max_position", Dimension::Angle);
+      if (!(*out.max_position > *out.min_position)) {
+        reader.fail(node["max_position"], key + ".max_position",
+                    fmt::format("must be greater than min_position ({} rad), got {} rad",
+                                *out.min_position, *out.max_position));
+      }
+    }
+    if (switched_on("has_velocity_limits")) {
+      out.velocity = required("has_velocity_limits", "max_velocity", Dimension::AngularSpeed);
+    }
+    if (switched_on("has_acceleration_limits")) {
+      out.acceleration =
+          required("has_acceleration_limits", "max_acceleration", Dimension::AngularAcceleration);
+    } else {
+      out.acceleration_switched_off = bool(node["has_acceleration_limits"]);
+    }
+  }
+  return limits;
+}
+
 //! Refuses XML nested deeper than max_urdf_depth before urdfdom's parser (TinyXML, which recurses
 //! once per level) sees it. Counts start and end tags outside comments, CDATA, processing
 //! instructions, declarations and quoted attribute values; what it does not understand it leaves
@@ -219,7 +497,7 @@ void check_tree(const urdf::ModelInterface& model, const std::string& file) {
 
 }  // namespace
 
-Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& options) {
+UrdfImport import_urdf_report(const std::filesystem::path& file, const UrdfImportOptions& options) {
   const std::string file_name = file.string();
   if (!std::filesystem::is_regular_file(file)) {
     throw UrdfError(fmt::format("URDF file '{}' does not exist", file_name));
@@ -267,45 +545,20 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
   const auto chain = joints_above(tip);
   const auto moving = movable(chain);
 
-  // Walking up from the tip, the movable joints are the bucket's, the arm's and the boom's.
-  std::string chain_text;
-  for (const auto& joint : moving) chain_text += (chain_text.empty() ? "" : ", ") + joint->name;
-  constexpr std::array<const char*, 3> options_named{"--boom-joint", "--arm-joint",
-                                                     "--bucket-joint"};
-  const std::array<const std::string*, 3> requested{&options.boom_joint, &options.arm_joint,
-                                                    &options.bucket_joint};
-  std::array<urdf::JointConstSharedPtr, 3> joints;
+  const Fixture fixture = select_fixture(*model, chain, moving, options, file_name, tip_name);
+  const auto& joints = fixture.joints;
   for (const Drive drive : drives) {
-    const int i = index(drive);
-    const std::size_t above_tip = 2 - i;  // the bucket's joint is the nearest to the tip
-    const std::string& wanted = *requested[i];
-    if (!wanted.empty() && !model->getJoint(wanted)) {
-      throw UrdfError(
-          fmt::format("{}: no joint named '{}' ({})", file_name, wanted, options_named[i]));
-    }
-    if (moving.size() <= above_tip) {
-      throw UrdfError(fmt::format(
-          "{}: the tip link '{}' has {} movable joints above it ({}); the {} needs a joint of "
-          "its own above the {}",
-          file_name, tip_name, moving.size(), chain_text.empty() ? "none" : chain_text, name(drive),
-          i == 2 ? "tip" : std::string(name(drives[i + 1]))));
-    }
-    joints[i] = moving[above_tip];
-    if (!wanted.empty() && joints[i]->name != wanted) {
-      throw UrdfError(fmt::format(
-          "{}: joint '{}' ({}) is not the {} movable joint above the tip link '{}' (the chain "
-          "up from the tip is {}): boom, arm and bucket must be three consecutive movable "
-          "joints",
-          file_name, wanted, options_named[i], std::array{"third", "second", "first"}[i], tip_name,
-          chain_text));
-    }
-    if (joints[i]->type != urdf::Joint::REVOLUTE) {
+    const urdf::Joint& joint = *joints[index(drive)];
+    if (joint.type != urdf::Joint::REVOLUTE) {
       throw UrdfError(fmt::format(
           "{}: joint '{}' ({}) is of type {}, not revolute: exmo needs revolute joints with "
           "limits",
-          file_name, joints[i]->name, name(drive), type_name(joints[i]->type)));
+          file_name, joint.name, name(drive), type_name(joint.type)));
     }
   }
+  UrdfImport result;
+  const MoveItFile moveit =
+      options.joint_limits.empty() ? MoveItFile{} : read_joint_limits(options.joint_limits);
 
   // Each joint's frame at q = 0 in the boom joint's parent link, composing the origins from the
   // boom joint down to the tip link.
@@ -327,7 +580,7 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
   const std::string& reference = joints[0]->parent_link_name;
   const Eigen::Isometry3d reference_in_root = boom_in_root * frames[0].inverse();
 
-  Machine machine;
+  Machine& machine = result.machine;
   machine.coordinates = Space::Joints;
   machine.file = file;
   machine.name = model->getName();
@@ -382,22 +635,32 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
     const double sign = axis.dot(plane_normal) > 0.0 ? -1.0 : 1.0;
     const double offset = wrap(i == 0 ? directions[0] : directions[i] - directions[i - 1]);
     const urdf::JointLimits& limits = *joint.limits;
-    if (!(limits.upper > limits.lower && limits.upper - limits.lower <= 2.0 * std::numbers::pi)) {
+    const auto listed = moveit.joints.find(joint.name);
+    const MoveItLimits* moveit_limits = listed == moveit.joints.end() ? nullptr : &listed->second;
+    // MoveIt's limits, where it switches them on, stand in for the URDF's.
+    double lower = limits.lower, upper = limits.upper, velocity = limits.velocity;
+    if (moveit_limits && moveit_limits->min_position) {
+      lower = *moveit_limits->min_position;
+      upper = *moveit_limits->max_position;
+    }
+    if (moveit_limits && moveit_limits->velocity) velocity = *moveit_limits->velocity;
+    velocity *= moveit.velocity_factor;
+    if (!(upper > lower && upper - lower <= 2.0 * std::numbers::pi)) {
       throw UrdfError(fmt::format(
           "{}: joint '{}' ({}) has limits [{}, {}] rad: the upper must exceed the lower, by at "
           "most 2π",
-          file_name, joint.name, name(drive), limits.lower, limits.upper));
+          file_name, joint.name, name(drive), lower, upper));
     }
-    if (!(limits.velocity > 0.0)) {
+    if (!(velocity > 0.0)) {
       throw UrdfError(fmt::format(
           "{}: joint '{}' ({}) has velocity limit {} rad/s: exmo needs a positive one to time "
           "motions",
           file_name, joint.name, name(drive), limits.velocity));
     }
     JointLimits& out = machine.joints[i];
-    out.min = offset + std::min(sign * limits.lower, sign * limits.upper);
-    out.max = offset + std::max(sign * limits.lower, sign * limits.upper);
-    out.max_speed = limits.velocity;
+    out.min = offset + std::min(sign * lower, sign * upper);
+    out.max = offset + std::max(sign * lower, sign * upper);
+    out.max_speed = velocity;
     out.urdf_joint = joint.name;
     out.urdf_sign = sign;
     out.urdf_offset = offset;
@@ -407,7 +670,40 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
         throw UrdfError(fmt::format("--max-acceleration: the {} joint's {} rad/s2 is not positive",
                                     name(drive), out.max_acceleration));
       }
+    } else if (moveit_limits && moveit_limits->acceleration) {
+      out.max_acceleration = moveit.acceleration_factor * *moveit_limits->acceleration;
+    } else {
+      const std::string limits_file = options.joint_limits.string();
+      const std::string why =
+          options.joint_limits.empty() ? "URDF has none and no --joint-limits file was given"
+          : !moveit_limits
+              ? fmt::format("{} does not list it", limits_file)
+              : fmt::format("{} has has_acceleration_limits: false for it", limits_file);
+      result.notes.push_back(fmt::format(
+          "no acceleration limit for {} ({}): {}. Add has_acceleration_limits: true and "
+          "max_acceleration (rad/s2) under joint_limits.{} in joint_limits.yaml, or give "
+          "--max-acceleration b,a,k; until then every program on this machine must give "
+          "limits.max_acceleration",
+          joint.name, name(drive), why, joint.name));
     }
+  }
+  if (!fixture.held.empty()) {
+    const auto at = [&](const urdf::JointConstSharedPtr& joint) {
+      return std::find(moving.begin(), moving.end(), joint) - moving.begin();
+    };
+    std::string held;
+    for (auto joint = fixture.held.rbegin(); joint != fixture.held.rend(); ++joint) {
+      const char* where = at(*joint) > at(joints[0])   ? "above the boom"
+                          : at(*joint) < at(joints[2]) ? "below the bucket"
+                                                       : "between the boom and the bucket";
+      const Eigen::Vector3d axis = axis_in_root(chain, *joint);
+      held += fmt::format("{}{} ({}{}, {})", held.empty() ? "" : ", ", (*joint)->name,
+                          type_name((*joint)->type),
+                          axis.norm() > 0.0 ? " about " + vector_text(axis) : std::string(), where);
+      result.held_joints.push_back((*joint)->name);
+    }
+    result.notes.insert(result.notes.begin(),
+                        "holds at 0 the movable joints that are not the fixture's: " + held);
   }
   machine.hydraulics = joint_hydraulics(machine.joints);
   machine.urdf_frame.root_link = model->getRoot()->name;
@@ -418,7 +714,11 @@ Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& 
       "x-z plane of link {}",
       file.filename().string(), joints[0]->name, joints[1]->name, joints[2]->name, tip_name,
       reference);
-  return machine;
+  return result;
+}
+
+Machine import_urdf(const std::filesystem::path& file, const UrdfImportOptions& options) {
+  return import_urdf_report(file, options).machine;
 }
 
 bool in_urdf_positions(const Machine& machine) {
@@ -443,6 +743,31 @@ Vec3 angles_from_urdf(const Machine& machine, const Vec3& positions) {
     angles[i] = joint.urdf_sign * positions[i] + joint.urdf_offset;
   }
   return angles;
+}
+
+std::string urdf_position_fault(const Machine& machine, const Vec3& positions) {
+  // A bound itself maps exactly both ways; the margin only absorbs a typed-in rounding.
+  constexpr double margin = 1e-12;
+  const Vec3 lower = urdf_positions(machine, machine.min_coordinates());
+  const Vec3 upper = urdf_positions(machine, machine.max_coordinates());
+  for (int i = 0; i < 3; ++i) {
+    const double low = std::min(lower[i], upper[i]), high = std::max(lower[i], upper[i]);
+    if (!(positions[i] >= low - margin && positions[i] <= high + margin)) {
+      return fmt::format("{} {} rad is outside its limits [{:.6g}, {:.6g}] rad",
+                         machine.joints[i].urdf_joint, positions[i], low, high);
+    }
+  }
+  return {};
+}
+
+SetPointTable urdf_position_table(const SetPointTable& table, const Machine& machine) {
+  SetPointTable out = table;
+  for (SetPoint& row : out.rows) {
+    row.q = urdf_positions(machine, row.q);
+    row.q_rate = urdf_rates(machine, row.q_rate);
+    row.q_acceleration = urdf_rates(machine, row.q_acceleration);
+  }
+  return out;
 }
 
 Vec3 urdf_rates(const Machine& machine, const Vec3& rates) {

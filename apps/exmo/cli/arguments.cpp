@@ -48,8 +48,14 @@ Vec3 parse_triple(const std::string& option, const std::string& text, Dimension 
 
 std::optional<Vec3> current_position(const Program& program, const std::string& text) {
   if (text.empty()) return std::nullopt;
-  return parse_triple("--current", text,
-                      program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle);
+  const Vec3 current =
+      parse_triple("--current", text,
+                   program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle);
+  // On a machine imported from URDF, joint values are the URDF's joint positions.
+  if (program.space() == Space::Joints && in_urdf_positions(program.machine)) {
+    return angles_from_urdf(program.machine, current);
+  }
+  return current;
 }
 
 }  // namespace exmo::cli

@@ -25,10 +25,23 @@ void print_pose(const json& pose, bool as_json) {
                c[1].get<double>(), c[2].get<double>());
   }
   const auto& j = pose["joints"];
-  fmt::print("joints       boom {:.9f} rad   arm {:.9f} rad   bucket {:.9f} rad\n",
-             j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
-  fmt::print("tip          x {:.9f} m   y {:.9f} m\n", pose["tip"][0].get<double>(),
-             pose["tip"][1].get<double>());
+  if (pose.contains("joint_names")) {
+    const auto& names = pose["joint_names"];
+    fmt::print("joints       {} {:.9f} rad   {} {:.9f} rad   {} {:.9f} rad (URDF positions)\n",
+               names[0].get<std::string>(), j[0].get<double>(), names[1].get<std::string>(),
+               j[1].get<double>(), names[2].get<std::string>(), j[2].get<double>());
+  } else {
+    fmt::print("joints       boom {:.9f} rad   arm {:.9f} rad   bucket {:.9f} rad\n",
+               j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+  }
+  if (pose.contains("tip_frame")) {
+    fmt::print("tip          x {:.9f} m   z {:.9f} m in {} (y {:.9f} m)\n",
+               pose["tip"][0].get<double>(), pose["tip"][1].get<double>(),
+               pose["tip_frame"].get<std::string>(), pose["tip_y"].get<double>());
+  } else {
+    fmt::print("tip          x {:.9f} m   y {:.9f} m\n", pose["tip"][0].get<double>(),
+               pose["tip"][1].get<double>());
+  }
   fmt::print("bucket angle {:.9f} rad\n", pose["bucket_angle"].get<double>());
 }
 
@@ -85,7 +98,42 @@ struct PoseArguments {
   std::string machine{"exact"};
   std::string cylinders, joints, tip, bucket_angle;
   bool as_json{false};
+  bool urdf_frame{false};  //!< the tip in the URDF root link's x-z, not in the plane
 };
+
+//! A pose in the user's terms: on a machine imported from URDF its joints are the URDF's joint
+//! positions (with their names), and with --urdf-frame its tip is in the URDF's root link.
+json users_pose(const Machine& machine, json pose, bool urdf_frame) {
+  if (in_urdf_positions(machine)) {
+    const Vec3 q = urdf_positions(
+        machine, Vec3(pose["joints"][0].get<double>(), pose["joints"][1].get<double>(),
+                      pose["joints"][2].get<double>()));
+    pose["joints"] = {q[0], q[1], q[2]};
+    pose["joint_names"] = {machine.joints[0].urdf_joint, machine.joints[1].urdf_joint,
+                           machine.joints[2].urdf_joint};
+  }
+  if (urdf_frame) {
+    const Eigen::Vector3d tip =
+        root_point(machine, Vec2(pose["tip"][0].get<double>(), pose["tip"][1].get<double>()));
+    pose["tip"] = {tip.x(), tip.z()};
+    pose["tip_y"] = tip.y();
+    pose["tip_frame"] = machine.urdf_frame.root_link;
+  }
+  return pose;
+}
+
+//! --joints in the user's terms: URDF joint positions on a machine imported from URDF, checked
+//! against the URDF's limits, as exmo's angles.
+Vec3 joint_angles(const Machine& machine, const std::string& text) {
+  const Vec3 values = parse_triple("--joints", text, Dimension::Angle);
+  if (!in_urdf_positions(machine)) return values;
+  const std::string fault = urdf_position_fault(machine, values);
+  if (!fault.empty()) {
+    throw app::UsageError("--joints: " + fault, ErrorContext::at_key("--joints"),
+                          ErrorKind::Unreachable);
+  }
+  return angles_from_urdf(machine, values);
+}
 
 void run_fk(const PoseArguments& a) {
   if (a.cylinders.empty() == a.joints.empty()) {
@@ -105,8 +153,11 @@ void run_fk(const PoseArguments& a) {
             kinematics, parse_triple("--cylinders", a.cylinders, Dimension::Length), "--cylinders"),
         a.as_json);
   } else {
-    print_pose(app::forward_from_joints(
-                   kinematics, parse_triple("--joints", a.joints, Dimension::Angle), "--joints"),
+    const Machine& machine = kinematics.machine();
+    print_pose(users_pose(machine,
+                          app::forward_from_joints(kinematics, joint_angles(machine, a.joints),
+                                                   "--joints"),
+                          a.urdf_frame),
                a.as_json);
   }
 }
@@ -115,10 +166,15 @@ void run_ik(const PoseArguments& a) {
   const Kinematics kinematics(load_machine(a.machine));
   const auto tip = parse_list("--tip", a.tip, 2, Dimension::Length);
   const auto phi = parse_list("--bucket-angle", a.bucket_angle, 1, Dimension::Angle);
-  const ToolPose pose{tip[0], tip[1], phi[0]};
-  print_pose(app::inverse(kinematics, pose,
-                          fmt::format("--tip {} --bucket-angle {}", a.tip, a.bucket_angle)),
-             a.as_json);
+  const Vec2 in_plane =
+      a.urdf_frame ? plane_point(kinematics.machine(), Vec2(tip[0], tip[1])) : Vec2(tip[0], tip[1]);
+  const ToolPose pose{in_plane.x(), in_plane.y(), phi[0]};
+  print_pose(
+      users_pose(kinematics.machine(),
+                 app::inverse(kinematics, pose,
+                              fmt::format("--tip {} --bucket-angle {}", a.tip, a.bucket_angle)),
+                 a.urdf_frame),
+      a.as_json);
 }
 
 }  // namespace
@@ -130,8 +186,12 @@ Command add_fk(CLI::App& app) {
   fk->add_option("--machine", a->machine, "preset name or machine file")->capture_default_str();
   auto* cylinders =
       fk->add_option("--cylinders", a->cylinders, "b,a,k cylinder lengths (m, or with units)");
-  auto* joints = fk->add_option("--joints", a->joints, "b,a,k joint angles (rad, or with units)");
+  auto* joints = fk->add_option("--joints", a->joints,
+                                "b,a,k joint angles (rad, or with units); on a machine imported "
+                                "from URDF, the URDF's joint positions, as /joint_states shows");
   cylinders->excludes(joints);
+  fk->add_flag("--urdf-frame", a->urdf_frame,
+               "give the tip as x, z in the URDF's root link (a machine imported from URDF)");
   fk->add_flag("--json", a->as_json, "print JSON");
   return {fk, [a] { run_fk(*a); }};
 }
@@ -141,7 +201,12 @@ Command add_ik(CLI::App& app) {
   auto* ik = app.add_subcommand(
       "ik", "inverse kinematics: tool pose to joint angles and cylinder lengths");
   ik->add_option("--machine", a->machine, "preset name or machine file")->capture_default_str();
-  ik->add_option("--tip", a->tip, "x,y of the teeth tip (m, or with units)")->required();
+  ik->add_option("--tip", a->tip,
+                 "x,y of the teeth tip (m, or with units); with --urdf-frame x,z in the URDF's "
+                 "root link")
+      ->required();
+  ik->add_flag("--urdf-frame", a->urdf_frame,
+               "the tip is x, z in the URDF's root link (a machine imported from URDF)");
   ik->add_option("--bucket-angle", a->bucket_angle, "bucket angle phi (rad, or with units)")
       ->required();
   ik->add_flag("--json", a->as_json, "print JSON");

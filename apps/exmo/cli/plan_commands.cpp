@@ -15,24 +15,65 @@ struct PlanArguments {
   std::vector<std::string> faults;
   bool feedforward{false};
   bool as_json{false};
+  // The ROS export (--format ros|json).
+  std::vector<std::string> joint_names, holds;
+  std::string controller;
+  double waypoint_tolerance{0.0};
 };
 
-//! Writes the plan's files into --out; a failure names --out.
-void write_plan_files(const Plan& plan, const PlanArguments& a) {
+//! --joint-names, --controller FILE[:NAME], --hold NAME=VALUE and --waypoint-tolerance.
+TrajectoryOptions trajectory_options(const PlanArguments& a) {
+  TrajectoryOptions options;
+  const bool given = !a.joint_names.empty() || !a.controller.empty() || !a.holds.empty() ||
+                     a.waypoint_tolerance != 0.0;
+  if (given && a.trajectory_format.empty()) {
+    throw app::UsageError(
+        "--joint-names, --controller, --hold and --waypoint-tolerance shape the ROS trajectory: "
+        "give --format ros or --format json",
+        ErrorContext::at_key("--format"));
+  }
+  options.joint_names = a.joint_names;
+  if (!a.controller.empty()) {
+    const std::size_t colon = a.controller.rfind(':');
+    options.joint_names =
+        colon == std::string::npos
+            ? controller_joints(a.controller, "")
+            : controller_joints(a.controller.substr(0, colon), a.controller.substr(colon + 1));
+  }
+  for (const auto& hold : a.holds) {
+    const std::size_t equals = hold.find('=');
+    if (equals == std::string::npos || equals == 0) {
+      throw app::UsageError(fmt::format("--hold: expected NAME=VALUE, got '{}'", hold),
+                            ErrorContext::at_key("--hold"));
+    }
+    options.hold[hold.substr(0, equals)] =
+        parse_list("--hold", hold.substr(equals + 1), 1, Dimension::Angle)[0];
+  }
+  options.waypoint_tolerance = a.waypoint_tolerance;
+  return options;
+}
+
+//! Writes the plan's files into --out; a failure names --out. Returns the trajectory written.
+std::optional<JointTrajectory> write_plan_files(const Plan& plan, const PlanArguments& a) {
+  const TrajectoryOptions options = trajectory_options(a);
+  const TrajectoryFormat format =
+      a.trajectory_format == "ros" ? TrajectoryFormat::Ros : TrajectoryFormat::Json;
+  // Checked before anything is written, so that a bad joint list names its option, not --out.
+  if (!a.trajectory_format.empty()) joint_trajectory({}, plan.machine, options);
   try {
     write_plan(plan, a.out_directory);
     if (!a.trajectory_format.empty()) {
-      write_joint_trajectory(
-          plan, a.out_directory,
-          a.trajectory_format == "ros" ? TrajectoryFormat::Ros : TrajectoryFormat::Json);
+      return write_joint_trajectory(plan, a.out_directory, format, options);
     }
   } catch (const std::exception& error) {
     throw app::UsageError(fmt::format("--out {}: {}", a.out_directory, error.what()),
                           ErrorContext::at_key("--out"));
   }
+  return std::nullopt;
 }
 
-void print_plan(const Plan& plan, const PlanArguments& a) {
+void print_plan(const Plan& plan, const PlanArguments& a,
+                const std::optional<JointTrajectory>& trajectory) {
   const PlanSummary& s = plan.summary;
   fmt::print("{} on {}: {}timing {}\n", s.method, s.machine,
              s.nodal_points > 0 ? fmt::format("{} nodal points, ", s.nodal_points) : "", s.timing);
@@ -57,9 +98,15 @@ void print_plan(const Plan& plan, const PlanArguments& a) {
         s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
   }
   fmt::print("  report: {}/report.html\n", a.out_directory);
-  if (!a.trajectory_format.empty()) {
-    fmt::print("  trajectory: {}/trajectory.{}\n", a.out_directory,
-               a.trajectory_format == "ros" ? "yaml" : "json");
+  if (trajectory) {
+    fmt::print("  trajectory: {}/trajectory.{}, {} joints, {} of {} set points", a.out_directory,
+               a.trajectory_format == "ros" ? "yaml" : "json", trajectory->joint_names.size(),
+               trajectory->points.size(), trajectory->table_points);
+    if (a.waypoint_tolerance > 0.0) {
+      fmt::print(", the controller's cubic within {:.3g} of the full table (tolerance {:.3g})",
+                 trajectory->max_deviation, a.waypoint_tolerance);
+    }
+    fmt::print("\n");
   }
   for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
 }
@@ -67,11 +114,11 @@ void print_plan(const Plan& plan, const PlanArguments& a) {
 void run_plan(const PlanArguments& a) {
   const Program program = load_program(a.program_file);
   const Plan result = plan(program, current_position(program, a.current));
-  write_plan_files(result, a);
+  const auto trajectory = write_plan_files(result, a);
   if (a.as_json) {
     std::cout << summary_json(result.summary).dump(2) << "\n";
   } else {
-    print_plan(result, a);
+    print_plan(result, a, trajectory);
   }
 }
 
@@ -148,6 +195,22 @@ Command add_plan(CLI::App& app) {
                    "also write the trajectory for ROS: ros (trajectory.yaml, a "
                    "trajectory_msgs/JointTrajectory) or json (trajectory.json)")
       ->check(CLI::IsMember({"ros", "json"}));
+  auto* joint_names =
+      plan->add_option("--joint-names", a->joint_names,
+                       "a,b,c,...: every joint the controller drives, in its order (default: the "
+                       "machine's three); those exmo does not plan are held")
+          ->delimiter(',');
+  plan->add_option("--controller", a->controller,
+                   "ros2_controllers.yaml[:NAME]: the joints: of that JointTrajectoryController "
+                   "(of the only one listing joints when no NAME), as --joint-names")
+      ->excludes(joint_names);
+  plan->add_option("--hold", a->holds,
+                   "NAME=VALUE: hold a joint that exmo does not plan at VALUE (rad, or with "
+                   "units); default 0");
+  plan->add_option("--waypoint-tolerance", a->waypoint_tolerance,
+                   "keep only the points the controller's cubic interpolation of positions and "
+                   "velocities needs to stay within TOL (rad and rad/s, or m and m/s) of the "
+                   "full table, without accelerations; default 0: every set point");
   return {plan, [a] { run_plan(*a); }};
 }
 
