@@ -1143,3 +1143,27 @@ TEST(RosExport, ThePlanCommandWritesForTheController) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(UrdfAsItIs, PlanCurrentIsAUrdfPosition) {
+  const ZxPlan zx = plan_on_zx("[[-0.6, -1.5, 1.0], [-0.3, -1.0, 0.2]]");
+  std::ofstream(zx.directory / "from_current.yaml")
+      << "machine: zx.yaml\nmethod: ptp2\nspace: joints\nstart: current\n"
+         "points: [[-0.3, -1.0, 0.2]]\ntiming: {mode: time_optimal}\n";
+  const std::string out = (zx.directory / "current").string();
+  const auto plan = exmo::testing::run_cli("plan " + (zx.directory / "from_current.yaml").string() +
+                                           " --current -0.6,-1.5,1.0 --out " + out);
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  std::ifstream csv(out + "/setpoints.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  double t = 0, b = 0, a = 0, k = 0;
+  ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf", &t, &b, &a, &k), 4);
+  EXPECT_NEAR(b, -0.6, 1e-9);
+  EXPECT_NEAR(a, -1.5, 1e-9);
+  EXPECT_NEAR(k, 1.0, 1e-9);
+}
+
+}  // namespace

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   const exmo::Plan plan = exmo::plan(exmo::parse_program(R"(
 machine: excavator.yaml
 method: ptp2
-points: [[0.6, -1.6, -1.2], [0.2, -1.2, -1.8]]
+points: [[0.0, -0.16, -3.62], [0.4, 0.24, -4.22]]
 interpolation: cubic
 timing: {mode: time_optimal}
 )",
@@ -41,7 +41,6 @@ timing: {mode: time_optimal}
               trajectory.joint_names[1].c_str(), trajectory.joint_names[2].c_str(),
               last.time_from_start.sec, last.time_from_start.nanosec, last.positions[0],
               last.positions[1], last.positions[2]);
-  // q = (θ − urdf_offset) / urdf_sign, so the last point is the last node in URDF terms.
-  const double boom_q = (0.2 - machine.joints[0].urdf_offset) / machine.joints[0].urdf_sign;
-  return std::abs(last.positions[0] - boom_q) < 1e-9 ? 0 : 1;
+  // The nodes are the URDF's joint positions (as /joint_states shows them), and so is the export.
+  return std::abs(last.positions[0] - 0.4) < 1e-9 ? 0 : 1;
 }

@@ -171,7 +171,12 @@ void write_into(const std::string& directory, const Write& write) {
 struct PyPlan {
   std::shared_ptr<const Plan> plan;
 
-  py::dict table() const { return table_columns(plan->table); }
+  // As setpoints.csv: a machine imported from URDF in its joint positions.
+  py::dict table() const {
+    return table_columns(in_urdf_positions(plan->machine)
+                             ? urdf_position_table(plan->table, plan->machine)
+                             : plan->table);
+  }
   std::string summary() const { return summary_json(plan->summary).dump(); }
   void write(const std::string& directory, const py::object& format) const {
     const std::optional<TrajectoryFormat> trajectory = format_of(format);
