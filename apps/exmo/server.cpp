@@ -9,6 +9,7 @@
 #include <cctype>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -51,6 +52,18 @@ std::string lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return text;
+}
+
+//! Sets the answer's body, never compressed: httplib compresses a body it holds as the client
+//! offers, with brotli at its slowest setting (a plan of 0.04 s took 1.8 s to send), but sends a
+//! sized provider's bytes as they are. On the loopback the desk talks over, plain is fastest.
+void set_uncompressed(httplib::Response& response, std::string body, const char* type) {
+  auto shared = std::make_shared<const std::string>(std::move(body));
+  response.set_content_provider(
+      shared->size(), type,
+      [shared](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        return sink.write(shared->data() + offset, length);
+      });
 }
 
 std::string trimmed(std::string_view text) {
@@ -166,7 +179,8 @@ struct Server::Impl {
     http.set_write_timeout(seconds, 0);
     http.set_keep_alive_timeout(seconds);
     http.set_error_handler([this](const httplib::Request& request, httplib::Response& response) {
-      if (!response.body.empty()) return;
+      // An answer was made already (set_uncompressed leaves the body to its provider).
+      if (!response.body.empty() || response.has_header("Content-Type")) return;
       try {
         response.set_content(json_text(error_json(transport_message(request, response.status),
                                                   transport_fault(response.status))),
@@ -322,7 +336,7 @@ struct Server::Impl {
       http.Get(path, [content, type](const httplib::Request&, httplib::Response& response) {
         response.set_header("Cache-Control", "no-cache");
         response.set_header("X-Content-Type-Options", "nosniff");
-        response.set_content(content.data(), content.size(), type);
+        set_uncompressed(response, std::string(content), type);
       });
     };
     asset("/", web_assets::index_html(), "text/html; charset=utf-8");
@@ -361,7 +375,7 @@ struct Server::Impl {
       body = R"({"error":{"message":"internal error","kind":null,"key":null,"line":null}})";
     }
     response.status = status;
-    response.set_content(body, "application/json");
+    set_uncompressed(response, std::move(body), "application/json");
   }
 
   //! A POST route: its answer from the request's body, a JSON object. The body is read here,

@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <fmt/format.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -199,6 +200,10 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
                                   limits_.max_connections, limits_.max_connections_per_client)));
     return false;
   }
+  // An answer's headers and body go in separate writes: with Nagle's algorithm, the body would
+  // wait for the client's delayed acknowledgement (about 40 ms) on a kept-alive connection.
+  const int no_delay = 1;
+  setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &no_delay, sizeof(no_delay));
   ConnectionState state;
   current_connection = &state;
   bool served = true;
