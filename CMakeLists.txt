@@ -107,6 +107,7 @@ add_executable(exmo_cli apps/exmo/main.cpp ${EXMO_CLI_SOURCES})
 set_target_properties(exmo_cli PROPERTIES OUTPUT_NAME exmo RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(exmo_cli PRIVATE exmo_app CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(exmo_cli PRIVATE ${EXMO_WARNINGS})
+target_compile_definitions(exmo_cli PRIVATE EXMO_VERSION="${PROJECT_VERSION}")
 
 include(cmake/install.cmake)
 
@@ -120,7 +121,8 @@ if(EXMO_BUILD_TESTS)
   target_compile_options(exmo_tests PRIVATE ${EXMO_WARNINGS})
   target_compile_definitions(exmo_tests PRIVATE
     EXMO_CLI_PATH="$<TARGET_FILE:exmo_cli>"
-    EXMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    EXMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    EXMO_VERSION="${PROJECT_VERSION}")
   add_dependencies(exmo_tests exmo_cli)
   include(GoogleTest)
   gtest_discover_tests(exmo_tests DISCOVERY_TIMEOUT 60)

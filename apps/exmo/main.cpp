@@ -2,7 +2,9 @@
 // subcommand is in apps/exmo/cli/; here they are put together and their errors turned into one
 // line on stderr and the exit code.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "cli/commands.hpp"
@@ -12,19 +14,42 @@ namespace {
 
 int run(int argc, char** argv) {
   CLI::App app{"exmo: programs the work motions of a hydraulic excavator's fixture"};
-  app.require_subcommand(1);
+  app.require_subcommand(0, 1);
+  app.set_version_flag("--version", "exmo " EXMO_VERSION);
   std::vector<exmo::cli::Command> commands{exmo::cli::add_fk(app), exmo::cli::add_ik(app)};
   for (auto& command : exmo::cli::add_machine(app)) commands.push_back(std::move(command));
   commands.push_back(exmo::cli::add_plan(app));
   commands.push_back(exmo::cli::add_simulate(app));
   commands.push_back(exmo::cli::add_teach(app));
   commands.push_back(exmo::cli::add_serve(app));
+  auto* help = app.add_subcommand("help", "list the subcommands, or describe one (exmo help plan)");
+  std::string topic;
+  help->add_option("subcommand", topic, "the subcommand to describe");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     if (error.get_exit_code() == 0) return app.exit(error);
     std::cerr << "exmo: " << error.what() << "\n";
     return 2;
+  }
+  // A bare `exmo` and `exmo help` list the subcommands, one line each.
+  if (app.get_subcommands().empty() || help->parsed()) {
+    // The formatter itself: App::help() would describe the `help` subcommand that was parsed.
+    const auto& formatter = *app.get_formatter();
+    if (topic.empty()) {
+      std::cout << formatter.make_help(&app, "exmo", CLI::AppFormatMode::Normal);
+      return 0;
+    }
+    const auto all = app.get_subcommands([](const CLI::App*) { return true; });
+    const auto named = std::find_if(all.begin(), all.end(), [&](const CLI::App* command) {
+      return command->get_name() == topic && command != help;
+    });
+    if (named == all.end()) {
+      std::cerr << "exmo: help " << topic << ": no such subcommand (exmo help lists them)\n";
+      return 2;
+    }
+    std::cout << formatter.make_help(*named, "exmo " + topic, CLI::AppFormatMode::Normal);
+    return 0;
   }
   for (const auto& command : commands) {
     if (command.node->parsed()) command.run();

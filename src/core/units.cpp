@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "exmo/core/error.hpp"
 
@@ -62,6 +65,26 @@ std::string_view trim(std::string_view text) {
   return text.substr(first, last - first + 1);
 }
 
+//! The symbol as the table above spells it: the spellings people also write, `L/min` for l/min,
+//! `°` for deg, `m/s^2` and `m/s²` for m/s2, `m³/s` for m3/s, folded onto it.
+std::string canonical_symbol(std::string_view symbol) {
+  constexpr std::array<std::pair<std::string_view, std::string_view>, 5> spellings{
+      {{"°", "deg"}, {"²", "2"}, {"³", "3"}, {"^", ""}, {"L", "l"}}};
+  std::string canonical;
+  for (std::size_t k = 0; k < symbol.size();) {
+    const auto* found = std::find_if(spellings.begin(), spellings.end(), [&](const auto& spelling) {
+      return symbol.substr(k).starts_with(spelling.first);
+    });
+    if (found == spellings.end()) {
+      canonical += symbol[k++];
+    } else {
+      canonical += found->second;
+      k += found->first.size();
+    }
+  }
+  return canonical;
+}
+
 }  // namespace
 
 std::string describe(Dimension dimension) {
@@ -89,8 +112,9 @@ double parse_quantity(std::string_view text, Dimension dimension) {
   }
   const std::string_view symbol = trim(body.substr(static_cast<std::size_t>(end - body.data())));
   if (symbol.empty()) return value;
+  const std::string canonical = canonical_symbol(symbol);
   for (const Unit& unit : info(dimension).units) {
-    if (!unit.symbol.empty() && unit.symbol == symbol) return value * unit.to_si;
+    if (!unit.symbol.empty() && unit.symbol == canonical) return value * unit.to_si;
   }
   throw Error(ErrorKind::Value,
               fmt::format("unknown unit '{}' in '{}': expected {}", std::string(symbol),

@@ -154,7 +154,7 @@ std::vector<Command> add_machine(CLI::App& app) {
     bool as_json{false};
   };
   auto a = std::make_shared<Arguments>();
-  auto* machine = app.add_subcommand("machine", "list or show the machines");
+  auto* machine = app.add_subcommand("machine", "list, show or import (from URDF) the machines");
   machine->require_subcommand(1);
   auto* list = machine->add_subcommand("list", "list the bundled presets");
   list->add_flag("--json", a->as_json, "print JSON");

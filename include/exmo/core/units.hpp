@@ -25,7 +25,8 @@ enum class Dimension {
 //! Human-readable name and accepted units, for error messages ("a length (mm, cm, m)").
 std::string describe(Dimension dimension);
 
-//! Parses "2650 mm", "30 deg", "120 l/min" or "1.2" to SI. Throws std::invalid_argument with a
+//! Parses "2650 mm", "30 deg", "120 l/min" or "1.2" to SI; the symbols are also read as people
+//! write them: `L/min`, `°`, `°/s`, `m/s^2`, `m/s²`, `m³/s`. Throws std::invalid_argument with a
 //! message naming the text and the accepted units; rejects NaN and Inf.
 double parse_quantity(std::string_view text, Dimension dimension);
 

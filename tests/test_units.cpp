@@ -1,0 +1,69 @@
+// Quantities spelled as people write them (issue 17): `L/min`, `°`, `m/s^2`, `m/s²`, … read as
+// the table's own symbols, and what is not a unit of the quantity still refused by name.
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <string>
+
+#include "exmo/core/error.hpp"
+#include "exmo/core/units.hpp"
+
+namespace {
+
+using exmo::Dimension;
+using exmo::parse_quantity;
+
+constexpr double degree = std::numbers::pi / 180.0;
+
+struct Spelling {
+  const char* text;
+  Dimension dimension;
+  double si;
+};
+
+TEST(Units, SpellingsPeopleWriteReadAsTheirUnits) {
+  for (const Spelling& s : {
+           Spelling{"150 L/min", Dimension::Flow, 150e-3 / 60},
+           Spelling{"150 l/min", Dimension::Flow, 150e-3 / 60},
+           Spelling{"150L/min", Dimension::Flow, 150e-3 / 60},
+           Spelling{"0.0025 m³/s", Dimension::Flow, 0.0025},
+           Spelling{"0.0025 m^3/s", Dimension::Flow, 0.0025},
+           Spelling{"30°", Dimension::Angle, 30 * degree},
+           Spelling{"-30 °", Dimension::Angle, -30 * degree},
+           Spelling{"30 deg", Dimension::Angle, 30 * degree},
+           Spelling{"40 °/s", Dimension::AngularSpeed, 40 * degree},
+           Spelling{"200 °/s²", Dimension::AngularAcceleration, 200 * degree},
+           Spelling{"0.7 rad/s^2", Dimension::AngularAcceleration, 0.7},
+           Spelling{"0.5 m/s^2", Dimension::Acceleration, 0.5},
+           Spelling{"0.5 m/s²", Dimension::Acceleration, 0.5},
+           Spelling{"500 mm/s²", Dimension::Acceleration, 0.5},
+           Spelling{"150 mm/s", Dimension::Speed, 0.15},
+           Spelling{"250 bar", Dimension::Pressure, 250e5},
+       }) {
+    EXPECT_DOUBLE_EQ(parse_quantity(s.text, s.dimension), s.si) << s.text;
+  }
+}
+
+std::string message_of(const char* text, Dimension dimension) {
+  try {
+    parse_quantity(text, dimension);
+  } catch (const exmo::Error& error) {
+    EXPECT_EQ(error.kind(), exmo::ErrorKind::Value) << text;
+    return error.what();
+  }
+  return "(accepted)";
+}
+
+TEST(Units, AUnitOfAnotherQuantityIsRefusedAsTyped) {
+  // An acceleration is not a speed, whichever way it is spelled; the message quotes the text.
+  EXPECT_EQ(message_of("0.5 m/s²", Dimension::Speed),
+            "unknown unit 'm/s²' in '0.5 m/s²': expected a speed (a number in SI, or a string "
+            "with a unit: mm/s, m/s)");
+  EXPECT_EQ(message_of("30°", Dimension::Length),
+            "unknown unit '°' in '30°': expected a length (a number in SI, or a string with a "
+            "unit: mm, cm, m)");
+  // Case still matters where it means something: milli-pascal is no unit here.
+  EXPECT_EQ(message_of("2 mpa", Dimension::Pressure).substr(0, 25), "unknown unit 'mpa' in '2 ");
+}
+
+}  // namespace
