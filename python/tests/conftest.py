@@ -40,16 +40,13 @@ def read_csv(path):
 
 def assert_columns_match(ours, theirs, header, decimals):
     """Our full-precision columns against a CSV's, at the CSV's precision: `decimals` maps a
-    column to its decimal places, or to "e" for 9 significant digits."""
+    column to its decimal places (9 when not given)."""
     assert list(ours) == header
     for name in header:
         places = decimals.get(name, 9)
         a, b = np.asarray(ours[name], dtype=float), theirs[name]
         assert a.shape == b.shape, name
-        if places == "e":
-            np.testing.assert_allclose(a, b, rtol=1e-8, atol=1e-300, err_msg=name)
-        else:
-            np.testing.assert_allclose(a, b, rtol=0, atol=0.51 * 10.0 ** -places, err_msg=name)
+        np.testing.assert_allclose(a, b, rtol=0, atol=0.51 * 10.0 ** -places, err_msg=name)
 
 
 @pytest.fixture

@@ -12,7 +12,7 @@ from conftest import EXAMPLES, assert_columns_match, read_csv, run_cli
 PROGRAMS = ["ptp1-fig1.yaml", "ptp2-fig3.yaml", "ptp2-fig4.yaml", "cpc-fig7.yaml",
             "cycle-trench.yaml", "cycle-slope.yaml", "teach-in-cycle.yaml",
             "urdf/ptp2-joints.yaml", "urdf/cpc-line.yaml"]
-SETPOINT_DECIMALS = {"t": 3, "pump_flow": "e"}
+SETPOINT_DECIMALS = {"t": 3}  # every other column 9 (docs/formats.md, "CSV files")
 
 FIG3 = {
     "machine": "exact",

@@ -8,11 +8,8 @@ import pytest
 import exmo
 from conftest import EXAMPLES, assert_columns_match, counted_while, read_csv, run_cli
 
-TRACKING_DECIMALS = {"t": 4, "boom_u": 5, "arm_u": 5, "bucket_u": 5, "pump_flow": 8,
-                     "flow_shared": 0}
-for name in ("boom_set", "arm_set", "bucket_set", "boom", "arm", "bucket", "x_set", "y_set",
-             "phi_set", "x", "y", "phi"):
-    TRACKING_DECIMALS[name] = 6
+# tracking.csv's decimals (docs/formats.md, "CSV files"): every other column 9.
+TRACKING_DECIMALS = {"t": 6, "boom_u": 6, "arm_u": 6, "bucket_u": 6, "flow_shared": 0}
 
 STUCK = {"kind": "valve_stuck", "drive": "bucket", "at": "3 s"}
 

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <ostream>
 
+#include "csv.hpp"
 #include "exmo/io/report.hpp"
 
 namespace exmo {
@@ -27,14 +28,26 @@ void write_csv(const SetPointTable& table, std::ostream& out) {
              !other_columns ? ""
              : cylinders    ? "boom_angle,arm_angle,bucket_angle,"
                             : "boom_length,arm_length,bucket_length,");
+  std::string line;
+  const auto add = [&line](double value) {
+    line += ',';
+    detail::append_csv_number(line, value, detail::csv_si_decimals);
+  };
   for (const SetPoint& row : table.rows) {
     const Vec3& other = cylinders ? row.joints : row.cylinders;
-    fmt::print(out, "{:.3f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},", row.t,
-               row.q[0], row.q[1], row.q[2], row.q_rate[0], row.q_rate[1], row.q_rate[2],
-               row.q_acceleration[0], row.q_acceleration[1], row.q_acceleration[2]);
-    if (other_columns) fmt::print(out, "{:.9f},{:.9f},{:.9f},", other[0], other[1], other[2]);
-    fmt::print(out, "{:.9f},{:.9f},{:.9f},{:.9f},{:.9e}\n", row.tool.x, row.tool.y, row.tool.phi,
-               row.cutting_angle, row.pump_flow);
+    line = fmt::format("{:.3f}", row.t);
+    for (const Vec3* values : {&row.q, &row.q_rate, &row.q_acceleration}) {
+      for (const double value : *values) add(value);
+    }
+    if (other_columns) {
+      for (const double value : other) add(value);
+    }
+    for (const double value :
+         {row.tool.x, row.tool.y, row.tool.phi, row.cutting_angle, row.pump_flow}) {
+      add(value);
+    }
+    line += '\n';
+    out << line;
   }
 }
 

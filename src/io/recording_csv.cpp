@@ -3,50 +3,18 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
-#include <cmath>
 #include <istream>
 #include <optional>
 #include <ostream>
 #include <string_view>
 #include <vector>
 
+#include "csv.hpp"
 #include "exmo/io/program_file.hpp"
 
 namespace exmo {
-namespace {
 
-std::string_view trim(std::string_view text) {
-  const auto first = text.find_first_not_of(" \t\r");
-  if (first == std::string_view::npos) return {};
-  const auto last = text.find_last_not_of(" \t\r");
-  return text.substr(first, last - first + 1);
-}
-
-std::vector<std::string_view> split_fields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    fields.push_back(
-        trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
-    if (comma == std::string_view::npos) return fields;
-    start = comma + 1;
-  }
-}
-
-std::optional<double> parse_number(std::string_view field) {
-  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
-  double value = 0.0;
-  const char* end = field.data() + field.size();
-  const auto [stop, error] = std::from_chars(field.data(), end, value);
-  if (field.empty() || error != std::errc() || stop != end || !std::isfinite(value)) {
-    return std::nullopt;
-  }
-  return value;
-}
-
-}  // namespace
+using detail::csv_number;
 
 Recording read_recording_csv(std::istream& in, const std::string& origin, Space space,
                              double sample_time, const Kinematics& kinematics) {
@@ -55,23 +23,23 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
                            ? fmt::format("{}:{}: {}", origin, line, message)
                            : fmt::format("{}:{}: {}: {}", origin, line, column, message));
   };
-  std::string text;
+  detail::CsvReader reader(in);
+  std::vector<std::string> fields;
   int line = 0;
   std::array<std::size_t, 4> position{};  // the field index of each required column
   std::size_t header_fields = 0;
   bool header = false;
   Recording recording;
   int blank_line = 0;  // the first blank line after the header: only trailing ones may be blank
-  while (std::getline(in, text)) {
-    ++line;
-    if (trim(text).empty()) {
+  while (reader.next(fields)) {
+    line = reader.line();
+    if (fields.empty()) {
       if (header && blank_line == 0) blank_line = line;
       continue;
     }
     if (blank_line > 0) {
       fail(blank_line, "", "a blank line inside the recording (every row is one sample)");
     }
-    const std::vector<std::string_view> fields = split_fields(text);
     if (!header) {
       header = true;
       header_fields = fields.size();
@@ -99,8 +67,8 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
              fmt::format("missing value (the row has {} fields, the header {})", fields.size(),
                          header_fields));
       }
-      const std::string_view field = fields[position[c]];
-      const std::optional<double> value = parse_number(field);
+      const std::string& field = fields[position[c]];
+      const std::optional<double> value = csv_number(field);
       if (!value)
         fail(line, recording_columns[c], fmt::format("'{}' is not a finite number", field));
       values[c] = *value;
@@ -125,9 +93,16 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
 
 void write_recording_csv(const Recording& recording, std::ostream& out) {
   out << "t,boom,arm,bucket\n";
+  std::string row;
   for (std::size_t k = 0; k < recording.times.size(); ++k) {
-    const Vec3& p = recording.positions[k];
-    out << fmt::format("{:.4f},{:.6f},{:.6f},{:.6f}\n", recording.times[k], p[0], p[1], p[2]);
+    row.clear();
+    detail::append_csv_number(row, recording.times[k], detail::csv_time_decimals);
+    for (const double position : recording.positions[k]) {
+      row += ',';
+      detail::append_csv_number(row, position, detail::csv_si_decimals);
+    }
+    row += '\n';
+    out << row;
   }
 }
 

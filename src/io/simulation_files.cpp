@@ -1,11 +1,15 @@
 #include "exmo/io/simulation_files.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
+#include <array>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "csv.hpp"
 #include "exmo/io/lever_script.hpp"
 #include "exmo/io/plan_files.hpp"
 #include "exmo/io/program_file.hpp"
@@ -20,13 +24,24 @@ using json = nlohmann::json;
 void write_tracking_csv(const SimulationResult& result, std::ostream& out) {
   out << "t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u,"
          "x_set,y_set,phi_set,x,y,phi,pump_flow,flow_shared\n";
+  std::string row;
+  const auto add = [&row](double value, int decimals) {
+    detail::append_csv_number(row, value, decimals);
+    row += ',';
+  };
   for (const TrackingSample& s : result.samples) {
-    out << fmt::format(
-        "{:.4f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},"
-        "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.8f},{}\n",
-        s.t, s.set_point[0], s.set_point[1], s.set_point[2], s.actual[0], s.actual[1], s.actual[2],
-        s.command[0], s.command[1], s.command[2], s.planned_tool.x, s.planned_tool.y,
-        s.planned_tool.phi, s.tool.x, s.tool.y, s.tool.phi, s.pump_flow, s.flow_shared ? 1 : 0);
+    row.clear();
+    add(s.t, detail::csv_time_decimals);
+    for (const Vec3* v : {&s.set_point, &s.actual}) {
+      for (const double value : *v) add(value, detail::csv_si_decimals);
+    }
+    for (const double command : s.command) add(command, detail::csv_command_decimals);
+    for (const ToolPose* pose : {&s.planned_tool, &s.tool}) {
+      for (const double value : {pose->x, pose->y, pose->phi}) add(value, detail::csv_si_decimals);
+    }
+    add(s.pump_flow, detail::csv_si_decimals);
+    row += s.flow_shared ? "1\n" : "0\n";
+    out << row;
   }
 }
 
@@ -97,38 +112,30 @@ void write_simulation(const Plan& plan, const SimulationResult& result,
 LeverScript load_lever_script(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw ProgramError(fmt::format("{}: cannot read the lever script", file.string()));
-  std::string line;
-  std::getline(in, line);
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != "t,boom,arm,bucket") {
-    throw ProgramError(
-        fmt::format("{}:1: the header must be t,boom,arm,bucket, got '{}'", file.string(), line));
+  constexpr std::array<std::string_view, 4> columns{"t", "boom", "arm", "bucket"};
+  detail::CsvReader reader(in);
+  std::vector<std::string> fields;
+  reader.next(fields);
+  if (!std::equal(fields.begin(), fields.end(), columns.begin(), columns.end())) {
+    throw ProgramError(fmt::format("{}:1: the header must be t,boom,arm,bucket, got '{}'",
+                                   file.string(), fmt::join(fields, ",")));
   }
-  constexpr std::array<const char*, 4> columns{"t", "boom", "arm", "bucket"};
   LeverScript script;
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    std::stringstream cells(line);
+  while (reader.next(fields)) {
+    const int row = reader.line();
+    if (fields.empty()) continue;
     std::array<double, 4> values{};
     for (std::size_t c = 0; c < values.size(); ++c) {
-      std::string cell;
-      if (!std::getline(cells, cell, ',')) {
+      if (c >= fields.size()) {
         throw ProgramError(
             fmt::format("{}:{}: column {} is missing", file.string(), row, columns[c]));
       }
-      std::size_t used = 0;
-      try {
-        values[c] = std::stod(cell, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || !std::isfinite(values[c])) {
+      const std::optional<double> value = detail::csv_number(fields[c]);
+      if (!value) {
         throw ProgramError(fmt::format("{}:{}: column {}: '{}' is not a number", file.string(), row,
-                                       columns[c], cell));
+                                       columns[c], fields[c]));
       }
+      values[c] = *value;
     }
     const Vec3 levers(values[1], values[2], values[3]);
     if (const auto fault = lever_row_fault(script, values[0], levers)) {
