@@ -1,6 +1,8 @@
 // The workspace grid the desk shades (exmo/core/workspace_grid.hpp): the cells the tip reaches.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "exmo/exmo.hpp"
 
 namespace {
@@ -48,6 +50,22 @@ TEST(WorkspaceGrid, FinerSamplingReachesAtLeastTheSameCells) {
       EXPECT_TRUE(many.reached(x, y)) << x << ", " << y;
     }
   }
+}
+
+TEST(WorkspaceGrid, AJointMachineIsShadedOverItsJointLimits) {
+  // An imported machine has no cylinders: its workspace is what its joint limits reach.
+  const auto file = std::filesystem::path(EXMO_SOURCE_DIR) / "examples" / "urdf" / "excavator.yaml";
+  const exmo::Kinematics kinematics(exmo::load_machine(file.string()));
+  ASSERT_EQ(kinematics.machine().coordinates, exmo::Space::Joints);
+  const exmo::WorkspaceGrid grid = exmo::rasterize_workspace(kinematics);
+  ASSERT_FALSE(grid.runs.empty());
+  const exmo::Machine& machine = kinematics.machine();
+  const exmo::Vec3 middle = 0.5 * (machine.min_coordinates() + machine.max_coordinates());
+  for (const exmo::Vec3& joints : {machine.min_coordinates(), machine.max_coordinates(), middle}) {
+    const exmo::ToolPose pose = kinematics.tool_from_joints(joints);
+    EXPECT_TRUE(grid.reached(pose.x, pose.y)) << pose.x << ", " << pose.y;
+  }
+  EXPECT_FALSE(grid.reached(kinematics.summarize_workspace().max_reach + 0.1, 0.0));
 }
 
 }  // namespace

@@ -29,9 +29,12 @@ WorkspaceGrid rasterize_workspace(const Kinematics& kinematics,
            static_cast<std::size_t>(column);
   };
   std::vector<char> reached(at(grid.rows, 0), 0);
-  const Vec3 low = machine.min_lengths(), high = machine.max_lengths();
+  // Over the generalized coordinates: the strokes of a cylinder machine, the joint limits of a
+  // joint machine (one imported from URDF, which has no cylinders).
+  const Vec3 low = machine.min_coordinates(), high = machine.max_coordinates();
+  const bool joint_machine = machine.coordinates == Space::Joints;
   const auto& samples = options.samples;
-  Vec3 lengths, joints;
+  Vec3 lengths, joints;  // lengths: the coordinates, m or rad
   ToolPose pose;
   for (int i = 0; i < samples[0]; ++i) {
     lengths[0] = low[0] + (high[0] - low[0]) * i / (samples[0] - 1);
@@ -39,7 +42,11 @@ WorkspaceGrid rasterize_workspace(const Kinematics& kinematics,
       lengths[1] = low[1] + (high[1] - low[1]) * j / (samples[1] - 1);
       for (int k = 0; k < samples[2]; ++k) {
         lengths[2] = low[2] + (high[2] - low[2]) * k / (samples[2] - 1);
-        if (!kinematics.tool_from_cylinders(lengths, joints, pose).ok()) continue;
+        if (joint_machine) {
+          pose = kinematics.tool_from_joints(lengths);
+        } else if (!kinematics.tool_from_cylinders(lengths, joints, pose).ok()) {
+          continue;
+        }
         const int column = static_cast<int>(std::floor((pose.x - grid.x0) / grid.cell));
         const int row = static_cast<int>(std::floor((pose.y - grid.y0) / grid.cell));
         if (column >= 0 && column < grid.columns && row >= 0 && row < grid.rows) {
