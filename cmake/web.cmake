@@ -52,4 +52,11 @@ function(exmo_add_web_browser_test)
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(WebBrowser.Desk PROPERTIES TIMEOUT 120)
+  add_test(NAME WebBrowser.DeskStates
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/web/check_desk_states.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --out "${PROJECT_BINARY_DIR}/web-states-test"
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(WebBrowser.DeskStates PROPERTIES TIMEOUT 120)
 endfunction()

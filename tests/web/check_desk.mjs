@@ -5,46 +5,9 @@
 // PTP2 (poses stored from the keyboard), teach-in (a recording driven by the keys) and CPC.
 //
 //   node tests/web/check_desk.mjs --exmo build/exmo --out build/web-test [--chromium /usr/bin/chromium]
-import { spawn } from 'node:child_process';
 import { mkdirSync, readFileSync, rmSync } from 'node:fs';
-import { createRequire } from 'node:module';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-
-const here = path.dirname(fileURLToPath(import.meta.url));
-const require = createRequire(path.join(here, '..', '..', 'web', 'package.json'));
-const { chromium } = require('playwright-core');
-
-function options(argv) {
-  const out = { chromium: '/usr/bin/chromium' };
-  for (let i = 2; i < argv.length; i += 2) {
-    if (!argv[i].startsWith('--') || argv[i + 1] === undefined) throw new Error('bad argument ' + argv[i]);
-    out[argv[i].slice(2)] = argv[i + 1];
-  }
-  for (const required of ['exmo', 'out']) if (!out[required]) throw new Error('--' + required + ' is required');
-  return out;
-}
-
-const failures = [];
-function check(condition, message) {
-  if (!condition) failures.push(message);
-  console.log((condition ? 'ok     ' : 'FAILED ') + message);
-}
-
-/** Starts `exmo serve --port 0` and resolves with its URL, from the line it prints. */
-function serve(exmo) {
-  const server = spawn(exmo, ['serve', '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
-  return new Promise((resolve, reject) => {
-    let printed = '';
-    server.on('error', reject);
-    server.on('exit', (code) => reject(new Error('exmo serve exited with ' + code)));
-    server.stdout.on('data', (chunk) => {
-      printed += chunk;
-      const url = /http:\/\/[\d.]+:\d+\//.exec(printed);
-      if (url) resolve({ server, url: url[0] });
-    });
-  });
-}
+import { check, deskActions, finish, openDesk, options, serve, sourceDir } from './harness.mjs';
 
 const args = options(process.argv);
 rmSync(args.out, { recursive: true, force: true });
@@ -52,28 +15,8 @@ mkdirSync(args.out, { recursive: true });
 const { server, url } = await serve(args.exmo);
 check(url.startsWith('http://127.0.0.1:'), 'exmo serve printed its URL on 127.0.0.1: ' + url);
 
-const browser = await chromium.launch({
-  executablePath: args.chromium,
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
-    '--disable-component-update', '--disable-sync'],
-});
+const { browser, page, errors, foreign } = await openDesk(args, url);
 try {
-  const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
-  const page = await context.newPage();
-  const errors = [];
-  const foreign = [];
-  // The answers with an error status that the test provokes are logged by Chromium; nothing else may be.
-  page.on('console', (message) => {
-    const provoked = /^Failed to load resource: the server responded with a status of 4\d\d/.test(message.text());
-    if (message.type() === 'error' && !provoked) errors.push('console: ' + message.text());
-  });
-  page.on('pageerror', (error) => errors.push('page error: ' + error.message));
-  page.on('request', (request) => {
-    if (!request.url().startsWith(url) && !request.url().startsWith('blob:')) foreign.push(request.url());
-  });
-
-  await page.goto(url);
-  await page.waitForSelector('body[data-ready="true"]', { timeout: 20000 });
   check(await page.locator('#machine option').count() >= 2, 'the machines are listed');
   check(await page.locator('#view .workspace').evaluate((p) => p.getAttribute('d').length > 100),
     'the reachable workspace is shaded');
@@ -88,21 +31,7 @@ try {
     methods.filter((m) => m.disabled).map((m) => m.value).join() === 'cycle',
     'the methods are the schema\'s, cycle not offered: ' + JSON.stringify(methods));
 
-  /** Where a machine-frame point is on the screen. */
-  const screen = (x, y) => page.evaluate(([x, y]) => {
-    const world = document.querySelector('#view g');
-    const point = new DOMPoint(x, y).matrixTransform(world.getScreenCTM());
-    return { x: point.x, y: point.y };
-  }, [x, y]);
-  const clickAt = async (x, y) => {
-    const p = await screen(x, y);
-    await page.mouse.click(p.x, p.y);
-  };
-  const plan = async () => {
-    await page.click('#plan');
-    await page.waitForFunction(() => !document.querySelector('#plan').disabled);
-  };
-  const fieldErrors = () => page.locator('.field-error, #plan-error:not([hidden])').allTextContents();
+  const { clickAt, plan, fieldErrors } = deskActions(page);
 
   // ---- PTP1: three points by clicking ----
   const clicks = [[2.6, -0.3], [2.3, -0.9], [2.0, -1.0]];
@@ -195,7 +124,7 @@ try {
   const rowError = page.locator('tr[data-key="points[1]"] + tr.field-error');
   check(await rowError.count() === 1, 'the unreachable point\'s error is shown next to its row');
   const rowText = (await rowError.count()) ? await rowError.textContent() : '';
-  check(rowText.includes('points[1]') && rowText.includes('out of reach'), 'it says which point and why: ' + rowText);
+  check(rowText.includes('node 1') && rowText.includes('out of reach'), 'it says which point and why: ' + rowText);
   check(await page.locator('#view circle.node.faulty').count() === 1, 'the faulty point is marked on the picture');
   check(await page.locator('#download-csv').isDisabled(), 'no CSV without a plan');
 
@@ -205,7 +134,7 @@ try {
   await yamlDownload.saveAs(yamlFile);
   const yamlText = readFileSync(yamlFile, 'utf8');
   check(yamlText.includes('method: ptp1') && yamlText.includes('total_time'), 'the program downloads as YAML');
-  await page.locator('#load').setInputFiles(path.join(here, '..', '..', 'examples', 'ptp1-fig1.yaml'));
+  await page.locator('#load').setInputFiles(path.join(sourceDir, 'examples', 'ptp1-fig1.yaml'));
   await page.waitForFunction(() => document.querySelectorAll('table.nodes tbody tr[data-key]').length === 8);
   check(await page.locator('[data-key="total_time"]').inputValue() === '22 s', 'examples/ptp1-fig1.yaml loads: 8 points, 22 s');
   await plan();
@@ -308,7 +237,4 @@ try {
   server.kill();
 }
 
-if (failures.length) {
-  console.error(`${failures.length} check(s) failed`);
-  process.exit(1);
-}
+finish();

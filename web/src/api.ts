@@ -19,14 +19,22 @@ export interface CylinderSpec {
   min_length: number; max_length: number; piston_area: number; annulus_area: number;
 }
 
+export interface JointSpec {
+  min: number; max: number; max_speed: number; max_acceleration?: number;
+}
+
 export interface Machine {
   name: string;
   source: string;
+  /** What the machine is driven in: cylinder lengths (m), or joint angles (rad) on a machine
+   * imported from URDF, which has `joints` and no cylinders, hydraulics or plant. */
+  coordinates: 'cylinders' | 'joints';
   /** rad, the teeth direction relative to the bucket's x axis. */
   teeth_angle: number;
   ground_y: number;
   lengths: PerDrive;
-  cylinders: { boom: CylinderSpec; arm: CylinderSpec; bucket: CylinderSpec };
+  cylinders?: { boom: CylinderSpec; arm: CylinderSpec; bucket: CylinderSpec };
+  joints?: { boom: JointSpec; arm: JointSpec; bucket: JointSpec };
   reach: { max_reach: number; max_x: number; min_y: number; max_y: number };
   bucket_angle: { min: number; max: number };
   hydraulics?: { pump_flow: number; max_speed: Triple; max_acceleration: Triple };
@@ -40,9 +48,9 @@ export interface Machine {
 export interface PerDrive { boom: number; arm: number; bucket: number }
 
 export interface Summary {
-  method: string; machine: string; timing: string; path: string;
+  method: string; machine: string; timing: string; path: string; space: 'cylinders' | 'joints';
   duration: number; samples: number; sample_time: number;
-  peak_speeds: PerDrive; peak_pump_flow_l_min: number;
+  peak_speeds: PerDrive; peak_pump_flow: number;
   limits: { pump_flow: number; max_speed: PerDrive };
   warnings: string[];
 }
@@ -122,15 +130,27 @@ export interface Schema {
   error_kinds: { name: string; infeasible: boolean }[];
 }
 
-async function call<T>(method: 'GET' | 'POST', path: string, body?: unknown): Promise<T> {
-  const response = await fetch(path, {
-    method,
-    headers: body === undefined ? {} : { 'Content-Type': 'application/json' },
-    body: body === undefined ? undefined : JSON.stringify(body),
-  });
-  const answer = await response.json();
-  if (!response.ok) {
-    throw new ApiError(response.status, answer.error ?? { message: response.statusText, kind: null, key: null, line: null });
+/** What the desk says when the server does not answer at all (stopped, or the network down). */
+export const UNREACHABLE = 'server unreachable: exmo serve does not answer (is it still running?); ' +
+  'nothing was planned';
+
+async function call<T>(method: 'GET' | 'POST', path: string, body?: unknown, signal?: AbortSignal): Promise<T> {
+  let response: Response;
+  try {
+    response = await fetch(path, {
+      method,
+      headers: body === undefined ? {} : { 'Content-Type': 'application/json' },
+      body: body === undefined ? undefined : JSON.stringify(body),
+      signal,
+    });
+  } catch (failure) {
+    if (signal?.aborted) throw failure;
+    throw new ApiError(0, { message: UNREACHABLE, kind: null, key: null, line: null });
+  }
+  const answer = await response.json().catch(() => null);
+  if (!response.ok || answer === null) {
+    throw new ApiError(response.status, answer?.error ??
+      { message: `the server answered ${response.status} ${response.statusText} without a readable body`, kind: null, key: null, line: null });
   }
   return answer as T;
 }
@@ -139,7 +159,9 @@ export const api = {
   schema: () => call<Schema>('GET', '/api/schema'),
   machines: () => call<string[]>('GET', '/api/machines'),
   machine: (name: string) => call<Machine>('GET', '/api/machines/' + encodeURIComponent(name)),
-  fk: (machine: string, cylinders: Triple) => call<Pose>('POST', '/api/fk', { machine, cylinders }),
+  /** The pose at `coordinates`: cylinder lengths, or joint angles on a joint machine. */
+  fk: (machine: string, space: 'cylinders' | 'joints', coordinates: Triple) =>
+    call<Pose>('POST', '/api/fk', { machine, [space]: coordinates }),
   ik: (machine: string, tip: Point, bucket_angle: number) =>
     call<Pose>('POST', '/api/ik', { machine, tip, bucket_angle }),
   /** The bucket angles [low, high] (rad) at which the tip can be at a point. */
@@ -149,6 +171,7 @@ export const api = {
   teach: (machine: string, start: Triple, levers: object) =>
     call<{ recording: { t: number[]; boom: number[]; arm: number[]; bucket: number[] }; tool_path: [number[], number[]] }>(
       'POST', '/api/teach', { machine, start, levers }),
-  plan: (program: object) => call<PlanAnswer>('POST', '/api/plan', { program }),
-  simulate: (program: object) => call<SimulateAnswer>('POST', '/api/simulate', { program }),
+  plan: (program: object, signal?: AbortSignal) => call<PlanAnswer>('POST', '/api/plan', { program }, signal),
+  simulate: (program: object, signal?: AbortSignal) =>
+    call<SimulateAnswer>('POST', '/api/simulate', { program }, signal),
 };

@@ -2,6 +2,7 @@
 // the server answered, the hand levers and the animation; with the small helpers every part of the
 // page uses. The other modules keep no state of their own.
 import type { Machine, PlanAnswer, Point, Schema, SimulateAnswer, Triple } from './api';
+import { DRIVES } from './plots';
 import type { HandDrive, Recording } from './drive';
 
 /** The methods the desk has a panel for; the library's other methods (GET /api/schema) are listed, not offered. */
@@ -58,6 +59,8 @@ export const state = {
   pose: { request: null as Promise<void> | null, wanted: null as Triple | null },
   /** The animation frame while the plan plays; null when paused. */
   playing: null as number | null,
+  /** The plan or simulation under way, to cancel it; null when none is. */
+  running: null as AbortController | null,
 };
 
 /** The page's element with this id. */
@@ -84,4 +87,31 @@ export function numeric(value: Value): number {
 
 export function round(value: number, digits = 4): number {
   return Number(value.toFixed(digits));
+}
+
+/** An angle wrapped to (−π, π], as the desk shows every angle it fills in. */
+export function wrapAngle(angle: number): number {
+  const wrapped = angle - 2 * Math.PI * Math.floor((angle + Math.PI) / (2 * Math.PI));
+  return wrapped === -Math.PI ? Math.PI : wrapped;
+}
+
+/** A joint machine (one imported from URDF) is driven in joint angles, and has no cylinders,
+ * no pump and no simulated plant. */
+export function jointMachine(machine: Machine | null = state.machine): boolean {
+  return machine?.coordinates === 'joints';
+}
+
+/** The unit of the machine's generalized coordinates: cylinder lengths or joint angles. */
+export function coordinateUnit(machine: Machine | null = state.machine): 'm' | 'rad' {
+  return jointMachine(machine) ? 'rad' : 'm';
+}
+
+/** The range of each generalized coordinate: the strokes, or the joint limits. */
+export function coordinateRanges(machine: Machine): [number, number][] {
+  return DRIVES.map((d) => {
+    const spec = machine.joints ? machine.joints[d] : undefined;
+    if (jointMachine(machine) && spec) return [spec.min, spec.max] as [number, number];
+    const cylinder = machine.cylinders![d];
+    return [cylinder.min_length, cylinder.max_length] as [number, number];
+  });
 }

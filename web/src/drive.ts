@@ -6,6 +6,7 @@
 // speeds in the simulated plant (its valve law, dead band and all) are recorded too, for the
 // server to drive the simulated valves with (`POST /api/teach`, as `exmo teach` does).
 import type { Machine, Triple } from './api';
+import { coordinateRanges, coordinateUnit } from './desk';
 
 export const SAMPLE_TIME = 0.01;
 /** Shares of the speed and pump limits the hand motion may use. */
@@ -54,10 +55,10 @@ export class HandDrive {
     this.velocity = [0, 0, 0];
   }
 
-  /** The strokes the hand motion keeps inside. */
+  /** The strokes (or a joint machine's joint limits) the hand motion keeps inside. */
   range(drive: number): [number, number] {
-    const spec = [this.machine.cylinders.boom, this.machine.cylinders.arm, this.machine.cylinders.bucket][drive];
-    return [spec.min_length + STROKE_MARGIN, spec.max_length - STROKE_MARGIN];
+    const [low, high] = coordinateRanges(this.machine)[drive];
+    return [low + STROKE_MARGIN, high - STROKE_MARGIN];
   }
 
   /** Sets one cylinder directly (a slider); not while recording, whose motion must be smooth. */
@@ -162,10 +163,15 @@ export class HandDrive {
   /** One sampling period of motion; true when the fixture moved. */
   private step(): boolean {
     const h = this.machine.hydraulics;
-    const maxSpeed = h ? h.max_speed : [0.1, 0.1, 0.1];
-    const maxAcceleration = h ? h.max_acceleration : [0.5, 0.5, 0.5];
+    const joints = this.machine.joints;
+    // A joint machine has no hydraulics: its joints' limits, in rad/s and rad/s².
+    const maxSpeed = h ? h.max_speed : joints ? [joints.boom, joints.arm, joints.bucket].map((j) => j.max_speed) : [0.1, 0.1, 0.1];
+    const fallback = coordinateUnit(this.machine) === 'rad' ? 1 : 0.5;
+    const maxAcceleration = h ? h.max_acceleration
+      : [joints?.boom, joints?.arm, joints?.bucket].map((j) => j?.max_acceleration ?? fallback);
     const levers = this.levers();
-    const specs = [this.machine.cylinders.boom, this.machine.cylinders.arm, this.machine.cylinders.bucket];
+    const cylinders = this.machine.cylinders;
+    const specs = cylinders ? [cylinders.boom, cylinders.arm, cylinders.bucket] : [];
     const flowOf = (speeds: number[]) =>
       speeds.reduce((sum, v, i) => sum + Math.abs(v) * (v > 0 ? specs[i].piston_area : specs[i].annulus_area), 0);
     const wanted = levers.map((lever, i) => {
@@ -179,7 +185,7 @@ export class HandDrive {
     // The pump shares its output before the speeds change, so that a share freed or taken (a
     // cylinder braking at its stroke's end, say) changes the others' speeds within their
     // acceleration limits too.
-    if (h && h.pump_flow > 0) {
+    if (h && h.pump_flow > 0 && cylinders) {
       const demand = flowOf(wanted), allowed = LIMIT_SHARE * h.pump_flow;
       if (demand > allowed) wanted.forEach((_, i) => { wanted[i] *= allowed / demand; });
     }
@@ -189,7 +195,7 @@ export class HandDrive {
     }) as Triple;
     // On the way between two shares each within the output, the speeds may together draw a little
     // more; never more than the pump gives.
-    if (h && h.pump_flow > 0 && flowOf(next) > PUMP_CEILING * h.pump_flow) {
+    if (h && h.pump_flow > 0 && cylinders && flowOf(next) > PUMP_CEILING * h.pump_flow) {
       const cut = PUMP_CEILING * h.pump_flow / flowOf(next);
       next.forEach((_, i) => { next[i] *= cut; });
     }

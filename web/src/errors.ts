@@ -32,11 +32,23 @@ export function inputAt(key: string | null): HTMLElement | null {
   return best;
 }
 
+/** A message as the desk shows it: without the file and line of the program (`program:1: `,
+ * meaningless for the program the desk sent), without the key when it stands beside that key's
+ * input, and with a phrase said once where the library repeated it ("is out of reach: out of reach"). */
+export function deskMessage(message: string, shownAt: string | null): string {
+  let text = message.replace(/^program:\d+: /, '');
+  if (shownAt && text.startsWith(shownAt + ': ')) text = text.slice(shownAt.length + 2);
+  // "node 1 is out of reach: out of reach: the bucket pin …": a part its predecessor ends with.
+  const parts = text.split(': ');
+  return parts.filter((part, k) => k === 0 || !parts[k - 1].endsWith(part)).join(': ');
+}
+
 /** Shows an error next to `near`, or next to the input its key names (an ApiError's), or under
  * the Plan button. */
 export function showError(error: unknown, near?: HTMLElement | null): void {
-  const message = error instanceof Error ? error.message : String(error);
   const target = near ?? (error instanceof ApiError ? inputAt(error.key) : null);
+  const key = error instanceof ApiError && error.key?.startsWith(PROGRAM) ? error.key.slice(PROGRAM.length) : null;
+  const message = deskMessage(error instanceof Error ? error.message : String(error), target && !near ? key : null);
   if (!target) {
     const general = $('plan-error');
     general.textContent = message;

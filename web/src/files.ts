@@ -28,12 +28,14 @@ export async function loadFile(file: File): Promise<void> {
     } else {
       const machine = applyProgram(YAML.parse(text));
       $<HTMLSelectElement>('method').value = state.method;
-      if (machine !== null && machine !== state.machineName) await selectMachine(machine);
+      if (machine !== null && machine !== state.machineName) await selectMachine(machine, true);
     }
     state.selected = null;
     showPlan(null);
     renderPanel();
   } catch (error) {
+    // The file input forgets the file, so that its name does not stay beside a program not loaded.
+    $<HTMLInputElement>('load').value = '';
     showError(`${file.name}: ${error instanceof Error ? error.message : String(error)}`, $('load'));
   }
 }

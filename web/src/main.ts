@@ -14,7 +14,7 @@ import { selectMachine } from './machine';
 import { nodeEvents, nodeKey } from './nodes';
 import { view } from './page';
 import { renderPanel } from './panels';
-import { run, showPlan } from './plan';
+import { cancelRun, markStale, run, showPlan } from './plan';
 import { play, seek, stopPlayback } from './playback';
 import { program } from './program';
 import { storePose } from './ptp2';
@@ -26,11 +26,22 @@ view.events = nodeEvents;
 
 $('view').addEventListener('pointerdown', () => $('view').focus());
 $('view').addEventListener('keydown', (event) => {
-  if (nodeKey(event)) {
+  if (viewKey(event) || nodeKey(event)) {
     event.preventDefault();
     event.stopPropagation();
   }
 });
+
+/** On the picture (focused), + and − zoom and 0 fits everything in. */
+function viewKey(event: KeyboardEvent): boolean {
+  const actions: Record<string, () => void> = { '+': () => view.zoom(0.8), '=': () => view.zoom(0.8), '-': () => view.zoom(1.25),
+    '0': () => view.fit() };
+  actions[event.key]?.();
+  return event.key in actions;
+}
+$('zoom-in').addEventListener('click', () => view.zoom(0.8));
+$('zoom-out').addEventListener('click', () => view.zoom(1.25));
+$('zoom-fit').addEventListener('click', () => view.fit());
 
 function typing(target: EventTarget | null): boolean {
   return target instanceof HTMLElement && (target.tagName === 'TEXTAREA' ||
@@ -39,6 +50,8 @@ function typing(target: EventTarget | null): boolean {
 
 document.addEventListener('keydown', (event) => {
   if (typing(event.target) || event.ctrlKey || event.metaKey || event.altKey) return;
+  // Enter on a focused button presses that button, not the PTP2 store.
+  if (event.target instanceof HTMLButtonElement && (event.key === 'Enter' || event.key === ' ')) return;
   if (state.method !== 'ptp2' && state.method !== 'teach_in') return;
   if (event.key === 'Enter' && state.method === 'ptp2') { event.preventDefault(); storePose(); return; }
   if (state.drive?.press(event.key)) event.preventDefault();
@@ -60,6 +73,9 @@ $('method').addEventListener('change', (event) => {
 });
 $('machine').addEventListener('change', (event) => { void selectMachine((event.target as HTMLSelectElement).value); });
 $('plan').addEventListener('click', () => { void run(false); });
+$('cancel').addEventListener('click', cancelRun);
+// Any edit in the panel makes the results on screen stale (renderPanel and the picture's edits too).
+$('method-panel').addEventListener('change', markStale);
 $('simulate').addEventListener('click', () => { void run(true); });
 $('download-tracking').addEventListener('click', () => {
   if (state.simulation) download('tracking.csv', state.simulation.tracking, 'text/csv');

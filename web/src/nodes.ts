@@ -5,6 +5,7 @@ import { round, state } from './desk';
 import { addCpcPoint } from './cpc';
 import { nodePoints, panel, pointKey, redrawNodes, view } from './page';
 import { renderPanel } from './panels';
+import { markStale } from './plan';
 import { addPtp1Node } from './ptp1';
 import type { NodeEvents } from './view';
 
@@ -32,6 +33,7 @@ export const nodeEvents: NodeEvents = {
     row?.querySelectorAll<HTMLInputElement>('input').forEach((input, column) => {
       if (column < 2) input.value = String(p[column]);
     });
+    markStale();
     redrawNodes();
   },
   select(index) {

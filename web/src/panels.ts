@@ -5,12 +5,15 @@ import { state } from './desk';
 import { clearErrors } from './errors';
 import { faultsPanel } from './faults';
 import { panel, redrawNodes, view } from './page';
+import { markStale } from './plan';
 import { ptp1Panel } from './ptp1';
 import { ptp2Panel } from './ptp2';
 import { teachPanel } from './teach';
 
+/** Draws the panel afresh after an edit, which makes the results on screen stale. */
 export function renderPanel(): void {
   clearErrors();
+  markStale();
   const parts = { ptp1: ptp1Panel, ptp2: ptp2Panel, cpc: cpcPanel, teach_in: teachPanel }[state.method]();
   panel.replaceChildren(...parts, faultsPanel());
   redrawNodes();

@@ -1,7 +1,7 @@
 // Planning (or simulating) on the server, and showing the answer: the summary, the tool path on
 // the picture, the charts, and for a simulation the closed loop's runs, metrics and events.
 import { api, type PlanAnswer, type Point, type SimulateAnswer } from './api';
-import { $, element, state } from './desk';
+import { $, element, state, wrapAngle } from './desk';
 import { clearErrors, showError } from './errors';
 import { charts, view } from './page';
 import { seek, stopPlayback } from './playback';
@@ -12,30 +12,69 @@ export function zipPath([xs, ys]: [number[], number[]]): Point[] {
   return xs.map((x, k) => [x, ys[k]] as Point);
 }
 
-/** Plans (or plans and simulates) the program on the server and shows the answer or its error. */
+/** Plans (or plans and simulates) the program on the server and shows the answer or its error.
+ * While it works, the page says so and offers to cancel, and the results on screen, the old
+ * ones, are dimmed. A cancelled request keeps them. */
 export async function run(simulate: boolean): Promise<void> {
   clearErrors();
+  state.running?.abort();
+  const running = new AbortController();
+  state.running = running;
   const buttons = [$<HTMLButtonElement>('plan'), $<HTMLButtonElement>('simulate')];
   for (const button of buttons) button.disabled = true;
+  const busy = $('busy');
+  const started = performance.now();
+  const what = simulate ? 'Simulating' : 'Planning';
+  const tick = () => { $('busy-text').textContent = `${what}… ${((performance.now() - started) / 1000).toFixed(1)} s`; };
+  tick();
+  const timer = window.setInterval(tick, 100);
+  busy.hidden = false;
+  document.body.dataset.busy = 'true';
   try {
     if (simulate) {
-      const answer = await api.simulate(program());
+      const answer = await api.simulate(program(), running.signal);
       showPlan(answer);
       showSimulation(answer);
     } else {
-      showPlan(await api.plan(program()));
+      showPlan(await api.plan(program(), running.signal));
     }
   } catch (error) {
-    showPlan(null);
-    showError(error);
+    if (running.signal.aborted) {
+      showError(new Error(`${what.toLowerCase()} cancelled; the results shown are the last plan's`));
+    } else {
+      showPlan(null);
+      showError(error);
+    }
   } finally {
-    for (const button of buttons) button.disabled = false;
+    window.clearInterval(timer);
+    if (state.running === running) {
+      state.running = null;
+      busy.hidden = true;
+      delete document.body.dataset.busy;
+      for (const button of buttons) button.disabled = false;
+      $<HTMLButtonElement>('simulate').disabled = !state.machine?.plant;
+    }
   }
+}
+
+/** Cancels the plan or simulation under way: the desk stops waiting for it. (The server finishes
+ * the call, which a library call cannot leave halfway, and its answer is dropped.) */
+export function cancelRun(): void {
+  state.running?.abort();
+}
+
+/** After an edit: the results on screen are no longer the program's, until it is planned again. */
+export function markStale(): void {
+  if (!state.plan || document.body.dataset.stale === 'true') return;
+  document.body.dataset.stale = 'true';
+  $('stale').hidden = false;
 }
 
 export function showPlan(answer: PlanAnswer | null): void {
   stopPlayback();
   state.plan = answer;
+  delete document.body.dataset.stale;
+  $('stale').hidden = true;
   state.simulation = null;
   $<HTMLButtonElement>('download-tracking').disabled = true;
   view.setActualPath([]);
@@ -51,26 +90,35 @@ export function showPlan(answer: PlanAnswer | null): void {
   view.setToolPath(answer ? zipPath(answer.plot.tool_path) : []);
   if (!answer) return;
   const s = answer.summary;
+  // A joint machine (imported from URDF) is planned in joint angles, and has no pump.
+  const joints = s.space === 'joints';
+  const unit = joints ? 'rad' : 'm';
   const entries: [string, string][] = [
     ['Plan', `${s.method} on ${s.machine}, timing ${s.timing}`],
     ['Path', s.path],
     ['Duration', `${s.duration.toFixed(3)} s, ${s.samples} set points every ${(s.sample_time * 1e3).toFixed(0)} ms`],
-    ['Peak speeds', DRIVES.map((d) => `${d} ${s.peak_speeds[d].toFixed(3)}`).join(', ') + ' m/s'],
-    ['Peak pump flow', `${s.peak_pump_flow_l_min.toFixed(1)} of ${(s.limits.pump_flow * 60e3).toFixed(1)} l/min`],
+    ['Peak speeds', DRIVES.map((d) => `${d} ${s.peak_speeds[d].toFixed(3)}`).join(', ') + ` ${unit}/s`],
+    ...(s.limits.pump_flow > 0 ? [['Peak pump flow',
+      `${s.peak_pump_flow.toPrecision(3)} of ${s.limits.pump_flow.toPrecision(3)} m³/s`] as [string, string]] : []),
     ...s.warnings.map((w) => ['Warning', w] as [string, string]),
   ];
   for (const [term, value] of entries) summary.append(element('dt', {}, [term]), element('dd', {}, [value]));
 
   const series = answer.plot.series;
-  charts.add('Cylinder set points', 'm', series.t,
+  charts.add(joints ? 'Joint set points' : 'Cylinder set points', unit, series.t,
     DRIVES.map((d) => ({ label: d, values: series.cylinders[d], color: DRIVE_COLORS[d] })), 'setpoints');
-  charts.add('Cylinder velocities', 'm/s', series.t,
+  charts.add(joints ? 'Joint velocities' : 'Cylinder velocities', unit + '/s', series.t,
     DRIVES.map((d) => ({ label: d, values: series.cylinder_rates[d], color: DRIVE_COLORS[d] })), 'velocities');
-  charts.add('Pump flow', 'l/min', series.t, [
-    { label: 'pump flow', values: series.pump_flow_l_min, color: '#444' },
-    { label: 'limit', values: series.t.map(() => answer.plot.limits.pump_flow_l_min), color: '#999', dash: [6, 4] }], 'pump');
-  charts.add('Cutting angle', 'deg', series.t,
-    [{ label: 'cutting angle', values: series.cutting_angle_deg, color: '#8c564b' }], 'cutting');
+  if (s.limits.pump_flow > 0) {
+    const toSi = (values: number[]) => values.map((v) => v / 60e3);
+    charts.add('Pump flow', 'm³/s', series.t, [
+      { label: 'pump flow', values: toSi(series.pump_flow_l_min), color: '#444' },
+      { label: 'limit', values: series.t.map(() => s.limits.pump_flow), color: '#999', dash: [6, 4] }], 'pump');
+  }
+  // In rad, as every angle the desk takes and shows; the report's series is in degrees.
+  charts.add('Cutting angle', 'rad', series.t,
+    [{ label: 'cutting angle', values: series.cutting_angle_deg.map((v) => wrapAngle(v * Math.PI / 180)), color: '#8c564b' }],
+    'cutting');
   const scrub = $<HTMLInputElement>('scrub');
   scrub.max = String(s.duration);
   scrub.step = String(s.sample_time);
@@ -89,17 +137,17 @@ function showSimulation(answer: SimulateAnswer): void {
       { label: 'set point', values: run.set_point[d], color: '#999', dash: [6, 4] },
       { label: 'actual', values: run.actual[d], color: DRIVE_COLORS[d] }], 'tracking-' + d);
   }
-  charts.add('Controller outputs (valve commands)', '[−1, 1]', run.t,
+  charts.add('Controller outputs (valve commands)', '−1 … 1', run.t,
     DRIVES.map((d) => ({ label: d, values: run.command[d], color: DRIVE_COLORS[d] })), 'commands');
   const m = answer.metrics;
-  const mm = (v: { boom: number; arm: number; bucket: number }) =>
-    DRIVES.map((d) => `${d} ${(v[d] * 1e3).toFixed(2)}`).join(', ') + ' mm';
+  const metres = (v: { boom: number; arm: number; bucket: number }) =>
+    DRIVES.map((d) => `${d} ${v[d].toFixed(5)}`).join(', ') + ' m';
   const summary = $('summary');
   for (const [term, value] of [
-    ['Tracking error rms', mm(m.rms_error)],
-    ['Tracking error max', mm(m.max_error)],
-    ['Off the planned path', `${(m.path_deviation_max * 1e3).toFixed(2)} mm at most`],
-    ['Pump (simulated)', `peak ${(m.peak_pump_flow * 60e3).toFixed(1)} l/min; flow shared in ${m.flow_sharing.periods} periods`],
+    ['Tracking error rms', metres(m.rms_error)],
+    ['Tracking error max', metres(m.max_error)],
+    ['Off the planned path', `${m.path_deviation_max.toFixed(5)} m at most`],
+    ['Pump (simulated)', `peak ${m.peak_pump_flow.toPrecision(3)} m³/s; flow shared in ${m.flow_sharing.periods} periods`],
     ['Settled', m.settling_time != null ? `${m.settling_time.toFixed(2)} s after the last set point` : 'no'],
   ]) summary.append(element('dt', {}, [term]), element('dd', {}, [value]));
   const events = $<HTMLTableElement>('events');

@@ -7,6 +7,8 @@ import 'uplot/dist/uPlot.min.css';
 export const DRIVES = ['boom', 'arm', 'bucket'] as const;
 export const DRIVE_COLORS = { boom: '#1f77b4', arm: '#d62728', bucket: '#2ca02c' };
 
+const CHART_HEIGHT = 220;
+
 export interface Line {
   label: string;
   values: number[];
@@ -17,7 +19,19 @@ export interface Line {
 export class Charts {
   private plots: uPlot[] = [];
 
-  constructor(private readonly root: HTMLElement) {}
+  constructor(private readonly root: HTMLElement) {
+    // The charts follow the page's width: two side by side, or one when the page is narrow.
+    new ResizeObserver(() => {
+      const width = this.width();
+      for (const plot of this.plots) if (plot.width !== width) plot.setSize({ width, height: CHART_HEIGHT });
+    }).observe(root);
+  }
+
+  /** Each chart's width: half the row less the gap, or the whole row below 720 px. */
+  private width(): number {
+    const row = this.root.clientWidth - 32;
+    return Math.floor(Math.max(240, row >= 720 ? (row - 16) / 2 : row));
+  }
 
   clear(): void {
     for (const plot of this.plots) plot.destroy();
@@ -30,13 +44,13 @@ export class Charts {
     figure.className = 'chart';
     figure.dataset.chart = id;
     this.root.append(figure);
-    const width = Math.max(320, Math.min(640, (this.root.clientWidth - 24) / 2));
     const options: uPlot.Options = {
-      title,
-      width,
-      height: 220,
+      title: `${title} [${unit}]`,
+      width: this.width(),
+      height: CHART_HEIGHT,
       scales: { x: { time: false } },
-      axes: [{ label: 't [s]' }, { label: unit }],
+      // Ticks with their significant digits: a pump flow in m³/s is a few 1e-4.
+      axes: [{ label: 't [s]' }, { label: unit, size: 64, values: (_, ticks) => ticks.map((v) => String(Number(v.toPrecision(3)))) }],
       series: [{ label: 't' }, ...lines.map((line) => ({
         label: line.label, stroke: line.color, width: 1.5, dash: line.dash,
       }))],

@@ -2,7 +2,8 @@
 // files it loads: a program (YAML or JSON) or a teach-in recording (CSV).
 import type { Point } from './api';
 import type { Recording } from './drive';
-import { DESK_METHODS, round, state, TIMED_MODES, type Fault, type Method, type Value } from './desk';
+import { readCsvColumns } from './csv';
+import { DESK_METHODS, jointMachine, round, state, TIMED_MODES, type Fault, type Method, type Value } from './desk';
 
 /** The program being edited, as `POST /api/plan` takes it and as the YAML download holds it. */
 export function program(): Record<string, unknown> {
@@ -14,7 +15,7 @@ export function program(): Record<string, unknown> {
     case 'ptp2': {
       const timing: Record<string, Value> = { mode: state.ptp2.mode };
       if (TIMED_MODES.includes(state.ptp2.mode)) timing.total_time = state.ptp2.total_time;
-      return { ...base, space: 'cylinders', points: state.ptp2.points, interpolation: state.ptp2.interpolation, timing };
+      return { ...base, space: space(), points: state.ptp2.points, interpolation: state.ptp2.interpolation, timing };
     }
     case 'cpc':
       return {
@@ -24,10 +25,15 @@ export function program(): Record<string, unknown> {
       };
     case 'teach_in':
       return {
-        ...base, space: 'cylinders', recording: state.teach.recording ?? { t: [], boom: [], arm: [], bucket: [] },
+        ...base, space: space(), recording: state.teach.recording ?? { t: [], boom: [], arm: [], bucket: [] },
         decimate: state.teach.decimate, close_cycle: state.teach.close_cycle,
       };
   }
+}
+
+/** The space the desk's poses and recordings are in: the machine's own coordinates. */
+function space(): 'cylinders' | 'joints' {
+  return jointMachine() ? 'joints' : 'cylinders';
 }
 
 /** CPC's path from its points: a line through two, or the arc through three (start, on, end). */
@@ -53,14 +59,8 @@ function cpcPath(): Record<string, unknown> {
 }
 
 export function parseRecordingCsv(text: string): Recording {
-  const lines = text.trim().split(/\r?\n/);
-  const header = lines[0].split(',').map((h) => h.trim());
-  const column = (name: string) => {
-    const index = header.indexOf(name);
-    if (index < 0) throw new Error(`recording: missing column ${name} (the header must name t, boom, arm and bucket)`);
-    return lines.slice(1).map((line) => Number(line.split(',')[index]));
-  };
-  return { t: column('t'), boom: column('boom'), arm: column('arm'), bucket: column('bucket') };
+  const c = readCsvColumns(text, ['t', 'boom', 'arm', 'bucket'], 'recording');
+  return { t: c.t, boom: c.boom, arm: c.arm, bucket: c.bucket };
 }
 
 /** Fills the desk from a program file's keys; what it cannot show is said, and what it does not
@@ -82,7 +82,7 @@ export function applyProgram(file: Record<string, unknown>): string | null {
   if (method === 'ptp1') {
     state.ptp1 = { total_time: p.total_time, points: p.points };
   } else if (method === 'ptp2') {
-    if ((p.space ?? 'cylinders') !== 'cylinders') throw new Error('space: the desk edits PTP2 programs in cylinder space');
+    if (!['cylinders', 'joints'].includes(p.space ?? 'cylinders')) throw new Error(`space: '${p.space}' is not a space`);
     state.ptp2 = { points: p.points, interpolation: p.interpolation ?? 'linear', mode: p.timing?.mode ?? 'time_optimal',
       total_time: p.timing?.total_time ?? 10 };
   } else if (method === 'cpc') {

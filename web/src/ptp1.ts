@@ -1,7 +1,7 @@
 // PTP1's panel: nodal points in the work space, placed by clicking the picture (each gets the
 // heading that reaches it and a cutting angle the bucket can take there) and edited in a table.
 import { api, type Point } from './api';
-import { CORNER_SPEED, CORNER_TURN, element, numeric, round, state } from './desk';
+import { CORNER_SPEED, CORNER_TURN, element, numeric, round, state, wrapAngle } from './desk';
 import { field, nodeTable } from './page';
 
 export function ptp1Panel(): HTMLElement[] {
@@ -35,7 +35,7 @@ async function feasibleCuttingAngle(point: Point, heading: number, wanted: numbe
       }
     }
     // A little inside the range, so that the node is not on its edge.
-    return round(best === wanted ? wanted : best + Math.sign(wanted - best) * -0.02, 3);
+    return round(wrapAngle(best === wanted ? wanted : best + Math.sign(wanted - best) * -0.02), 3);
   } catch {
     return wanted;
   }
@@ -54,7 +54,7 @@ export async function addPtp1Node(p: Point): Promise<void> {
     const g = numeric(previous.heading), f = numeric(previous.cutting_angle);
     if (Number.isFinite(g) && Number.isFinite(f)) {
       const turn = Math.abs(Math.atan2(Math.sin(heading - g), Math.cos(heading - g)));
-      previous.cutting_angle = round(f + g - heading, 3);
+      previous.cutting_angle = round(wrapAngle(f + g - heading), 3);
       if (nodes.length > 1 && turn > CORNER_TURN) previous.speed = CORNER_SPEED;
       previous.heading = heading;
       wanted = numeric(previous.cutting_angle);

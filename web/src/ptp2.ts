@@ -1,7 +1,7 @@
 // PTP2's panel: nodal points stored from the fixture's present position (moved by the sliders,
 // the keys or a gamepad), their interpolation and timing.
 import type { Triple } from './api';
-import { element, numeric, round, state, TIMED_MODES } from './desk';
+import { coordinateUnit, element, numeric, round, state, TIMED_MODES } from './desk';
 import { cylinderControls } from './machine';
 import { field, nodeTable } from './page';
 import { renderPanel } from './panels';
@@ -30,7 +30,8 @@ export function ptp2Panel(): HTMLElement[] {
   if (TIMED_MODES.includes(s.mode)) {
     parts.push(field('timing.total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]'));
   }
-  parts.push(nodeTable(['boom [m]', 'arm [m]', 'bucket [m]'], rows, (k) => s.points.splice(k, 1)));
+  const unit = coordinateUnit();
+  parts.push(nodeTable([`boom [${unit}]`, `arm [${unit}]`, `bucket [${unit}]`], rows, (k) => s.points.splice(k, 1)));
   return parts;
 }
 

@@ -17,6 +17,15 @@ function points(list: Point[]): string {
   return list.map(([x, y]) => x.toFixed(4) + ',' + y.toFixed(4)).join(' ');
 }
 
+/** A region of the picture in the SVG's user units (x right, y down: y is −y of the machine). */
+interface Box { x: number; y: number; w: number; h: number }
+
+/** A round step for ticks: 1, 2 or 5 times a power of ten, about `span` / `count`. */
+function tickStep(span: number, count: number): number {
+  const raw = span / count, power = 10 ** Math.floor(Math.log10(raw));
+  return [1, 2, 5, 10].map((m) => m * power).find((step) => step >= raw) ?? 10 * power;
+}
+
 export interface NodeEvents {
   /** A click on the picture away from any nodal point. */
   add(point: Point): void;
@@ -35,7 +44,22 @@ export class FixtureView {
   private readonly actualPath: SVGPolylineElement;
   private readonly fixture: SVGGElement;
   private readonly nodes: SVGGElement;
+  /** Not flipped, so that text reads: the axes, their ticks and the nodes' numbers. */
+  private readonly axes: SVGGElement;
+  private readonly labels: SVGGElement;
+  /** Under everything in the machine frame: the grid lines of the axes. */
+  private readonly gridLines: SVGGElement;
   private nodeRadius = 0.05;
+  /** A joint machine (imported from URDF) has links and no cylinders or bucket linkage. */
+  private links = false;
+  /** The machine's whole picture, and the part shown (zoomed and panned). */
+  private home: Box = { x: -1, y: -1, w: 2, h: 2 };
+  private box: Box = { x: -1, y: -1, w: 2, h: 2 };
+  private nodeList: Point[] = [];
+  private toolPathPoints: Point[] = [];
+  private panning: { x: number; y: number; box: Box } | null = null;
+  /** A pan ends in a click on the picture, which must not add a point. */
+  private panned = false;
   private dragging: number | null = null;
   /** A press on a nodal point ends in a click on the picture, which must not add a point. */
   private pressedNode = false;
@@ -45,6 +69,7 @@ export class FixtureView {
     // y points up in the machine frame and down on the screen.
     this.world = svg('g', { transform: 'scale(1,-1)' }, root);
     this.workspace = svg('path', { class: 'workspace' }, this.world);
+    this.gridLines = svg('g', { class: 'grid-lines' }, this.world);
     this.ground = svg('line', { class: 'ground' }, this.world);
     this.base = svg('polygon', { class: 'base' }, this.world);
     this.toolPath = svg('polyline', { class: 'tool-path' }, this.world);
@@ -52,17 +77,40 @@ export class FixtureView {
     this.actualPath = svg('polyline', { class: 'actual-path' }, this.world);
     this.fixture = svg('g', { class: 'fixture' }, this.world);
     this.nodes = svg('g', { class: 'nodes' }, this.world);
+    this.axes = svg('g', { class: 'axes' }, root);
+    this.labels = svg('g', { class: 'node-labels' }, root);
     root.addEventListener('click', (event) => {
-      if (this.pressedNode) {
+      if (this.pressedNode || this.panned) {
         this.pressedNode = false;
+        this.panned = false;
         return;
       }
       if (this.events && !(event.target as Element).closest('.node')) this.events.add(this.toMachine(event));
     });
+    // Shift-drag (or the middle button) pans; the wheel zooms about the pointer.
+    root.addEventListener('pointerdown', (event) => {
+      if (!(event.shiftKey || event.button === 1) || (event.target as Element).closest('.node')) return;
+      event.preventDefault();
+      this.panned = true;
+      this.panning = { x: event.clientX, y: event.clientY, box: { ...this.box } };
+      root.setPointerCapture(event.pointerId);
+    });
     root.addEventListener('pointermove', (event) => {
+      if (this.panning) {
+        const perPixel = this.unitsPerPixel();
+        const dx = (event.clientX - this.panning.x) * perPixel, dy = (event.clientY - this.panning.y) * perPixel;
+        this.show({ ...this.panning.box, x: this.panning.box.x - dx, y: this.panning.box.y - dy });
+        return;
+      }
       if (this.dragging !== null && this.events) this.events.move(this.dragging, this.toMachine(event));
     });
-    const stop = () => { this.dragging = null; };
+    root.addEventListener('wheel', (event) => {
+      event.preventDefault();
+      const [x, y] = this.toMachine(event);
+      this.zoom(Math.exp(event.deltaY * 0.0015), [x, -y]);
+    }, { passive: false });
+    new ResizeObserver(() => this.drawAxes()).observe(root);
+    const stop = () => { this.dragging = null; this.panning = null; };
     root.addEventListener('pointerup', stop);
     root.addEventListener('pointercancel', stop);
   }
@@ -90,18 +138,30 @@ export class FixtureView {
     const left = x0 - cell, right = machine.reach.max_x + 2 * cell;
     const bottom = Math.min(machine.reach.min_y, ground) - 2 * cell;
     const top = machine.reach.max_y + 2 * cell;
-    this.ground.setAttribute('x1', String(left));
-    this.ground.setAttribute('x2', String(right));
+    // The ground goes on however far the view is panned or zoomed out.
+    this.ground.setAttribute('x1', String(left - 100 * machine.reach.max_reach));
+    this.ground.setAttribute('x2', String(right + 100 * machine.reach.max_reach));
     this.ground.setAttribute('y1', String(ground));
     this.ground.setAttribute('y2', String(ground));
-    this.root.setAttribute('viewBox', `${left} ${-top} ${right - left} ${top - bottom}`);
+    this.home = { x: left, y: -top, w: right - left, h: top - bottom };
     this.nodeRadius = machine.reach.max_reach / 70;
+    this.links = machine.coordinates === 'joints';
+    this.show(this.home);
     this.drawFixture(f);
   }
 
   drawFixture(p: Fixture): void {
     this.fixture.replaceChildren();
     const line = (cls: string, list: Point[]) => svg('polyline', { class: cls, points: points(list) }, this.fixture);
+    if (this.links) {
+      line('link boom', [p.boom_foot, p.arm_pin]);
+      line('link arm', [p.arm_pin, p.bucket_pin]);
+      line('link bucket', [p.bucket_pin, p.tip]);
+      for (const pin of [p.boom_foot, p.arm_pin, p.bucket_pin]) {
+        svg('circle', { class: 'pin', cx: pin[0], cy: pin[1], r: this.nodeRadius / 3 }, this.fixture);
+      }
+      return;
+    }
     line('body boom', [p.boom_foot, p.boom_cylinder_rod, p.arm_cylinder_base, p.arm_pin, p.boom_foot]);
     line('body arm', [p.arm_cylinder_rod, p.bucket_cylinder_base, p.arm_pin, p.rocker_pivot, p.bucket_pin,
       p.arm_pin, p.arm_cylinder_rod]);
@@ -116,7 +176,96 @@ export class FixtureView {
   }
 
   setToolPath(path: Point[]): void {
+    this.toolPathPoints = path;
     this.toolPath.setAttribute('points', points(path));
+  }
+
+  /** Zooms by `factor` (< 1 closer) about `centre` (user units; the middle by default). */
+  zoom(factor: number, centre?: Point): void {
+    const b = this.box;
+    const [cx, cy] = centre ?? [b.x + b.w / 2, b.y + b.h / 2];
+    const w = Math.min(Math.max(b.w * factor, this.home.w / 50), this.home.w * 20);
+    const scale = w / b.w;
+    this.show({ x: cx - (cx - b.x) * scale, y: cy - (cy - b.y) * scale, w, h: b.h * scale });
+  }
+
+  /** Shows the whole machine and every nodal point and tool path point, however far out. */
+  fit(): void {
+    const all: Point[] = [...this.nodeList, ...this.toolPathPoints].map(([x, y]) => [x, -y]);
+    let { x, y, w, h } = this.home;
+    for (const [px, py] of all) {
+      const margin = 0.08 * this.home.w;
+      const right = Math.max(x + w, px + margin), bottom = Math.max(y + h, py + margin);
+      x = Math.min(x, px - margin);
+      y = Math.min(y, py - margin);
+      w = right - x;
+      h = bottom - y;
+    }
+    this.show({ x, y, w, h });
+  }
+
+  /** How much of the machine is shown, as a share of its whole picture's width (1: all of it). */
+  zoomLevel(): number {
+    return this.home.w / this.box.w;
+  }
+
+  private show(box: Box): void {
+    this.box = box;
+    this.root.setAttribute('viewBox', `${box.x} ${box.y} ${box.w} ${box.h}`);
+    this.drawAxes();
+    this.drawLabels();
+  }
+
+  /** User units per screen pixel (the viewBox is fitted inside the element, centred). */
+  private unitsPerPixel(): number {
+    const width = this.root.clientWidth || 1, height = this.root.clientHeight || 1;
+    return Math.max(this.box.w / width, this.box.h / height);
+  }
+
+  /** The region the element shows, which is wider or taller than the viewBox. */
+  private visible(): Box {
+    const perPixel = this.unitsPerPixel();
+    const w = (this.root.clientWidth || 1) * perPixel, h = (this.root.clientHeight || 1) * perPixel;
+    return { x: this.box.x - (w - this.box.w) / 2, y: this.box.y - (h - this.box.h) / 2, w, h };
+  }
+
+  /** Grid lines every round step, labelled in metres along the bottom and left edges, the axis
+   * names, and a scale bar of one step. */
+  private drawAxes(): void {
+    const v = this.visible();
+    const font = 13 * this.unitsPerPixel();
+    const step = tickStep(Math.min(v.w, v.h), 6);
+    const digits = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+    this.axes.replaceChildren();
+    this.gridLines.replaceChildren();
+    const grid = (x1: number, y1: number, x2: number, y2: number, origin: boolean) =>
+      svg('line', { class: origin ? 'grid origin' : 'grid', x1, y1: -y1, x2, y2: -y2 }, this.gridLines);
+    const text = (x: number, y: number, label: string, anchor: string, cls = 'tick-label') =>
+      (svg('text', { x, y, 'font-size': font, 'text-anchor': anchor, class: cls }, this.axes).textContent = label);
+    for (let x = Math.ceil(v.x / step) * step; x <= v.x + v.w; x += step) {
+      grid(x, v.y, x, v.y + v.h, Math.abs(x) < step / 2);
+      text(x, v.y + v.h - 0.4 * font, (Math.abs(x) < step / 2 ? 0 : x).toFixed(digits), 'middle');
+    }
+    for (let y = Math.ceil(v.y / step) * step; y <= v.y + v.h; y += step) {
+      grid(v.x, y, v.x + v.w, y, Math.abs(y) < step / 2);
+      text(v.x + 0.4 * font, y - 0.3 * font, (Math.abs(y) < step / 2 ? 0 : -y).toFixed(digits), 'start');
+    }
+    text(v.x + v.w - 0.5 * font, v.y + v.h - 1.6 * font, 'x [m]', 'end', 'axis-label');
+    text(v.x + 0.5 * font, v.y + 1.4 * font, 'y [m]', 'start', 'axis-label');
+    // The scale bar, top right.
+    const right = v.x + v.w - font, top = v.y + 1.2 * font;
+    svg('line', { class: 'scale-bar', x1: right - step, x2: right, y1: top, y2: top }, this.axes);
+    text(right - step / 2, top + 1.3 * font, `${step.toFixed(digits)} m`, 'middle', 'scale-label');
+  }
+
+  /** The nodal points' numbers beside them, upright. */
+  private drawLabels(): void {
+    this.labels.replaceChildren();
+    const font = 13 * this.unitsPerPixel();
+    this.nodeList.forEach(([x, y], index) => {
+      svg('text', { x: x + this.nodeRadius * 1.1, y: -y - this.nodeRadius * 1.1, 'font-size': font,
+        class: 'node-number', 'data-index': index }, this.labels).textContent = String(index);
+    });
   }
 
   /** The simulated tip's path, over the planned one. */
@@ -130,6 +279,8 @@ export class FixtureView {
 
   /** The nodal points, numbered from 0 as in the table; `faulty` ones are marked. */
   setNodes(list: Point[], selected: number | null, faulty: Set<number> = new Set()): void {
+    this.nodeList = list;
+    this.drawLabels();
     this.nodes.replaceChildren();
     if (list.length > 1) svg('polyline', { class: 'node-line', points: points(list) }, this.nodes);
     list.forEach(([x, y], index) => {
