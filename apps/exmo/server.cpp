@@ -55,7 +55,7 @@ std::string lower(std::string text) {
 }
 
 //! Sets the answer's body, never compressed: httplib compresses a body it holds as the client
-//! offers, with brotli at its slowest setting (a plan of 0.04 s took 1.8 s to send), but sends a
+//! offers, with brotli at its slowest setting (a plan answered in 0.10 s took 3.9 s), but sends a
 //! sized provider's bytes as they are. On the loopback the desk talks over, plain is fastest.
 void set_uncompressed(httplib::Response& response, std::string body, const char* type) {
   auto shared = std::make_shared<const std::string>(std::move(body));
