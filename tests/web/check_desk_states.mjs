@@ -7,7 +7,7 @@
 //   node tests/web/check_desk_states.mjs --exmo build/exmo --out build/web-states-test \
 //     [--chromium /usr/bin/chromium] [--screenshots DIR]
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, rmSync } from 'node:fs';
+import { mkdirSync, readFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { check, deskActions, finish, openDesk, options, serve, sourceDir } from './harness.mjs';
 
@@ -175,7 +175,11 @@ try {
   check(await nodeRows() === 2, 'two joint poses stored');
   const headers = await page.locator('table.nodes th').allTextContents();
   check(headers.includes('arm [rad]'), 'the pose table is in rad: ' + headers.join(' '));
-  await plan();
+  // Enter on the focused Plan button plans; it stores no pose.
+  await page.focus('#plan');
+  await page.keyboard.press('Enter');
+  await page.waitForFunction(() => document.querySelectorAll('figure.chart').length > 0 && !document.querySelector('#plan').disabled);
+  check(await nodeRows() === 2, 'Enter on the focused Plan button plans, and stores no pose');
   const planErrors = await fieldErrors();
   const charts = await page.locator('figure.chart').evaluateAll((figures) => figures.map((f) => f.dataset.chart));
   check(planErrors.length === 0 && charts.join() === 'setpoints,velocities,cutting', 'the joint plan charts set points, velocities ' +
@@ -186,6 +190,21 @@ try {
   const summary = await page.locator('#summary').textContent();
   check(summary.includes('rad/s') && !summary.includes('pump'), 'its summary gives joint speeds in rad/s and no pump flow');
   await shoot(page, 'desk-imported.png');
+
+  // ---- Files: a recording as Excel saves it loads; a file that does not load is forgotten ----
+  await page.selectOption('#machine', 'exact');
+  await page.waitForFunction(() => !document.querySelector('#simulate').disabled);
+  const plain = readFileSync(path.join(sourceDir, 'examples', 'teach-in-cycle.csv'), 'utf8').trim().split('\n');
+  const excel = '\uFEFF' + plain.map((line, k) => (k === 0 ? line.split(',').map((h) => `"${h}"`).join(',')
+    : line.split(',').join(', '))).join('\r\n') + '\r\n';
+  await page.locator('#load').setInputFiles({ name: 'excel.csv', mimeType: 'text/csv', buffer: Buffer.from(excel) });
+  await page.waitForFunction(() => document.querySelector('#recorded')?.textContent.includes('samples recorded'));
+  const samples = Number((await page.locator('#recorded').textContent()).split(' ')[0]);
+  check(samples === plain.length - 1, `a recording saved by Excel (BOM, quoted header, CRLF) loads: ${samples} samples`);
+  await page.locator('#load').setInputFiles({ name: 'cycle.yaml', mimeType: 'application/yaml', buffer: Buffer.from('method: cycle\n') });
+  await page.waitForSelector('label.file + p.field-error');
+  check(await page.locator('#load').inputValue() === '', 'a program that does not load is named in its error, and the file input forgets it: ' +
+    await page.locator('label.file + p.field-error').textContent());
 
   // The refused connection the test provoked is logged by Chromium, once; nothing else may be.
   const refused = errors.filter((e) => e.includes('net::ERR_CONNECTION_REFUSED'));
