@@ -37,6 +37,7 @@ export interface NodeEvents {
 export class FixtureView {
   private readonly world: SVGGElement;
   private readonly workspace: SVGPathElement;
+  private readonly smoothing: SVGFEGaussianBlurElement;
   private readonly ground: SVGLineElement;
   private readonly base: SVGPolygonElement;
   private readonly toolPath: SVGPolylineElement;
@@ -68,7 +69,13 @@ export class FixtureView {
   constructor(private readonly root: SVGSVGElement) {
     // y points up in the machine frame and down on the screen.
     this.world = svg('g', { transform: 'scale(1,-1)' }, root);
-    this.workspace = svg('path', { class: 'workspace' }, this.world);
+    // The workspace's grid cells, smoothed: blurred by about a cell and cut at half opacity, which
+    // rounds the cells' steps and drops lone cells at the edge.
+    const filter = svg('filter', { id: 'smooth-workspace', 'color-interpolation-filters': 'sRGB' },
+      svg('defs', {}, root));
+    this.smoothing = svg('feGaussianBlur', { stdDeviation: 0.03 }, filter);
+    svg('feComponentTransfer', {}, filter).append(svg('feFuncA', { type: 'discrete', tableValues: '0 1' }));
+    this.workspace = svg('path', { class: 'workspace', filter: 'url(#smooth-workspace)' }, this.world);
     this.gridLines = svg('g', { class: 'grid-lines' }, this.world);
     this.ground = svg('line', { class: 'ground' }, this.world);
     this.base = svg('polygon', { class: 'base' }, this.world);
@@ -125,6 +132,7 @@ export class FixtureView {
 
   setMachine(machine: Machine): void {
     const { cell, x0, y0, runs } = machine.workspace;
+    this.smoothing.setAttribute('stdDeviation', String(cell));
     this.workspace.setAttribute('d', runs.map(([row, first, last]) =>
       `M${(x0 + first * cell).toFixed(4)} ${(y0 + row * cell).toFixed(4)}` +
       `h${((last - first + 1) * cell).toFixed(4)}v${cell.toFixed(4)}h${(-(last - first + 1) * cell).toFixed(4)}z`).join(''));
