@@ -7,6 +7,7 @@
 #include <fstream>
 #include <ostream>
 
+#include "csv.hpp"
 #include "exmo/io/report.hpp"
 #include "exmo/io/urdf.hpp"
 
@@ -43,14 +44,27 @@ void write_csv(const SetPointTable& table, std::ostream& out) {
     if (std::abs(scaled - std::round(scaled)) <= 1e-6 * scaled) break;
     ++time_decimals;
   }
+  std::string line;
+  const auto add = [&line](double value) {
+    line += ',';
+    detail::append_csv_number(line, value, detail::csv_si_decimals);
+  };
   for (const SetPoint& row : table.rows) {
     const Vec3& other = cylinders ? row.joints : row.cylinders;
-    fmt::print(out, "{:.{}f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f},",
-               row.t, time_decimals, row.q[0], row.q[1], row.q[2], row.q_rate[0], row.q_rate[1],
-               row.q_rate[2], row.q_acceleration[0], row.q_acceleration[1], row.q_acceleration[2]);
-    if (other_columns) fmt::print(out, "{:.9f},{:.9f},{:.9f},", other[0], other[1], other[2]);
-    fmt::print(out, "{:.9f},{:.9f},{:.9f},{:.9f},{:.9e}\n", row.tool.x, row.tool.y, row.tool.phi,
-               row.cutting_angle, row.pump_flow);
+    line.clear();
+    detail::append_csv_number(line, row.t, time_decimals);
+    for (const Vec3* values : {&row.q, &row.q_rate, &row.q_acceleration}) {
+      for (const double value : *values) add(value);
+    }
+    if (other_columns) {
+      for (const double value : other) add(value);
+    }
+    for (const double value :
+         {row.tool.x, row.tool.y, row.tool.phi, row.cutting_angle, row.pump_flow}) {
+      add(value);
+    }
+    line += '\n';
+    out << line;
   }
 }
 
