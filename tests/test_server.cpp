@@ -573,10 +573,9 @@ TEST(Server, RefusesToAnswerWithATableLongerThanItsLimit) {
       client.Post("/api/plan", json{{"program", ptp1_program}}.dump(), "application/json");
   ASSERT_TRUE(result);
   EXPECT_EQ(result->status, 422);
-  EXPECT_EQ(
-      message_of(result),
-      "the plan has 1201 set points; the server answers with at most 50 (0.5 s at 10 ms): run "
-      "`exmo plan` instead");
+  EXPECT_EQ(message_of(result),
+            "the plan would have 1201 set points; the server answers with at most 50 (0.5 s at 10 "
+            "ms): run `exmo plan` instead");
   EXPECT_EQ(error_of(result)["kind"], "limit");
 }
 

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -441,6 +442,59 @@ TEST(ServerHardening, ConnectionsAreBoundedPerClientAndInAll) {
     }
     EXPECT_TRUE(served_again);
   }
+}
+
+// 7. Heavy requests take turns (worker_threads of them at once); the light routes take none, so
+// 16 plans running and 32 slow clients at once leave GET /api/machines answered within 2 s.
+TEST(ServerHardening, HeavyRequestsAndSlowClientsLeaveTheMachineListAnswered) {
+  exmo::app::ServerOptions options;
+  options.max_connections = 64;
+  options.max_connections_per_client = 64;  // all of them come from 127.0.0.1 here
+  const Served served(options);
+  std::vector<std::unique_ptr<Raw>> slow;
+  for (int k = 0; k < 32; ++k) {
+    slow.push_back(std::make_unique<Raw>(served.port()));
+    ASSERT_TRUE(slow.back()->connected());
+    ASSERT_TRUE(slow.back()->send_all(
+        fmt::format("POST /api/plan HTTP/1.1\r\nHost: {}\r\n", host_of(served))));
+  }
+  // 600 s at 10 ms: 60,001 set points, planned and sent as text, over and over for 3 s.
+  const std::string heavy = json{{"program",
+                                  {{"machine", "exact"},
+                                   {"method", "ptp2"},
+                                   {"space", "cylinders"},
+                                   {"points", {{1.0, 1.2, 1.0}, {1.1, 1.3, 1.05}}},
+                                   {"timing", {{"mode", "proportional"}, {"total_time", 600}}}}}}
+                                .dump();
+  std::atomic<int> answered{0}, running{0};
+  std::atomic<bool> done{false};
+  std::vector<std::thread> planners;
+  for (int k = 0; k < 16; ++k) {
+    planners.emplace_back([&] {
+      auto client = served.client();
+      while (!done) {
+        ++running;
+        const auto result = client.Post("/api/plan", heavy, "application/json");
+        --running;
+        if (result && result->status == 200) ++answered;
+      }
+    });
+  }
+  const auto start = Clock::now();
+  while (running < 16 && Clock::now() - start < std::chrono::seconds(5)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  for (int round = 0; round < 3; ++round) {
+    expect_up(served);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  const int in_flight = running;
+  done = true;
+  for (auto& planner : planners) planner.join();
+  EXPECT_GE(in_flight, 8) << "the heavy requests were not running meanwhile";
+  EXPECT_GT(answered.load(), 0);
+  slow.clear();
+  expect_up(served);
 }
 
 }  // namespace

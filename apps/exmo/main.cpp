@@ -44,5 +44,8 @@ int main(int argc, char** argv) {
     }
     std::cerr << "exmo: internal error: " << error.what() << "\n";
     return 1;
+  } catch (...) {
+    std::cerr << "exmo: internal error: an exception that is not a std::exception\n";
+    return 1;
   }
 }

@@ -136,7 +136,7 @@ struct Server::Impl {
   std::map<std::string, std::string> machine_answers;  //!< GET /api/machines/{name}, by name
   std::set<std::string> post_paths;                    //!< the POST routes
   std::optional<HostCheck> hosts;                      //!< set by bind()
-  std::counting_semaphore<> answering;                 //!< options.worker_threads at once
+  std::counting_semaphore<> answering;  //!< heavy routes, options.worker_threads at once
 
   static ConnectionLimits limits_of(const ServerOptions& options) {
     ConnectionLimits limits;
@@ -216,11 +216,15 @@ struct Server::Impl {
     post("/api/fk", fk_answer);
     post("/api/ik", ik_answer);
     post("/api/reach", reach_answer);
-    post("/api/teach", teach_answer);
+    post("/api/teach", teach_answer, Work::Heavy);
     const std::size_t max_samples = options.max_samples;
-    post("/api/plan", [max_samples](const json& body) { return plan_answer(body, max_samples); });
-    post("/api/simulate",
-         [max_samples](const json& body) { return simulate_answer(body, max_samples); });
+    post(
+        "/api/plan", [max_samples](const json& body) { return plan_answer(body, max_samples); },
+        Work::Heavy);
+    post(
+        "/api/simulate",
+        [max_samples](const json& body) { return simulate_answer(body, max_samples); },
+        Work::Heavy);
   }
 
   std::string transport_message(const httplib::Request& request, int status) const {
@@ -331,16 +335,26 @@ struct Server::Impl {
     asset("/app.css", web_assets::app_css(), "text/css; charset=utf-8");
   }
 
+  //! What a route costs: light ones (the machines, the schema, fk, ik, reach) are answered at
+  //! once; heavy ones (teach, plan, simulate) wait for one of options.worker_threads turns, so
+  //! that however many plans run, the light routes are still answered.
+  enum class Work { Light, Heavy };
+
   //! Runs `make` and answers with its JSON text, or with {error} and the status the error earns.
   //! Nothing it throws leaves it: every request gets an answer.
-  void answer(httplib::Response& response, const std::function<std::string()>& make) {
+  void answer(httplib::Response& response, const std::function<std::string()>& make,
+              Work work = Work::Light) {
     int status = 200;
     std::string body;
     const struct Turn {
-      std::counting_semaphore<>& turns;
-      explicit Turn(std::counting_semaphore<>& s) : turns(s) { turns.acquire(); }
-      ~Turn() { turns.release(); }
-    } turn(answering);
+      std::counting_semaphore<>* turns;
+      explicit Turn(std::counting_semaphore<>* s) : turns(s) {
+        if (turns) turns->acquire();
+      }
+      ~Turn() {
+        if (turns) turns->release();
+      }
+    } turn(work == Work::Heavy ? &answering : nullptr);
     try {
       try {
         body = make();
@@ -366,11 +380,11 @@ struct Server::Impl {
 
   //! A POST route: its answer from the request's body, a JSON object. The body is read here,
   //! chunked or not, and no further than the limit.
-  void post(const char* path, std::function<json(const json&)> handler) {
+  void post(const char* path, std::function<json(const json&)> handler, Work work = Work::Light) {
     post_paths.emplace(path);
-    http.Post(path, [this, handler = std::move(handler)](const httplib::Request&,
-                                                         httplib::Response& response,
-                                                         const httplib::ContentReader& read) {
+    http.Post(path, [this, handler = std::move(handler), work](const httplib::Request&,
+                                                               httplib::Response& response,
+                                                               const httplib::ContentReader& read) {
       std::string body;
       bool over = false;
       const bool complete = read([&](const char* data, std::size_t size) {
@@ -390,7 +404,8 @@ struct Server::Impl {
         }
         return;
       }
-      answer(response, [&] { return json_text(handler(parse_body(body))); });
+      answer(
+          response, [&] { return json_text(handler(parse_body(body))); }, work);
     });
   }
 

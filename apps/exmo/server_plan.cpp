@@ -117,13 +117,27 @@ struct Planned {
 Planned plan_request(const json& body, std::size_t max_samples) {
   expect_keys(body, {"program"}, {"current"});
   ProgramFile file = program_of(body["program"]);
-  const Program& program = file.program;
+  Program& program = file.program;
+  // The planners refuse a longer table before they build it.
+  program.max_table_rows = static_cast<double>(max_samples);
   std::optional<Vec3> current;
   if (body.contains("current")) {
     current = triple(body["current"], "current",
                      program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle);
   }
-  Plan result = in_program([&] { return plan(program, current); });
+  Plan result = in_program([&] {
+    try {
+      return plan(program, current);
+    } catch (const PlanError& error) {
+      const ErrorContext& context = error.context();
+      if (context.value && context.limit == program.max_table_rows) {
+        require_answerable(max_samples, static_cast<std::size_t>(*context.value),
+                           fmt::format("the plan would have {:.0f} set points", *context.value),
+                           program.sample_time, "exmo plan");
+      }
+      throw;
+    }
+  });
   require_answerable(max_samples, result.table.rows.size(),
                      fmt::format("the plan has {} set points", result.table.rows.size()),
                      result.table.sample_time, "exmo plan");

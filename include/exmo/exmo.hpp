@@ -33,6 +33,7 @@
 #include "exmo/io/joint_trajectory.hpp"
 #include "exmo/io/lever_script.hpp"
 #include "exmo/io/machine_file.hpp"
+#include "exmo/io/output_folder.hpp"
 #include "exmo/io/plan_files.hpp"
 #include "exmo/io/program_file.hpp"
 #include "exmo/io/recording_csv.hpp"

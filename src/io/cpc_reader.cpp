@@ -93,6 +93,10 @@ CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
     }
     cpc.close_cycle = close == "true";
   }
+  // Eq. (7)'s search bounded before it is tried (the whole path's is checked when planned).
+  if (const auto excess = cutting_angle_search_excess(cpc, 1.0)) {
+    reader.fail(root[excess->key], excess->key, excess->reason, ErrorKind::Limit);
+  }
   // The path's start must be reachable at some allowed cutting angle; the rest is planned.
   const ToolPath::Point start = cpc.path->at(0.0);
   const bool reachable =

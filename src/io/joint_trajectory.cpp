@@ -4,7 +4,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 namespace exmo {
@@ -96,16 +95,30 @@ std::string ros_json(const JointTrajectory& trajectory) {
   return message.dump();
 }
 
+namespace {
+
+const char* trajectory_file_name(TrajectoryFormat format) {
+  return format == TrajectoryFormat::Ros ? "trajectory.yaml" : "trajectory.json";
+}
+
+void write_trajectory_text(const Plan& plan, TrajectoryFormat format, std::ostream& out) {
+  const JointTrajectory trajectory = joint_trajectory(plan.table, plan.machine);
+  out << (format == TrajectoryFormat::Ros ? ros_yaml(trajectory) : ros_json(trajectory) + "\n");
+}
+
+}  // namespace
+
 std::filesystem::path write_joint_trajectory(const Plan& plan,
                                              const std::filesystem::path& directory,
                                              TrajectoryFormat format) {
-  const JointTrajectory trajectory = joint_trajectory(plan.table, plan.machine);
-  const bool ros = format == TrajectoryFormat::Ros;
-  const std::filesystem::path file = directory / (ros ? "trajectory.yaml" : "trajectory.json");
-  std::ofstream out(file);
-  out << (ros ? ros_yaml(trajectory) : ros_json(trajectory) + "\n");
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
+  const std::filesystem::path file = directory / trajectory_file_name(format);
+  write_file_atomically(file, [&](std::ostream& out) { write_trajectory_text(plan, format, out); });
   return file;
+}
+
+void write_joint_trajectory(const Plan& plan, OutputFolder& folder, TrajectoryFormat format) {
+  folder.write(trajectory_file_name(format),
+               [&](std::ostream& out) { write_trajectory_text(plan, format, out); });
 }
 
 }  // namespace exmo

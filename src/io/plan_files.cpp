@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
-#include <fstream>
 #include <ostream>
 
 #include "exmo/io/report.hpp"
@@ -65,17 +64,17 @@ nlohmann::json summary_json(const PlanSummary& s) {
   return json;
 }
 
+void write_plan(const Plan& plan, OutputFolder& folder) {
+  folder.write("setpoints.csv", [&](std::ostream& out) { write_csv(plan.table, out); });
+  folder.write("summary.json",
+               [&](std::ostream& out) { out << summary_json(plan.summary).dump(2) << "\n"; });
+  folder.write("report.html", [&](std::ostream& out) { out << report_html(plan); });
+}
+
 void write_plan(const Plan& plan, const std::filesystem::path& directory) {
-  std::filesystem::create_directories(directory);
-  const auto write = [&](const char* name, const auto& writer) {
-    std::ofstream out(directory / name);
-    writer(out);
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", (directory / name).string()));
-  };
-  write("setpoints.csv", [&](std::ostream& out) { write_csv(plan.table, out); });
-  write("summary.json",
-        [&](std::ostream& out) { out << summary_json(plan.summary).dump(2) << "\n"; });
-  write_report(plan, directory / "report.html");
+  OutputFolder folder(directory);
+  write_plan(plan, folder);
+  folder.commit();
 }
 
 }  // namespace exmo

@@ -4,13 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <string_view>
 #include <vector>
 
 #include "exmo/core/kinematics.hpp"
+#include "exmo/io/output_folder.hpp"
 #include "exmo/io/plan_files.hpp"
 #include "exmo/io/simulation_files.hpp"
 #include "exmo/sim/simulation.hpp"
@@ -256,9 +256,7 @@ std::string report_html(const Plan& plan, const SimulationResult* simulation) {
 }
 
 void write_report(const Plan& plan, const std::filesystem::path& file) {
-  std::ofstream out(file, std::ios::binary);
-  out << report_html(plan);
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
+  write_file_atomically(file, [&](std::ostream& out) { out << report_html(plan); });
 }
 
 }  // namespace exmo

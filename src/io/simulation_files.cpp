@@ -80,18 +80,21 @@ nlohmann::json metrics_json(const SimulationResult& result) {
   return out;
 }
 
+void write_simulation(const Plan& plan, const SimulationResult& result, OutputFolder& folder) {
+  folder.write("setpoints.csv", [&](std::ostream& out) { write_csv(plan.table, out); });
+  folder.write("summary.json",
+               [&](std::ostream& out) { out << summary_json(plan.summary).dump(2) << "\n"; });
+  folder.write("tracking.csv", [&](std::ostream& out) { write_tracking_csv(result, out); });
+  folder.write("metrics.json",
+               [&](std::ostream& out) { out << metrics_json(result).dump(2) << "\n"; });
+  folder.write("report.html", [&](std::ostream& out) { out << report_html(plan, &result); });
+}
+
 void write_simulation(const Plan& plan, const SimulationResult& result,
                       const std::filesystem::path& directory) {
-  write_plan(plan, directory);
-  const auto write = [&](const std::string& file_name, const auto& fill) {
-    const std::filesystem::path file = directory / file_name;
-    std::ofstream out(file, std::ios::binary);
-    fill(out);
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
-  };
-  write("tracking.csv", [&](std::ostream& out) { write_tracking_csv(result, out); });
-  write("metrics.json", [&](std::ostream& out) { out << metrics_json(result).dump(2) << "\n"; });
-  write("report.html", [&](std::ostream& out) { out << report_html(plan, &result); });
+  OutputFolder folder(directory);
+  write_simulation(plan, result, folder);
+  folder.commit();
 }
 
 LeverScript load_lever_script(const std::filesystem::path& file) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <ios>
 #include <stdexcept>
 #include <vector>
 
@@ -17,6 +18,9 @@ YamlReader YamlReader::open(const std::filesystem::path& file, Thrower thrower) 
   } catch (const YAML::BadFile&) {
     thrower(fmt::format("{}: cannot open the file", file.string()), ErrorKind::Syntax,
             ErrorContext::in_file(file.string()));
+  } catch (const std::ios_base::failure&) {  // opened, but not readable (/proc/self/mem)
+    thrower(fmt::format("{}: cannot read the file (an input/output error)", file.string()),
+            ErrorKind::Syntax, ErrorContext::in_file(file.string()));
   } catch (const YAML::ParserException& error) {
     thrower(fmt::format("{}:{}: malformed YAML: {}", file.string(), error.mark.line + 1, error.msg),
             ErrorKind::Syntax, ErrorContext::in_file(file.string(), error.mark.line + 1));

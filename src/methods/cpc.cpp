@@ -29,12 +29,30 @@ double bucket_angle(const Vec2& tangent, double cutting_angle, const Machine& ma
   return heading_of(tangent) + cutting_angle - machine.teeth_angle;
 }
 
+//! How many candidates eq. (7) has at most: δ₀ and the steps down to the range's low end and up
+//! to its high end.
+double cutting_angle_candidate_count(const CpcProgram& cpc) {
+  const double increment = cpc.cutting_angle_step;
+  return 1.0 + std::ceil((cpc.cutting_angle - cpc.min_cutting_angle) / increment) +
+         std::ceil((cpc.max_cutting_angle - cpc.cutting_angle) / increment);
+}
+
+[[noreturn]] void refuse(const CuttingAngleSearchExcess& excess) {
+  ErrorContext context = ErrorContext::of_value(excess.value, excess.limit);
+  context.key = excess.key;
+  throw PlanError(fmt::format("{} {}", excess.key, excess.reason), ErrorKind::Limit,
+                  std::move(context));
+}
+
+void require_bounded_search(const CpcProgram& cpc, double points) {
+  if (const auto excess = cutting_angle_search_excess(cpc, points)) refuse(*excess);
+}
+
 //! Eq. (7)'s candidates in the order they are tried: δ = δ₀ − n·Δδ for n = 0, +1, −1, +2, −2,
 //! …, each clamped into the allowed range, so that its limit itself is used rather than
 //! overshot.
-std::vector<double> cutting_angle_candidates(const CpcProgram& cpc);
-
 std::vector<double> cutting_angle_candidates(const CpcProgram& cpc) {
+  require_bounded_search(cpc, 1.0);
   const double delta0 = cpc.cutting_angle, increment = cpc.cutting_angle_step;
   std::vector<double> candidates{delta0};
   const auto add = [&](double delta) {
@@ -54,6 +72,48 @@ std::vector<double> cutting_angle_candidates(const CpcProgram& cpc) {
 
 }  // namespace
 
+std::optional<CuttingAngleSearchExcess> cutting_angle_search_excess(const CpcProgram& cpc,
+                                                                    double points) {
+  const double candidates = cutting_angle_candidate_count(cpc);
+  const double width = cpc.max_cutting_angle - cpc.min_cutting_angle;
+  if (!(width <= 2.0 * std::numbers::pi)) {
+    return CuttingAngleSearchExcess{
+        "cutting_angle_range",
+        fmt::format("[{}, {}] rad is wider than a full turn (2π rad), which eq. (7) never needs",
+                    cpc.min_cutting_angle, cpc.max_cutting_angle),
+        width, 2.0 * std::numbers::pi};
+  }
+  if (!(candidates <= max_cutting_angle_candidates)) {
+    return CuttingAngleSearchExcess{
+        "cutting_angle_step",
+        fmt::format("{} rad: eq. (7) would try {:.0f} cutting angles at each point of the path "
+                    "across [{}, {}] rad, more than {:.0f}; take a larger step",
+                    cpc.cutting_angle_step, candidates, cpc.min_cutting_angle,
+                    cpc.max_cutting_angle, max_cutting_angle_candidates),
+        candidates, max_cutting_angle_candidates};
+  }
+  if (!(points <= max_cutting_angle_points)) {
+    return CuttingAngleSearchExcess{
+        "path",
+        fmt::format("of {:.0f} m: its cutting angle would be planned at {:.0f} points, more than "
+                    "{:.0f} ({:.0f} m); split it into several programs",
+                    (points - 1.0) * cpc_grid_step, points, max_cutting_angle_points,
+                    (max_cutting_angle_points - 1.0) * cpc_grid_step),
+        points, max_cutting_angle_points};
+  }
+  if (!(points * candidates <= max_cutting_angle_solves)) {
+    return CuttingAngleSearchExcess{
+        "cutting_angle_step",
+        fmt::format("{} rad: eq. (7) could try {:.0f} cutting angles at each of {:.0f} points of "
+                    "the path, {:.3g} solves, more than {:.3g}; take a larger step or a narrower "
+                    "cutting_angle_range",
+                    cpc.cutting_angle_step, candidates, points, points * candidates,
+                    max_cutting_angle_solves),
+        points * candidates, max_cutting_angle_solves};
+  }
+  return std::nullopt;
+}
+
 std::optional<double> holdable_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics,
                                              const Vec2& position, const Vec2& tangent) {
   Vec3 joints;
@@ -68,7 +128,9 @@ std::optional<double> holdable_cutting_angle(const CpcProgram& cpc, const Kinema
 CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kinematics) {
   const ToolPath& path = *cpc.path;
   const Machine& machine = kinematics.machine();
-  const int intervals = std::max(2, static_cast<int>(std::ceil(path.length() / cpc_grid_step)));
+  const double grid_intervals = std::max(2.0, std::ceil(path.length() / cpc_grid_step));
+  require_bounded_search(cpc, grid_intervals + 1.0);
+  const int intervals = static_cast<int>(grid_intervals);
   const double step = path.length() / intervals;
   const double delta0 = cpc.cutting_angle, increment = cpc.cutting_angle_step;
   const auto holds = [&](double length, double delta) {
@@ -158,6 +220,12 @@ Plan plan_cpc(const Program& program) {
   const Kinematics kinematics(program.machine);
   const CylinderLimits limits = limits_of(program);
   const ToolPath& path = *cpc.path;
+  // Rest, a ramp at constant acceleration over cpc_ramp_length (twice the time at speed),
+  // the speed held, a ramp back: (length + 2·ramp) / speed in all.
+  const double ramp = std::min(cpc_ramp_length, 0.25 * path.length());
+  detail::require_table_rows(
+      detail::table_rows((path.length() + 2.0 * ramp) / cpc.speed, program.sample_time), program,
+      "speed");
   const CuttingAnglePlan angles = plan_cutting_angle(cpc, kinematics);
   std::vector<double> offsets;
   for (const double delta : angles.angles) offsets.push_back(delta - program.machine.teeth_angle);
@@ -176,8 +244,6 @@ Plan plan_cpc(const Program& program) {
   }
 
   SetPointTable cut;  // the table without the closing run, for the path's deviation
-  // Rest, a short ramp to the set speed, the speed held, a ramp back to rest.
-  const double ramp = std::min(cpc_ramp_length, 0.25 * path.length());
   const double v2 = cpc.speed * cpc.speed;
   try {
     const TimeLaw law =
@@ -214,8 +280,10 @@ Plan plan_cpc(const Program& program) {
       period = std::ceil(period / program.sample_time * (1.0 + 1e-9)) * program.sample_time;
       const ConfigurationDrivePath back(kinematics, ConfigurationPath::linear({from, to}),
                                         Space::Cylinders);
+      const double samples = std::round(period / program.sample_time);
+      detail::require_table_rows(static_cast<double>(plan.table.rows.size()) + samples, program,
+                                 "close_cycle");
       std::vector<TimeLaw::Sample> states;
-      const int samples = static_cast<int>(std::lround(period / program.sample_time));
       for (int k = 0; k <= samples; ++k) {
         const double phase = std::numbers::pi * k / samples;
         const double rate = std::numbers::pi / period;

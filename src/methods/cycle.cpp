@@ -175,6 +175,7 @@ CyclePlan plan_cycle_parts(const Program& program) {
 
   // The cuts, the same at every station: one CPC plan per pass.
   std::vector<Plan> cuts;
+  double cut_rows = 0.0;
   for (int k = 0; k < passes; ++k) {
     Program pass = program;
     pass.method = CpcProgram{};
@@ -188,6 +189,8 @@ CyclePlan plan_cycle_parts(const Program& program) {
                                   depths[k], surface, error.what()),
                       error);
     }
+    cut_rows += static_cast<double>(cuts.back().table.rows.size());
+    detail::require_table_rows(cut_rows, program, "depth_per_pass");
   }
   // Where the bucket is held out of the cut: `clearance` over the surface above each pass's
   // end and start, at the bucket angle it ends or starts the pass with (or the nearest the
@@ -236,6 +239,12 @@ CyclePlan plan_cycle_parts(const Program& program) {
   check_dip(lift_out, depths.back(), fmt::format("the lift out of pass {}", passes));
   if (cycle.stations > 1) check_dip(after_travel, 0.0, "the move into pass 1 after travel");
   const double travel_time = cycle_travel_time(cycle, ts);
+
+  // The whole table's rows, before it is put together: each station's cuts, moves and travel.
+  double station_rows = cut_rows + std::round(travel_time / ts) +
+                        static_cast<double>(lift_out.rows.size() + after_travel.rows.size());
+  for (int k = 1; k < passes; ++k) station_rows += static_cast<double>(into[k].rows.size());
+  detail::require_table_rows(station_rows * cycle.stations, program, "stations");
   const int travel_samples = static_cast<int>(std::lround(travel_time / ts));
 
   CyclePlan result;

@@ -86,6 +86,27 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
   }
 }
 
+double table_rows(double duration, double sample_time) {
+  return std::ceil(duration / sample_time) + 1.0;
+}
+
+void require_table_rows(double rows, const Program& program, std::string_view key) {
+  const double sample_time = program.sample_time, max_table_rows = program.max_table_rows;
+  if (rows <= max_table_rows) return;  // also refuses NaN
+  constexpr double default_sample_time{0.01};
+  const bool sample_time_at_fault = rows * sample_time / default_sample_time <= max_table_rows;
+  ErrorContext context = ErrorContext::of_value(rows, max_table_rows);
+  context.key = sample_time_at_fault ? "sample_time" : std::string(key);
+  const std::string message =
+      fmt::format("{}: the table would have {:.0f} rows ({:.1f} s at sample_time {} s), more than "
+                  "the {:.0f} a plan may have ({:.0f} s at this sample time); {}",
+                  context.key, rows, (rows - 1.0) * sample_time, sample_time, max_table_rows,
+                  (max_table_rows - 1.0) * sample_time,
+                  sample_time_at_fault ? "lengthen sample_time"
+                                       : "shorten the motion or split it into several programs");
+  throw PlanError(message, ErrorKind::Limit, std::move(context));
+}
+
 Plan begin_plan(const Program& program, const CylinderLimits& limits, std::string timing) {
   Plan plan;
   plan.machine = program.machine;

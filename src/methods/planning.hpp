@@ -24,6 +24,17 @@ void require_feasible_total_time(const TimeLaw& law, const DrivePath& path,
                                  const CylinderLimits& limits, double total_time,
                                  std::string_view key, std::string_view what);
 
+//! The rows of a table of `duration` sampled every `sample_time`: t = 0, Ts, … up to the first
+//! sample at or past the end.
+double table_rows(double duration, double sample_time);
+
+//! Throws PlanError (ErrorKind::Limit) when a table of `rows` rows is more than the program's
+//! max_table_rows; called before the table is sampled or put together, so that a too-long
+//! motion is refused before it takes the memory. It names `key`, what makes the motion long
+//! ("timing.total_time", "speed"), unless the motion would fit at 10 ms, when it names
+//! `sample_time`.
+void require_table_rows(double rows, const Program& program, std::string_view key);
+
 //! A plan begun for `program` by method `method`: its summary's method, machine, timing, sample
 //! time and limits filled in.
 Plan begin_plan(const Program& program, const CylinderLimits& limits, std::string timing);

@@ -77,6 +77,8 @@ Plan plan_ptp1(const Program& program) {
     const TimeLaw law = paced_law(grid, speeds, ptp1.total_time);
     detail::require_feasible_total_time(law, drive, limits, ptp1.total_time, "total_time",
                                         "the programmed conventional speeds");
+    detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
+                               "total_time");
     plan.table = sample_table(kinematics, drive, law, program.sample_time);
   } catch (const std::invalid_argument& error) {
     throw PlanError(error.what(), error);

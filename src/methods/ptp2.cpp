@@ -83,7 +83,11 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
                         ErrorKind::Value);
       }
       StepperOutput output;
-      while (stepper.step(output) == StepperResult::Working) states.push_back(output.state);
+      while (stepper.step(output) == StepperResult::Working) {
+        states.push_back(output.state);
+        // The stepper's motion has no duration known beforehand: counted as it runs.
+        detail::require_table_rows(static_cast<double>(states.size() + 1), program, "points");
+      }
       states.push_back(output.state);
       plan.table = sample_table(kinematics, drive, states, program.sample_time);
     } else {
@@ -113,6 +117,8 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
                                             "timing.total_time",
                                             fmt::format("timing mode {}", name(timing.mode)));
       }
+      detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
+                                 timing.total_time ? "timing.total_time" : "points");
       plan.table = sample_table(kinematics, drive, law, program.sample_time);
     }
   } catch (const std::invalid_argument& error) {

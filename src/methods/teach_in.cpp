@@ -54,6 +54,7 @@ Plan plan_teach_in(const Program& program) {
         ConfigurationPath::cubic_on_grid(std::move(kept_positions), result.derivatives, result.kept,
                                          ts),
         teach_in.space);
+    detail::require_table_rows(n, program, "recording");
     std::vector<TimeLaw::Sample> states(n);
     for (int k = 0; k < n; ++k) states[k] = {k * ts, 1.0, 0.0};
     plan.table = sample_table(kinematics, path, states, ts);
@@ -66,6 +67,8 @@ Plan plan_teach_in(const Program& program) {
       const ConfigurationDrivePath closing(kinematics, ConfigurationPath::linear({last, first}),
                                            teach_in.space);
       const TimeLaw law = trapezoid_law(closing, limits, std::nullopt, 0.25);
+      detail::require_table_rows(n + detail::table_rows(law.duration(), ts), program,
+                                 "close_cycle");
       const SetPointTable supplement = sample_table(kinematics, closing, law, ts);
       const double recorded_duration = plan.table.duration();
       for (SetPoint row : supplement.rows) {

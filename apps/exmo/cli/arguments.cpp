@@ -52,4 +52,16 @@ std::optional<Vec3> current_position(const Program& program, const std::string& 
                       program.space() == Space::Cylinders ? Dimension::Length : Dimension::Angle);
 }
 
+void write_out_folder(const std::string& directory,
+                      const std::function<void(OutputFolder&)>& fill) {
+  try {
+    OutputFolder folder(directory);
+    fill(folder);
+    folder.commit();
+  } catch (const std::runtime_error& error) {  // the file system's: full, read-only, not a folder
+    throw app::UsageError(fmt::format("--out {}: {}", directory, error.what()),
+                          ErrorContext::at_key("--out"));
+  }
+}
+
 }  // namespace exmo::cli

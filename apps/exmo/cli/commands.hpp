@@ -35,6 +35,10 @@ std::vector<double> parse_list(const std::string& option, const std::string& tex
                                std::size_t count, Dimension dimension);
 Vec3 parse_triple(const std::string& option, const std::string& text, Dimension dimension);
 
+//! Writes --out `directory` whole with `fill` (an OutputFolder, committed when `fill` returns);
+//! a failure to write is a UsageError naming --out and the system's reason.
+void write_out_folder(const std::string& directory, const std::function<void(OutputFolder&)>& fill);
+
 //! --current b,a,k in the program's space, when given.
 std::optional<Vec3> current_position(const Program& program, const std::string& text);
 

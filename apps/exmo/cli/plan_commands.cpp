@@ -17,19 +17,16 @@ struct PlanArguments {
   bool as_json{false};
 };
 
-//! Writes the plan's files into --out; a failure names --out.
+//! Writes the plan's files into --out, whole; a failure names --out.
 void write_plan_files(const Plan& plan, const PlanArguments& a) {
-  try {
-    write_plan(plan, a.out_directory);
+  write_out_folder(a.out_directory, [&](OutputFolder& folder) {
+    write_plan(plan, folder);
     if (!a.trajectory_format.empty()) {
       write_joint_trajectory(
-          plan, a.out_directory,
+          plan, folder,
           a.trajectory_format == "ros" ? TrajectoryFormat::Ros : TrajectoryFormat::Json);
     }
-  } catch (const std::exception& error) {
-    throw app::UsageError(fmt::format("--out {}: {}", a.out_directory, error.what()),
-                          ErrorContext::at_key("--out"));
-  }
+  });
 }
 
 void print_plan(const Plan& plan, const PlanArguments& a) {
@@ -120,12 +117,8 @@ void run_simulate(const PlanArguments& a) {
     throw app::UsageError(fmt::format("{}: {}", a.program_file, error.what()),
                           ErrorContext::in_file(a.program_file));
   }
-  try {
-    write_simulation(planned, result, a.out_directory);
-  } catch (const std::exception& error) {
-    throw app::UsageError(fmt::format("--out {}: {}", a.out_directory, error.what()),
-                          ErrorContext::at_key("--out"));
-  }
+  write_out_folder(a.out_directory,
+                   [&](OutputFolder& folder) { write_simulation(planned, result, folder); });
   if (a.as_json) {
     std::cout << metrics_json(result).dump(2) << "\n";
   } else {

@@ -36,19 +36,15 @@ void run_teach(const TeachArguments& a) {
                                  ? dig_cycle_levers(plant, CylinderLimits::from(machine), start)
                                  : load_lever_script(a.levers_file);
   const Recording recording = record_manual(plant, script, start, Program{}.sample_time);
-  const std::filesystem::path out(a.out_directory);
-  std::filesystem::create_directories(out);
-  std::ofstream csv(out / "recording.csv", std::ios::binary);
-  write_recording_csv(recording, csv);
-  std::ofstream yaml(out / "teach-in.yaml", std::ios::binary);
   const std::string machine_ref =
       names_a_file(a.machine) ? std::filesystem::absolute(a.machine).string() : a.machine;
-  yaml << teach_in_program_yaml(machine_ref, "recording.csv", a.decimate,
-                                a.dig_cycle ? "a generated dig cycle" : a.levers_file);
-  if (!csv || !yaml) {
-    throw app::UsageError(fmt::format("--out {}: cannot write", a.out_directory),
-                          ErrorContext::at_key("--out"));
-  }
+  write_out_folder(a.out_directory, [&](OutputFolder& folder) {
+    folder.write("recording.csv", [&](std::ostream& out) { write_recording_csv(recording, out); });
+    folder.write("teach-in.yaml", [&](std::ostream& out) {
+      out << teach_in_program_yaml(machine_ref, "recording.csv", a.decimate,
+                                   a.dig_cycle ? "a generated dig cycle" : a.levers_file);
+    });
+  });
   fmt::print("recorded {:.2f} s ({} samples) on {} -> {}/recording.csv, {}/teach-in.yaml\n",
              recording.times.back(), recording.times.size(), machine.name, a.out_directory,
              a.out_directory);

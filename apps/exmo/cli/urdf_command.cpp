@@ -28,11 +28,10 @@ void run_urdf_import(UrdfImport import) {
     std::cout << text;
     return;
   }
-  std::ofstream out(import.out);
-  out << text;
-  if (!out) {
-    throw app::UsageError(fmt::format("--out {}: cannot write the machine file", import.out),
-                          ErrorContext::at_key("--out"));
+  try {
+    write_file_atomically(import.out, [&](std::ostream& out) { out << text; });
+  } catch (const std::exception& error) {
+    throw app::UsageError(fmt::format("--out: {}", error.what()), ErrorContext::at_key("--out"));
   }
   fmt::print("{} -> {}\n", machine.name, import.out);
 }

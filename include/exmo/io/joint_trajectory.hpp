@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "exmo/io/output_folder.hpp"
 #include "exmo/methods/plan.hpp"
 
 namespace exmo {
@@ -46,10 +47,12 @@ std::string ros_json(const JointTrajectory& trajectory);
 
 //! Where `exmo plan --format` writes: ros → trajectory.yaml, json → trajectory.json.
 enum class TrajectoryFormat { Ros, Json };
-//! Writes the plan's trajectory into `directory` in `format`; returns the file written. Throws
-//! std::runtime_error when it cannot be written.
+//! Writes the plan's trajectory into `directory` in `format`, whole (write_file_atomically);
+//! returns the file written. Throws std::runtime_error when it cannot be written.
 std::filesystem::path write_joint_trajectory(const Plan& plan,
                                              const std::filesystem::path& directory,
                                              TrajectoryFormat format);
+//! The same into an output folder, put in place with the plan's other files.
+void write_joint_trajectory(const Plan& plan, OutputFolder& folder, TrajectoryFormat format);
 
 }  // namespace exmo

@@ -113,11 +113,18 @@ std::string_view method_name(const MethodProgram& method);
 //! A program as planned: its machine, its limits and its method's content. What a program file
 //! says about simulating it is not part of it (io/program_file.hpp: ProgramFile), so that the
 //! methods know nothing of the simulation.
+//! The most rows a plan's table may have by default: 2.8 h of motion at 10 ms (a row is 224
+//! bytes in memory and about 230 in setpoints.csv).
+inline constexpr double default_max_table_rows{1e6};
+
 struct Program {
   std::filesystem::path file;  //!< where it came from; empty for one given as text
   Machine machine;
   double sample_time{0.01};  //!< s
-  Hydraulics limits;         //!< the machine's hydraulics, tightened by the program's `limits`
+  //! The planners refuse a table of more rows before they sample it (the server lowers it to
+  //! what it answers with).
+  double max_table_rows{default_max_table_rows};
+  Hydraulics limits;  //!< the machine's hydraulics, tightened by the program's `limits`
   MethodProgram method{Ptp2Program{}};
 
   std::string_view method_name() const { return exmo::method_name(method); }
