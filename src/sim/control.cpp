@@ -67,6 +67,11 @@ SupervisionLimits default_supervision(const PlantParameters& plant, const Cylind
     brake_time = std::max(brake_time, limits.max_speed[i] / limits.max_acceleration[i]);
   }
   s.stale_time = 0.1 + plant.transport_delay;
+  // With noise of half a quantum, a reading stays in one quantum with probability 0.68 at most
+  // per sample: 0.68^45 ≈ 3e-8, 45 samples (0.45 s at 10 ms).
+  if (plant.sensor_noise > 0.0 && plant.sensor_noise >= 0.5 * plant.sensor_resolution) {
+    s.frozen_time = 45.0 * sample_time;
+  }
   s.stop_time = brake_time;
   return s;
 }
@@ -108,6 +113,31 @@ double FixtureController::feedforward(int i, double speed) const {
   return std::copysign(plant_.valve_dead_band + opening * (1.0 - plant_.valve_dead_band), speed);
 }
 
+double FixtureController::speed_of(int i, double command) const {
+  const double opening =
+      std::max(0.0, std::abs(command) - plant_.valve_dead_band) / (1.0 - plant_.valve_dead_band);
+  const double area = command > 0.0 ? plant_.extend_area[i] : plant_.retract_area[i];
+  return std::copysign(opening * plant_.valve_flow[i] / area, command);
+}
+
+double FixtureController::frozen_sensor_time(int i, const Vec3& measured) {
+  if (!started_ || measured[i] != last_measured_[i]) {
+    unchanged_for_[i] = unseen_motion_[i] = 0.0;
+    return 0.0;
+  }
+  unchanged_for_[i] += sample_time_;
+  // A cylinder held at its end of stroke reads the same however its valve is commanded.
+  constexpr double end_margin{1e-3};
+  const double command = output_.commands[i];
+  const bool at_end = command > 0.0 ? measured[i] >= plant_.max_length[i] - end_margin
+                                    : measured[i] <= plant_.min_length[i] + end_margin;
+  if (!at_end) unseen_motion_[i] += std::abs(speed_of(i, command)) * sample_time_;
+  const bool hides_motion = unseen_motion_[i] > limits_.stale_motion;
+  const bool noise_gone =
+      limits_.frozen_time > 0.0 && unchanged_for_[i] >= limits_.frozen_time - 1e-9;
+  return hides_motion || noise_gone ? unchanged_for_[i] : 0.0;
+}
+
 void FixtureController::begin_stop(StopCause cause, Drive drive, double value) {
   cause_ = cause;
   stop_drive_ = drive;
@@ -132,10 +162,13 @@ const ControlOutput& FixtureController::step(const Vec3& set_points, const Vec3&
       stale_for_[i] =
           started_ && open && measured[i] == last_measured_[i] ? stale_for_[i] + sample_time_ : 0.0;
       const double error = std::abs(set_points[i] - measured[i]);
+      const double frozen_for = frozen_sensor_time(i, measured);
       if (started_ && sensor_step > limits_.max_sensor_step[i]) {
         begin_stop(StopCause::ImplausibleSensor, drive, sensor_step);
       } else if (stale_for_[i] >= limits_.stale_time - 1e-9) {
         begin_stop(StopCause::StaleSensor, drive, stale_for_[i]);
+      } else if (frozen_for > 0.0) {
+        begin_stop(StopCause::StaleSensor, drive, frozen_for);
       } else if (error > limits_.max_tracking_error[i]) {
         begin_stop(StopCause::TrackingError, drive, error);
       }

@@ -21,8 +21,10 @@ std::string stop_detail(const FixtureController& controller, const SupervisionLi
       return fmt::format("the {} tracking error {:.1f} mm passed its bound {:.1f} mm", drive,
                          value * 1e3, supervision.max_tracking_error[i] * 1e3);
     case StopCause::StaleSensor:
-      return fmt::format("the {} sensor read the same for {:.2f} s while its valve was open", drive,
-                         value);
+      return fmt::format(
+          "the {} sensor read the same for {:.2f} s while its valve was open, its commands "
+          "would have moved it, or its noise should have changed the reading",
+          drive, value);
     case StopCause::ImplausibleSensor:
       return fmt::format(
           "the {} sensor moved {:.1f} mm in one sample, more than the cylinder can ({:.1f} mm)",

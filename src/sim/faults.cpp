@@ -77,4 +77,13 @@ void FaultSchedule::apply_due(double t, HydraulicPlant& hydraulics, PositionSens
   }
 }
 
+void FaultSchedule::tell_unapplied(double end, std::vector<SimulationEvent>& events) const {
+  for (std::size_t k = next_; k < faults_.size(); ++k) {
+    events.push_back({end, "warning",
+                      fmt::format("a fault at {:.3f} s was not applied: the run ended at {:.3f} s "
+                                  "({})",
+                                  faults_[k].at, end, describe(faults_[k]))});
+  }
+}
+
 }  // namespace exmo::detail

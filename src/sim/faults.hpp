@@ -26,6 +26,9 @@ class FaultSchedule {
   //! Applies every fault due at `t` (s) that has not been applied yet, each with a "fault" event.
   void apply_due(double t, HydraulicPlant& hydraulics, PositionSensors& sensors,
                  std::vector<SimulationEvent>& events);
+  //! After the run, which ended at `end` (s): a "warning" event for each fault timed after it,
+  //! which never fell due.
+  void tell_unapplied(double end, std::vector<SimulationEvent>& events) const;
   //! Whether an emergency stop fault has been applied.
   bool emergency_stop() const { return emergency_stop_; }
 

@@ -69,6 +69,7 @@ class ClosedLoop {
   void finish() {
     const double last = result_.samples.back().t;
     sharing_.finish(last + sample_time_, last, result_.events);
+    faults_.tell_unapplied(last, result_.events);
   }
 
  private:

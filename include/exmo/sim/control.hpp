@@ -56,6 +56,12 @@ struct SupervisionLimits {
   Vec3 max_sensor_step{Vec3::Zero()};     //!< m per sample; a larger jump is implausible
   double stale_command{0.2};              //!< a valve command above this that moves nothing …
   double stale_time{0.1};                 //!< s … for this long means a stale sensor
+  //! m; how far the valve commands would have moved a cylinder whose reading has not changed
+  //! at all before its sensor is stale (a frozen sensor hides the PI's wind-up while holding)
+  double stale_motion{2e-3};
+  //! s; a reading that stays exactly the same this long is frozen, for a sensor whose noise
+  //! changes its reading (noise ≥ half its resolution); 0: not watched
+  double frozen_time{0.0};
   double stop_time{0.25};  //!< s, the valve commands ramp to closed over this in a stop
 };
 
@@ -106,6 +112,11 @@ class FixtureController {
 
   //! The valve command that moves drive i at `speed` (m/s) on this plant.
   double feedforward(int i, double speed) const;
+  //! The speed (m/s) at which valve command `command` moves drive i on this plant.
+  double speed_of(int i, double command) const;
+  //! How long drive i's reading has been frozen by the evidence of stale_motion or
+  //! frozen_time, or 0 when it is not; called once per sample, before last_measured_ is set.
+  double frozen_sensor_time(int i, const Vec3& measured);
 
   std::array<PositionController, 3> controllers_;
   PlantParameters plant_;
@@ -115,9 +126,11 @@ class FixtureController {
   double sample_time_;
   ControlOutput output_{};
   Vec3 last_measured_{Vec3::Zero()};
-  Vec3 stale_for_{Vec3::Zero()};  //!< s each sensor has read the same while its valve was open
-  Vec3 stop_from_{Vec3::Zero()};  //!< the commands when the stop began
-  double stopping_for_{0.0};      //!< s since the stop began
+  Vec3 stale_for_{Vec3::Zero()};      //!< s each sensor has read the same while its valve was open
+  Vec3 unchanged_for_{Vec3::Zero()};  //!< s each reading has stayed exactly the same
+  Vec3 unseen_motion_{Vec3::Zero()};  //!< m the commands would have moved it meanwhile
+  Vec3 stop_from_{Vec3::Zero()};      //!< the commands when the stop began
+  double stopping_for_{0.0};          //!< s since the stop began
   bool started_{false};
   StopCause cause_{StopCause::None};
   Drive stop_drive_{Drive::Boom};
