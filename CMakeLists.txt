@@ -13,6 +13,7 @@ option(EXMO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(EXMO_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(EXMO_BUILD_EXAMPLES "Build the numbered examples in examples/cpp" ON)
 option(EXMO_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(EXMO_FUZZ "Build the libFuzzer targets in fuzz/ (clang; `make fuzz`)" OFF)
 
 # The Python binding (python/, docs/python.md), on when pybind11 is found. Its interpreter is
 # Debian's, for which `make deps` installs numpy and pytest, unless -DPython3_EXECUTABLE says.
@@ -49,6 +50,12 @@ find_package(urdfdom REQUIRED)
 set(EXMO_WARNINGS -Wall -Wextra -Wpedantic)
 if(EXMO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(EXMO_FUZZ)
+  # Everything instrumented for libFuzzer's coverage; the targets alone link its main().
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -127,6 +134,9 @@ if(EXMO_BUILD_TESTS)
   exmo_add_report_browser_test()
   exmo_add_web_browser_test()
   exmo_add_consumer_test()
+  add_subdirectory(fuzz)
+elseif(EXMO_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(EXMO_BUILD_EXAMPLES)

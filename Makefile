@@ -20,9 +20,16 @@ DEBIAN_TOOLS := nodejs:node npm:npm chromium:chromium
 # npm writes this file last when it installs web/node_modules from the lockfile.
 WEB_MODULES := web/node_modules/.package-lock.json
 
+# Debian packages only `make fuzz` needs: clang and its libFuzzer runtime.
+FUZZ_PACKAGES := clang libclang-rt-dev
+FUZZ_BUILD    ?= build-fuzz
+# Seconds each fuzz target runs in `make fuzz`.
+FUZZ_SECONDS  ?= 300
+FUZZ_TARGETS  := program_yaml machine_yaml recording_csv urdf api_json
+
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 
-.PHONY: deps configure build run test bench check format clean
+.PHONY: deps configure build run test bench check fuzz format clean
 
 deps:
 	@missing=""; for p in $(DEBIAN_PACKAGES); do \
@@ -71,6 +78,31 @@ check: deps
 	cmake -S . -B $(CHECK_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DEXMO_SANITIZE=ON -DEXMO_BUILD_BENCH=OFF
 	cmake --build $(CHECK_BUILD) -j $(JOBS)
 	cd $(CHECK_BUILD) && EXMO_STRESS_PROGRAMS=300 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
+
+# Each libFuzzer target (fuzz/, docs/reliability.md "Fuzzing") for FUZZ_SECONDS, under ASan and
+# UBSan, starting from its regression corpus fuzz/corpus/TARGET/; new inputs go to
+# $(FUZZ_BUILD)/corpus/TARGET/, a failing one to $(FUZZ_BUILD)/TARGET-crash-*: copy that into
+# fuzz/corpus/TARGET/ with the fix, and `make test` runs it from then on.
+fuzz: deps
+	@missing=""; for p in $(FUZZ_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make fuzz: installing$$missing"; \
+	  $(SUDO) apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DEXMO_FUZZ=ON -DEXMO_BUILD_TESTS=OFF -DEXMO_BUILD_BENCH=OFF -DEXMO_BUILD_EXAMPLES=OFF \
+	  -DEXMO_BUILD_PYTHON=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
+	  echo "make fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  ASAN_OPTIONS=detect_leaks=1 ./$(FUZZ_BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) \
+	    -timeout=20 -rss_limit_mb=3072 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/$$t- $(FUZZ_BUILD)/corpus/$$t fuzz/corpus/$$t || exit 1; \
+	done
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
