@@ -232,7 +232,8 @@ void expect_keys(const json& body, std::initializer_list<std::string_view> requi
   for (const auto list : {required, optional}) {
     for (const auto key : list) known += (known.empty() ? "" : ", ") + std::string(key);
   }
-  for (const auto& [key, value] : body.items()) {
+  for (const auto& item : body.items()) {
+    const std::string& key = item.key();  // a variable, not a binding: clang 14 cannot capture one
     const auto listed = [&](std::initializer_list<std::string_view> list) {
       return std::find(list.begin(), list.end(), key) != list.end();
     };
