@@ -148,9 +148,10 @@ TEST(FaultsAtRest, AJumpIsCaughtAboveItsStatedThresholdAndNotBelow) {
       const Vec3 middle = 0.5 * (machine.min_lengths() + machine.max_lengths());
       const exmo::SimulationResult result = exmo::simulate(
           machine, holding(machine, middle, 2.0), exmo::CylinderLimits::from(machine), options);
-      const bool implausible = std::any_of(result.events.begin(), result.events.end(), [](const auto& e) {
-        return e.kind == "stop" && e.detail.find("implausible_sensor") != std::string::npos;
-      });
+      const bool implausible =
+          std::any_of(result.events.begin(), result.events.end(), [](const auto& e) {
+            return e.kind == "stop" && e.detail.find("implausible_sensor") != std::string::npos;
+          });
       EXPECT_EQ(implausible, share > 1.0) << exmo::name(drive) << " jump of " << jump.offset;
     }
   }

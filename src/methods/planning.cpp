@@ -97,13 +97,13 @@ void require_table_rows(double rows, const Program& program, std::string_view ke
   const bool sample_time_at_fault = rows * sample_time / default_sample_time <= max_table_rows;
   ErrorContext context = ErrorContext::of_value(rows, max_table_rows);
   context.key = sample_time_at_fault ? "sample_time" : std::string(key);
-  const std::string message =
-      fmt::format("{}: the table would have {:.0f} rows ({:.1f} s at sample_time {} s), more than "
-                  "the {:.0f} a plan may have ({:.0f} s at this sample time); {}",
-                  context.key, rows, (rows - 1.0) * sample_time, sample_time, max_table_rows,
-                  (max_table_rows - 1.0) * sample_time,
-                  sample_time_at_fault ? "lengthen sample_time"
-                                       : "shorten the motion or split it into several programs");
+  const std::string message = fmt::format(
+      "{}: the table would have {:.0f} rows ({:.1f} s at sample_time {} s), more than "
+      "the {:.0f} a plan may have ({:.0f} s at this sample time); {}",
+      context.key, rows, (rows - 1.0) * sample_time, sample_time, max_table_rows,
+      (max_table_rows - 1.0) * sample_time,
+      sample_time_at_fault ? "lengthen sample_time"
+                           : "shorten the motion or split it into several programs");
   throw PlanError(message, ErrorKind::Limit, std::move(context));
 }
 
