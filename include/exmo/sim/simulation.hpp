@@ -45,7 +45,7 @@ struct TrackingSample {
 //! Something that happened, for metrics.json's `events`.
 struct SimulationEvent {
   double time{0.0};  //!< s
-  std::string kind;  //!< "fault", "flow_sharing", "stop", "estop", "at_rest", "settled"
+  std::string kind;  //!< "fault", "flow_sharing", "stop", "estop", "at_rest", "settled", "warning"
   std::string detail;
 };
 
