@@ -109,7 +109,8 @@ TEST(Cpc, CloseCycleReturnsEveryCylinderAlongACosine) {
   const std::size_t middle = cut_rows - 1 + (plan.table.rows.size() - cut_rows) / 2;
   const auto& end_of_cut = plan.table.rows[cut_rows - 1];
   const exmo::Vec3 halfway = 0.5 * (end_of_cut.cylinders + first.cylinders);
-  EXPECT_LT((plan.table.rows[middle].cylinders - halfway).norm(), 1e-3);
+  // To within half a sample at the cosine's peak speed, as the middle falls between two rows.
+  EXPECT_LT((plan.table.rows[middle].cylinders - halfway).norm(), 2e-3);
 }
 
 TEST(CpcErrors, NoAngleInTheRangeNamesThePlace) {

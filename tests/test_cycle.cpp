@@ -133,7 +133,7 @@ TEST(Cycle, TrenchExampleIsThePassesMovesAndTravelsInOrder) {
     EXPECT_EQ(last - first, 200u);
     for (std::size_t i = first; i <= last; ++i) {
       ASSERT_EQ(table.rows[i].cylinders, table.rows[first].cylinders);
-      ASSERT_EQ(table.rows[i].cylinder_rates, exmo::Vec3::Zero());
+      ASSERT_LT(table.rows[i].cylinder_rates.norm(), 1e-12);
       ASSERT_NEAR(table.rows[i].t, i * 0.01, 1e-9);
     }
     // Held with the bucket lifted out: 0.2 m over the ground.

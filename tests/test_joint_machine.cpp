@@ -147,7 +147,8 @@ TEST(JointMachineValidation, NamesJointsInRadians) {
   } catch (const exmo::ValidationError& error) {
     EXPECT_STREQ(error.what(),
                  "set point 2 at t = 0.020 s: boom joint angle 1.200000 rad is outside its "
-                 "limits [-0.473736, 1.092264] rad");
+                 "limits [-0.473736, 1.092264] rad; every break: boom length at t = 0.020 s, "
+                 "boom step 200× at t = 0.020 s");
   }
   table.rows[2].cylinders[0] = 0.3;
   table.rows[1].cylinder_rates[1] = 0.61;

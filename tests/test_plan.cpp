@@ -145,10 +145,10 @@ TEST(PlanErrors, ProportionalOnALinearPathSaysWhy) {
     FAIL();
   } catch (const exmo::PlanError& error) {
     const std::string message = error.what();
-    EXPECT_NE(message.find("the proportional timing breaks a limit: set point 0 at t = 0.000 s"),
-              std::string::npos)
+    // The worst break is named (at a corner, where the pace cannot change), with every drive.
+    EXPECT_EQ(message.rfind("the proportional timing breaks a limit: set point ", 0), 0u)
         << message;
-    EXPECT_NE(message.find("(the table must start at rest)"), std::string::npos) << message;
+    EXPECT_NE(message.find("every break: boom acceleration"), std::string::npos) << message;
     EXPECT_NE(message.find("use interpolation: cubic"), std::string::npos) << message;
   }
 }

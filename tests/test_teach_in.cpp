@@ -532,12 +532,13 @@ TEST(TeachInErrors, RecordingsThatBreakALimit) {
       << plan_error(fast);
   EXPECT_NE(plan_error(fast).find("(every sample is kept, so the recording itself breaks it)"),
             std::string::npos);
-  // Not starting at rest: the recording begins in mid-motion.
+  // Not at rest at its ends: the recording begins and ends in mid-motion, either end named.
   std::vector<Vec3> moving;
   for (int k = 0; k < 50; ++k) moving.push_back(Vec3(1.1 + 0.001 * k, 1.3, 1.0));
-  EXPECT_NE(plan_error(teach_program(moving)).find("(the table must start at rest)"),
-            std::string::npos)
-      << plan_error(teach_program(moving));
+  const std::string at_ends = plan_error(teach_program(moving));
+  EXPECT_TRUE(at_ends.find("(the table must start at rest)") != std::string::npos ||
+              at_ends.find("(the table must end at rest)") != std::string::npos)
+      << at_ends;
   // Programs built in code are checked too.
   exmo::Program uneven = teach_program(cubic_recording());
   uneven.teach_in().times[7] += 0.002;

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -301,18 +300,36 @@ std::vector<std::string> controller_joints(const std::filesystem::path& file,
   return names;
 }
 
+namespace {
+
+const char* trajectory_file_name(TrajectoryFormat format) {
+  return format == TrajectoryFormat::Ros ? "trajectory.yaml" : "trajectory.json";
+}
+
+std::string trajectory_text(const JointTrajectory& trajectory, TrajectoryFormat format) {
+  return format == TrajectoryFormat::Ros ? ros_yaml(trajectory) : ros_json(trajectory) + "\n";
+}
+
+}  // namespace
+
 std::filesystem::path trajectory_file(const std::filesystem::path& directory,
                                       TrajectoryFormat format) {
-  return directory / (format == TrajectoryFormat::Ros ? "trajectory.yaml" : "trajectory.json");
+  return directory / trajectory_file_name(format);
 }
 
 JointTrajectory write_joint_trajectory(const Plan& plan, const std::filesystem::path& directory,
                                        TrajectoryFormat format, const TrajectoryOptions& options) {
   JointTrajectory trajectory = joint_trajectory(plan.table, plan.machine, options);
-  const std::filesystem::path file = trajectory_file(directory, format);
-  std::ofstream out(file);
-  out << (format == TrajectoryFormat::Ros ? ros_yaml(trajectory) : ros_json(trajectory) + "\n");
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
+  write_file_atomically(trajectory_file(directory, format),
+                        [&](std::ostream& out) { out << trajectory_text(trajectory, format); });
+  return trajectory;
+}
+
+JointTrajectory write_joint_trajectory(const Plan& plan, OutputFolder& folder,
+                                       TrajectoryFormat format, const TrajectoryOptions& options) {
+  JointTrajectory trajectory = joint_trajectory(plan.table, plan.machine, options);
+  folder.write(trajectory_file_name(format),
+               [&](std::ostream& out) { out << trajectory_text(trajectory, format); });
   return trajectory;
 }
 

@@ -4,7 +4,6 @@
 #include <fmt/ostream.h>
 
 #include <cmath>
-#include <fstream>
 #include <ostream>
 
 #include "csv.hpp"
@@ -93,22 +92,22 @@ nlohmann::json summary_json(const PlanSummary& s) {
   return json;
 }
 
-void write_plan(const Plan& plan, const std::filesystem::path& directory) {
-  std::filesystem::create_directories(directory);
-  const auto write = [&](const char* name, const auto& writer) {
-    std::ofstream out(directory / name);
-    writer(out);
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", (directory / name).string()));
-  };
-  write("setpoints.csv", [&](std::ostream& out) {
+void write_plan(const Plan& plan, OutputFolder& folder) {
+  folder.write("setpoints.csv", [&](std::ostream& out) {
     // A machine imported from URDF shows its joints as the URDF's positions (docs/urdf.md).
     write_csv(in_urdf_positions(plan.machine) ? urdf_position_table(plan.table, plan.machine)
                                               : plan.table,
               out);
   });
-  write("summary.json",
-        [&](std::ostream& out) { out << summary_json(plan.summary).dump(2) << "\n"; });
-  write_report(plan, directory / "report.html");
+  folder.write("summary.json",
+               [&](std::ostream& out) { out << summary_json(plan.summary).dump(2) << "\n"; });
+  folder.write("report.html", [&](std::ostream& out) { out << report_html(plan); });
+}
+
+void write_plan(const Plan& plan, const std::filesystem::path& directory) {
+  OutputFolder folder(directory);
+  write_plan(plan, folder);
+  folder.commit();
 }
 
 }  // namespace exmo

@@ -80,6 +80,7 @@ class ClosedLoop {
     const double last = result_.samples.back().t;
     sharing_.finish(last + sample_time_, last, result_.events);
     close_slow_interval(last + sample_time_);
+    faults_.tell_unapplied(last, result_.events);
   }
 
  private:

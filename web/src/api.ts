@@ -21,6 +21,8 @@ export interface CylinderSpec {
 
 export interface JointSpec {
   min: number; max: number; max_speed: number; max_acceleration?: number;
+  /** On a machine imported from URDF: θ = urdf_sign·q + urdf_offset, q the URDF's position. */
+  urdf_sign?: number; urdf_offset?: number;
 }
 
 export interface Machine {
@@ -35,6 +37,8 @@ export interface Machine {
   lengths: PerDrive;
   cylinders?: { boom: CylinderSpec; arm: CylinderSpec; bucket: CylinderSpec };
   joints?: { boom: JointSpec; arm: JointSpec; bucket: JointSpec };
+  /** "urdf" when programs give the joints as the URDF's positions q, "angles" when as θ. */
+  joint_values?: 'urdf' | 'angles';
   reach: { max_reach: number; max_x: number; min_y: number; max_y: number };
   bucket_angle: { min: number; max: number };
   hydraulics?: { pump_flow: number; max_speed: Triple; max_acceleration: Triple };

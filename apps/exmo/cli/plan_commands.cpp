@@ -54,23 +54,22 @@ TrajectoryOptions trajectory_options(const PlanArguments& a) {
   return options;
 }
 
-//! Writes the plan's files into --out; a failure names --out. Returns the trajectory written.
+//! Writes the plan's files into --out, whole; a failure names --out. Returns the trajectory
+//! written.
 std::optional<JointTrajectory> write_plan_files(const Plan& plan, const PlanArguments& a) {
   const TrajectoryOptions options = trajectory_options(a);
   const TrajectoryFormat format =
       a.trajectory_format == "ros" ? TrajectoryFormat::Ros : TrajectoryFormat::Json;
   // Checked before anything is written, so that a bad joint list names its option, not --out.
   if (!a.trajectory_format.empty()) joint_trajectory({}, plan.machine, options);
-  try {
-    write_plan(plan, a.out_directory);
+  std::optional<JointTrajectory> written;
+  write_out_folder(a.out_directory, [&](OutputFolder& folder) {
+    write_plan(plan, folder);
     if (!a.trajectory_format.empty()) {
-      return write_joint_trajectory(plan, a.out_directory, format, options);
+      written = write_joint_trajectory(plan, folder, format, options);
     }
-  } catch (const std::exception& error) {
-    throw app::UsageError(fmt::format("--out {}: {}", a.out_directory, error.what()),
-                          ErrorContext::at_key("--out"));
-  }
-  return std::nullopt;
+  });
+  return written;
 }
 
 void print_plan(const Plan& plan, const PlanArguments& a,
@@ -177,12 +176,8 @@ void run_simulate(PlanArguments& a) {
     throw app::UsageError(fmt::format("{}: {}", a.program_file, error.what()),
                           ErrorContext::in_file(a.program_file));
   }
-  try {
-    write_simulation(planned, result, a.out_directory);
-  } catch (const std::exception& error) {
-    throw app::UsageError(fmt::format("--out {}: {}", a.out_directory, error.what()),
-                          ErrorContext::at_key("--out"));
-  }
+  write_out_folder(a.out_directory,
+                   [&](OutputFolder& folder) { write_simulation(planned, result, folder); });
   if (a.as_json) {
     std::cout << metrics_json(result).dump(2) << "\n";
   } else {

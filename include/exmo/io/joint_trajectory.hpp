@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "exmo/io/output_folder.hpp"
 #include "exmo/methods/plan.hpp"
 
 namespace exmo {
@@ -78,9 +79,14 @@ std::vector<std::string> controller_joints(const std::filesystem::path& file,
 
 //! Where `exmo plan --format` writes: ros → trajectory.yaml, json → trajectory.json.
 enum class TrajectoryFormat { Ros, Json };
-//! Writes the plan's trajectory into `directory` in `format`; returns the trajectory written (its
-//! file is trajectory_file). Throws std::runtime_error when it cannot be written.
+//! Writes the plan's trajectory into `directory` in `format`, whole (write_file_atomically);
+//! returns the trajectory written (its file is trajectory_file). Throws std::runtime_error when
+//! it cannot be written.
 JointTrajectory write_joint_trajectory(const Plan& plan, const std::filesystem::path& directory,
+                                       TrajectoryFormat format,
+                                       const TrajectoryOptions& options = {});
+//! The same into an output folder, put in place with the plan's other files.
+JointTrajectory write_joint_trajectory(const Plan& plan, OutputFolder& folder,
                                        TrajectoryFormat format,
                                        const TrajectoryOptions& options = {});
 std::filesystem::path trajectory_file(const std::filesystem::path& directory,

@@ -51,7 +51,7 @@ struct TrackingSample {
 //! Something that happened, for metrics.json's `events`.
 struct SimulationEvent {
   double time{0.0};  //!< s
-  //! "fault", "flow_sharing", "time_scaling", "stop", "estop", "at_rest", "settled"
+  //! "fault", "flow_sharing", "time_scaling", "stop", "estop", "at_rest", "settled", "warning"
   std::string kind;
   std::string detail;
 };
