@@ -339,8 +339,17 @@ TEST(TeachInTolerance, KeepsTheDeviationUnderTheTolerance) {
         "tool tip {:.4f} mm\n",
         tolerance * 1e3, kept, reproduction.cylinder_deviation.maxCoeff() * 1e3,
         reproduction.tool_deviation * 1e3);
-    const exmo::Plan plan = exmo::plan_teach_in(program);
-    EXPECT_EQ(plan.summary.nodal_points, kept);
+    // A coarse reproduction may overshoot an acceleration limit between its few nodes; it is
+    // then refused, pointing back at the tolerance (fine ones always plan).
+    try {
+      const exmo::Plan plan = exmo::plan_teach_in(program);
+      EXPECT_EQ(plan.summary.nodal_points, kept);
+    } catch (const exmo::PlanError& error) {
+      EXPECT_GE(tolerance, 1e-3) << error.what();
+      EXPECT_NE(std::string(error.what()).find("a smaller decimate or tolerance"),
+                std::string::npos)
+          << error.what();
+    }
   }
   // Fewer nodes than every 4th sample for the same deviation: 1 mm needs far fewer than 125.
   program.teach_in().tolerance = 1e-3;

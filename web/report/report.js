@@ -327,7 +327,12 @@
       ['peak pump flow', fixed(m.peak_pump_flow * 60e3, 1) + ' of ' + fixed(m.pump_flow_limit * 60e3, 1) + ' l/min'],
       ['flow sharing', m.flow_sharing.periods + ' periods (' + fixed(m.flow_sharing.time, 2) + ' s), flows cut to ' +
         fixed(m.flow_sharing.min_ratio * 100, 0) + '% at most'],
+      ['time scaling', m.time_scaling.periods === 0 ? 'none: the set points kept the plan\'s pace'
+        : 'the set points took ' + fixed(m.time_scaling.motion_time, 2) + ' s for the plan\'s ' +
+          fixed(m.time_scaling.plan_duration, 2) + ' s, at ' + fixed(m.time_scaling.min_rate * 100, 0) +
+          '% of its pace at the least (when and why: the time_scaling events below)'],
       ['settling', m.settling_time == null ? 'not settled' : fixed(m.settling_time, 2) + ' s after the last set point'],
+      ['result', m.stopped ? 'STOPPED at ' + fixed(m.stop_time, 3) + ' s (exmo simulate exits 3)' : 'ran through, no stop'],
     ];
     root.append(element('dl', { class: 'summary simulation' },
       facts.flatMap(([key, value]) => [element('dt', {}, key), element('dd', {}, value)])));
