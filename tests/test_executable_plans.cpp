@@ -1,5 +1,6 @@
 // Plans the machine can follow: planned under the utilization's reserve, run through the closed
 // loop with time scaling and the default controller, they finish without a stop, near the path.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -271,9 +272,12 @@ TEST_F(RandomRuns, ProgramsAtTheirLimitsRunThroughWithNoStop) {
     }
     const auto plan = plan_at_limits(program);
     if (!plan) continue;
-    const std::string what = "run " + std::to_string(n) + " (" +
-                             std::string(program.method_name()) + ", " + plan->summary.timing +
-                             ", " + plan->summary.path + ")";
+    std::string what = "run " + std::to_string(n) + " (" + std::string(program.method_name()) +
+                       ", " + plan->summary.timing + ", " + plan->summary.path + ")";
+    if (const auto* ptp2 = std::get_if<exmo::Ptp2Program>(&program.method)) {
+      for (const Vec3& p : ptp2->points) what += fmt::format(" [{:.6f},{:.6f},{:.6f}]", p[0], p[1], p[2]);
+      what += fmt::format(" pump {:.6f} l/min", program.limits.pump_flow_m3s * 60e3);
+    }
     expect_followed(*plan, run(program, *plan), what);
     ++simulated;
   }

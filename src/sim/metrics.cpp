@@ -11,9 +11,11 @@ namespace exmo::detail {
 //! The nearest planned segment is searched forward from the last one found, a second's samples
 //! at a time, so a lagging or stopped fixture is measured against where it is on the path, not
 //! where the clock says it should be, and a path that comes back near itself is not mistaken for
-//! its earlier part.
+//! its earlier part. Nor is it mistaken for a later part: the search stops a tenth of a second
+//! past the sample's own set point, since the fixture follows its set points and does not run
+//! ahead of them.
 double path_deviation(const std::vector<TrackingSample>& samples, std::size_t until) {
-  constexpr std::size_t window = 100;
+  constexpr std::size_t window = 100, lead = 10;
   if (samples.size() < 2) return 0.0;
   const std::size_t last = samples.size() - 1;
   std::size_t nearest = 0;
@@ -22,7 +24,7 @@ double path_deviation(const std::vector<TrackingSample>& samples, std::size_t un
     const Vec2 tip(samples[k].tool.x, samples[k].tool.y);
     double best = std::numeric_limits<double>::infinity();
     const std::size_t from = std::min(nearest, last - 1);
-    const std::size_t to = std::min(last, nearest + window);
+    const std::size_t to = std::min({last, nearest + window, std::max(k + lead, from + 1)});
     for (std::size_t j = from; j < std::max(to, from + 1); ++j) {
       const Vec2 a(samples[j].planned_tool.x, samples[j].planned_tool.y);
       const Vec2 b(samples[j + 1].planned_tool.x, samples[j + 1].planned_tool.y);
