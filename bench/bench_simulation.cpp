@@ -1,4 +1,4 @@
-// The closed loop: a 24 s cycle through the PI controllers and the hydraulic plant at 1 ms
+// The closed loop: a 27 s cycle through the PI controllers and the hydraulic plant at 1 ms
 // integration steps (target: at least 5,000 times faster than real time; the issue asks it of a 20
 // s cycle), and one controller step on its own (what runs in the machine's 10 ms loop).
 #include <benchmark/benchmark.h>
@@ -7,14 +7,15 @@
 
 namespace {
 
-//! A time-optimal PTP2 cycle through the `exact` preset's strokes, stretched to 24 s.
+//! A PTP2 cycle through the `exact` preset's strokes, stretched to 27 s (26.34 s is the least the
+//! planning limits allow).
 exmo::Plan cycle_plan() {
   const exmo::Program program = exmo::parse_program(R"(machine: exact
 method: ptp2
 points: [[1.00, 1.20, 1.00], [1.25, 1.50, 1.20], [0.95, 1.10, 0.90], [1.20, 1.30, 1.15],
          [1.05, 1.45, 0.95], [1.00, 1.20, 1.00]]
 interpolation: cubic
-timing: {mode: proportional, total_time: 24 s}
+timing: {mode: proportional, total_time: 27 s}
 )",
                                                     ".", "bench.yaml");
   return exmo::plan(program);
