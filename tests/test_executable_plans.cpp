@@ -275,7 +275,8 @@ TEST_F(RandomRuns, ProgramsAtTheirLimitsRunThroughWithNoStop) {
     std::string what = "run " + std::to_string(n) + " (" + std::string(program.method_name()) +
                        ", " + plan->summary.timing + ", " + plan->summary.path + ")";
     if (const auto* ptp2 = std::get_if<exmo::Ptp2Program>(&program.method)) {
-      for (const Vec3& p : ptp2->points) what += fmt::format(" [{:.6f},{:.6f},{:.6f}]", p[0], p[1], p[2]);
+      for (const Vec3& p : ptp2->points)
+        what += fmt::format(" [{:.6f},{:.6f},{:.6f}]", p[0], p[1], p[2]);
       what += fmt::format(" pump {:.6f} l/min", program.limits.pump_flow_m3s * 60e3);
     }
     expect_followed(*plan, run(program, *plan), what);
@@ -315,6 +316,11 @@ TEST(ExecutablePlans, AStuckValveStillStopsTheFixture) {
   const auto result = run(program, plan, options);
   ASSERT_TRUE(result.metrics.stop_time.has_value());
   EXPECT_LT(*result.metrics.stop_time, 0.5 + 3.0);
+  // After the stop the clock runs on at the plan's pace: the run ends with the plan and its
+  // settling time, not at the cap on a clock that would wait for a fixture that has stopped.
+  EXPECT_LT(result.metrics.motion_time, plan.summary.duration + 1.0);
+  EXPECT_LE(result.samples.back().t, result.metrics.motion_time + options.settle_time + 0.02);
+  EXPECT_EQ(result.samples.back().plan_time, plan.summary.duration);
 }
 
 TEST(ScaledSetPoints, AtFullRateTheyAreTheNominalSetPointsAndSlowerTheyInterpolate) {

@@ -72,8 +72,11 @@ class ClosedLoop {
     scale(sample);
   }
 
-  //! The set-point clock's rate for the next period.
-  double rate() const { return scaling_.rate(); }
+  //! The set-point clock's rate for the next period: after a stop the set points no longer
+  //! drive anything, and the clock runs on at the plan's pace to its end.
+  double rate() const {
+    return controller_.state() == ControllerState::Running ? scaling_.rate() : 1.0;
+  }
 
   //! After the last sample: closes the flow-sharing and time-scaling events.
   void finish() {
@@ -170,10 +173,13 @@ void ClosedLoop::integrate(TrackingSample& sample) {
 //! The clock's rate for the next period from this one, its events, and a stop when it has held
 //! the set points so long that a drive plainly cannot follow.
 void ClosedLoop::scale(TrackingSample& sample) {
+  if (controller_.state() != ControllerState::Running) {
+    close_slow_interval(sample.t);
+    return;  // sample.rate stays 1, as rate() gives
+  }
   const Vec3 errors = sample.set_point - sample.measured;
   sample.rate = scaling_.update(errors, sample.command, sharing_ratio_);
   SimulationMetrics& m = result_.metrics;
-  if (controller_.state() != ControllerState::Running) return;
   if (sample.rate < 1.0) {
     ++m.scaled_periods;
     m.min_rate = std::min(m.min_rate, sample.rate);
