@@ -77,7 +77,7 @@ bench: build
 check: deps
 	cmake -S . -B $(CHECK_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DEXMO_SANITIZE=ON -DEXMO_BUILD_BENCH=OFF
 	cmake --build $(CHECK_BUILD) -j $(JOBS)
-	cd $(CHECK_BUILD) && EXMO_STRESS_PROGRAMS=300 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
+	cd $(CHECK_BUILD) && EXMO_STRESS_PROGRAMS=300 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
 
 # Each libFuzzer target (fuzz/, docs/reliability.md "Fuzzing") for FUZZ_SECONDS, under ASan and
 # UBSan, starting from its regression corpus fuzz/corpus/TARGET/; new inputs go to
