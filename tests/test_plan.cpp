@@ -49,7 +49,7 @@ TEST(Validator, RejectsACylinderBeyondItsStroke) {
   EXPECT_EQ(error,
             "set point 40 at t = 0.400 s: bucket cylinder length 1.270000 m is outside its "
             "stroke [0.840000, 1.260000] m; every break: bucket length at t = 0.400 s, bucket "
-            "step 73.1× at t = 0.400 s");
+            "step 75.7× at t = 0.400 s");
 }
 
 TEST(Validator, RejectsASpeedAboveTheLimit) {
@@ -336,8 +336,9 @@ TEST_P(RandomPrograms, NoEmittedTableBreaksALimit) {
         ptp2.timing.total_time = 1.0 + 30.0 * unit(random);
         break;
       case exmo::TimingMode::Conventional:
-        // At rest at the ends, and at the corners of a linear path; moving through the nodes
-        // of a smooth one.
+        // At rest at the ends, and at the corners of a linear path (kept sharp); moving through
+        // the nodes of a smooth one (blends as wide as `blend`, not narrowed to a tolerance).
+        ptp2.node_tolerance = ptp2.interpolation == exmo::Interpolation::Linear ? 0.0 : 1.0;
         ptp2.timing.total_time = 2.0 + 30.0 * unit(random);
         ptp2.timing.node_speeds.assign(nodes, 0.0);
         for (int k = 1; k + 1 < nodes; ++k) {

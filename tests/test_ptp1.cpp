@@ -40,7 +40,11 @@ TEST(Ptp1, TimeIsDividedByTheConventionalSpeeds) {
   const auto plan = exmo::plan(ptp1_program(
       {{2.4, -1.1, 0.1, pi, 0.9}, {1.9, -1.1, 0.2, pi, 0.9}, {1.4, -1.1, 0.1, pi, 0.9}}, 16.0));
   EXPECT_NEAR(plan.summary.duration, 16.0, 1e-9);
-  EXPECT_EQ(plan.summary.path, "work-space polyline through 3 nodal points, 1.000 m");
+  // The nodes are in line: no corner to round.
+  EXPECT_EQ(plan.summary.path,
+            "work-space polyline through 3 nodal points, 1.000 m, corners rounded within 1 mm of "
+            "each node");
+  EXPECT_TRUE(plan.summary.lowered_nodes.empty());
   const auto& rows = plan.table.rows;
   const auto& middle = rows[800];
   EXPECT_NEAR(middle.t, 8.0, 1e-12);
@@ -123,16 +127,22 @@ TEST(Ptp1Errors, TotalTimeTooShortNamesTheMinimum) {
   }
 }
 
-TEST(Ptp1Errors, ACornerTakenFastIsRefusedNearItsNode) {
-  const auto program = ptp1_program(
+TEST(Ptp1Errors, ASharpCornerTakenFastNeedsAFarLongerTime) {
+  auto program = ptp1_program(
       {{2.6, -0.3, 0.3, -2.1, 0.1}, {2.2, -1.1, 0.3, pi, 0.9}, {1.6, -1.1, 0.3, pi, 0.9}}, 12.0);
+  program.ptp1().node_tolerance = 0.0;
   try {
     exmo::plan(program);
     FAIL();
   } catch (const exmo::PlanError& error) {
-    EXPECT_NE(std::string(error.what()).find("nearest node 1"), std::string::npos) << error.what();
-    EXPECT_NE(std::string(error.what()).find("slow the tool there"), std::string::npos);
+    const std::string message = error.what();
+    EXPECT_NE(message.find("the minimum feasible time is"), std::string::npos) << message;
+    EXPECT_GT(*error.context().limit, 24.0) << message;
+    EXPECT_NE(message.find("node_tolerance > 0 rounds them"), std::string::npos) << message;
   }
+  // Rounded within the default tolerance, the same corner plans in the programmed time.
+  program.ptp1().node_tolerance = exmo::default_node_tolerance;
+  EXPECT_NEAR(exmo::plan(program).summary.duration, 12.0, 0.01);
 }
 
 TEST(Ptp1, RandomProgramsGiveValidTablesOrNamedErrors) {

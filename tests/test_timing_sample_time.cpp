@@ -92,7 +92,10 @@ TEST(SampleTime, TooCoarseIsRefusedNamingTheLargestAllowed) {
   const Case c{"linear", "{mode: time_optimal}"};
   std::string message;
   try {
-    exmo::plan(program(c, "1 s"));
+    // Stopping at every node (node_tolerance 0), the shortest move between rests is one segment.
+    exmo::Program stopping = program(c, "1 s");
+    stopping.ptp2().node_tolerance = 0.0;
+    exmo::plan(stopping);
   } catch (const exmo::Error& error) {
     message = error.what();
   }

@@ -55,14 +55,36 @@ ConfigurationPath ConfigurationPath::linear(std::vector<Vec3> nodes) {
   return ConfigurationPath(Interpolation::Linear, std::move(nodes));
 }
 
-ConfigurationPath ConfigurationPath::blend(std::vector<Vec3> nodes, double half_width) {
+double corner_half_width(const Vec3& incoming, const Vec3& outgoing, double node_tolerance,
+                         double max_half_width) {
+  const double turn = (outgoing - incoming).norm();
+  if (!(turn * max_half_width > 4.0 * node_tolerance)) return max_half_width;
+  return 4.0 * node_tolerance / turn;
+}
+
+ConfigurationPath ConfigurationPath::blend(std::vector<Vec3> nodes, double half_width,
+                                           double node_tolerance) {
   if (!(half_width > 0.0 && half_width <= 0.5)) {
     throw Error(ErrorKind::Value,
                 fmt::format("blend half-width {} is outside (0, 0.5] of a segment", half_width));
   }
+  if (!(node_tolerance > 0.0)) {
+    throw Error(ErrorKind::Value,
+                fmt::format("a blend's node tolerance must be > 0, got {}", node_tolerance));
+  }
   ConfigurationPath path(Interpolation::Blend, std::move(nodes));
-  path.blend_ = half_width;
+  const std::vector<Vec3>& q = path.nodes_;
+  path.half_widths_.assign(q.size(), 0.0);
+  for (std::size_t k = 1; k + 1 < q.size(); ++k) {
+    path.half_widths_[k] =
+        corner_half_width(q[k] - q[k - 1], q[k + 1] - q[k], node_tolerance, half_width);
+  }
   return path;
+}
+
+ConfigurationPath ConfigurationPath::rounded(std::vector<Vec3> nodes, double node_tolerance) {
+  if (node_tolerance == 0.0 || nodes.size() < 3) return linear(std::move(nodes));
+  return blend(std::move(nodes), 0.5, node_tolerance);
 }
 
 ConfigurationPath ConfigurationPath::cubic(std::vector<Vec3> nodes, std::vector<Vec3> derivatives) {
@@ -172,7 +194,7 @@ PathPoint ConfigurationPath::at(double s, Side side) const {
       int node = -1;
       for (const int j : {static_cast<int>(std::floor(s)), static_cast<int>(std::floor(s)) + 1}) {
         if (j < 1 || j >= segments()) continue;
-        const double from = j - blend_, to = j + blend_;
+        const double from = j - half_widths_[j], to = j + half_widths_[j];
         if (after ? (s >= from && s < to) : (s > from && s <= to)) {
           node = j;
           break;
@@ -185,8 +207,9 @@ PathPoint ConfigurationPath::at(double s, Side side) const {
       }
       const Vec3 incoming = nodes_[node] - nodes_[node - 1];
       const Vec3 outgoing = nodes_[node + 1] - nodes_[node];
-      const double u = s - node, from_start = u + blend_;
-      const Vec3 bend = (outgoing - incoming) / (2.0 * blend_);
+      const double half_width = half_widths_[node];
+      const double u = s - node, from_start = u + half_width;
+      const Vec3 bend = (outgoing - incoming) / (2.0 * half_width);
       point.q = nodes_[node] + u * incoming + 0.5 * bend * from_start * from_start;
       point.dq = incoming + bend * from_start;
       point.ddq = bend;
@@ -218,8 +241,9 @@ std::vector<double> ConfigurationPath::breaks() const {
       continue;
     }
     // A blend of half-width 0.5 ends where the next begins: one break there.
-    if (values.empty() || values.back() < k - blend_) values.push_back(k - blend_);
-    values.push_back(k + blend_);
+    const double half_width = half_widths_[k];
+    if (values.empty() || values.back() < k - half_width) values.push_back(k - half_width);
+    values.push_back(k + half_width);
   }
   return values;
 }
@@ -241,6 +265,22 @@ ToolPath ToolPath::polyline(std::vector<Vec2> points) {
     path.cumulative_.push_back(path.cumulative_.back() + length);
   }
   path.vertices_ = std::move(points);
+  return path;
+}
+
+ToolPath ToolPath::rounded_polyline(std::vector<Vec2> points, double node_tolerance) {
+  ToolPath path = polyline(std::move(points));
+  if (!(node_tolerance > 0.0)) return path;
+  const std::vector<Vec2>& v = path.vertices_;
+  const std::vector<double>& l = path.cumulative_;
+  path.half_lengths_.assign(v.size(), 0.0);
+  for (std::size_t k = 1; k + 1 < v.size(); ++k) {
+    const Vec2 incoming = (v[k] - v[k - 1]) / (l[k] - l[k - 1]);
+    const Vec2 outgoing = (v[k + 1] - v[k]) / (l[k + 1] - l[k]);
+    const double turn = (outgoing - incoming).norm();
+    const double room = 0.5 * std::min(l[k] - l[k - 1], l[k + 1] - l[k]);
+    if (turn > 1e-12) path.half_lengths_[k] = std::min(room, 4.0 * node_tolerance / turn);
+  }
   return path;
 }
 
@@ -272,11 +312,37 @@ ToolPath::Point ToolPath::at(double l, Side side) const {
     point.position = center_ + radius_ * radial;
     point.tangent = direction_ * Vec2(-radial.y(), radial.x());
     point.curvature = direction_ / radius_;
+    point.bend = -radial / radius_;
     return point;
   }
   const auto after = std::upper_bound(cumulative_.begin() + 1, cumulative_.end() - 1, l);
   std::size_t k = static_cast<std::size_t>(after - cumulative_.begin()) - 1;
   if (side == Side::Before && k > 0 && l == cumulative_[k]) --k;  // arriving at vertex k
+  // Within the blend around vertex j, u = l − l_j ∈ [−w, w] runs on the parabola that leaves
+  // the incoming direction at u = −w and joins the outgoing one at u = w.
+  const bool leaving = side == Side::After;
+  for (const std::size_t j : {k, k + 1}) {
+    const double w = corner_half_length(j);
+    if (w == 0.0 || j == 0 || j + 1 >= vertices_.size()) continue;
+    const double u = l - cumulative_[j];
+    if (leaving ? (u >= -w && u < w) : (u > -w && u <= w)) {
+      const Vec2 incoming =
+          (vertices_[j] - vertices_[j - 1]) / (cumulative_[j] - cumulative_[j - 1]);
+      const Vec2 outgoing =
+          (vertices_[j + 1] - vertices_[j]) / (cumulative_[j + 1] - cumulative_[j]);
+      point.bend = (outgoing - incoming) / (2.0 * w);
+      point.tangent = incoming + point.bend * (u + w);
+      point.position = vertices_[j] + u * incoming + 0.5 * point.bend * (u + w) * (u + w);
+      const double speed_squared = point.tangent.squaredNorm();
+      // A full reversal stops the tip at the blend's middle, where the heading has no rate.
+      if (speed_squared > 1e-18) {
+        point.curvature =
+            (point.tangent.x() * point.bend.y() - point.tangent.y() * point.bend.x()) /
+            speed_squared;
+      }
+      return point;
+    }
+  }
   const Vec2 chord = vertices_[k + 1] - vertices_[k];
   const double segment_length = cumulative_[k + 1] - cumulative_[k];
   point.tangent = chord / segment_length;
@@ -289,6 +355,7 @@ std::vector<double> ToolPath::corners() const {
   for (std::size_t k = 1; k + 1 < vertices_.size(); ++k) {
     const Vec2 before = vertices_[k] - vertices_[k - 1], after = vertices_[k + 1] - vertices_[k];
     const double turn = before.x() * after.y() - before.y() * after.x();
+    if (corner_half_length(k) > 0.0) continue;
     if (std::abs(turn) > 1e-12 * before.norm() * after.norm() || before.dot(after) < 0.0) {
       lengths.push_back(cumulative_[k]);
     }
@@ -392,17 +459,21 @@ std::vector<double> ConfigurationDrivePath::stops() const {
 }
 
 ToolDrivePath::ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::vector<double> knots,
-                             std::vector<double> offsets, bool holds_heading)
+                             std::vector<double> offsets, bool holds_heading,
+                             std::vector<double> knot_blends)
     : kinematics_(kinematics),
       path_(std::move(path)),
       knots_(std::move(knots)),
       offsets_(std::move(offsets)),
+      knot_blends_(std::move(knot_blends)),
       holds_heading_(holds_heading) {
   if (knots_.size() < 2 || knots_.size() != offsets_.size() ||
-      !std::is_sorted(knots_.begin(), knots_.end())) {
+      !std::is_sorted(knots_.begin(), knots_.end()) ||
+      !(knot_blends_.empty() || knot_blends_.size() == knots_.size())) {
     throw Error(ErrorKind::Value,
-                "bucket-angle knots must be ascending, at least 2, one offset each");
+                "bucket-angle knots must be ascending, at least 2, one offset (and blend) each");
   }
+  if (knot_blends_.empty()) knot_blends_.assign(knots_.size(), 0.0);
 }
 
 ToolMotion ToolDrivePath::motion(double s, Side side) const {
@@ -412,18 +483,34 @@ ToolMotion ToolDrivePath::motion(double s, Side side) const {
   const auto after = std::upper_bound(knots_.begin() + 1, knots_.end() - 1, s);
   std::size_t k = static_cast<std::size_t>(after - knots_.begin()) - 1;
   if (side == Side::Before && k > 0 && s == knots_[k]) --k;
-  const double span = knots_[k + 1] - knots_[k];
-  const double slope = span > 0.0 ? (offsets_[k + 1] - offsets_[k]) / span : 0.0;
+  const auto slope_of = [&](std::size_t from) {
+    const double span = knots_[from + 1] - knots_[from];
+    return span > 0.0 ? (offsets_[from + 1] - offsets_[from]) / span : 0.0;
+  };
+  const double slope = slope_of(k);
   double phi = offsets_[k] + slope * (s - knots_[k]);
-  double phi_rate = slope;
+  double phi_rate = slope, phi_bend = 0.0;
+  // Within a knot's blend, the offset's parabola from the incoming slope to the outgoing one.
+  for (const std::size_t j : {k, k + 1}) {
+    const double w = knot_blends_[j];
+    if (w == 0.0 || j == 0 || j + 1 >= knots_.size()) continue;
+    const double u = s - knots_[j];
+    const bool after = side == Side::After;
+    if (after ? (u >= -w && u < w) : (u > -w && u <= w)) {
+      const double incoming = slope_of(j - 1), outgoing = slope_of(j);
+      phi_bend = (outgoing - incoming) / (2.0 * w);
+      phi = offsets_[j] + u * incoming + 0.5 * phi_bend * (u + w) * (u + w);
+      phi_rate = incoming + phi_bend * (u + w);
+      break;
+    }
+  }
   if (holds_heading_) {
     phi += std::atan2(point.tangent.y(), point.tangent.x());
     phi_rate += point.curvature;
   }
-  const Vec2 turning = point.curvature * Vec2(-point.tangent.y(), point.tangent.x());
   return {{point.position.x(), point.position.y(), phi},
           {point.tangent.x(), point.tangent.y(), phi_rate},
-          {turning.x(), turning.y(), 0.0}};
+          {point.bend.x(), point.bend.y(), phi_bend}};
 }
 
 KinematicsResult ToolDrivePath::evaluate(double s, DrivePoint& point, Side side) const {
@@ -434,7 +521,13 @@ std::vector<double> ToolDrivePath::breaks() const {
   const std::vector<double> corners = path_.corners();
   std::vector<double> values;
   for (std::size_t k = 1; k + 1 < knots_.size(); ++k) {
-    const double s = knots_[k];
+    const double s = knots_[k], w = knot_blends_[k];
+    if (w > 0.0) {
+      // A rounded knot: its blend's ends (one break where two blends meet).
+      if (values.empty() || values.back() < s - w) values.push_back(s - w);
+      values.push_back(s + w);
+      continue;
+    }
     const bool new_value = values.empty() || values.back() < s;
     if (s > 0.0 && s < length() && new_value &&
         !std::binary_search(corners.begin(), corners.end(), s)) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "exmo/core/kinematics.hpp"
 #include "exmo/core/recording.hpp"
@@ -17,6 +18,11 @@ namespace exmo {
 //! The program's `space`; without one, the machine's own coordinates. A joint machine refuses
 //! `space: cylinders`.
 Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine& machine);
+//! `node_tolerance` for a path whose segments have `segment_lengths` (in the unit of
+//! `dimension`, Euclidean in the program's own space): an explicit value in [0, half the shortest
+//! segment], named in the error; without one, the default, no more than that half.
+double read_node_tolerance(const YamlReader& reader, const YAML::Node& root,
+                           const std::vector<double>& segment_lengths, Dimension dimension);
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics);
 Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,

@@ -68,6 +68,12 @@ void write_csv(const SetPointTable& table, std::ostream& out) {
 }
 
 nlohmann::json summary_json(const PlanSummary& s) {
+  nlohmann::json lowered = nlohmann::json::array();
+  for (const LoweredNode& node : s.lowered_nodes) {
+    lowered.push_back({{"node", node.node},
+                       {"programmed_speed", node.programmed_speed},
+                       {"planned_speed", node.planned_speed}});
+  }
   const nlohmann::json json = {{"method", s.method},
                                {"machine", s.machine},
                                {"timing", s.timing},
@@ -88,6 +94,7 @@ nlohmann::json summary_json(const PlanSummary& s) {
                                 {{"deviation_from_chord_max", s.tool_deviation_from_chord},
                                  {"deviation_from_nodes_max", s.tool_deviation_from_nodes}}},
                                {"dilation", s.dilation},
+                               {"lowered_nodes", lowered},
                                {"warnings", s.warnings}};
   return json;
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <tuple>
 
 #include "exmo/core/kinematics.hpp"
@@ -41,6 +42,11 @@ TimingSpec read_timing(const YamlReader& reader, const YAML::Node& node, std::si
                 fmt::format("unknown timing mode '{}' (expected one of: {})", mode, known));
   }
   if (node["total_time"]) {
+    if (node["total_time"].IsScalar() && node["total_time"].Scalar() == "min") {
+      reader.fail(node["total_time"], "timing.total_time",
+                  "'min' is PTP1's shortest feasible time; a PTP2 motion in the shortest time is "
+                  "timing mode time_optimal, without total_time");
+    }
     timing.total_time = reader.positive(node["total_time"], "timing.total_time", Dimension::Time);
   }
   const bool needs_total =
@@ -411,11 +417,37 @@ Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine
   return Space::Cylinders;
 }
 
+double read_node_tolerance(const YamlReader& reader, const YAML::Node& root,
+                           const std::vector<double>& segment_lengths, Dimension dimension) {
+  double shortest = std::numeric_limits<double>::infinity();
+  std::size_t shortest_from = 0;
+  for (std::size_t k = 0; k < segment_lengths.size(); ++k) {
+    if (segment_lengths[k] > 0.0 && segment_lengths[k] < shortest) {
+      shortest = segment_lengths[k];
+      shortest_from = k;
+    }
+  }
+  const char* unit = dimension == Dimension::Length ? "m" : "rad";
+  if (!root["node_tolerance"]) return std::min(default_node_tolerance, 0.5 * shortest);
+  const YAML::Node node = root["node_tolerance"];
+  const double tolerance = reader.quantity(node, "node_tolerance", dimension);
+  if (!(tolerance >= 0.0)) {
+    reader.fail(node, "node_tolerance", fmt::format("must be ≥ 0, got {:g} {}", tolerance, unit));
+  }
+  if (tolerance > 0.5 * shortest) {
+    reader.fail(node, "node_tolerance",
+                fmt::format("{:g} {} is more than half the shortest segment, points[{}] to "
+                            "points[{}] ({:g} {})",
+                            tolerance, unit, shortest_from, shortest_from + 1, shortest, unit));
+  }
+  return tolerance;
+}
+
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
                      {"sample_time", "limits", "utilization", "faults", "simulation", "space",
-                      "interpolation", "derivatives", "blend", "start"});
+                      "interpolation", "derivatives", "blend", "node_tolerance", "start"});
   Ptp2Program ptp2;
   ptp2.space = read_space(reader, root, kinematics.machine());
   const YAML::Node points = root["points"];
@@ -495,6 +527,10 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                   fmt::format("must be in (0, 0.5] of a segment, got {}", ptp2.blend));
     }
   }
+  std::vector<double> segment_lengths;
+  for (std::size_t k = 0; k + 1 < ptp2.points.size(); ++k)
+    segment_lengths.push_back((ptp2.points[k + 1] - ptp2.points[k]).norm());
+  ptp2.node_tolerance = read_node_tolerance(reader, root, segment_lengths, dimension);
   if (!root["timing"]) reader.fail(root, "timing", "missing required key", ErrorKind::Key);
   ptp2.timing = read_timing(reader, root["timing"], nodes);
   if (ptp2.timing.mode == TimingMode::Pump && static_cast<int>(nodes) > OnlineStepper::max_nodes) {

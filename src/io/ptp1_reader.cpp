@@ -34,10 +34,16 @@ double nearest_in(const std::vector<AngleInterval>& intervals, double angle) {
 
 Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
-  reader.expect_keys(root, "", {"machine", "method", "points", "total_time"},
-                     {"sample_time", "limits", "utilization", "faults", "simulation"});
+  reader.expect_keys(
+      root, "", {"machine", "method", "points", "total_time"},
+      {"sample_time", "limits", "utilization", "faults", "simulation", "node_tolerance"});
   Ptp1Program ptp1;
-  ptp1.total_time = reader.positive(root["total_time"], "total_time", Dimension::Time);
+  const YAML::Node total_time = root["total_time"];
+  if (total_time.IsScalar() && total_time.Scalar() == "min") {
+    ptp1.minimum_time = true;
+  } else {
+    ptp1.total_time = reader.positive(total_time, "total_time", Dimension::Time);
+  }
   const YAML::Node points = root["points"];
   if (!points.IsSequence() || points.size() < 2) {
     reader.fail(points, "points",
@@ -84,6 +90,12 @@ Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
     }
     ptp1.points.push_back(node);
   }
+  std::vector<double> segment_lengths;
+  for (std::size_t k = 0; k + 1 < ptp1.points.size(); ++k) {
+    segment_lengths.push_back(std::hypot(ptp1.points[k + 1].x - ptp1.points[k].x,
+                                         ptp1.points[k + 1].y - ptp1.points[k].y));
+  }
+  ptp1.node_tolerance = read_node_tolerance(reader, root, segment_lengths, Dimension::Length);
   return ptp1;
 }
 

@@ -43,7 +43,9 @@ SimulationResult simulate_program(const Program& program, const Plan& plan,
   OnlineStepper stepper(plan.summary.planning_limits, plan.table.sample_time);
   const std::span<const Vec3> all(nodes);
   const std::span<const Vec3> after_start = all.empty() ? all : all.subspan(1);
-  if (const StepperResult started = stepper.start(start, after_start); failed(started)) {
+  if (const StepperResult started =
+          stepper.start(start, after_start, program.ptp2().node_tolerance);
+      failed(started)) {
     throw std::invalid_argument(
         fmt::format("the online stepper cannot start this program's motion ({}): {}", name(started),
                     refusal(started, after_start, program.ptp2().start_current ? 0 : 1)));

@@ -54,13 +54,17 @@ Vec3 lifted_pose(const Kinematics& kinematics, const Vec2& position, double phi,
       position.x(), position.y(), what));
 }
 
-//! A rest-to-rest move of the cylinders along straight lines through `nodes`, stopping at each,
-//! in the shortest time the limits allow.
+//! A rest-to-rest move of the cylinders along straight lines through `nodes`, its corners
+//! rounded within `node_tolerance` (m of cylinder, at most half the move's shortest segment) so
+//! that it stops only at its ends, in the shortest time the limits allow.
 SetPointTable move_table(const Kinematics& kinematics, const CylinderLimits& limits,
-                         std::vector<Vec3> nodes, double sample_time, const std::string& what) {
+                         std::vector<Vec3> nodes, double node_tolerance, double sample_time,
+                         const std::string& what) {
+  for (std::size_t k = 0; k + 1 < nodes.size(); ++k)
+    node_tolerance = std::min(node_tolerance, 0.5 * (nodes[k + 1] - nodes[k]).norm());
   try {
-    const ConfigurationDrivePath path(kinematics, ConfigurationPath::linear(std::move(nodes)),
-                                      Space::Cylinders);
+    const ConfigurationDrivePath path(
+        kinematics, ConfigurationPath::rounded(std::move(nodes), node_tolerance), Space::Cylinders);
     const TimeLaw law = time_optimal_law(path, limits, move_grid_points);
     return sample_table(kinematics, path, law, sample_time);
   } catch (const std::invalid_argument& error) {
@@ -212,15 +216,16 @@ CyclePlan plan_cycle_parts(const Program& program) {
   std::vector<SetPointTable> into(passes);
   for (int k = 1; k < passes; ++k) {
     into[k] = move_table(kinematics, limits, {end_of(k - 1), lifted[k - 1], over[k], start_of(k)},
-                         ts, fmt::format("the move from pass {} into pass {}", k, k + 1));
+                         cycle.node_tolerance, ts,
+                         fmt::format("the move from pass {} into pass {}", k, k + 1));
   }
   const SetPointTable lift_out =
-      move_table(kinematics, limits, {end_of(passes - 1), lifted[passes - 1]}, ts,
-                 fmt::format("the lift out of pass {}", passes));
+      move_table(kinematics, limits, {end_of(passes - 1), lifted[passes - 1]}, cycle.node_tolerance,
+                 ts, fmt::format("the lift out of pass {}", passes));
   SetPointTable after_travel;
   if (cycle.stations > 1) {
-    after_travel = move_table(kinematics, limits, {lifted[passes - 1], over[0], start_of(0)}, ts,
-                              "the move into pass 1 after travel");
+    after_travel = move_table(kinematics, limits, {lifted[passes - 1], over[0], start_of(0)},
+                              cycle.node_tolerance, ts, "the move into pass 1 after travel");
   }
   // A move may not cut: between the cut's ends it stays above the bottom dug so far.
   std::vector<std::string> dips;

@@ -49,9 +49,16 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
   summary.space = ptp2.space;
   summary.interpolation = ptp2.interpolation;
   summary.nodal_points = static_cast<int>(nodes.size());
+  const double tolerance = ptp2.node_tolerance;
   summary.path = fmt::format("{} space, {} interpolation, {} nodal points",
                              ptp2.space == Space::Cylinders ? "cylinder" : "joint",
                              name(ptp2.interpolation), nodes.size());
+  if (ptp2.interpolation != Interpolation::Cubic && nodes.size() > 2) {
+    summary.path += tolerance > 0.0
+                        ? fmt::format(", passed within {:g} {} of each node", tolerance * 1000.0,
+                                      ptp2.space == Space::Cylinders ? "mm" : "mrad")
+                        : ", through every node exactly";
+  }
   if (ptp2.start_current)
     summary.warnings.push_back("the first nodal point is the fixture's present position");
 
@@ -59,20 +66,22 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
     const ConfigurationPath path = [&] {
       switch (ptp2.interpolation) {
         case Interpolation::Blend:
-          return ConfigurationPath::blend(nodes, ptp2.blend);
+          if (tolerance == 0.0) break;
+          return ConfigurationPath::blend(nodes, ptp2.blend, tolerance);
         case Interpolation::Cubic:
           return ConfigurationPath::cubic(nodes, ptp2.derivatives);
         case Interpolation::Linear:
           break;
       }
-      return ConfigurationPath::linear(nodes);
+      return ConfigurationPath::rounded(nodes, tolerance);
     }();
     const ConfigurationDrivePath drive(kinematics, path, ptp2.space);
     const TimingSpec& timing = ptp2.timing;
     if (timing.mode == TimingMode::Pump) {
       OnlineStepper stepper(limits, program.sample_time);
       std::vector<TimeLaw::Sample> states{TimeLaw::Sample{}};
-      const StepperResult started = stepper.start(nodes.front(), std::span(nodes).subspan(1));
+      const StepperResult started =
+          stepper.start(nodes.front(), std::span(nodes).subspan(1), tolerance);
       if (started == StepperResult::TooManyNodes) {
         throw PlanError(fmt::format("the online stepper holds at most {} nodal points, got {}",
                                     OnlineStepper::max_nodes, nodes.size()));

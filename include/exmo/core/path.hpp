@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string_view>
 #include <vector>
 
@@ -51,7 +52,14 @@ class ConfigurationPath {
 
   //! Throws std::invalid_argument for fewer than two nodes or a blend outside (0, 0.5].
   static ConfigurationPath linear(std::vector<Vec3> nodes);
-  static ConfigurationPath blend(std::vector<Vec3> nodes, double half_width = default_blend);
+  //! Each interior node's blend is `half_width` wide, or narrower where that is needed for the
+  //! blend to pass within `node_tolerance` of the node (corner_half_width()).
+  static ConfigurationPath blend(std::vector<Vec3> nodes, double half_width = default_blend,
+                                 double node_tolerance = std::numeric_limits<double>::infinity());
+  //! A linear path whose corners are rounded within `node_tolerance` (in the nodes' own units):
+  //! blends as wide as corner_half_width() allows, so that the motion need not stop at a node.
+  //! `node_tolerance` 0 is the linear path, which stops at every interior node.
+  static ConfigurationPath rounded(std::vector<Vec3> nodes, double node_tolerance);
   //! `derivatives` are dq/dl at the nodes; empty chooses them: zero at the ends (rest), and at
   //! an interior node the mean of the adjacent chords, limited (Fritsch–Carlson) so that no
   //! coordinate overshoots its nodes' range; zero where the coordinate turns back.
@@ -83,6 +91,8 @@ class ConfigurationPath {
   bool stops_at_nodes() const { return interpolation_ == Interpolation::Linear; }
   //! The node derivatives a cubic path uses (empty for other interpolations).
   const std::vector<Vec3>& node_derivatives() const { return derivatives_; }
+  //! A blend path's half-width at node k (0 at the ends and on other paths).
+  double half_width(int k) const { return half_widths_.empty() ? 0.0 : half_widths_[k]; }
 
  private:
   ConfigurationPath(Interpolation interpolation, std::vector<Vec3> nodes,
@@ -91,9 +101,16 @@ class ConfigurationPath {
   std::vector<Vec3> nodes_;
   std::vector<Vec3> derivatives_;                         //!< cubic only
   std::vector<std::array<CubicCoefficients, 3>> cubics_;  //!< cubic only, per segment and drive
-  std::vector<double> knots_;  //!< s at each node; empty when node k is at s = k
-  double blend_{default_blend};
+  std::vector<double> knots_;        //!< s at each node; empty when node k is at s = k
+  std::vector<double> half_widths_;  //!< blend only: per node, 0 at the ends
 };
+
+//! The widest half-width b ≤ max_half_width of the parabolic blend that turns from chord
+//! `incoming` to chord `outgoing` (per unit s) at a node and passes within `node_tolerance` of
+//! it. The blend's nearest point to the node is node + (outgoing − incoming)·b/4, so
+//! b = 4·tolerance / |outgoing − incoming|. No allocation: the online stepper calls it.
+double corner_half_width(const Vec3& incoming, const Vec3& outgoing, double node_tolerance,
+                         double max_half_width = 0.5);
 
 //! The tool tip's path in the work space, parametrized by its length l from the start (eq. 4).
 class ToolPath {
@@ -101,13 +118,21 @@ class ToolPath {
   //! A point of the tool path.
   struct Point {
     Vec2 position{Vec2::Zero()};
-    Vec2 tangent{1.0, 0.0};  //!< unit, d position / dl
-    double curvature{0.0};   //!< 1/m, d(heading)/dl, counter-clockwise positive
+    //! d position / dl: unit, except within a rounded corner, where l stays the polyline's
+    //! length and |tangent| dips to the cosine of half the turn.
+    Vec2 tangent{1.0, 0.0};
+    Vec2 bend{Vec2::Zero()};  //!< d² position / dl²
+    double curvature{0.0};    //!< 1/m, d(heading)/dl, counter-clockwise positive
   };
 
   //! Throws std::invalid_argument for a zero-length segment or a zero radius.
   static ToolPath line(const Vec2& from, const Vec2& to);
   static ToolPath polyline(std::vector<Vec2> points);
+  //! A polyline whose corners are rounded by parabolic blends that pass within `node_tolerance`
+  //! (m) of each vertex: the blend at vertex k spans lengths [l_k − w, l_k + w], w = 4·tolerance
+  //! / |u₂ − u₁| for the unit directions u₁, u₂ around it, at most half of either segment. l
+  //! stays the polyline's length, so vertex k keeps its length l_k. 0 is the polyline itself.
+  static ToolPath rounded_polyline(std::vector<Vec2> points, double node_tolerance);
   //! Counter-clockwise when to_angle > from_angle; angles of the radius from the x axis.
   static ToolPath arc(const Vec2& center, double radius, double from_angle, double to_angle);
 
@@ -115,13 +140,18 @@ class ToolPath {
   //! The point at length l ∈ [0, length()] (clamped); at a vertex, the tangent of `side`'s
   //! segment. No allocation.
   Point at(double l, Side side = Side::After) const;
-  //! Lengths at which the heading jumps (the interior vertices of a polyline).
+  //! Lengths at which the heading jumps (the interior vertices of a polyline, unless rounded).
   std::vector<double> corners() const;
+  //! The half-length w of the blend that rounds vertex k (0 at the ends and at sharp corners).
+  double corner_half_length(std::size_t k) const {
+    return k < half_lengths_.size() ? half_lengths_[k] : 0.0;
+  }
 
  private:
   ToolPath() = default;
-  std::vector<Vec2> vertices_;      //!< line and polyline
-  std::vector<double> cumulative_;  //!< length at each vertex (arc: {0, length})
+  std::vector<Vec2> vertices_;        //!< line and polyline
+  std::vector<double> cumulative_;    //!< length at each vertex (arc: {0, length})
+  std::vector<double> half_lengths_;  //!< rounded polyline: per vertex, 0 at the ends
   bool is_arc_{false};
   Vec2 center_{Vec2::Zero()};
   double radius_{0.0}, from_angle_{0.0}, direction_{1.0};  //!< arc
@@ -212,14 +242,17 @@ class ConfigurationDrivePath final : public DrivePath {
 class ToolDrivePath final : public DrivePath {
  public:
   //! `knots` are ascending lengths from 0 to path.length(), `offsets` the offset at each.
+  //! `knot_blends`, empty or one per knot, round the offset's corner at a knot by a parabola
+  //! over [knot − w, knot + w], as a rounded polyline rounds its vertex (0: a sharp corner).
   ToolDrivePath(const Kinematics& kinematics, ToolPath path, std::vector<double> knots,
-                std::vector<double> offsets, bool holds_heading);
+                std::vector<double> offsets, bool holds_heading,
+                std::vector<double> knot_blends = {});
   double length() const override { return path_.length(); }
   using DrivePath::evaluate;
   KinematicsResult evaluate(double s, DrivePoint& point, Side side) const override;
   //! The polyline's corners, where the direction of motion jumps.
   std::vector<double> stops() const override { return path_.corners(); }
-  //! The bucket-angle knots inside the path that are no corner.
+  //! The bucket-angle knots inside the path that are no corner, and the ends of their blends.
   std::vector<double> breaks() const override;
   Space space() const override { return Space::Cylinders; }
   //! The tool's pose, its rate and its acceleration along l at l = s (at a knot, of `side`).
@@ -229,7 +262,7 @@ class ToolDrivePath final : public DrivePath {
  private:
   const Kinematics& kinematics_;
   ToolPath path_;
-  std::vector<double> knots_, offsets_;
+  std::vector<double> knots_, offsets_, knot_blends_;
   bool holds_heading_;
 };
 

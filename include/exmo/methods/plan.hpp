@@ -17,6 +17,14 @@
 namespace exmo {
 
 //! What `summary.json` says of a plan.
+//! A PTP1 node passed slower than its conventional speed asked, so that the rounded corner there
+//! stays within the limits (m/s along the path).
+struct LoweredNode {
+  int node{0};
+  double programmed_speed{0.0};  //!< the node's speed, scaled as the others to the total time
+  double planned_speed{0.0};
+};
+
 struct PlanSummary {
   std::string method;
   std::string machine;
@@ -37,6 +45,7 @@ struct PlanSummary {
       0.0};  //!< m, largest distance of the tip from the start–end line
   double tool_deviation_from_nodes{0.0};  //!< m, from the polyline through the nodes' tip positions
   double dilation{1.0};                   //!< time_optimal's safety slow-down factor (1 = none)
+  std::vector<LoweredNode> lowered_nodes;  //!< PTP1: the nodes slowed for their corners
   std::vector<std::string> warnings;
 };
 

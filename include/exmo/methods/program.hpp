@@ -34,6 +34,11 @@ struct TimingSpec {
   int grid_points{1000};             //!< time_optimal: grid size along s
 };
 
+//! How far from an interior nodal point the motion may pass by default, in the program's own
+//! units (m of cylinder, rad of joint, m of tool position), so that it need not stop there
+//! (docs/planning.md, "Through nodal points", says how it was chosen).
+inline constexpr double default_node_tolerance{0.001};
+
 //! A PTP2 program: nodal points in configuration space (the paper's 4.1, Fig. 3–4).
 struct Ptp2Program {
   Space space{Space::Cylinders};
@@ -41,6 +46,8 @@ struct Ptp2Program {
   Interpolation interpolation{Interpolation::Linear};
   std::vector<Vec3> derivatives;                   //!< cubic: dq/dl at the nodes; empty = chosen
   double blend{ConfigurationPath::default_blend};  //!< blend half-width, share of a segment
+  //! m or rad: every interior node is passed within it (0: exactly, stopping on a linear path)
+  double node_tolerance{default_node_tolerance};
   bool start_current{false};  //!< the fixture's present position is the first node
   TimingSpec timing;
 };
@@ -57,7 +64,10 @@ struct Ptp1Node {
 //! A PTP1 program: nodal points in the work space and the motion's total time.
 struct Ptp1Program {
   std::vector<Ptp1Node> points;
-  double total_time{0.0};  //!< s
+  double total_time{0.0};    //!< s
+  bool minimum_time{false};  //!< `total_time: min`: the shortest time the limits allow
+  //! m of tool position: each interior node is passed within it, its corner rounded
+  double node_tolerance{default_node_tolerance};
 };
 
 //! A teach-in program (the paper's 4.2): a recorded table of positions at the sampling period.
@@ -101,6 +111,8 @@ struct CycleProgram {
   double travel_distance{0.0};  //!< m, how far the machine moves back between stations
   double travel_speed{0.0};     //!< m/s
   int stations{1};              //!< how many places the passes are cut at
+  //! m of cylinder: the moves between passes round their corners within it (docs/formats.md)
+  double node_tolerance{default_node_tolerance};
 };
 
 //! What a program's method plans: one of the paper's four methods, or a work cycle.
