@@ -78,7 +78,9 @@ void BM_TimeOptimal1000(benchmark::State& state) {
 BENCHMARK(BM_TimeOptimal1000)->Unit(benchmark::kMicrosecond);
 
 //! The solver alone on the node-aware grid of a cubic; items are grid points, so the
-//! benchmark's items_per_second gives the cost per point at each N.
+//! benchmark's items_per_second gives the cost per point at each N, and the fit of the time to
+//! a · N (the `_BigO` and `_RMS` rows: a per point, and the fit's relative error) shows whether
+//! it grows linearly.
 void BM_TimeOptimalNodeGrid(benchmark::State& state) {
   const exmo::PathGrid grid = cubic_node_grid(static_cast<int>(state.range(0)));
   const exmo::CylinderLimits limits = bench_limits();
@@ -87,6 +89,7 @@ void BM_TimeOptimalNodeGrid(benchmark::State& state) {
     benchmark::DoNotOptimize(law);
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(grid.s.size()));
+  state.SetComplexityN(static_cast<std::int64_t>(grid.s.size()));
 }
 BENCHMARK(BM_TimeOptimalNodeGrid)
     ->Arg(250)
@@ -94,6 +97,7 @@ BENCHMARK(BM_TimeOptimalNodeGrid)
     ->Arg(1000)
     ->Arg(2000)
     ->Arg(4000)
+    ->Complexity(benchmark::oN)
     ->Unit(benchmark::kMicrosecond);
 
 //! One straight rest-to-rest segment in cylinder lengths through time_optimal_law: the closed

@@ -269,6 +269,33 @@ INSTANTIATE_TEST_SUITE_P(Interpolations, RandomPtp2Paths,
                            return std::string(name(info.param));
                          });
 
+TEST(TimeOptimalPaths, CoarseGridsStayExactWhereTheCheapScreensCannotClear) {
+  // Long intervals: cylinders turn back inside them (the pump's flow changes its cubic there)
+  // and the check's cheap bounds are loose, so its exact branches decide. The law must still
+  // break no limit between samples, need no dilation, and be no faster than the optimum. A
+  // weaker pump than the preset's makes the flow bind on most of each path.
+  CylinderLimits limits = CylinderLimits::from(machine());
+  limits.pump_flow_m3s *= 0.3;
+  std::mt19937_64 random(20261217);
+  for (int trial = 0; trial < 6; ++trial) {
+    const ConfigurationPath path = ConfigurationPath::cubic(random_nodes(random));
+    const ConfigurationDrivePath drive(kinematics(), path, exmo::Space::Cylinders);
+    const double reference = reference_duration(path, ConfigurationPath::default_blend, limits);
+    for (const int grid_points : {40, 150}) {
+      const TimeLaw law = exmo::time_optimal_law(drive, limits, grid_points);
+      EXPECT_EQ(law.dilation(), 1.0) << "trial " << trial << ", " << grid_points << " points";
+      EXPECT_GE(law.duration() / reference - 1.0, -reference_slack)
+          << "trial " << trial << ", " << grid_points << " points: faster than the optimum";
+      double acceleration = 0.0, speed = 0.0;
+      continuous_ratios(path, law, limits, 5e-5, acceleration, speed);
+      EXPECT_LE(acceleration, 1.0 + continuous_tolerance)
+          << "trial " << trial << ", " << grid_points << " points";
+      EXPECT_LE(speed, 1.0 + continuous_tolerance)
+          << "trial " << trial << ", " << grid_points << " points";
+    }
+  }
+}
+
 TEST(TimeOptimalPaths, CuspWhereEveryCylinderTurnsBack) {
   // Every coordinate turns back at node 1, so the cubic's dL/ds is zero there for all three
   // cylinders: only the curvature bounds ṡ, |L''| ṡ² ≤ a.

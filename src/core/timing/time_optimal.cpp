@@ -118,6 +118,27 @@ double largest_magnitude(const Cubic& c) {
   return largest;
 }
 
+//! The Bernstein coefficients of c on [0, 1]: c lies within their hull there.
+Cubic bernstein(const Cubic& c) {
+  return {c[0], c[0] + c[1] / 3.0, c[0] + (2.0 * c[1] + c[2]) / 3.0, c[0] + c[1] + c[2] + c[3]};
+}
+
+//! An upper bound of max |c(θ)| over θ ∈ [0, 1], with no root: the largest Bernstein
+//! coefficient. A screen: where it clears a limit, largest_magnitude need not run.
+double magnitude_bound(const Cubic& c) {
+  const Cubic b = bernstein(c);
+  return std::max(std::max(std::abs(b[0]), std::abs(b[1])),
+                  std::max(std::abs(b[2]), std::abs(b[3])));
+}
+
+//! True when c keeps one strict sign on [0, 1] (all its Bernstein coefficients do), so it has no
+//! root there; false does not mean it has one.
+bool keeps_sign(const Cubic& c) {
+  const Cubic b = bernstein(c);
+  return (b[0] > 0.0 && b[1] > 0.0 && b[2] > 0.0 && b[3] > 0.0) ||
+         (b[0] < 0.0 && b[1] < 0.0 && b[2] < 0.0 && b[3] < 0.0);
+}
+
 //! max p(θ)² x(θ) over θ ∈ [lo, hi], x(θ) = x0 + slope θ ≥ 0, and where (`peak`): at the ends,
 //! or where d(p² x)/dθ = p (2 p' x + p x') vanishes with p ≠ 0, the roots of a cubic.
 double largest_square_times_linear(const Cubic& p, double x0, double slope, double lo, double hi,
@@ -162,6 +183,12 @@ struct IntervalConstraints {
   double x_end_max{infinity};  //!< on x_k+1, where the check tightened the interval's speed
   std::array<double, speed_points> theta{};
   std::array<double, speed_points> interior{};
+  // Set by fold_static_bounds, so that the passes multiply instead of dividing:
+  //! 1 / α, α = 1 + 2Δ slope (its sign is α's), 0 where α = 0
+  std::array<double, max_constraints> inverse_alpha{};
+  std::array<double, max_constraints> reach{};      //!< 2Δ half_width
+  std::array<double, speed_points> inverse_lead{};  //!< 1 / (1 − θ_j)
+  std::array<double, speed_points> inverse_step{};  //!< 1 / (2Δθ_j)
 };
 
 constexpr double interior_theta(int j) {
@@ -302,10 +329,13 @@ class Solver {
       const double r = x / delta;
       const Cubic a{u * c[0] + r * c[1], 3.0 * u * c[1] + 2.0 * r * c[2],
                     5.0 * u * c[2] + 3.0 * r * c[3], 7.0 * u * c[3]};
-      acceleration[i] = largest_magnitude(a) / limits_.max_acceleration[i];
-      const double largest_first = largest_magnitude(c);
+      // Exact where the screen does not clear the limit; below 1 either way where it does.
+      const double limit = limits_.max_acceleration[i];
+      const double screen = magnitude_bound(a);
+      acceleration[i] = (screen <= limit ? screen : largest_magnitude(a)) / limit;
+      const double largest_first = magnitude_bound(c);
       pump_screen += std::max(limits_.extend_area[i], limits_.retract_area[i]) * largest_first;
-      // The speed: exact only where the cheap bound max|L'|² · max x does not clear the limit.
+      // The speed: exact only where the cheap bound (max|L'|)² · max x does not clear the limit.
       const double v2 = squared(limits_.max_speed[i]);
       double speed = squared(largest_first) * x_largest / v2;
       double at = 0.5;
@@ -347,6 +377,7 @@ class Solver {
     std::array<double, 11> cuts{0.0};
     int count = 1;
     for (const Cubic& c : first) {
+      if (keeps_sign(c)) continue;
       std::array<double, 3> roots{};
       const int found = cubic_roots(c, 0.0, 1.0, roots);
       for (int j = 0; j < found; ++j) cuts[count++] = roots[j];
@@ -376,28 +407,36 @@ class Solver {
   }
 };
 
-//! The closed-form one-step set: the x in [0, x_max] for which some u satisfies every
-//! constraint and x + 2Δu ∈ [target_lo, target_hi]. Empty when lo > hi.
 //! Folds into c.x_max the bounds on x of interval c that do not depend on the next set, once
 //! per interval (not per pass): lo_i(x) ≤ hi_j(x) for every pair, |m_i − m_j| x ≤ w_i + w_j
 //! (the other side of each pair only bounds x from below by a negative number, and a zero gap
-//! gives +inf), and x + 2Δθ lo_i(x) ≤ B at every interior point.
+//! gives +inf), and x + 2Δθ lo_i(x) ≤ B at every interior point. Each bound is divided out only
+//! when it is tighter than x_max so far. Then stores the reciprocals the passes use.
 void fold_static_bounds(IntervalConstraints& c, double delta) {
   if (delta == 0.0) return;
   for (int i = 0; i < c.count; ++i) {
     for (int j = 0; j < i; ++j) {
-      c.x_max = std::min(c.x_max,
-                         (c.half_width[i] + c.half_width[j]) / std::abs(c.slope[i] - c.slope[j]));
+      const double gap = std::abs(c.slope[i] - c.slope[j]);
+      const double width = c.half_width[i] + c.half_width[j];
+      if (width < c.x_max * gap) c.x_max = width / gap;
     }
   }
   for (int j = 0; j < speed_points; ++j) {
     const double bound = c.interior[j];
-    if (!(bound < infinity)) continue;
     const double reach = 2.0 * delta * c.theta[j];
+    c.inverse_lead[j] = 1.0 / (1.0 - c.theta[j]);
+    c.inverse_step[j] = 1.0 / reach;
+    if (!(bound < infinity)) continue;
     for (int i = 0; i < c.count; ++i) {
       const double alpha = 1.0 + reach * c.slope[i];
-      if (alpha > 0.0) c.x_max = std::min(c.x_max, (bound + reach * c.half_width[i]) / alpha);
+      const double numerator = bound + reach * c.half_width[i];
+      if (alpha > 0.0 && numerator < c.x_max * alpha) c.x_max = numerator / alpha;
     }
+  }
+  for (int i = 0; i < c.count; ++i) {
+    const double alpha = 1.0 + 2.0 * delta * c.slope[i];
+    c.inverse_alpha[i] = alpha != 0.0 ? 1.0 / alpha : 0.0;
+    c.reach[i] = 2.0 * delta * c.half_width[i];
   }
 }
 
@@ -415,15 +454,13 @@ void controllable_set(const IntervalConstraints& c, double delta, double target_
   }
   for (int i = 0; i < c.count; ++i) {
     // x + 2Δ lo_i(x) ≤ target_hi and x + 2Δ hi_i(x) ≥ target_lo.
-    const double alpha = 1.0 + 2.0 * delta * c.slope[i];
-    const double reach = 2.0 * delta * c.half_width[i];
-    const double upper = target_hi + reach;  // α x ≤ upper, upper ≥ 0
-    const double lower = target_lo - reach;  // α x ≥ lower
-    if (alpha > 0.0) {
-      hi = std::min(hi, upper / alpha);
-      lo = std::max(lo, lower / alpha);
-    } else if (alpha < 0.0) {
-      hi = std::min(hi, lower / alpha);  // upper / α ≤ 0 bounds nothing
+    const double upper = target_hi + c.reach[i];  // α x ≤ upper, upper ≥ 0
+    const double lower = target_lo - c.reach[i];  // α x ≥ lower
+    if (c.inverse_alpha[i] > 0.0) {
+      hi = std::min(hi, upper * c.inverse_alpha[i]);
+      lo = std::max(lo, lower * c.inverse_alpha[i]);
+    } else if (c.inverse_alpha[i] < 0.0) {
+      hi = std::min(hi, lower * c.inverse_alpha[i]);  // upper / α ≤ 0 bounds nothing
     } else if (lower > 0.0) {
       lo = infinity;
     }
@@ -433,8 +470,7 @@ void controllable_set(const IntervalConstraints& c, double delta, double target_
   for (int j = 0; j < speed_points; ++j) {
     const double bound = c.interior[j];
     if (!(bound < infinity)) continue;
-    const double theta = c.theta[j];
-    hi = std::min(hi, (bound - theta * target_lo) / (1.0 - theta));
+    hi = std::min(hi, (bound - c.theta[j] * target_lo) * c.inverse_lead[j]);
   }
 }
 
@@ -449,7 +485,7 @@ void control_range(const IntervalConstraints& c, double delta, double x, double&
   }
   if (delta > 0.0) {
     for (int j = 0; j < speed_points; ++j) {
-      u_hi = std::min(u_hi, (c.interior[j] - x) / (2.0 * delta * c.theta[j]));
+      u_hi = std::min(u_hi, (c.interior[j] - x) * c.inverse_step[j]);
     }
   }
 }
@@ -560,15 +596,18 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
     fold_static_bounds(prepared[k], path.s[k + 1] - path.s[k]);
   };
   for (std::size_t k = 0; k < last; ++k) prepare(k);
-  // A re-solve redoes only what the tightening of intervals [tight_lo, tight_hi] can change:
-  // K_k from tight_hi down to where it comes out as before, x from there up to where it does.
-  std::size_t tight_lo = 0, tight_hi = last;
+  // A re-solve redoes only what the tightened intervals can change: K_k where K_k+1 or interval
+  // k changed, x_k+1 where x_k, interval k or K_k+1 changed, and the check where x or the
+  // interval changed. All of them the first time.
+  std::vector<char> tightened(last, 1), set_changed(n, 1), x_changed(n, 1);
   lo[last] = hi[last] = std::min(end_x, end_bound);
   for (int refinement = 0;; ++refinement) {
-    const bool first = refinement == 0;
     // The controllable sets K_k = [lo[k], hi[k]] of x = sdot², by the backward pass.
-    std::size_t lowest_changed = 0;
-    for (std::size_t k = std::min(tight_hi + 1, last); k-- > 0;) {
+    for (std::size_t k = last; k-- > 0;) {
+      if (!tightened[k] && !set_changed[k + 1]) {
+        set_changed[k] = 0;
+        continue;
+      }
       const double old_lo = lo[k], old_hi = hi[k];
       const IntervalConstraints& constraints = prepared[k];
       controllable_set(constraints, path.s[k + 1] - path.s[k], lo[k + 1], hi[k + 1], lo[k], hi[k]);
@@ -582,14 +621,10 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
                 path.s[k + 1], std::sqrt(lo[k + 1]));
         lo[k] = hi[k];
       }
-      if (!first && k < tight_lo && lo[k] == old_lo && hi[k] == old_hi) {
-        lowest_changed = k + 1;
-        break;
-      }
+      set_changed[k] = refinement == 0 || lo[k] != old_lo || hi[k] != old_hi;
     }
 
-    std::size_t start = 0;
-    if (first || lowest_changed == 0) {
+    if (set_changed[0]) {
       double x0 = start_sdot * start_sdot;
       if (!clamp_with_tolerance(x0, lo[0], hi[0])) {
         const double start_bound = bound[0];
@@ -608,15 +643,18 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
                         "speed of at least sdot = {} at grid point 0 (s = {})",
                         end_sdot, path.s[last], start_sdot, std::sqrt(lo[0]), path.s[0]));
       }
+      x_changed[0] = refinement == 0 || x0 != x[0];
       x[0] = x0;
     } else {
-      // x is as before up to the first interval whose end set or constraints changed.
-      start = std::min(tight_lo, lowest_changed - 1);
+      x_changed[0] = 0;
     }
 
     // The forward greedy pass: the largest u that keeps x_k+1 in K_k+1.
-    std::size_t end = last;
-    for (std::size_t k = start; k < last; ++k) {
+    for (std::size_t k = 0; k < last; ++k) {
+      if (!x_changed[k] && !tightened[k] && !set_changed[k + 1]) {
+        x_changed[k + 1] = 0;
+        continue;
+      }
       const double delta = path.s[k + 1] - path.s[k];
       const double old_next = x[k + 1];
       if (delta == 0.0) {  // a break or a corner: ṡ goes on, no time passes
@@ -636,20 +674,19 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
                 "cannot be traversed between them",
                 k, k + 1, path.s[k], path.s[k + 1]);
       }
-      // Past the tightened intervals, where K is as before, the same x gives the same law.
-      if (!first && k > tight_hi && x[k + 1] == old_next) {
-        end = k + 1;
-        break;
-      }
+      x_changed[k + 1] = refinement == 0 || x[k + 1] != old_next;
     }
 
-    // The exact check between grid points, on the intervals the passes changed: an interval
-    // over a limit has that limit tightened on it alone, and the passes run again. The law is
-    // then the optimum of its grid under constraints that hold everywhere on the grid's model.
+    // The exact check between grid points, on the intervals whose law or limits changed: an
+    // interval over a limit has that limit tightened on it alone, and the passes run again. The
+    // law is then the optimum of its grid under constraints that hold everywhere on the grid's
+    // model.
     bool exceeded = false;
     double worst = 0.0;  // the largest ratio of ṡ to what the limits allow
-    std::size_t next_lo = last, next_hi = 0;
-    for (std::size_t k = start; k < end; ++k) {
+    for (std::size_t k = 0; k < last; ++k) {
+      const bool recheck = x_changed[k] || x_changed[k + 1] || tightened[k];
+      tightened[k] = 0;
+      if (!recheck) continue;
       Vec3 acceleration;
       double sdot_squared = 0.0, peak = 0.5;
       solver.interval_ratios(k, x[k], u[k], acceleration, sdot_squared, peak);
@@ -676,8 +713,7 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
       if (over) {
         prepare(k);
         exceeded = true;
-        next_lo = std::min(next_lo, k);
-        next_hi = std::max(next_hi, k);
+        tightened[k] = 1;
       }
     }
     law.refinements_ = refinement;
@@ -691,8 +727,6 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
       law.dilation_ = c;
       break;
     }
-    tight_lo = next_lo;
-    tight_hi = next_hi;
   }
 
   law.times_[0] = 0.0;
