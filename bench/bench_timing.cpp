@@ -1,5 +1,5 @@
 // PTP2's online stepper, one step() (target: under 200 ns, no allocation), and the sampling of
-// a 20 s time-optimal trajectory at 10 ms into set points with kinematics (target: under 0.5 ms).
+// a 20 s time-optimal trajectory at 10 ms into set points with kinematics (target: under 0.35 ms).
 #include <benchmark/benchmark.h>
 
 #include <cstdint>

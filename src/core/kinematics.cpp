@@ -12,6 +12,7 @@ namespace exmo {
 namespace {
 
 constexpr double two_pi = 2.0 * std::numbers::pi;
+constexpr double inverse_two_pi = 1.0 / two_pi;
 //! m; a length this close outside a stroke is rounding, not a violation.
 constexpr double length_tolerance = 1e-9;
 //! rad; the same for a joint machine's joint limits.
@@ -32,22 +33,28 @@ Vec2 reverse(const Vec2& turn) { return {turn.x(), -turn.y()}; }
 double side_sign(Assembly assembly) { return assembly == Assembly::Ccw ? 1.0 : -1.0; }
 //! The representative of `angle` (mod 2π) nearest to `centre`.
 double wrap_near(double angle, double centre) {
-  return angle - two_pi * std::floor((angle - centre) / two_pi + 0.5);
+  return angle - two_pi * std::floor((angle - centre) * inverse_two_pi + 0.5);
 }
 
-//! Intersection of circle(c0, r0) and circle(c1, r1) on the given side of the directed line
-//! c0 → c1 (+1 left, −1 right). False when the circles do not meet.
-bool intersect_circles(const Vec2& c0, double r0, const Vec2& c1, double r1, double side,
-                       Vec2& point) {
-  const Vec2 d = c1 - c0;
-  const double distance = d.norm();
+//! Intersection of circle(c0, r0) and a circle of radius r1 centred `distance` from c0 in the
+//! unit direction u, on the given side of the line c0 → c1 (+1 left, −1 right). False when the
+//! circles do not meet.
+bool intersect_circles(const Vec2& c0, double r0, double distance, const Vec2& u, double r1,
+                       double side, Vec2& point) {
   if (distance <= 0.0) return false;
   const double along = (r0 * r0 - r1 * r1 + distance * distance) / (2.0 * distance);
   const double across_squared = r0 * r0 - along * along;
   if (across_squared < 0.0) return false;
-  const Vec2 u = d / distance;
   point = c0 + along * u + side * std::sqrt(across_squared) * perp(u);
   return true;
+}
+
+//! The same with the second circle's centre c1 given.
+bool intersect_circles(const Vec2& c0, double r0, const Vec2& c1, double r1, double side,
+                       Vec2& point) {
+  const Vec2 d = c1 - c0;
+  const double distance = d.norm();
+  return intersect_circles(c0, r0, distance, d / distance, r1, side, point);
 }
 
 Mat3 diagonal(double a, double b, double c) {
@@ -210,10 +217,13 @@ bool Kinematics::bucket_inverse(const Vec2& bucket_direction, Vec2& rod_eye, Vec
   link_pin = bucket_pin_in_arm_ + link_pin_norm_ * rotate(bucket_direction, link_pin_direction_);
   // H is on the rocker circle and the link circle; of the two crossings, the one built in is on
   // the assembly's side of J→G (rocker) with K on the assembly's side of P→H (link).
+  const Vec2 rocker_to_link_pin = link_pin - m.rocker_pivot;
+  const double distance = rocker_to_link_pin.norm();
+  const Vec2 direction = rocker_to_link_pin / distance;
   for (const double side : {1.0, -1.0}) {
     Vec2 candidate;
-    if (!intersect_circles(m.rocker_pivot, m.rocker_length, link_pin, m.link_length, side,
-                           candidate)) {
+    if (!intersect_circles(m.rocker_pivot, m.rocker_length, distance, direction, m.link_length,
+                           side, candidate)) {
       return false;
     }
     const bool rocker_ok =

@@ -94,7 +94,7 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
     row.tool = point.tool;
     row.pump_flow = areas.flow(row.cylinder_rates);
     const Vec3 tool_rate = point.tool_rate * state.sdot;
-    if (std::hypot(tool_rate.x(), tool_rate.y()) > resting_tool_speed) {
+    if (tool_rate.head<2>().squaredNorm() > resting_tool_speed * resting_tool_speed) {
       const double teeth = row.tool.phi + machine.teeth_angle;
       row.cutting_angle =
           std::remainder(teeth - std::atan2(tool_rate.y(), tool_rate.x()), 2.0 * std::numbers::pi);
@@ -102,11 +102,8 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
     } else if (k > 0) {
       row.cutting_angle = table.rows[k - 1].cutting_angle;
     }
-  }
-  // The acceleration columns are what validate() holds to the limits: the change of velocity
-  // from the row before over one period (from rest before the first row).
-  for (std::size_t k = 0; k < table.rows.size(); ++k) {
-    SetPoint& row = table.rows[k];
+    // The acceleration columns are what validate() holds to the limits: the change of velocity
+    // from the row before over one period (from rest before the first row).
     const SetPoint* before = k > 0 ? &table.rows[k - 1] : nullptr;
     row.q_acceleration = (row.q_rate - (before ? before->q_rate : Vec3::Zero())) / sample_time;
     row.cylinder_accelerations =
