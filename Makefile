@@ -9,7 +9,7 @@ JOBS        ?= $(shell nproc)
 DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev \
   libgtest-dev libgmock-dev libbenchmark-dev clang-format \
-  libcpp-httplib-dev liburdfdom-dev \
+  libcpp-httplib-dev liburdfdom-dev libtinyxml-dev \
   python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib python3-pandas
 # Debian packages the report and the desk need: node and npm to install web/'s packages (uPlot,
 # bundled into report.html at build time; Vite and TypeScript, which build the desk that

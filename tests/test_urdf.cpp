@@ -365,6 +365,21 @@ TEST(UrdfImport, SelfJointsAndLoopsAreRefusedNamingTheJoint) {
   EXPECT_NE(looped.find("closes a loop of links"), std::string::npos) << looped;
 }
 
+// urdfdom leaked the links it built (608 bytes here) when it refused a graph that is no tree
+// itself ("No root link found": `base` is not a link, `knot` makes `arm` its own child). exmo
+// refuses the self-joint from the XML before urdfdom builds anything: its own message, not
+// urdfdom's, and nothing for LeakSanitizer (`make check`) to find.
+TEST(UrdfImport, AGraphUrdfdomWouldRefuseAsNoTreeIsRefusedBeforeUrdfdomBuildsIt) {
+  const std::string text =
+      "<robot name=\"r\">;link name=\"base\"/><link name=\"arm\"/>\n"
+      "<joint name=\"knot\" type=\"revolute\"><parent link=\"arm\"/>ype=\"verolute\">"
+      "<parent link=\"base\"/><child link=\"arm\"/><limit lower=\"-0\" upper=\"1\" "
+      "velocity=\"1\" effort=\"1\"/></joint></robot>\n";
+  const auto file = (std::filesystem::path(testing::TempDir()) / "exmo_no_root.urdf").string();
+  EXPECT_EQ(import_error(text, {}, "exmo_no_root.urdf"),
+            file + ": joint 'knot' joins link 'arm' to itself (its parent and child)");
+}
+
 TEST(UrdfImport, AMissingFileIsNamed) {
   try {
     exmo::import_urdf("/nonexistent/excavator.urdf");

@@ -2,6 +2,7 @@
 
 #include <console_bridge/console.h>
 #include <fmt/format.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 #include <yaml-cpp/yaml.h>
 
@@ -461,35 +462,58 @@ void check_xml_depth(std::string_view text, const std::string& file) {
   }
 }
 
-//! Refuses a joint that joins a link to itself, and joints that close a loop: URDF is a tree, and
-//! the walks up from a link (joints_above) would not end.
-void check_tree(const urdf::ModelInterface& model, const std::string& file) {
-  for (const auto& [name, joint] : model.joints_) {
-    if (joint && joint->parent_link_name == joint->child_link_name) {
+//! A joint's name and links, as urdfdom reads them from the XML: its first <parent> and <child>.
+struct JointLinks {
+  std::string name, parent, child;
+};
+
+//! Refuses a joint that joins a link to itself, a link with two parent joints, and joints that
+//! close a loop: URDF is a tree, and the walks up from a link (joints_above) would not end. The
+//! joints are read with TinyXML, as urdfdom reads them, before urdfdom builds its model: a graph
+//! that is no tree puts links among their own children, a cycle of shared pointers that urdfdom
+//! never frees when it refuses the model itself ("No root link found").
+void check_tree(const std::string& text, const std::string& file) {
+  TiXmlDocument document;
+  document.Parse(text.c_str());
+  const TiXmlElement* robot = document.FirstChildElement("robot");
+  if (document.Error() || !robot) return;  // urdfdom refuses it too, before it links anything
+  const auto link_of = [](const TiXmlElement& joint, const char* end) {
+    const TiXmlElement* element = joint.FirstChildElement(end);
+    const char* link = element ? element->Attribute("link") : nullptr;
+    return std::string(link ? link : "");
+  };
+  std::vector<JointLinks> joints;
+  for (const TiXmlElement* joint = robot->FirstChildElement("joint"); joint;
+       joint = joint->NextSiblingElement("joint")) {
+    const char* name = joint->Attribute("name");
+    JointLinks links{name ? name : "", link_of(*joint, "parent"), link_of(*joint, "child")};
+    // urdfdom refuses a joint without both links before it links that joint.
+    if (!links.parent.empty() && !links.child.empty()) joints.push_back(std::move(links));
+  }
+  for (const JointLinks& joint : joints) {
+    if (joint.parent == joint.child) {
       throw UrdfError(fmt::format("{}: joint '{}' joins link '{}' to itself (its parent and child)",
-                                  file, name, joint->child_link_name));
+                                  file, joint.name, joint.child));
     }
   }
-  std::map<std::string, std::string> parent_joint;  // by child link
-  for (const auto& [name, joint] : model.joints_) {
-    if (!joint) continue;
-    const auto [at, first] = parent_joint.emplace(joint->child_link_name, name);
+  std::map<std::string, const JointLinks*> parent_joint;  // by child link
+  for (const JointLinks& joint : joints) {
+    const auto [at, first] = parent_joint.emplace(joint.child, &joint);
     if (!first) {
       throw UrdfError(fmt::format(
           "{}: link '{}' is the child of two joints, '{}' and '{}': URDF links form a tree", file,
-          joint->child_link_name, std::min(at->second, name), std::max(at->second, name)));
+          joint.child, std::min(at->second->name, joint.name),
+          std::max(at->second->name, joint.name)));
     }
   }
-  std::vector<urdf::LinkSharedPtr> links;
-  model.getLinks(links);
-  for (const auto& start : links) {
-    std::set<const urdf::Link*> seen;
-    for (urdf::LinkConstSharedPtr link = start; link && link->parent_joint;
-         link = link->getParent()) {
-      if (!seen.insert(link.get()).second) {
+  for (const auto& [start, unused] : parent_joint) {
+    std::set<std::string_view> seen;
+    for (auto up = parent_joint.find(start); up != parent_joint.end();
+         up = parent_joint.find(up->second->parent)) {
+      if (!seen.insert(up->first).second) {
         throw UrdfError(fmt::format(
             "{}: joint '{}' closes a loop of links (through link '{}'): URDF links form a tree",
-            file, link->parent_joint->name, link->name));
+            file, up->second->name, up->first));
       }
     }
   }
@@ -511,6 +535,7 @@ UrdfImport import_urdf_report(const std::filesystem::path& file, const UrdfImpor
     text = std::move(read).str();
   }
   check_xml_depth(text, file_name);
+  check_tree(text, file_name);
   urdf::ModelInterfaceSharedPtr model;
   {
     CapturedLog log;
@@ -520,20 +545,6 @@ UrdfImport import_urdf_report(const std::filesystem::path& file, const UrdfImpor
           fmt::format("{}: not a valid URDF: {}", file_name,
                       log.first_error.empty() ? "urdfdom could not parse it" : log.first_error));
     }
-  }
-
-  try {
-    check_tree(*model, file_name);
-  } catch (const UrdfError&) {
-    // A graph that is no tree holds links among their own children, a cycle of shared pointers
-    // that would never be freed: unlink every link's children before the model goes.
-    std::vector<urdf::LinkSharedPtr> links;
-    model->getLinks(links);
-    for (const auto& link : links) {
-      link->child_links.clear();
-      link->child_joints.clear();
-    }
-    throw;
   }
 
   const std::string tip_name =
