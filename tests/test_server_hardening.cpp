@@ -444,28 +444,44 @@ TEST(ServerHardening, ConnectionsAreBoundedPerClientAndInAll) {
   }
 }
 
-// 7. Heavy requests take turns (worker_threads of them at once); the light routes take none, so
-// 16 plans running and 32 slow clients at once leave GET /api/machines answered within 2 s.
-TEST(ServerHardening, HeavyRequestsAndSlowClientsLeaveTheMachineListAnswered) {
+//! Options for 16 heavy requests and 32 slow clients at once, all from 127.0.0.1.
+exmo::app::ServerOptions crowded() {
   exmo::app::ServerOptions options;
   options.max_connections = 64;
-  options.max_connections_per_client = 64;  // all of them come from 127.0.0.1 here
-  const Served served(options);
+  options.max_connections_per_client = 64;
+  return options;
+}
+
+//! 32 connections that each sent a request line and a header to `path`, and nothing more.
+std::vector<std::unique_ptr<Raw>> slow_clients(const Served& served, const char* path) {
   std::vector<std::unique_ptr<Raw>> slow;
   for (int k = 0; k < 32; ++k) {
     slow.push_back(std::make_unique<Raw>(served.port()));
-    ASSERT_TRUE(slow.back()->connected());
-    ASSERT_TRUE(slow.back()->send_all(
-        fmt::format("POST /api/plan HTTP/1.1\r\nHost: {}\r\n", host_of(served))));
+    EXPECT_TRUE(slow.back()->connected());
+    EXPECT_TRUE(slow.back()->send_all(
+        fmt::format("POST {} HTTP/1.1\r\nHost: {}\r\n", path, host_of(served))));
   }
+  return slow;
+}
+
+//! A PTP2 motion of `seconds` at 10 ms, as a plan or simulate body.
+std::string long_motion(double seconds) {
+  return json{{"program",
+               {{"machine", "exact"},
+                {"method", "ptp2"},
+                {"space", "cylinders"},
+                {"points", {{1.0, 1.2, 1.0}, {1.1, 1.3, 1.05}}},
+                {"timing", {{"mode", "proportional"}, {"total_time", seconds}}}}}}
+      .dump();
+}
+
+// 7. Heavy requests take turns (worker_threads of them at once); the light routes take none, so
+// 16 plans running and 32 slow clients at once leave GET /api/machines answered within 2 s.
+TEST(ServerHardening, HeavyRequestsAndSlowClientsLeaveTheMachineListAnswered) {
+  const Served served(crowded());
+  auto slow = slow_clients(served, "/api/plan");
   // 600 s at 10 ms: 60,001 set points, planned and sent as text, over and over for 3 s.
-  const std::string heavy = json{{"program",
-                                  {{"machine", "exact"},
-                                   {"method", "ptp2"},
-                                   {"space", "cylinders"},
-                                   {"points", {{1.0, 1.2, 1.0}, {1.1, 1.3, 1.05}}},
-                                   {"timing", {{"mode", "proportional"}, {"total_time", 600}}}}}}
-                                .dump();
+  const std::string heavy = long_motion(600);
   std::atomic<int> answered{0}, running{0};
   std::atomic<bool> done{false};
   std::vector<std::thread> planners;
@@ -493,6 +509,47 @@ TEST(ServerHardening, HeavyRequestsAndSlowClientsLeaveTheMachineListAnswered) {
   for (auto& planner : planners) planner.join();
   EXPECT_GE(in_flight, 8) << "the heavy requests were not running meanwhile";
   EXPECT_GT(answered.load(), 0);
+  slow.clear();
+  expect_up(served);
+}
+
+// 8. Each heavy request stops at its CPU deadline, answered 422 naming it, while 32 slow clients
+// hold connections and GET /api/machines is answered within 2 s throughout.
+TEST(ServerHardening, HeavyRequestsStopAtTheirCpuDeadlineAndTheMachineListIsAnswered) {
+  exmo::app::ServerOptions options = crowded();
+  options.request_cpu_time = std::chrono::milliseconds(100);
+  const Served served(options);
+  auto slow = slow_clients(served, "/api/simulate");
+  // 900 s at 10 ms through the closed loop: about 0.4 s of CPU time each (`exmo simulate` of it
+  // takes 0.8 s, writing its files), past a deadline of 0.1 s.
+  const std::string heavy = long_motion(900);
+  std::vector<std::optional<httplib::Result>> results(16);
+  std::atomic<int> finished{0};
+  std::vector<std::thread> heavies;
+  for (auto& result : results) {
+    heavies.emplace_back([&] {
+      result = served.client().Post("/api/simulate", heavy, "application/json");
+      ++finished;
+    });
+  }
+  const auto start = Clock::now();
+  int rounds = 0;
+  while (finished < 16 && Clock::now() - start < std::chrono::seconds(100)) {
+    expect_up(served);
+    ++rounds;
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  for (auto& thread : heavies) thread.join();
+  EXPECT_GE(rounds, 1) << "the machine list was not asked for while the heavy requests ran";
+  for (const auto& result : results) {
+    ASSERT_TRUE(result && *result) << "a heavy request got no answer";
+    EXPECT_EQ((*result)->status, 422) << (*result)->body;
+    const json error = json::parse((*result)->body)["error"];
+    EXPECT_EQ(error["message"],
+              "request: stopped at the server's deadline of 0.1 s of CPU time per request; "
+              "`exmo plan`, `exmo simulate` and `exmo teach` have none");
+    EXPECT_EQ(error["kind"], "limit");
+  }
   slow.clear();
   expect_up(served);
 }

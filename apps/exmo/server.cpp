@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "errors.hpp"
+#include "exmo/core/deadline.hpp"
 #include "exmo/exmo.hpp"
 #include "server_request.hpp"
 #include "server_routes.hpp"
@@ -351,7 +352,8 @@ struct Server::Impl {
 
   //! What a route costs: light ones (the machines, the schema, fk, ik, reach) are answered at
   //! once; heavy ones (teach, plan, simulate) wait for one of options.worker_threads turns, so
-  //! that however many plans run, the light routes are still answered.
+  //! that however many plans run, the light routes are still answered, and stop once they have
+  //! used options.request_cpu_time.
   enum class Work { Light, Heavy };
 
   //! Runs `make` and answers with its JSON text, or with {error} and the status the error earns.
@@ -371,7 +373,16 @@ struct Server::Impl {
     } turn(work == Work::Heavy ? &answering : nullptr);
     try {
       try {
+        std::optional<CpuBudget> budget;
+        if (work == Work::Heavy) budget.emplace(options.request_cpu_time);
         body = make();
+      } catch (const DeadlineExceeded& error) {
+        status = 422;
+        body = json_text(error_json(
+            fmt::format("request: stopped at the server's deadline of {:g} s of CPU time per "
+                        "request; `exmo plan`, `exmo simulate` and `exmo teach` have none",
+                        error.budget().count() / 1e3),
+            ErrorKind::Limit));
       } catch (const HttpError& error) {
         status = error.status;
         body = json_text(error_json(error.what(), error.kind));

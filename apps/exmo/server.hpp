@@ -2,7 +2,7 @@
 // library calls and the same messages as the CLI. It serves only the front end built into the
 // binary, reads no file a request names (machines are presets, recordings come inline), and
 // bounds what a request may cost: its body size, its time to arrive, the connections a client
-// holds and the table it may return (docs/reliability.md).
+// holds, its CPU time and the table it may return (docs/reliability.md).
 #pragma once
 
 #include <chrono>
@@ -23,6 +23,9 @@ struct ServerOptions {
   int worker_threads{16};              //!< requests answered (planned, simulated) at once
   int max_connections{64};             //!< connections open at once; more are refused with 503
   int max_connections_per_client{32};  //!< the same from one client address
+  //! The CPU time a heavy request (teach, plan, simulate) may take; past it the work stops and
+  //! the answer is 422 naming this deadline. Its wait for a turn is not counted.
+  std::chrono::milliseconds request_cpu_time{5000};
 };
 
 class Server {

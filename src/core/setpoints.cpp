@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "exmo/core/deadline.hpp"
 #include "exmo/core/error.hpp"
 
 namespace exmo {
@@ -75,6 +76,7 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
   table.rows.resize(law.size());
   int first_defined_angle = -1;
   for (std::size_t k = 0; k < law.size(); ++k) {
+    check_deadline();
     const TimeLaw::Sample& state = law[k];
     DrivePoint point;
     if (const KinematicsResult result = path.evaluate(state.s, point); !result.ok()) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "exmo/core/deadline.hpp"
 #include "methods/planning.hpp"
 
 namespace exmo {
@@ -145,6 +146,7 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
   CuttingAnglePlan plan;
   std::vector<double> up(intervals + 1, 0.0), down(intervals + 1, 0.0);
   for (int j = 0; j <= intervals; ++j) {
+    check_deadline();
     const double length = j * step;
     plan.lengths.push_back(length);
     const ToolPath::Point at = path.at(length);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "exmo/core/deadline.hpp"
+
 namespace exmo {
 
 Vec3 LeverScript::at(double t) const {
@@ -96,6 +98,7 @@ Recording record_manual(const PlantParameters& plant, const LeverScript& script,
   recording.times.reserve(samples);
   recording.positions.reserve(samples);
   for (std::size_t k = 0; k < samples; ++k) {
+    check_deadline();
     const double t = static_cast<double>(k) * sample_time;
     recording.times.push_back(t);
     recording.positions.push_back(sensors.read(hydraulics.lengths()));

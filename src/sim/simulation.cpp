@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "events.hpp"
+#include "exmo/core/deadline.hpp"
 #include "exmo/core/kinematics.hpp"
 #include "exmo/sim/time_scaling.hpp"
 #include "faults.hpp"
@@ -265,6 +266,7 @@ SimulationResult simulate(const Machine& machine, const SetPointTable& table,
   result.metrics.min_length = result.metrics.max_length = rows.front().cylinders;
   std::optional<std::size_t> motion_end;
   for (std::size_t k = 0; k < cap; ++k) {
+    check_deadline();
     TrackingSample sample;
     sample.t = static_cast<double>(k) * sample_time;
     clock.set_rate(loop.rate());
