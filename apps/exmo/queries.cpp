@@ -53,6 +53,37 @@ json inverse(const Kinematics& kinematics, const ToolPose& pose, std::string_vie
   return pose_json(kinematics.machine(), joints, pose, lengths);
 }
 
+Vec3 angles_of_joint_values(const Machine& machine, const Vec3& values, std::string_view input) {
+  if (!in_urdf_positions(machine)) return values;
+  const std::string fault = urdf_position_fault(machine, values);
+  if (!fault.empty()) {
+    throw UsageError(fmt::format("{}: {}", input, fault), ErrorContext::at_key(std::string(input)),
+                     ErrorKind::Unreachable);
+  }
+  return angles_from_urdf(machine, values);
+}
+
+json users_pose(const Machine& machine, json pose, bool urdf_frame) {
+  const bool urdf = in_urdf_positions(machine);
+  pose["joint_values"] = urdf ? "urdf" : "angles";
+  if (urdf) {
+    const Vec3 q = urdf_positions(
+        machine, Vec3(pose["joints"][0].get<double>(), pose["joints"][1].get<double>(),
+                      pose["joints"][2].get<double>()));
+    pose["joints"] = {q[0], q[1], q[2]};
+    pose["joint_names"] = {machine.joints[0].urdf_joint, machine.joints[1].urdf_joint,
+                           machine.joints[2].urdf_joint};
+  }
+  if (urdf_frame) {
+    const Eigen::Vector3d tip =
+        root_point(machine, Vec2(pose["tip"][0].get<double>(), pose["tip"][1].get<double>()));
+    pose["tip"] = {tip.x(), tip.z()};
+    pose["tip_y"] = tip.y();
+    pose["tip_frame"] = machine.urdf_frame.root_link;
+  }
+  return pose;
+}
+
 json machine_json(const Kinematics& kinematics) {
   const Machine& m = kinematics.machine();
   const WorkspaceSummary workspace = kinematics.summarize_workspace();

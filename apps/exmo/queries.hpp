@@ -23,6 +23,16 @@ nlohmann::json forward_from_joints(const Kinematics& kinematics, const Vec3& joi
 //! Inverse kinematics of a tool pose, the same way.
 nlohmann::json inverse(const Kinematics& kinematics, const ToolPose& pose, std::string_view input);
 
+//! Joint values as the user gives them, as exmo's angles θ: on a machine imported from URDF they
+//! are the URDF's joint positions q, checked against the URDF's limits (a UsageError naming
+//! `input` and the joint), elsewhere θ themselves.
+Vec3 angles_of_joint_values(const Machine& machine, const Vec3& values, std::string_view input);
+//! A pose (pose_json) in the user's terms: `joint_values` says what its joints are, "urdf" (the
+//! URDF's joint positions q, named by `joint_names`, on a machine imported from URDF) or
+//! "angles" (θ); with `urdf_frame` its tip is [x, z] in the URDF's root link (`tip_frame`, with
+//! its `tip_y`).
+nlohmann::json users_pose(const Machine& machine, nlohmann::json pose, bool urdf_frame = false);
+
 //! Geometry, cylinder and joint ranges, reach and bucket-angle range, and the hydraulics.
 nlohmann::json machine_json(const Kinematics& kinematics);
 

@@ -22,6 +22,8 @@ json workspace_json(const Kinematics& kinematics) {
 
 }  // namespace
 
+// On a machine imported from URDF the joints given and answered are the URDF's joint positions
+// q, as in `exmo fk` and `exmo ik` (docs/urdf.md); the fixture is drawn from exmo's angles θ.
 json fk_answer(const json& body) {
   expect_keys(body, {}, {"machine", "cylinders", "joints"});
   if (body.contains("cylinders") == body.contains("joints")) {
@@ -29,17 +31,20 @@ json fk_answer(const json& body) {
          "give exactly one of cylinders [b, a, k] or joints [b, a, k]");
   }
   const Kinematics kinematics = machine_of(body);
+  const Machine& machine = kinematics.machine();
+  json pose;
   if (body.contains("cylinders")) {
     const Vec3 lengths = triple(body["cylinders"], "cylinders", Dimension::Length);
-    return with_fixture(
-        at_field("cylinders",
-                 [&] { return forward_from_cylinders(kinematics, lengths, "cylinders"); }),
-        kinematics);
+    pose = at_field("cylinders",
+                    [&] { return forward_from_cylinders(kinematics, lengths, "cylinders"); });
+  } else {
+    const Vec3 values = triple(body["joints"], "joints", Dimension::Angle);
+    pose = at_field("joints", [&] {
+      return forward_from_joints(kinematics, angles_of_joint_values(machine, values, "joints"),
+                                 "joints");
+    });
   }
-  const Vec3 joints = triple(body["joints"], "joints", Dimension::Angle);
-  return with_fixture(
-      at_field("joints", [&] { return forward_from_joints(kinematics, joints, "joints"); }),
-      kinematics);
+  return users_pose(machine, with_fixture(std::move(pose), kinematics));
 }
 
 json ik_answer(const json& body) {
@@ -49,11 +54,10 @@ json ik_answer(const json& body) {
   const double phi = quantity(body["bucket_angle"], "bucket_angle", Dimension::Angle);
   const std::string input =
       fmt::format("tip {}, bucket_angle {}", body["tip"].dump(), body["bucket_angle"].dump());
-  return with_fixture(at_field("tip",
-                               [&] {
-                                 return inverse(kinematics, ToolPose{tip[0], tip[1], phi}, input);
-                               }),
-                      kinematics);
+  json pose = at_field("tip", [&] {
+    return inverse(kinematics, ToolPose{tip[0], tip[1], phi}, input);
+  });
+  return users_pose(kinematics.machine(), with_fixture(std::move(pose), kinematics));
 }
 
 json reach_answer(const json& body) {

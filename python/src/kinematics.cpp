@@ -10,6 +10,7 @@
 
 #include "binding.hpp"
 #include "exmo/exmo.hpp"
+#include "exmo/io/urdf.hpp"
 
 namespace exmo::python {
 namespace {
@@ -113,13 +114,14 @@ struct Failure {
   py::ssize_t row{-1};
   KinematicsResult result{};
   std::string message;
+  ErrorKind kind{ErrorKind::Value};  //!< with a message
 };
 
 [[noreturn]] void raise_row(const std::string& key, const Failure& failure, bool single) {
   const std::string place = single ? key : key + "[" + std::to_string(failure.row) + "]";
   const std::string what = failure.message.empty() ? describe(failure.result) : failure.message;
   ErrorContext context = ErrorContext::at_key(place);
-  ErrorKind kind = ErrorKind::Value;
+  ErrorKind kind = failure.kind;
   if (failure.message.empty()) {
     kind = ErrorKind::Unreachable;
     context.value = failure.result.value;
@@ -138,14 +140,18 @@ bool finite(const double* values, int count) {
   return true;
 }
 
+//! Joint values in and out are the URDF's joint positions q on a machine imported from URDF
+//! (docs/urdf.md), exmo's angles θ elsewhere.
 class PyMachine {
  public:
   explicit PyMachine(const py::object& name_or_path)
       : kinematics_(
-            std::make_shared<const Kinematics>(load_machine(machine_argument(name_or_path)))) {}
+            std::make_shared<const Kinematics>(load_machine(machine_argument(name_or_path)))),
+        urdf_(in_urdf_positions(machine())) {}
 
   const Machine& machine() const { return kinematics_->machine(); }
   const Kinematics& kinematics() const { return *kinematics_; }
+  const char* joint_values() const { return urdf_ ? "urdf" : "angles"; }
 
   py::dict fk(const py::object& cylinders, const py::object& joints,
               const py::object& errors) const {
@@ -168,6 +174,7 @@ class PyMachine {
       const double* in = rows.array.data();
       py::gil_scoped_release release;
       const Kinematics& k = *kinematics_;
+      const Machine& m = machine();
       for (py::ssize_t i = 0; i < rows.count; ++i) {
         const double* row = in + 3 * i;
         Vec3 lengths, angles;
@@ -185,12 +192,13 @@ class PyMachine {
           lengths = Vec3(row[0], row[1], row[2]);
           result = k.tool_from_cylinders(lengths, angles, pose);
         } else {
-          angles = Vec3(row[0], row[1], row[2]);
+          const Vec3 values(row[0], row[1], row[2]);
+          angles = urdf_ ? angles_from_urdf(m, values) : values;
           result = k.cylinders_from_joints(angles, lengths);
           if (result.ok()) pose = k.tool_from_joints(angles);
         }
         if (result.ok()) {
-          out.set(i, lengths, angles, pose);
+          out.set(i, lengths, shown(angles), pose);
         } else if (nan_mode) {
           out.set_nan(i);
         } else {
@@ -198,6 +206,12 @@ class PyMachine {
           break;
         }
       }
+    }
+    if (failure.row >= 0 && urdf_ && !from_cylinders && failure.message.empty()) {
+      // Named by the URDF's joint and limits, which the user's q broke.
+      const double* row = rows.array.data() + 3 * failure.row;
+      failure.message = urdf_position_fault(machine(), Vec3(row[0], row[1], row[2]));
+      if (!failure.message.empty()) failure.kind = ErrorKind::Unreachable;
     }
     if (failure.row >= 0) raise_row(key, failure, rows.single);
     return out.dict(machine(), rows.single);
@@ -238,7 +252,7 @@ class PyMachine {
         KinematicsResult result = k.joints_from_tool(pose, joints);
         if (result.ok()) result = k.cylinders_from_joints(joints, lengths);
         if (result.ok()) {
-          out.set(i, lengths, joints, pose);
+          out.set(i, lengths, shown(joints), pose);
         } else if (nan_mode) {
           out.set_nan(i);
         } else {
@@ -272,7 +286,13 @@ class PyMachine {
     out["cylinders"] = m.coordinates == Space::Cylinders
                            ? py::object(ranges(m.min_lengths(), m.max_lengths()))
                            : py::object(py::none());
-    out["joints"] = ranges(k.min_joints(), k.max_joints());
+    if (urdf_) {
+      // The URDF's own position limits: q of θ's limits, swapped where urdf_sign is −1.
+      const Vec3 a = urdf_positions(m, k.min_joints()), b = urdf_positions(m, k.max_joints());
+      out["joints"] = ranges(a.cwiseMin(b), a.cwiseMax(b));
+    } else {
+      out["joints"] = ranges(k.min_joints(), k.max_joints());
+    }
     const Hydraulics& h = m.hydraulics;
     out["max_speed"] = h.given ? py::object(per_drive(h.max_speed)) : py::object(py::none());
     out["max_acceleration"] =
@@ -309,7 +329,13 @@ class PyMachine {
   }
 
  private:
+  //! exmo's angles θ as the user's joint values: q on a machine imported from URDF.
+  Vec3 shown(const Vec3& angles) const {
+    return urdf_ ? urdf_positions(machine(), angles) : angles;
+  }
+
   std::shared_ptr<const Kinematics> kinematics_;
+  bool urdf_;
 };
 
 }  // namespace
@@ -320,9 +346,13 @@ void bind_kinematics(py::module_& m) {
       R"doc(A machine: a preset ("exact", "mid20t") or a machine file (also one imported
 from URDF, driven in joint angles). Made by exmo.load_machine.
 
-Properties: name, coordinates ("cylinders" or "joints"), file, source, ground_y, and limits:
-a dict of the cylinder strokes and joint ranges as (min, max) per drive, max_speed,
-max_acceleration per drive and pump_flow (None when the machine has none).
+Properties: name, coordinates ("cylinders" or "joints"), joint_values ("urdf" or "angles"),
+file, source, ground_y, and limits: a dict of the cylinder strokes and joint ranges as
+(min, max) per drive, max_speed, max_acceleration per drive and pump_flow (None when the machine
+has none).
+
+Joint values, in and out, are the URDF's joint positions q (as /joint_states shows them) on a
+machine imported from URDF (joint_values "urdf"), exmo's joint angles elsewhere ("angles").
 
 fk(cylinders=None, joints=None, errors="raise") and ik(tip, bucket_angle, errors="raise") take
 one configuration, shape (3,) or (2,), or N of them, (N, 3) or (N, 2), and return a dict of
@@ -340,6 +370,7 @@ bucket_angles(x, y) the intervals of bucket angles at which the tip can be at (x
                                return self.machine().coordinates == Space::Cylinders ? "cylinders"
                                                                                      : "joints";
                              })
+      .def_property_readonly("joint_values", &PyMachine::joint_values)
       .def_property_readonly("file",
                              [](const PyMachine& self) { return self.machine().file.string(); })
       .def_property_readonly("source", [](const PyMachine& self) { return self.machine().source; })

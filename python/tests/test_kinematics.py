@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import exmo
-from conftest import EXAMPLES, cli_json, counted_while
+from conftest import EXAMPLES, cli_json, counted_while, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -103,23 +103,46 @@ def test_limits_and_workspace_match_machine_show(exact):
     assert "exact" in exmo.preset_names()
 
 
-def test_imported_urdf_machine_is_driven_in_joint_angles():
+def test_imported_urdf_machine_takes_and_gives_urdf_joint_positions():
     path = EXAMPLES / "urdf" / "excavator.yaml"
     machine = exmo.load_machine(path)
     assert machine.coordinates == "joints" and machine.limits["cylinders"] is None
-    # The command line takes the URDF's joint positions q; Python, exmo's angles θ = sign·q + offset.
-    joints = cli_json("machine", "show", str(path), "--json")["joints"]
-    q = [(theta - joints[drive]["urdf_offset"]) / joints[drive]["urdf_sign"]
-         for theta, drive in zip([0.5, -1.5, -1.0], ["boom", "arm", "bucket"])]
-    expected = cli_json("fk", "--machine", str(path), "--joints", ",".join(repr(v) for v in q))
-    pose = machine.fk(joints=[0.5, -1.5, -1.0])
-    assert "cylinders" not in pose
-    np.testing.assert_allclose(pose["tip"], expected["tip"], atol=1e-12)
-    back = machine.ik(pose["tip"], pose["bucket_angle"])
-    np.testing.assert_allclose(back["joints"], [0.5, -1.5, -1.0], atol=1e-9)
+    assert machine.joint_values == "urdf"
+    # As the command line: the URDF's joint positions q, with the URDF's own limits.
+    shown = cli_json("machine", "show", str(path), "--json")["joints"]
+    for drive in ("boom", "arm", "bucket"):
+        assert machine.limits["joints"][drive] == pytest.approx(
+            (shown[drive]["urdf_min"], shown[drive]["urdf_max"]), abs=1e-12)
+    rng = np.random.default_rng(3)
+    low = np.array([machine.limits["joints"][d][0] for d in ("boom", "arm", "bucket")])
+    high = np.array([machine.limits["joints"][d][1] for d in ("boom", "arm", "bucket")])
+    q = low + (high - low) * rng.random((5, 3))
+    poses = machine.fk(joints=q)
+    assert "cylinders" not in poses
+    np.testing.assert_allclose(poses["joints"], q, atol=1e-12)
+    for i, row in enumerate(q):
+        expected = cli_json("fk", "--machine", str(path), "--joints", ",".join(map(repr, row)))
+        np.testing.assert_allclose(poses["tip"][i], expected["tip"], atol=1e-12)
+        assert poses["bucket_angle"][i] == pytest.approx(expected["bucket_angle"], abs=1e-12)
+    back = machine.ik(poses["tip"], poses["bucket_angle"])
+    np.testing.assert_allclose(back["joints"], q, atol=1e-9)
+    # A q outside the URDF's limits is named by the URDF's joint, as the command line names it.
+    outside = [high[0] + 0.1, q[0][1], q[0][2]]
+    cli = run_cli("fk", "--machine", str(path), "--joints", ",".join(map(repr, outside)), check=False)
+    with pytest.raises(exmo.Error) as raised:
+        machine.fk(joints=outside)
+    assert raised.value.kind == "unreachable" and raised.value.key == "joints"
+    assert cli.stderr == "exmo: --" + str(raised.value) + "\n"
+    assert str(raised.value).startswith("joints: boom_joint ")
     with pytest.raises(exmo.Error) as raised:
         machine.fk(cylinders=[1.0, 1.0, 1.0])
     assert raised.value.kind == "unsupported" and raised.value.key == "cylinders"
+
+
+def test_a_native_machine_keeps_exmos_joint_angles(exact):
+    assert exact.joint_values == "angles"
+    theta = [0.5, np.radians(-70), -1.2]
+    np.testing.assert_array_equal(exact.fk(joints=theta)["joints"], theta)
 
 
 def test_the_gil_is_released_during_fk(exact):

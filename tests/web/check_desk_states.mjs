@@ -164,17 +164,36 @@ try {
   check(await page.locator('#simulate').isDisabled(), 'Simulate is off: an imported machine has no hydraulic plant');
   await page.selectOption('#method', 'ptp2');
   const labels = await page.locator('.cylinders label').allTextContents();
-  check(labels.length === 3 && labels.every((l) => l.includes('[rad]')), 'the hand levers move joints, in rad: ' + labels.join(' | '));
+  check(labels.length === 3 && ['boom_joint [rad]', 'arm_joint [rad]', 'bucket_joint [rad]'].every((l, i) => labels[i].startsWith(l)),
+    'the hand levers move the URDF\'s joints, in rad: ' + labels.join(' | '));
   await page.click('#store');
   await page.locator('#view').focus();
   await page.keyboard.down('w');
   await page.waitForTimeout(700);
   await page.keyboard.up('w');
-  await page.waitForTimeout(300);
+  // The arm brakes within its acceleration limit: the pose is stored once the fixture is at rest.
+  for (let last = '', k = 0; k < 40; ++k) {
+    await page.waitForTimeout(300);
+    const now = await page.locator('#hint').textContent();
+    if (now === last) break;
+    last = now;
+  }
   await page.keyboard.press('Enter');
   check(await nodeRows() === 2, 'two joint poses stored');
   const headers = await page.locator('table.nodes th').allTextContents();
-  check(headers.includes('arm [rad]'), 'the pose table is in rad: ' + headers.join(' '));
+  check(['boom_joint [rad]', 'arm_joint [rad]', 'bucket_joint [rad]'].every((h) => headers.includes(h)),
+    'the pose table names the URDF\'s joints, in rad: ' + headers.join(' '));
+  // The pose table holds the URDF's joint positions q, as `exmo fk --joints` takes them: the
+  // fixture the desk drew there (its tip, in the hint) is the CLI's, and q lies in the URDF's limits.
+  const shown = JSON.parse(execFileSync(args.exmo, ['machine', 'show', path.join(machines, 'imported.yaml'), '--json'], { encoding: 'utf8' }));
+  const q = await page.locator('table.nodes tbody tr[data-key="points[1]"] input').evaluateAll((inputs) => inputs.map((i) => Number(i.value)));
+  const inLimits = ['boom', 'arm', 'bucket'].every((d, i) => q[i] >= shown.joints[d].urdf_min && q[i] <= shown.joints[d].urdf_max);
+  const fk = JSON.parse(execFileSync(args.exmo, ['fk', '--machine', path.join(machines, 'imported.yaml'), '--joints', q.join(','), '--json'],
+    { encoding: 'utf8' }));
+  const hint = await page.locator('#hint').textContent();
+  const [x, y] = /tip x (\S+) m, y (\S+) m/.exec(hint).slice(1).map(Number);
+  check(inLimits && fk.joint_values === 'urdf' && Math.hypot(x - fk.tip[0], y - fk.tip[1]) < 0.002,
+    `the stored pose ${q.join(', ')} is in URDF joint positions: the desk drew the fixture where \`exmo fk\` puts it (${hint})`);
   // Enter on the focused Plan button plans; it stores no pose.
   await page.focus('#plan');
   await page.keyboard.press('Enter');

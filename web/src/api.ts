@@ -12,7 +12,10 @@ export interface Fixture {
 }
 
 export interface Pose {
-  joints: Triple; tip: Point; bucket_angle: number; cylinders: Triple; fixture: Fixture;
+  /** The URDF's joint positions q on a machine imported from URDF (`joint_values` "urdf", named by
+   * `joint_names`), exmo's joint angles θ elsewhere ("angles"). */
+  joints: Triple; joint_values: 'urdf' | 'angles'; joint_names?: [string, string, string];
+  tip: Point; bucket_angle: number; cylinders: Triple; fixture: Fixture;
 }
 
 export interface CylinderSpec {
@@ -21,8 +24,9 @@ export interface CylinderSpec {
 
 export interface JointSpec {
   min: number; max: number; max_speed: number; max_acceleration?: number;
-  /** On a machine imported from URDF: θ = urdf_sign·q + urdf_offset, q the URDF's position. */
-  urdf_sign?: number; urdf_offset?: number;
+  /** On a machine imported from URDF: its joint, θ = urdf_sign·q + urdf_offset with q the URDF's
+   * position, and the URDF's own limits of q. */
+  urdf_joint?: string; urdf_sign?: number; urdf_offset?: number; urdf_min?: number; urdf_max?: number;
 }
 
 export interface Machine {
@@ -163,7 +167,8 @@ export const api = {
   schema: () => call<Schema>('GET', '/api/schema'),
   machines: () => call<string[]>('GET', '/api/machines'),
   machine: (name: string) => call<Machine>('GET', '/api/machines/' + encodeURIComponent(name)),
-  /** The pose at `coordinates`: cylinder lengths, or joint angles on a joint machine. */
+  /** The pose at `coordinates`: cylinder lengths, or a joint machine's joint values (the URDF's
+   * positions q on a machine imported from URDF). */
   fk: (machine: string, space: 'cylinders' | 'joints', coordinates: Triple) =>
     call<Pose>('POST', '/api/fk', { machine, [space]: coordinates }),
   ik: (machine: string, tip: Point, bucket_angle: number) =>

@@ -106,10 +106,42 @@ export function coordinateUnit(machine: Machine | null = state.machine): 'm' | '
   return jointMachine(machine) ? 'rad' : 'm';
 }
 
-/** The range of each generalized coordinate: the strokes, or the joint limits. */
+/** A machine imported from URDF: the desk's joint values, shown and typed, are the URDF's joint
+ * positions q (what `/joint_states` shows), not exmo's angles θ (docs/urdf.md). */
+export function urdfPositions(machine: Machine | null = state.machine): boolean {
+  return jointMachine(machine) && machine?.joint_values === 'urdf';
+}
+
+/** What each generalized coordinate is called: the URDF's joint names on an imported machine. */
+export function coordinateNames(machine: Machine | null = state.machine): string[] {
+  return DRIVES.map((d) => (urdfPositions(machine) ? machine!.joints![d].urdf_joint! : d));
+}
+
+/** θ = urdf_sign·q + urdf_offset of drive `drive` on a machine imported from URDF; [1, 0] elsewhere. */
+function urdfMapping(drive: number): [number, number] {
+  const spec = urdfPositions() ? state.machine!.joints![DRIVES[drive]] : null;
+  return spec ? [spec.urdf_sign!, spec.urdf_offset!] : [1, 0];
+}
+
+/** A joint value as the desk shows it (q) as exmo's angle θ, for what the library reads in θ. */
+export function angleOf(drive: number, value: number): number {
+  const [sign, offset] = urdfMapping(drive);
+  return sign * value + offset;
+}
+
+/** exmo's angle θ of drive `drive` as the desk shows it, q on a machine imported from URDF; a rate
+ * (`rate`) only changes sign with the axis. */
+export function shownOf(drive: number, angle: number, rate = false): number {
+  const [sign, offset] = urdfMapping(drive);
+  return rate ? angle / sign : (angle - offset) / sign;
+}
+
+/** The range of each generalized coordinate: the strokes, the URDF's limits of q, or the joint
+ * limits. */
 export function coordinateRanges(machine: Machine): [number, number][] {
   return DRIVES.map((d) => {
     const spec = machine.joints ? machine.joints[d] : undefined;
+    if (urdfPositions(machine) && spec) return [spec.urdf_min!, spec.urdf_max!] as [number, number];
     if (jointMachine(machine) && spec) return [spec.min, spec.max] as [number, number];
     const cylinder = machine.cylinders![d];
     return [cylinder.min_length, cylinder.max_length] as [number, number];

@@ -1,7 +1,7 @@
 // The machine, and its fixture moved by hand: choosing a preset draws it and its workspace; the
 // sliders and the levers (drive.ts) move the fixture, which the server solves and the page draws.
 import { api, ApiError, type Triple } from './api';
-import { $, coordinateRanges, element, jointMachine, round, state } from './desk';
+import { $, coordinateNames, coordinateRanges, element, jointMachine, round, state } from './desk';
 import { HandDrive, LEVER_KEYS } from './drive';
 import { view } from './page';
 import { renderPanel } from './panels';
@@ -54,10 +54,12 @@ function resetProgram(previous: string): void {
     'the total time set back to 10 s.' : '';
 }
 
-/** Sliders and number fields per cylinder, moving the fixture (PTP2 and teach-in). */
+/** Sliders and number fields per cylinder, moving the fixture (PTP2 and teach-in); on a machine
+ * imported from URDF per URDF joint, in its joint positions q. */
 export function cylinderControls(): HTMLElement {
   const drive = state.drive!;
   const box = element('div', { class: 'cylinders' });
+  const names = coordinateNames();
   DRIVES.forEach((name, i) => {
     const [low, high] = drive.range(i);
     const slider = element('input', { type: 'range', min: String(low), max: String(high), step: '0.001',
@@ -65,14 +67,14 @@ export function cylinderControls(): HTMLElement {
     const number = element('output', { id: 'length-' + name }, [drive.position[i].toFixed(3)]);
     slider.addEventListener('input', () => state.drive!.set(i, Number(slider.value)));
     const keys = Object.entries(LEVER_KEYS).filter(([, [d]]) => d === i).map(([k]) => k.toUpperCase()).join('/');
-    const what = jointMachine() ? `${name} joint [rad]` : `${name} [m]`;
+    const what = jointMachine() ? `${names[i] === name ? name + ' joint' : names[i]} [rad]` : `${name} [m]`;
     box.append(element('label', { class: 'cylinder' }, [`${what} (${keys}) `, slider, ' ', number]));
   });
   return box;
 }
 
 /** Solves and draws the fixture at `lengths` (cylinder lengths, or a joint machine's joint
- * angles); one request at a time, the latest position wins. */
+ * values: q on a machine imported from URDF); one request at a time, the latest position wins. */
 export function showPose(lengths: Triple): void {
   const pose = state.pose;
   pose.wanted = [...lengths];

@@ -1,7 +1,7 @@
 // Planning (or simulating) on the server, and showing the answer: the summary, the tool path on
 // the picture, the charts, and for a simulation the closed loop's runs, metrics and events.
 import { api, type PlanAnswer, type Point, type SimulateAnswer } from './api';
-import { $, element, state, wrapAngle } from './desk';
+import { $, coordinateNames, element, shownOf, state, wrapAngle } from './desk';
 import { clearErrors, showError } from './errors';
 import { charts, view } from './page';
 import { seek, stopPlayback } from './playback';
@@ -105,10 +105,14 @@ export function showPlan(answer: PlanAnswer | null): void {
   for (const [term, value] of entries) summary.append(element('dt', {}, [term]), element('dd', {}, [value]));
 
   const series = answer.plot.series;
+  // The plot's joint series are exmo's angles θ: shown as the desk shows joints (q, by URDF joint).
+  const names = coordinateNames();
+  const shown = (i: number, values: number[], rate: boolean) => joints ? values.map((v) => shownOf(i, v, rate)) : values;
   charts.add(joints ? 'Joint set points' : 'Cylinder set points', unit, series.t,
-    DRIVES.map((d) => ({ label: d, values: series.cylinders[d], color: DRIVE_COLORS[d] })), 'setpoints');
+    DRIVES.map((d, i) => ({ label: names[i], values: shown(i, series.cylinders[d], false), color: DRIVE_COLORS[d] })), 'setpoints');
   charts.add(joints ? 'Joint velocities' : 'Cylinder velocities', unit + '/s', series.t,
-    DRIVES.map((d) => ({ label: d, values: series.cylinder_rates[d], color: DRIVE_COLORS[d] })), 'velocities');
+    DRIVES.map((d, i) => ({ label: names[i], values: shown(i, series.cylinder_rates[d], true), color: DRIVE_COLORS[d] })),
+    'velocities');
   if (s.limits.pump_flow > 0) {
     const toSi = (values: number[]) => values.map((v) => v / 60e3);
     charts.add('Pump flow', 'm³/s', series.t, [

@@ -15,7 +15,7 @@ export function program(): Record<string, unknown> {
     case 'ptp2': {
       const timing: Record<string, Value> = { mode: state.ptp2.mode };
       if (TIMED_MODES.includes(state.ptp2.mode)) timing.total_time = state.ptp2.total_time;
-      return { ...base, space: space(), points: state.ptp2.points.map(toProgramValues), interpolation: state.ptp2.interpolation, timing };
+      return { ...base, space: space(), points: state.ptp2.points, interpolation: state.ptp2.interpolation, timing };
     }
     case 'cpc':
       return {
@@ -29,26 +29,6 @@ export function program(): Record<string, unknown> {
         decimate: state.teach.decimate, close_cycle: state.teach.close_cycle,
       };
   }
-}
-
-/** The desk works in exmo's joint angles θ; a machine imported from URDF takes its programs'
- * joint values as the URDF's positions q, with θ = urdf_sign·q + urdf_offset (docs/urdf.md). */
-function urdfMapping(): [number, number][] | null {
-  const joints = state.machine?.joints;
-  if (state.machine?.joint_values !== 'urdf' || !joints) return null;
-  return [joints.boom, joints.arm, joints.bucket].map((j) => [j.urdf_sign ?? 1, j.urdf_offset ?? 0]);
-}
-
-function toProgramValues(point: Triple): Triple {
-  const mapping = urdfMapping();
-  if (!mapping) return point;
-  return point.map((v, i) => (Number(v) - mapping[i][1]) / mapping[i][0]) as Triple;
-}
-
-function fromProgramValues(point: Triple): Triple {
-  const mapping = urdfMapping();
-  if (!mapping) return point;
-  return point.map((v, i) => mapping[i][0] * Number(v) + mapping[i][1]) as Triple;
 }
 
 /** The space the desk's poses and recordings are in: the machine's own coordinates. */
@@ -103,7 +83,7 @@ export function applyProgram(file: Record<string, unknown>): string | null {
     state.ptp1 = { total_time: p.total_time, points: p.points };
   } else if (method === 'ptp2') {
     if (!['cylinders', 'joints'].includes(p.space ?? 'cylinders')) throw new Error(`space: '${p.space}' is not a space`);
-    state.ptp2 = { points: (p.points as Triple[]).map(fromProgramValues), interpolation: p.interpolation ?? 'linear', mode: p.timing?.mode ?? 'time_optimal',
+    state.ptp2 = { points: p.points as Triple[], interpolation: p.interpolation ?? 'linear', mode: p.timing?.mode ?? 'time_optimal',
       total_time: p.timing?.total_time ?? 10 };
   } else if (method === 'cpc') {
     const path = p.path ?? {};

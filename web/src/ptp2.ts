@@ -1,7 +1,7 @@
 // PTP2's panel: nodal points stored from the fixture's present position (moved by the sliders,
 // the keys or a gamepad), their interpolation and timing.
 import type { Triple } from './api';
-import { coordinateUnit, element, numeric, round, state, TIMED_MODES } from './desk';
+import { coordinateNames, coordinateUnit, element, numeric, round, state, TIMED_MODES } from './desk';
 import { cylinderControls } from './machine';
 import { field, nodeTable } from './page';
 import { renderPanel } from './panels';
@@ -31,7 +31,8 @@ export function ptp2Panel(): HTMLElement[] {
     parts.push(field('timing.total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]'));
   }
   const unit = coordinateUnit();
-  parts.push(nodeTable([`boom [${unit}]`, `arm [${unit}]`, `bucket [${unit}]`], rows, (k) => s.points.splice(k, 1)));
+  // On a machine imported from URDF, the poses are the URDF's joint positions q, by joint name.
+  parts.push(nodeTable(coordinateNames().map((name) => `${name} [${unit}]`), rows, (k) => s.points.splice(k, 1)));
   return parts;
 }
 

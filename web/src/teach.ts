@@ -1,8 +1,8 @@
 // Teach-in's panel: record while driving the fixture by hand; on stop the levers drive the
 // simulated valves on the server, whose sensors' readings are the recording; then replay it.
 import { api } from './api';
-import { $, element, numeric, state } from './desk';
-import type { Session } from './drive';
+import { $, angleOf, element, numeric, state } from './desk';
+import type { Recording, Session } from './drive';
 import { showError } from './errors';
 import { cylinderControls, showPose } from './machine';
 import { field } from './page';
@@ -46,12 +46,19 @@ export function teachPanel(): HTMLElement[] {
   ];
 }
 
+/** A recording moved on screen as a program holds it: a teach-in recording in joints is in exmo's
+ * angles θ, also on a machine imported from URDF, whose levers move its URDF positions q. */
+function programRecording(positions: Recording): Recording {
+  const angles = (drive: number, values: number[]) => values.map((v) => Number(angleOf(drive, v).toFixed(6)));
+  return { t: positions.t, boom: angles(0, positions.boom), arm: angles(1, positions.arm), bucket: angles(2, positions.bucket) };
+}
+
 /** After recording: the levers drive the simulated valves on the server, whose sensors' readings
  * become the recording (as `exmo teach` records); without a plant, the motion on screen is it. */
 async function finishRecording(session: Session): Promise<void> {
   const s = state.teach;
   if (!state.machine?.plant) {
-    s.recording = session.positions;
+    s.recording = programRecording(session.positions);
     s.source = 'screen';
     renderPanel();
     return;

@@ -101,40 +101,6 @@ struct PoseArguments {
   bool urdf_frame{false};  //!< the tip in the URDF root link's x-z, not in the plane
 };
 
-//! A pose in the user's terms: on a machine imported from URDF its joints are the URDF's joint
-//! positions (with their names), and with --urdf-frame its tip is in the URDF's root link.
-json users_pose(const Machine& machine, json pose, bool urdf_frame) {
-  if (in_urdf_positions(machine)) {
-    const Vec3 q = urdf_positions(
-        machine, Vec3(pose["joints"][0].get<double>(), pose["joints"][1].get<double>(),
-                      pose["joints"][2].get<double>()));
-    pose["joints"] = {q[0], q[1], q[2]};
-    pose["joint_names"] = {machine.joints[0].urdf_joint, machine.joints[1].urdf_joint,
-                           machine.joints[2].urdf_joint};
-  }
-  if (urdf_frame) {
-    const Eigen::Vector3d tip =
-        root_point(machine, Vec2(pose["tip"][0].get<double>(), pose["tip"][1].get<double>()));
-    pose["tip"] = {tip.x(), tip.z()};
-    pose["tip_y"] = tip.y();
-    pose["tip_frame"] = machine.urdf_frame.root_link;
-  }
-  return pose;
-}
-
-//! --joints in the user's terms: URDF joint positions on a machine imported from URDF, checked
-//! against the URDF's limits, as exmo's angles.
-Vec3 joint_angles(const Machine& machine, const std::string& text) {
-  const Vec3 values = parse_triple("--joints", text, Dimension::Angle);
-  if (!in_urdf_positions(machine)) return values;
-  const std::string fault = urdf_position_fault(machine, values);
-  if (!fault.empty()) {
-    throw app::UsageError("--joints: " + fault, ErrorContext::at_key("--joints"),
-                          ErrorKind::Unreachable);
-  }
-  return angles_from_urdf(machine, values);
-}
-
 void run_fk(const PoseArguments& a) {
   if (a.cylinders.empty() == a.joints.empty()) {
     throw app::UsageError("fk: give exactly one of --cylinders b,a,k or --joints b,a,k");
@@ -149,15 +115,17 @@ void run_fk(const PoseArguments& a) {
           ErrorContext::at_key("--cylinders"), ErrorKind::Unsupported);
     }
     print_pose(
-        app::forward_from_cylinders(
-            kinematics, parse_triple("--cylinders", a.cylinders, Dimension::Length), "--cylinders"),
+        app::users_pose(kinematics.machine(),
+                        app::forward_from_cylinders(
+                            kinematics, parse_triple("--cylinders", a.cylinders, Dimension::Length),
+                            "--cylinders")),
         a.as_json);
   } else {
     const Machine& machine = kinematics.machine();
-    print_pose(users_pose(machine,
-                          app::forward_from_joints(kinematics, joint_angles(machine, a.joints),
-                                                   "--joints"),
-                          a.urdf_frame),
+    const Vec3 angles = app::angles_of_joint_values(
+        machine, parse_triple("--joints", a.joints, Dimension::Angle), "--joints");
+    print_pose(app::users_pose(machine, app::forward_from_joints(kinematics, angles, "--joints"),
+                               a.urdf_frame),
                a.as_json);
   }
 }
@@ -169,12 +137,12 @@ void run_ik(const PoseArguments& a) {
   const Vec2 in_plane =
       a.urdf_frame ? plane_point(kinematics.machine(), Vec2(tip[0], tip[1])) : Vec2(tip[0], tip[1]);
   const ToolPose pose{in_plane.x(), in_plane.y(), phi[0]};
-  print_pose(
-      users_pose(kinematics.machine(),
+  print_pose(app::users_pose(
+                 kinematics.machine(),
                  app::inverse(kinematics, pose,
                               fmt::format("--tip {} --bucket-angle {}", a.tip, a.bucket_angle)),
                  a.urdf_frame),
-      a.as_json);
+             a.as_json);
 }
 
 }  // namespace
