@@ -2,9 +2,12 @@
 // headless Chromium (Debian's package, through playwright-core) and checks what a user sees:
 // three PTP1 points placed by clicking, planned, plotted and animated; simulated with a fault;
 // an unreachable point's error next to its row; the CSV downloads' headers; and a plan by each of
-// PTP2 (poses stored from the keyboard), teach-in (a recording driven by the keys) and CPC.
+// PTP2 (poses stored from the keyboard), teach-in (a recording driven by the keys), CPC and a
+// trench cycle (one key edited, planned as `exmo plan` plans the program the desk downloads).
 //
-//   node tests/web/check_desk.mjs --exmo build/exmo --out build/web-test [--chromium /usr/bin/chromium]
+//   node tests/web/check_desk.mjs --exmo build/exmo --out build/web-test [--chromium /usr/bin/chromium] \
+//     [--screenshot desk.png] [--screenshots DIR]
+import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { check, deskActions, finish, openDesk, options, serve, sourceDir } from './harness.mjs';
@@ -22,16 +25,24 @@ try {
     'the reachable workspace is shaded');
   check(await page.locator('#view .fixture .cylinder').count() === 3, 'the fixture is drawn with its three cylinders');
 
-  // The enum lists are the library's (GET /api/schema): every method listed, those without a panel
-  // not offered.
+  // The enum lists are the library's (GET /api/schema): every method listed, and offered.
   const schema = await page.evaluate(() => fetch('/api/schema').then((r) => r.json()));
   const methods = await page.locator('#method option').evaluateAll((options) =>
     options.map((o) => ({ value: o.value, disabled: o.disabled })));
   check(JSON.stringify(methods.map((m) => m.value)) === JSON.stringify(schema.methods) &&
-    methods.filter((m) => m.disabled).map((m) => m.value).join() === 'cycle',
-    'the methods are the schema\'s, cycle not offered: ' + JSON.stringify(methods));
+    methods.every((m) => !m.disabled), 'the methods are the schema\'s, each offered: ' + JSON.stringify(methods));
 
   const { clickAt, plan, fieldErrors } = deskActions(page);
+  /** Types `text` into the field of program key `key` and leaves it. */
+  const edit = async (key, text) => {
+    await page.fill(`[data-key="${key}"]`, text);
+    await page.press(`[data-key="${key}"]`, 'Tab');
+  };
+  /** The error shown under the field of program key `key`; '' when none is. */
+  const errorUnder = async (key) => {
+    const error = page.locator(`label:has([data-key="${key}"]) + p.field-error`);
+    return (await error.count()) ? error.textContent() : '';
+  };
 
   // ---- PTP1: three points by clicking ----
   const clicks = [[2.6, -0.3], [2.3, -0.9], [2.0, -1.0]];
@@ -141,11 +152,9 @@ try {
   check((await fieldErrors()).length === 0 && await page.locator('figure.chart').count() === 4,
     'the loaded program plans ' + (await fieldErrors()).join(' | '));
   // An infeasible total time: the server names its key, and the error goes under that field.
-  await page.fill('[data-key="total_time"]', '1 s');
-  await page.press('[data-key="total_time"]', 'Tab');
+  await edit('total_time', '1 s');
   await plan();
-  const timeError = page.locator('label:has([data-key="total_time"]) + p.field-error');
-  const timeText = (await timeError.count()) ? await timeError.textContent() : '';
+  const timeText = await errorUnder('total_time');
   check(timeText.includes('total_time 1.000 s is shorter'), 'an infeasible total time\'s error is under its field: ' + timeText);
   check((await page.locator('#plan-error').isHidden()), 'and not under the Plan button');
   await page.locator('#load').setInputFiles(yamlFile);
@@ -221,6 +230,57 @@ try {
   await plan();
   const cpcErrors = await fieldErrors();
   check(cpcErrors.length === 0 && await page.locator('figure.chart').count() === 4, 'CPC plans ' + cpcErrors.join(' | '));
+
+  // ---- Cycle: a trench, one key edited, planned as `exmo plan` plans the program ----
+  await page.selectOption('#method', 'cycle');
+  check(await page.locator('[data-key="kind"]').inputValue() === 'trench' && await page.locator('[data-key="grade"]').count() === 0
+    && await page.locator('[data-key="travel.distance"]').count() === 0, 'the cycle panel starts as a one-station trench, no grade, no travel');
+  await plan();
+  const cycleDuration = () => page.locator('#summary dd').nth(2).textContent().then((t) => Number(t.split(' ')[0]));
+  const fourPasses = await cycleDuration();
+  check((await fieldErrors()).length === 0 && (await page.locator('#summary dd').first().textContent()).startsWith('cycle on '),
+    'the trench plans ' + (await fieldErrors()).join(' | '));
+  // Two passes of 0.25 m instead of four of 0.15 m (the last one 0.05 m): a shorter cycle.
+  await edit('depth_per_pass', '25 cm');
+  await plan();
+  const twoPasses = await cycleDuration();
+  const cycleCharts = await page.locator('figure.chart').evaluateAll((figures) => figures.map((f) => f.dataset.chart));
+  check((await fieldErrors()).length === 0 && cycleCharts.join() === 'setpoints,velocities,pump,cutting' && twoPasses < fourPasses,
+    `with depth_per_pass 25 cm it plans shorter: ${fourPasses} s -> ${twoPasses} s, charts ${cycleCharts.join(', ')}`);
+  check((await page.locator('#view .tool-path').getAttribute('points')).split(' ').length > 100, 'its tool path is on the picture');
+  if (args.screenshots) {
+    mkdirSync(args.screenshots, { recursive: true });
+    await page.screenshot({ path: path.join(args.screenshots, 'desk-cycle.png'), fullPage: true });
+  }
+  const [cycleYaml] = await Promise.all([page.waitForEvent('download'), page.click('#download-yaml')]);
+  const cycleFile = path.join(args.out, 'cycle.yaml');
+  await cycleYaml.saveAs(cycleFile);
+  const [cycleCsv] = await Promise.all([page.waitForEvent('download'), page.click('#download-csv')]);
+  await cycleCsv.saveAs(path.join(args.out, 'cycle-setpoints.csv'));
+  execFileSync(args.exmo, ['plan', cycleFile, '--out', path.join(args.out, 'cycle-cli')]);
+  execFileSync(args.exmo, ['plan', path.join(sourceDir, 'examples', 'cycle-slope.yaml'), '--out', path.join(args.out, 'slope-cli')]);
+  check(readFileSync(cycleFile, 'utf8').includes('depth_per_pass: 25 cm') &&
+    readFileSync(path.join(args.out, 'cycle-setpoints.csv'), 'utf8') === readFileSync(path.join(args.out, 'cycle-cli', 'setpoints.csv'), 'utf8'),
+    'the downloaded cycle program, planned by `exmo plan`, gives the set points the desk showed');
+  // A slope asks for its grade; a second station for the travel.
+  await page.selectOption('[data-key="kind"]', 'slope');
+  await edit('stations', '2');
+  check(await page.locator('[data-key="grade"]').count() === 1 && await page.locator('[data-key="travel.distance"]').count() === 1,
+    'a slope shows its grade, two stations the travel');
+  // A pass dragged away from the machine: the server names to_x, and the error goes under it.
+  await edit('to_x', '3');
+  await plan();
+  const toText = await errorUnder('to_x');
+  check(toText.includes('must be nearer the machine than from_x'), 'a to_x beyond from_x is refused under its field: ' + toText);
+  // A cycle program loads into the panel, every key in its field, and plans as `exmo plan` does.
+  await page.locator('#load').setInputFiles(path.join(sourceDir, 'examples', 'cycle-slope.yaml'));
+  await page.waitForFunction(() => document.querySelector('[data-key="travel.distance"]')?.value === '1.5 m');
+  check(await page.locator('[data-key="kind"]').inputValue() === 'slope' && await page.locator('[data-key="grade"]').inputValue() === '-1:3'
+    && await page.locator('[data-key="stations"]').inputValue() === '2', 'examples/cycle-slope.yaml loads: a slope of grade -1:3 at 2 stations');
+  await plan();
+  const slope = JSON.parse(readFileSync(path.join(args.out, 'slope-cli', 'summary.json'), 'utf8'));
+  check((await fieldErrors()).length === 0 && Math.abs(await cycleDuration() - slope.duration) < 1e-3,
+    `and plans as exmo plan does: ${await cycleDuration()} s, the CLI ${slope.duration} s ` + (await fieldErrors()).join(' | '));
 
   // Another machine: its workspace and fixture are drawn to its own scale.
   const exactWorkspace = await page.locator('#view .workspace').getAttribute('d');

@@ -220,7 +220,7 @@ try {
   await page.waitForFunction(() => document.querySelector('#recorded')?.textContent.includes('samples recorded'));
   const samples = Number((await page.locator('#recorded').textContent()).split(' ')[0]);
   check(samples === plain.length - 1, `a recording saved by Excel (BOM, quoted header, CRLF) loads: ${samples} samples`);
-  await page.locator('#load').setInputFiles({ name: 'cycle.yaml', mimeType: 'application/yaml', buffer: Buffer.from('method: cycle\n') });
+  await page.locator('#load').setInputFiles({ name: 'spline.yaml', mimeType: 'application/yaml', buffer: Buffer.from('method: spline\n') });
   await page.waitForSelector('label.file + p.field-error');
   check(await page.locator('#load').inputValue() === '', 'a program that does not load is named in its error, and the file input forgets it: ' +
     await page.locator('label.file + p.field-error').textContent());

@@ -1,7 +1,7 @@
 // CPC's panel: a line through two clicked points or an arc through three (start, on, end), its
 // speed and cutting angle, Δδ of eq. (7) and its range.
 import type { Point } from './api';
-import { element, numeric, state } from './desk';
+import { element, numeric, state, type Value } from './desk';
 import { field, nodeTable } from './page';
 import { renderPanel } from './panels';
 
@@ -19,14 +19,22 @@ export function cpcPanel(): HTMLElement[] {
   return [
     element('p', { class: 'hint' }, ['Click the picture to place the path\'s points, drag them to move them.']),
     element('label', {}, ['Path ', type]),
-    field('speed', s.speed, (v) => { s.speed = v; }, 'Speed [m/s]'),
-    field('cutting_angle', s.cutting_angle, (v) => { s.cutting_angle = v; }, 'Cutting angle δ₀ [rad]'),
-    field('cutting_angle_step', s.cutting_angle_step, (v) => { s.cutting_angle_step = v; }, 'Step Δδ [rad]'),
-    element('span', { 'data-key': 'cutting_angle_range' }, [
-      field('cutting_angle_range[0]', s.range[0], (v) => { s.range[0] = v; }, 'Range [rad]'),
-      field('cutting_angle_range[1]', s.range[1], (v) => { s.range[1] = v; }, '…')]),
+    ...cutFields(s),
     element('label', {}, [close, ' close the cycle']),
     nodeTable(['x [m]', 'y [m]'], rows, (k) => s.points.splice(k, 1)),
+  ];
+}
+
+/** How a CPC path is cut, and each pass of a cycle: the speed, the cutting angle δ₀, Δδ of eq. (7)
+ * and its range. */
+export function cutFields(cut: { speed: Value; cutting_angle: Value; cutting_angle_step: Value; range: [Value, Value] }): HTMLElement[] {
+  return [
+    field('speed', cut.speed, (v) => { cut.speed = v; }, 'Speed [m/s]'),
+    field('cutting_angle', cut.cutting_angle, (v) => { cut.cutting_angle = v; }, 'Cutting angle δ₀ [rad]'),
+    field('cutting_angle_step', cut.cutting_angle_step, (v) => { cut.cutting_angle_step = v; }, 'Step Δδ [rad]'),
+    element('span', { 'data-key': 'cutting_angle_range' }, [
+      field('cutting_angle_range[0]', cut.range[0], (v) => { cut.range[0] = v; }, 'Range [rad]'),
+      field('cutting_angle_range[1]', cut.range[1], (v) => { cut.range[1] = v; }, '…')]),
   ];
 }
 

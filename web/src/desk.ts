@@ -6,12 +6,13 @@ import { DRIVES } from './plots';
 import type { HandDrive, Recording } from './drive';
 
 /** The methods the desk has a panel for; the library's other methods (GET /api/schema) are listed, not offered. */
-export type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
+export type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc' | 'cycle';
 export const METHOD_LABELS: Record<Method, string> = {
   ptp1: 'PTP1: nodal points in the work space',
   ptp2: 'PTP2: nodal points by moving the fixture',
   teach_in: 'Teach-in: record, then replay',
   cpc: 'CPC: a path at a cutting angle',
+  cycle: 'Cycle: trench or slope passes, station by station',
 };
 export const DESK_METHODS = Object.keys(METHOD_LABELS) as Method[];
 /** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
@@ -40,6 +41,14 @@ export const state = {
   cpc: {
     type: 'line' as 'line' | 'arc', points: [] as Point[], speed: 0.15 as Value, cutting_angle: 0.3 as Value,
     cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], close_cycle: false,
+  },
+  /** A work cycle's keys, as in examples/cycle-trench.yaml (one station); `range` is
+   * cutting_angle_range, `grade` a slope's only. */
+  cycle: {
+    kind: 'trench' as 'trench' | 'slope', grade: '-1:3' as Value, depth: 0.5 as Value, depth_per_pass: 0.15 as Value,
+    from_x: 2.6 as Value, to_x: 1.6 as Value, clearance: 0.2 as Value, speed: 0.15 as Value, cutting_angle: 0.3 as Value,
+    cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], stations: 1 as Value,
+    travel: { distance: 1.0 as Value, speed: 0.5 as Value },
   },
   teach: {
     recording: null as Recording | null, decimate: 4, close_cycle: true,

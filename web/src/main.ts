@@ -2,9 +2,9 @@
 // of the fixture, in a table or by moving the fixture, plan (or simulate) on the server, then
 // watch the plan: the tool path, the fixture animated along it, and the runs plotted against time.
 // The state is desk.ts's, the program it makes program.ts's; each method's panel is a module of
-// its own (ptp1.ts, ptp2.ts, cpc.ts, teach.ts, faults.ts under panels.ts), as are the errors
-// (errors.ts), the plan's answer (plan.ts) and its animation (playback.ts). This file wires the
-// page's controls to them and starts the desk.
+// its own (ptp1.ts, ptp2.ts, cpc.ts, teach.ts, cycle.ts, faults.ts under panels.ts), as are the
+// errors (errors.ts), the plan's answer (plan.ts) and its animation (playback.ts). This file wires
+// the page's controls to them and starts the desk.
 import YAML from 'yaml';
 import { api } from './api';
 import { $, DESK_METHODS, element, METHOD_LABELS, state, type Method } from './desk';

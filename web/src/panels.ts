@@ -1,6 +1,7 @@
-// The method panel: the present method's panel (ptp1.ts, ptp2.ts, cpc.ts, teach.ts) with the
+// The method panel: the present method's panel (ptp1.ts, ptp2.ts, cpc.ts, teach.ts, cycle.ts) with the
 // faults under it, drawn afresh from the state whenever it changes.
 import { cpcPanel } from './cpc';
+import { cyclePanel } from './cycle';
 import { state } from './desk';
 import { clearErrors } from './errors';
 import { faultsPanel } from './faults';
@@ -14,7 +15,7 @@ import { teachPanel } from './teach';
 export function renderPanel(): void {
   clearErrors();
   markStale();
-  const parts = { ptp1: ptp1Panel, ptp2: ptp2Panel, cpc: cpcPanel, teach_in: teachPanel }[state.method]();
+  const parts = { ptp1: ptp1Panel, ptp2: ptp2Panel, cpc: cpcPanel, teach_in: teachPanel, cycle: cyclePanel }[state.method]();
   panel.replaceChildren(...parts, faultsPanel());
   redrawNodes();
   view.setTrail(state.method === 'teach_in' ? state.trail : []);

@@ -3,6 +3,7 @@
 import type { Point, Triple } from './api';
 import type { Recording } from './drive';
 import { readCsvColumns } from './csv';
+import { travels } from './cycle';
 import { DESK_METHODS, jointMachine, round, state, TIMED_MODES, type Fault, type Method, type Value } from './desk';
 
 /** The program being edited, as `POST /api/plan` takes it and as the YAML download holds it. */
@@ -28,6 +29,15 @@ export function program(): Record<string, unknown> {
         ...base, space: space(), recording: state.teach.recording ?? { t: [], boom: [], arm: [], bucket: [] },
         decimate: state.teach.decimate, close_cycle: state.teach.close_cycle,
       };
+    case 'cycle': {
+      const c = state.cycle;
+      return {
+        ...base, kind: c.kind, ...(c.kind === 'slope' ? { grade: c.grade } : {}), depth: c.depth,
+        depth_per_pass: c.depth_per_pass, from_x: c.from_x, to_x: c.to_x, clearance: c.clearance, speed: c.speed,
+        cutting_angle: c.cutting_angle, cutting_angle_step: c.cutting_angle_step, cutting_angle_range: c.range,
+        stations: c.stations, ...(travels() ? { travel: c.travel } : {}),
+      };
+    }
   }
 }
 
@@ -95,6 +105,12 @@ export function applyProgram(file: Record<string, unknown>): string | null {
     if (points.length === 0) throw new Error(`path.type: the desk edits line and arc paths, not '${path.type}'`);
     state.cpc = { type: path.type, points, speed: p.speed, cutting_angle: p.cutting_angle,
       cutting_angle_step: p.cutting_angle_step ?? 0.05, range: p.cutting_angle_range ?? [0, 1.2], close_cycle: !!p.close_cycle };
+  } else if (method === 'cycle') {
+    // The library's defaults for the keys left out; no cutting_angle_range holds δ₀ throughout.
+    state.cycle = { kind: p.kind, grade: p.grade ?? state.cycle.grade, depth: p.depth, depth_per_pass: p.depth_per_pass,
+      from_x: p.from_x, to_x: p.to_x, clearance: p.clearance ?? 0.2, speed: p.speed, cutting_angle: p.cutting_angle,
+      cutting_angle_step: p.cutting_angle_step ?? 0.05, range: p.cutting_angle_range ?? [p.cutting_angle, p.cutting_angle],
+      stations: p.stations ?? 1, travel: p.travel ?? state.cycle.travel };
   } else {
     if (typeof p.recording === 'string') {
       throw new Error(`recording: '${p.recording}' is a file; load the CSV itself, or a program with the recording inline`);
