@@ -26,6 +26,16 @@ const shoot = async (page, name) => { if (shots) await page.screenshot({ path: p
 const { browser, page, errors, foreign } = await openDesk(args, url);
 try {
   const { clickAt, plan, fieldErrors, nodeRows, screen } = deskActions(page);
+  /** Waits until the fixture moved by the levers is at rest (they brake within the acceleration
+   * limits): the pose under the picture no longer changes. */
+  const atRest = async () => {
+    for (let last = '', k = 0; k < 40; ++k) {
+      await page.waitForTimeout(300);
+      const now = await page.locator('#hint').textContent();
+      if (now === last) return;
+      last = now;
+    }
+  };
   const stale = () => page.evaluate(() => document.body.dataset.stale === 'true' && !document.querySelector('#stale').hidden);
 
   // ---- The picture: axes in metres, a scale, a legend ----
@@ -171,13 +181,8 @@ try {
   await page.keyboard.down('w');
   await page.waitForTimeout(700);
   await page.keyboard.up('w');
-  // The arm brakes within its acceleration limit: the pose is stored once the fixture is at rest.
-  for (let last = '', k = 0; k < 40; ++k) {
-    await page.waitForTimeout(300);
-    const now = await page.locator('#hint').textContent();
-    if (now === last) break;
-    last = now;
-  }
+  // The pose is stored once the fixture is at rest.
+  await atRest();
   await page.keyboard.press('Enter');
   check(await nodeRows() === 2, 'two joint poses stored');
   const headers = await page.locator('table.nodes th').allTextContents();
@@ -207,8 +212,25 @@ try {
   check(titles.join() === 'Joint set points [rad],Joint velocities [rad/s],Cutting angle [rad]',
     'its charts are in rad and rad/s: ' + titles.join(', '));
   const summary = await page.locator('#summary').textContent();
-  check(summary.includes('rad/s') && !summary.includes('pump'), 'its summary gives joint speeds in rad/s and no pump flow');
+  check(summary.includes('rad/s') && summary.includes('arm_joint') && !summary.includes('pump'),
+    'its summary gives the URDF joints\' speeds in rad/s and no pump flow: ' + summary);
   await shoot(page, 'desk-imported.png');
+  // Teach-in on it: the motion on screen, in q, goes into the program in θ, as the library reads
+  // a recording in joints (sent as q, the arm's q would lie outside its θ limits).
+  await page.selectOption('#method', 'teach_in');
+  await page.click('#record');
+  await page.keyboard.down('s');
+  await page.waitForTimeout(600);
+  await page.keyboard.up('s');
+  await atRest();
+  await page.click('#record');
+  await page.waitForFunction(() => document.querySelector('#recorded')?.textContent.includes('as moved on screen'));
+  await page.click('#replay');
+  await page.waitForFunction(() => !document.querySelector('#plan').disabled);
+  const teachErrors = await fieldErrors();
+  check(teachErrors.length === 0 && await page.locator('figure.chart').count() === 3 &&
+    (await page.locator('#summary dd').first().textContent()).startsWith('teach_in'),
+    'a recording made on screen on the imported machine replays ' + teachErrors.join(' | '));
 
   // ---- Files: a recording as Excel saves it loads; a file that does not load is forgotten ----
   await page.selectOption('#machine', 'exact');

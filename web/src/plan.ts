@@ -92,12 +92,14 @@ export function showPlan(answer: PlanAnswer | null): void {
   const s = answer.summary;
   // A joint machine (imported from URDF) is planned in joint angles, and has no pump.
   const joints = s.space === 'joints';
+  // On a machine imported from URDF, its joints by their URDF names.
+  const names = coordinateNames();
   const unit = joints ? 'rad' : 'm';
   const entries: [string, string][] = [
     ['Plan', `${s.method} on ${s.machine}, timing ${s.timing}`],
     ['Path', s.path],
     ['Duration', `${s.duration.toFixed(3)} s, ${s.samples} set points every ${(s.sample_time * 1e3).toFixed(0)} ms`],
-    ['Peak speeds', DRIVES.map((d) => `${d} ${s.peak_speeds[d].toFixed(3)}`).join(', ') + ` ${unit}/s`],
+    ['Peak speeds', DRIVES.map((d, i) => `${names[i]} ${s.peak_speeds[d].toFixed(3)}`).join(', ') + ` ${unit}/s`],
     ...(s.limits.pump_flow > 0 ? [['Peak pump flow',
       `${s.peak_pump_flow.toPrecision(3)} of ${s.limits.pump_flow.toPrecision(3)} m³/s`] as [string, string]] : []),
     ...s.warnings.map((w) => ['Warning', w] as [string, string]),
@@ -105,8 +107,7 @@ export function showPlan(answer: PlanAnswer | null): void {
   for (const [term, value] of entries) summary.append(element('dt', {}, [term]), element('dd', {}, [value]));
 
   const series = answer.plot.series;
-  // The plot's joint series are exmo's angles θ: shown as the desk shows joints (q, by URDF joint).
-  const names = coordinateNames();
+  // The plot's joint series are exmo's angles θ: shown as the desk shows joints (q there).
   const shown = (i: number, values: number[], rate: boolean) => joints ? values.map((v) => shownOf(i, v, rate)) : values;
   charts.add(joints ? 'Joint set points' : 'Cylinder set points', unit, series.t,
     DRIVES.map((d, i) => ({ label: names[i], values: shown(i, series.cylinders[d], false), color: DRIVE_COLORS[d] })), 'setpoints');
