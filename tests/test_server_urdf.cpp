@@ -1,7 +1,9 @@
 // `exmo serve`'s /api/fk and /api/ik on a machine imported from URDF (docs/urdf.md): the joints
 // given and answered are the URDF's joint positions q, as `exmo fk` and `exmo ik` take and give
 // them; on a native machine they stay exmo's angles θ.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -24,10 +26,14 @@ using nlohmann::json;
 
 //! tests/data/zx200_like.urdf imported as the preset `zx` of a machines directory of its own,
 //! which EXMO_MACHINES_DIR makes visible to the server and to the CLI run from the test.
-class ImportedMachine : public ::testing::Test {
+class ServerUrdfPositions : public ::testing::Test {
  protected:
   void SetUp() override {
-    directory_ = std::filesystem::path(::testing::TempDir()) / "exmo_server_urdf";
+    // One directory per test and process: ctest runs them side by side, other builds too.
+    directory_ =
+        std::filesystem::path(::testing::TempDir()) /
+        fmt::format("exmo_server_urdf_{}_{}",
+                    ::testing::UnitTest::GetInstance()->current_test_info()->name(), getpid());
     std::filesystem::create_directories(directory_);
     const exmo::Machine machine =
         exmo::import_urdf(std::filesystem::path(EXMO_SOURCE_DIR) / "tests/data/zx200_like.urdf");
@@ -56,7 +62,7 @@ json cli_pose(const std::string& arguments) {
   return json::parse(run.out);
 }
 
-TEST_F(ImportedMachine, FkTakesAndGivesTheUrdfJointPositionsAsTheCli) {
+TEST_F(ServerUrdfPositions, FkTakesAndGivesTheUrdfJointPositionsAsTheCli) {
   const Served served;
   auto client = served.client();
   // What /joint_states shows: boom_joint runs over [-1.137, -0.1] there, so these are q, not θ.
@@ -73,7 +79,7 @@ TEST_F(ImportedMachine, FkTakesAndGivesTheUrdfJointPositionsAsTheCli) {
   EXPECT_EQ(pose, cli_pose("fk --machine zx --joints -0.6,-1.5,1.0"));
 }
 
-TEST_F(ImportedMachine, IkGivesTheUrdfJointPositionsBack) {
+TEST_F(ServerUrdfPositions, IkGivesTheUrdfJointPositionsBack) {
   const Served served;
   auto client = served.client();
   const json forward =
@@ -90,7 +96,7 @@ TEST_F(ImportedMachine, IkGivesTheUrdfJointPositionsBack) {
   EXPECT_NEAR(pose["fixture"]["tip"][1].get<double>(), forward["tip"][1].get<double>(), 1e-5);
 }
 
-TEST_F(ImportedMachine, FkRefusesJointPositionsOutsideTheUrdfLimitsByName) {
+TEST_F(ServerUrdfPositions, FkRefusesJointPositionsOutsideTheUrdfLimitsByName) {
   const Served served;
   auto client = served.client();
   // boom_joint runs over [-1.137, -0.1] in the URDF.
@@ -105,7 +111,7 @@ TEST_F(ImportedMachine, FkRefusesJointPositionsOutsideTheUrdfLimitsByName) {
   EXPECT_EQ(answer["error"]["kind"], "unreachable");
 }
 
-TEST(ServerJointValues, ANativeMachineKeepsExmosAngles) {
+TEST(ServerNativeJoints, ANativeMachineKeepsExmosAngles) {
   const Served served;
   auto client = served.client();
   const json pose =
