@@ -26,6 +26,16 @@ const shoot = async (page, name) => { if (shots) await page.screenshot({ path: p
 const { browser, page, errors, foreign } = await openDesk(args, url);
 try {
   const { clickAt, plan, fieldErrors, nodeRows, screen } = deskActions(page);
+  /** Waits until the fixture moved by the levers is at rest (they brake within the acceleration
+   * limits): the pose under the picture no longer changes. */
+  const atRest = async () => {
+    for (let last = '', k = 0; k < 40; ++k) {
+      await page.waitForTimeout(300);
+      const now = await page.locator('#hint').textContent();
+      if (now === last) return;
+      last = now;
+    }
+  };
   const stale = () => page.evaluate(() => document.body.dataset.stale === 'true' && !document.querySelector('#stale').hidden);
 
   // ---- The picture: axes in metres, a scale, a legend ----
@@ -164,17 +174,31 @@ try {
   check(await page.locator('#simulate').isDisabled(), 'Simulate is off: an imported machine has no hydraulic plant');
   await page.selectOption('#method', 'ptp2');
   const labels = await page.locator('.cylinders label').allTextContents();
-  check(labels.length === 3 && labels.every((l) => l.includes('[rad]')), 'the hand levers move joints, in rad: ' + labels.join(' | '));
+  check(labels.length === 3 && ['boom_joint [rad]', 'arm_joint [rad]', 'bucket_joint [rad]'].every((l, i) => labels[i].startsWith(l)),
+    'the hand levers move the URDF\'s joints, in rad: ' + labels.join(' | '));
   await page.click('#store');
   await page.locator('#view').focus();
   await page.keyboard.down('w');
   await page.waitForTimeout(700);
   await page.keyboard.up('w');
-  await page.waitForTimeout(300);
+  // The pose is stored once the fixture is at rest.
+  await atRest();
   await page.keyboard.press('Enter');
   check(await nodeRows() === 2, 'two joint poses stored');
   const headers = await page.locator('table.nodes th').allTextContents();
-  check(headers.includes('arm [rad]'), 'the pose table is in rad: ' + headers.join(' '));
+  check(['boom_joint [rad]', 'arm_joint [rad]', 'bucket_joint [rad]'].every((h) => headers.includes(h)),
+    'the pose table names the URDF\'s joints, in rad: ' + headers.join(' '));
+  // The pose table holds the URDF's joint positions q, as `exmo fk --joints` takes them: the
+  // fixture the desk drew there (its tip, in the hint) is the CLI's, and q lies in the URDF's limits.
+  const shown = JSON.parse(execFileSync(args.exmo, ['machine', 'show', path.join(machines, 'imported.yaml'), '--json'], { encoding: 'utf8' }));
+  const q = await page.locator('table.nodes tbody tr[data-key="points[1]"] input').evaluateAll((inputs) => inputs.map((i) => Number(i.value)));
+  const inLimits = ['boom', 'arm', 'bucket'].every((d, i) => q[i] >= shown.joints[d].urdf_min && q[i] <= shown.joints[d].urdf_max);
+  const fk = JSON.parse(execFileSync(args.exmo, ['fk', '--machine', path.join(machines, 'imported.yaml'), '--joints', q.join(','), '--json'],
+    { encoding: 'utf8' }));
+  const hint = await page.locator('#hint').textContent();
+  const [x, y] = /tip x (\S+) m, y (\S+) m/.exec(hint).slice(1).map(Number);
+  check(inLimits && fk.joint_values === 'urdf' && Math.hypot(x - fk.tip[0], y - fk.tip[1]) < 0.002,
+    `the stored pose ${q.join(', ')} is in URDF joint positions: the desk drew the fixture where \`exmo fk\` puts it (${hint})`);
   // Enter on the focused Plan button plans; it stores no pose.
   await page.focus('#plan');
   await page.keyboard.press('Enter');
@@ -188,8 +212,25 @@ try {
   check(titles.join() === 'Joint set points [rad],Joint velocities [rad/s],Cutting angle [rad]',
     'its charts are in rad and rad/s: ' + titles.join(', '));
   const summary = await page.locator('#summary').textContent();
-  check(summary.includes('rad/s') && !summary.includes('pump'), 'its summary gives joint speeds in rad/s and no pump flow');
+  check(summary.includes('rad/s') && summary.includes('arm_joint') && !summary.includes('pump'),
+    'its summary gives the URDF joints\' speeds in rad/s and no pump flow: ' + summary);
   await shoot(page, 'desk-imported.png');
+  // Teach-in on it: the motion on screen, in q, goes into the program in θ, as the library reads
+  // a recording in joints (sent as q, the arm's q would lie outside its θ limits).
+  await page.selectOption('#method', 'teach_in');
+  await page.click('#record');
+  await page.keyboard.down('s');
+  await page.waitForTimeout(600);
+  await page.keyboard.up('s');
+  await atRest();
+  await page.click('#record');
+  await page.waitForFunction(() => document.querySelector('#recorded')?.textContent.includes('as moved on screen'));
+  await page.click('#replay');
+  await page.waitForFunction(() => !document.querySelector('#plan').disabled);
+  const teachErrors = await fieldErrors();
+  check(teachErrors.length === 0 && await page.locator('figure.chart').count() === 3 &&
+    (await page.locator('#summary dd').first().textContent()).startsWith('teach_in'),
+    'a recording made on screen on the imported machine replays ' + teachErrors.join(' | '));
 
   // ---- Files: a recording as Excel saves it loads; a file that does not load is forgotten ----
   await page.selectOption('#machine', 'exact');
@@ -201,7 +242,7 @@ try {
   await page.waitForFunction(() => document.querySelector('#recorded')?.textContent.includes('samples recorded'));
   const samples = Number((await page.locator('#recorded').textContent()).split(' ')[0]);
   check(samples === plain.length - 1, `a recording saved by Excel (BOM, quoted header, CRLF) loads: ${samples} samples`);
-  await page.locator('#load').setInputFiles({ name: 'cycle.yaml', mimeType: 'application/yaml', buffer: Buffer.from('method: cycle\n') });
+  await page.locator('#load').setInputFiles({ name: 'spline.yaml', mimeType: 'application/yaml', buffer: Buffer.from('method: spline\n') });
   await page.waitForSelector('label.file + p.field-error');
   check(await page.locator('#load').inputValue() === '', 'a program that does not load is named in its error, and the file input forgets it: ' +
     await page.locator('label.file + p.field-error').textContent());

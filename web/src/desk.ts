@@ -6,12 +6,13 @@ import { DRIVES } from './plots';
 import type { HandDrive, Recording } from './drive';
 
 /** The methods the desk has a panel for; the library's other methods (GET /api/schema) are listed, not offered. */
-export type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc';
+export type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc' | 'cycle';
 export const METHOD_LABELS: Record<Method, string> = {
   ptp1: 'PTP1: nodal points in the work space',
   ptp2: 'PTP2: nodal points by moving the fixture',
   teach_in: 'Teach-in: record, then replay',
   cpc: 'CPC: a path at a cutting angle',
+  cycle: 'Cycle: trench or slope passes, station by station',
 };
 export const DESK_METHODS = Object.keys(METHOD_LABELS) as Method[];
 /** A value as typed: a number in SI, or text with a unit ("2650 mm"), which the server reads. */
@@ -40,6 +41,14 @@ export const state = {
   cpc: {
     type: 'line' as 'line' | 'arc', points: [] as Point[], speed: 0.15 as Value, cutting_angle: 0.3 as Value,
     cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], close_cycle: false,
+  },
+  /** A work cycle's keys, as in examples/cycle-trench.yaml (one station); `range` is
+   * cutting_angle_range, `grade` a slope's only. */
+  cycle: {
+    kind: 'trench' as 'trench' | 'slope', grade: '-1:3' as Value, depth: 0.5 as Value, depth_per_pass: 0.15 as Value,
+    from_x: 2.6 as Value, to_x: 1.6 as Value, clearance: 0.2 as Value, speed: 0.15 as Value, cutting_angle: 0.3 as Value,
+    cutting_angle_step: 0.05 as Value, range: [0, 1.2] as [Value, Value], stations: 1 as Value,
+    travel: { distance: 1.0 as Value, speed: 0.5 as Value },
   },
   teach: {
     recording: null as Recording | null, decimate: 4, close_cycle: true,
@@ -106,10 +115,42 @@ export function coordinateUnit(machine: Machine | null = state.machine): 'm' | '
   return jointMachine(machine) ? 'rad' : 'm';
 }
 
-/** The range of each generalized coordinate: the strokes, or the joint limits. */
+/** A machine imported from URDF: the desk's joint values, shown and typed, are the URDF's joint
+ * positions q (what `/joint_states` shows), not exmo's angles θ (docs/urdf.md). */
+export function urdfPositions(machine: Machine | null = state.machine): boolean {
+  return jointMachine(machine) && machine?.joint_values === 'urdf';
+}
+
+/** What each generalized coordinate is called: the URDF's joint names on an imported machine. */
+export function coordinateNames(machine: Machine | null = state.machine): string[] {
+  return DRIVES.map((d) => (urdfPositions(machine) ? machine!.joints![d].urdf_joint! : d));
+}
+
+/** θ = urdf_sign·q + urdf_offset of drive `drive` on a machine imported from URDF; [1, 0] elsewhere. */
+function urdfMapping(drive: number): [number, number] {
+  const spec = urdfPositions() ? state.machine!.joints![DRIVES[drive]] : null;
+  return spec ? [spec.urdf_sign!, spec.urdf_offset!] : [1, 0];
+}
+
+/** A joint value as the desk shows it (q) as exmo's angle θ, for what the library reads in θ. */
+export function angleOf(drive: number, value: number): number {
+  const [sign, offset] = urdfMapping(drive);
+  return sign * value + offset;
+}
+
+/** exmo's angle θ of drive `drive` as the desk shows it, q on a machine imported from URDF; a rate
+ * (`rate`) only changes sign with the axis. */
+export function shownOf(drive: number, angle: number, rate = false): number {
+  const [sign, offset] = urdfMapping(drive);
+  return rate ? angle / sign : (angle - offset) / sign;
+}
+
+/** The range of each generalized coordinate: the strokes, the URDF's limits of q, or the joint
+ * limits. */
 export function coordinateRanges(machine: Machine): [number, number][] {
   return DRIVES.map((d) => {
     const spec = machine.joints ? machine.joints[d] : undefined;
+    if (urdfPositions(machine) && spec) return [spec.urdf_min!, spec.urdf_max!] as [number, number];
     if (jointMachine(machine) && spec) return [spec.min, spec.max] as [number, number];
     const cylinder = machine.cylinders![d];
     return [cylinder.min_length, cylinder.max_length] as [number, number];
