@@ -64,6 +64,7 @@ set(EXMO_PRESET_DIRS "${PROJECT_SOURCE_DIR}/machines:${CMAKE_INSTALL_FULL_DATADI
 
 include(cmake/report.cmake)
 include(cmake/web.cmake)
+include(cmake/schema.cmake)
 
 # The library in four layers (docs/architecture.md), each a target with its own folders
 # src/<layer>/ and include/exmo/<layer>/. The link dependencies are the only way one layer
@@ -102,7 +103,8 @@ target_link_libraries(exmo INTERFACE exmo_core exmo_methods exmo_sim exmo_io)
 # The CLI's and the server's code, in a library of its own so that the tests can serve from it.
 file(GLOB EXMO_APP_SOURCES CONFIGURE_DEPENDS apps/exmo/*.cpp)
 list(REMOVE_ITEM EXMO_APP_SOURCES "${PROJECT_SOURCE_DIR}/apps/exmo/main.cpp")
-add_library(exmo_app STATIC ${EXMO_APP_SOURCES} ${EXMO_WEB_ASSETS_SOURCE})
+add_library(exmo_app STATIC ${EXMO_APP_SOURCES} ${EXMO_WEB_ASSETS_SOURCE}
+  ${EXMO_SCHEMA_ASSETS_SOURCE})
 target_include_directories(exmo_app PUBLIC ${PROJECT_SOURCE_DIR}/apps/exmo)
 target_link_libraries(exmo_app PUBLIC exmo::exmo nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt PkgConfig::HTTPLIB)
@@ -135,6 +137,7 @@ if(EXMO_BUILD_TESTS)
   gtest_discover_tests(exmo_tests DISCOVERY_TIMEOUT 60)
   exmo_add_report_browser_test()
   exmo_add_web_browser_test()
+  exmo_add_schema_test()
   exmo_add_consumer_test()
   add_subdirectory(fuzz)
 elseif(EXMO_FUZZ)

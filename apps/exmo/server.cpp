@@ -35,6 +35,12 @@ std::string_view app_js();
 std::string_view app_css();
 }  // namespace exmo::web_assets
 
+// The JSON Schemas of schema/, embedded by cmake/schema.cmake.
+namespace exmo::schema_assets {
+std::string_view program_schema();
+std::string_view machine_schema();
+}  // namespace exmo::schema_assets
+
 namespace exmo::app {
 namespace {
 
@@ -347,6 +353,8 @@ struct Server::Impl {
     asset("/index.html", web_assets::index_html(), "text/html; charset=utf-8");
     asset("/app.js", web_assets::app_js(), "text/javascript; charset=utf-8");
     asset("/app.css", web_assets::app_css(), "text/css; charset=utf-8");
+    asset("/api/schema/program", schema_assets::program_schema(), "application/schema+json");
+    asset("/api/schema/machine", schema_assets::machine_schema(), "application/schema+json");
   }
 
   //! What a route costs: light ones (the machines, the schema, fk, ik, reach) are answered at

@@ -7,6 +7,7 @@ import { selectMachine } from './machine';
 import { renderPanel } from './panels';
 import { showPlan } from './plan';
 import { applyProgram, parseRecordingCsv } from './program';
+import { checkProgram } from './schema';
 
 export function download(name: string, text: string, type: string): void {
   const link = element('a', { href: URL.createObjectURL(new Blob([text], { type })), download: name });
@@ -26,7 +27,7 @@ export async function loadFile(file: File): Promise<void> {
       state.method = 'teach_in';
       $<HTMLSelectElement>('method').value = 'teach_in';
     } else {
-      const machine = applyProgram(YAML.parse(text));
+      const machine = applyProgram(checkProgram(YAML.parse(text)));
       $<HTMLSelectElement>('method').value = state.method;
       if (machine !== null && machine !== state.machineName) await selectMachine(machine, true);
     }

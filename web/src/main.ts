@@ -18,6 +18,7 @@ import { cancelRun, markStale, run, showPlan } from './plan';
 import { play, seek, stopPlayback } from './playback';
 import { program } from './program';
 import { storePose } from './ptp2';
+import { loadProgramSchema } from './schema';
 import './style.css';
 
 view.events = nodeEvents;
@@ -100,6 +101,7 @@ function methodOptions(): HTMLOptionElement[] {
 
 async function start(): Promise<void> {
   state.schema = await api.schema();
+  await loadProgramSchema();
   const methods = $<HTMLSelectElement>('method');
   methods.replaceChildren(...methodOptions());
   methods.value = state.method;

@@ -7,6 +7,7 @@ import { charts, view } from './page';
 import { seek, stopPlayback } from './playback';
 import { DRIVES, DRIVE_COLORS } from './plots';
 import { program } from './program';
+import { checkProgram } from './schema';
 
 export function zipPath([xs, ys]: [number[], number[]]): Point[] {
   return xs.map((x, k) => [x, ys[k]] as Point);
@@ -32,11 +33,11 @@ export async function run(simulate: boolean): Promise<void> {
   document.body.dataset.busy = 'true';
   try {
     if (simulate) {
-      const answer = await api.simulate(program(), running.signal);
+      const answer = await api.simulate(checkProgram(program()), running.signal);
       showPlan(answer);
       showSimulation(answer);
     } else {
-      showPlan(await api.plan(program(), running.signal));
+      showPlan(await api.plan(checkProgram(program()), running.signal));
     }
   } catch (error) {
     if (running.signal.aborted) {
