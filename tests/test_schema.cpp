@@ -123,12 +123,9 @@ std::function<void(YAML::Node&)> fault(const char* text) {
   };
 }
 
+//! Sets `key` to the map `text`, which holds the unknown key where it is to be refused.
 std::function<void(YAML::Node&)> replaced(const char* key, const char* text) {
-  return [key, text](YAML::Node& root) {
-    YAML::Node node = YAML::Load(text);
-    node["not_a_key"] = 1;
-    root[key] = node;
-  };
+  return [key, text](YAML::Node& root) { root[key] = YAML::Load(text); };
 }
 
 TEST(Schema, ProgramKeysAreTheReadersKeys) {
@@ -141,13 +138,13 @@ TEST(Schema, ProgramKeysAreTheReadersKeys) {
       {"examples/ptp2-fig3.yaml", "/$defs/timing", at({"timing"})},
       {"examples/ptp2-fig4.yaml", "/$defs/limits", at({"limits"})},
       {"examples/ptp2-fig4.yaml", "/$defs/limits/properties/max_speed",
-       replaced("limits", "{max_speed: {}}")},
+       replaced("limits", "{max_speed: {not_a_key: 1}}")},
       {"examples/ptp2-fig4.yaml", "/$defs/limits/properties/max_acceleration",
-       replaced("limits", "{max_acceleration: {}}")},
-      {"examples/ptp2-fig4.yaml", "/$defs/utilization", replaced("utilization", "{}")},
-      {"examples/ptp2-fig4.yaml", "/$defs/simulation", replaced("simulation", "{}")},
+       replaced("limits", "{max_acceleration: {not_a_key: 1}}")},
+      {"examples/ptp2-fig4.yaml", "/$defs/utilization", replaced("utilization", "{not_a_key: 1}")},
+      {"examples/ptp2-fig4.yaml", "/$defs/simulation", replaced("simulation", "{not_a_key: 1}")},
       {"examples/ptp2-fig4.yaml", "/$defs/simulation/properties/load",
-       replaced("simulation", "{load: {}}")},
+       replaced("simulation", "{load: {not_a_key: 1}}")},
       {"examples/ptp2-fig4.yaml", "/$defs/fault_pump_drop",
        fault("{kind: pump_drop, at: 1, fraction: 0.5}")},
       {"examples/ptp2-fig4.yaml", "/$defs/fault_sensor_freeze",
@@ -159,13 +156,16 @@ TEST(Schema, ProgramKeysAreTheReadersKeys) {
       {"examples/ptp2-fig4.yaml", "/$defs/fault_estop", fault("{kind: estop, at: 1}")},
       {"examples/teach-in-cycle.yaml", "/$defs/teach_in", at({})},
       {"examples/teach-in-cycle.yaml", "/$defs/recording",
-       replaced("recording", "{t: [0, 0.01], boom: [1, 1], arm: [1.2, 1.2], bucket: [1, 1]}")},
+       replaced("recording",
+                "{t: [0, 0.01], boom: [1, 1], arm: [1.2, 1.2], bucket: [1, 1], not_a_key: 1}")},
       {"examples/cpc-fig7.yaml", "/$defs/cpc", at({})},
       {"examples/cpc-fig7.yaml", "/$defs/path_line", at({"path"})},
       {"examples/cpc-fig7.yaml", "/$defs/path_polyline",
-       replaced("path", "{type: polyline, points: [[2.7, -1.157], [1.5, -1.157]]}")},
+       replaced("path", "{type: polyline, points: [[2.7, -1.157], [1.5, -1.157]], not_a_key: 1}")},
       {"examples/cpc-fig7.yaml", "/$defs/path_arc",
-       replaced("path", "{type: arc, center: [1, -1], radius: 1, from_angle: 0, to_angle: 1}")},
+       replaced(
+           "path",
+           "{type: arc, center: [1, -1], radius: 1, from_angle: 0, to_angle: 1, not_a_key: 1}")},
       {"examples/cycle-trench.yaml", "/$defs/cycle", at({})},
       {"examples/cycle-trench.yaml", "/$defs/cycle/properties/travel", at({"travel"})},
   };
