@@ -57,6 +57,7 @@ function(exmo_add_report_browser_test)
       --exmo "$<TARGET_FILE:exmo_cli>"
       --program "${PROJECT_SOURCE_DIR}/examples/ptp2-fig4.yaml"
       --out "${PROJECT_BINARY_DIR}/report-test"
+      --nodes 6
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.DrawsEveryChart PROPERTIES TIMEOUT 180)
@@ -66,6 +67,7 @@ function(exmo_add_report_browser_test)
       --command simulate
       --program "${PROJECT_SOURCE_DIR}/examples/ptp2-fig4.yaml"
       --out "${PROJECT_BINARY_DIR}/report-simulate-test"
+      --nodes 6
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.DrawsFig6OfASimulation PROPERTIES TIMEOUT 180)
@@ -74,8 +76,28 @@ function(exmo_add_report_browser_test)
       --exmo "$<TARGET_FILE:exmo_cli>"
       --program "${PROJECT_SOURCE_DIR}/examples/urdf/ptp2-joints.yaml"
       --out "${PROJECT_BINARY_DIR}/report-joints-test"
-      --joints true --machine exmo_excavator
+      --joints true --machine exmo_excavator --nodes 3
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.DrawsAJointMachine PROPERTIES TIMEOUT 180)
+  # Fig. 1: the nodes, the polyline through them and the programmed velocities at them.
+  add_test(NAME ReportBrowser.MarksPtp1NodesAndVelocities
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --program "${PROJECT_SOURCE_DIR}/examples/ptp1-fig1.yaml"
+      --out "${PROJECT_BINARY_DIR}/report-ptp1-test"
+      --method ptp1 --nodes 8 --arrows 8
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ReportBrowser.MarksPtp1NodesAndVelocities PROPERTIES TIMEOUT 180)
+  # Fig. 7: eq. (7)'s stretch and the closing supplement marked, the cutting-angle axis on the cut.
+  add_test(NAME ReportBrowser.MarksTheCpcStretches
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --program "${PROJECT_SOURCE_DIR}/examples/cpc-fig7.yaml"
+      --out "${PROJECT_BINARY_DIR}/report-cpc-test"
+      --method cpc --stretches eq7,supplement --cut 17,65
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ReportBrowser.MarksTheCpcStretches PROPERTIES TIMEOUT 180)
 endfunction()

@@ -205,7 +205,7 @@ double deviation_with_nodes(int nodes) {
     EXPECT_TRUE(kinematics.cylinders_from_tool({2.6 - f, -1.1, -1.6 - 0.8 * f}, lengths).ok());
     program.ptp2().points.push_back(lengths);
   }
-  return exmo::plan(program).summary.tool_deviation_from_chord;
+  return exmo::plan(program).summary.tool_deviation_from_chord.value();
 }
 
 TEST(Plan, ToolPathDeviationShrinksAsNodesAreAdded) {

@@ -52,7 +52,7 @@ TEST(Ptp1, TimeIsDividedByTheConventionalSpeeds) {
   // Where the tool moves in its programmed direction, the cutting angle held is the programmed one.
   EXPECT_NEAR(middle.cutting_angle, 0.9, 1e-9);
   EXPECT_NEAR(std::remainder(middle.tool.phi - phi, 2 * pi), 0.0, 1e-9);
-  EXPECT_NEAR(plan.summary.tool_deviation_from_nodes, 0.0, 1e-9);
+  EXPECT_NEAR(plan.summary.tool_deviation_from_nodes.value(), 0.0, 1e-9);
   EXPECT_EQ(rows.front().cylinder_rates, exmo::Vec3::Zero());
   EXPECT_LT(rows.back().cylinder_rates.norm(), 1e-12);
 }

@@ -68,6 +68,12 @@ void write_csv(const SetPointTable& table, std::ostream& out) {
 }
 
 nlohmann::json summary_json(const PlanSummary& s) {
+  // A measure that means nothing for the path (a chord on a closed one) is left out.
+  nlohmann::json tool_path = nlohmann::json::object();
+  if (s.tool_deviation_from_chord)
+    tool_path["deviation_from_chord_max"] = *s.tool_deviation_from_chord;
+  if (s.tool_deviation_from_nodes)
+    tool_path["deviation_from_nodes_max"] = *s.tool_deviation_from_nodes;
   const nlohmann::json json = {{"method", s.method},
                                {"machine", s.machine},
                                {"timing", s.timing},
@@ -81,12 +87,9 @@ nlohmann::json summary_json(const PlanSummary& s) {
                                {"peak_speeds", triple(s.peak_speeds)},
                                {"peak_accelerations", triple(s.peak_accelerations)},
                                {"peak_pump_flow", s.peak_pump_flow},
-                               {"peak_pump_flow_l_min", s.peak_pump_flow * 60e3},
                                {"limits", limits_json(s.limits)},
                                {"planning_limits", limits_json(s.planning_limits)},
-                               {"tool_path",
-                                {{"deviation_from_chord_max", s.tool_deviation_from_chord},
-                                 {"deviation_from_nodes_max", s.tool_deviation_from_nodes}}},
+                               {"tool_path", tool_path},
                                {"dilation", s.dilation},
                                {"warnings", s.warnings}};
   return json;

@@ -51,13 +51,26 @@ json triple(const Vec3& value, int digits) {
 }
 
 //! A polyline as uPlot's x–y series data: [[x...], [y...]].
-json polyline(std::initializer_list<Vec2> points) {
+json polyline(const std::vector<Vec2>& points) {
   json xs = json::array(), ys = json::array();
   for (const Vec2& point : points) {
     xs.push_back(rounded(point.x(), 5));
     ys.push_back(rounded(point.y(), 5));
   }
   return json::array({xs, ys});
+}
+
+json marks_json(const PlanMarks& marks) {
+  json stretches = json::array();
+  for (const PlanStretch& stretch : marks.stretches) {
+    stretches.push_back({{"start", rounded(stretch.start_time, 6)},
+                         {"end", rounded(stretch.end_time, 6)},
+                         {"what", stretch.what}});
+  }
+  return {{"nodes", polyline(marks.node_tips)},
+          {"velocities", polyline(marks.node_velocities)},
+          {"planned_path", polyline(marks.planned_path)},
+          {"stretches", stretches}};
 }
 
 //! The bodies, cylinders and bucket linkage of the fixture at one instant, as outlines. A
@@ -194,6 +207,14 @@ nlohmann::json report_data_json(const Plan& plan, const SimulationResult* simula
       rows, [](const SetPoint& r) { return r.pump_flow * to_l_min; }, 4);
   series["cutting_angle_deg"] = column(
       rows, [](const SetPoint& r) { return r.cutting_angle * to_deg; }, 3);
+  // Where the tool cuts, which the cutting angle's axis is fitted to: the tip below the ground,
+  // dragged towards the machine (x falling), as a pass is.
+  json cutting = json::array();
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    cutting.push_back(k > 0 && rows[k].tool.y < machine.ground_y &&
+                      rows[k].tool.x < rows[k - 1].tool.x);
+  }
+  series["cutting"] = cutting;
   data["series"] = series;
   const auto limits = [&](const CylinderLimits& of) {
     return json{{"pump_flow_l_min", of.pump_flow_m3s * to_l_min},
@@ -216,6 +237,7 @@ nlohmann::json report_data_json(const Plan& plan, const SimulationResult* simula
   }
   data["tool_path"] = json::array({path_x, path_y});
 
+  data["marks"] = marks_json(plan.marks);
   data["machine"] = machine_json(machine);
   data["fixture"] = json::array();
   if (!rows.empty()) {

@@ -313,6 +313,26 @@ Plan plan_cpc(const Program& program) {
   detail::summarize_table(cut, {path.at(0.0).position, path.at(path.length()).position}, of_cut);
   summary.tool_deviation_from_chord = of_cut.tool_deviation_from_chord;
   summary.tool_deviation_from_nodes = of_cut.tool_deviation_from_nodes;
+
+  constexpr int path_points = 200;
+  for (int k = 0; k <= path_points; ++k) {
+    plan.marks.planned_path.push_back(path.at(path.length() * k / path_points).position);
+  }
+  // The cut's rows run along the path (s is the length along it) from rest to rest.
+  const auto time_at = [&cut](double length) {
+    const auto row = std::find_if(cut.rows.begin(), cut.rows.end(),
+                                  [length](const SetPoint& r) { return r.s >= length; });
+    return row == cut.rows.end() ? cut.duration() : row->t;
+  };
+  for (const CuttingAngleChange& change : angles.changes) {
+    plan.marks.stretches.push_back(
+        {time_at(change.from_length), time_at(change.to_length),
+         fmt::format("eq. (7): δ {:.3f} → {:.3f} rad", cpc.cutting_angle, change.held_angle)});
+  }
+  if (plan.table.duration() > cut.duration()) {
+    plan.marks.stretches.push_back(
+        {cut.duration(), plan.table.duration(), "close_cycle supplement, a cosine run back"});
+  }
   return plan;
 }
 

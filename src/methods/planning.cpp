@@ -64,7 +64,13 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
   summary.peak_speeds.setZero();
   summary.peak_accelerations.setZero();
   summary.peak_pump_flow = 0.0;
-  summary.tool_deviation_from_chord = summary.tool_deviation_from_nodes = 0.0;
+  summary.tool_deviation_from_chord.reset();
+  summary.tool_deviation_from_nodes.reset();
+  // A chord from a point back to itself measures nothing, nor do no nodes at all.
+  double from_chord = 0.0, from_nodes = 0.0;
+  const bool nodes = node_tips.size() >= 2;
+  const bool closed =
+      nodes && (node_tips.back() - node_tips.front()).norm() <= closed_path_tolerance;
   Vec3 previous = Vec3::Zero();
   for (const SetPoint& row : table.rows) {
     summary.peak_speeds = summary.peak_speeds.cwiseMax(row.cylinder_rates.cwiseAbs());
@@ -72,18 +78,19 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
         (row.cylinder_rates - previous).cwiseAbs() / table.sample_time);
     previous = row.cylinder_rates;
     summary.peak_pump_flow = std::max(summary.peak_pump_flow, row.pump_flow);
-    if (node_tips.size() >= 2) {
+    if (nodes) {
       const Vec2 tip(row.tool.x, row.tool.y);
-      summary.tool_deviation_from_chord =
-          std::max(summary.tool_deviation_from_chord,
-                   distance_to_segment(tip, node_tips.front(), node_tips.back()));
+      from_chord =
+          std::max(from_chord, distance_to_segment(tip, node_tips.front(), node_tips.back()));
       double nearest = std::numeric_limits<double>::infinity();
       for (std::size_t k = 0; k + 1 < node_tips.size(); ++k) {
         nearest = std::min(nearest, distance_to_segment(tip, node_tips[k], node_tips[k + 1]));
       }
-      summary.tool_deviation_from_nodes = std::max(summary.tool_deviation_from_nodes, nearest);
+      from_nodes = std::max(from_nodes, nearest);
     }
   }
+  if (nodes) summary.tool_deviation_from_nodes = from_nodes;
+  if (nodes && !closed) summary.tool_deviation_from_chord = from_chord;
 }
 
 double table_rows(double duration, double sample_time) {
@@ -128,6 +135,7 @@ void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescriptio
     throw describe(error);
   }
   summarize_table(plan.table, node_tips, plan.summary);
+  plan.marks.node_tips = node_tips;
 }
 
 }  // namespace exmo::detail

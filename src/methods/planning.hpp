@@ -47,7 +47,7 @@ using BreakDescription = std::function<PlanError(const ValidationError&)>;
 //! The tail every method's planner ends with: the table checked against the machine's limits,
 //! `limits_of(program)` (a break is
 //! thrown as the method describes it), then its statistics summarized; `node_tips` are the
-//! nodes' tip positions for the deviations.
+//! nodes' tip positions for the deviations, and the report's nodes (`plan.marks`).
 void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescription& describe,
                  const std::vector<Vec2>& node_tips = {});
 

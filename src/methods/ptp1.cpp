@@ -109,6 +109,10 @@ Plan plan_ptp1(const Program& program) {
             ErrorKind::Limit, std::move(context));
       },
       positions);
+  for (const Ptp1Node& node : ptp1.points) {
+    plan.marks.node_velocities.emplace_back(node.speed * std::cos(node.heading),
+                                            node.speed * std::sin(node.heading));
+  }
   return plan;
 }
 

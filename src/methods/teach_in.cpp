@@ -114,6 +114,10 @@ Plan plan_teach_in(const Program& program) {
         error);
   };
   detail::finish_plan(plan, limits_of(program), describe, node_tips);
+  if (closing_rows > 0) {
+    plan.marks.stretches.push_back({(n - 1) * ts, plan.table.duration(),
+                                    "close_cycle supplement, back to the first position"});
+  }
   const std::string reduction =
       teach_in.tolerance
           ? fmt::format("the nodes a tolerance of {:.3f} mm needs", *teach_in.tolerance * 1e3)

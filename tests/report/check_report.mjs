@@ -4,9 +4,13 @@
 //
 //   node tests/report/check_report.mjs --exmo build/exmo --program examples/ptp2-fig4.yaml \
 //        --out build/report-test [--command plan|simulate] [--chromium /usr/bin/chromium]
-//        [--screenshot report.png] [--joints true] [--machine NAME]
+//        [--screenshot report.png] [--joints true] [--machine NAME] [--method NAME]
+//        [--nodes N] [--arrows N] [--stretches eq7,supplement] [--shots DIR]
 // With --command simulate the report also holds the closed loop: Fig. 6's three charts. With
-// --joints true the program's machine is driven in joint angles; --machine names it.
+// --joints true the program's machine is driven in joint angles; --machine names it. --nodes,
+// --arrows and --stretches are the marks the program's report must draw: its nodal points, PTP1's
+// velocity arrows, and the kinds of stretch marked on the time charts. --shots saves the x–y
+// view, the cutting angle and Fig. 6 as pictures there.
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, rmSync, existsSync } from 'node:fs';
 import { createRequire } from 'node:module';
@@ -88,6 +92,11 @@ try {
         };
       }),
       summary: document.querySelector('dl.summary') ? document.querySelector('dl.summary').textContent : '',
+      marks: window.exmoReport.marks,
+      data: JSON.parse(document.getElementById('exmo-report-data').textContent),
+      mainWidth: document.getElementById('report').clientWidth,
+      wide: figures.map((figure) => figure.clientWidth),
+      legends: figures.map((figure) => [...figure.querySelectorAll('.u-legend .u-label')].map((label) => label.textContent)),
     };
   });
 
@@ -100,8 +109,57 @@ try {
   const angleCharts = drawn.figures.filter((figure) => figure.title.endsWith('joint angle'));
   check(angleCharts.length === (joints ? 3 : 0), 'joint-angle set-point charts: ' + angleCharts.length);
   if (simulated) {
-    const fig6 = drawn.figures.filter((figure) => figure.title.includes('set point, actual, controller output'));
+    const fig6 = drawn.figures.map((figure, k) => ({ ...figure, k }))
+      .filter((figure) => figure.title.includes('set point, actual, error, controller output'));
     check(fig6.length === 3, 'Fig. 6: one chart per cylinder, got ' + fig6.length);
+    for (const figure of fig6) {
+      check(drawn.wide[figure.k] >= 0.95 * drawn.mainWidth - 40,
+        figure.title + ': full width (' + drawn.wide[figure.k] + ' of ' + drawn.mainWidth + ' px)');
+      check(drawn.legends[figure.k].includes('error, mm'), figure.title + ': an error trace (legend: ' +
+        drawn.legends[figure.k].join(', ') + ')');
+    }
+  }
+
+  // The marks: every nodal point drawn, PTP1's arrows, the planned line, and a band per stretch
+  // on every time chart. The counts come from the hooks that drew them; the expected ones from
+  // the arguments, so that a report with no marks at all fails.
+  const marks = drawn.marks;
+  const nodes = drawn.data.marks.nodes[0].length;
+  if (args.nodes !== undefined) {
+    check(nodes === Number(args.nodes) && marks.nodes === nodes,
+      'the x-y view draws the ' + args.nodes + ' nodal points (data ' + nodes + ', drawn ' + marks.nodes + ')');
+    check(marks.plannedLine >= 2, 'the x-y view draws the planned line (' + marks.plannedLine + ' points)');
+  }
+  check(marks.arrows === Number(args.arrows ?? 0),
+    'velocity arrows at the nodes: ' + marks.arrows + ', expected ' + (args.arrows ?? 0));
+  const kinds = (args.stretches ?? '').split(',').filter(Boolean).sort();
+  const stretches = drawn.data.marks.stretches;
+  const kindOf = (what) => (what.startsWith('eq. (7)') ? 'eq7' : 'supplement');
+  check(JSON.stringify([...new Set(stretches.map((s) => kindOf(s.what)))].sort()) === JSON.stringify(kinds),
+    'the marked stretches are ' + (kinds.join(', ') || 'none') + ': ' + stretches.map((s) => s.what).join('; '));
+  const timeCharts = drawn.figures.map((figure, k) => k).filter((k) => !drawn.figures[k].title.startsWith('Tool path') &&
+    !drawn.figures[k].title.includes('set point, actual, error'));
+  if (stretches.length) {
+    for (const k of timeCharts) {
+      const bands = marks.bands[k] ?? [];
+      check(bands.length === stretches.length && bands.every((band) => band.x1 > band.x0),
+        drawn.figures[k].title + ': a band per stretch (' + bands.length + ')');
+    }
+  }
+  if (marks.cuttingAxis) {
+    // The axis is fitted to the cut: narrower than the whole motion's cutting angles, and
+    // holding every angle of the samples below the ground.
+    const angles = drawn.data.series.cutting_angle_deg;
+    const span = Math.max(...angles) - Math.min(...angles);
+    const [low, high] = marks.cuttingAxis;
+    check(high - low <= 1.2 * span + 4, 'the cutting-angle axis (' + low.toFixed(1) + ' to ' + high.toFixed(1) +
+      ' deg) is no wider than the motion (' + span.toFixed(1) + ' deg) and its margins');
+  }
+  if (args.cut) {
+    const [low, high] = marks.cuttingAxis ?? [NaN, NaN];
+    const [from, to] = args.cut.split(',').map(Number);
+    check(low <= from && to <= high && high - low < 2 * (to - from) + 10,
+      'the cutting-angle axis shows the cut, ' + from + ' to ' + to + ' deg: ' + low + ' to ' + high);
   }
   check(drawn.figures.length === drawn.expected, 'one figure per chart: ' + drawn.figures.length);
   for (const figure of drawn.figures) {
@@ -110,13 +168,27 @@ try {
     check(figure.inked > 1000, figure.title + ': drawn (' + figure.inked + ' inked pixels)');
   }
   const machineName = args.machine || 'eXact arm';
-  check(drawn.summary.includes('ptp2') && drawn.summary.includes(machineName), 'the header names the method and the machine');
+  const method = args.method || 'ptp2';
+  check(drawn.summary.includes(method) && drawn.summary.includes(machineName), 'the header names the method and the machine');
   check(errors.length === 0, 'no console or page error' + (errors.length ? ': ' + errors.join(' | ') : ''));
   check(requests.length === 0, 'no network request' + (requests.length ? ': ' + requests.join(' ') : ''));
 
   if (args.screenshot) {
     await page.screenshot({ path: args.screenshot, fullPage: true });
     console.log('screenshot: ' + args.screenshot);
+  }
+  if (args.shots) {
+    mkdirSync(args.shots, { recursive: true });
+    const figures = await page.$$('figure.exmo-chart');
+    for (const [k, figure] of figures.entries()) {
+      const title = drawn.figures[k].title;
+      const name = title.startsWith('Tool path') ? 'xy' : title === 'Cutting angle' ? 'cutting-angle'
+        : title.startsWith('boom cylinder: set point') ? 'fig6-boom' : null;
+      if (!name) continue;
+      const file = path.join(args.shots, name + '.png');
+      await figure.screenshot({ path: file });
+      console.log('screenshot: ' + file);
+    }
   }
 } finally {
   await browser.close();

@@ -7,6 +7,7 @@
   const DRIVES = ['boom', 'arm', 'bucket'];
   const DRIVE_COLORS = { boom: '#1f77b4', arm: '#d62728', bucket: '#2ca02c' };
   const CHART_HEIGHT = 240;
+  const FIG6_HEIGHT = 340;
   const SYNC_KEY = 'exmo-time';
 
   const root = document.getElementById('report');
@@ -18,6 +19,15 @@
   const JOINTS = data.machine.coordinates === 'joints';
   const UNIT = JOINTS ? 'rad' : 'm';
   const charts = []; // {plot, figure, height(width)}
+  const MARKS = data.marks;
+  const NODE_COLOR = '#d81b60';
+  const ARROW_COLOR = '#00897b';
+  // The stretches' bands: the planner's supplement in orange, eq. (7)'s changed cutting angle in
+  // green.
+  const bandColor = (what) => (what.startsWith('eq. (7)') ? 'rgba(46, 160, 67, 0.16)' : 'rgba(255, 152, 0, 0.18)');
+  // What the marks' hooks drew, for the browser test: per time chart its bands, and the x–y
+  // view's nodes, arrows and planned line.
+  const drawn = { bands: {}, nodes: 0, arrows: 0, plannedLine: 0, cuttingAxis: null };
 
   function element(tag, attributes, children) {
     const node = document.createElement(tag);
@@ -49,6 +59,19 @@
     return parts.join(', ');
   }
 
+  // The tip's deviations that mean something for the path: no chord on a closed path, neither
+  // without nodes (a cycle).
+  function toolPath(measures) {
+    const parts = [];
+    if ('deviation_from_chord_max' in measures) {
+      parts.push(fixed(measures.deviation_from_chord_max * 1e3, 1) + ' mm from the start–end line at most');
+    }
+    if ('deviation_from_nodes_max' in measures) {
+      parts.push(fixed(measures.deviation_from_nodes_max * 1e3, 1) + ' mm from the polyline through the nodes');
+    }
+    return parts.length ? parts.join(', ') : 'no nodes to measure it from';
+  }
+
   // ---- The header: the summary of the plan ----
   function header() {
     const limits = summary.limits;
@@ -63,12 +86,10 @@
       ['Peak speeds', perDrive(summary.peak_speeds, 3, limits.max_speed) + ' ' + UNIT + '/s'],
       ['Peak accel.', perDrive(summary.peak_accelerations, 2, limits.max_acceleration) + ' ' + UNIT + '/s²'],
       ['Peak pump flow', JOINTS ? 'none: driven in joint angles, no cylinders'
-        : fixed(summary.peak_pump_flow_l_min, 1) + pumpLimit + ' l/min'],
+        : fixed(summary.peak_pump_flow * 60e3, 1) + pumpLimit + ' l/min'],
       ['Planned to', utilization(limits, summary.planning_limits) +
         ' of the limits above (the rest is the controllers\' reserve)'],
-      ['Tool path', fixed(summary.tool_path.deviation_from_chord_max * 1e3, 1) +
-        ' mm from the start–end line at most, ' +
-        fixed(summary.tool_path.deviation_from_nodes_max * 1e3, 1) + ' mm from the polyline through the nodes'],
+      ['Tool path', toolPath(summary.tool_path)],
       ['Warnings', summary.warnings.length ? summary.warnings.length : 'none'],
     ];
     const list = element('dl', { class: 'summary' },
@@ -88,7 +109,7 @@
   }
 
   function addChart(grid, caption, makeOptions, plotData, height) {
-    const figure = element('figure', { class: 'exmo-chart' });
+    const figure = element('figure', { class: 'exmo-chart', 'data-chart': String(charts.length) });
     grid.append(figure);
     const width = Math.max(320, figure.clientWidth);
     const heightOf = height || (() => CHART_HEIGHT);
@@ -99,13 +120,35 @@
     return plot;
   }
 
-  function timeOptions(title, yLabel, lines, digits) {
+  // Shades the stretches of the table that are not the motion as programmed, behind the lines.
+  function drawBands(u) {
+    const context = u.ctx;
+    const top = u.bbox.top;
+    const bands = [];
+    context.save();
+    context.font = Math.round(11 * devicePixelRatio) + 'px system-ui, sans-serif';
+    context.textBaseline = 'top';
+    for (const stretch of MARKS.stretches) {
+      const x0 = u.valToPos(stretch.start, 'x', true);
+      const x1 = u.valToPos(stretch.end, 'x', true);
+      context.fillStyle = bandColor(stretch.what);
+      context.fillRect(x0, top, Math.max(1, x1 - x0), u.bbox.height);
+      context.fillStyle = '#5b6670';
+      context.fillText(stretch.what.startsWith('eq. (7)') ? 'eq. (7)' : 'supplement', x0 + 3, top + 3);
+      bands.push({ what: stretch.what, x0, x1 });
+    }
+    context.restore();
+    drawn.bands[u.root.closest('figure').dataset.chart] = bands;
+  }
+
+  function timeOptions(title, yLabel, lines, digits, range) {
     return (width, height) => ({
       title,
       width,
       height,
+      hooks: MARKS.stretches.length ? { drawClear: [drawBands] } : {},
       cursor: { sync: { key: SYNC_KEY } },
-      scales: { x: { time: false } },
+      scales: range ? { x: { time: false }, y: { range: () => range } } : { x: { time: false } },
       axes: [
         { label: 't, s' },
         { label: yLabel, size: 64, values: (u, ticks) => ticks.map((v) => v.toFixed(digits)) },
@@ -151,9 +194,30 @@
       [series.t].concat(DRIVES.map((drive) => series.cylinder_rates[drive])));
 
     if (!JOINTS) pumpChart(grid);
-    addChart(grid, 'from the tool velocity’s direction to the teeth direction; held at rest',
-      timeOptions('Cutting angle', 'δ, deg', [{ label: 'cutting angle', stroke: '#8c564b' }], 1),
-      [series.t, series.cutting_angle_deg]);
+    const range = cutRange();
+    drawn.cuttingAxis = range;
+    addChart(grid, 'from the tool velocity’s direction to the teeth direction; held at rest' +
+      (range ? '. The axis is fitted to the cut (the tip below the ground, dragged towards the machine, outside a marked supplement): ' +
+        fixed(range[0], 0) + ' to ' + fixed(range[1], 0) + ' deg; the runs above the ground may leave it' : ''),
+    timeOptions('Cutting angle', 'δ, deg', [{ label: 'cutting angle', stroke: '#8c564b' }], 1, range),
+    [series.t, series.cutting_angle_deg]);
+  }
+
+  // The cutting angle's range where the tool cuts (series.cutting: the tip below the ground,
+  // dragged towards the machine), outside a supplement. Null when it never cuts (the axis then
+  // fits everything).
+  function cutRange() {
+    const supplements = MARKS.stretches.filter((s) => !s.what.startsWith('eq. (7)'));
+    let low = Infinity, high = -Infinity;
+    series.t.forEach((t, k) => {
+      if (!series.cutting[k]) return;
+      if (supplements.some((s) => t > s.start && t <= s.end)) return;
+      low = Math.min(low, series.cutting_angle_deg[k]);
+      high = Math.max(high, series.cutting_angle_deg[k]);
+    });
+    if (!(low <= high)) return null;
+    const margin = Math.max(2, 0.1 * (high - low));
+    return [low - margin, high + margin];
   }
 
   function pumpChart(grid) {
@@ -223,8 +287,15 @@
         }, instant.outlines[part]);
       }
     });
+    // The line the program asks for: the polyline through the nodes (Figs. 1, 3, 4), or CPC's path.
+    const nodes = MARKS.nodes;
+    const planned = MARKS.planned_path[0].length >= 2 ? MARKS.planned_path : nodes[0].length >= 2 ? nodes : null;
     const path = data.tool_path;
     add({ label: 'tool path', stroke: '#0b62d6', width: 2.5 }, path);
+    if (planned) {  // over the tool path, thin, so that both show where they meet
+      add({ label: 'planned line', stroke: '#111', width: 1.2, dash: [5, 4] }, planned);
+      drawn.plannedLine = planned[0].length;
+    }
     if (data.simulation) {
       add({ label: 'simulated tool path', stroke: '#e4572e', width: 1.5, dash: [6, 4] },
         [data.simulation.series.tool_x, data.simulation.series.tool_y]);
@@ -259,9 +330,60 @@
         y: [cy - perPixel * height / 2, cy + perPixel * height / 2],
       };
     }
+    // The nodes (numbered when few enough to read) and PTP1's programmed velocities (r, g) as
+    // arrows, the fastest 12% of the view long, drawn over the lines in canvas pixels.
+    const velocities = MARKS.velocities;
+    const fastest = Math.max(...velocities[0].map((vx, k) => Math.hypot(vx, velocities[1][k])), 0);
+    const longest = 0.12 * Math.max(e.x1 - e.x0, e.y1 - e.y0);
+    function drawNodes(u) {
+      const context = u.ctx;
+      const px = (x) => u.valToPos(x, 'x', true);
+      const py = (y) => u.valToPos(y, 'y', true);
+      const scale = devicePixelRatio;
+      context.save();
+      context.font = Math.round(11 * scale) + 'px system-ui, sans-serif';
+      context.lineWidth = 1.8 * scale;
+      let arrows = 0;
+      velocities[0].forEach((vx, k) => {
+        const vy = velocities[1][k];
+        if (!(fastest > 0) || k >= nodes[0].length) return;
+        const x0 = px(nodes[0][k]), y0 = py(nodes[1][k]);
+        const x1 = px(nodes[0][k] + vx / fastest * longest), y1 = py(nodes[1][k] + vy / fastest * longest);
+        const angle = Math.atan2(y1 - y0, x1 - x0), head = 7 * scale;
+        context.strokeStyle = context.fillStyle = ARROW_COLOR;
+        context.beginPath();
+        context.moveTo(x0, y0);
+        context.lineTo(x1, y1);
+        context.stroke();
+        context.beginPath();
+        context.moveTo(x1, y1);
+        context.lineTo(x1 - head * Math.cos(angle - 0.4), y1 - head * Math.sin(angle - 0.4));
+        context.lineTo(x1 - head * Math.cos(angle + 0.4), y1 - head * Math.sin(angle + 0.4));
+        context.closePath();
+        context.fill();
+        arrows += 1;
+      });
+      const numbered = nodes[0].length <= 30;
+      context.fillStyle = NODE_COLOR;
+      nodes[0].forEach((x, k) => {
+        context.beginPath();
+        context.arc(px(x), py(nodes[1][k]), 4 * scale, 0, 2 * Math.PI);
+        context.fill();
+        if (numbered) context.fillText(String(k), px(x) + 6 * scale, py(nodes[1][k]) - 6 * scale);
+      });
+      context.restore();
+      drawn.nodes = nodes[0].length;
+      drawn.arrows = arrows;
+    }
+
     const heightOf = (width) => Math.round(Math.min(760, Math.max(320, (width - 80) * (e.y1 - e.y0) / (e.x1 - e.x0) + 60)));
     const times = fixture.map((instant) => instant.t.toFixed(2)).join(', ');
-    const caption = 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
+    const marksCaption = (nodes[0].length ? 'Pink dots: the ' + nodes[0].length + ' nodal points' +
+        (nodes[0].length <= 30 ? ', numbered from 0' : '') + '. ' : '') +
+      (planned ? 'Dashed black: the planned line (' + (MARKS.planned_path[0].length >= 2 ? 'the programmed path' : 'straight between the nodes') + '). ' : '') +
+      (velocities[0].length > 0 && fastest > 0 ? 'Green arrows: the programmed velocities (speed r, heading g) at the nodes, the fastest (' +
+        fixed(fastest, 3) + ' m/s) ' + fixed(longest, 2) + ' m long. ' : '');
+    const caption = marksCaption + 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
         ' s, lighter when earlier: boom, arm and bucket in grey, ' +
         (JOINTS ? '' : 'the three cylinders in orange, the bucket linkage (rocker and link) in purple, ') +
         'the base in dark grey, the ground in brown. Equal scales on both axes.';
@@ -277,6 +399,7 @@
         y: { range: (u) => equalRanges(u).y },
       },
       axes: [{ label: 'x, m' }, { label: 'y, m', size: 56 }],
+      hooks: { draw: [drawNodes] },
       series: [{}].concat(lines),
     }), plotData, heightOf);
     // The plot box is known once the chart is laid out: range the scales again against it.
@@ -296,15 +419,18 @@
     const sim = data.simulation;
     if (!sim) return;
     const m = sim.metrics;
-    const grid = section('Closed loop: set point, actual length and controller output (the paper’s Fig. 6)');
+    const grid = section('Closed loop: set point, actual length, error and controller output (the paper’s Fig. 6)', true);
     const t = sim.series.t;
     for (const drive of DRIVES) {
       const g = sim.gains[drive];
       const caption = 'PI: Kreg = ' + fixed(g.Kreg, 2) + ', Tireg = ' + fixed(g.Tireg, 3) + ' s, Tdreg = ' +
         fixed(g.Tdreg, 3) + ' s; error rms ' + fixed(m.rms_error[drive] * 1e3, 2) + ' mm, max ' +
-        fixed(m.max_error[drive] * 1e3, 2) + ' mm';
+        fixed(m.max_error[drive] * 1e3, 2) + ' mm. The set point is drawn dashed over the actual length; ' +
+        'the error, set point less actual, is on its own axis in mm';
+      const setPoint = sim.series.set_point[drive], actual = sim.series.actual[drive];
+      const error = setPoint.map((value, k) => (value - actual[k]) * 1e3);
       addChart(grid, caption, (width, height) => ({
-        title: drive + ' cylinder: set point, actual, controller output',
+        title: drive + ' cylinder: set point, actual, error, controller output',
         width,
         height,
         cursor: { sync: { key: SYNC_KEY } },
@@ -312,15 +438,18 @@
         axes: [
           { label: 't, s' },
           { label: 'L, m', size: 64, values: (u, ticks) => ticks.map((v) => v.toFixed(3)) },
+          { label: 'error, mm', scale: 'mm', side: 1, size: 56, grid: { show: false } },
           { label: 'output, %', scale: 'u', side: 1, size: 56, grid: { show: false } },
         ],
         series: [
           { label: 't, s', value: (u, v) => (v == null ? '–' : v.toFixed(3)) },
-          { label: 'set point', stroke: '#555', dash: [6, 4], width: 1.5, points: { show: false } },
-          { label: 'actual', stroke: DRIVE_COLORS[drive], width: 2, points: { show: false } },
+          { label: 'actual', stroke: DRIVE_COLORS[drive], width: 2.5, points: { show: false } },
+          { label: 'set point', stroke: '#111', dash: [6, 4], width: 1.5, points: { show: false } },
+          { label: 'error, mm', stroke: '#9c27b0', width: 1, scale: 'mm', points: { show: false },
+            value: (u, v) => (v == null ? '–' : v.toFixed(2)) },
           { label: 'output', stroke: '#ff7f0e', width: 1, scale: 'u', points: { show: false } },
         ],
-      }), [t, sim.series.set_point[drive], sim.series.actual[drive], sim.series.output_percent[drive]]);
+      }), [t, actual, setPoint, error, sim.series.output_percent[drive]], () => FIG6_HEIGHT);
     }
     const facts = [
       ['tool off the planned path', fixed(m.path_deviation_max * 1e3, 1) + ' mm at most'],
@@ -353,6 +482,6 @@
     clearTimeout(pending);
     pending = setTimeout(resize, 100);
   });
-  window.exmoReport = { charts: charts.length, ready: true };
+  window.exmoReport = { charts: charts.length, marks: drawn, ready: true };
   document.documentElement.dataset.exmoCharts = String(charts.length);
 })();

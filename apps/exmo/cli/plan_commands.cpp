@@ -91,11 +91,11 @@ void print_plan(const Plan& plan, const PlanArguments& a,
   }
   fmt::print("  path: {}\n", s.path);
   // The deviation from the start-end line is the paper's PTP2 measure (Fig. 3-4).
-  if (s.method == "ptp2") {
+  if (s.method == "ptp2" && s.tool_deviation_from_chord && s.tool_deviation_from_nodes) {
     fmt::print(
         "  tool path: {:.1f} mm from the start-end line at most, {:.1f} mm from the "
         "polyline through the nodes\n",
-        s.tool_deviation_from_chord * 1e3, s.tool_deviation_from_nodes * 1e3);
+        *s.tool_deviation_from_chord * 1e3, *s.tool_deviation_from_nodes * 1e3);
   }
   fmt::print("  report: {}/report.html\n", a.out_directory);
   if (trajectory) {

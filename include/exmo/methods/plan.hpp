@@ -16,6 +16,9 @@
 
 namespace exmo {
 
+//! m; a path whose last node's tip is this close to its first's is closed, and has no chord.
+inline constexpr double closed_path_tolerance{1e-3};
+
 //! What `summary.json` says of a plan.
 struct PlanSummary {
   std::string method;
@@ -33,17 +36,37 @@ struct PlanSummary {
   double peak_pump_flow{0.0};             //!< m³/s
   CylinderLimits limits{};           //!< the machine's limits, which the table was checked against
   CylinderLimits planning_limits{};  //!< the limits it was timed to: `limits` × utilization
-  double tool_deviation_from_chord{
-      0.0};  //!< m, largest distance of the tip from the start–end line
-  double tool_deviation_from_nodes{0.0};  //!< m, from the polyline through the nodes' tip positions
-  double dilation{1.0};                   //!< time_optimal's safety slow-down factor (1 = none)
+  //! m, the tip's largest distance from the line from the first node's tip to the last's; none
+  //! on a closed path (the last node within closed_path_tolerance of the first) or without nodes.
+  std::optional<double> tool_deviation_from_chord;
+  //! m, from the polyline through the nodes' tip positions; none without nodes (cycles).
+  std::optional<double> tool_deviation_from_nodes;
+  //! ≥ 1: how much time_optimal stretched its law in time when its exact check between grid
+  //! points did not settle (docs/time_optimal.md); 1 when it did, and for every other timing.
+  double dilation{1.0};
   std::vector<std::string> warnings;
+};
+
+//! A stretch of the table that is not the motion as programmed, marked in the report.
+struct PlanStretch {
+  double start_time{0.0}, end_time{0.0};  //!< s
+  std::string what;  //!< "close_cycle supplement", "eq. (7): δ 0.300 → 0.500 rad"
+};
+
+//! What the report draws over the table: the program's nodes and line, and the stretches added
+//! or changed by the planner.
+struct PlanMarks {
+  std::vector<Vec2> node_tips;        //!< m, the nodes' tips in order (PTP1, PTP2, teach-in)
+  std::vector<Vec2> node_velocities;  //!< m/s, PTP1's programmed velocity (r, g) at each node
+  std::vector<Vec2> planned_path;     //!< m, CPC's programmed path
+  std::vector<PlanStretch> stretches;
 };
 
 struct Plan {
   SetPointTable table;
   PlanSummary summary;
   Machine machine;  //!< the machine it was planned on (for drawing it)
+  PlanMarks marks;
 };
 
 //! A program that cannot be planned: which input, and which limit it broke.
