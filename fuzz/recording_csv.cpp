@@ -8,6 +8,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   std::istringstream in(exmo::fuzz::text_of(data, size));
   exmo::fuzz::expect_only_input_errors(
-      [&] { exmo::read_recording_csv(in, "fuzz.csv", exmo::Space::Cylinders, 0.01, kinematics); });
+      [&] { exmo::read_recording_csv(in, "fuzz.csv", exmo::Space::Cylinders, kinematics); });
   return 0;
 }

@@ -50,7 +50,7 @@ std::string as_excel_saves(const std::string& csv) {
 
 exmo::Recording read_recording(const std::string& text, const exmo::Kinematics& kinematics) {
   std::istringstream in(text);
-  return exmo::read_recording_csv(in, "taught.csv", exmo::Space::Cylinders, 0.01, kinematics);
+  return exmo::read_recording_csv(in, "taught.csv", exmo::Space::Cylinders, kinematics);
 }
 
 TEST(Csv, ARecordingSavedByExcelReadsAsThePlainFile) {

@@ -379,7 +379,7 @@ std::string csv_error(const std::string& csv, exmo::Space space = exmo::Space::C
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   std::istringstream in(csv);
   try {
-    exmo::read_recording_csv(in, "taught.csv", space, ts, kinematics);
+    exmo::read_recording_csv(in, "taught.csv", space, kinematics);
   } catch (const exmo::ProgramError& error) {
     return error.what();
   }
@@ -390,11 +390,11 @@ TEST(TeachInErrors, ReadsAValidRecording) {
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   std::istringstream in("t, boom, arm, bucket, note\n0.50,1.1,1.3,1.0,x\n0.51,1.1,1.3,1.0,y\n\n");
   const exmo::Recording recording =
-      exmo::read_recording_csv(in, "taught.csv", exmo::Space::Cylinders, ts, kinematics);
+      exmo::read_recording_csv(in, "taught.csv", exmo::Space::Cylinders, kinematics);
   ASSERT_EQ(recording.times.size(), 2u);
   EXPECT_EQ(recording.times[1], 0.51);
   EXPECT_EQ(recording.positions[1], Vec3(1.1, 1.3, 1.0));
-  EXPECT_EQ(csv_error(csv_with(5, "0.0300005,1.1,1.3,1.0")), "(no error)");  // within 1e-6 s
+  EXPECT_EQ(csv_error(csv_with(5, "0.0300005,1.1,1.3,1.0")), "(no error)");
 }
 
 TEST(TeachInErrors, MissingColumn) {
@@ -423,19 +423,19 @@ TEST(TeachInErrors, UnsortedTime) {
             0u);
 }
 
-TEST(TeachInErrors, NonUniformTime) {
-  EXPECT_EQ(csv_error(csv_with(5, "0.035,1.1,1.3,1.0")),
-            "taught.csv:5: t: 0.035000 s is off the uniform sampling: expected 0.030000 s (the "
-            "first row's time + 3 × the sample time 0.01 s, within 1e-06 s)");
-  // A gap (a lost sample) is non-uniform too: the next row is named.
-  std::string gap = csv_with(0, "");
-  const auto at = gap.find("0.05,");
-  gap.erase(at, gap.find('\n', at) - at + 1);
-  EXPECT_EQ(csv_error(gap).rfind("taught.csv:7: t: 0.060000 s is off the uniform sampling: "
-                                 "expected 0.050000 s",
-                                 0),
-            0u)
-      << csv_error(gap);
+TEST(TeachInErrors, NonUniformTimeIsReadAndAGapNamed) {
+  // Non-uniform times are read (teach-in resamples them); a lost sample is no gap at 10 ms.
+  EXPECT_EQ(csv_error(csv_with(5, "0.035,1.1,1.3,1.0")), "(no error)");
+  std::string lost = csv_with(0, "");
+  const auto at = lost.find("0.05,");
+  lost.erase(at, lost.find('\n', at) - at + 1);
+  EXPECT_EQ(csv_error(lost), "(no error)");
+  EXPECT_EQ(csv_error(csv_with(5, "0.9,1.1,1.3,1.0")),
+            "taught.csv:6: t: 0.040000 s is not after the previous row's 0.900000 s: the rows "
+            "must be sorted by time");
+  EXPECT_EQ(csv_error(csv_with(21, "0.9,1.1,1.3,1.0")),
+            "taught.csv:21: t: a gap of 0.720000 s after the previous row's 0.180000 s, more "
+            "than 4 × the recording's median interval 0.010000 s");
 }
 
 TEST(TeachInErrors, NonNumber) {
@@ -510,11 +510,8 @@ TEST(TeachInErrors, ProgramFile) {
   EXPECT_EQ(program_error(program_text + "decimation: 4\n")
                 .rfind("prog.yaml:4: decimation: unknown key", 0),
             0u);
-  // The recording's time must be uniform at the program's sample time.
-  EXPECT_EQ(
-      program_error(program_text + "sample_time: 20 ms\n"),
-      "prog.yaml:3: recording: taught.csv:3: t: 0.010000 s is off the uniform sampling: "
-      "expected 0.020000 s (the first row's time + 1 × the sample time 0.02 s, within 1e-06 s)");
+  // A recording at another rate than the program's sample time is resampled, not refused.
+  EXPECT_EQ(program_error(program_text + "sample_time: 20 ms\n"), "(no error)");
   const std::string loaded =
       program_error(program_text + "tolerance: 2 mm\nclose_cycle: true\nspace: cylinders\n");
   EXPECT_EQ(loaded, "(no error)");
@@ -549,11 +546,13 @@ TEST(TeachInErrors, RecordingsThatBreakALimit) {
               at_ends.find("(the table must end at rest)") != std::string::npos)
       << at_ends;
   // Programs built in code are checked too.
+  exmo::Program reversed = teach_program(cubic_recording());
+  reversed.teach_in().times[7] = reversed.teach_in().times[6];
+  EXPECT_EQ(plan_error(reversed),
+            "teach-in: recorded sample 7 at t = 0.060000 s is not after sample 6's 0.060000 s");
   exmo::Program uneven = teach_program(cubic_recording());
   uneven.teach_in().times[7] += 0.002;
-  EXPECT_EQ(plan_error(uneven),
-            "teach-in: recorded sample 7 at t = 0.072000 s is off the sampling "
-            "grid of 0.01 s (expected 0.070000 s)");
+  EXPECT_EQ(plan_error(uneven), "(no error)") << "off the grid, so resampled";
   exmo::Program outside = teach_program(cubic_recording());
   outside.teach_in().positions[9][1] = 1.6;
   EXPECT_EQ(plan_error(outside),

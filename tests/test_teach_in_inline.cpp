@@ -63,10 +63,14 @@ TEST(TeachInInline, ErrorsNameTheKeyAndTheSample) {
                             "[1.0, 1.0]}\n"),
             "prog:5: recording.boom: expected a list of numbers as long as recording.t's, with at "
             "least 2 samples (t has 2)");
-  EXPECT_EQ(error_of(head + "recording: {t: [0, 0.02], boom: [1.2, 1.2], arm: [1.3, 1.3], bucket: "
-                            "[1.0, 1.0]}\n"),
-            "prog:5: recording.t[1]: 0.020000 s is off the uniform sampling: expected 0.010000 s "
-            "(the first row's time + 1 × the sample time 0.01 s, within 1e-06 s)");
+  EXPECT_EQ(error_of(head + "recording: {t: [0, 0.02, 0.01], boom: [1.2, 1.2, 1.2], arm: [1.3, "
+                            "1.3, 1.3], bucket: [1.0, 1.0, 1.0]}\n"),
+            "prog:5: recording.t[2]: 0.010000 s is not after the previous row's 0.020000 s: the "
+            "rows must be sorted by time");
+  EXPECT_EQ(error_of(head + "recording: {t: [0, 0.01, 0.02, 0.5], boom: [1.2, 1.2, 1.2, 1.2], "
+                            "arm: [1.3, 1.3, 1.3, 1.3], bucket: [1.0, 1.0, 1.0, 1.0]}\n"),
+            "prog:5: recording.t[3]: a gap of 0.480000 s after the previous row's 0.020000 s, "
+            "more than 4 × the recording's median interval 0.010000 s");
   EXPECT_EQ(error_of(head + "recording: {t: [0, 0.01], boom: [1.2, 1.2], arm: [1.3, 1.3], bucket: "
                             "[1.0, 1.3]}\n"),
             "prog:5: recording.bucket[1]: 1.300000 m is outside its stroke [0.840000, 1.260000] m");

@@ -17,7 +17,7 @@ namespace exmo {
 using detail::csv_number;
 
 Recording read_recording_csv(std::istream& in, const std::string& origin, Space space,
-                             double sample_time, const Kinematics& kinematics) {
+                             const Kinematics& kinematics) {
   const auto fail = [&](int line, std::string_view column, const std::string& message) {
     throw ProgramError(column.empty()
                            ? fmt::format("{}:{}: {}", origin, line, message)
@@ -30,7 +30,8 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
   std::size_t header_fields = 0;
   bool header = false;
   Recording recording;
-  int blank_line = 0;  // the first blank line after the header: only trailing ones may be blank
+  std::vector<int> lines;  // the line of each row, for a gap found once all are read
+  int blank_line = 0;      // the first blank line after the header: only trailing ones may be blank
   while (reader.next(fields)) {
     line = reader.line();
     if (fields.empty()) {
@@ -75,11 +76,12 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
     }
     const double t = values[0];
     const Vec3 point(values[1], values[2], values[3]);
-    if (const auto fault = next_sample_fault(recording, t, point, space, sample_time, kinematics)) {
+    if (const auto fault = next_sample_fault(recording, t, point, space, kinematics)) {
       fail(line, fault->column, fault->message);
     }
     recording.times.push_back(t);
     recording.positions.push_back(point);
+    lines.push_back(line);
   }
   if (!header)
     fail(std::max(line, 1), "", "the recording is empty (expected a header t,boom,arm,bucket)");
@@ -88,6 +90,7 @@ Recording read_recording_csv(std::istream& in, const std::string& origin, Space 
          fmt::format("a recording needs at least 2 rows of samples, got {}",
                      recording.times.size()));
   }
+  if (const auto gap = recording_gap(recording.times)) fail(lines[gap->row], "t", gap->message);
   return recording;
 }
 

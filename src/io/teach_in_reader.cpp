@@ -16,7 +16,7 @@ namespace {
 //! A recording given in the program as columns, {t: [...], boom: [...], arm: [...], bucket: [...]}
 //! in SI, checked as a CSV's rows are; errors name the key and index ("recording.bucket[12]").
 Recording read_inline_recording(const YamlReader& reader, const YAML::Node& node, Space space,
-                                double sample_time, const Kinematics& kinematics) {
+                                const Kinematics& kinematics) {
   reader.expect_keys(node, "recording", {"t", "boom", "arm", "bucket"}, {});
   const std::size_t rows = node["t"].IsSequence() ? node["t"].size() : 0;
   for (const std::string_view column : recording_columns) {
@@ -38,12 +38,15 @@ Recording read_inline_recording(const YamlReader& reader, const YAML::Node& node
     };
     const double t = value("t", Dimension::Time);
     const Vec3 point(value("boom", dimension), value("arm", dimension), value("bucket", dimension));
-    if (const auto fault = next_sample_fault(recording, t, point, space, sample_time, kinematics)) {
+    if (const auto fault = next_sample_fault(recording, t, point, space, kinematics)) {
       reader.fail(node[fault->column][k], fmt::format("recording.{}[{}]", fault->column, k),
                   fault->message);
     }
     recording.times.push_back(t);
     recording.positions.push_back(point);
+  }
+  if (const auto gap = recording_gap(recording.times)) {
+    reader.fail(node["t"][gap->row], fmt::format("recording.t[{}]", gap->row), gap->message);
   }
   return recording;
 }
@@ -74,13 +77,9 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
     }
     teach_in.close_cycle = value;
   }
-  const double sample_time =
-      root["sample_time"] ? reader.positive(root["sample_time"], "sample_time", Dimension::Time)
-                          : Program{}.sample_time;
   const YAML::Node recording = root["recording"];
   if (recording.IsMap()) {
-    const Recording table =
-        read_inline_recording(reader, recording, teach_in.space, sample_time, kinematics);
+    const Recording table = read_inline_recording(reader, recording, teach_in.space, kinematics);
     teach_in.times = table.times;
     teach_in.positions = table.positions;
     return teach_in;
@@ -91,8 +90,8 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
     reader.fail(recording, "recording", fmt::format("cannot open {}", teach_in.recording.string()));
   }
   try {
-    Recording table = read_recording_csv(in, teach_in.recording.string(), teach_in.space,
-                                         sample_time, kinematics);
+    Recording table =
+        read_recording_csv(in, teach_in.recording.string(), teach_in.space, kinematics);
     teach_in.times = std::move(table.times);
     teach_in.positions = std::move(table.positions);
   } catch (const ProgramError& error) {

@@ -33,12 +33,18 @@ Plan plan_teach_in(const Program& program) {
   const double ts = program.sample_time;
   const detail::Reproduced reproduced = detail::reproduce(program, kinematics);
   const TeachInReproduction& result = reproduced.result;
-  const int n = static_cast<int>(teach_in.positions.size());
+  const std::vector<Vec3>& samples = reproduced.samples;
+  const int n = static_cast<int>(samples.size());
 
   Plan plan = detail::begin_plan(program, limits, "recorded");
   PlanSummary& summary = plan.summary;
   summary.path =
-      fmt::format("recording of {} samples, {} kept as nodal points", n, result.kept.size());
+      reproduced.resampled
+          ? fmt::format(
+                "recording of {} rows resampled to {} samples at {} s, {} kept as nodal "
+                "points",
+                teach_in.times.size(), n, ts, result.kept.size())
+          : fmt::format("recording of {} samples, {} kept as nodal points", n, result.kept.size());
   summary.space = teach_in.space;
   summary.interpolation = Interpolation::Cubic;
   summary.nodal_points = static_cast<int>(result.kept.size());
@@ -48,7 +54,7 @@ Plan plan_teach_in(const Program& program) {
     // Between kept samples the cubics of eq. (3), with s = t: l runs over the segment's
     // duration, so the recorded timing is kept; at a node the path is the recorded position.
     std::vector<Vec3> kept_positions;
-    for (const int k : result.kept) kept_positions.push_back(teach_in.positions[k]);
+    for (const int k : result.kept) kept_positions.push_back(samples[k]);
     const ConfigurationDrivePath path(
         kinematics,
         ConfigurationPath::cubic_on_grid(std::move(kept_positions), result.derivatives, result.kept,
@@ -58,8 +64,8 @@ Plan plan_teach_in(const Program& program) {
     std::vector<TimeLaw::Sample> states(n);
     for (int k = 0; k < n; ++k) states[k] = {k * ts, 1.0, 0.0};
     plan.table = sample_table(kinematics, path, states, ts);
-    const Vec3& last = teach_in.positions.back();
-    const Vec3& first = teach_in.positions.front();
+    const Vec3& last = samples.back();
+    const Vec3& first = samples.front();
     if (teach_in.close_cycle && (last - first).cwiseAbs().maxCoeff() <= closed_cycle_gap) {
       summary.warnings.push_back(
           "close_cycle: the recording already ends at its first position; nothing was added");
@@ -95,12 +101,16 @@ Plan plan_teach_in(const Program& program) {
   const auto describe = [&](const ValidationError& error) {
     const bool recorded_part = closing_rows == 0 || error.sample < n;
     const std::string where =
-        !recorded_part     ? "in the close_cycle set points"
-        : error.sample < n ? program.teach_in().recording.empty()
-                                 ? fmt::format("at recorded sample {}", error.sample)
-                                 : fmt::format("at recorded sample {} (line {} of {})",
-                                               error.sample, error.sample + 2, csv_name(program))
-                           : "after the recording's last sample";
+        !recorded_part ? "in the close_cycle set points"
+        : error.sample < n
+            ? reproduced.resampled
+                  ? fmt::format("at resampled sample {} (t = {:.3f} s of the recording)",
+                                error.sample, teach_in.times.front() + error.sample * ts)
+              : program.teach_in().recording.empty()
+                  ? fmt::format("at recorded sample {}", error.sample)
+                  : fmt::format("at recorded sample {} (line {} of {})", error.sample,
+                                error.sample + 2, csv_name(program))
+            : "after the recording's last sample";
     const std::string hint =
         !recorded_part ? ""
         : result.kept.size() == static_cast<std::size_t>(n)
@@ -140,9 +150,9 @@ std::vector<DecimationResult> decimation_study(const Program& program,
     decimated.teach_in().close_cycle = false;
     DecimationResult line;
     line.decimate = factor;
-    line.recorded_samples = static_cast<int>(program.teach_in().positions.size());
     try {
       const TeachInReproduction reproduction = reproduce_teach_in(decimated);
+      line.recorded_samples = static_cast<int>(reproduction.positions.size());
       line.kept_samples = static_cast<int>(reproduction.kept.size());
       line.cylinder_deviation = reproduction.cylinder_deviation;
       line.tool_deviation = reproduction.tool_deviation;

@@ -40,32 +40,71 @@ RecordedDrives drives_of(const Kinematics& kinematics, Space space,
   return drives;
 }
 
+//! Samples the rest test fits at each end of a recording.
+constexpr int rest_window{8};
+//! An end rests when the straight line fitted to its rest_window samples travels no more than
+//! this many times the samples' scatter about it: any trend is lost in the noise.
+constexpr double rest_scatter_ratio{6.0};
+
+//! Whether coordinate i of samples first, first + step, … (rest_window of them) rests within its
+//! noise: the least-squares line through them travels over the window no more than
+//! rest_scatter_ratio × their RMS scatter about it (a still, noise-free end travels 0 ≤ 0).
+bool rests(const std::vector<Vec3>& q, int first, int step, int i) {
+  const int count = std::min<int>(rest_window, static_cast<int>(q.size()));
+  if (count < 3) return false;
+  double mean_k = 0.0, mean_q = 0.0;
+  for (int j = 0; j < count; ++j) {
+    mean_k += j;
+    mean_q += q[first + j * step][i];
+  }
+  mean_k /= count;
+  mean_q /= count;
+  double sxx = 0.0, sxy = 0.0;
+  for (int j = 0; j < count; ++j) {
+    sxx += (j - mean_k) * (j - mean_k);
+    sxy += (j - mean_k) * (q[first + j * step][i] - mean_q);
+  }
+  const double slope = sxy / sxx;
+  double scatter = 0.0;
+  for (int j = 0; j < count; ++j) {
+    const double residual = q[first + j * step][i] - mean_q - slope * (j - mean_k);
+    scatter += residual * residual;
+  }
+  scatter = std::sqrt(scatter / count);
+  return std::abs(slope) * (count - 1) <= rest_scatter_ratio * scatter;
+}
+
 //! dq/dt at every sample of a uniformly sampled recording: five-point differences (central
 //! inside, one-sided at the ends), exact for polynomials up to degree four; fewer points for a
-//! recording of fewer than five samples.
+//! recording of fewer than five samples. An end that rests within its noise (rests()) gets a
+//! derivative of zero: a one-sided difference would turn the noise into a start at speed.
 std::vector<Vec3> estimate_derivatives(const std::vector<Vec3>& q, double h) {
   const std::size_t n = q.size();
   std::vector<Vec3> d(n, Vec3::Zero());
   if (n < 2) return d;
   if (n == 2) {
     d[0] = d[1] = (q[1] - q[0]) / h;
-    return d;
-  }
-  if (n < 5) {
+  } else if (n < 5) {
     d[0] = (-3.0 * q[0] + 4.0 * q[1] - q[2]) / (2.0 * h);
     for (std::size_t k = 1; k + 1 < n; ++k) d[k] = (q[k + 1] - q[k - 1]) / (2.0 * h);
     d[n - 1] = (3.0 * q[n - 1] - 4.0 * q[n - 2] + q[n - 3]) / (2.0 * h);
-    return d;
+  } else {
+    const double w = 12.0 * h;
+    d[0] = (-25.0 * q[0] + 48.0 * q[1] - 36.0 * q[2] + 16.0 * q[3] - 3.0 * q[4]) / w;
+    d[1] = (-3.0 * q[0] - 10.0 * q[1] + 18.0 * q[2] - 6.0 * q[3] + q[4]) / w;
+    for (std::size_t k = 2; k + 2 < n; ++k) {
+      d[k] = (q[k - 2] - 8.0 * q[k - 1] + 8.0 * q[k + 1] - q[k + 2]) / w;
+    }
+    d[n - 2] = (3.0 * q[n - 1] + 10.0 * q[n - 2] - 18.0 * q[n - 3] + 6.0 * q[n - 4] - q[n - 5]) / w;
+    d[n - 1] =
+        (25.0 * q[n - 1] - 48.0 * q[n - 2] + 36.0 * q[n - 3] - 16.0 * q[n - 4] + 3.0 * q[n - 5]) /
+        w;
   }
-  const double w = 12.0 * h;
-  d[0] = (-25.0 * q[0] + 48.0 * q[1] - 36.0 * q[2] + 16.0 * q[3] - 3.0 * q[4]) / w;
-  d[1] = (-3.0 * q[0] - 10.0 * q[1] + 18.0 * q[2] - 6.0 * q[3] + q[4]) / w;
-  for (std::size_t k = 2; k + 2 < n; ++k) {
-    d[k] = (q[k - 2] - 8.0 * q[k - 1] + 8.0 * q[k + 1] - q[k + 2]) / w;
+  const int last = static_cast<int>(n) - 1;
+  for (int i = 0; i < 3; ++i) {
+    if (rests(q, 0, 1, i)) d[0][i] = 0.0;
+    if (rests(q, last, -1, i)) d[last][i] = 0.0;
   }
-  d[n - 2] = (3.0 * q[n - 1] + 10.0 * q[n - 2] - 18.0 * q[n - 3] + 6.0 * q[n - 4] - q[n - 5]) / w;
-  d[n - 1] =
-      (25.0 * q[n - 1] - 48.0 * q[n - 2] + 36.0 * q[n - 3] - 16.0 * q[n - 4] + 3.0 * q[n - 5]) / w;
   return d;
 }
 
@@ -257,16 +296,17 @@ void check_recording(const Program& program) {
         fmt::format("teach-in: tolerance must be positive, got {} m", *teach_in.tolerance));
   }
   for (std::size_t k = 0; k < n; ++k) {
-    const double expected = teach_in.times[0] + k * program.sample_time;
-    if (!(std::abs(teach_in.times[k] - expected) <= recording_time_tolerance)) {
-      throw PlanError(fmt::format(
-          "teach-in: recorded sample {} at t = {:.6f} s is off the sampling grid of {} s "
-          "(expected {:.6f} s)",
-          k, teach_in.times[k], program.sample_time, expected));
-    }
-    if (!teach_in.positions[k].allFinite()) {
+    if (!std::isfinite(teach_in.times[k]) || !teach_in.positions[k].allFinite()) {
       throw PlanError(fmt::format("teach-in: recorded sample {} is not finite", k));
     }
+    if (k > 0 && !(teach_in.times[k] > teach_in.times[k - 1])) {
+      throw PlanError(fmt::format(
+          "teach-in: recorded sample {} at t = {:.6f} s is not after sample {}'s {:.6f} s", k,
+          teach_in.times[k], k - 1, teach_in.times[k - 1]));
+    }
+  }
+  if (const auto gap = recording_gap(teach_in.times)) {
+    throw PlanError(fmt::format("teach-in: recorded sample {}: {}", gap->row, gap->message));
   }
 }
 
@@ -275,10 +315,13 @@ void check_recording(const Program& program) {
 Reproduced reproduce(const Program& program, const Kinematics& kinematics) {
   check_recording(program);
   const TeachInProgram& teach_in = program.teach_in();
-  const std::vector<Vec3>& q = teach_in.positions;
   const double ts = program.sample_time;
-  const int n = static_cast<int>(q.size());
   Reproduced out;
+  out.resampled = !on_sampling_grid(teach_in.times, ts);
+  out.samples = out.resampled ? resample({teach_in.times, teach_in.positions}, ts).positions
+                              : teach_in.positions;
+  const std::vector<Vec3>& q = out.samples;
+  const int n = static_cast<int>(q.size());
   out.recorded = drives_of(kinematics, teach_in.space, q);
   const std::vector<Vec3> estimates = estimate_derivatives(q, ts);
   TeachInReproduction& result = out.result;

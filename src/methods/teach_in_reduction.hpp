@@ -19,12 +19,15 @@ struct RecordedDrives {
 
 //! A reproduction and what it was made from.
 struct Reproduced {
+  std::vector<Vec3> samples;  //!< the recording on the sampling grid, in the program's space
+  bool resampled{false};      //!< whether the recording was off the grid and resampled onto it
   TeachInReproduction result;
-  RecordedDrives recorded;
+  RecordedDrives recorded;  //!< of `samples`
 };
 
-//! Checks the program's recording (at least 2 samples on the sampling grid, finite) and reduces
-//! and reproduces it. Throws PlanError.
+//! Checks the program's recording (at least 2 finite samples, time increasing with no gap),
+//! resamples it to the sample time if it is off that grid, and reduces and reproduces it.
+//! Throws PlanError.
 Reproduced reproduce(const Program& program, const Kinematics& kinematics);
 
 }  // namespace exmo::detail

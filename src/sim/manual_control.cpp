@@ -106,11 +106,7 @@ Recording record_manual(const PlantParameters& plant, const LeverScript& script,
   return recording;
 }
 
-PlantParameters recording_plant(const Machine& machine) {
-  PlantParameters plant = plant_parameters(machine);
-  plant.sensor_noise = 0.0;
-  return plant;
-}
+PlantParameters recording_plant(const Machine& machine) { return plant_parameters(machine); }
 
 Vec3 mid_stroke(const Machine& machine) {
   return (machine.min_lengths() + machine.max_lengths()) / 2.0;

@@ -2,6 +2,7 @@
 // as an operator drove it. Teach-in reproduces one; manual control at the desk makes one.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,14 +11,18 @@
 
 namespace exmo {
 
-//! A recorded table: one row of positions per sampling instant.
+//! A recorded table: one row of positions per recorded instant.
 struct Recording {
-  std::vector<double> times;    //!< s, uniform at the sample time
+  std::vector<double> times;    //!< s, increasing; any rate, not necessarily uniform
   std::vector<Vec3> positions;  //!< m (cylinders) or rad (joints), one per row
 };
 
-//! s; how far a recorded time may lie from its sampling instant.
+//! s; how far a recorded time may lie from a sampling instant and still be on the grid.
 constexpr double recording_time_tolerance{1e-6};
+
+//! An interval longer than this many times the recording's median interval is a gap: the rows
+//! around it are too far apart to be one recording interpolated across.
+constexpr double recording_gap_ratio{4.0};
 
 //! What is wrong with a recorded sample: the column at fault (`t`, `boom`, …) and why.
 struct RecordingFault {
@@ -29,9 +34,28 @@ struct RecordingFault {
 RecordingFault stroke_failure(const KinematicsResult& result, Space space, const Vec3& position);
 
 //! What is wrong with the sample (t, position) recorded next after `recording`'s, or nothing.
-//! Time must go on uniformly at the sample time; the position must lie inside the strokes.
+//! Time must go forward; the position must lie inside the strokes.
 std::optional<RecordingFault> next_sample_fault(const Recording& recording, double t,
                                                 const Vec3& position, Space space,
-                                                double sample_time, const Kinematics& kinematics);
+                                                const Kinematics& kinematics);
+
+//! A gap in a recording's times: the row after it and why.
+struct RecordingGap {
+  std::size_t row{0};
+  std::string message;
+};
+
+//! The first interval longer than recording_gap_ratio × the median interval, or nothing.
+//! `times` must be increasing.
+std::optional<RecordingGap> recording_gap(const std::vector<double>& times);
+
+//! Whether every time lies within recording_time_tolerance of times[0] + k·sample_time.
+bool on_sampling_grid(const std::vector<double>& times, double sample_time);
+
+//! The recording at t₀ + k·sample_time up to its last time: a natural cubic spline through
+//! every recorded sample (continuous in acceleration), so any rate and non-uniform times become
+//! the sampling period's. A recording already on the grid comes back unchanged. `times` must be
+//! increasing, with at least 2 rows.
+Recording resample(const Recording& recording, double sample_time);
 
 }  // namespace exmo

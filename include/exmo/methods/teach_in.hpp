@@ -16,17 +16,19 @@ namespace exmo {
 
 //! A recording reduced to nodal points and reproduced between them.
 struct TeachInReproduction {
-  std::vector<int> kept;                  //!< indices of the recorded samples kept as nodal points
-  std::vector<Vec3> derivatives;          //!< dq/dt at the kept samples, as the cubics use them
-  std::vector<Vec3> positions;            //!< the reproduction at every recorded sampling instant
+  std::vector<int> kept;          //!< indices of the recorded samples kept as nodal points
+  std::vector<Vec3> derivatives;  //!< dq/dt at the kept samples, as the cubics use them
+  std::vector<Vec3> positions;    //!< the reproduction at every sampling instant of the recording
   Vec3 cylinder_deviation{Vec3::Zero()};  //!< m, largest |reproduced − recorded| per cylinder
   double tool_deviation{0.0};  //!< m, largest distance of the reproduced tip from the recorded
 };
 
-//! Reduces the program's recording (decimate or tolerance) and reproduces it at the recorded
+//! Resamples the program's recording to its sample time if it is off that grid (any rate,
+//! non-uniform times: resample()), reduces it (decimate or tolerance) and reproduces it at the
 //! sampling instants: between kept samples j and j+1 each coordinate is the cubic of eq. (3)
 //! with l running over the segment's duration, so the recorded timing is kept. The node
-//! derivatives are the recording's (five-point differences, exact for a cubic), limited so that
+//! derivatives are the recording's (five-point differences, exact for a cubic; zero at an end
+//! that rests within its noise), limited so that
 //! no reproduced sample leaves the range the recording spans between the two nodes. With N = 1
 //! every sample is a node and the reproduction is the recording. Throws PlanError.
 TeachInReproduction reproduce_teach_in(const Program& program);

@@ -27,9 +27,8 @@ LeverScript dig_cycle_levers(const PlantParameters& plant, const CylinderLimits&
                              const Vec3& start);
 
 //! The plant a teach-in recording is made on, at the desk and by `exmo teach` alike: the
-//! machine's own, with sensors that read without noise (still quantized to their resolution).
-//! Teach-in estimates the speed at a recording's ends by one-sided differences, which turn
-//! noise at rest into a start faster than the acceleration limits allow.
+//! machine's own, sensor noise and resolution included (teach-in takes a recording's ends as at
+//! rest where they rest within that noise).
 PlantParameters recording_plant(const Machine& machine);
 
 //! Where manual control starts when no start is given: every cylinder at mid-stroke.
