@@ -59,16 +59,52 @@ ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
               fmt::format("expected line, polyline or arc, got '{}'", type));
 }
 
+//! `speed` alone (constant speed), or `timing: {mode: trapezoid, speed, acceleration}` or
+//! `timing: {mode: time_optimal}`.
+void read_cpc_timing(const YamlReader& reader, const YAML::Node& root, CpcProgram& cpc) {
+  const YAML::Node timing = root["timing"];
+  if (!timing) {
+    if (!root["speed"]) reader.fail(root, "speed", "missing required key", ErrorKind::Key);
+    cpc.speed = reader.positive(root["speed"], "speed", Dimension::Speed);
+    return;
+  }
+  if (root["speed"]) {
+    reader.fail(root["speed"], "speed",
+                "give the speed in timing (timing: {mode: trapezoid, speed, acceleration}), or "
+                "speed without timing");
+  }
+  if (!timing.IsMap() || !timing["mode"]) {
+    reader.fail(timing, "timing",
+                "expected {mode: trapezoid, speed, acceleration} or {mode: "
+                "time_optimal}");
+  }
+  const std::string mode = reader.string(timing["mode"], "timing.mode");
+  if (mode == "time_optimal") {
+    reader.expect_keys(timing, "timing", {"mode"}, {});
+    cpc.timing = CpcTiming::TimeOptimal;
+  } else if (mode == "trapezoid") {
+    reader.expect_keys(timing, "timing", {"mode", "speed", "acceleration"}, {});
+    cpc.timing = CpcTiming::Trapezoid;
+    cpc.speed = reader.positive(timing["speed"], "timing.speed", Dimension::Speed);
+    cpc.acceleration =
+        reader.positive(timing["acceleration"], "timing.acceleration", Dimension::Acceleration);
+  } else {
+    reader.fail(timing["mode"], "timing.mode",
+                fmt::format("expected trapezoid or time_optimal for a cpc path, got '{}'", mode));
+  }
+}
+
 }  // namespace
 
 CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
                     const Kinematics& kinematics) {
-  reader.expect_keys(root, "", {"machine", "method", "path", "speed", "cutting_angle"},
-                     {"sample_time", "limits", "utilization", "faults", "simulation",
-                      "cutting_angle_step", "cutting_angle_range", "close_cycle"});
+  reader.expect_keys(
+      root, "", {"machine", "method", "path", "cutting_angle"},
+      {"sample_time", "limits", "utilization", "faults", "simulation", "speed", "timing",
+       "cutting_angle_step", "cutting_angle_range", "close_cycle"});
   CpcProgram cpc;
   cpc.path = read_path(reader, root["path"]);
-  cpc.speed = reader.positive(root["speed"], "speed", Dimension::Speed);
+  read_cpc_timing(reader, root, cpc);
   cpc.cutting_angle = reader.quantity(root["cutting_angle"], "cutting_angle", Dimension::Angle);
   if (root["cutting_angle_step"]) {
     cpc.cutting_angle_step =

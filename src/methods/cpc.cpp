@@ -70,6 +70,104 @@ std::vector<double> cutting_angle_candidates(const CpcProgram& cpc) {
   return candidates;
 }
 
+//! m; how far over the cut's highest point the tip returns, so that the teeth clear the floor.
+constexpr double cpc_return_clearance{0.1};
+//! m; a leg of the return shorter than this is left out (the tip is already there).
+constexpr double cpc_return_min_leg{1e-4};
+
+//! close_cycle's return out of the cut, and the height it is carried back at.
+struct ReturnRun {
+  SetPointTable table;
+  double height{0.0};
+};
+
+//! The return from the cut's end to its start that stays out of the soil: the tip straight up
+//! to cpc_return_clearance over the cut's highest point, holding the bucket angle it ended
+//! with; straight across to above the start, turning the bucket to the angle it started with;
+//! straight down to the start. Every point of the return is at or above the cut where it is
+//! over it. Each leg runs rest to rest by the trapezoid law within the limits. Throws PlanError
+//! with the reason when the tool cannot take the return (out of reach, a stroke end).
+ReturnRun return_out_of_the_cut(const Kinematics& kinematics, const CylinderLimits& limits,
+                                const ToolPath& path, const SetPointTable& cut) {
+  double top = path.at(0.0).position.y();
+  const int points = std::max(2, static_cast<int>(std::ceil(path.length() / cpc_grid_step)));
+  for (int j = 0; j <= points; ++j) {
+    top = std::max(top, path.at(path.length() * j / points).position.y());
+  }
+  ReturnRun run;
+  run.height = top + cpc_return_clearance;
+  const ToolPose end = cut.rows.back().tool, start = cut.rows.front().tool;
+  std::vector<Vec2> corners{{end.x, end.y}};
+  std::vector<double> angles{end.phi};
+  const auto add = [&](const Vec2& point, double phi) {
+    if ((point - corners.back()).norm() < cpc_return_min_leg) {
+      angles.back() = phi;
+      return;
+    }
+    corners.push_back(point);
+    angles.push_back(phi);
+  };
+  add({end.x, run.height}, end.phi);
+  add({start.x, run.height}, start.phi);
+  add({start.x, start.y}, start.phi);
+  std::vector<double> knots{0.0};
+  for (std::size_t k = 1; k < corners.size(); ++k) {
+    knots.push_back(knots.back() + (corners[k] - corners[k - 1]).norm());
+  }
+  const std::string route = fmt::format(
+      "close_cycle: the return out of the cut (up from ({:.3f}, {:.3f}) m to y = {:.3f} m, "
+      "across to x = {:.3f} m and down to ({:.3f}, {:.3f}) m)",
+      end.x, end.y, run.height, start.x, start.x, start.y);
+  try {
+    const ToolDrivePath drive(kinematics, ToolPath::polyline(corners), knots, angles, false);
+    const TimeLaw law = trapezoid_law(drive, limits, std::nullopt, 0.25);
+    run.table = sample_table(kinematics, drive, law, cut.sample_time);
+  } catch (const std::invalid_argument& error) {
+    throw PlanError(fmt::format("cpc: {} cannot be taken: {}", route, error.what()));
+  }
+  return run;
+}
+
+//! Grid points along the path for CPC's time-optimal law.
+constexpr int cpc_time_optimal_grid{1000};
+
+//! The time law along the path by the program's timing; a speed (or a speed and acceleration)
+//! that the cylinders cannot follow is refused with the highest feasible one. Scaling a law's
+//! time by r scales its speed by 1/r and its acceleration by 1/r², and keeps the ramps' length.
+TimeLaw cpc_law(const CpcProgram& cpc, const DrivePath& drive, const CylinderLimits& limits,
+                double ramp) {
+  const double length = drive.length();
+  if (cpc.timing == CpcTiming::TimeOptimal) {
+    return time_optimal_law(drive, limits, cpc_time_optimal_grid);
+  }
+  const double v2 = cpc.speed * cpc.speed;
+  const TimeLaw law =
+      2.0 * ramp < length
+          ? TimeLaw::from_grid({0.0, ramp, length - ramp, length}, {0.0, v2, v2, 0.0})
+          : TimeLaw::from_grid({0.0, 0.5 * length, length}, {0.0, cpc.acceleration * length, 0.0});
+  const double ratio = detail::limit_ratio(law, drive, limits);
+  if (ratio <= 1.0 + validation_tolerance) return law;
+  const double highest = std::floor(cpc.speed / ratio * 1e4) / 1e4;
+  if (cpc.timing == CpcTiming::ConstantSpeed) {
+    ErrorContext context = ErrorContext::of_value(cpc.speed, highest);
+    context.key = "speed";
+    throw PlanError(
+        fmt::format(
+            "speed {:.4f} m/s is more than the cylinders allow along this path: at most {:.4f} "
+            "m/s",
+            cpc.speed, highest),
+        ErrorKind::Limit, std::move(context));
+  }
+  const double acceleration = std::floor(cpc.acceleration / (ratio * ratio) * 1e4) / 1e4;
+  ErrorContext context = ErrorContext::of_value(ratio, 1.0);
+  context.key = "timing";
+  throw PlanError(fmt::format("timing: speed {:.4f} m/s with acceleration {:.4f} m/s² is more "
+                              "than the cylinders allow along this path ({:.0f}% of a limit): at "
+                              "most {:.4f} m/s with {:.4f} m/s², or time_optimal",
+                              cpc.speed, cpc.acceleration, 100.0 * ratio, highest, acceleration),
+                  ErrorKind::Limit, std::move(context));
+}
+
 }  // namespace
 
 std::optional<CuttingAngleSearchExcess> cutting_angle_search_excess(const CpcProgram& cpc,
@@ -220,21 +318,33 @@ Plan plan_cpc(const Program& program) {
   const Kinematics kinematics(program.machine);
   const CylinderLimits limits = planning_limits_of(program);
   const ToolPath& path = *cpc.path;
-  // Rest, a ramp at constant acceleration over cpc_ramp_length (twice the time at speed),
-  // the speed held, a ramp back: (length + 2·ramp) / speed in all.
-  const double ramp = std::min(cpc_ramp_length, 0.25 * path.length());
-  detail::require_table_rows(
-      detail::table_rows((path.length() + 2.0 * ramp) / cpc.speed, program.sample_time), program,
-      "speed");
+  // Constant speed: rest, a ramp at constant acceleration over cpc_ramp_length (twice the time
+  // at speed), the speed held, a ramp back: (length + 2·ramp) / speed in all. The trapezoid's
+  // ramps are speed² / 2·acceleration long (a triangle when they would meet).
+  const double ramp =
+      cpc.timing == CpcTiming::Trapezoid
+          ? std::min(cpc.speed * cpc.speed / (2.0 * cpc.acceleration), 0.5 * path.length())
+          : std::min(cpc_ramp_length, 0.25 * path.length());
+  if (cpc.timing != CpcTiming::TimeOptimal) {
+    const double duration = 2.0 * ramp < path.length()
+                                ? (path.length() + 2.0 * ramp) / cpc.speed
+                                : 2.0 * std::sqrt(path.length() / cpc.acceleration);
+    detail::require_table_rows(detail::table_rows(duration, program.sample_time), program,
+                               cpc.timing == CpcTiming::Trapezoid ? "timing.speed" : "speed");
+  }
   const CuttingAnglePlan angles = plan_cutting_angle(cpc, kinematics);
   std::vector<double> offsets;
   for (const double delta : angles.angles) offsets.push_back(delta - program.machine.teeth_angle);
   const ToolDrivePath drive(kinematics, path, angles.lengths, offsets, true);
 
-  Plan plan = detail::begin_plan(program, limits, "constant speed");
+  Plan plan = detail::begin_plan(program, limits, std::string(name(cpc.timing)));
   PlanSummary& summary = plan.summary;
-  summary.path = fmt::format("work-space path of {:.3f} m at {:.3f} m/s, cutting angle {:.3f} rad",
-                             path.length(), cpc.speed, cpc.cutting_angle);
+  summary.path =
+      cpc.timing == CpcTiming::TimeOptimal
+          ? fmt::format("work-space path of {:.3f} m, time-optimal, cutting angle {:.3f} rad",
+                        path.length(), cpc.cutting_angle)
+          : fmt::format("work-space path of {:.3f} m at {:.3f} m/s, cutting angle {:.3f} rad",
+                        path.length(), cpc.speed, cpc.cutting_angle);
   summary.nodal_points = 0;
   for (const CuttingAngleChange& change : angles.changes) {
     summary.warnings.push_back(fmt::format(
@@ -244,64 +354,31 @@ Plan plan_cpc(const Program& program) {
   }
 
   SetPointTable cut;  // the table without the closing run, for the path's deviation
-  const double v2 = cpc.speed * cpc.speed;
   try {
-    const TimeLaw law =
-        TimeLaw::from_grid({0.0, ramp, path.length() - ramp, path.length()}, {0.0, v2, v2, 0.0});
-    const double ratio = detail::limit_ratio(law, drive, limits);
-    if (ratio > 1.0 + validation_tolerance) {
-      const double highest = std::floor(cpc.speed / ratio * 1e4) / 1e4;
-      ErrorContext context = ErrorContext::of_value(cpc.speed, highest);
-      context.key = "speed";
-      throw PlanError(
-          fmt::format(
-              "speed {:.4f} m/s is more than the cylinders allow along this path: at most {:.4f} "
-              "m/s",
-              cpc.speed, highest),
-          ErrorKind::Limit, std::move(context));
+    const TimeLaw law = cpc_law(cpc, drive, limits, ramp);
+    if (cpc.timing == CpcTiming::TimeOptimal) {
+      detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
+                                 "timing");
     }
     plan.table = sample_table(kinematics, drive, law, program.sample_time);
     cut = plan.table;
     if (cpc.close_cycle) {
-      // Each cylinder back along a cosine, L(t) = L_f + (L_0 − L_f)·(1 − cos(πt/T))/2, all in
-      // the same T: the shortest T in which no speed, acceleration or pump limit is broken.
-      const Vec3 from = plan.table.rows.back().cylinders, to = plan.table.rows.front().cylinders;
-      const Vec3 rise = (to - from).cwiseAbs();
-      double period = program.sample_time;
-      const double flow_per_rate = limits.flow(to - from);  // m³ per m of amplitude rate
-      for (int i = 0; i < 3; ++i) {
-        period = std::max(period, std::numbers::pi * rise[i] / (2.0 * limits.max_speed[i]));
-        period = std::max(
-            period, std::numbers::pi * std::sqrt(rise[i] / (2.0 * limits.max_acceleration[i])));
-      }
-      if (limits.pump_flow_m3s > 0.0) {
-        period = std::max(period, std::numbers::pi * flow_per_rate / (2.0 * limits.pump_flow_m3s));
-      }
-      period = std::ceil(period / program.sample_time * (1.0 + 1e-9)) * program.sample_time;
-      const ConfigurationDrivePath back(kinematics, ConfigurationPath::linear({from, to}),
-                                        Space::Cylinders);
-      const double samples = std::round(period / program.sample_time);
-      detail::require_table_rows(static_cast<double>(plan.table.rows.size()) + samples, program,
-                                 "close_cycle");
-      std::vector<TimeLaw::Sample> states;
-      for (int k = 0; k <= samples; ++k) {
-        const double phase = std::numbers::pi * k / samples;
-        const double rate = std::numbers::pi / period;
-        states.push_back({0.5 * (1.0 - std::cos(phase)), 0.5 * rate * std::sin(phase),
-                          0.5 * rate * rate * std::cos(phase)});
-      }
-      const SetPointTable closing = sample_table(kinematics, back, states, program.sample_time);
+      const ReturnRun back = return_out_of_the_cut(kinematics, limits, path, plan.table);
+      detail::require_table_rows(
+          static_cast<double>(plan.table.rows.size() + back.table.rows.size()), program,
+          "close_cycle");
       const double start = plan.table.duration();
-      for (std::size_t k = 1; k < closing.rows.size(); ++k) {
-        SetPoint row = closing.rows[k];
+      for (std::size_t k = 1; k < back.table.rows.size(); ++k) {
+        SetPoint row = back.table.rows[k];
         row.t = start + k * program.sample_time;
         row.s += path.length();
         plan.table.rows.push_back(row);
       }
       summary.warnings.push_back(fmt::format(
-          "the cycle is closed by a cosine run of every cylinder back to its initial length in "
-          "{:.2f} s",
-          period));
+          "the cycle is closed in {:.2f} s out of the cut: the tip lifted straight up to y = "
+          "{:.3f} m ({:.2f} m over the cut's highest point), across to above the start and down "
+          "to it, each at rest to rest by the trapezoid law",
+          back.table.duration(), back.height, cpc_return_clearance));
     }
   } catch (const std::invalid_argument& error) {
     throw PlanError(error.what(), error);

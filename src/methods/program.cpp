@@ -10,6 +10,11 @@ std::string_view name(TimingMode mode) {
   return names[static_cast<int>(mode)];
 }
 
+std::string_view name(CpcTiming timing) {
+  constexpr std::array<std::string_view, 3> names{"constant speed", "trapezoid", "time_optimal"};
+  return names[static_cast<int>(timing)];
+}
+
 std::string_view name(CycleKind kind) { return kind == CycleKind::Trench ? "ground" : "face"; }
 
 std::string_view method_name(const MethodProgram& method) {

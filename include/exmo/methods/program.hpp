@@ -71,10 +71,21 @@ struct TeachInProgram {
   bool close_cycle{false};          //!< add set points from the last back to the first position
 };
 
+//! How CPC times the tool along its path: the paper's section 3 laws for a work-space path.
+enum class CpcTiming {
+  ConstantSpeed,  //!< `speed`, gathered from rest over 5 cm and lost over as much
+  Trapezoid,      //!< the trapezoid in l(t): `speed`, its ramps at `acceleration`
+  TimeOptimal     //!< as fast as the cylinders' speed, acceleration and pump limits allow
+};
+//! "constant speed", "trapezoid" or "time_optimal", as the summary's timing names it.
+std::string_view name(CpcTiming timing);
+
 //! A CPC program (the paper's 4.3): a work-space path followed at a speed, cutting angle held.
 struct CpcProgram {
   std::optional<ToolPath> path;
-  double speed{0.0};                //!< m/s along the path
+  CpcTiming timing{CpcTiming::ConstantSpeed};
+  double speed{0.0};                //!< m/s along the path; none for time_optimal
+  double acceleration{0.0};         //!< m/s² along the path, for the trapezoid
   double cutting_angle{0.0};        //!< rad, δ₀
   double cutting_angle_step{0.05};  //!< rad, Δδ of eq. (7)
   double min_cutting_angle{0.0};    //!< rad, the allowed range of δ
