@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <tuple>
 
 #include "exmo/core/kinematics.hpp"
@@ -391,6 +392,48 @@ void throw_program_error(const std::string& message, ErrorKind kind, const Error
   throw ProgramError(message, kind, context);
 }
 
+//! rad; the step of the search for the nearest bucket angle at which a tool node is reachable.
+constexpr double tool_node_angle_step{1e-3};
+
+//! A PTP2 nodal point given as a tool pose [x, y, φ], solved by the inverse kinematics into the
+//! program's space; an unreachable one is refused naming the node and the nearest φ (to 1 mrad)
+//! at which its (x, y) is reachable, or that none is.
+Vec3 tool_node(const YamlReader& reader, const YAML::Node& node, std::size_t k, Space space,
+               const Kinematics& kinematics) {
+  const std::string key = fmt::format("points[{}]", k);
+  if (!node.IsSequence() || node.size() != 3) {
+    reader.fail(node, key, "expected a tool pose [x, y, phi] (m, m, rad)");
+  }
+  const ToolPose pose{reader.quantity(node[0], key + "[0]", Dimension::Length),
+                      reader.quantity(node[1], key + "[1]", Dimension::Length),
+                      reader.quantity(node[2], key + "[2]", Dimension::Angle)};
+  Vec3 joints, cylinders;
+  const KinematicsResult result = kinematics.joints_from_tool(pose, joints);
+  if (!result.ok()) {
+    std::string nearest = "no bucket angle reaches it there";
+    const int steps = static_cast<int>(std::ceil(std::numbers::pi / tool_node_angle_step));
+    for (int n = 1; n <= steps; ++n) {
+      const double below = pose.phi - n * tool_node_angle_step;
+      const double above = pose.phi + n * tool_node_angle_step;
+      if (kinematics.joints_from_tool({pose.x, pose.y, below}, joints).ok()) {
+        nearest = fmt::format("the nearest bucket angle that reaches it is {:.3f} rad", below);
+        break;
+      }
+      if (kinematics.joints_from_tool({pose.x, pose.y, above}, joints).ok()) {
+        nearest = fmt::format("the nearest bucket angle that reaches it is {:.3f} rad", above);
+        break;
+      }
+    }
+    reader.fail(node, key,
+                fmt::format("nodal point {} ({:.3f}, {:.3f}) m at {:.3f} rad is out of reach: "
+                            "{}; {}",
+                            k, pose.x, pose.y, pose.phi, describe(result), nearest));
+  }
+  if (space == Space::Joints) return joints;
+  kinematics.cylinders_from_joints(joints, cylinders);
+  return cylinders;
+}
+
 }  // namespace
 
 Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine& machine) {
@@ -414,19 +457,34 @@ Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
-                     {"sample_time", "limits", "utilization", "faults", "simulation", "space",
-                      "interpolation", "derivatives", "blend", "start"});
+                     {"sample_time", "limits", "utilization", "faults", "simulation",
+                      "space", "interpolation", "derivatives", "blend", "start"});
   Ptp2Program ptp2;
-  ptp2.space = read_space(reader, root, kinematics.machine());
+  const bool tool_nodes =
+      root["space"] && root["space"].IsScalar() && root["space"].Scalar() == "tool";
+  ptp2.space = tool_nodes ? kinematics.machine().coordinates
+                          : read_space(reader, root, kinematics.machine());
   const YAML::Node points = root["points"];
   if (!points.IsSequence() || points.size() < 1) {
-    reader.fail(points, "points", "expected a list of nodal points [boom, arm, bucket]");
+    reader.fail(points, "points",
+                tool_nodes ? "expected a list of nodal points [x, y, phi]"
+                           : "expected a list of nodal points [boom, arm, bucket]");
+  }
+  if (tool_nodes) {
+    if (root["derivatives"]) {
+      reader.fail(root["derivatives"], "derivatives",
+                  "space: tool takes no derivatives (they are in the drives' coordinates: give "
+                  "the nodes in cylinders or joints)");
+    }
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      ptp2.points.push_back(tool_node(reader, points[k], k, ptp2.space, kinematics));
+    }
   }
   const Dimension dimension = ptp2.space == Space::Cylinders ? Dimension::Length : Dimension::Angle;
   // On a machine imported from URDF, joint nodes are the URDF's joint positions (docs/urdf.md).
   const bool urdf_positions_given =
       ptp2.space == Space::Joints && in_urdf_positions(kinematics.machine());
-  for (std::size_t k = 0; k < points.size(); ++k) {
+  for (std::size_t k = 0; k < (tool_nodes ? 0 : points.size()); ++k) {
     const std::string key = fmt::format("points[{}]", k);
     const auto values = reader.list(points[k], key, 3, dimension);
     Vec3 point(values[0], values[1], values[2]);

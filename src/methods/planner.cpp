@@ -1,5 +1,7 @@
 #include "exmo/methods/planner.hpp"
 
+#include <fmt/format.h>
+
 #include <type_traits>
 #include <variant>
 
@@ -12,6 +14,21 @@
 namespace exmo {
 
 Plan plan(const Program& program, const std::optional<Vec3>& current) {
+  // The present position is honoured only where a program starts from it; elsewhere it is
+  // refused rather than silently ignored.
+  const bool starts_current =
+      std::holds_alternative<Ptp2Program>(program.method) && program.ptp2().start_current;
+  if (current && !starts_current) {
+    throw PlanError(
+        std::holds_alternative<Ptp2Program>(program.method)
+            ? std::string("current position: the ptp2 program has no start: current, so the "
+                          "fixture's present position would be ignored: add start: current or "
+                          "leave it out")
+            : fmt::format("current position: a {} program starts where its own path starts, not "
+                          "at the fixture's present position (only ptp2's start: current does): "
+                          "leave it out",
+                          program.method_name()));
+  }
   Plan result = std::visit(
       [&](const auto& method) -> Plan {
         using Method = std::decay_t<decltype(method)>;

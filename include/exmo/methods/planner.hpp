@@ -10,8 +10,8 @@
 namespace exmo {
 
 //! Plans any program by its method. `current` is the fixture's present position in the
-//! program's space, for PTP2's `start: current`. Throws PlanError; never returns a table that
-//! breaks a limit.
+//! program's space, for PTP2's `start: current`; given to any other program it is refused, never
+//! ignored. Throws PlanError; never returns a table that breaks a limit.
 Plan plan(const Program& program, const std::optional<Vec3>& current = std::nullopt);
 
 }  // namespace exmo
