@@ -100,7 +100,7 @@ CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
                     const Kinematics& kinematics) {
   reader.expect_keys(
       root, "", {"machine", "method", "path", "cutting_angle"},
-      {"sample_time", "limits", "utilization", "faults", "simulation", "speed", "timing",
+      {"sample_time", "limits", "utilization", "faults", "simulation", "control", "speed", "timing",
        "cutting_angle_step", "cutting_angle_range", "close_cycle"});
   CpcProgram cpc;
   cpc.path = read_path(reader, root["path"]);

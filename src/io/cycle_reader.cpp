@@ -75,7 +75,7 @@ CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
       root, "",
       {"machine", "method", "kind", "depth", "depth_per_pass", "from_x", "to_x", "speed",
        "cutting_angle"},
-      {"sample_time", "limits", "utilization", "faults", "simulation", "grade",
+      {"sample_time", "limits", "utilization", "faults", "simulation", "control", "grade",
        "cutting_angle_step", "cutting_angle_range", "clearance", "travel", "stations"});
   if (root["grade"]) cycle.grade = read_grade(reader, root["grade"]);
   cycle.depth = reader.positive(root["depth"], "depth", Dimension::Length);

@@ -9,6 +9,7 @@
 
 #include "exmo/core/kinematics.hpp"
 #include "exmo/core/units.hpp"
+#include "io/control_reader.hpp"
 #include "io/yaml_reader.hpp"
 
 namespace exmo {
@@ -182,7 +183,7 @@ Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
   if (root.IsMap() && root["joints"]) return parse_joint_machine(reader, root);
   reader.expect_keys(root, "",
                      {"name", "base", "boom", "arm", "bucket", "linkage", "assembly", "cylinders"},
-                     {"source", "ground_y", "hydraulics", "masses"});
+                     {"source", "ground_y", "hydraulics", "masses", "control"});
   Machine m;
   m.file = reader.file();
   m.name = reader.string(root["name"], "name");
@@ -253,6 +254,7 @@ Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
     read_plant(reader, hydraulics, m.hydraulics);
   }
   if (root["masses"]) m.masses = read_triple(reader, root["masses"], "masses", Dimension::Mass);
+  if (root["control"]) read_control(reader, root["control"], m.control);
   return m;
 }
 

@@ -12,6 +12,8 @@
 #include "exmo/core/timing.hpp"
 #include "exmo/io/machine_file.hpp"
 #include "exmo/io/urdf.hpp"
+#include "exmo/sim/control.hpp"
+#include "io/control_reader.hpp"
 #include "io/method_readers.hpp"
 #include "io/yaml_reader.hpp"
 
@@ -296,6 +298,11 @@ void read_simulation(const YamlReader& reader, const YAML::Node& root, const Mac
       options.faults.push_back(read_fault(reader, faults[k], fmt::format("faults[{}]", k)));
     }
   }
+  if (const YAML::Node control = root["control"]) {
+    std::array<ControlSetting, 3> settings = machine.control;
+    read_control(reader, control, settings);
+    options.gains = gains_with(plant_parameters(machine), settings);
+  }
   const YAML::Node node = root["simulation"];
   if (!node) return;
   reader.expect_keys(node, "simulation", {},
@@ -457,7 +464,7 @@ Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
-                     {"sample_time", "limits", "utilization", "faults", "simulation",
+                     {"sample_time", "limits", "utilization", "faults", "simulation", "control",
                       "space", "interpolation", "derivatives", "blend", "start"});
   Ptp2Program ptp2;
   const bool tool_nodes =

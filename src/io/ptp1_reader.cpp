@@ -35,7 +35,7 @@ double nearest_in(const std::vector<AngleInterval>& intervals, double angle) {
 Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "points", "total_time"},
-                     {"sample_time", "limits", "utilization", "faults", "simulation"});
+                     {"sample_time", "limits", "utilization", "faults", "simulation", "control"});
   Ptp1Program ptp1;
   ptp1.total_time = reader.positive(root["total_time"], "total_time", Dimension::Time);
   const YAML::Node points = root["points"];

@@ -57,8 +57,8 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
                              const Kinematics& kinematics,
                              const std::filesystem::path& base_directory) {
   reader.expect_keys(root, "", {"machine", "method", "recording"},
-                     {"sample_time", "limits", "utilization", "faults", "simulation", "space",
-                      "decimate", "tolerance", "close_cycle"});
+                     {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "space", "decimate", "tolerance", "close_cycle"});
   TeachInProgram teach_in;
   teach_in.space = read_space(reader, root, kinematics.machine());
   if (root["decimate"]) teach_in.decimate = reader.positive_integer(root["decimate"], "decimate");

@@ -24,6 +24,17 @@ std::array<PidGains, 3> default_gains(const PlantParameters& plant) {
   return {boom_gains, paper_arm_gains, paper_bucket_gains};
 }
 
+std::array<PidGains, 3> gains_with(const PlantParameters& plant,
+                                   const std::array<ControlSetting, 3>& settings) {
+  std::array<PidGains, 3> gains = default_gains(plant);
+  for (int i = 0; i < 3; ++i) {
+    gains[i].gain = settings[i].gain.value_or(gains[i].gain);
+    gains[i].integral_time = settings[i].integral_time.value_or(gains[i].integral_time);
+    gains[i].derivative_time = settings[i].derivative_time.value_or(gains[i].derivative_time);
+  }
+  return gains;
+}
+
 PositionController::PositionController(const PidGains& gains, double stroke, double sample_time)
     : gains_(gains), scale_(1.0 / stroke), sample_time_(sample_time) {}
 

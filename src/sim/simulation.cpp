@@ -250,7 +250,7 @@ SimulationResult simulate(const Machine& machine, const SetPointTable& table,
   const double sample_time = table.sample_time;
   result.sample_time = sample_time;
   const int substeps = integration_steps_per_sample(result.plant, sample_time);
-  result.gains = options.gains.value_or(default_gains(result.plant));
+  result.gains = options.gains.value_or(gains_with(result.plant, machine.control));
   const SupervisionLimits supervision =
       options.supervision.value_or(default_supervision(result.plant, limits, sample_time));
   ClosedLoop loop(machine, rows.front().cylinders, substeps, supervision, options, result);

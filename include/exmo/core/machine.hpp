@@ -87,6 +87,14 @@ struct Hydraulics {
   std::optional<double> transport_delay;      //!< s
 };
 
+//! One drive's position-controller parameters, the paper's Kreg, Tireg and Tdreg, where a machine
+//! file or a program sets them; an unset one keeps exmo's default (sim's default_gains).
+struct ControlSetting {
+  std::optional<double> gain;             //!< Kreg, > 0
+  std::optional<double> integral_time;    //!< s, Tireg ≥ 0; 0 = no integral action
+  std::optional<double> derivative_time;  //!< s, Tdreg ≥ 0; 0 = PI
+};
+
 //! Geometry in the frames of docs/formats.md: machine frame at the boom foot pin, and one frame
 //! per body with its origin at the body's proximal pin and x towards the next pin. A joint
 //! machine (coordinates Joints) has only the link lengths, the teeth angle and `joints`: no
@@ -120,6 +128,7 @@ struct Machine {
   //! Cylinder machine: from the file's `hydraulics`; joint machine: from `joints`, no pump.
   Hydraulics hydraulics{};
   Vec3 masses{Vec3::Zero()};  //!< kg of boom, arm and bucket; zero when the file gives none
+  std::array<ControlSetting, 3> control{};  //!< the file's `control`: boom, arm, bucket
 
   const Cylinder& cylinder(Drive drive) const { return cylinders[index(drive)]; }
   Vec3 min_lengths() const;

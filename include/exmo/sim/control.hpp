@@ -29,6 +29,11 @@ constexpr PidGains paper_bucket_gains{10.3, 0.37, 0.0};
 //! arm's scaled by the ratio of those integrator gains, and its Tireg is the arm's.
 std::array<PidGains, 3> default_gains(const PlantParameters& plant);
 
+//! default_gains(plant) with each drive's set Kreg, Tireg and Tdreg over them (a machine file's
+//! or a program's `control`).
+std::array<PidGains, 3> gains_with(const PlantParameters& plant,
+                                   const std::array<ControlSetting, 3>& settings);
+
 //! One cylinder's position controller, in the paper's form
 //! u = Kreg·(e + 1/Tireg·∫e dt + Tdreg·de/dt), e = (set point − measured) / stroke, the output
 //! saturated to [−1, 1] with anti-windup by conditional integration, and the derivative taken on

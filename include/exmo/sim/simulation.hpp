@@ -22,7 +22,8 @@ namespace exmo {
 struct SimulationOptions {
   std::vector<Fault> faults;
   LoadModel load;
-  std::optional<std::array<PidGains, 3>> gains;  //!< default_gains when unset
+  //! unset: the machine's `control` over default_gains (gains_with)
+  std::optional<std::array<PidGains, 3>> gains;
   std::optional<SupervisionLimits> supervision;  //!< default_supervision when unset
   //! Add the set points' speed to the PI through the valve's inverse law (FixtureController);
   //! false is the paper's PI alone (docs/simulation.md has the measurements behind the default).
