@@ -3,6 +3,7 @@
 // the cutting angle; the summary names the law.
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <string>
 
 #include "exmo/exmo.hpp"
@@ -41,6 +42,9 @@ TEST(CpcTiming, TimeOptimalIsFasterThanTheFastestConstantSpeed) {
   ASSERT_GT(fastest, 0.0);
   const exmo::Plan constant = exmo::plan(line_program(exmo::CpcTiming::ConstantSpeed, fastest));
   const exmo::Plan optimal = exmo::plan(line_program(exmo::CpcTiming::TimeOptimal, 0.0));
+  std::cout << "the 0.5 m drag: constant speed at most " << fastest << " m/s takes "
+            << constant.summary.duration << " s; time_optimal " << optimal.summary.duration
+            << " s\n";
   EXPECT_EQ(constant.summary.timing, "constant speed");
   EXPECT_EQ(optimal.summary.timing, "time_optimal");
   EXPECT_LT(optimal.summary.duration, constant.summary.duration)

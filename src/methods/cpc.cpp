@@ -168,6 +168,42 @@ TimeLaw cpc_law(const CpcProgram& cpc, const DrivePath& drive, const CylinderLim
                   ErrorKind::Limit, std::move(context));
 }
 
+//! How many times CPC's time-optimal law may be slowed for its table to pass the validator.
+constexpr int cpc_time_optimal_slowdowns{40};
+
+//! The table of `law`, slowed uniformly (ṡ² / c²) until it passes the validator at the sample
+//! time: where the held cutting angle changes, the bucket-angle knots make dq/dl jump, and the
+//! table's change of velocity across one period can exceed what the law's own accelerations
+//! are. `slowed` is the factor c. Throws PlanError naming the limit when it does not settle.
+SetPointTable sampled_within_limits(const Kinematics& kinematics, const DrivePath& drive,
+                                    const TimeLaw& law, const CylinderLimits& limits,
+                                    const Program& program, double& slowed) {
+  std::vector<double> sdot_squared = law.sdot_squared();
+  for (int attempt = 0;; ++attempt) {
+    for (std::size_t k = 0; k < sdot_squared.size(); ++k) {
+      sdot_squared[k] = law.sdot_squared()[k] / (slowed * slowed);
+    }
+    SetPointTable table = sample_table(
+        kinematics, drive, TimeLaw::from_grid(law.grid(), sdot_squared), program.sample_time);
+    try {
+      validate(table, program.machine, limits);
+      return table;
+    } catch (const ValidationError& error) {
+      const bool slowing_helps = error.quantity == "speed" || error.quantity == "acceleration" ||
+                                 error.quantity == "pump flow" || error.quantity == "step";
+      if (!slowing_helps || attempt == cpc_time_optimal_slowdowns) {
+        throw PlanError(fmt::format("cpc: time_optimal breaks a limit at the sample time even "
+                                    "slowed by {:.3f}: {}",
+                                    slowed, error.what()),
+                        error);
+      }
+      // A speed or a jump of velocity falls as 1/c, an acceleration as 1/c²: the ratio is
+      // enough for either, and at most doubles the time in one step.
+      slowed *= std::clamp(std::abs(error.value) / error.limit, 1.001, 2.0);
+    }
+  }
+}
+
 }  // namespace
 
 std::optional<CuttingAngleSearchExcess> cutting_angle_search_excess(const CpcProgram& cpc,
@@ -359,8 +395,18 @@ Plan plan_cpc(const Program& program) {
     if (cpc.timing == CpcTiming::TimeOptimal) {
       detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
                                  "timing");
+      double slowed = 1.0;
+      plan.table = sampled_within_limits(kinematics, drive, law, limits, program, slowed);
+      summary.dilation = law.dilation() * slowed;
+      if (slowed > 1.001) {
+        summary.warnings.push_back(fmt::format(
+            "time_optimal slowed by {:.4f} so that the table breaks no limit at the {} s sample "
+            "time (where the held cutting angle changes, its velocity jumps between samples)",
+            slowed, program.sample_time));
+      }
+    } else {
+      plan.table = sample_table(kinematics, drive, law, program.sample_time);
     }
-    plan.table = sample_table(kinematics, drive, law, program.sample_time);
     cut = plan.table;
     if (cpc.close_cycle) {
       const ReturnRun back = return_out_of_the_cut(kinematics, limits, path, plan.table);
