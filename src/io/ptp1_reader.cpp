@@ -34,9 +34,9 @@ double nearest_in(const std::vector<AngleInterval>& intervals, double angle) {
 
 Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
-  reader.expect_keys(
-      root, "", {"machine", "method", "points", "total_time"},
-      {"sample_time", "limits", "utilization", "faults", "simulation", "node_tolerance"});
+  reader.expect_keys(root, "", {"machine", "method", "points", "total_time"},
+                     {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "node_tolerance"});
   Ptp1Program ptp1;
   const YAML::Node total_time = root["total_time"];
   if (total_time.IsScalar() && total_time.Scalar() == "min") {
