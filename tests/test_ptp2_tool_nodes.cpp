@@ -38,7 +38,8 @@ std::string load_error(const std::string& text) {
 
 TEST(Ptp2ToolNodes, EveryNodeIsSolvedAndPassed) {
   const std::vector<Vec3> lengths{{1.0, 1.3, 1.0}, {1.15, 1.2, 0.95}, {1.1, 1.45, 1.15}};
-  std::string text = head + "points:\n";
+  // At node_tolerance 0 the motion stops at each node, on it.
+  std::string text = head + "node_tolerance: 0 m\npoints:\n";
   for (const Vec3& l : lengths) text += "  - " + node(pose_at(l)) + "\n";
   const exmo::Program program = exmo::parse_program(text, EXMO_SOURCE_DIR, "p.yaml");
   ASSERT_EQ(program.ptp2().points.size(), lengths.size());

@@ -212,7 +212,10 @@ TEST(Schema, EnumsAreTheLibrarysNames) {
   EXPECT_EQ(names("/properties/method/enum"), exmo::method_names());
   EXPECT_EQ(names("/$defs/timing/properties/mode/enum"), exmo::timing_mode_names());
   EXPECT_EQ(names("/$defs/ptp2/properties/interpolation/enum"), exmo::interpolation_names());
-  EXPECT_EQ(names("/$defs/ptp2/properties/space/enum"), exmo::space_names());
+  // PTP2 also takes its nodes as tool poses, solved into the machine's own space.
+  std::vector<std::string> ptp2_spaces = exmo::space_names();
+  ptp2_spaces.push_back("tool");
+  EXPECT_EQ(names("/$defs/ptp2/properties/space/enum"), ptp2_spaces);
   EXPECT_EQ(names("/$defs/fault/properties/kind/enum"), exmo::fault_kind_names());
   EXPECT_EQ(names("/$defs/fault_sensor_freeze/properties/drive/enum"), exmo::drive_names());
 }

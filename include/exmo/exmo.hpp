@@ -2,6 +2,7 @@
 #pragma once
 
 // core
+#include "exmo/core/deadline.hpp"
 #include "exmo/core/error.hpp"
 #include "exmo/core/kinematics.hpp"
 #include "exmo/core/machine.hpp"
@@ -28,6 +29,7 @@
 #include "exmo/sim/hydraulics.hpp"
 #include "exmo/sim/manual_control.hpp"
 #include "exmo/sim/simulation.hpp"
+#include "exmo/sim/time_scaling.hpp"
 
 // io
 #include "exmo/io/joint_trajectory.hpp"

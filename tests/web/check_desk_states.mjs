@@ -161,7 +161,7 @@ try {
   await page.press('[data-key="total_time"]', 'Tab');
   await page.selectOption('#machine', 'mid20t');
   await page.waitForFunction(() => document.querySelectorAll('table.nodes tbody tr[data-key]').length === 0);
-  check(await page.locator('[data-key="total_time"]').inputValue() === '10' && await page.locator('#view circle.node').count() === 0,
+  check(await page.locator('[data-key="total_time"]').inputValue() === 'min' && await page.locator('#view circle.node').count() === 0,
     'switching to mid20t clears the nodal points and sets the total time back');
   check((await page.locator('#machine-note').textContent()).includes('Machine changed from'), 'and says so');
   check(await page.locator('figure.chart').count() === 0 && !(await stale()), 'the old machine\'s plan is gone');

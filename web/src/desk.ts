@@ -36,7 +36,8 @@ export const state = {
   method: 'ptp1' as Method,
   /** Keys of a loaded program that the desk does not edit (sample_time, limits, simulation), sent as loaded. */
   extra: {} as Record<string, unknown>,
-  ptp1: { total_time: 10 as Value, points: [] as Ptp1Node[] },
+  // PTP1 starts at the shortest time the limits allow, corners included (its summary lists the nodes slowed).
+  ptp1: { total_time: 'min' as Value, points: [] as Ptp1Node[] },
   ptp2: { points: [] as Triple[], interpolation: 'linear', mode: 'time_optimal', total_time: 10 as Value },
   cpc: {
     type: 'line' as 'line' | 'arc', points: [] as Point[], speed: 0.15 as Value, cutting_angle: 0.3 as Value,

@@ -41,7 +41,7 @@ export async function selectMachine(name: string, keepProgram = false): Promise<
 function resetProgram(previous: string): void {
   const cleared = state.ptp1.points.length + state.ptp2.points.length + state.cpc.points.length +
     (state.teach.recording ? 1 : 0) > 0;
-  state.ptp1 = { total_time: 10, points: [] };
+  state.ptp1 = { total_time: 'min', points: [] };
   state.ptp2 = { ...state.ptp2, points: [], total_time: 10 };
   state.cpc = { ...state.cpc, points: [] };
   state.teach = { ...state.teach, recording: null, source: 'file' };

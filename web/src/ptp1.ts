@@ -12,7 +12,7 @@ export function ptp1Panel(): HTMLElement[] {
     element('p', { class: 'hint' }, ['Click the picture to place a nodal point, drag one to move it; edit them below. ' +
       'Heading g and cutting angle f in rad, speed r in m/s (units such as "30 deg" work too). ' +
       'On the picture, the arrow keys move the selected point (Shift: 10 cm), [ and ] select, Delete removes.']),
-    field('total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]'),
+    field('total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s, or min]'),
     nodeTable(['x [m]', 'y [m]', 'speed [m/s]', 'heading [rad]', 'cutting angle [rad]'], rows,
       (k) => s.points.splice(k, 1)),
   ];
