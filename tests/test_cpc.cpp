@@ -235,9 +235,16 @@ TEST(CpcErrors, TooFastNamesTheHighestFeasibleSpeed) {
 
 TEST(CpcErrors, ProgramFileErrors) {
   EXPECT_EQ(load_error("path: {type: polyline, points: [[2.5, -1.2], [2.0, -1.2], [1.8, -1.0]]}\n"
-                       "speed: 0.1\ncutting_angle: 0.3\n"),
+                       "speed: 0.1\ncutting_angle: 0.3\nnode_tolerance: 0\n"),
             "c.yaml:3: path.points[1]: the path turns here: a cutting angle to the direction of "
-            "motion cannot be held through a corner; use an arc, or one program per straight part");
+            "motion cannot be held through a sharp corner; give node_tolerance > 0 to round it, "
+            "use an arc, or one program per straight part");
+  EXPECT_EQ(load_error("path: {type: line, from: [2.0, -1.157], to: [1.5, -1.157]}\nspeed: 0.1\n"
+                       "cutting_angle: 0.3\nnode_tolerance: 1 mm\n"),
+            "c.yaml:6: node_tolerance: only a polyline has corners to round; a line has none");
+  EXPECT_EQ(load_error("path: {type: polyline, points: [[2.5, -1.2], [2.0, -1.2], [1.8, -1.0]]}\n"
+                       "speed: 0.1\ncutting_angle: 0.3\nnode_tolerance: -1 mm\n"),
+            "c.yaml:6: node_tolerance: must be ≥ 0, got -0.001 m");
   EXPECT_EQ(load_error("path: {type: spiral}\nspeed: 0.1\ncutting_angle: 0.3\n"),
             "c.yaml:3: path.type: expected line, polyline or arc, got 'spiral'");
   EXPECT_EQ(load_error("path: {type: line, from: [2.0, -1.157], to: [1.5, -1.157]}\nspeed: 0\n"

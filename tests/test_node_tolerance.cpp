@@ -366,6 +366,94 @@ TEST(NodeTolerance, Ptp1MinimumTimeIncludesTheCorners) {
   EXPECT_NEAR(fastest.summary.duration, minimum, 0.011);
 }
 
+// Random PTP1 programs at random tolerances, each planned in its minimum time and in 1.3 times
+// that, at 1 ms and at 10 ms: every table within the limits by the rows' own differences, the tip
+// within the tolerance of its polyline, and every node passed within it.
+TEST(NodeTolerance, RandomPtp1ProgramsFlowThroughTheirCornersWithinLimits) {
+  const exmo::Kinematics kinematics(exmo::load_machine("exact"));
+  const exmo::Machine& machine = kinematics.machine();
+  std::mt19937 random(20261222);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int planned = 0;
+  for (int run = 0; run < random_programs(); ++run) {
+    const int count = 3 + static_cast<int>(unit(random) * 3);
+    std::vector<exmo::ToolPose> poses;
+    while (static_cast<int>(poses.size()) < count) {
+      Vec3 q, joints;
+      for (int i = 0; i < 3; ++i) {
+        const auto& stroke = machine.cylinders[i];
+        q[i] = stroke.min_length +
+               (0.15 + 0.7 * unit(random)) * (stroke.max_length - stroke.min_length);
+      }
+      if (!kinematics.joints_from_cylinders(q, joints).ok()) continue;
+      const exmo::ToolPose pose = kinematics.tool_from_joints(joints);
+      if (!poses.empty() && std::hypot(pose.x - poses.back().x, pose.y - poses.back().y) < 0.2)
+        continue;
+      poses.push_back(pose);
+    }
+    std::vector<Vec2> tips;
+    double shortest = 1e9;
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      tips.emplace_back(poses[k].x, poses[k].y);
+      if (k > 0) shortest = std::min(shortest, (tips[k] - tips[k - 1]).norm());
+    }
+    const double tolerance = std::min(0.5 * shortest, 0.0005 + 0.02 * unit(random));
+    std::string points;
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      // The conventional velocity along the next chord (the last node's along the last one);
+      // the cutting angle makes φ the pose's own: φ = g + f − teeth_angle.
+      const Vec2 chord = k + 1 < tips.size() ? tips[k + 1] - tips[k] : tips[k] - tips[k - 1];
+      const double heading = std::atan2(chord.y(), chord.x());
+      points += fmt::format(
+          "  - {{x: {:.9f}, y: {:.9f}, speed: {:.3f}, heading: {:.9f}, cutting_angle: {:.9f}}}\n",
+          poses[k].x, poses[k].y, 0.05 + 0.25 * unit(random), heading,
+          poses[k].phi - heading + machine.teeth_angle);
+    }
+    const auto text = [&](const std::string& total_time, const std::string& sample_time) {
+      return fmt::format(
+          "machine: exact\nmethod: ptp1\nsample_time: {}\ntotal_time: {}\nnode_tolerance: {} "
+          "m\npoints:\n{}",
+          sample_time, total_time, tolerance, points);
+    };
+    for (const std::string sample_time : {"10 ms", "1 ms"}) {
+      const std::string what =
+          fmt::format("run {} ({} nodes) at {} m, {}", run, poses.size(), tolerance, sample_time);
+      exmo::Plan fastest;
+      try {
+        fastest = exmo::plan(program_from(text("min", sample_time)));
+      } catch (const std::exception& error) {
+        ADD_FAILURE() << what << ": " << error.what();
+        continue;
+      }
+      const std::string slower_time = fmt::format("{:.3f} s", 1.3 * fastest.summary.duration);
+      for (const exmo::Plan& plan :
+           {fastest, exmo::plan(program_from(text(slower_time, sample_time)))}) {
+        ++planned;
+        expect_within_limits(plan, what);
+        double farthest = 0.0;
+        for (const auto& row : plan.table.rows)
+          farthest = std::max(farthest, distance_to_polyline({row.tool.x, row.tool.y}, tips));
+        EXPECT_LE(farthest, tolerance * (1.0 + 1e-6) + 1e-9) << what;
+        // The nearest row is within half the tip's longest step between rows of the path's
+        // nearest approach.
+        double travel = 0.0;
+        for (std::size_t r = 1; r < plan.table.rows.size(); ++r) {
+          const auto& a = plan.table.rows[r - 1].tool;
+          const auto& b = plan.table.rows[r].tool;
+          travel = std::max(travel, 0.5 * std::hypot(b.x - a.x, b.y - a.y));
+        }
+        for (std::size_t k = 1; k + 1 < tips.size(); ++k) {
+          double nearest = std::numeric_limits<double>::infinity();
+          for (const auto& row : plan.table.rows)
+            nearest = std::min(nearest, (Vec2(row.tool.x, row.tool.y) - tips[k]).norm());
+          EXPECT_LE(nearest, tolerance + travel) << what << " node " << k;
+        }
+      }
+    }
+  }
+  EXPECT_GT(planned, 0);
+}
+
 TEST(NodeTolerance, MinimumTimeBelongsToPtp1) {
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   std::string text = stroke_program(stroke_nodes(kinematics, 3), "trapezoid", 0.001);

@@ -60,6 +60,53 @@ TEST(Ptp2ToolNodes, EveryNodeIsSolvedAndPassed) {
   }
 }
 
+//! The tip's nearest approach to (x, y) over a table's rows, less half the longest step the tip
+//! takes between two rows: the most the sampling can hide of the continuous path's approach.
+double nearest_approach(const exmo::Plan& plan, double x, double y) {
+  double nearest = 1e9, longest_step = 0.0;
+  for (std::size_t k = 0; k < plan.table.rows.size(); ++k) {
+    const exmo::ToolPose& tool = plan.table.rows[k].tool;
+    nearest = std::min(nearest, std::hypot(tool.x - x, tool.y - y));
+    if (k > 0) {
+      const exmo::ToolPose& before = plan.table.rows[k - 1].tool;
+      longest_step = std::max(longest_step, std::hypot(tool.x - before.x, tool.y - before.y));
+    }
+  }
+  return nearest - 0.5 * longest_step;
+}
+
+TEST(Ptp2ToolNodes, TheToleranceIsMetresOfTipAndEveryCornerIsPassedWithinIt) {
+  // Four tool nodes with two corners, planned at 1 ms so that the rows resolve the corners.
+  const std::vector<Vec3> lengths{
+      {1.0, 1.3, 1.0}, {1.15, 1.2, 0.95}, {1.1, 1.45, 1.15}, {1.2, 1.4, 1.05}};
+  for (const double tolerance : {0.002, 0.01}) {
+    std::string text =
+        head + fmt::format("sample_time: 1 ms\nnode_tolerance: {} m\npoints:\n", tolerance);
+    for (const Vec3& l : lengths) text += "  - " + node(pose_at(l)) + "\n";
+    const exmo::Program program = exmo::parse_program(text, EXMO_SOURCE_DIR, "p.yaml");
+    // In the drives' units it is smaller: a cylinder millimetre moves the tip several.
+    EXPECT_LT(program.ptp2().node_tolerance, tolerance);
+    EXPECT_GT(program.ptp2().node_tolerance, 0.0);
+    const exmo::Plan plan = exmo::plan(program);
+    EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
+    double farthest_approach = 0.0;
+    for (std::size_t k = 1; k + 1 < lengths.size(); ++k) {
+      const exmo::ToolPose target = pose_at(lengths[k]);
+      const double approach = nearest_approach(plan, target.x, target.y);
+      EXPECT_LE(approach, tolerance) << "node " << k << " at " << tolerance << " m";
+      farthest_approach = std::max(farthest_approach, approach);
+    }
+    // The tolerance is used: a corner is rounded by a good part of it, not far less.
+    EXPECT_GT(farthest_approach, 0.5 * tolerance) << tolerance << " m";
+  }
+  // Over half the shortest segment, measured between the tips.
+  std::string text = head + "node_tolerance: 0.5 m\npoints:\n";
+  for (const Vec3& l : lengths) text += "  - " + node(pose_at(l)) + "\n";
+  EXPECT_NE(load_error(text).find("node_tolerance: 0.5 m is more than half the shortest segment"),
+            std::string::npos)
+      << load_error(text);
+}
+
 TEST(Ptp2ToolNodes, AnUnreachableNodeIsNamedWithTheNearestAngle) {
   const exmo::ToolPose reachable = pose_at({1.1, 1.3, 1.0});
   // 0.3 rad past the end of the bucket angles that reach (x, y): the nearest is that end.

@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "exmo/core/error.hpp"
@@ -164,6 +165,40 @@ ConfigurationPath ConfigurationPath::cubic_on_grid(std::vector<Vec3> nodes,
   return path;
 }
 
+ConfigurationPath ConfigurationPath::blend_on_knots(std::vector<Vec3> nodes,
+                                                    std::vector<double> knots,
+                                                    std::vector<double> half_widths) {
+  ConfigurationPath path(Interpolation::Blend, std::move(nodes), true);
+  const std::size_t n = path.nodes_.size();
+  if (knots.size() != n || half_widths.size() != n) {
+    throw Error(ErrorKind::Value,
+                fmt::format("a blend on knots needs one knot and one half-width per nodal point "
+                            "({}), got {} and {}",
+                            n, knots.size(), half_widths.size()));
+  }
+  half_widths.front() = half_widths.back() = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(knots[k]) || (k > 0 && !(knots[k] > knots[k - 1]))) {
+      throw Error(ErrorKind::Value, fmt::format("knot {} does not come after knot {}", k, k - 1));
+    }
+    if (!(half_widths[k] >= 0.0)) {
+      throw Error(ErrorKind::Value,
+                  fmt::format("blend half-width {} at node {} is negative", half_widths[k], k));
+    }
+    if (k == 0) continue;
+    // Rounding allowance: two blends that fill a segment meet where its knots' difference is.
+    const double length = knots[k] - knots[k - 1];
+    if (half_widths[k - 1] + half_widths[k] > length + 1e-9 * std::abs(knots[k])) {
+      throw Error(ErrorKind::Value,
+                  fmt::format("the blends at nodes {} and {} overlap: {} + {} > {}", k - 1, k,
+                              half_widths[k - 1], half_widths[k], length));
+    }
+  }
+  path.knots_ = std::move(knots);
+  path.half_widths_ = std::move(half_widths);
+  return path;
+}
+
 int ConfigurationPath::segment_at(double s) const {
   const int last = segments() - 1;
   if (!(s > 0.0)) return 0;
@@ -186,29 +221,33 @@ PathPoint ConfigurationPath::at(double s, Side side) const {
       point.dq = chord;
       return point;
     case Interpolation::Blend: {
-      // Near interior node j, u = s − j ∈ [−b, b] runs on the parabola that leaves the incoming
-      // chord at u = −b and joins the outgoing one at u = b; at u = ±b `side` picks the piece.
-      // The parabola's ends are compared as breaks() computes them, j ± b, so that a grid
-      // point at a break gets the side it asks for whatever the rounding of s − j.
+      // Near interior node j, u = s − s_j ∈ [−b, b] runs on the parabola that leaves the
+      // incoming chord at u = −b and joins the outgoing one at u = b; at u = ±b `side` picks the
+      // piece. The parabola's ends are compared as breaks() computes them, s_j ± b, so that a
+      // grid point at a break gets the side it asks for whatever the rounding of s − s_j.
       const bool after = side == Side::After;
       int node = -1;
-      for (const int j : {static_cast<int>(std::floor(s)), static_cast<int>(std::floor(s)) + 1}) {
+      for (const int j : {k, k + 1}) {
         if (j < 1 || j >= segments()) continue;
-        const double from = j - half_widths_[j], to = j + half_widths_[j];
+        const double from = knot(j) - half_widths_[j], to = knot(j) + half_widths_[j];
         if (after ? (s >= from && s < to) : (s > from && s <= to)) {
           node = j;
           break;
         }
       }
+      const auto slope = [this](int segment) {
+        const Vec3 rise = nodes_[segment + 1] - nodes_[segment];
+        return knots_.empty() ? rise : Vec3(rise / (knots_[segment + 1] - knots_[segment]));
+      };
       if (node < 0) {
-        point.q = nodes_[k] + l * chord;
-        point.dq = chord;
+        point.dq = slope(k);
+        point.q = nodes_[k] + l * point.dq;
         return point;
       }
-      const Vec3 incoming = nodes_[node] - nodes_[node - 1];
-      const Vec3 outgoing = nodes_[node + 1] - nodes_[node];
+      const Vec3 incoming = slope(node - 1);
+      const Vec3 outgoing = slope(node);
       const double half_width = half_widths_[node];
-      const double u = s - node, from_start = u + half_width;
+      const double u = s - knot(node), from_start = u + half_width;
       const Vec3 bend = (outgoing - incoming) / (2.0 * half_width);
       point.q = nodes_[node] + u * incoming + 0.5 * bend * from_start * from_start;
       point.dq = incoming + bend * from_start;
@@ -240,10 +279,13 @@ std::vector<double> ConfigurationPath::breaks() const {
       values.push_back(knot(k));
       continue;
     }
-    // A blend of half-width 0.5 ends where the next begins: one break there.
+    // A blend ends where the next begins when they fill a segment: one break there; a sharp
+    // corner (half-width 0) is one break too.
     const double half_width = half_widths_[k];
-    if (values.empty() || values.back() < k - half_width) values.push_back(k - half_width);
-    values.push_back(k + half_width);
+    if (values.empty() || values.back() < knot(k) - half_width) {
+      values.push_back(knot(k) - half_width);
+    }
+    if (half_width > 0.0) values.push_back(knot(k) + half_width);
   }
   return values;
 }
@@ -348,6 +390,46 @@ ToolPath::Point ToolPath::at(double l, Side side) const {
   point.tangent = chord / segment_length;
   point.position = vertices_[k] + (l - cumulative_[k]) * point.tangent;
   return point;
+}
+
+std::vector<double> ToolPath::blend_ends() const {
+  std::vector<double> lengths;
+  for (std::size_t k = 1; k + 1 < vertices_.size(); ++k) {
+    const double w = corner_half_length(k);
+    if (w == 0.0) continue;
+    if (lengths.empty() || lengths.back() < cumulative_[k] - w) {
+      lengths.push_back(cumulative_[k] - w);
+    }
+    lengths.push_back(cumulative_[k] + w);
+  }
+  return lengths;
+}
+
+Vec3 ToolPath::held_heading(double l, Side side) const {
+  const Point point = at(l, side);
+  const Vec3 own(std::atan2(point.tangent.y(), point.tangent.x()), point.curvature, 0.0);
+  if (is_arc_ || half_lengths_.empty()) return own;
+  l = std::clamp(l, 0.0, length());
+  const auto after = std::upper_bound(cumulative_.begin() + 1, cumulative_.end() - 1, l);
+  std::size_t k = static_cast<std::size_t>(after - cumulative_.begin()) - 1;
+  if (side == Side::Before && k > 0 && l == cumulative_[k]) --k;
+  const bool leaving = side == Side::After;
+  for (const std::size_t j : {k, k + 1}) {
+    const double w = corner_half_length(j);
+    if (w == 0.0 || j == 0 || j + 1 >= vertices_.size()) continue;
+    const double u = l - cumulative_[j];
+    if (!(leaving ? (u >= -w && u < w) : (u > -w && u <= w))) continue;
+    const Vec2 incoming = vertices_[j] - vertices_[j - 1],
+               outgoing = vertices_[j + 1] - vertices_[j];
+    const double from = std::atan2(incoming.y(), incoming.x());
+    const double turn =
+        std::remainder(std::atan2(outgoing.y(), outgoing.x()) - from, 2.0 * std::numbers::pi);
+    // Smoothstep 3τ² − 2τ³ over the blend: its slope is 0 at both ends, as the segments' is.
+    const double tau = (u + w) / (2.0 * w);
+    return {from + turn * tau * tau * (3.0 - 2.0 * tau), turn * 6.0 * tau * (1.0 - tau) / (2.0 * w),
+            turn * (6.0 - 12.0 * tau) / (4.0 * w * w)};
+  }
+  return own;
 }
 
 std::vector<double> ToolPath::corners() const {
@@ -505,8 +587,10 @@ ToolMotion ToolDrivePath::motion(double s, Side side) const {
     }
   }
   if (holds_heading_) {
-    phi += std::atan2(point.tangent.y(), point.tangent.x());
-    phi_rate += point.curvature;
+    const Vec3 heading = path_.held_heading(s, side);
+    phi += heading[0];
+    phi_rate += heading[1];
+    phi_bend += heading[2];
   }
   return {{point.position.x(), point.position.y(), phi},
           {point.tangent.x(), point.tangent.y(), phi_rate},
@@ -534,6 +618,14 @@ std::vector<double> ToolDrivePath::breaks() const {
       values.push_back(s);
     }
   }
+  const std::vector<double> blend_ends = path_.blend_ends();
+  if (blend_ends.empty()) return values;
+  // A rounded corner's ends, where the tip's bend jumps (PTP1's knots already hold them).
+  values.insert(values.end(), blend_ends.begin(), blend_ends.end());
+  std::sort(values.begin(), values.end());
+  values.erase(
+      std::unique(values.begin(), values.end(), [](double a, double b) { return b - a < 1e-12; }),
+      values.end());
   return values;
 }
 

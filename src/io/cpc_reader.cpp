@@ -10,9 +10,15 @@
 namespace exmo {
 namespace {
 
-ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
+//! The path; a polyline's corners rounded within the root's `node_tolerance` (m of tip).
+ToolPath read_path(const YamlReader& reader, const YAML::Node& root) {
+  const YAML::Node node = root["path"];
   if (!node.IsMap() || !node["type"]) reader.fail(node, "path", "expected a map with a type");
   const std::string type = reader.string(node["type"], "path.type");
+  if (type != "polyline" && root["node_tolerance"]) {
+    reader.fail(root["node_tolerance"], "node_tolerance",
+                fmt::format("only a polyline has corners to round; a {} has none", type));
+  }
   try {
     if (type == "line") {
       reader.expect_keys(node, "path", {"type", "from", "to"}, {});
@@ -31,10 +37,14 @@ ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
       const YAML::Node points = node["points"];
       if (!points.IsSequence()) reader.fail(points, "path.points", "expected a list of [x, y]");
       std::vector<Vec2> vertices;
+      std::vector<double> segment_lengths;
       for (std::size_t k = 0; k < points.size(); ++k) {
         vertices.push_back(reader.point(points[k], fmt::format("path.points[{}]", k)));
+        if (k > 0) segment_lengths.push_back((vertices[k] - vertices[k - 1]).norm());
       }
-      ToolPath path = ToolPath::polyline(vertices);
+      const double tolerance =
+          read_node_tolerance(reader, root, segment_lengths, Dimension::Length);
+      ToolPath path = ToolPath::rounded_polyline(vertices, tolerance);
       const std::vector<double> corners = path.corners();
       if (!corners.empty()) {
         // The corner's vertex: the one whose length along the path is the first corner's.
@@ -46,7 +56,8 @@ ToolPath read_path(const YamlReader& reader, const YAML::Node& node) {
         }
         reader.fail(points[k], fmt::format("path.points[{}]", k),
                     "the path turns here: a cutting angle to the direction of motion cannot be "
-                    "held through a corner; use an arc, or one program per straight part");
+                    "held through a sharp corner; give node_tolerance > 0 to round it, use an "
+                    "arc, or one program per straight part");
       }
       return path;
     }
@@ -101,9 +112,9 @@ CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
   reader.expect_keys(
       root, "", {"machine", "method", "path", "cutting_angle"},
       {"sample_time", "limits", "utilization", "faults", "simulation", "control", "speed", "timing",
-       "cutting_angle_step", "cutting_angle_range", "close_cycle"});
+       "cutting_angle_step", "cutting_angle_range", "close_cycle", "node_tolerance"});
   CpcProgram cpc;
-  cpc.path = read_path(reader, root["path"]);
+  cpc.path = read_path(reader, root);
   read_cpc_timing(reader, root, cpc);
   cpc.cutting_angle = reader.quantity(root["cutting_angle"], "cutting_angle", Dimension::Angle);
   if (root["cutting_angle_step"]) {

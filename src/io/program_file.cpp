@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <tuple>
 
 #include "exmo/core/kinematics.hpp"
@@ -447,6 +448,80 @@ Vec3 tool_node(const YamlReader& reader, const YAML::Node& node, std::size_t k, 
   return cylinders;
 }
 
+//! The tip's position for a configuration in the machine's coordinates; none outside the strokes.
+std::optional<Vec2> tip_of(const Kinematics& kinematics, Space space, const Vec3& q) {
+  Vec3 joints = q;
+  ToolPose pose;
+  if (space == Space::Cylinders) {
+    if (!kinematics.tool_from_cylinders(q, joints, pose).ok()) return std::nullopt;
+  } else {
+    Vec3 lengths;
+    if (!kinematics.cylinders_from_joints(q, lengths).ok()) return std::nullopt;
+    pose = kinematics.tool_from_joints(q);
+  }
+  return Vec2(pose.x, pose.y);
+}
+
+//! m or rad; the step of the central differences that estimate d(tip)/dq at a tool node.
+constexpr double tip_gain_step{1e-6};
+
+//! The largest gain from the drives to the tip at configuration q: the largest singular value of
+//! the 2×3 d(x, y)/dq, by central differences (one-sided at a stroke's end).
+double tip_gain(const Kinematics& kinematics, Space space, const Vec3& q) {
+  const Vec2 tip = *tip_of(kinematics, space, q);  // a node is inside the strokes
+  Eigen::Matrix<double, 2, 3> jacobian;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 step = tip_gain_step * Vec3::Unit(i);
+    const auto ahead = tip_of(kinematics, space, q + step);
+    const auto behind = tip_of(kinematics, space, q - step);
+    jacobian.col(i) = ahead && behind ? Vec2((*ahead - *behind) / (2.0 * tip_gain_step))
+                      : ahead         ? Vec2((*ahead - tip) / tip_gain_step)
+                                      : Vec2((tip - behind.value_or(tip)) / tip_gain_step);
+  }
+  const Eigen::Matrix2d gram = jacobian * jacobian.transpose();
+  const double spread = std::hypot(0.5 * (gram(0, 0) - gram(1, 1)), gram(0, 1));
+  return std::sqrt(0.5 * gram.trace() + spread);
+}
+
+//! Tool nodes' `node_tolerance` (m of tip) in the drives' own units: the largest for which every
+//! corner's blend, at its nearest point node + (outgoing − incoming)·b/4, puts the tip within it
+//! of its node's tip, by the forward kinematics (found by fixed-point steps from the first-order
+//! bound, the tolerance over the largest tip_gain()). With start: current the first node's corner
+//! is not known yet: there the first-order bound holds, whichever way it turns.
+double drive_tolerance_of_tool(double tool_tolerance, const std::vector<Vec3>& nodes,
+                               bool start_current, Space space, const Kinematics& kinematics) {
+  double gain = 0.0;
+  for (const Vec3& q : nodes) gain = std::max(gain, tip_gain(kinematics, space, q));
+  if (!(tool_tolerance > 0.0 && gain > 0.0)) return 0.0;
+  const double cap = start_current ? tool_tolerance / tip_gain(kinematics, space, nodes.front())
+                                   : std::numeric_limits<double>::infinity();
+  const auto worst_miss = [&](double tolerance) {
+    double worst = 0.0;
+    for (std::size_t k = 1; k + 1 < nodes.size(); ++k) {
+      const Vec3 incoming = nodes[k] - nodes[k - 1], outgoing = nodes[k + 1] - nodes[k];
+      const double half_width = corner_half_width(incoming, outgoing, tolerance);
+      const auto passed =
+          tip_of(kinematics, space, nodes[k] + (outgoing - incoming) * half_width / 4.0);
+      worst = passed ? std::max(worst, (*passed - *tip_of(kinematics, space, nodes[k])).norm())
+                     : std::numeric_limits<double>::infinity();
+    }
+    return worst;
+  };
+  double tolerance = std::min(cap, tool_tolerance / gain);
+  double worst = worst_miss(tolerance);
+  for (int pass = 0; pass < 20 && worst > 0.0; ++pass) {
+    if (worst <= tool_tolerance && (worst >= 0.98 * tool_tolerance || tolerance >= cap)) break;
+    const double next =
+        std::min(cap, tolerance * (std::isfinite(worst) ? 0.99 * tool_tolerance / worst : 0.5));
+    const double next_worst = worst_miss(next);
+    // Every corner at its widest blend: a larger tolerance would round none of them more.
+    if (next > tolerance && next_worst <= worst * (1.0 + 1e-9)) break;
+    tolerance = next;
+    worst = next_worst;
+  }
+  return worst <= tool_tolerance ? tolerance : 0.0;
+}
+
 }  // namespace
 
 Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine& machine) {
@@ -593,9 +668,19 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
     }
   }
   std::vector<double> segment_lengths;
-  for (std::size_t k = 0; k + 1 < ptp2.points.size(); ++k)
-    segment_lengths.push_back((ptp2.points[k + 1] - ptp2.points[k]).norm());
-  ptp2.node_tolerance = read_node_tolerance(reader, root, segment_lengths, dimension);
+  for (std::size_t k = 0; k + 1 < ptp2.points.size(); ++k) {
+    segment_lengths.push_back(tool_nodes ? (*tip_of(kinematics, ptp2.space, ptp2.points[k + 1]) -
+                                            *tip_of(kinematics, ptp2.space, ptp2.points[k]))
+                                               .norm()
+                                         : (ptp2.points[k + 1] - ptp2.points[k]).norm());
+  }
+  // With tool nodes the tolerance is metres of tip, as the nodes are given.
+  ptp2.node_tolerance = read_node_tolerance(reader, root, segment_lengths,
+                                            tool_nodes ? Dimension::Length : dimension);
+  if (tool_nodes) {
+    ptp2.node_tolerance = drive_tolerance_of_tool(ptp2.node_tolerance, ptp2.points,
+                                                  ptp2.start_current, ptp2.space, kinematics);
+  }
   if (!root["timing"]) reader.fail(root, "timing", "missing required key", ErrorKind::Key);
   ptp2.timing = read_timing(reader, root["timing"], nodes);
   if (ptp2.timing.mode == TimingMode::Pump && static_cast<int>(nodes) > OnlineStepper::max_nodes) {

@@ -56,9 +56,10 @@ Recording read_inline_recording(const YamlReader& reader, const YAML::Node& node
 TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
                              const Kinematics& kinematics,
                              const std::filesystem::path& base_directory) {
-  reader.expect_keys(root, "", {"machine", "method", "recording"},
-                     {"sample_time", "limits", "utilization", "faults", "simulation", "control",
-                      "space", "decimate", "tolerance", "close_cycle"});
+  reader.expect_keys(
+      root, "", {"machine", "method", "recording"},
+      {"sample_time", "limits", "utilization", "faults", "simulation", "control", "space",
+       "decimate", "tolerance", "close_cycle", "reproduce", "node_tolerance"});
   TeachInProgram teach_in;
   teach_in.space = read_space(reader, root, kinematics.machine());
   if (root["decimate"]) teach_in.decimate = reader.positive_integer(root["decimate"], "decimate");
@@ -76,6 +77,29 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
       reader.fail(node, "close_cycle", "expected true or false");
     }
     teach_in.close_cycle = value;
+  }
+  if (root["reproduce"]) {
+    const std::string reproduce = reader.string(root["reproduce"], "reproduce");
+    if (reproduce != "cubic" && reproduce != "linear") {
+      reader.fail(root["reproduce"], "reproduce",
+                  fmt::format("expected cubic or linear, got '{}'", reproduce));
+    }
+    if (reproduce == "linear") teach_in.reproduce = TeachInReproduce::Linear;
+  }
+  if (const YAML::Node node = root["node_tolerance"]) {
+    if (teach_in.reproduce != TeachInReproduce::Linear) {
+      reader.fail(node, "node_tolerance",
+                  "only reproduce: linear rounds corners; the cubics pass every kept sample "
+                  "exactly");
+    }
+    const bool cylinders = teach_in.space == Space::Cylinders;
+    teach_in.node_tolerance =
+        reader.quantity(node, "node_tolerance", cylinders ? Dimension::Length : Dimension::Angle);
+    if (!(teach_in.node_tolerance >= 0.0)) {
+      reader.fail(node, "node_tolerance",
+                  fmt::format("must be ≥ 0, got {:g} {}", teach_in.node_tolerance,
+                              cylinders ? "m" : "rad"));
+    }
   }
   const YAML::Node recording = root["recording"];
   if (recording.IsMap()) {

@@ -268,13 +268,18 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
   const int intervals = static_cast<int>(grid_intervals);
   const double step = path.length() / intervals;
   const double delta0 = cpc.cutting_angle, increment = cpc.cutting_angle_step;
+  // The direction the cutting angle is held to: the tangent's, smoothed through rounded corners.
+  const auto direction = [&](double length) {
+    const double heading = path.held_heading(length)[0];
+    return Vec2(std::cos(heading), std::sin(heading));
+  };
   const auto holds = [&](double length, double delta) {
     const ToolPath::Point point = path.at(length);
     Vec3 joints;
     return kinematics
-        .joints_from_tool(
-            {point.position.x(), point.position.y(), bucket_angle(point.tangent, delta, machine)},
-            joints)
+        .joints_from_tool({point.position.x(), point.position.y(),
+                           bucket_angle(direction(length), delta, machine)},
+                          joints)
         .ok();
   };
   CuttingAnglePlan plan;
@@ -285,7 +290,7 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
     plan.lengths.push_back(length);
     const ToolPath::Point at = path.at(length);
     const std::optional<double> found =
-        holdable_cutting_angle(cpc, kinematics, at.position, at.tangent);
+        holdable_cutting_angle(cpc, kinematics, at.position, direction(length));
     if (!found) {
       const ToolPath::Point point = path.at(length);
       throw PlanError(fmt::format(
@@ -384,6 +389,26 @@ Plan plan_cpc(const Program& program) {
           : fmt::format("work-space path of {:.3f} m at {:.3f} m/s, cutting angle {:.3f} rad",
                         path.length(), cpc.speed, cpc.cutting_angle);
   summary.nodal_points = 0;
+  // How far the held direction departs from the tip's own, on a 0.5 mm grid of the path: only
+  // in a rounded corner that turns.
+  double departure = 0.0;
+  if (!path.blend_ends().empty()) {
+    const int samples = std::max(200, static_cast<int>(std::ceil(path.length() / 5e-4)));
+    for (int j = 0; j <= samples; ++j) {
+      const double length = path.length() * j / samples;
+      const Vec2 tangent = path.at(length).tangent;
+      departure = std::max(
+          departure, std::abs(std::remainder(path.held_heading(length)[0] - heading_of(tangent),
+                                             2.0 * std::numbers::pi)));
+    }
+  }
+  if (departure > 1e-9) {
+    summary.warnings.push_back(fmt::format(
+        "cpc: the polyline's corners are rounded within node_tolerance; through each the bucket "
+        "turns from one direction to the next by a smoothstep, so that its rate stays "
+        "continuous, and the cutting angle departs from the held one by up to {:.3f} rad there",
+        departure));
+  }
   for (const CuttingAngleChange& change : angles.changes) {
     summary.warnings.push_back(fmt::format(
         "cutting angle changed by eq. (7) from {:.3f} to {:.3f} rad (n = {}) between {:.3f} and "
@@ -431,8 +456,14 @@ Plan plan_cpc(const Program& program) {
   } catch (const std::invalid_argument& error) {
     throw PlanError(error.what(), error);
   }
-  detail::finish_plan(plan, limits_of(program), [](const ValidationError& error) {
-    return PlanError(fmt::format("cpc breaks a limit: {}", error.what()), error);
+  const bool rounded = departure > 1e-9;
+  detail::finish_plan(plan, limits_of(program), [rounded](const ValidationError& error) {
+    return PlanError(
+        fmt::format("cpc breaks a limit: {}{}", error.what(),
+                    rounded ? " (the bucket turns with the path through each rounded corner: a "
+                              "larger node_tolerance turns it over a longer stretch)"
+                            : ""),
+        error);
   });
   PlanSummary of_cut;
   detail::summarize_table(cut, {path.at(0.0).position, path.at(path.length()).position}, of_cut);

@@ -15,6 +15,10 @@ std::string_view name(CpcTiming timing) {
   return names[static_cast<int>(timing)];
 }
 
+std::string_view name(TeachInReproduce reproduce) {
+  return reproduce == TeachInReproduce::Cubic ? "cubic" : "linear";
+}
+
 std::string_view name(CycleKind kind) { return kind == CycleKind::Trench ? "ground" : "face"; }
 
 std::string_view method_name(const MethodProgram& method) {

@@ -46,20 +46,15 @@ Plan plan_teach_in(const Program& program) {
                 teach_in.times.size(), n, ts, result.kept.size())
           : fmt::format("recording of {} samples, {} kept as nodal points", n, result.kept.size());
   summary.space = teach_in.space;
-  summary.interpolation = Interpolation::Cubic;
+  const bool linear = teach_in.reproduce == TeachInReproduce::Linear;
+  summary.interpolation = linear ? Interpolation::Linear : Interpolation::Cubic;
   summary.nodal_points = static_cast<int>(result.kept.size());
 
   int closing_rows = 0;
   try {
-    // Between kept samples the cubics of eq. (3), with s = t: l runs over the segment's
-    // duration, so the recorded timing is kept; at a node the path is the recorded position.
-    std::vector<Vec3> kept_positions;
-    for (const int k : result.kept) kept_positions.push_back(samples[k]);
-    const ConfigurationDrivePath path(
-        kinematics,
-        ConfigurationPath::cubic_on_grid(std::move(kept_positions), result.derivatives, result.kept,
-                                         ts),
-        teach_in.space);
+    // Between kept samples the reproduction with s = t (the cubics of eq. (3), or straight
+    // segments with rounded corners), so the recorded timing is kept.
+    const ConfigurationDrivePath path(kinematics, *reproduced.path, teach_in.space);
     detail::require_table_rows(n, program, "recording");
     std::vector<TimeLaw::Sample> states(n);
     for (int k = 0; k < n; ++k) states[k] = {k * ts, 1.0, 0.0};
@@ -117,8 +112,9 @@ Plan plan_teach_in(const Program& program) {
             ? " (every sample is kept, so the recording itself breaks it)"
             : fmt::format(
                   " (reproduced from {} kept samples; a smaller decimate or tolerance "
-                  "follows the recording more closely)",
-                  result.kept.size());
+                  "follows the recording more closely{})",
+                  result.kept.size(),
+                  linear ? ", and a larger node_tolerance rounds its corners more gently" : "");
     return PlanError(
         fmt::format("the teach-in table breaks a limit {}: {}{}", where, error.what(), hint),
         error);
@@ -134,8 +130,13 @@ Plan plan_teach_in(const Program& program) {
       : teach_in.decimate > 1 ? fmt::format("every {}th and the last", teach_in.decimate)
                               : std::string("all: the recording is the table");
   summary.warnings.push_back(
-      fmt::format("teach-in: {} of {} recorded samples kept as nodal points ({})",
-                  result.kept.size(), n, reduction));
+      fmt::format("teach-in: {} of {} recorded samples kept as nodal points ({}), reproduced {}",
+                  result.kept.size(), n, reduction,
+                  linear ? fmt::format("by straight segments with their corners rounded within "
+                                       "{:g} {} (reproduce: linear)",
+                                       teach_in.node_tolerance * 1e3,
+                                       teach_in.space == Space::Cylinders ? "mm" : "mrad")
+                         : std::string("by the cubics of eq. (1)-(3)")));
   summary.warnings.push_back(fmt::format(
       "teach-in: largest deviation from the recording: boom {:.3f}, arm {:.3f}, bucket {:.3f} mm "
       "of cylinder; tool tip {:.3f} mm",

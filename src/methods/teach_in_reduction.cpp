@@ -199,9 +199,9 @@ bool cylinders_of(const Kinematics& kinematics, Space space, const Vec3& positio
 
 //! The largest cylinder deviation from the recording over samples a…b of one segment reproduced
 //! on its own (its derivatives limited for it alone); infinite where it leaves the strokes.
-double segment_deviation(const Kinematics& kinematics, Space space, const std::vector<Vec3>& q,
-                         const RecordedDrives& recorded, const std::vector<Vec3>& estimates, int a,
-                         int b, double ts) {
+double segment_deviation(const Kinematics& kinematics, TeachInReproduce reproduce, Space space,
+                         const std::vector<Vec3>& q, const RecordedDrives& recorded,
+                         const std::vector<Vec3>& estimates, int a, int b, double ts) {
   std::array<CubicCoefficients, 3> cubics;
   for (int i = 0; i < 3; ++i) {
     const double da = estimates[a][i], db = estimates[b][i];
@@ -211,13 +211,84 @@ double segment_deviation(const Kinematics& kinematics, Space space, const std::v
   double deviation = 0.0;
   for (int k = a + 1; k < b; ++k) {
     Vec3 position, lengths;
-    for (int i = 0; i < 3; ++i) position[i] = cubic_value(cubics[i], (k - a) * ts);
+    if (reproduce == TeachInReproduce::Linear) {
+      position = q[a] + (q[b] - q[a]) * (static_cast<double>(k - a) / (b - a));
+    } else {
+      for (int i = 0; i < 3; ++i) position[i] = cubic_value(cubics[i], (k - a) * ts);
+    }
     if (!cylinders_of(kinematics, space, position, lengths)) {
       return std::numeric_limits<double>::infinity();
     }
     deviation = std::max(deviation, (lengths - recorded.cylinders[k]).cwiseAbs().maxCoeff());
   }
   return deviation;
+}
+
+//! The paper's PTP2 procedure between the kept samples, with the recording's time as s: straight
+//! segments whose interior corners are rounded within `node_tolerance` (corner_half_width(), the
+//! blend at most half of each adjacent segment). Each end stays at rest: a virtual node repeats
+//! the end position a quarter of the end segment in, where the straight line meets it, and its
+//! blend over the segment's first (last) half starts (stops) the motion at the end sample.
+ConfigurationPath linear_reproduction(const std::vector<Vec3>& q, const std::vector<int>& kept,
+                                      double ts, double node_tolerance) {
+  const std::size_t m = kept.size();
+  const auto time = [&](std::size_t j) { return kept[j] * ts; };
+  const double first = time(1) - time(0), last = time(m - 1) - time(m - 2);
+  std::vector<Vec3> nodes{q[kept.front()], q[kept.front()]};
+  std::vector<double> knots{time(0), time(0) + 0.25 * first};
+  std::vector<double> half_widths{0.0, 0.25 * first};
+  for (std::size_t j = 1; j + 1 < m; ++j) {
+    nodes.push_back(q[kept[j]]);
+    knots.push_back(time(j));
+    half_widths.push_back(0.0);
+  }
+  nodes.insert(nodes.end(), {q[kept.back()], q[kept.back()]});
+  knots.insert(knots.end(), {time(m - 1) - 0.25 * last, time(m - 1)});
+  half_widths.insert(half_widths.end(), {0.25 * last, 0.0});
+  const std::size_t end_node = nodes.size() - 2;  // the virtual one
+  const auto slope = [&](std::size_t i) {
+    return Vec3((nodes[i + 1] - nodes[i]) / (knots[i + 1] - knots[i]));
+  };
+  for (std::size_t i = 2; i < end_node; ++i) {
+    // Beside a virtual node the corner may take what that node's blend leaves of the segment.
+    const double before =
+        i == 2 ? knots[i] - knots[i - 1] - half_widths[i - 1] : 0.5 * (knots[i] - knots[i - 1]);
+    const double after = i + 1 == end_node ? knots[i + 1] - knots[i] - half_widths[i + 1]
+                                           : 0.5 * (knots[i + 1] - knots[i]);
+    half_widths[i] =
+        corner_half_width(slope(i - 1), slope(i), node_tolerance, std::min(before, after));
+  }
+  return ConfigurationPath::blend_on_knots(std::move(nodes), std::move(knots),
+                                           std::move(half_widths));
+}
+
+//! The reproduction in the program's space at every recorded sample, and the path it is
+//! sampled from, for the kept samples: the cubics at the limited derivatives, or the linear path.
+struct KeptReproduction {
+  std::vector<Vec3> derivatives;  //!< dq/dt at the kept samples
+  std::vector<Vec3> samples;
+  ConfigurationPath path;
+};
+
+KeptReproduction reproduce_kept(const TeachInProgram& teach_in, const std::vector<Vec3>& q,
+                                const std::vector<int>& kept, const std::vector<Vec3>& estimates,
+                                double ts) {
+  if (teach_in.reproduce == TeachInReproduce::Cubic) {
+    std::vector<Vec3> derivatives = limited_derivatives(q, kept, estimates, ts);
+    std::vector<Vec3> samples = reproduce_samples(q, kept, derivatives, ts);
+    std::vector<Vec3> nodes;
+    for (const int k : kept) nodes.push_back(q[k]);
+    ConfigurationPath path =
+        ConfigurationPath::cubic_on_grid(std::move(nodes), derivatives, kept, ts);
+    return {std::move(derivatives), std::move(samples), std::move(path)};
+  }
+  ConfigurationPath path = linear_reproduction(q, kept, ts, teach_in.node_tolerance);
+  std::vector<Vec3> samples(q.size()), derivatives;
+  for (std::size_t k = 0; k < q.size(); ++k) samples[k] = path.at(k * ts).q;
+  for (const int k : kept) derivatives.push_back(path.at(k * ts).dq);
+  samples.front() = q.front();
+  samples.back() = q.back();
+  return {std::move(derivatives), std::move(samples), std::move(path)};
 }
 
 //! Largest cylinder deviation per segment of a whole reproduction.
@@ -238,10 +309,15 @@ std::vector<double> segment_deviations(const Kinematics& kinematics, Space space
   return deviations;
 }
 
-//! Every N-th sample and the last.
-std::vector<int> decimated_nodes(int samples, int decimate) {
+//! Every N-th sample and the last. `merge_short_tail`: a last segment shorter than N/2 samples
+//! is merged into the one before, since a short segment leaves a straight reproduction's
+//! corner no room to turn in.
+std::vector<int> decimated_nodes(int samples, int decimate, bool merge_short_tail) {
   std::vector<int> kept;
   for (int k = 0; k < samples - 1; k += decimate) kept.push_back(k);
+  if (merge_short_tail && kept.size() > 1 && 2 * (samples - 1 - kept.back()) < decimate) {
+    kept.pop_back();
+  }
   kept.push_back(samples - 1);
   return kept;
 }
@@ -249,28 +325,33 @@ std::vector<int> decimated_nodes(int samples, int decimate) {
 //! The nodal points a tolerance needs: greedily, each segment as long as it stays under the
 //! tolerance on its own; then, with the derivatives limited over the whole reproduction, any
 //! segment still at or over it is split at its middle sample until none is.
-std::vector<int> tolerance_nodes(const Kinematics& kinematics, Space space,
+std::vector<int> tolerance_nodes(const Kinematics& kinematics, const TeachInProgram& teach_in,
                                  const std::vector<Vec3>& q, const RecordedDrives& recorded,
                                  const std::vector<Vec3>& estimates, double ts, double tolerance) {
   const int n = static_cast<int>(q.size());
+  const Space space = teach_in.space;
   std::vector<int> kept{0};
   for (int a = 0; a < n - 1;) {
     int b = a + 1;
-    while (b + 1 < n &&
-           segment_deviation(kinematics, space, q, recorded, estimates, a, b + 1, ts) < tolerance) {
+    while (b + 1 < n && segment_deviation(kinematics, teach_in.reproduce, space, q, recorded,
+                                          estimates, a, b + 1, ts) < tolerance) {
       ++b;
     }
     kept.push_back(b);
     a = b;
   }
   while (true) {
-    const std::vector<Vec3> derivatives = limited_derivatives(q, kept, estimates, ts);
-    const std::vector<double> deviations = segment_deviations(
-        kinematics, space, kept, reproduce_samples(q, kept, derivatives, ts), recorded);
+    const std::vector<double> deviations =
+        segment_deviations(kinematics, space, kept,
+                           reproduce_kept(teach_in, q, kept, estimates, ts).samples, recorded);
     std::vector<int> refined;
     for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
       refined.push_back(kept[j]);
-      if (deviations[j] >= tolerance) refined.push_back((kept[j] + kept[j + 1]) / 2);
+      // A segment of one period has no sample to split at (a linear one's rounded corners
+      // may still deviate, within node_tolerance).
+      if (deviations[j] >= tolerance && kept[j + 1] - kept[j] >= 2) {
+        refined.push_back((kept[j] + kept[j + 1]) / 2);
+      }
     }
     refined.push_back(kept.back());
     if (refined.size() == kept.size()) return kept;
@@ -325,11 +406,15 @@ Reproduced reproduce(const Program& program, const Kinematics& kinematics) {
   out.recorded = drives_of(kinematics, teach_in.space, q);
   const std::vector<Vec3> estimates = estimate_derivatives(q, ts);
   TeachInReproduction& result = out.result;
-  result.kept = teach_in.tolerance ? tolerance_nodes(kinematics, teach_in.space, q, out.recorded,
-                                                     estimates, ts, *teach_in.tolerance)
-                                   : decimated_nodes(n, teach_in.decimate);
-  result.derivatives = limited_derivatives(q, result.kept, estimates, ts);
-  result.positions = reproduce_samples(q, result.kept, result.derivatives, ts);
+  result.kept =
+      teach_in.tolerance
+          ? tolerance_nodes(kinematics, teach_in, q, out.recorded, estimates, ts,
+                            *teach_in.tolerance)
+          : decimated_nodes(n, teach_in.decimate, teach_in.reproduce == TeachInReproduce::Linear);
+  KeptReproduction reproduction = reproduce_kept(teach_in, q, result.kept, estimates, ts);
+  result.derivatives = std::move(reproduction.derivatives);
+  result.positions = std::move(reproduction.samples);
+  out.path.emplace(std::move(reproduction.path));
   for (int k = 0; k < n; ++k) {
     Vec3 lengths, joints;
     const KinematicsResult status =

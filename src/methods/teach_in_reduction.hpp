@@ -1,8 +1,10 @@
 // Teach-in's reduction (the paper's 4.2), private to the methods: a recording reduced to the
-// nodal points that decimation or a tolerance keeps, the recording's derivatives at them limited
-// so that no segment overshoots, and the reproduction at every recorded sample.
+// nodal points that decimation or a tolerance keeps, and reproduced between them: by the cubics
+// at the recording's derivatives, limited so that no segment overshoots, or by the paper's
+// linear PTP2 procedure with its corners rounded; the reproduction at every recorded sample.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "exmo/core/kinematics.hpp"
@@ -22,7 +24,8 @@ struct Reproduced {
   std::vector<Vec3> samples;  //!< the recording on the sampling grid, in the program's space
   bool resampled{false};      //!< whether the recording was off the grid and resampled onto it
   TeachInReproduction result;
-  RecordedDrives recorded;  //!< of `samples`
+  std::optional<ConfigurationPath> path;  //!< the reproduction, s the time from the first row
+  RecordedDrives recorded;                //!< of `samples`
 };
 
 //! Checks the program's recording (at least 2 finite samples, time increasing with no gap),

@@ -42,8 +42,9 @@ struct PathPoint {
 };
 
 //! A path q(s) through nodal points q₀…qₙ. Node k sits at its knot s_k: s_k = k for the paths
-//! of PTP2, so each segment's parameter is the paper's normalized l ∈ [0, 1]; a cubic may have its
-//! knots on a grid (cubic_on_grid), as teach-in's reproduction has them at the recorded times.
+//! of PTP2, so each segment's parameter is the paper's normalized l ∈ [0, 1]; a cubic or a blend
+//! may have its knots elsewhere (cubic_on_grid, blend_on_knots), as teach-in's reproduction has
+//! them at the recorded times.
 //! Every drive reaches a node at the same s, and so at the same time.
 class ConfigurationPath {
  public:
@@ -69,6 +70,12 @@ class ConfigurationPath {
   //! dq/ds at the nodes, one per node. Teach-in's kept samples: s is the recording's time.
   static ConfigurationPath cubic_on_grid(std::vector<Vec3> nodes, std::vector<Vec3> derivatives,
                                          const std::vector<int>& grid_indices, double grid_step);
+  //! Straight segments between node k at s = knots[k] (ascending), each interior corner rounded
+  //! by a parabolic blend over [knot − b, knot + b], b = half_widths[k] (0: a sharp corner; 0 at
+  //! the ends; two blends never overlap). A node may repeat, where the fixture rests. Teach-in's
+  //! linear reproduction: s is the recording's time.
+  static ConfigurationPath blend_on_knots(std::vector<Vec3> nodes, std::vector<double> knots,
+                                          std::vector<double> half_widths);
 
   Interpolation interpolation() const { return interpolation_; }
   const std::vector<Vec3>& nodes() const { return nodes_; }
@@ -142,6 +149,13 @@ class ToolPath {
   Point at(double l, Side side = Side::After) const;
   //! Lengths at which the heading jumps (the interior vertices of a polyline, unless rounded).
   std::vector<double> corners() const;
+  //! The lengths where a rounded corner's blend starts or ends, l_k ± w, where the bend jumps.
+  std::vector<double> blend_ends() const;
+  //! The direction of motion the bucket can hold an angle to, and its first two derivatives
+  //! along l: the tangent's angle, except within a rounded corner, where it turns from the
+  //! incoming direction to the outgoing one by a smoothstep over the blend, so that its rate
+  //! stays continuous (the parabola's own heading rate jumps at the blend's ends).
+  Vec3 held_heading(double l, Side side = Side::After) const;
   //! The half-length w of the blend that rounds vertex k (0 at the ends and at sharp corners).
   double corner_half_length(std::size_t k) const {
     return k < half_lengths_.size() ? half_lengths_[k] : 0.0;
@@ -236,7 +250,7 @@ class ConfigurationDrivePath final : public DrivePath {
 
 //! The tool's pose along a work-space path, as a DrivePath in cylinder space: the tip on a
 //! ToolPath (s is the path's length l) and the bucket angle
-//! φ(l) = (holds_heading ? heading(l) : 0) + offset(l), with offset piecewise linear in l
+//! φ(l) = (holds_heading ? ToolPath::held_heading(l) : 0) + offset(l), offset piecewise linear in l
 //! between knots. PTP1 interpolates φ itself (holds_heading false); CPC holds the teeth at a
 //! cutting angle δ to the direction of motion, φ = heading + δ − teeth_angle (holds_heading).
 class ToolDrivePath final : public DrivePath {
@@ -252,7 +266,8 @@ class ToolDrivePath final : public DrivePath {
   KinematicsResult evaluate(double s, DrivePoint& point, Side side) const override;
   //! The polyline's corners, where the direction of motion jumps.
   std::vector<double> stops() const override { return path_.corners(); }
-  //! The bucket-angle knots inside the path that are no corner, and the ends of their blends.
+  //! The bucket-angle knots inside the path that are no corner, the ends of their blends and
+  //! those of the path's rounded corners. Ascending.
   std::vector<double> breaks() const override;
   Space space() const override { return Space::Cylinders; }
   //! The tool's pose, its rate and its acceleration along l at l = s (at a knot, of `side`).

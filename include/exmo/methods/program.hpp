@@ -71,6 +71,14 @@ struct Ptp1Program {
 };
 
 //! A teach-in program (the paper's 4.2): a recorded table of positions at the sampling period.
+//! How teach-in reproduces a reduced recording between its kept samples.
+enum class TeachInReproduce {
+  Cubic,  //!< eq. (1)–(3) in time through every kept sample, at the recording's derivatives
+  Linear  //!< the paper's PTP2 procedure: straight in time, corners rounded within node_tolerance
+};
+//! "cubic" or "linear", as in program files.
+std::string_view name(TeachInReproduce reproduce);
+
 struct TeachInProgram {
   std::filesystem::path recording;  //!< the CSV it came from
   Space space{Space::Cylinders};    //!< what the recorded columns are
@@ -79,6 +87,9 @@ struct TeachInProgram {
   int decimate{1};                  //!< keep every N-th sample
   std::optional<double> tolerance;  //!< m: keep only nodes so that the deviation stays under it
   bool close_cycle{false};          //!< add set points from the last back to the first position
+  TeachInReproduce reproduce{TeachInReproduce::Cubic};
+  //! m or rad, `reproduce: linear` only: each interior kept sample is passed within it
+  double node_tolerance{default_node_tolerance};
 };
 
 //! How CPC times the tool along its path: the paper's section 3 laws for a work-space path.

@@ -1,8 +1,9 @@
 // Teach-in (the paper's 4.2, Fig. 5–6): a work cycle recorded under manual control, one row of
 // positions per sampling instant, reproduced as the set points. The table may be reduced, to
 // every N-th sample or to the nodal points a tolerance needs, and reproduced between the kept
-// samples by PTP2's cubic of eq. (1)–(3) with time as its parameter; `close_cycle` adds the
-// supplementary set points from the last back to the first position.
+// samples with time as the parameter: by PTP2's cubic of eq. (1)–(3), or by the paper's linear
+// PTP2 procedure with its corners rounded within node_tolerance (`reproduce: linear`);
+// `close_cycle` adds the supplementary set points from the last back to the first position.
 #pragma once
 
 #include <span>
@@ -17,7 +18,7 @@ namespace exmo {
 //! A recording reduced to nodal points and reproduced between them.
 struct TeachInReproduction {
   std::vector<int> kept;          //!< indices of the recorded samples kept as nodal points
-  std::vector<Vec3> derivatives;  //!< dq/dt at the kept samples, as the cubics use them
+  std::vector<Vec3> derivatives;  //!< dq/dt of the reproduction at the kept samples
   std::vector<Vec3> positions;    //!< the reproduction at every sampling instant of the recording
   Vec3 cylinder_deviation{Vec3::Zero()};  //!< m, largest |reproduced − recorded| per cylinder
   double tool_deviation{0.0};  //!< m, largest distance of the reproduced tip from the recorded
@@ -26,7 +27,8 @@ struct TeachInReproduction {
 //! Resamples the program's recording to its sample time if it is off that grid (any rate,
 //! non-uniform times: resample()), reduces it (decimate or tolerance) and reproduces it at the
 //! sampling instants: between kept samples j and j+1 each coordinate is the cubic of eq. (3)
-//! with l running over the segment's duration, so the recorded timing is kept. The node
+//! with l running over the segment's duration, so the recorded timing is kept (or, with
+//! `reproduce: linear`, the straight segment, its corners rounded: docs/teach_in.md). The node
 //! derivatives are the recording's (five-point differences, exact for a cubic; zero at an end
 //! that rests within its noise), limited so that
 //! no reproduced sample leaves the range the recording spans between the two nodes. With N = 1
