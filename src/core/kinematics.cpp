@@ -125,6 +125,8 @@ Kinematics::Kinematics(Machine machine) : machine_(std::move(machine)) {
     throw MachineError("bucket.link_pin", "bucket.link_pin: must not lie on the bucket pin");
   }
   link_pin_direction_ = m.link_pin / link_pin_norm_;
+  rocker_to_base_distance_ = (m.bucket_cylinder_base - m.rocker_pivot).norm();
+  rocker_to_base_direction_ = (m.bucket_cylinder_base - m.rocker_pivot) / rocker_to_base_distance_;
 
   // Boom and arm: the triangle of the two pin vectors and the cylinder must exist at both stroke
   // ends (the angle is monotonic in the length in between).
@@ -206,8 +208,8 @@ bool Kinematics::length_from_direction(const TriangleJoint& joint, const Vec2& d
 
 bool Kinematics::bucket_forward(double length, Vec2& rod_eye, Vec2& link_pin) const {
   const Machine& m = machine_;
-  return intersect_circles(m.rocker_pivot, m.rocker_length, m.bucket_cylinder_base, length,
-                           rocker_side_, rod_eye) &&
+  return intersect_circles(m.rocker_pivot, m.rocker_length, rocker_to_base_distance_,
+                           rocker_to_base_direction_, length, rocker_side_, rod_eye) &&
          intersect_circles(bucket_pin_in_arm_, link_pin_norm_, rod_eye, m.link_length, link_side_,
                            link_pin);
 }
@@ -415,8 +417,9 @@ ToolPose Kinematics::tool_from_joints(const Vec3& joints) const {
   return {tip.x(), tip.y(), joints[0] + joints[1] + joints[2]};
 }
 
-KinematicsResult Kinematics::solve_elbow(const ToolPose& pose, const Vec2& bucket_pin,
-                                         double elbow_sign, Vec3& joints, Vec3& lengths) const {
+KinematicsResult Kinematics::solve_elbow(const ToolPose& pose, const Vec2& heading,
+                                         const Vec2& bucket_pin, double elbow_sign, Vec3* joints,
+                                         Vec3& lengths) const {
   // Two-link solve for the bucket pin: cos θ_arm by the law of cosines; then the boom direction
   // is the pin's direction turned back by the arm's contribution k = (l_b + l_a cos θ_a, l_a sin
   // θ_a).
@@ -427,17 +430,31 @@ KinematicsResult Kinematics::solve_elbow(const ToolPose& pose, const Vec2& bucke
   const Vec2 arm_turn(cosine, elbow_sign * std::sqrt(1.0 - cosine * cosine));
   const Vec2 reach(boom + arm * arm_turn.x(), arm * arm_turn.y());
   const Vec2 boom_turn = rotate(bucket_pin, reverse(reach)) / distance_squared;
-  const Vec2 bucket_turn = rotate(unit(pose.phi), reverse(rotate(boom_turn, arm_turn)));
-  joints[0] = wrap_near(angle_of(boom_turn), mid_joints_[0]);
-  joints[1] = wrap_near(angle_of(arm_turn), mid_joints_[1]);
-  joints[2] = wrap_near(pose.phi - joints[0] - joints[1], mid_joints_[2]);
+  const Vec2 bucket_turn = rotate(heading, reverse(rotate(boom_turn, arm_turn)));
+  const auto angles = [&] {
+    const double boom_angle = wrap_near(angle_of(boom_turn), mid_joints_[0]);
+    const double arm_angle = wrap_near(angle_of(arm_turn), mid_joints_[1]);
+    return Vec3(boom_angle, arm_angle,
+                wrap_near(pose.phi - boom_angle - arm_angle, mid_joints_[2]));
+  };
+  // The lengths need no angle on a cylinder machine: without `joints` the two atan2 are paid only
+  // to name the angle of a failure.
+  const bool named = joints != nullptr || joint_machine();
+  const Vec3 solved = named ? angles() : Vec3::Zero();
   Vec2 rod_eye, link_pin;
-  return lengths_from_directions(joints, boom_turn, arm_turn, bucket_turn, lengths, rod_eye,
-                                 link_pin);
+  KinematicsResult result =
+      lengths_from_directions(solved, boom_turn, arm_turn, bucket_turn, lengths, rod_eye, link_pin);
+  if (!named && (result.status == KinematicsStatus::JointOutOfRange ||
+                 result.status == KinematicsStatus::LinkageOpen)) {
+    result.value = angles()[index(result.drive)];
+  }
+  if (joints != nullptr) *joints = solved;
+  return result;
 }
 
-KinematicsResult Kinematics::solve_tool(const ToolPose& pose, Vec3& joints, Vec3& lengths) const {
-  const Vec2 bucket_pin = Vec2(pose.x, pose.y) - machine_.bucket_length * unit(pose.phi);
+KinematicsResult Kinematics::solve_tool(const ToolPose& pose, Vec3* joints, Vec3& lengths) const {
+  const Vec2 heading = unit(pose.phi);
+  const Vec2 bucket_pin = Vec2(pose.x, pose.y) - machine_.bucket_length * heading;
   const double distance = bucket_pin.norm();
   const double nearest = std::abs(machine_.boom_length - machine_.arm_length);
   const double farthest = machine_.boom_length + machine_.arm_length;
@@ -446,20 +463,19 @@ KinematicsResult Kinematics::solve_tool(const ToolPose& pose, Vec3& joints, Vec3
   }
   // Of the two elbows, try first the one on the side where the arm's stroke mostly lies.
   const double preferred = mid_joints_[1] > 0.0 ? 1.0 : -1.0;
-  const KinematicsResult first = solve_elbow(pose, bucket_pin, preferred, joints, lengths);
+  const KinematicsResult first = solve_elbow(pose, heading, bucket_pin, preferred, joints, lengths);
   if (first.ok()) return first;
-  if (solve_elbow(pose, bucket_pin, -preferred, joints, lengths).ok()) return {};
+  if (solve_elbow(pose, heading, bucket_pin, -preferred, joints, lengths).ok()) return {};
   return first;
 }
 
 KinematicsResult Kinematics::joints_from_tool(const ToolPose& pose, Vec3& joints) const {
   Vec3 lengths;
-  return solve_tool(pose, joints, lengths);
+  return solve_tool(pose, &joints, lengths);
 }
 
 KinematicsResult Kinematics::cylinders_from_tool(const ToolPose& pose, Vec3& lengths) const {
-  Vec3 joints;
-  return solve_tool(pose, joints, lengths);
+  return solve_tool(pose, nullptr, lengths);
 }
 
 void Kinematics::bucket_rates(const Vec2& rod_eye, const Vec2& link_pin, double& first,

@@ -24,6 +24,8 @@ constexpr double resting_tool_speed = 1e-6;
 constexpr double length_slack = 1e-9;
 //! A move between rests is shown to the validator with at least this many sample periods.
 constexpr int periods_per_move = 4;
+constexpr double two_pi = 2.0 * std::numbers::pi;
+constexpr double inverse_two_pi = 1.0 / two_pi;
 
 //! s, the time of the shortest move between two rests of the law (ṡ = 0 at a grid point inside
 //! it, or at its ends); the whole duration when it never rests inside.
@@ -60,7 +62,22 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, 
   const auto samples = static_cast<std::size_t>(std::ceil(law.duration() / sample_time - 1e-9));
   std::vector<TimeLaw::Sample> states;
   states.reserve(samples + 1);
-  for (std::size_t k = 0; k <= samples; ++k) states.push_back(law.evaluate(k * sample_time));
+  // TimeLaw::evaluate at ascending times, its interval found by walking on from the last
+  // sample's instead of a binary search per sample.
+  const std::vector<double>& times = law.times();
+  const std::vector<double>& grid = law.grid();
+  const std::vector<double>& x = law.sdot_squared();
+  const std::vector<double>& u = law.sddot();
+  std::size_t interval = 0;
+  for (std::size_t k = 0; k <= samples; ++k) {
+    const double t = std::clamp(k * sample_time, 0.0, law.duration());
+    while (interval + 1 < u.size() && times[interval + 1] <= t) ++interval;
+    const double tau = t - times[interval];
+    const double sdot_start = std::sqrt(x[interval]);
+    states.push_back({std::clamp(grid[interval] + sdot_start * tau + 0.5 * u[interval] * tau * tau,
+                                 grid[interval], grid[interval + 1]),
+                      std::max(0.0, sdot_start + u[interval] * tau), u[interval]});
+  }
   return sample_table(kinematics, path, states, sample_time);
 }
 
@@ -98,8 +115,9 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
     const Vec3 tool_rate = point.tool_rate * state.sdot;
     if (tool_rate.head<2>().squaredNorm() > resting_tool_speed * resting_tool_speed) {
       const double teeth = row.tool.phi + machine.teeth_angle;
-      row.cutting_angle =
-          std::remainder(teeth - std::atan2(tool_rate.y(), tool_rate.x()), 2.0 * std::numbers::pi);
+      // Wrapped into [−π, π] by the nearest multiple of 2π (std::remainder's result, faster).
+      const double angle = teeth - std::atan2(tool_rate.y(), tool_rate.x());
+      row.cutting_angle = angle - two_pi * std::nearbyint(angle * inverse_two_pi);
       if (first_defined_angle < 0) first_defined_angle = static_cast<int>(k);
     } else if (k > 0) {
       row.cutting_angle = table.rows[k - 1].cutting_angle;

@@ -176,16 +176,20 @@ class Kinematics {
   void complete_state(const Vec2& boom_direction, const Vec2& arm_direction,
                       const Vec2& bucket_direction, const Vec2& rod_eye, const Vec2& link_pin,
                       LinkageState& state) const;
-  //! IK for one elbow (+1 or −1), giving both the joints and the lengths.
-  KinematicsResult solve_elbow(const ToolPose& pose, const Vec2& bucket_pin, double elbow_sign,
-                               Vec3& joints, Vec3& lengths) const;
-  KinematicsResult solve_tool(const ToolPose& pose, Vec3& joints, Vec3& lengths) const;
+  //! IK for one elbow (+1 or −1), giving the lengths and, unless `joints` is null, the joint
+  //! angles; `heading` is (cos φ, sin φ).
+  KinematicsResult solve_elbow(const ToolPose& pose, const Vec2& heading, const Vec2& bucket_pin,
+                               double elbow_sign, Vec3* joints, Vec3& lengths) const;
+  KinematicsResult solve_tool(const ToolPose& pose, Vec3* joints, Vec3& lengths) const;
 
   Machine machine_;
   TriangleJoint boom_joint_, arm_joint_;
   Vec2 bucket_pin_in_arm_{Vec2::Zero()};
   double link_pin_norm_{0.0};
-  Vec2 link_pin_direction_{1.0, 0.0};           //!< of K in the bucket frame
+  Vec2 link_pin_direction_{1.0, 0.0};  //!< of K in the bucket frame
+  //! The rocker pivot J to the bucket cylinder's base G (arm frame): fixed, so found once.
+  double rocker_to_base_distance_{0.0};
+  Vec2 rocker_to_base_direction_{1.0, 0.0};
   double rocker_side_{-1.0}, link_side_{-1.0};  //!< +1 ccw (left), −1 cw (right)
   Vec3 min_joints_{Vec3::Zero()}, max_joints_{Vec3::Zero()};
   Vec3 mid_joints_{Vec3::Zero()};  //!< solved angles are wrapped to within π of these
