@@ -90,7 +90,8 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
   table.space = machine.coordinates == Space::Joints ? Space::Joints : path.space();
   table.drives = machine.coordinates;
   table.sample_time = sample_time;
-  table.rows.resize(law.size());
+  // Each row is built where it is stored, once: a resize would write the whole table twice.
+  table.rows.reserve(law.size());
   int first_defined_angle = -1;
   for (std::size_t k = 0; k < law.size(); ++k) {
     check_deadline();
@@ -102,7 +103,7 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path,
                               describe(result)));
     }
     const PathPoint& q = table.space == Space::Cylinders ? point.cylinders : point.joints;
-    SetPoint& row = table.rows[k];
+    SetPoint& row = table.rows.emplace_back();
     row.t = k * sample_time;
     row.s = state.s;
     row.q = q.q;
