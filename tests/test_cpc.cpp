@@ -386,7 +386,9 @@ TEST(CpcWorkspace, WhyFig7sCutCannotHoldItsAngleFarOut) {
       reach_ends = x;
     }
     if (loss == Loss::Arm) arm_ends = x;
-    if (result.ok()) ASSERT_GT(arm_ends, 0.0) << "held before the arm's stretch, at x = " << x;
+    if (result.ok()) {
+      ASSERT_GT(arm_ends, 0.0) << "held before the arm's stretch, at x = " << x;
+    }
   }
   std::cout << "out of reach down to x = " << reach_ends << " m, arm cylinder at its minimum "
             << "down to x = " << arm_ends << " m\n";

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "exmo/exmo.hpp"
+#include "teach_in_programs.hpp"
 
 namespace {
 
@@ -22,13 +23,7 @@ using exmo::Vec3;
 constexpr double ts = 0.01;
 
 exmo::Program teach_program(std::vector<Vec3> positions, int decimate = 1) {
-  exmo::Program program;
-  program.method = exmo::TeachInProgram{};
-  program.machine = exmo::load_machine("exact");
-  program.limits = program.machine.hydraulics;
-  program.sample_time = ts;
-  for (std::size_t k = 0; k < positions.size(); ++k) program.teach_in().times.push_back(k * ts);
-  program.teach_in().positions = std::move(positions);
+  exmo::Program program = recorded_program(std::move(positions), ts);
   program.teach_in().decimate = decimate;
   return program;
 }
@@ -45,15 +40,6 @@ std::vector<Vec3> cubic_recording(double duration = 4.0) {
     positions.push_back(from + smoothstep(static_cast<double>(k) / samples) * (to - from));
   }
   return positions;
-}
-
-std::string plan_error(const exmo::Program& program) {
-  try {
-    exmo::plan_teach_in(program);
-  } catch (const exmo::PlanError& error) {
-    return error.what();
-  }
-  return "(no error)";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -534,31 +520,34 @@ TEST(TeachInErrors, ProgramFileValues) {
 TEST(TeachInErrors, RecordingsThatBreakALimit) {
   // Too fast: the boom moves 0.2 m in 0.4 s (a smoothstep peaks at 0.75 m/s).
   exmo::Program fast = teach_program(cubic_recording(0.4));
-  EXPECT_EQ(plan_error(fast).rfind("the teach-in table breaks a limit at recorded sample ", 0), 0u)
-      << plan_error(fast);
-  EXPECT_NE(plan_error(fast).find("(every sample is kept, so the recording itself breaks it)"),
-            std::string::npos);
+  EXPECT_EQ(
+      teach_in_plan_error(fast).rfind("the teach-in table breaks a limit at recorded sample ", 0),
+      0u)
+      << teach_in_plan_error(fast);
+  EXPECT_NE(
+      teach_in_plan_error(fast).find("(every sample is kept, so the recording itself breaks it)"),
+      std::string::npos);
   // Not at rest at its ends: the recording begins and ends in mid-motion, either end named.
   std::vector<Vec3> moving;
   for (int k = 0; k < 50; ++k) moving.push_back(Vec3(1.1 + 0.001 * k, 1.3, 1.0));
-  const std::string at_ends = plan_error(teach_program(moving));
+  const std::string at_ends = teach_in_plan_error(teach_program(moving));
   EXPECT_TRUE(at_ends.find("(the table must start at rest)") != std::string::npos ||
               at_ends.find("(the table must end at rest)") != std::string::npos)
       << at_ends;
   // Programs built in code are checked too.
   exmo::Program reversed = teach_program(cubic_recording());
   reversed.teach_in().times[7] = reversed.teach_in().times[6];
-  EXPECT_EQ(plan_error(reversed),
+  EXPECT_EQ(teach_in_plan_error(reversed),
             "teach-in: recorded sample 7 at t = 0.060000 s is not after sample 6's 0.060000 s");
   exmo::Program uneven = teach_program(cubic_recording());
   uneven.teach_in().times[7] += 0.002;
-  EXPECT_EQ(plan_error(uneven), "(no error)") << "off the grid, so resampled";
+  EXPECT_EQ(teach_in_plan_error(uneven), "(no error)") << "off the grid, so resampled";
   exmo::Program outside = teach_program(cubic_recording());
   outside.teach_in().positions[9][1] = 1.6;
-  EXPECT_EQ(plan_error(outside),
+  EXPECT_EQ(teach_in_plan_error(outside),
             "recorded sample 9: arm: 1.600000 m is outside its stroke [1.046000, 1.556000] m");
   exmo::Program one = teach_program({Vec3(1.1, 1.3, 1.0)});
-  EXPECT_EQ(plan_error(one), "teach-in: a recording needs at least 2 samples, got 1");
+  EXPECT_EQ(teach_in_plan_error(one), "teach-in: a recording needs at least 2 samples, got 1");
 }
 
 // ---------------------------------------------------------------------------------------------

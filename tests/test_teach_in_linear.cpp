@@ -13,6 +13,7 @@
 #include <numbers>
 
 #include "exmo/exmo.hpp"
+#include "teach_in_programs.hpp"
 
 namespace {
 
@@ -30,26 +31,6 @@ exmo::Program linear_program(exmo::Program program, int decimate, double node_to
   return program;
 }
 
-exmo::Program recorded(std::vector<Vec3> positions, double ts = 0.01) {
-  exmo::Program program;
-  program.method = exmo::TeachInProgram{};
-  program.machine = exmo::load_machine("exact");
-  program.limits = program.machine.hydraulics;
-  program.sample_time = ts;
-  for (std::size_t k = 0; k < positions.size(); ++k) program.teach_in().times.push_back(k * ts);
-  program.teach_in().positions = std::move(positions);
-  return program;
-}
-
-std::string plan_error(const exmo::Program& program) {
-  try {
-    exmo::plan_teach_in(program);
-  } catch (const exmo::PlanError& error) {
-    return error.what();
-  }
-  return "(no error)";
-}
-
 TEST(TeachInLinear, HandWorkedCornerAndStart) {
   // Kept samples 0, 4 and 8 of a 10 ms recording (decimate 4): A, B, C. The samples between
   // them do not matter to a linear reproduction.
@@ -60,7 +41,7 @@ TEST(TeachInLinear, HandWorkedCornerAndStart) {
   for (int k = 4; k < 8; ++k) positions[k] = b;
   positions[8] = c;
   const exmo::TeachInReproduction fit =
-      exmo::reproduce_teach_in(linear_program(recorded(positions), 4, 0.001));
+      exmo::reproduce_teach_in(linear_program(recorded_program(positions), 4, 0.001));
   ASSERT_EQ(fit.kept, (std::vector<int>{0, 4, 8}));
   // The lines meet the end positions a quarter of the end segments in (t = 0.01 and 0.07 s),
   // so each runs 0.03 s: v0 = (B − A)/0.03, v1 = (C − B)/0.03.
@@ -93,10 +74,12 @@ TEST(TeachInLinear, ASharpCornerIsRefusedAndTheHintNamesTheTolerance) {
     const double ramp = 0.5 * (1.0 - std::cos(std::numbers::pi * tau));
     positions.push_back(from + Vec3(0.08 * ramp, 0.0, 0.04 * std::sin(std::numbers::pi * ramp)));
   }
-  const std::string error = plan_error(linear_program(recorded(positions), 8, 0.0));
+  const std::string error =
+      teach_in_plan_error(linear_program(recorded_program(positions), 8, 0.0));
   EXPECT_NE(error.find("a larger node_tolerance rounds its corners more gently"), std::string::npos)
       << error;
-  EXPECT_EQ(plan_error(linear_program(recorded(positions), 8, 0.001)), "(no error)");
+  EXPECT_EQ(teach_in_plan_error(linear_program(recorded_program(positions), 8, 0.001)),
+            "(no error)");
 }
 
 //! The largest distance of a reproduction's interior kept samples from the recording's, in the
@@ -158,7 +141,7 @@ exmo::Program noisy_dig_cycle() {
   const exmo::Recording recording = exmo::record_manual(
       plant, exmo::dig_cycle_levers(plant, exmo::CylinderLimits::from(machine), start), start,
       0.01);
-  exmo::Program program = recorded(recording.positions);
+  exmo::Program program = recorded_program(recording.positions);
   program.teach_in().times = recording.times;
   return program;
 }

@@ -22,9 +22,6 @@ export interface Fault { kind: string; drive?: string; at: Value; fraction?: Val
 
 export interface Ptp1Node { x: Value; y: Value; speed: Value; heading: Value; cutting_angle: Value }
 
-/** rad; a PTP1 path that turns more than this at a clicked node slows there to CORNER_SPEED m/s. */
-export const CORNER_TURN = 0.05;
-export const CORNER_SPEED = 0.01;
 /** The timing modes that take `timing.total_time` (required by proportional and conventional). */
 export const TIMED_MODES = ['proportional', 'conventional', 'trapezoid'];
 

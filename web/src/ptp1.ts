@@ -1,7 +1,7 @@
 // PTP1's panel: nodal points in the work space, placed by clicking the picture (each gets the
 // heading that reaches it and a cutting angle the bucket can take there) and edited in a table.
 import { api, type Point } from './api';
-import { CORNER_SPEED, CORNER_TURN, element, numeric, round, state, wrapAngle } from './desk';
+import { element, numeric, round, state, wrapAngle } from './desk';
 import { field, nodeTable } from './page';
 
 export function ptp1Panel(): HTMLElement[] {
@@ -49,13 +49,11 @@ export async function addPtp1Node(p: Point): Promise<void> {
   if (previous) {
     heading = round(Math.atan2(p[1] - numeric(previous.y), p[0] - numeric(previous.x)), 3);
     // The previous node now leads here: it takes this heading at the same bucket angle
-    // (f + g is the teeth direction), and slows where the path turns, as the paper's
-    // Fig. 1 does, since the velocity's direction jumps there.
+    // (f + g is the teeth direction). Its speed stays: the planner rounds the corner within
+    // node_tolerance and lowers the speed there to what the limits allow, naming the node.
     const g = numeric(previous.heading), f = numeric(previous.cutting_angle);
     if (Number.isFinite(g) && Number.isFinite(f)) {
-      const turn = Math.abs(Math.atan2(Math.sin(heading - g), Math.cos(heading - g)));
       previous.cutting_angle = round(wrapAngle(f + g - heading), 3);
-      if (nodes.length > 1 && turn > CORNER_TURN) previous.speed = CORNER_SPEED;
       previous.heading = heading;
       wanted = numeric(previous.cutting_angle);
     }
