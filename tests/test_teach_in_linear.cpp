@@ -118,6 +118,22 @@ TEST(TeachInLinear, EveryKeptSampleIsPassedWithinTheToleranceAtTenAndOneMillisec
   }
 }
 
+TEST(TeachInLinear, TheToleranceModeKeepsTheChordsAndCornersWithinIt) {
+  // The chords decide which samples are kept, and segments are split until the assembled
+  // reproduction, corners rounded, stays under the tolerance.
+  const exmo::Program example = exmo::load_program(example_dir / "teach-in-cycle.yaml");
+  std::size_t previous_kept = 0;
+  for (const double tolerance : {0.2e-3, 0.05e-3}) {
+    exmo::Program program = linear_program(example, 1, 0.001);
+    program.teach_in().tolerance = tolerance;
+    const exmo::TeachInReproduction fit = exmo::reproduce_teach_in(program);
+    EXPECT_LT(fit.cylinder_deviation.maxCoeff(), tolerance) << tolerance << " m";
+    EXPECT_GT(fit.kept.size(), previous_kept) << "a tighter tolerance keeps more";
+    previous_kept = fit.kept.size();
+    EXPECT_NO_THROW(exmo::plan_teach_in(program)) << tolerance << " m";
+  }
+}
+
 //! The decimation study's table for one reproduction, printed for docs/teach_in.md.
 std::string study_table(const std::vector<exmo::DecimationResult>& results) {
   std::string table =

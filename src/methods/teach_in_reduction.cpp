@@ -198,12 +198,14 @@ bool cylinders_of(const Kinematics& kinematics, Space space, const Vec3& positio
 }
 
 //! The largest cylinder deviation from the recording over samples a…b of one segment reproduced
-//! on its own (its derivatives limited for it alone); infinite where it leaves the strokes.
+//! on its own (a cubic's derivatives limited for it alone; a linear one's chord, its corners not
+//! yet rounded); infinite where it leaves the strokes.
 double segment_deviation(const Kinematics& kinematics, TeachInReproduce reproduce, Space space,
                          const std::vector<Vec3>& q, const RecordedDrives& recorded,
                          const std::vector<Vec3>& estimates, int a, int b, double ts) {
+  const bool linear = reproduce == TeachInReproduce::Linear;
   std::array<CubicCoefficients, 3> cubics;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 3 && !linear; ++i) {
     const double da = estimates[a][i], db = estimates[b][i];
     const double factor = limit_factor(q, a, b, da, db, i, ts);
     cubics[i] = segment_cubic(q, a, b, factor * da, factor * db, i, ts);
@@ -211,7 +213,7 @@ double segment_deviation(const Kinematics& kinematics, TeachInReproduce reproduc
   double deviation = 0.0;
   for (int k = a + 1; k < b; ++k) {
     Vec3 position, lengths;
-    if (reproduce == TeachInReproduce::Linear) {
+    if (linear) {
       position = q[a] + (q[b] - q[a]) * (static_cast<double>(k - a) / (b - a));
     } else {
       for (int i = 0; i < 3; ++i) position[i] = cubic_value(cubics[i], (k - a) * ts);
