@@ -186,7 +186,8 @@ struct IntervalConstraints {
   double x_end_max{infinity};  //!< on x_k+1, where the check tightened the interval's speed
   std::array<double, speed_points> theta{};
   std::array<double, speed_points> interior{};
-  // Set by fold_static_bounds, so that the passes multiply instead of dividing:
+  // From the model (its reciprocals are taken once per interval, not per re-solve), so that
+  // the passes multiply instead of dividing:
   //! 1 / α, α = 1 + 2Δ slope (its sign is α's), 0 where α = 0
   std::array<double, max_constraints> inverse_alpha{};
   std::array<double, max_constraints> reach{};      //!< 2Δ half_width
@@ -201,12 +202,25 @@ constexpr double interior_theta(int j) {
 //! One interval's acceleration constraints, −a_i ≤ c_u u + c_x x_k ≤ a_i at θ = 0, 1/2, 1 (with
 //! x(θ) = x_k + 2Δθ u: c_u = L'(θ) + 2Δθ L''(θ), c_x = L''(θ)), and its interior speed bounds.
 struct IntervalModel {
-  std::array<double, max_constraints> u_coefficient{};
   std::array<double, max_constraints> x_coefficient{};
+  //! 1 / c_u, 0 where |c_u| counts as zero (the constraint then bounds x alone).
+  std::array<double, max_constraints> inverse_u{};
+  //! 1 / α, α = 1 + 2Δ m, m = −c_x / c_u (0 where α = 0): what the passes multiply by.
+  std::array<double, max_constraints> inverse_alpha{};
   //! θ_j = (j + 1) / interior_subdivisions, and a last one unused (bound ∞) until the check
   //! places it.
   std::array<double, speed_points> theta{};
   std::array<double, speed_points> interior{};
+  std::array<double, speed_points> inverse_lead{};  //!< 1 / (1 − θ_j)
+  std::array<double, speed_points> inverse_step{};  //!< 1 / (2Δθ_j)
+
+  //! Puts speed and pump point j at θ with bound B on x there.
+  void place(int j, double t, double bound, double delta) {
+    theta[j] = t;
+    interior[j] = bound;
+    inverse_lead[j] = 1.0 / (1.0 - t);
+    inverse_step[j] = 1.0 / (2.0 * delta * t);
+  }
 };
 
 //! What the exact check asks of the next solve: per interval, factors ≤ 1 on each cylinder's
@@ -254,17 +268,26 @@ class Solver {
       for (int i = 0; i < 3; ++i) {
         const Cubic& c = first[i];
         const double second = (c[1] + t * (2.0 * c[2] + 3.0 * t * c[3])) / delta;
-        out.u_coefficient[3 * point + i] = value_at(c, t) + 2.0 * delta * t * second;
-        out.x_coefficient[3 * point + i] = second;
+        const double u_coefficient = value_at(c, t) + 2.0 * delta * t * second;
+        const int constraint = 3 * point + i;
+        out.x_coefficient[constraint] = second;
+        out.inverse_u[constraint] = 0.0;
+        out.inverse_alpha[constraint] = 0.0;
+        if (std::abs(u_coefficient) > zero_first_) {
+          const double inverse = 1.0 / u_coefficient;
+          const double alpha = 1.0 + 2.0 * delta * (-second * inverse);
+          out.inverse_u[constraint] = inverse;
+          out.inverse_alpha[constraint] = alpha != 0.0 ? 1.0 / alpha : 0.0;
+        }
       }
     }
-    out.theta[interior_points] = 0.5;
-    out.interior[interior_points] = infinity;
+    out.place(interior_points, 0.5, infinity, delta);
     for (int j = 0; j < interior_points; ++j) {
       const double t = interior_theta(j);
-      out.theta[j] = t;
-      out.interior[j] =
-          speed_pump_bound({value_at(first[0], t), value_at(first[1], t), value_at(first[2], t)});
+      out.place(
+          j, t,
+          speed_pump_bound({value_at(first[0], t), value_at(first[1], t), value_at(first[2], t)}),
+          delta);
     }
   }
 
@@ -293,17 +316,21 @@ class Solver {
     out.x_max = x_max * speed_factor;
     out.x_end_max = speed_factor < 1.0 ? x_end_max * speed_factor : infinity;
     out.theta = model.theta;
+    out.inverse_lead = model.inverse_lead;
+    out.inverse_step = model.inverse_step;
     for (int j = 0; j < speed_points; ++j) out.interior[j] = model.interior[j] * speed_factor;
-    if (path_.s[k + 1] == path_.s[k]) return;
+    const double delta = path_.s[k + 1] - path_.s[k];
+    if (delta == 0.0) return;
     for (int c = 0; c < max_constraints; ++c) {
       const int i = c % 3;
-      const double u_coefficient = model.u_coefficient[c];
+      const double inverse = model.inverse_u[c];
       const double x_coefficient = model.x_coefficient[c];
       const double limit = limits_.max_acceleration[i] * tightening.acceleration[k][i];
-      if (std::abs(u_coefficient) > zero_first_) {
-        const double inverse = 1.0 / u_coefficient;
+      if (inverse != 0.0) {
         out.slope[out.count] = -x_coefficient * inverse;
         out.half_width[out.count] = limit * std::abs(inverse);
+        out.inverse_alpha[out.count] = model.inverse_alpha[c];
+        out.reach[out.count] = 2.0 * delta * out.half_width[out.count];
         ++out.count;
       } else if (x_coefficient != 0.0) {
         out.x_max = std::min(out.x_max, limit / std::abs(x_coefficient));
@@ -414,7 +441,7 @@ class Solver {
 //! per interval (not per pass): lo_i(x) ≤ hi_j(x) for every pair, |m_i − m_j| x ≤ w_i + w_j
 //! (the other side of each pair only bounds x from below by a negative number, and a zero gap
 //! gives +inf), and x + 2Δθ lo_i(x) ≤ B at every interior point. Each bound is divided out only
-//! when it is tighter than x_max so far. Then stores the reciprocals the passes use.
+//! when it is tighter than x_max so far.
 void fold_static_bounds(IntervalConstraints& c, double delta) {
   if (delta == 0.0) return;
   for (int i = 0; i < c.count; ++i) {
@@ -427,19 +454,12 @@ void fold_static_bounds(IntervalConstraints& c, double delta) {
   for (int j = 0; j < speed_points; ++j) {
     const double bound = c.interior[j];
     const double reach = 2.0 * delta * c.theta[j];
-    c.inverse_lead[j] = 1.0 / (1.0 - c.theta[j]);
-    c.inverse_step[j] = 1.0 / reach;
     if (!(bound < infinity)) continue;
     for (int i = 0; i < c.count; ++i) {
       const double alpha = 1.0 + reach * c.slope[i];
       const double numerator = bound + reach * c.half_width[i];
       if (alpha > 0.0 && numerator < c.x_max * alpha) c.x_max = numerator / alpha;
     }
-  }
-  for (int i = 0; i < c.count; ++i) {
-    const double alpha = 1.0 + 2.0 * delta * c.slope[i];
-    c.inverse_alpha[i] = alpha != 0.0 ? 1.0 / alpha : 0.0;
-    c.reach[i] = 2.0 * delta * c.half_width[i];
   }
 }
 
@@ -567,10 +587,16 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
 
   // Work arrays: point bounds, interval models, K_k = [lo, hi], the check's tightening.
   std::vector<double> bound(n), lo(n), hi(n);
-  std::vector<IntervalModel> models(last);
+  // Each interval's model and its constraints under the tightening, with its static bounds
+  // folded in, side by side in one allocation.
+  struct Interval {
+    IntervalModel model;
+    IntervalConstraints constraints;
+  };
+  std::vector<Interval> intervals(last);
   Tightening tightening{std::vector<Vec3>(last, Vec3::Ones()), std::vector<double>(last, 1.0)};
   for (std::size_t k = 0; k < n; ++k) {
-    if (k < last) solver.model(k, models[k]);
+    if (k < last) solver.model(k, intervals[k].model);
     bound[k] = solver.point_bound(k);
     require(std::isfinite(bound[k]),
             "grid point {} (s = {}): nothing bounds sdot there (dL/ds = 0 and "
@@ -592,11 +618,10 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
   law.times_.resize(n);
   std::vector<double>& x = law.sdot_squared_;
   std::vector<double>& u = law.sddot_;
-  // Each interval's constraints under the tightening, with its static bounds folded in.
-  std::vector<IntervalConstraints> prepared(last);
   const auto prepare = [&](std::size_t k) {
-    solver.interval_constraints(k, models[k], bound[k], bound[k + 1], tightening, prepared[k]);
-    fold_static_bounds(prepared[k], path.s[k + 1] - path.s[k]);
+    solver.interval_constraints(k, intervals[k].model, bound[k], bound[k + 1], tightening,
+                                intervals[k].constraints);
+    fold_static_bounds(intervals[k].constraints, path.s[k + 1] - path.s[k]);
   };
   for (std::size_t k = 0; k < last; ++k) prepare(k);
   // A re-solve redoes only what the tightened intervals can change: K_k where K_k+1 or interval
@@ -612,7 +637,7 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
         continue;
       }
       const double old_lo = lo[k], old_hi = hi[k];
-      const IntervalConstraints& constraints = prepared[k];
+      const IntervalConstraints& constraints = intervals[k].constraints;
       controllable_set(constraints, path.s[k + 1] - path.s[k], lo[k + 1], hi[k + 1], lo[k], hi[k]);
       if (lo[k] > hi[k]) {
         require(lo[k] - hi[k] <= set_tolerance * lo[k] && std::isfinite(lo[k]),
@@ -664,7 +689,7 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
         u[k] = 0.0;
         x[k + 1] = x[k];
       } else {
-        const IntervalConstraints& constraints = prepared[k];
+        const IntervalConstraints& constraints = intervals[k].constraints;
         double u_lo = 0.0;
         double u_hi = 0.0;
         control_range(constraints, delta, x[k], u_lo, u_hi);
@@ -704,10 +729,10 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
       worst = std::max(worst, std::sqrt(sdot_squared));
       if (sdot_squared > 1.0 + check_tolerance) {
         // The first excess gets a point of its own at its peak; a second scales the bounds.
-        IntervalModel& model = models[k];
+        IntervalModel& model = intervals[k].model;
         if (!(model.interior[interior_points] < infinity) && peak > 0.0 && peak < 1.0) {
-          model.theta[interior_points] = peak;
-          model.interior[interior_points] = solver.bound_at(k, peak) * (1.0 - refinement_margin);
+          model.place(interior_points, peak, solver.bound_at(k, peak) * (1.0 - refinement_margin),
+                      path.s[k + 1] - path.s[k]);
         } else {
           tightening.sdot_squared[k] *= (1.0 - refinement_margin) / sdot_squared;
         }
