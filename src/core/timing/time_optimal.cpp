@@ -73,8 +73,15 @@ int quadratic_roots(double c0, double c1, double c2, double lo, double hi,
 //! cubic turns, and each monotone piece with a change of sign is solved by regula falsi with
 //! the Illinois halving, which converges superlinearly and never leaves its bracket.
 int cubic_roots(const Cubic& c, double lo, double hi, std::array<double, 3>& roots) {
+  // The derivative c1 + 2 c2 t + 3 c3 t²; where its Bernstein coefficients on [0, 1] share one
+  // sign it has no root in [0, 1] ⊇ [lo, hi], and no square root need be taken.
+  const double d0 = c[1], d_half = c[1] + c[2], d1 = c[1] + 2.0 * c[2] + 3.0 * c[3];
+  const bool monotone =
+      lo >= 0.0 && hi <= 1.0 &&
+      ((d0 > 0.0 && d_half > 0.0 && d1 > 0.0) || (d0 < 0.0 && d_half < 0.0 && d1 < 0.0));
   std::array<double, 2> turns{};
-  const int turn_count = quadratic_roots(c[1], 2.0 * c[2], 3.0 * c[3], lo, hi, turns);
+  const int turn_count =
+      monotone ? 0 : quadratic_roots(c[1], 2.0 * c[2], 3.0 * c[3], lo, hi, turns);
   std::array<double, 4> ends{lo};
   for (int j = 0; j < turn_count; ++j) ends[j + 1] = turns[j];
   ends[turn_count + 1] = hi;
