@@ -451,11 +451,12 @@ class Solver {
 //! when it is tighter than x_max so far.
 void fold_static_bounds(IntervalConstraints& c, double delta) {
   if (delta == 0.0) return;
+  double x_max = c.x_max;  // a local, as in controllable_set
   for (int i = 0; i < c.count; ++i) {
     for (int j = 0; j < i; ++j) {
       const double gap = std::abs(c.slope[i] - c.slope[j]);
       const double width = c.half_width[i] + c.half_width[j];
-      if (width < c.x_max * gap) c.x_max = width / gap;
+      if (width < x_max * gap) x_max = width / gap;
     }
   }
   for (int j = 0; j < speed_points; ++j) {
@@ -465,21 +466,24 @@ void fold_static_bounds(IntervalConstraints& c, double delta) {
     for (int i = 0; i < c.count; ++i) {
       const double alpha = 1.0 + reach * c.slope[i];
       const double numerator = bound + reach * c.half_width[i];
-      if (alpha > 0.0 && numerator < c.x_max * alpha) c.x_max = numerator / alpha;
+      if (alpha > 0.0 && numerator < x_max * alpha) x_max = numerator / alpha;
     }
   }
+  c.x_max = x_max;
 }
 
 //! The closed-form one-step set: the x in [0, x_max] for which some u satisfies every
 //! constraint and x + 2Δu ∈ [target_lo, target_hi]. Empty when lo > hi.
 void controllable_set(const IntervalConstraints& c, double delta, double target_lo,
-                      double target_hi, double& lo, double& hi) {
+                      double target_hi, double& lo_out, double& hi_out) {
   target_hi = std::min(target_hi, c.x_end_max);
-  lo = 0.0;
-  hi = c.x_max;
+  // Locals, not the outputs: they may alias c's doubles for all the compiler knows, which would
+  // keep them in memory through the loops.
+  double lo = 0.0;
+  double hi = c.x_max;
   if (delta == 0.0) {
-    lo = std::max(lo, target_lo);
-    hi = std::min(hi, target_hi);
+    lo_out = std::max(lo, target_lo);
+    hi_out = std::min(hi, target_hi);
     return;
   }
   for (int i = 0; i < c.count; ++i) {
@@ -502,13 +506,15 @@ void controllable_set(const IntervalConstraints& c, double delta, double target_
     if (!(bound < infinity)) continue;
     hi = std::min(hi, (bound - c.theta[j] * target_lo) * c.inverse_lead[j]);
   }
+  lo_out = lo;
+  hi_out = hi;
 }
 
 //! The admissible u at x for interval constraints c.
-void control_range(const IntervalConstraints& c, double delta, double x, double& u_lo,
-                   double& u_hi) {
-  u_lo = -infinity;
-  u_hi = infinity;
+void control_range(const IntervalConstraints& c, double delta, double x, double& u_lo_out,
+                   double& u_hi_out) {
+  double u_lo = -infinity;  // locals, as in controllable_set
+  double u_hi = infinity;
   for (int i = 0; i < c.count; ++i) {
     u_lo = std::max(u_lo, c.slope[i] * x - c.half_width[i]);
     u_hi = std::min(u_hi, c.slope[i] * x + c.half_width[i]);
@@ -518,6 +524,8 @@ void control_range(const IntervalConstraints& c, double delta, double x, double&
       u_hi = std::min(u_hi, (c.interior[j] - x) * c.inverse_step[j]);
     }
   }
+  u_lo_out = u_lo;
+  u_hi_out = u_hi;
 }
 
 [[noreturn]] void fail(const std::string& message) {
