@@ -607,11 +607,16 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
   struct Interval {
     IntervalModel model;
     IntervalConstraints constraints;
+    double inverse_span{0.0};  //!< 1 / (2Δ), so that the forward pass multiplies
   };
   std::vector<Interval> intervals(last);
   Tightening tightening{std::vector<Vec3>(last, Vec3::Ones()), std::vector<double>(last, 1.0)};
   for (std::size_t k = 0; k < n; ++k) {
-    if (k < last) solver.model(k, intervals[k].model);
+    if (k < last) {
+      solver.model(k, intervals[k].model);
+      const double delta = path.s[k + 1] - path.s[k];
+      if (delta > 0.0) intervals[k].inverse_span = 1.0 / (2.0 * delta);
+    }
     bound[k] = solver.point_bound(k);
     require(std::isfinite(bound[k]),
             "grid point {} (s = {}): nothing bounds sdot there (dL/ds = 0 and "
@@ -709,9 +714,10 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
         double u_hi = 0.0;
         control_range(constraints, delta, x[k], u_lo, u_hi);
         const double target_hi = std::min(hi[k + 1], constraints.x_end_max);
-        const double u_best = std::min(u_hi, (target_hi - x[k]) / (2.0 * delta));
+        const double inverse_span = intervals[k].inverse_span;
+        const double u_best = std::min(u_hi, (target_hi - x[k]) * inverse_span);
         x[k + 1] = std::max(0.0, std::clamp(x[k] + 2.0 * delta * u_best, lo[k + 1], hi[k + 1]));
-        u[k] = (x[k + 1] - x[k]) / (2.0 * delta);
+        u[k] = (x[k + 1] - x[k]) * inverse_span;
         require(x[k] > 0.0 || x[k + 1] > 0.0,
                 "grid points {} and {} (s = {} to {}) both force sdot = 0: the path "
                 "cannot be traversed between them",
@@ -725,7 +731,8 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
     // law is then the optimum of its grid under constraints that hold everywhere on the grid's
     // model.
     bool exceeded = false;
-    double worst = 0.0;  // the largest ratio of ṡ to what the limits allow
+    // The largest ratio of ṡ² to what the limits allow (its square root is taken once, if needed).
+    double worst_squared = 0.0;
     for (std::size_t k = 0; k < last; ++k) {
       const bool recheck = x_changed[k] || x_changed[k + 1] || tightened[k];
       tightened[k] = 0;
@@ -735,13 +742,13 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
       solver.interval_ratios(k, x[k], u[k], acceleration, sdot_squared, peak);
       bool over = false;
       for (int i = 0; i < 3; ++i) {
-        worst = std::max(worst, std::sqrt(acceleration[i]));
+        worst_squared = std::max(worst_squared, acceleration[i]);
         if (acceleration[i] > 1.0 + check_tolerance) {
           tightening.acceleration[k][i] *= (1.0 - refinement_margin) / acceleration[i];
           over = true;
         }
       }
-      worst = std::max(worst, std::sqrt(sdot_squared));
+      worst_squared = std::max(worst_squared, sdot_squared);
       if (sdot_squared > 1.0 + check_tolerance) {
         // The first excess gets a point of its own at its peak; a second scales the bounds.
         IntervalModel& model = intervals[k].model;
@@ -763,7 +770,7 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
     if (!exceeded) break;
     if (refinement == max_refinements) {
       // Not settled (never seen in the tests): a uniform slow-down keeps the guarantee.
-      const double c = worst / (1.0 - refinement_margin);
+      const double c = std::sqrt(worst_squared) / (1.0 - refinement_margin);
       const double inverse_c2 = 1.0 / (c * c);
       for (double& value : x) value *= inverse_c2;
       for (double& value : u) value *= inverse_c2;
