@@ -93,12 +93,12 @@ int cubic_roots(const Cubic& c, double lo, double hi, std::array<double, 3>& roo
     double t = a;
     int kept_side = 0;  // which end the last two steps kept: −1 a, +1 b
     for (int iteration = 0; iteration < 100 && b - a > root_tolerance; ++iteration) {
-      const double secant = (fb - fa) / (b - a);
-      t = (a * fb - b * fa) / (fb - fa);
+      const double rise = fb - fa, run = b - a;  // the secant's slope is rise / run
+      t = (a * fb - b * fa) / rise;
       const double ft = value_at(c, t);
       // Zero, or within root_tolerance of the root by the secant's slope (a Newton step's
       // length); the bracket's far end may lag behind for several more steps.
-      if (std::abs(ft) <= root_tolerance * std::abs(secant)) {
+      if (std::abs(ft) * run <= root_tolerance * std::abs(rise)) {
         a = b = t;
         break;
       }
