@@ -73,8 +73,15 @@ int quadratic_roots(double c0, double c1, double c2, double lo, double hi,
 //! cubic turns, and each monotone piece with a change of sign is solved by regula falsi with
 //! the Illinois halving, which converges superlinearly and never leaves its bracket.
 int cubic_roots(const Cubic& c, double lo, double hi, std::array<double, 3>& roots) {
+  // The derivative c1 + 2 c2 t + 3 c3 t²; where its Bernstein coefficients on [0, 1] share one
+  // sign it has no root in [0, 1] ⊇ [lo, hi], and no square root need be taken.
+  const double d0 = c[1], d_half = c[1] + c[2], d1 = c[1] + 2.0 * c[2] + 3.0 * c[3];
+  const bool monotone =
+      lo >= 0.0 && hi <= 1.0 &&
+      ((d0 > 0.0 && d_half > 0.0 && d1 > 0.0) || (d0 < 0.0 && d_half < 0.0 && d1 < 0.0));
   std::array<double, 2> turns{};
-  const int turn_count = quadratic_roots(c[1], 2.0 * c[2], 3.0 * c[3], lo, hi, turns);
+  const int turn_count =
+      monotone ? 0 : quadratic_roots(c[1], 2.0 * c[2], 3.0 * c[3], lo, hi, turns);
   std::array<double, 4> ends{lo};
   for (int j = 0; j < turn_count; ++j) ends[j + 1] = turns[j];
   ends[turn_count + 1] = hi;
@@ -86,9 +93,12 @@ int cubic_roots(const Cubic& c, double lo, double hi, std::array<double, 3>& roo
     double t = a;
     int kept_side = 0;  // which end the last two steps kept: −1 a, +1 b
     for (int iteration = 0; iteration < 100 && b - a > root_tolerance; ++iteration) {
-      t = (a * fb - b * fa) / (fb - fa);
+      const double rise = fb - fa, run = b - a;  // the secant's slope is rise / run
+      t = (a * fb - b * fa) / rise;
       const double ft = value_at(c, t);
-      if (ft == 0.0) {
+      // Zero, or within root_tolerance of the root by the secant's slope (a Newton step's
+      // length); the bracket's far end may lag behind for several more steps.
+      if (std::abs(ft) * run <= root_tolerance * std::abs(rise)) {
         a = b = t;
         break;
       }
@@ -183,7 +193,8 @@ struct IntervalConstraints {
   double x_end_max{infinity};  //!< on x_k+1, where the check tightened the interval's speed
   std::array<double, speed_points> theta{};
   std::array<double, speed_points> interior{};
-  // Set by fold_static_bounds, so that the passes multiply instead of dividing:
+  // From the model (its reciprocals are taken once per interval, not per re-solve), so that
+  // the passes multiply instead of dividing:
   //! 1 / α, α = 1 + 2Δ slope (its sign is α's), 0 where α = 0
   std::array<double, max_constraints> inverse_alpha{};
   std::array<double, max_constraints> reach{};      //!< 2Δ half_width
@@ -198,12 +209,25 @@ constexpr double interior_theta(int j) {
 //! One interval's acceleration constraints, −a_i ≤ c_u u + c_x x_k ≤ a_i at θ = 0, 1/2, 1 (with
 //! x(θ) = x_k + 2Δθ u: c_u = L'(θ) + 2Δθ L''(θ), c_x = L''(θ)), and its interior speed bounds.
 struct IntervalModel {
-  std::array<double, max_constraints> u_coefficient{};
   std::array<double, max_constraints> x_coefficient{};
+  //! 1 / c_u, 0 where |c_u| counts as zero (the constraint then bounds x alone).
+  std::array<double, max_constraints> inverse_u{};
+  //! 1 / α, α = 1 + 2Δ m, m = −c_x / c_u (0 where α = 0): what the passes multiply by.
+  std::array<double, max_constraints> inverse_alpha{};
   //! θ_j = (j + 1) / interior_subdivisions, and a last one unused (bound ∞) until the check
   //! places it.
   std::array<double, speed_points> theta{};
   std::array<double, speed_points> interior{};
+  std::array<double, speed_points> inverse_lead{};  //!< 1 / (1 − θ_j)
+  std::array<double, speed_points> inverse_step{};  //!< 1 / (2Δθ_j)
+
+  //! Puts speed and pump point j at θ with bound B on x there.
+  void place(int j, double t, double bound, double delta) {
+    theta[j] = t;
+    interior[j] = bound;
+    inverse_lead[j] = 1.0 / (1.0 - t);
+    inverse_step[j] = 1.0 / (2.0 * delta * t);
+  }
 };
 
 //! What the exact check asks of the next solve: per interval, factors ≤ 1 on each cylinder's
@@ -251,17 +275,26 @@ class Solver {
       for (int i = 0; i < 3; ++i) {
         const Cubic& c = first[i];
         const double second = (c[1] + t * (2.0 * c[2] + 3.0 * t * c[3])) / delta;
-        out.u_coefficient[3 * point + i] = value_at(c, t) + 2.0 * delta * t * second;
-        out.x_coefficient[3 * point + i] = second;
+        const double u_coefficient = value_at(c, t) + 2.0 * delta * t * second;
+        const int constraint = 3 * point + i;
+        out.x_coefficient[constraint] = second;
+        out.inverse_u[constraint] = 0.0;
+        out.inverse_alpha[constraint] = 0.0;
+        if (std::abs(u_coefficient) > zero_first_) {
+          const double inverse = 1.0 / u_coefficient;
+          const double alpha = 1.0 + 2.0 * delta * (-second * inverse);
+          out.inverse_u[constraint] = inverse;
+          out.inverse_alpha[constraint] = alpha != 0.0 ? 1.0 / alpha : 0.0;
+        }
       }
     }
-    out.theta[interior_points] = 0.5;
-    out.interior[interior_points] = infinity;
+    out.place(interior_points, 0.5, infinity, delta);
     for (int j = 0; j < interior_points; ++j) {
       const double t = interior_theta(j);
-      out.theta[j] = t;
-      out.interior[j] =
-          speed_pump_bound({value_at(first[0], t), value_at(first[1], t), value_at(first[2], t)});
+      out.place(
+          j, t,
+          speed_pump_bound({value_at(first[0], t), value_at(first[1], t), value_at(first[2], t)}),
+          delta);
     }
   }
 
@@ -290,17 +323,21 @@ class Solver {
     out.x_max = x_max * speed_factor;
     out.x_end_max = speed_factor < 1.0 ? x_end_max * speed_factor : infinity;
     out.theta = model.theta;
+    out.inverse_lead = model.inverse_lead;
+    out.inverse_step = model.inverse_step;
     for (int j = 0; j < speed_points; ++j) out.interior[j] = model.interior[j] * speed_factor;
-    if (path_.s[k + 1] == path_.s[k]) return;
+    const double delta = path_.s[k + 1] - path_.s[k];
+    if (delta == 0.0) return;
     for (int c = 0; c < max_constraints; ++c) {
       const int i = c % 3;
-      const double u_coefficient = model.u_coefficient[c];
+      const double inverse = model.inverse_u[c];
       const double x_coefficient = model.x_coefficient[c];
       const double limit = limits_.max_acceleration[i] * tightening.acceleration[k][i];
-      if (std::abs(u_coefficient) > zero_first_) {
-        const double inverse = 1.0 / u_coefficient;
+      if (inverse != 0.0) {
         out.slope[out.count] = -x_coefficient * inverse;
         out.half_width[out.count] = limit * std::abs(inverse);
+        out.inverse_alpha[out.count] = model.inverse_alpha[c];
+        out.reach[out.count] = 2.0 * delta * out.half_width[out.count];
         ++out.count;
       } else if (x_coefficient != 0.0) {
         out.x_max = std::min(out.x_max, limit / std::abs(x_coefficient));
@@ -411,45 +448,42 @@ class Solver {
 //! per interval (not per pass): lo_i(x) ≤ hi_j(x) for every pair, |m_i − m_j| x ≤ w_i + w_j
 //! (the other side of each pair only bounds x from below by a negative number, and a zero gap
 //! gives +inf), and x + 2Δθ lo_i(x) ≤ B at every interior point. Each bound is divided out only
-//! when it is tighter than x_max so far. Then stores the reciprocals the passes use.
+//! when it is tighter than x_max so far.
 void fold_static_bounds(IntervalConstraints& c, double delta) {
   if (delta == 0.0) return;
+  double x_max = c.x_max;  // a local, as in controllable_set
   for (int i = 0; i < c.count; ++i) {
     for (int j = 0; j < i; ++j) {
       const double gap = std::abs(c.slope[i] - c.slope[j]);
       const double width = c.half_width[i] + c.half_width[j];
-      if (width < c.x_max * gap) c.x_max = width / gap;
+      if (width < x_max * gap) x_max = width / gap;
     }
   }
   for (int j = 0; j < speed_points; ++j) {
     const double bound = c.interior[j];
     const double reach = 2.0 * delta * c.theta[j];
-    c.inverse_lead[j] = 1.0 / (1.0 - c.theta[j]);
-    c.inverse_step[j] = 1.0 / reach;
     if (!(bound < infinity)) continue;
     for (int i = 0; i < c.count; ++i) {
       const double alpha = 1.0 + reach * c.slope[i];
       const double numerator = bound + reach * c.half_width[i];
-      if (alpha > 0.0 && numerator < c.x_max * alpha) c.x_max = numerator / alpha;
+      if (alpha > 0.0 && numerator < x_max * alpha) x_max = numerator / alpha;
     }
   }
-  for (int i = 0; i < c.count; ++i) {
-    const double alpha = 1.0 + 2.0 * delta * c.slope[i];
-    c.inverse_alpha[i] = alpha != 0.0 ? 1.0 / alpha : 0.0;
-    c.reach[i] = 2.0 * delta * c.half_width[i];
-  }
+  c.x_max = x_max;
 }
 
 //! The closed-form one-step set: the x in [0, x_max] for which some u satisfies every
 //! constraint and x + 2Δu ∈ [target_lo, target_hi]. Empty when lo > hi.
 void controllable_set(const IntervalConstraints& c, double delta, double target_lo,
-                      double target_hi, double& lo, double& hi) {
+                      double target_hi, double& lo_out, double& hi_out) {
   target_hi = std::min(target_hi, c.x_end_max);
-  lo = 0.0;
-  hi = c.x_max;
+  // Locals, not the outputs: they may alias c's doubles for all the compiler knows, which would
+  // keep them in memory through the loops.
+  double lo = 0.0;
+  double hi = c.x_max;
   if (delta == 0.0) {
-    lo = std::max(lo, target_lo);
-    hi = std::min(hi, target_hi);
+    lo_out = std::max(lo, target_lo);
+    hi_out = std::min(hi, target_hi);
     return;
   }
   for (int i = 0; i < c.count; ++i) {
@@ -472,13 +506,15 @@ void controllable_set(const IntervalConstraints& c, double delta, double target_
     if (!(bound < infinity)) continue;
     hi = std::min(hi, (bound - c.theta[j] * target_lo) * c.inverse_lead[j]);
   }
+  lo_out = lo;
+  hi_out = hi;
 }
 
 //! The admissible u at x for interval constraints c.
-void control_range(const IntervalConstraints& c, double delta, double x, double& u_lo,
-                   double& u_hi) {
-  u_lo = -infinity;
-  u_hi = infinity;
+void control_range(const IntervalConstraints& c, double delta, double x, double& u_lo_out,
+                   double& u_hi_out) {
+  double u_lo = -infinity;  // locals, as in controllable_set
+  double u_hi = infinity;
   for (int i = 0; i < c.count; ++i) {
     u_lo = std::max(u_lo, c.slope[i] * x - c.half_width[i]);
     u_hi = std::min(u_hi, c.slope[i] * x + c.half_width[i]);
@@ -488,6 +524,8 @@ void control_range(const IntervalConstraints& c, double delta, double x, double&
       u_hi = std::min(u_hi, (c.interior[j] - x) * c.inverse_step[j]);
     }
   }
+  u_lo_out = u_lo;
+  u_hi_out = u_hi;
 }
 
 [[noreturn]] void fail(const std::string& message) {
@@ -564,10 +602,21 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
 
   // Work arrays: point bounds, interval models, K_k = [lo, hi], the check's tightening.
   std::vector<double> bound(n), lo(n), hi(n);
-  std::vector<IntervalModel> models(last);
+  // Each interval's model and its constraints under the tightening, with its static bounds
+  // folded in, side by side in one allocation.
+  struct Interval {
+    IntervalModel model;
+    IntervalConstraints constraints;
+    double inverse_span{0.0};  //!< 1 / (2Δ), so that the forward pass multiplies
+  };
+  std::vector<Interval> intervals(last);
   Tightening tightening{std::vector<Vec3>(last, Vec3::Ones()), std::vector<double>(last, 1.0)};
   for (std::size_t k = 0; k < n; ++k) {
-    if (k < last) solver.model(k, models[k]);
+    if (k < last) {
+      solver.model(k, intervals[k].model);
+      const double delta = path.s[k + 1] - path.s[k];
+      if (delta > 0.0) intervals[k].inverse_span = 1.0 / (2.0 * delta);
+    }
     bound[k] = solver.point_bound(k);
     require(std::isfinite(bound[k]),
             "grid point {} (s = {}): nothing bounds sdot there (dL/ds = 0 and "
@@ -589,11 +638,10 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
   law.times_.resize(n);
   std::vector<double>& x = law.sdot_squared_;
   std::vector<double>& u = law.sddot_;
-  // Each interval's constraints under the tightening, with its static bounds folded in.
-  std::vector<IntervalConstraints> prepared(last);
   const auto prepare = [&](std::size_t k) {
-    solver.interval_constraints(k, models[k], bound[k], bound[k + 1], tightening, prepared[k]);
-    fold_static_bounds(prepared[k], path.s[k + 1] - path.s[k]);
+    solver.interval_constraints(k, intervals[k].model, bound[k], bound[k + 1], tightening,
+                                intervals[k].constraints);
+    fold_static_bounds(intervals[k].constraints, path.s[k + 1] - path.s[k]);
   };
   for (std::size_t k = 0; k < last; ++k) prepare(k);
   // A re-solve redoes only what the tightened intervals can change: K_k where K_k+1 or interval
@@ -609,7 +657,7 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
         continue;
       }
       const double old_lo = lo[k], old_hi = hi[k];
-      const IntervalConstraints& constraints = prepared[k];
+      const IntervalConstraints& constraints = intervals[k].constraints;
       controllable_set(constraints, path.s[k + 1] - path.s[k], lo[k + 1], hi[k + 1], lo[k], hi[k]);
       if (lo[k] > hi[k]) {
         require(lo[k] - hi[k] <= set_tolerance * lo[k] && std::isfinite(lo[k]),
@@ -661,14 +709,15 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
         u[k] = 0.0;
         x[k + 1] = x[k];
       } else {
-        const IntervalConstraints& constraints = prepared[k];
+        const IntervalConstraints& constraints = intervals[k].constraints;
         double u_lo = 0.0;
         double u_hi = 0.0;
         control_range(constraints, delta, x[k], u_lo, u_hi);
         const double target_hi = std::min(hi[k + 1], constraints.x_end_max);
-        const double u_best = std::min(u_hi, (target_hi - x[k]) / (2.0 * delta));
+        const double inverse_span = intervals[k].inverse_span;
+        const double u_best = std::min(u_hi, (target_hi - x[k]) * inverse_span);
         x[k + 1] = std::max(0.0, std::clamp(x[k] + 2.0 * delta * u_best, lo[k + 1], hi[k + 1]));
-        u[k] = (x[k + 1] - x[k]) / (2.0 * delta);
+        u[k] = (x[k + 1] - x[k]) * inverse_span;
         require(x[k] > 0.0 || x[k + 1] > 0.0,
                 "grid points {} and {} (s = {} to {}) both force sdot = 0: the path "
                 "cannot be traversed between them",
@@ -682,7 +731,8 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
     // law is then the optimum of its grid under constraints that hold everywhere on the grid's
     // model.
     bool exceeded = false;
-    double worst = 0.0;  // the largest ratio of ṡ to what the limits allow
+    // The largest ratio of ṡ² to what the limits allow (its square root is taken once, if needed).
+    double worst_squared = 0.0;
     for (std::size_t k = 0; k < last; ++k) {
       const bool recheck = x_changed[k] || x_changed[k + 1] || tightened[k];
       tightened[k] = 0;
@@ -692,19 +742,19 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
       solver.interval_ratios(k, x[k], u[k], acceleration, sdot_squared, peak);
       bool over = false;
       for (int i = 0; i < 3; ++i) {
-        worst = std::max(worst, std::sqrt(acceleration[i]));
+        worst_squared = std::max(worst_squared, acceleration[i]);
         if (acceleration[i] > 1.0 + check_tolerance) {
           tightening.acceleration[k][i] *= (1.0 - refinement_margin) / acceleration[i];
           over = true;
         }
       }
-      worst = std::max(worst, std::sqrt(sdot_squared));
+      worst_squared = std::max(worst_squared, sdot_squared);
       if (sdot_squared > 1.0 + check_tolerance) {
         // The first excess gets a point of its own at its peak; a second scales the bounds.
-        IntervalModel& model = models[k];
+        IntervalModel& model = intervals[k].model;
         if (!(model.interior[interior_points] < infinity) && peak > 0.0 && peak < 1.0) {
-          model.theta[interior_points] = peak;
-          model.interior[interior_points] = solver.bound_at(k, peak) * (1.0 - refinement_margin);
+          model.place(interior_points, peak, solver.bound_at(k, peak) * (1.0 - refinement_margin),
+                      path.s[k + 1] - path.s[k]);
         } else {
           tightening.sdot_squared[k] *= (1.0 - refinement_margin) / sdot_squared;
         }
@@ -720,7 +770,7 @@ TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double 
     if (!exceeded) break;
     if (refinement == max_refinements) {
       // Not settled (never seen in the tests): a uniform slow-down keeps the guarantee.
-      const double c = worst / (1.0 - refinement_margin);
+      const double c = std::sqrt(worst_squared) / (1.0 - refinement_margin);
       const double inverse_c2 = 1.0 / (c * c);
       for (double& value : x) value *= inverse_c2;
       for (double& value : u) value *= inverse_c2;
