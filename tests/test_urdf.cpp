@@ -380,6 +380,48 @@ TEST(UrdfImport, AGraphUrdfdomWouldRefuseAsNoTreeIsRefusedBeforeUrdfdomBuildsIt)
             file + ": joint 'knot' joins link 'arm' to itself (its parent and child)");
 }
 
+// The urdf fuzz target found a heap-buffer over-read in TinyXML 2.6.2 (urdfdom's parser): in a
+// file it reads as UTF-8 (one with an XML declaration), a lead byte near the end makes it step
+// past the text's terminating NUL and read on beyond the text. exmo refuses text that is not
+// UTF-8 before either parser sees it, naming the byte; fuzz/corpus/urdf/issue19-tinyxml-* keep it.
+TEST(UrdfImport, TextThatIsNotUtf8IsRefusedNamingTheByte) {
+  const std::string good = urdf_text(excavator());
+  const auto file = (std::filesystem::path(testing::TempDir()) / "exmo_utf8.urdf").string();
+  const auto error = [&](const std::string& text) {
+    return import_error(text, {}, "exmo_utf8.urdf");
+  };
+  // The shape the fuzzer found: the text ends inside an attribute value, on a 4-byte lead byte.
+  const std::size_t cut = good.find("<link name=\"") + 12;
+  EXPECT_EQ(
+      error(good.substr(0, cut) + "bo\xF0"),
+      fmt::format("{}: not valid UTF-8 (byte {}, 0xF0); save the URDF as UTF-8", file, cut + 2));
+  const auto run = exmo::testing::run_cli("machine import-urdf " + file);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("not valid UTF-8 (byte " + std::to_string(cut + 2) + ", 0xF0)"),
+            std::string::npos)
+      << run.err;
+  // A stray byte, an overlong '/', an encoded surrogate, a sequence cut short by a quote.
+  const std::size_t name = good.find("test_excavator");
+  for (const std::string bad : {"\xFF", "\xC0\xAF", "\xED\xA0\x80", "\xE2\x82\""}) {
+    std::string text = good;
+    text.insert(name, bad);
+    EXPECT_EQ(error(text), fmt::format("{}: not valid UTF-8 (byte {}, 0x{:02X}); save the URDF as "
+                                       "UTF-8",
+                                       file, name, static_cast<unsigned char>(bad[0])));
+  }
+  std::string with_nul = good;
+  with_nul.insert(name, 1, '\0');
+  EXPECT_EQ(
+      error(with_nul),
+      fmt::format("{}: a NUL byte (byte {}); a URDF is XML text, which holds none", file, name));
+  // UTF-8 of two, three and four bytes reads as before.
+  std::string valid = good;
+  valid.insert(good.find("  <link"),
+               "  <!-- L\xC3\xB6"
+               "ffel \xE2\x82\xAC \xF0\x9F\x9A\x9C -->\n");
+  EXPECT_EQ(error(valid), "(no error)");
+}
+
 TEST(UrdfImport, AMissingFileIsNamed) {
   try {
     exmo::import_urdf("/nonexistent/excavator.urdf");
