@@ -23,8 +23,10 @@ WEB_MODULES := web/node_modules/.package-lock.json
 # Debian packages only `make fuzz` needs: clang and its libFuzzer runtime.
 FUZZ_PACKAGES := clang libclang-rt-dev
 FUZZ_BUILD    ?= build-fuzz
-# Seconds each fuzz target runs in `make fuzz`.
+# Seconds each fuzz target runs in `make fuzz` (0: no limit), and, if set, the executions after
+# which it stops sooner (docs/reliability.md's runs: FUZZ_SECONDS=0 FUZZ_RUNS=1000000).
 FUZZ_SECONDS  ?= 300
+FUZZ_RUNS     ?=
 FUZZ_TARGETS  := program_yaml machine_yaml recording_csv urdf api_json
 
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
@@ -98,8 +100,9 @@ fuzz: deps
 	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 	@for t in $(FUZZ_TARGETS); do \
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
-	  echo "make fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  echo "make fuzz: $$t$(if $(filter-out 0,$(FUZZ_SECONDS)), for $(FUZZ_SECONDS) s)$(if $(FUZZ_RUNS), to $(FUZZ_RUNS) executions)"; \
 	  ASAN_OPTIONS=detect_leaks=1 ./$(FUZZ_BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) \
+	    $(if $(FUZZ_RUNS),-runs=$(FUZZ_RUNS)) \
 	    -timeout=20 -rss_limit_mb=3072 -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ_BUILD)/$$t- $(FUZZ_BUILD)/corpus/$$t fuzz/corpus/$$t || exit 1; \
 	done
