@@ -103,6 +103,11 @@ int YamlReader::positive_integer(const YAML::Node& node, const std::string& key)
 
 std::string YamlReader::string(const YAML::Node& node, const std::string& key) const {
   if (!node.IsScalar()) fail(node, key, "expected a string");
+  // YAML's "\0" (or a raw NUL byte) would cut a file name short where the system reads it: the
+  // machine "\0x" named the preset folder itself. No name or file name exmo reads holds one.
+  if (const std::size_t nul = node.Scalar().find('\0'); nul != std::string::npos) {
+    fail(node, key, fmt::format("the string holds a NUL byte (at character {})", nul));
+  }
   return node.Scalar();
 }
 
