@@ -12,6 +12,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -475,6 +476,58 @@ std::string long_motion(double seconds) {
       .dump();
 }
 
+//! kB of this process's resident memory (the server runs in it), from /proc/self/status.
+long resident_kilobytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  ADD_FAILURE() << "no VmRSS in /proc/self/status";
+  return 0;
+}
+
+// The reproducers over and over, at the server's default limits: chunked bodies that would go on
+// for 8 MiB, bodies nested 100,000 deep, plans of 36,000 s. Before, one 500 MB chunked body
+// grew the server to 1.08 GB and one 36,000 s plan took 1 GB; now what a request may hold is
+// bounded, so 20 rounds of them grow the process by far less than one of those did. (It does
+// grow: the allocator keeps what the worker threads freed, about 40 MB over 20 rounds and
+// 54 MB over 60 on this machine, not in proportion to what the requests send.)
+TEST(ServerHardening, MemoryStaysBoundedUnderTheReproducers) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's quarantine holds freed memory, so resident memory says "
+                  "nothing of what the server keeps";
+#endif
+  const Served served;
+  const std::string chunk = fmt::format("{:x}\r\n{}\r\n", 4096, std::string(4096, ' '));
+  const std::string deep = "{\"program\": " + std::string(100000, '[');
+  const std::string huge_plan = long_motion(36000);
+  const long before = resident_kilobytes();
+  for (int round = 0; round < 20; ++round) {
+    {
+      Raw raw(served.port());
+      ASSERT_TRUE(raw.connected());
+      ASSERT_TRUE(raw.send_all(post_head(served, "/api/plan", "\r\nTransfer-Encoding: chunked") +
+                               "\r\n\r\n"));
+      for (int sent = 0; sent < 2048 && !raw.answers_within(0.0); ++sent) {
+        if (!raw.send_all(chunk, 1.0)) break;  // the server stopped reading
+      }
+      EXPECT_EQ(status_of(raw.receive(5.0)), 413) << "round " << round;
+    }
+    auto client = served.client();
+    const auto nested = client.Post("/api/plan", deep, "application/json");
+    ASSERT_TRUE(nested);
+    EXPECT_EQ(nested->status, 400) << "round " << round;
+    const auto planned = client.Post("/api/plan", huge_plan, "application/json");
+    ASSERT_TRUE(planned);
+    EXPECT_EQ(planned->status, 422) << "round " << round << ": " << planned->body.substr(0, 200);
+  }
+  const long grown = resident_kilobytes() - before;
+  std::cout << "resident memory grew by " << grown << " kB over 20 rounds\n";
+  EXPECT_LT(grown, 128 * 1024) << "kB";
+  expect_up(served);
+}
+
 // 7. Heavy requests take turns (worker_threads of them at once); the light routes take none, so
 // 16 plans running and 32 slow clients at once leave GET /api/machines answered within 2 s.
 TEST(ServerHardening, HeavyRequestsAndSlowClientsLeaveTheMachineListAnswered) {
@@ -517,11 +570,11 @@ TEST(ServerHardening, HeavyRequestsAndSlowClientsLeaveTheMachineListAnswered) {
 // hold connections and GET /api/machines is answered within 2 s throughout.
 TEST(ServerHardening, HeavyRequestsStopAtTheirCpuDeadlineAndTheMachineListIsAnswered) {
   exmo::app::ServerOptions options = crowded();
-  options.request_cpu_time = std::chrono::milliseconds(100);
+  options.request_cpu_time = std::chrono::milliseconds(20);
   const Served served(options);
   auto slow = slow_clients(served, "/api/simulate");
-  // 900 s at 10 ms through the closed loop: about 0.4 s of CPU time each (`exmo simulate` of it
-  // takes 0.8 s, writing its files), past a deadline of 0.1 s.
+  // 900 s at 10 ms through the closed loop: about 0.1 s of CPU time each (the closed loop alone
+  // runs at about 13,000 times real time, docs/performance.md), past a deadline of 0.02 s.
   const std::string heavy = long_motion(900);
   std::vector<std::optional<httplib::Result>> results(16);
   std::atomic<int> finished{0};
@@ -546,7 +599,7 @@ TEST(ServerHardening, HeavyRequestsStopAtTheirCpuDeadlineAndTheMachineListIsAnsw
     EXPECT_EQ((*result)->status, 422) << (*result)->body;
     const json error = json::parse((*result)->body)["error"];
     EXPECT_EQ(error["message"],
-              "request: stopped at the server's deadline of 0.1 s of CPU time per request; "
+              "request: stopped at the server's deadline of 0.02 s of CPU time per request; "
               "`exmo plan`, `exmo simulate` and `exmo teach` have none");
     EXPECT_EQ(error["kind"], "limit");
   }
