@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <random>
@@ -55,8 +56,9 @@ TEST(NodeTolerance, ARoundedPathPassesEveryNodeWithinItsTolerance) {
       EXPECT_LE(distance, tolerance * (1.0 + 1e-6)) << "node " << k << " at " << tolerance;
       // Where the half-width is not at its cap, the tolerance is used in full: the blend's
       // middle, at the node's own s, is the tolerance away from the node.
-      if (path.half_width(k) < 0.5)
+      if (path.half_width(k) < 0.5) {
         EXPECT_NEAR((path.at(k).q - nodes[k]).norm(), tolerance, 1e-9) << "node " << k;
+      }
     }
     // dq/ds is continuous: no jump at a node or a blend's end.
     for (const double s : path.breaks()) {
@@ -366,9 +368,9 @@ TEST(NodeTolerance, Ptp1MinimumTimeIncludesTheCorners) {
   EXPECT_NEAR(fastest.summary.duration, minimum, 0.011);
 }
 
-// Random PTP1 programs at random tolerances, each planned in its minimum time and in 1.3 times
-// that, at 1 ms and at 10 ms: every table within the limits by the rows' own differences, the tip
-// within the tolerance of its polyline, and every node passed within it.
+// Random PTP1 programs at random tolerances, each planned in its minimum time at 10 ms and in 1.3
+// times that at 10 ms and at 1 ms: every table within the limits by the rows' own differences,
+// the tip within the tolerance of its polyline, and every node passed within it.
 TEST(NodeTolerance, RandomPtp1ProgramsFlowThroughTheirCornersWithinLimits) {
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   const exmo::Machine& machine = kinematics.machine();
@@ -415,39 +417,42 @@ TEST(NodeTolerance, RandomPtp1ProgramsFlowThroughTheirCornersWithinLimits) {
           "m\npoints:\n{}",
           sample_time, total_time, tolerance, points);
     };
-    for (const std::string sample_time : {"10 ms", "1 ms"}) {
-      const std::string what =
-          fmt::format("run {} ({} nodes) at {} m, {}", run, poses.size(), tolerance, sample_time);
-      exmo::Plan fastest;
-      try {
-        fastest = exmo::plan(program_from(text("min", sample_time)));
-      } catch (const std::exception& error) {
-        ADD_FAILURE() << what << ": " << error.what();
-        continue;
+    // The minimum time is searched at 10 ms (a bisection over whole plans, which at 1 ms costs
+    // minutes under the sanitizers); the 1 ms plan takes 1.3 times it, as the slower 10 ms one.
+    const std::string where =
+        fmt::format("run {} ({} nodes) at {} m", run, poses.size(), tolerance);
+    exmo::Plan fastest;
+    try {
+      fastest = exmo::plan(program_from(text("min", "10 ms")));
+    } catch (const std::exception& error) {
+      ADD_FAILURE() << where << ": " << error.what();
+      continue;
+    }
+    const std::string slower_time = fmt::format("{:.3f} s", 1.3 * fastest.summary.duration);
+    const std::array<std::pair<std::string, exmo::Plan>, 3> plans{
+        std::pair{where + ", min, 10 ms", fastest},
+        std::pair{where + ", 1.3 min, 10 ms", exmo::plan(program_from(text(slower_time, "10 ms")))},
+        std::pair{where + ", 1.3 min, 1 ms", exmo::plan(program_from(text(slower_time, "1 ms")))}};
+    for (const auto& [what, plan] : plans) {
+      ++planned;
+      expect_within_limits(plan, what);
+      double farthest = 0.0;
+      for (const auto& row : plan.table.rows)
+        farthest = std::max(farthest, distance_to_polyline({row.tool.x, row.tool.y}, tips));
+      EXPECT_LE(farthest, tolerance * (1.0 + 1e-6) + 1e-9) << what;
+      // The nearest row is within half the tip's longest step between rows of the path's
+      // nearest approach.
+      double travel = 0.0;
+      for (std::size_t r = 1; r < plan.table.rows.size(); ++r) {
+        const auto& a = plan.table.rows[r - 1].tool;
+        const auto& b = plan.table.rows[r].tool;
+        travel = std::max(travel, 0.5 * std::hypot(b.x - a.x, b.y - a.y));
       }
-      const std::string slower_time = fmt::format("{:.3f} s", 1.3 * fastest.summary.duration);
-      for (const exmo::Plan& plan :
-           {fastest, exmo::plan(program_from(text(slower_time, sample_time)))}) {
-        ++planned;
-        expect_within_limits(plan, what);
-        double farthest = 0.0;
+      for (std::size_t k = 1; k + 1 < tips.size(); ++k) {
+        double nearest = std::numeric_limits<double>::infinity();
         for (const auto& row : plan.table.rows)
-          farthest = std::max(farthest, distance_to_polyline({row.tool.x, row.tool.y}, tips));
-        EXPECT_LE(farthest, tolerance * (1.0 + 1e-6) + 1e-9) << what;
-        // The nearest row is within half the tip's longest step between rows of the path's
-        // nearest approach.
-        double travel = 0.0;
-        for (std::size_t r = 1; r < plan.table.rows.size(); ++r) {
-          const auto& a = plan.table.rows[r - 1].tool;
-          const auto& b = plan.table.rows[r].tool;
-          travel = std::max(travel, 0.5 * std::hypot(b.x - a.x, b.y - a.y));
-        }
-        for (std::size_t k = 1; k + 1 < tips.size(); ++k) {
-          double nearest = std::numeric_limits<double>::infinity();
-          for (const auto& row : plan.table.rows)
-            nearest = std::min(nearest, (Vec2(row.tool.x, row.tool.y) - tips[k]).norm());
-          EXPECT_LE(nearest, tolerance + travel) << what << " node " << k;
-        }
+          nearest = std::min(nearest, (Vec2(row.tool.x, row.tool.y) - tips[k]).norm());
+        EXPECT_LE(nearest, tolerance + travel) << what << " node " << k;
       }
     }
   }
