@@ -1,6 +1,8 @@
-// Teach-in programs for the tests: a recording played back on exact's own limits, and what a
-// plan of one says when it is refused.
+// Teach-in programs for the tests: a recording played back on exact's own limits, what a plan
+// of one says when it is refused, and the decimation study as docs/teach_in.md tabulates it.
 #pragma once
+
+#include <fmt/format.h>
 
 #include <string>
 #include <vector>
@@ -30,4 +32,19 @@ inline std::string teach_in_plan_error(const exmo::Program& program) {
     return error.what();
   }
   return "(no error)";
+}
+
+//! The decimation study's results as the Markdown table docs/teach_in.md prints.
+inline std::string study_table(const std::vector<exmo::DecimationResult>& results) {
+  std::string table =
+      "| N | kept samples | boom mm | arm mm | bucket mm | tool tip mm | valid table |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const exmo::DecimationResult& result : results) {
+    table += fmt::format("| {} | {} of {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {} |\n",
+                         result.decimate, result.kept_samples, result.recorded_samples,
+                         result.cylinder_deviation[0] * 1e3, result.cylinder_deviation[1] * 1e3,
+                         result.cylinder_deviation[2] * 1e3, result.tool_deviation * 1e3,
+                         result.valid ? "yes" : "no: " + result.error);
+  }
+  return table;
 }

@@ -127,16 +127,8 @@ TEST(TeachInStudy, DecimationOfTheDigCycle) {
   const std::array<int, 6> factors{1, 2, 4, 8, 16, 32};
   const auto results = exmo::decimation_study(program, factors);
   ASSERT_EQ(results.size(), factors.size());
-  std::string table =
-      "| N | kept samples | boom mm | arm mm | bucket mm | tool tip mm | valid table |\n"
-      "|---|---|---|---|---|---|---|\n";
   double previous_cylinder = -1.0, previous_tool = -1.0;
   for (const exmo::DecimationResult& result : results) {
-    table += fmt::format("| {} | {} of {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {} |\n",
-                         result.decimate, result.kept_samples, result.recorded_samples,
-                         result.cylinder_deviation[0] * 1e3, result.cylinder_deviation[1] * 1e3,
-                         result.cylinder_deviation[2] * 1e3, result.tool_deviation * 1e3,
-                         result.valid ? "yes" : "no: " + result.error);
     const double cylinder = result.cylinder_deviation.maxCoeff();
     EXPECT_GE(cylinder, previous_cylinder) << "N = " << result.decimate;
     EXPECT_GE(result.tool_deviation, previous_tool) << "N = " << result.decimate;
@@ -145,7 +137,7 @@ TEST(TeachInStudy, DecimationOfTheDigCycle) {
     const int expected_kept = (result.recorded_samples - 2) / result.decimate + 2;
     EXPECT_EQ(result.kept_samples, expected_kept);
   }
-  std::cout << table;
+  std::cout << study_table(results);
   EXPECT_EQ(results[0].cylinder_deviation.maxCoeff(), 0.0);
   EXPECT_EQ(results[0].tool_deviation, 0.0);
   for (int j = 0; j < 3; ++j) {  // N = 1, 2, 4: the paper's "no considerable deviation"

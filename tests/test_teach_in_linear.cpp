@@ -134,21 +134,6 @@ TEST(TeachInLinear, TheToleranceModeKeepsTheChordsAndCornersWithinIt) {
   }
 }
 
-//! The decimation study's table for one reproduction, printed for docs/teach_in.md.
-std::string study_table(const std::vector<exmo::DecimationResult>& results) {
-  std::string table =
-      "| N | kept | boom mm | arm mm | bucket mm | tool tip mm | valid table |\n"
-      "|---|---|---|---|---|---|---|\n";
-  for (const exmo::DecimationResult& result : results) {
-    table += fmt::format("| {} | {} of {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {} |\n",
-                         result.decimate, result.kept_samples, result.recorded_samples,
-                         result.cylinder_deviation[0] * 1e3, result.cylinder_deviation[1] * 1e3,
-                         result.cylinder_deviation[2] * 1e3, result.tool_deviation * 1e3,
-                         result.valid ? "yes" : "no: " + result.error);
-  }
-  return table;
-}
-
 //! exmo's own recording of a dig cycle under manual control, with the machine's sensor noise.
 exmo::Program noisy_dig_cycle() {
   const exmo::Machine machine = exmo::load_machine("exact");
