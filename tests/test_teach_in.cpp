@@ -470,6 +470,15 @@ TEST(TeachInErrors, ProgramFile) {
             "prog.yaml:3: recording: cannot open missing.csv");
   EXPECT_EQ(program_error("machine: exact\nmethod: teach_in\n"),
             "prog.yaml:1: recording: missing required key");
+  EXPECT_EQ(program_error(program_text + "reproduce: spline\n"),
+            "prog.yaml:4: reproduce: expected cubic or linear, got 'spline'");
+  EXPECT_EQ(program_error(program_text + "node_tolerance: 1 mm\n"),
+            "prog.yaml:4: node_tolerance: only reproduce: linear rounds corners; the cubics pass "
+            "every kept sample exactly");
+  EXPECT_EQ(program_error(program_text + "reproduce: linear\nnode_tolerance: -1 mm\n"),
+            "prog.yaml:5: node_tolerance: must be ≥ 0, got -0.001 m");
+  EXPECT_EQ(program_error(program_text + "reproduce: linear\nnode_tolerance: 2 mm\n"),
+            "(no error)");
   EXPECT_EQ(program_error(program_text + "decimate: 0\n"),
             "prog.yaml:4: decimate: expected a positive integer, got 0");
   EXPECT_EQ(program_error(program_text + "decimate: 2.5\n"),
