@@ -595,7 +595,8 @@ TEST(ServerHardening, HeavyRequestsStopAtTheirCpuDeadlineAndTheMachineListIsAnsw
   for (auto& thread : heavies) thread.join();
   EXPECT_GE(rounds, 1) << "the machine list was not asked for while the heavy requests ran";
   for (const auto& result : results) {
-    ASSERT_TRUE(result && *result) << "a heavy request got no answer";
+    ASSERT_TRUE(result && *result) << "a heavy request got no answer: "
+                                   << (result ? httplib::to_string(result->error()) : "not sent");
     EXPECT_EQ((*result)->status, 422) << (*result)->body;
     const json error = json::parse((*result)->body)["error"];
     EXPECT_EQ(error["message"],

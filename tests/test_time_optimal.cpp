@@ -272,8 +272,6 @@ TEST(TimeOptimalLimits, CurvedPathBreaksNoLimitBetweenGridPoints) {
        {test_limits(), test_limits(2e-4), CylinderLimits::from(machine)}) {
     const TimeLaw law = exmo::time_optimal(sample(path, 1.0, 1000), limits);
     EXPECT_LE(worst_limit_ratio(law, path, limits), 1.0 + limit_tolerance);
-    EXPECT_GE(law.dilation(), 1.0);
-    EXPECT_LT(law.dilation(), 1.001);
     // Near optimal: a 4x finer grid is faster by well under 0.5%.
     const TimeLaw fine = exmo::time_optimal(sample(path, 1.0, 4000), limits);
     EXPECT_NEAR(law.duration() / fine.duration(), 1.0, optimum_tolerance);

@@ -236,7 +236,6 @@ TEST_P(RandomPtp2Paths, WithinHalfAPercentOfTheReferenceAndNoLimitBrokenBetweenS
     EXPECT_LE(gap, optimum_tolerance)
         << "trial " << trial << ": " << law.duration() << " s vs " << reference << " s";
     EXPECT_GE(gap, -reference_slack) << "trial " << trial << ": faster than the reference";
-    EXPECT_EQ(law.dilation(), 1.0) << "trial " << trial;
     // Between the samples of a 1 ms table, every 0.05 ms.
     double acceleration = 0.0, speed = 0.0;
     continuous_ratios(path, law, limits, 5e-5, acceleration, speed);
@@ -251,8 +250,8 @@ TEST_P(RandomPtp2Paths, WithinHalfAPercentOfTheReferenceAndNoLimitBrokenBetweenS
     if (report()) {
       std::cout << name(interpolation) << " trial " << trial << ": " << nodes.size()
                 << " nodes, exmo " << law.duration() << " s, reference " << reference << " s, gap "
-                << 100.0 * gap << " %, refinements " << law.refinements() << ", acceleration ratio "
-                << acceleration << ", speed/pump ratio " << speed << "\n";
+                << 100.0 * gap << " %, acceleration ratio " << acceleration << ", speed/pump ratio "
+                << speed << "\n";
     }
   }
   if (report()) {
@@ -269,11 +268,12 @@ INSTANTIATE_TEST_SUITE_P(Interpolations, RandomPtp2Paths,
                            return std::string(name(info.param));
                          });
 
-TEST(TimeOptimalPaths, CoarseGridsStayExactWhereTheCheapScreensCannotClear) {
+TEST(TimeOptimalPaths, CoarseGridsBreakNoLimitBetweenSamples) {
   // Long intervals: cylinders turn back inside them (the pump's flow changes its cubic there)
-  // and the check's cheap bounds are loose, so its exact branches decide. The law must still
-  // break no limit between samples, need no dilation, and be no faster than the optimum. A
-  // weaker pump than the preset's makes the flow bind on most of each path.
+  // and the margins the constraints keep for what lies between the grid points are wide, some
+  // so wide that the coarse bound x ≤ limit² / max p² replaces them. The law must still break
+  // no limit between samples and be no faster than the optimum. A weaker pump than the
+  // preset's makes the flow bind on most of each path.
   CylinderLimits limits = CylinderLimits::from(machine());
   limits.pump_flow_m3s *= 0.3;
   std::mt19937_64 random(20261217);
@@ -283,7 +283,6 @@ TEST(TimeOptimalPaths, CoarseGridsStayExactWhereTheCheapScreensCannotClear) {
     const double reference = reference_duration(path, ConfigurationPath::default_blend, limits);
     for (const int grid_points : {40, 150}) {
       const TimeLaw law = exmo::time_optimal_law(drive, limits, grid_points);
-      EXPECT_EQ(law.dilation(), 1.0) << "trial " << trial << ", " << grid_points << " points";
       EXPECT_GE(law.duration() / reference - 1.0, -reference_slack)
           << "trial " << trial << ", " << grid_points << " points: faster than the optimum";
       double acceleration = 0.0, speed = 0.0;

@@ -424,7 +424,7 @@ Plan plan_cpc(const Program& program) {
                                  "timing");
       double slowed = 1.0;
       plan.table = sampled_within_limits(kinematics, drive, law, limits, program, slowed);
-      summary.dilation = law.dilation() * slowed;
+      summary.dilation = slowed;
       if (slowed > 1.001) {
         summary.warnings.push_back(fmt::format(
             "time_optimal slowed by {:.4f} so that the table breaks no limit at the {} s sample "

@@ -115,12 +115,6 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
         }
         return time_optimal_law(drive, limits, timing.grid_points);
       }();
-      summary.dilation = law.dilation();
-      if (law.dilation() > 1.001) {
-        summary.warnings.push_back(fmt::format(
-            "time_optimal slowed its law by {:.6f} so that no limit is broken between grid points",
-            law.dilation()));
-      }
       if (timing.total_time) {
         detail::require_feasible_total_time(law, drive, limits, *timing.total_time,
                                             "timing.total_time",

@@ -62,12 +62,6 @@ class TimeLaw {
   const std::vector<double>& sddot() const { return sddot_; }
   //! s, the time at which each grid point is reached.
   const std::vector<double>& times() const { return times_; }
-  //! The uniform time dilation c ≥ 1 time_optimal applies when its exact check between grid
-  //! points has not settled after its re-solves (1 when none was needed, as on every path tried).
-  double dilation() const { return dilation_; }
-  //! How many times time_optimal re-solved after tightening the intervals its exact check found
-  //! over a limit (0 for the other laws).
-  int refinements() const { return refinements_; }
 
   //! A law with ṡ² given at grid points and constant s̈ between them (an interval of zero length
   //! lets ṡ jump). Throws std::invalid_argument for a malformed grid, a negative ṡ², or an
@@ -77,8 +71,6 @@ class TimeLaw {
  private:
   friend TimeLaw time_optimal(const PathGrid&, const CylinderLimits&, double, double);
   std::vector<double> grid_, sdot_squared_, sddot_, times_;
-  double dilation_{1.0};
-  int refinements_{0};
 };
 
 // The offline laws below come to rest at the path's ends and at its stops (the corners of a

@@ -49,8 +49,8 @@ struct PlanSummary {
   std::optional<double> tool_deviation_from_chord;
   //! m, from the polyline through the nodes' tip positions; none without nodes (cycles).
   std::optional<double> tool_deviation_from_nodes;
-  //! ≥ 1: how much time_optimal stretched its law in time when its exact check between grid
-  //! points did not settle (docs/time_optimal.md); 1 when it did, and for every other timing.
+  //! ≥ 1: how much CPC's time_optimal law was stretched in time so that its table breaks no
+  //! limit at the sample time (where the held cutting angle changes); 1 for every other plan.
   double dilation{1.0};
   std::vector<LoweredNode> lowered_nodes;  //!< PTP1: the nodes slowed for their corners
   std::vector<std::string> warnings;

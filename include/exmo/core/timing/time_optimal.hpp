@@ -10,22 +10,19 @@
 // lines in x, so K_k follows from a handful of linear inequalities in x alone, with no
 // iteration and no LP library.
 //
-// Constraints of grid interval [s_k, s_k+1] (u is constant on it, x is linear in s):
-//  - speed: |L_i'| √x ≤ v_i;
-//  - pump: √x Σ_i A_i |L_i'| ≤ Q, A_i the piston area when L_i' > 0 (extending, since ṡ ≥ 0)
-//    and the annulus area when L_i' < 0;
-//    both at every grid point and at the interior points s_k + θΔ, θ = 1/4, 1/2, 3/4, where
-//    they read x + 2θΔ u ≤ bound (still linear in u and x);
-//  - acceleration, at θ = 0, 1/2, 1: |L_i'(θ) u + L_i''(θ) x(θ)| ≤ a_i;
+// Constraints of grid interval [s_k, s_k+1] (u is constant on it, x is linear in s), on the
+// interval's model of L': the cubic Hermite interpolant of (L', L'') at its ends, exact for a
+// path whose L' is a polynomial of degree ≤ 3 there (linear, blend and cubic paths in cylinder
+// space, with grid points at their breaks). Each is written so that it holds at every s of the
+// interval, not only at the grid points:
+//  - acceleration: |L_i'(θ) u + L_i''(θ) x(θ)| ≤ a_i is a cubic in θ whose four Bernstein
+//    coefficients are linear in (u, x_k); all of them within ±a_i bounds it everywhere;
+//  - speed |L_i'| √x ≤ v_i, and pump √x Σ_i A_i |L_i'| ≤ Q (A_i the piston area when L_i' > 0,
+//    extending since ṡ ≥ 0, the annulus area when L_i' < 0): p(θ)² x(θ) ≤ limit² at both ends,
+//    with the limit narrowed by how far p² x can rise over its chord between them;
 //  - the optional extra bound x ≤ max_sdot_squared at every grid point.
-//
-// Exact between grid points. Each interval's model of L' is the cubic Hermite interpolant of
-// (L', L'') at its ends, exact for a path whose L' is a polynomial of degree ≤ 3 there (linear,
-// blend and cubic paths in cylinder space, with grid points at their breaks). After the passes
-// every interval is checked on that model exactly (acceleration a cubic in θ, speed and pump
-// from the roots of cubics); an interval over a limit has that limit tightened on it alone and
-// the passes run again, so the law is the optimum of its grid under constraints that hold at
-// every s of the model. docs/time_optimal.md has the method and its measured accuracy.
+// The law is the optimum of its grid under these constraints: no check and no re-solve follow.
+// docs/time_optimal.md has the method and its measured accuracy.
 #pragma once
 
 #include <cstddef>
@@ -51,7 +48,7 @@ struct PathGrid {
 //! (1/s). Throws std::invalid_argument on a malformed grid or limits, and when no law exists
 //! (a boundary speed above the limits, or one the acceleration limits cannot reach or leave),
 //! naming the grid point, its s and the reason. Allocates the result and its work arrays up
-//! front; the passes and the check do not allocate.
+//! front; the passes do not allocate.
 TimeLaw time_optimal(const PathGrid& path, const CylinderLimits& limits, double start_sdot = 0.0,
                      double end_sdot = 0.0);
 
