@@ -74,12 +74,13 @@ test: build
 bench: build
 	./$(BUILD)/exmo_bench
 
-# The whole suite under AddressSanitizer and UBSan, in a build tree of its own; the randomized
-# program run is shortened (same seed), since sanitized code is many times slower.
+# The whole suite under AddressSanitizer and UBSan, in a build tree of its own. Sanitized code is
+# many times slower, so every randomized run takes 20 programs (same seeds): the 10,000 random
+# PTP2 programs per timing mode of `make test` are cut to 20, the others keep their 20.
 check: deps
 	cmake -S . -B $(CHECK_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DEXMO_SANITIZE=ON -DEXMO_BUILD_BENCH=OFF
 	cmake --build $(CHECK_BUILD) -j $(JOBS)
-	cd $(CHECK_BUILD) && EXMO_STRESS_PROGRAMS=300 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
+	cd $(CHECK_BUILD) && EXMO_STRESS_PROGRAMS=20 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
 
 # Each libFuzzer target (fuzz/, docs/reliability.md "Fuzzing") for FUZZ_SECONDS, under ASan and
 # UBSan, starting from its regression corpus fuzz/corpus/TARGET/; new inputs go to

@@ -70,10 +70,9 @@ double square_margin(const CubicBounds& p, double x_bound, double slope_bound) {
 class LeastRatio {
  public:
   void add(double numerator, double denominator) {
-    if (numerator * denominator_ < numerator_ * denominator) {
-      numerator_ = numerator;
-      denominator_ = denominator;
-    }
+    const bool less = numerator * denominator_ < numerator_ * denominator;
+    numerator_ = less ? numerator : numerator_;  // selects, not branches: they do not predict
+    denominator_ = less ? denominator : denominator_;
   }
   double value() const { return numerator_ / denominator_; }
 
