@@ -1,5 +1,5 @@
 // time_optimal on a 1,000-point grid, 3 cylinders, a curved path, with speed, acceleration and
-// pump limits, including the exact check between grid points; the same on the node-aware grid
+// pump limits held between the grid points too; the same on the node-aware grid
 // of a PTP2 cubic (target: under 0.15 ms), its cost per grid point against N, and a straight
 // cylinder-space segment in closed form (target: under 1 µs).
 #include <benchmark/benchmark.h>
