@@ -40,12 +40,11 @@ Bernstein first_derivative_model(const PathGrid& path, std::size_t k, int i, dou
   return {f0, f0 + delta * path.second[k][i] / 3.0, f1 - delta * path.second[k + 1][i] / 3.0, f1};
 }
 
-//! Bounds over θ ∈ [0, 1] of |p| and of its first three θ-derivatives.
+//! Bounds over θ ∈ [0, 1] of |p| and of its first two θ-derivatives.
 struct CubicBounds {
   double value{0.0};
   double first{0.0};
   double second{0.0};
-  double third{0.0};
 };
 
 CubicBounds bounds_of(const Bernstein& b) {
@@ -53,7 +52,7 @@ CubicBounds bounds_of(const Bernstein& b) {
   return {
       std::max(std::max(std::abs(b[0]), std::abs(b[1])), std::max(std::abs(b[2]), std::abs(b[3]))),
       3.0 * std::max(std::max(std::abs(d0), std::abs(d1)), std::abs(d2)),
-      6.0 * std::max(std::abs(d1 - d0), std::abs(d2 - d1)), 6.0 * std::abs(d2 - 2.0 * d1 + d0)};
+      6.0 * std::max(std::abs(d1 - d0), std::abs(d2 - d1))};
 }
 
 //! How far p(θ)² x(θ) can rise over the chord between its ends, for x linear in θ with
@@ -66,7 +65,8 @@ double square_margin(const CubicBounds& p, double x_bound, double slope_bound) {
 }
 
 //! The least of bounds x ≤ n / d (n > 0, d ≥ 0), compared by cross-multiplying and divided
-//! once: ∞ while every d is 0.
+//! once, so that the four bounds at each end of an interval cost one division: ∞ while every
+//! d is 0.
 class LeastRatio {
  public:
   void add(double numerator, double denominator) {
