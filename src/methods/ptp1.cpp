@@ -103,6 +103,91 @@ double corner_speed(const ToolDrivePath& drive, double at, double w, const Cylin
   return cap;
 }
 
+//! A total time below which no table keeps within the limits, from the grid points alone: at
+//! each, the tool's speed there times each cylinder's dL/ds (on either side) within its speed
+//! limit and the pump's flow, and a sharp node's jump of velocity within the acceleration limit.
+//! Each limit is eased by one period at the acceleration limit, since the table samples near a
+//! grid point, not at it; a jump may share its period with the changes on either side of it.
+double shortest_total_time(const SpeedProfile& profile, const ToolDrivePath& drive,
+                           const CylinderLimits& limits, double sample_time) {
+  const Vec3 drift = limits.max_acceleration * sample_time;
+  double factor = infinity;
+  for (std::size_t k = 0; k < profile.grid.size(); ++k) {
+    if (profile.programmed[k] <= 0.0) continue;
+    DrivePoint before, after;
+    const bool has_before = drive.evaluate(profile.grid[k], before, Side::Before).ok();
+    const bool has_after = drive.evaluate(profile.grid[k], after, Side::After).ok();
+    double speed = infinity;  // the most the tool may pass the grid point at
+    for (const DrivePoint* point : {has_before ? &before : nullptr, has_after ? &after : nullptr}) {
+      if (!point) continue;
+      const Vec3& rates = point->cylinders.dq;
+      for (int j = 0; j < 3; ++j) {
+        if (rates[j] != 0.0)
+          speed = std::min(speed, (limits.max_speed[j] + drift[j]) / std::abs(rates[j]));
+      }
+      const double flow = limits.flow(rates);
+      if (limits.pump_flow_m3s > 0.0 && flow > 0.0)
+        speed = std::min(speed, (limits.pump_flow_m3s + limits.flow(drift)) / flow);
+    }
+    if (has_before && has_after) {
+      const Vec3 jump = after.cylinders.dq - before.cylinders.dq;
+      for (int j = 0; j < 3; ++j) {
+        if (jump[j] != 0.0) speed = std::min(speed, 3.0 * drift[j] / std::abs(jump[j]));
+      }
+    }
+    if (profile.caps[k] > speed) factor = std::min(factor, speed / profile.programmed[k]);
+  }
+  return std::isfinite(factor) ? profile.duration(factor) : 0.0;
+}
+
+//! Whether the rows around each grid point of `law`'s table (the same instants of the same law
+//! as sample_table's, so the same rows to the bit) break a speed, acceleration, step or pump
+//! limit as validate() tests them: where the nodes make the velocity jump, a total time too
+//! short is mostly refused without the rest of its table.
+bool breaks_near_grid(const Kinematics& kinematics, const DrivePath& drive, const TimeLaw& law,
+                      double sample_time, const CylinderLimits& limits) {
+  constexpr long reach = 2;  // rows on either side of a grid point
+  const auto last_row = static_cast<long>(std::ceil(law.duration() / sample_time - 1e-9));
+  const double slack = 1.0 + validation_tolerance;
+  std::vector<TimeLaw::Sample> states;
+  for (const double reached : law.times()) {
+    const long centre = std::lround(reached / sample_time);
+    states.clear();
+    for (long k = std::max(0L, centre - reach); k <= std::min(last_row, centre + reach); ++k)
+      states.push_back(law.evaluate(k * sample_time));
+    SetPointTable window;
+    try {
+      window = sample_table(kinematics, drive, states, sample_time);
+    } catch (const Error&) {
+      continue;  // off the workspace: the whole table says where it first leaves it
+    }
+    for (std::size_t r = 1; r < window.rows.size(); ++r) {
+      const SetPoint& row = window.rows[r];
+      const SetPoint& before = window.rows[r - 1];
+      for (int i = 0; i < 3; ++i) {
+        const double speed = std::abs(row.cylinder_rates[i]);
+        const double change =
+            std::abs(row.cylinder_rates[i] - before.cylinder_rates[i]) / sample_time;
+        const double step = std::abs(row.cylinders[i] - before.cylinders[i]);
+        if (speed > limits.max_speed[i] * slack || change > limits.max_acceleration[i] * slack ||
+            step > limits.max_speed[i] * sample_time * slack + 1e-12)
+          return true;
+      }
+      if (limits.pump_flow_m3s > 0.0 &&
+          limits.flow(row.cylinder_rates) > limits.pump_flow_m3s * slack)
+        return true;
+    }
+  }
+  return false;
+}
+
+//! The motion planned in one total time: its table when it keeps within the limits.
+struct Attempt {
+  double total_time{0.0};
+  std::optional<double> factor;  //!< the speeds' common factor; none: the corners take longer
+  std::optional<SetPointTable> table;
+};
+
 }  // namespace
 
 double bucket_angle_of(const Ptp1Node& node, const Machine& machine) {
@@ -177,36 +262,100 @@ Plan plan_ptp1(const Program& program) {
   }
   profile.add(knots.back(), 0.0, infinity, -1);
 
-  // The table at total time T, or none where the corners alone take longer or it breaks a
-  // speed, acceleration or pump limit (those a longer time can mend).
-  const auto table_at = [&](double total_time) -> std::optional<SetPointTable> {
-    const std::optional<double> factor = profile.factor_for(total_time);
-    if (!factor) return std::nullopt;
+  // A break that no total time mends (a stroke, a broken time) in the method's words: where
+  // along the path, the nearest node as the key, the validator's value and limit.
+  const auto describe_break = [&](const SetPointTable& table, const ValidationError& error) {
+    std::string hint;
+    if (error.quantity == "acceleration") {
+      hint =
+          " (the velocity jumps where the path turns or the bucket angle's rate changes at a "
+          "node: give node_tolerance > 0 so that the corners are rounded, or slow the tool "
+          "there with a lower speed at that node, as the paper's extra nodes do)";
+    }
+    const std::size_t row = std::min<std::size_t>(error.sample, table.rows.size() - 1);
+    const double along = table.rows[row].s;
+    std::size_t nearest = 0;
+    for (std::size_t k = 1; k < n; ++k) {
+      if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
+    }
+    ErrorContext context = error.context();
+    context.key = fmt::format("points[{}]", nearest);
+    return PlanError(
+        fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node {}{}",
+                    error.what(), along, nearest, hint),
+        ErrorKind::Limit, std::move(context));
+  };
+
+  // Where the path first leaves the workspace, scanned along each segment (its nodes are in it,
+  // the path between them need not be), named by the nearest node; none if the scan misses it.
+  const auto off_workspace = [&]() -> std::optional<PlanError> {
+    constexpr int samples = 256;  // per segment
+    for (std::size_t k = 1; k < n; ++k) {
+      for (int i = 0; i <= samples; ++i) {
+        const double along = knots[k - 1] + (knots[k] - knots[k - 1]) * i / samples;
+        DrivePoint point;
+        const KinematicsResult result = drive.evaluate(along, point);
+        if (result.ok()) continue;
+        const std::size_t nearest = along - knots[k - 1] < knots[k] - along ? k - 1 : k;
+        ErrorContext context = ErrorContext::of_value(
+            result.value, result.value < result.low ? result.low : result.high);
+        context.key = fmt::format("points[{}]", nearest);
+        return PlanError(fmt::format("points[{}]: ptp1's path leaves the workspace between node {} "
+                                     "and node {}, {:.3f} m along it: {}",
+                                     nearest, k - 1, k, along, describe(result)),
+                         ErrorKind::Unreachable, std::move(context));
+      }
+    }
+    return std::nullopt;
+  };
+
+  // The motion planned in total_time: its table when it keeps within the planning limits.
+  const auto attempt = [&](double total_time) {
+    Attempt result;
+    result.total_time = total_time;
+    result.factor = profile.factor_for(total_time);
+    if (!result.factor) return result;  // the corners alone take longer
     detail::require_table_rows(detail::table_rows(total_time, program.sample_time), program,
                                "total_time");
-    SetPointTable table = sample_table(kinematics, drive,
-                                       paced_law(profile.grid, profile.speeds(*factor), total_time),
-                                       program.sample_time);
+    const TimeLaw law = paced_law(profile.grid, profile.speeds(*result.factor), total_time);
+    if (breaks_near_grid(kinematics, drive, law, program.sample_time, limits)) return result;
+    SetPointTable table;
+    try {
+      table = sample_table(kinematics, drive, law, program.sample_time);
+    } catch (const Error& error) {
+      if (error.kind() != ErrorKind::Value) throw;
+      return result;  // a sample time too coarse for so short a motion
+    }
     try {
       validate(table, program.machine, limits);
     } catch (const ValidationError& error) {
-      if (error.quantity == "length" || error.quantity == "time") throw;
-      return std::nullopt;
+      // A longer time mends a speed, acceleration or pump break, not a stroke or broken times.
+      if (error.quantity == "length" || error.quantity == "time")
+        throw describe_break(table, error);
+      return result;
     }
-    return table;
+    result.table = std::move(table);
+    return result;
   };
-  // The shortest total time (to the millisecond) at which table_at gives a table, if any up to
-  // the longest table a plan may have.
-  const auto minimum_time = [&]() -> std::optional<double> {
+  const double shortest = shortest_total_time(profile, drive, limits, program.sample_time);
+
+  // The shortest total time (to the millisecond) whose table keeps within the limits, planned;
+  // none up to the longest table a plan may have. The times below `shortest` are known to
+  // break a limit and are not planned; the bisection is otherwise the one that planned every
+  // time it tried, since a time's feasibility may come and go within a millisecond or two
+  // (where a velocity jump falls between two samples), so that the time it ends at depends
+  // on each time it tries.
+  const auto fastest = [&]() -> std::optional<Attempt> {
     const double longest = (program.max_table_rows - 1.0) * program.sample_time;
-    double low = 0.0, high = std::min(1.0, longest);
+    std::optional<Attempt> latest;  // the latest feasible attempt: `high`'s, then `rounded`'s
     const auto feasible = [&](double time) {
-      try {
-        return table_at(time).has_value();
-      } catch (const std::invalid_argument&) {
-        return false;  // a sample time too coarse for so short a motion
-      }
+      if (time < shortest) return false;
+      Attempt tried = attempt(time);
+      if (!tried.table) return false;
+      latest = std::move(tried);
+      return true;
     };
+    double low = 0.0, high = std::min(1.0, longest);
     while (!feasible(high)) {
       if (high >= longest) return std::nullopt;
       low = high;
@@ -216,63 +365,67 @@ Plan plan_ptp1(const Program& program) {
       const double middle = 0.5 * (low + high);
       (feasible(middle) ? high : low) = middle;
     }
-    const double rounded = std::ceil(high * 1e3) / 1e3;
-    return feasible(rounded) ? rounded : high;
+    if (const double rounded = std::ceil(high * 1e3) / 1e3; rounded != high) feasible(rounded);
+    return latest;
   };
 
   double total_time = ptp1.total_time;
+  std::optional<double> factor;  // the planned speeds' common factor
   try {
-    std::optional<SetPointTable> table;
+    std::optional<Attempt> planned;
     if (ptp1.minimum_time) {
-      const std::optional<double> minimum = minimum_time();
-      if (!minimum) {
+      planned = fastest();
+      if (!planned) {
         throw PlanError(
             "total_time: min: no total time up to the longest table a plan may have keeps this "
             "program within the limits (a corner at speed needs node_tolerance > 0)",
-            ErrorKind::Limit, [] {
-              ErrorContext context;
-              context.key = "total_time";
-              return context;
-            }());
+            ErrorKind::Limit, ErrorContext::at_key("total_time"));
       }
-      total_time = *minimum;
-      table = table_at(total_time);
+      total_time = planned->total_time;
     } else {
-      table = table_at(total_time);
-      if (!table) {
-        if (const std::optional<double> minimum = minimum_time(); minimum) {
-          ErrorContext context = ErrorContext::of_value(total_time, *minimum);
-          context.key = "total_time";
-          const bool sharp = !path.corners().empty();
-          throw PlanError(
-              fmt::format("total_time {:.3f} s is shorter than the limits allow for the programmed "
-                          "conventional speeds{}: the minimum feasible time is {:.3f} s{}",
-                          total_time, n > 2 ? " and the corners" : "", *minimum,
-                          sharp ? " (the velocity jumps at each sharp corner: node_tolerance > 0 "
-                                  "rounds them)"
-                                : ""),
-              ErrorKind::Limit, std::move(context));
-        }
+      // Below the closed-form bound the time is refused without planning it.
+      std::optional<Attempt> tried;
+      if (total_time >= shortest) tried = attempt(total_time);
+      if (tried && tried->table) {
+        planned = std::move(tried);
+      } else if (const std::optional<Attempt> minimum = fastest(); minimum) {
+        ErrorContext context = ErrorContext::of_value(total_time, minimum->total_time);
+        context.key = "total_time";
+        const bool sharp = !path.corners().empty();
+        throw PlanError(
+            fmt::format("total_time {:.3f} s is shorter than the limits allow for the programmed "
+                        "conventional speeds{}: the minimum feasible time is {:.3f} s{}",
+                        total_time, n > 2 ? " and the corners" : "", minimum->total_time,
+                        sharp ? " (the velocity jumps at each sharp corner: node_tolerance > 0 "
+                                "rounds them)"
+                              : ""),
+            ErrorKind::Limit, std::move(context));
       }
     }
-    if (table) {
-      plan.table = std::move(*table);
+    if (planned) {
+      factor = planned->factor;
+      plan.table = std::move(*planned->table);
     } else {
       // No total time mends it: planned as programmed, so that the validator names the break.
-      const std::optional<double> factor = profile.factor_for(total_time);
+      factor = profile.factor_for(total_time);
+      detail::require_table_rows(detail::table_rows(total_time, program.sample_time), program,
+                                 "total_time");
       plan.table =
           sample_table(kinematics, drive,
                        paced_law(profile.grid, profile.speeds(factor.value_or(1.0)), total_time),
                        program.sample_time);
     }
-  } catch (const std::invalid_argument& error) {
+  } catch (const Error& error) {
+    if (error.kind() == ErrorKind::Unreachable) {
+      if (std::optional<PlanError> where = off_workspace(); where) throw *where;
+    }
     throw PlanError(error.what(), error);
   }
   if (ptp1.minimum_time) {
     summary.warnings.push_back(
         fmt::format("total_time: min planned the motion in {:.3f} s", total_time));
   }
-  if (const std::optional<double> factor = profile.factor_for(total_time); factor) {
+  if (factor) {
     for (std::size_t g = 0; g < profile.grid.size(); ++g) {
       const double scaled = *factor * profile.programmed[g];
       const bool repeated = g > 0 && profile.nodes[g - 1] == profile.nodes[g];
@@ -287,30 +440,7 @@ Plan plan_ptp1(const Program& program) {
   }
   detail::finish_plan(
       plan, limits_of(program),
-      [&](const ValidationError& error) {
-        std::string hint;
-        if (error.quantity == "acceleration") {
-          hint =
-              " (the velocity jumps where the path turns or the bucket angle's rate changes at a "
-              "node: give node_tolerance > 0 so that the corners are rounded, or slow the tool "
-              "there with a lower speed at that node, as the paper's extra nodes do)";
-        }
-        // Say where along the path, and which node is nearest.
-        const std::size_t row = std::min<std::size_t>(error.sample, plan.table.rows.size() - 1);
-        const double along = plan.table.rows[row].s;
-        std::size_t nearest = 0;
-        for (std::size_t k = 1; k < n; ++k) {
-          if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
-        }
-        // Placed at the nearest node, with the validator's value and limit.
-        ErrorContext context = error.context();
-        context.key = fmt::format("points[{}]", nearest);
-        return PlanError(
-            fmt::format("ptp1 breaks a limit: {} at {:.3f} m along the path, nearest node {}{}",
-                        error.what(), along, nearest, hint),
-            ErrorKind::Limit, std::move(context));
-      },
-      positions);
+      [&](const ValidationError& error) { return describe_break(plan.table, error); }, positions);
   for (const Ptp1Node& node : ptp1.points) {
     plan.marks.node_velocities.emplace_back(node.speed * std::cos(node.heading),
                                             node.speed * std::sin(node.heading));
