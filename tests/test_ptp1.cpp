@@ -1,6 +1,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <numbers>
 #include <random>
 
@@ -143,6 +145,66 @@ TEST(Ptp1Errors, ASharpCornerTakenFastNeedsAFarLongerTime) {
   // Rounded within the default tolerance, the same corner plans in the programmed time.
   program.ptp1().node_tolerance = exmo::default_node_tolerance;
   EXPECT_NEAR(exmo::plan(program).summary.duration, 12.0, 0.01);
+}
+
+// A straight line between two reachable nodes that leaves the bucket cylinder's stroke on the way:
+// named by the node nearest to where it leaves, whether the time is given or searched for.
+TEST(Ptp1Errors, APathOffTheWorkspaceNamesTheNearestNode) {
+  const std::string points =
+      "  - {x: 2.6108, y: -2.1716, speed: 0.2, heading: 1.5063, cutting_angle: -2.196}\n"
+      "  - {x: 2.8681, y: 1.8143, speed: 0.2, heading: 1.5063, cutting_angle: -1.1411}\n";
+  for (const std::string total_time : {"20 s", "1 s", "min"}) {
+    const auto program = exmo::parse_program(
+        "machine: exact\nmethod: ptp1\ntotal_time: " + total_time + "\npoints:\n" + points,
+        EXMO_SOURCE_DIR, "p.yaml");
+    try {
+      exmo::plan(program);
+      ADD_FAILURE() << total_time << ": planned";
+    } catch (const exmo::PlanError& error) {
+      EXPECT_EQ(std::string(error.what()),
+                "points[0]: ptp1's path leaves the workspace between node 0 and node 1, 0.296 m "
+                "along it: bucket cylinder would be 0.839875 m, outside its stroke [0.840000, "
+                "1.260000] m")
+          << total_time;
+      EXPECT_EQ(error.key(), "points[0]") << total_time;
+      EXPECT_EQ(error.kind(), exmo::ErrorKind::Unreachable) << total_time;
+      ASSERT_TRUE(error.context().limit) << total_time;
+      EXPECT_EQ(*error.context().limit, 0.84) << total_time;
+    }
+  }
+}
+
+// The Fig. 1 example with node 6's cutting angle changed, as the fuzzer changes it: a velocity
+// jump needs some 180 s. 22 s, far below PTP1's closed-form bound, is refused naming the same
+// minimum that `total_time: min` plans in, which plans, and a time just under it is refused.
+TEST(Ptp1Errors, AVelocityJumpsMinimumIsTheOneMinPlansIn) {
+  std::ifstream file(EXMO_SOURCE_DIR "/examples/ptp1-fig1.yaml");
+  std::string text{std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
+  const std::string node = "{x: 1.50, y: -1.10, speed: 0.01, heading: 0.63, cutting_angle: 3.41}";
+  text.replace(text.find(node), node.size(),
+               "{x: 1.50, y: -1.10, speed: 0.01, heading: 0.63, cutting_angle: -2.63}");
+  const auto with_time = [&](const std::string& total_time) {
+    std::string program = text;
+    program.replace(program.find("total_time: 22 s"), 16, "total_time: " + total_time);
+    return exmo::parse_program(program, EXMO_SOURCE_DIR "/examples", "p.yaml");
+  };
+  const auto named_minimum = [&](const std::string& total_time) {
+    try {
+      exmo::plan(with_time(total_time));
+    } catch (const exmo::PlanError& error) {
+      EXPECT_EQ(error.key(), "total_time") << error.what();
+      return error.context().limit.value_or(0.0);
+    }
+    return 0.0;
+  };
+  const double minimum = named_minimum("22 s");
+  EXPECT_GT(minimum, 100.0);
+  const exmo::Plan fastest = exmo::plan(with_time("min"));
+  EXPECT_NEAR(fastest.summary.duration, minimum, 0.01);
+  const exmo::Program program = with_time(fmt::format("{:.3f} s", minimum));
+  EXPECT_NO_THROW(
+      exmo::validate(exmo::plan(program).table, program.machine, exmo::limits_of(program)));
+  EXPECT_EQ(named_minimum(fmt::format("{:.3f} s", minimum - 0.002)), minimum);
 }
 
 TEST(Ptp1, RandomProgramsGiveValidTablesOrNamedErrors) {
