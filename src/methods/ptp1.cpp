@@ -319,13 +319,7 @@ Plan plan_ptp1(const Program& program) {
                                "total_time");
     const TimeLaw law = paced_law(profile.grid, profile.speeds(*result.factor), total_time);
     if (breaks_near_grid(kinematics, drive, law, program.sample_time, limits)) return result;
-    SetPointTable table;
-    try {
-      table = sample_table(kinematics, drive, law, program.sample_time);
-    } catch (const Error& error) {
-      if (error.kind() != ErrorKind::Value) throw;
-      return result;  // a sample time too coarse for so short a motion
-    }
+    SetPointTable table = sample_table(kinematics, drive, law, program.sample_time);
     try {
       validate(table, program.machine, limits);
     } catch (const ValidationError& error) {
@@ -350,7 +344,14 @@ Plan plan_ptp1(const Program& program) {
     std::optional<Attempt> latest;  // the latest feasible attempt: `high`'s, then `rounded`'s
     const auto feasible = [&](double time) {
       if (time < shortest) return false;
-      Attempt tried = attempt(time);
+      Attempt tried;
+      try {
+        tried = attempt(time);
+      } catch (const std::invalid_argument& error) {
+        const auto* refused = dynamic_cast<const Error*>(&error);
+        if (refused && refused->kind() == ErrorKind::Unreachable) throw;  // no time mends it
+        return false;  // a sample time too coarse for so short a motion
+      }
       if (!tried.table) return false;
       latest = std::move(tried);
       return true;
@@ -415,8 +416,9 @@ Plan plan_ptp1(const Program& program) {
                        paced_law(profile.grid, profile.speeds(factor.value_or(1.0)), total_time),
                        program.sample_time);
     }
-  } catch (const Error& error) {
-    if (error.kind() == ErrorKind::Unreachable) {
+  } catch (const std::invalid_argument& error) {
+    if (const auto* refused = dynamic_cast<const Error*>(&error);
+        refused && refused->kind() == ErrorKind::Unreachable) {
       if (std::optional<PlanError> where = off_workspace(); where) throw *where;
     }
     throw PlanError(error.what(), error);
