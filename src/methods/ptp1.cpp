@@ -336,9 +336,9 @@ Plan plan_ptp1(const Program& program) {
   // The shortest total time (to the millisecond) whose table keeps within the limits, planned;
   // none up to the longest table a plan may have. The times below `shortest` are known to
   // break a limit and are not planned; the bisection is otherwise the one that planned every
-  // time it tried, since a time's feasibility may come and go within a millisecond or two
-  // (where a velocity jump falls between two samples), so that the time it ends at depends
-  // on each time it tries.
+  // time it tried, since a time's feasibility may come and go within a millisecond (the
+  // example passes at 22.000 and 22.492 s, not at 22.491 s): the time it ends at depends on
+  // each time it tries.
   const auto fastest = [&]() -> std::optional<Attempt> {
     const double longest = (program.max_table_rows - 1.0) * program.sample_time;
     std::optional<Attempt> latest;  // the latest feasible attempt: `high`'s, then `rounded`'s
