@@ -129,6 +129,26 @@ TEST(Ptp1Errors, TotalTimeTooShortNamesTheMinimum) {
   }
 }
 
+// Whether a table passes is not monotonic in the total time: on the Fig. 1 example 21.863 s
+// plans, below the minimum the search finds (21.864 s), and 22.491 s above it does not. The
+// refusal of such a time says so instead of calling it shorter than the minimum.
+TEST(Ptp1Errors, ATimeAboveTheMinimumThatBreaksALimitSaysSo) {
+  auto program = exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/ptp1-fig1.yaml");
+  program.ptp1().total_time = 21.863;
+  EXPECT_NO_THROW(exmo::plan(program));
+  program.ptp1().total_time = 22.491;
+  try {
+    exmo::plan(program);
+    FAIL() << "22.491 s planned";
+  } catch (const exmo::PlanError& error) {
+    EXPECT_EQ(std::string(error.what()),
+              "total_time 22.491 s breaks the limits for the programmed conventional speeds and "
+              "the corners where its samples fall, though the minimum feasible time, 21.864 s, "
+              "is shorter");
+    EXPECT_EQ(error.key(), "total_time");
+  }
+}
+
 TEST(Ptp1Errors, ASharpCornerTakenFastNeedsAFarLongerTime) {
   auto program = ptp1_program(
       {{2.6, -0.3, 0.3, -2.1, 0.1}, {2.2, -1.1, 0.3, pi, 0.9}, {1.6, -1.1, 0.3, pi, 0.9}}, 12.0);

@@ -393,13 +393,22 @@ Plan plan_ptp1(const Program& program) {
         ErrorContext context = ErrorContext::of_value(total_time, minimum->total_time);
         context.key = "total_time";
         const bool sharp = !path.corners().empty();
+        const std::string corners = n > 2 ? " and the corners" : "";
+        const std::string rounding =
+            sharp ? " (the velocity jumps at each sharp corner: node_tolerance > 0 rounds them)"
+                  : "";
+        // Feasibility is not monotonic in the total time (the samples fall elsewhere on the
+        // path), so a refused time may lie above the minimum the search finds.
         throw PlanError(
-            fmt::format("total_time {:.3f} s is shorter than the limits allow for the programmed "
-                        "conventional speeds{}: the minimum feasible time is {:.3f} s{}",
-                        total_time, n > 2 ? " and the corners" : "", minimum->total_time,
-                        sharp ? " (the velocity jumps at each sharp corner: node_tolerance > 0 "
-                                "rounds them)"
-                              : ""),
+            total_time < minimum->total_time
+                ? fmt::format("total_time {:.3f} s is shorter than the limits allow for the "
+                              "programmed conventional speeds{}: the minimum feasible time is "
+                              "{:.3f} s{}",
+                              total_time, corners, minimum->total_time, rounding)
+                : fmt::format("total_time {:.3f} s breaks the limits for the programmed "
+                              "conventional speeds{} where its samples fall, though the minimum "
+                              "feasible time, {:.3f} s, is shorter{}",
+                              total_time, corners, minimum->total_time, rounding),
             ErrorKind::Limit, std::move(context));
       }
     }
