@@ -414,6 +414,17 @@ TEST(UrdfImport, TextThatIsNotUtf8IsRefusedNamingTheByte) {
   EXPECT_EQ(
       error(with_nul),
       fmt::format("{}: a NUL byte (byte {}); a URDF is XML text, which holds none", file, name));
+  // Of a NUL and an invalid byte, the first is named.
+  std::string nul_then_invalid = with_nul;
+  nul_then_invalid.insert(name + 3, "\xFF");
+  EXPECT_EQ(
+      error(nul_then_invalid),
+      fmt::format("{}: a NUL byte (byte {}); a URDF is XML text, which holds none", file, name));
+  std::string invalid_then_nul = good;
+  invalid_then_nul.insert(name + 3, 1, '\0');
+  invalid_then_nul.insert(name, "\xFF");
+  EXPECT_EQ(error(invalid_then_nul),
+            fmt::format("{}: not valid UTF-8 (byte {}, 0xFF); save the URDF as UTF-8", file, name));
   // UTF-8 of two, three and four bytes reads as before.
   std::string valid = good;
   valid.insert(good.find("  <link"),

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include "exmo/io/utf8.hpp"
+
 namespace exmo::app {
 
 using nlohmann::json;
@@ -71,41 +73,6 @@ std::string json_text(const json& value) {
 
 namespace {
 
-//! The offset of the first byte of `text` that is not part of a well-formed UTF-8 sequence
-//! (overlong forms, surrogates and code points past U+10FFFF included), or npos.
-std::size_t invalid_utf8_at(std::string_view text) {
-  std::size_t k = 0;
-  while (k < text.size()) {
-    const auto byte = static_cast<unsigned char>(text[k]);
-    if (byte < 0x80) {
-      ++k;
-      continue;
-    }
-    std::size_t length = 0;
-    unsigned char low = 0x80, high = 0xBF;  // the range of the second byte
-    if (byte >= 0xC2 && byte <= 0xDF) {
-      length = 2;
-    } else if (byte >= 0xE0 && byte <= 0xEF) {
-      length = 3;
-      if (byte == 0xE0) low = 0xA0;
-      if (byte == 0xED) high = 0x9F;
-    } else if (byte >= 0xF0 && byte <= 0xF4) {
-      length = 4;
-      if (byte == 0xF0) low = 0x90;
-      if (byte == 0xF4) high = 0x8F;
-    } else {
-      return k;
-    }
-    if (k + length > text.size()) return k;
-    for (std::size_t i = 1; i < length; ++i) {
-      const auto next = static_cast<unsigned char>(text[k + i]);
-      if (next < (i == 1 ? low : 0x80) || next > (i == 1 ? high : 0xBF)) return k;
-    }
-    k += length;
-  }
-  return std::string_view::npos;
-}
-
 //! Refuses a body nested deeper than max_json_depth, by its brackets outside strings, before
 //! the parser builds anything.
 void check_depth(std::string_view text) {
@@ -157,10 +124,10 @@ void check_finite(const json& value, const std::string& key) {
 }  // namespace
 
 json parse_body(const std::string& text) {
-  if (const std::size_t bad = invalid_utf8_at(text); bad != std::string_view::npos) {
+  if (const auto bad = first_invalid_utf8(text)) {
     throw UsageError(fmt::format("request body: not valid UTF-8 (byte {}, 0x{:02X}); send the JSON "
                                  "text as UTF-8",
-                                 bad, static_cast<unsigned char>(text[bad])),
+                                 *bad, static_cast<unsigned char>(text[*bad])),
                      {}, ErrorKind::Syntax);
   }
   check_depth(text);

@@ -43,4 +43,5 @@
 #include "exmo/io/run.hpp"
 #include "exmo/io/simulation_files.hpp"
 #include "exmo/io/urdf.hpp"
+#include "exmo/io/utf8.hpp"
 #include "exmo/io/vocabulary.hpp"

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "exmo/core/kinematics.hpp"
+#include "exmo/io/utf8.hpp"
 #include "io/yaml_reader.hpp"
 
 namespace exmo {
@@ -404,49 +405,26 @@ MoveItFile read_joint_limits(const std::filesystem::path& file) {
   return limits;
 }
 
-//! Refuses a text that is not UTF-8, or that holds a NUL byte, before any XML parser sees it.
-//! TinyXML 2.6.2 (urdfdom's parser, and check_tree's) reads a file with an XML declaration or a
-//! byte-order mark as UTF-8 and steps over a lead byte's whole sequence without looking at the
-//! bytes it skips (TiXmlBase::GetChar): a lead byte in the last three bytes steps past the
-//! terminating NUL, and the parser reads on beyond the text. In well-formed UTF-8 every lead
-//! byte is followed by its continuation bytes, so no step leaves the text. A NUL byte would end
-//! the text early for both parsers (XML has no U+0000). Overlong forms, surrogates and code points
-//! past U+10FFFF count as invalid, as in the server's check of a request body.
+//! Refuses a text that is not UTF-8, or that holds a NUL byte, before any XML parser sees it,
+//! naming the first such byte. TinyXML 2.6.2 (urdfdom's parser, and check_tree's) reads a file
+//! with an XML declaration or a byte-order mark as UTF-8 and steps over a lead byte's whole
+//! sequence without looking at the bytes it skips (TiXmlBase::GetChar): a lead byte in the last
+//! three bytes steps past the terminating NUL, and the parser reads on beyond the text. In
+//! well-formed UTF-8 every lead byte is followed by its continuation bytes, so no step leaves the
+//! text. A NUL byte would end the text early for both parsers (XML has no U+0000).
 void check_utf8(std::string_view text, const std::string& file) {
-  std::size_t k = 0;
-  while (k < text.size()) {
-    const auto byte = static_cast<unsigned char>(text[k]);
-    if (byte == 0) {
-      throw UrdfError(
-          fmt::format("{}: a NUL byte (byte {}); a URDF is XML text, which holds none", file, k),
-          ErrorKind::Syntax);
-    }
-    std::size_t length = 1;
-    unsigned char low = 0x80, high = 0xBF;  // the range of the second byte
-    if (byte >= 0xC2 && byte <= 0xDF) {
-      length = 2;
-    } else if (byte >= 0xE0 && byte <= 0xEF) {
-      length = 3;
-      if (byte == 0xE0) low = 0xA0;
-      if (byte == 0xED) high = 0x9F;
-    } else if (byte >= 0xF0 && byte <= 0xF4) {
-      length = 4;
-      if (byte == 0xF0) low = 0x90;
-      if (byte == 0xF4) high = 0x8F;
-    } else if (byte >= 0x80) {
-      length = 0;  // a continuation byte without its lead, or a byte UTF-8 never uses
-    }
-    bool valid = length > 0 && k + length <= text.size();
-    for (std::size_t i = 1; valid && i < length; ++i) {
-      const auto next = static_cast<unsigned char>(text[k + i]);
-      valid = next >= (i == 1 ? low : 0x80) && next <= (i == 1 ? high : 0xBF);
-    }
-    if (!valid) {
-      throw UrdfError(fmt::format("{}: not valid UTF-8 (byte {}, 0x{:02X}); save the URDF as UTF-8",
-                                  file, k, byte),
-                      ErrorKind::Syntax);
-    }
-    k += length;
+  const std::optional<std::size_t> invalid = first_invalid_utf8(text);
+  // A NUL before the first invalid byte is the first fault (substr(0, npos) is the whole text).
+  if (const std::size_t nul = text.substr(0, invalid.value_or(std::string_view::npos)).find('\0');
+      nul != std::string_view::npos) {
+    throw UrdfError(
+        fmt::format("{}: a NUL byte (byte {}); a URDF is XML text, which holds none", file, nul),
+        ErrorKind::Syntax);
+  }
+  if (invalid) {
+    throw UrdfError(fmt::format("{}: not valid UTF-8 (byte {}, 0x{:02X}); save the URDF as UTF-8",
+                                file, *invalid, static_cast<unsigned char>(text[*invalid])),
+                    ErrorKind::Syntax);
   }
 }
 

@@ -59,8 +59,9 @@ struct UrdfImport {
 //! Imports a URDF file as a machine driven in joint angles: link lengths and the tip projected
 //! onto the plane, joint and velocity limits, and per joint θ = urdf_sign·q_urdf + urdf_offset.
 //! The machine's ground is the URDF root link's z = 0 (base_footprint, say), with every joint
-//! above the boom at zero. Throws UrdfError, also for XML nested deeper than max_urdf_depth, a
-//! joint whose parent is its child, and joints that close a loop.
+//! above the boom at zero. Throws UrdfError, also for a file that is not UTF-8 or holds a NUL
+//! byte (naming the first such byte), XML nested deeper than max_urdf_depth, a joint whose parent
+//! is its child, and joints that close a loop.
 //! Of the movable joints above the tip, the boom, arm and bucket are the named ones, else the
 //! three that turn about one axis (more than three, or none, is an error asking to name them);
 //! every other is held at 0.
