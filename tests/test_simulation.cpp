@@ -1,5 +1,6 @@
 // The closed loop (simulation.hpp): every example tracked within bounds, every fault detected and
 // the fixture stopped inside its strokes, and a taught cycle recorded and reproduced.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -269,6 +270,40 @@ TEST(Faults, JumpingSensorIsImplausibleAndStops) {
   EXPECT_NE(stop->detail.find("implausible_sensor"), std::string::npos) << stop->detail;
   EXPECT_DOUBLE_EQ(stop->time, 2.0);
   expect_safe(r);
+}
+
+// The flow-sharing events once quoted the pump's nominal flow after a pump_drop had lowered it.
+TEST(Faults, FlowSharingEventsQuoteTheFlowThePumpGaveThen) {
+  exmo::Fault half = fault(exmo::FaultKind::PumpDrop, 1.0);
+  half.fraction = 0.5;
+  exmo::Fault fifth = fault(exmo::FaultKind::PumpDrop, 2.0);
+  fifth.fraction = 0.2;
+  const Simulated r = run(moving_program, {half, fifth});
+  const double nominal = r.result.plant.pump_flow;
+  const auto quoted = [](double flow) {  // as the event words it, in l/min
+    return fmt::format("({:.1f} l/min)", flow * 60e3);
+  };
+  int after_each_drop[2] = {0, 0};
+  for (const auto& event : r.result.events) {
+    if (event.kind != "flow_sharing" || !event.detail.starts_with("until ")) continue;
+    const double until = std::stod(event.detail.substr(6));
+    double fraction = 1.0, next_drop = 1.0;
+    if (event.time >= 2.0 - 1e-9) {
+      fraction = 0.2;
+      next_drop = INFINITY;
+      ++after_each_drop[1];
+    } else if (event.time >= 1.0 - 1e-9) {
+      fraction = 0.5;
+      next_drop = 2.0;
+      ++after_each_drop[0];
+    }
+    EXPECT_NE(event.detail.find(quoted(fraction * nominal)), std::string::npos)
+        << event.time << " s: " << event.detail;
+    // An interval ends where the pump's flow changes: none spans a drop.
+    EXPECT_LE(until, next_drop + 0.005) << event.time << " s: " << event.detail;
+  }
+  EXPECT_GT(after_each_drop[0], 0) << "half the flow shares it in this motion";
+  EXPECT_GT(after_each_drop[1], 0) << "a fifth of the flow shares it in this motion";
 }
 
 TEST(Faults, PumpDropToAFifthSlowsTheRunToThePumpsPace) {

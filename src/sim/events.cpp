@@ -55,13 +55,14 @@ SimulationEvent stop_event(const FixtureController& controller,
                       name(cause), stop_detail(controller, supervision), supervision.stop_time)};
 }
 
-void FlowSharingEvents::sample(double t, bool shared, double lowest_ratio,
+void FlowSharingEvents::sample(double t, bool shared, double lowest_ratio, double pump_flow,
                                std::vector<SimulationEvent>& events) {
-  if (!shared) {
-    close(t, events);
-    return;
+  if (!shared || pump_flow != pump_flow_) close(t, events);
+  if (!shared) return;
+  if (!sharing_) {
+    since_ = t;
+    pump_flow_ = pump_flow;
   }
-  if (!sharing_) since_ = t;
   sharing_ = true;
   interval_min_ = std::min(interval_min_, lowest_ratio);
 }

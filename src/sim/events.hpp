@@ -15,16 +15,17 @@ SimulationEvent stop_event(const FixtureController& controller,
                            const SupervisionLimits& supervision, double t);
 
 //! The intervals in which the pump limited the motion, as "flow_sharing" events: the first
-//! max_listed one by one with the deepest cut in each, then how many more there were.
+//! max_listed one by one with the flow the pump gave and the deepest cut in each, then how many
+//! more there were. An interval ends where the pump's flow changes (a pump_drop), so that each
+//! quotes one flow.
 class FlowSharingEvents {
  public:
   constexpr static int max_listed{20};
 
-  //! `pump_flow` (m³/s) is quoted in every event.
-  explicit FlowSharingEvents(double pump_flow) : pump_flow_(pump_flow) {}
-
-  //! The sampling period from `t`: whether the flow was shared in it, and the lowest ratio.
-  void sample(double t, bool shared, double lowest_ratio, std::vector<SimulationEvent>& events);
+  //! The sampling period from `t`: whether the flow was shared in it, the lowest ratio, and the
+  //! flow the pump gave in it (m³/s, HydraulicPlant::available_flow).
+  void sample(double t, bool shared, double lowest_ratio, double pump_flow,
+              std::vector<SimulationEvent>& events);
   //! After the run: closes an open interval at `end` and tells of the intervals not listed, at
   //! `last_sample` (the last sample's time).
   void finish(double end, double last_sample, std::vector<SimulationEvent>& events);
@@ -32,7 +33,7 @@ class FlowSharingEvents {
  private:
   void close(double now, std::vector<SimulationEvent>& events);
 
-  double pump_flow_;
+  double pump_flow_{0.0};  //!< m³/s, what the pump gave in the open interval
   bool sharing_{false};
   double since_{0.0};         //!< s, when the open interval began
   double interval_min_{1.0};  //!< the lowest sharing ratio of the open interval

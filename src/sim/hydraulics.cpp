@@ -91,8 +91,7 @@ void HydraulicPlant::step(const Vec3& commands) {
     const double pressure_share = std::sqrt(std::max(0.0, 1.0 - opposing / p.max_pressure));
     demand[i] = (extending ? 1.0 : -1.0) * open * p.valve_flow[i] * pressure_share;
   }
-  const double available = pump_unloaded_ ? 0.0 : p.pump_flow * pump_fraction_;
-  sharing_ratio_ = flow_sharing_ratio(demand, available);
+  sharing_ratio_ = flow_sharing_ratio(demand, available_flow());
   pump_flow_ = 0.0;
   for (int i = 0; i < 3; ++i) {
     const double flow = demand[i] * sharing_ratio_;

@@ -59,7 +59,6 @@ class ClosedLoop {
                     options.velocity_feedforward),
         faults_(options.faults),
         loads_(machine, result.plant, options.load, sample_time_),
-        sharing_(result.plant.pump_flow),
         scaling_(options.time_scaling, supervision.max_tracking_error, sample_time_),
         held_time_(options.time_scaling.held_time) {}
 
@@ -166,7 +165,8 @@ void ClosedLoop::integrate(TrackingSample& sample) {
     ++m.flow_sharing_periods;
     m.min_sharing_ratio = std::min(m.min_sharing_ratio, lowest_ratio);
   }
-  sharing_.sample(sample.t, sample.flow_shared, lowest_ratio, result_.events);
+  sharing_.sample(sample.t, sample.flow_shared, lowest_ratio, hydraulics_.available_flow(),
+                  result_.events);
   m.peak_pump_flow = std::max(m.peak_pump_flow, sample.pump_flow);
   note_rest(sample.t);
 }

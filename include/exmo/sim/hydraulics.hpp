@@ -72,6 +72,10 @@ class HydraulicPlant {
 
   //! Faults and safety actions.
   void set_pump_fraction(double fraction) { pump_fraction_ = fraction; }
+  //! m³/s the pump can give now: its flow, less what a pump_drop took; 0 when unloaded.
+  double available_flow() const {
+    return pump_unloaded_ ? 0.0 : parameters_.pump_flow * pump_fraction_;
+  }
   //! A pump unloaded (the pilot cut-off of a stop) gives no flow: nothing moves.
   void unload_pump() { pump_unloaded_ = true; }
   bool pump_unloaded() const { return pump_unloaded_; }
