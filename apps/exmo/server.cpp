@@ -466,7 +466,7 @@ int Server::bind() {
                    : impl_->http.bind_to_port(options.host, options.port) ? options.port
                                                                           : -1;
   if (port > 0) impl_->hosts.emplace(options.host, port);
-  if (port <= 0) {
+  if (port <= 0 || !impl_->http.widen_listen_backlog()) {
     throw UsageError(fmt::format("--host {} --port {}: cannot listen there (the port is in use, or "
                                  "the address is not this machine's)",
                                  options.host, options.port),

@@ -165,6 +165,11 @@ void GuardedServer::close_after_answer() {
 
 int GuardedServer::threads_needed() const { return limits_.max_connections + spare_threads; }
 
+bool GuardedServer::widen_listen_backlog() {
+  // listen() again on a listening socket only sets its backlog (to at most net.core.somaxconn).
+  return ::listen(svr_sock_, SOMAXCONN) == 0;
+}
+
 bool GuardedServer::admit(const std::string& client) {
   const std::lock_guard lock(mutex_);
   int& from_client = open_by_client_[client];

@@ -37,6 +37,11 @@ class GuardedServer : public httplib::Server {
   //! The number of threads the server's task queue needs: every admitted connection, and spares
   //! that answer the refused ones at once.
   int threads_needed() const;
+  //! Lets a burst of connections wait to be accepted; call after binding. httplib listens with a
+  //! backlog of 5: past it the kernel drops a connection's SYN (the client retries after 1, 3,
+  //! 7 s) or its last ACK, and answers further SYNs with SYN cookies; such a connection can be
+  //! reset when its request comes (the client's Read error). False if the socket refuses.
+  bool widen_listen_backlog();
 
  private:
   bool process_and_close_socket(socket_t sock) override;
