@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "../src/sim/events.hpp"  // the simulation's private event builders
 #include "exmo/exmo.hpp"
 
 namespace {
@@ -270,6 +271,20 @@ TEST(Faults, JumpingSensorIsImplausibleAndStops) {
   EXPECT_NE(stop->detail.find("implausible_sensor"), std::string::npos) << stop->detail;
   EXPECT_DOUBLE_EQ(stop->time, 2.0);
   expect_safe(r);
+}
+
+// A cut to 99.6% of the demand once read "to 100% at most"; whole percents elsewhere.
+TEST(Faults, FlowSharingEventsNeverRoundACutUpTo100Percent) {
+  const double pump = 40.0 / 60000.0;  // m³/s
+  for (const auto& [ratio, written] : std::vector<std::pair<double, std::string>>{
+           {0.996, "to 99.6% at most"}, {0.9999, "to 99.9% at most"}, {0.962, "to 96% at most"}}) {
+    std::vector<exmo::SimulationEvent> events;
+    exmo::detail::FlowSharingEvents sharing;
+    sharing.sample(0.0, true, ratio, pump, events);
+    sharing.sample(0.01, false, 1.0, pump, events);
+    ASSERT_EQ(events.size(), 1u);
+    EXPECT_NE(events[0].detail.find(written), std::string::npos) << events[0].detail;
+  }
 }
 
 // The flow-sharing events once quoted the pump's nominal flow after a pump_drop had lowered it.

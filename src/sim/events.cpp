@@ -80,11 +80,15 @@ void FlowSharingEvents::finish(double end, double last_sample,
 void FlowSharingEvents::close(double now, std::vector<SimulationEvent>& events) {
   if (!sharing_) return;
   if (++intervals_ <= max_listed) {
+    // Whole percents, but a cut to 99.6% is not written as 100%.
+    const double percent = interval_min_ * 100.0;
     events.push_back(
         {since_, "flow_sharing",
          fmt::format("until {:.2f} s the valves asked for more than the pump gave ({:.1f} "
-                     "l/min); flow sharing cut every valve's flow to {:.0f}% at most",
-                     now, pump_flow_ * to_l_min, interval_min_ * 100.0)});
+                     "l/min); flow sharing cut every valve's flow to {}% at most",
+                     now, pump_flow_ * to_l_min,
+                     percent < 99.5 ? fmt::format("{:.0f}", percent)
+                                    : fmt::format("{:.1f}", std::min(percent, 99.9)))});
   }
   sharing_ = false;
   interval_min_ = 1.0;
