@@ -244,14 +244,11 @@ PathPoint ConfigurationPath::at(double s, Side side) const {
         point.q = nodes_[k] + l * point.dq;
         return point;
       }
-      const Vec3 incoming = slope(node - 1);
-      const Vec3 outgoing = slope(node);
-      const double half_width = half_widths_[node];
-      const double u = s - knot(node), from_start = u + half_width;
-      const Vec3 bend = (outgoing - incoming) / (2.0 * half_width);
-      point.q = nodes_[node] + u * incoming + 0.5 * bend * from_start * from_start;
-      point.dq = incoming + bend * from_start;
-      point.ddq = bend;
+      const BlendPoint<Vec3> blend = parabolic_blend(nodes_[node], slope(node - 1), slope(node),
+                                                     half_widths_[node], s - knot(node));
+      point.q = blend.position;
+      point.dq = blend.rate;
+      point.ddq = blend.bend;
       return point;
     }
     case Interpolation::Cubic:
@@ -372,9 +369,10 @@ ToolPath::Point ToolPath::at(double l, Side side) const {
           (vertices_[j] - vertices_[j - 1]) / (cumulative_[j] - cumulative_[j - 1]);
       const Vec2 outgoing =
           (vertices_[j + 1] - vertices_[j]) / (cumulative_[j + 1] - cumulative_[j]);
-      point.bend = (outgoing - incoming) / (2.0 * w);
-      point.tangent = incoming + point.bend * (u + w);
-      point.position = vertices_[j] + u * incoming + 0.5 * point.bend * (u + w) * (u + w);
+      const BlendPoint<Vec2> blend = parabolic_blend(vertices_[j], incoming, outgoing, w, u);
+      point.bend = blend.bend;
+      point.tangent = blend.rate;
+      point.position = blend.position;
       const double speed_squared = point.tangent.squaredNorm();
       // A full reversal stops the tip at the blend's middle, where the heading has no rate.
       if (speed_squared > 1e-18) {

@@ -594,13 +594,12 @@ int OnlineStepper::corner_at(double s) const {
 
 Vec3 OnlineStepper::position_at(double s, Vec3& rate) const {
   if (const int k = corner_at(s); k > 0) {
-    // The parabola of ConfigurationPath::blend: it leaves the incoming chord at s = k − b and
-    // joins the outgoing one at s = k + b.
-    const Vec3 incoming = nodes_[k] - nodes_[k - 1], outgoing = nodes_[k + 1] - nodes_[k];
-    const double b = half_width_[k], from_start = s - k + b;
-    const Vec3 bend = (outgoing - incoming) / (2.0 * b);
-    rate = incoming + bend * from_start;
-    return nodes_[k] + (s - k) * incoming + 0.5 * bend * from_start * from_start;
+    // The parabola of ConfigurationPath::blend, from s = k − b to s = k + b.
+    const BlendPoint<Vec3> blend =
+        parabolic_blend(nodes_[k], Vec3(nodes_[k] - nodes_[k - 1]), Vec3(nodes_[k + 1] - nodes_[k]),
+                        half_width_[k], s - k);
+    rate = blend.rate;
+    return blend.position;
   }
   const int k = std::min(static_cast<int>(std::floor(s)), node_count_ - 2);
   rate = nodes_[k + 1] - nodes_[k];

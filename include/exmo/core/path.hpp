@@ -119,6 +119,27 @@ class ConfigurationPath {
 double corner_half_width(const Vec3& incoming, const Vec3& outgoing, double node_tolerance,
                          double max_half_width = 0.5);
 
+//! A point of a parabolic blend: position, its rate and its (constant) second derivative.
+template <typename Vector>
+struct BlendPoint {
+  Vector position;
+  Vector rate;
+  Vector bend;
+};
+
+//! The parabolic blend that rounds the corner at `node` between the chords `incoming` and
+//! `outgoing` (per unit of the parameter), at u ∈ [−b, b] from the node: it leaves the
+//! incoming chord at u = −b and joins the outgoing one at u = b. PTP2's blend, the online
+//! stepper's and the tool path's rounded corners all run on it. No allocation.
+template <typename Vector>
+BlendPoint<Vector> parabolic_blend(const Vector& node, const Vector& incoming,
+                                   const Vector& outgoing, double half_width, double u) {
+  const Vector bend = (outgoing - incoming) / (2.0 * half_width);
+  const double from_start = u + half_width;
+  return {node + u * incoming + 0.5 * bend * from_start * from_start, incoming + bend * from_start,
+          bend};
+}
+
 //! The tool tip's path in the work space, parametrized by its length l from the start (eq. 4).
 class ToolPath {
  public:
