@@ -9,6 +9,7 @@
 
 #include "exmo/core/error.hpp"
 #include "exmo/core/timing/time_optimal.hpp"
+#include "exmo/core/timing/timed_path.hpp"
 
 namespace exmo {
 namespace {
@@ -372,54 +373,7 @@ TimeLaw time_optimal_law(const DrivePath& path, const CylinderLimits& limits, in
     }
     return TimeLaw::from_grid(std::move(grid), std::move(sdot_squared));
   }
-  // The grid has a point at each end of every piece between stops and breaks, where the
-  // derivatives jump: two points share each such s, with the incoming and the outgoing side's
-  // derivatives, so that the interval on either side sees its own (L', L'') there.
-  struct Event {
-    double s;
-    bool stop;
-  };
-  std::vector<Event> events;
-  for (const double s : path.stops()) events.push_back({s, true});
-  for (const double s : path.breaks()) events.push_back({s, false});
-  std::sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.s < b.s; });
-  events.push_back({path.length(), false});
-  PathGrid grid;
-  grid.s.reserve(grid_points + 8 * events.size());
-  grid.first.reserve(grid.s.capacity());
-  grid.second.reserve(grid.s.capacity());
-  grid.max_sdot_squared.reserve(grid.s.capacity());
-  const auto add = [&](double s, Side side, double max_sdot_squared) {
-    DrivePoint point;
-    if (const KinematicsResult result = path.evaluate(s, point, side); !result.ok()) {
-      throw Error(ErrorKind::Value, fmt::format("the path leaves the workspace at s = {:.6f}: {}",
-                                                s, describe(result)));
-    }
-    grid.s.push_back(s);
-    grid.first.push_back(point.cylinders.dq);
-    grid.second.push_back(point.cylinders.ddq);
-    grid.max_sdot_squared.push_back(max_sdot_squared);
-  };
-  double start = 0.0;
-  bool start_is_stop = false;
-  for (const Event& event : events) {
-    const double end = event.s;
-    if (!(end > start)) {
-      start_is_stop = start_is_stop || event.stop;
-      continue;
-    }
-    const int points =
-        std::max(4, static_cast<int>(std::ceil(grid_points * (end - start) / path.length())));
-    for (int j = 0; j <= points; ++j) {
-      const bool first = j == 0, final = j == points;
-      const double s = final ? end : start + (end - start) * j / points;
-      const double bound = (first && start_is_stop) || (final && event.stop) ? 0.0 : infinity;
-      add(s, final ? Side::Before : Side::After, bound);
-    }
-    start = end;
-    start_is_stop = event.stop;
-  }
-  return time_optimal(grid, limits);
+  return TimedPath(path, limits, SpeedProgram::none(path.length()), grid_points).law();
 }
 
 namespace {

@@ -23,7 +23,9 @@ constexpr double zero_coefficient = 1e-12;
 //! set, is rounding and is collapsed or clamped.
 constexpr double set_tolerance = 1e-9;
 //! Each cylinder's acceleration limit holds on the four Bernstein coefficients of its cubic.
-constexpr int acceleration_constraints = 12;
+constexpr int cylinder_constraints = 12;
+//! And the program's own bound on |u| (max_sddot) is one more, with slope 0.
+constexpr int acceleration_constraints = cylinder_constraints + 1;
 
 double squared(double value) { return value * value; }
 
@@ -192,7 +194,7 @@ class Solver {
     double x_max = cap[k];
     std::array<Bernstein, 3> model;
     // Constraint 4i + j is the j-th Bernstein coefficient of cylinder i's a_i(θ): c_u u + c_x x_k.
-    std::array<double, acceleration_constraints> u_coefficient, x_coefficient, limit;
+    std::array<double, cylinder_constraints> u_coefficient, x_coefficient, limit;
     for (int i = 0; i < 3; ++i) {
       const Bernstein& b = model[i] = first_derivative_model(path_, k, i, delta);
       // a_i(θ) = p(θ) u + p'(θ) x(θ) / Δ, p the model of L_i', x(θ) = x_k + 2Δθ u: a cubic whose
@@ -214,7 +216,7 @@ class Solver {
     // (0 where α = 0), from one division each; written without branches, so that it vectorizes.
     // Where c_u counts as zero the constraint bounds x alone and is left unused (m = 0, w = ∞).
     bool still = false;
-    for (int c = 0; c < acceleration_constraints; ++c) {
+    for (int c = 0; c < cylinder_constraints; ++c) {
       const double u_part = u_coefficient[c];
       const bool moving = std::abs(u_part) > zero_first_;
       still = still || !moving;
@@ -226,8 +228,12 @@ class Solver {
       out.half_width[c] = moving ? limit[c] * std::abs(inverse) : infinity;
       out.inverse_alpha[c] = moving ? (lead != 0.0 ? u_part * u_part * reciprocal : 0.0) : 1.0;
     }
+    // |u| ≤ max_sddot: u ∈ [0·x − m, 0·x + m], α = 1.
+    out.slope[cylinder_constraints] = 0.0;
+    out.half_width[cylinder_constraints] = path_.max_sddot.empty() ? infinity : path_.max_sddot[k];
+    out.inverse_alpha[cylinder_constraints] = 1.0;
     if (still) {
-      for (int c = 0; c < acceleration_constraints; ++c) {
+      for (int c = 0; c < cylinder_constraints; ++c) {
         if (!(std::abs(u_coefficient[c]) > zero_first_) && x_coefficient[c] != 0.0) {
           x_max = std::min(x_max, limit[c] / std::abs(x_coefficient[c]));
         }
@@ -331,6 +337,8 @@ void validate(const PathGrid& path, const CylinderLimits& limits, double start_s
           path.second.size());
   require(path.max_sdot_squared.empty() || path.max_sdot_squared.size() == n,
           "max_sdot_squared has {} values for {} grid points", path.max_sdot_squared.size(), n);
+  require(path.max_sddot.empty() || path.max_sddot.size() + 1 == n,
+          "max_sddot has {} values for {} grid intervals", path.max_sddot.size(), n - 1);
   for (std::size_t k = 0; k < n; ++k) {
     require(std::isfinite(path.s[k]) && path.first[k].allFinite() && path.second[k].allFinite(),
             "grid point {} is not finite", k);
@@ -338,6 +346,10 @@ void validate(const PathGrid& path, const CylinderLimits& limits, double start_s
       require(path.max_sdot_squared[k] >= 0.0,
               "max_sdot_squared at grid point {} (s = {}) is {}, not >= 0", k, path.s[k],
               path.max_sdot_squared[k]);
+    }
+    if (k + 1 < n && !path.max_sddot.empty()) {
+      require(path.max_sddot[k] > 0.0, "max_sddot on grid interval {} (s = {}) is {}, not > 0", k,
+              path.s[k], path.max_sddot[k]);
     }
     if (k + 1 < n) {
       require(path.s[k + 1] >= path.s[k],

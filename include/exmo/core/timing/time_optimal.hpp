@@ -20,7 +20,8 @@
 //  - speed |L_i'| √x ≤ v_i, and pump √x Σ_i A_i |L_i'| ≤ Q (A_i the piston area when L_i' > 0,
 //    extending since ṡ ≥ 0, the annulus area when L_i' < 0): p(θ)² x(θ) ≤ limit² at both ends,
 //    with the limit narrowed by how far p² x can rise over its chord between them;
-//  - the optional extra bound x ≤ max_sdot_squared at every grid point.
+//  - the optional extra bounds: x ≤ max_sdot_squared at every grid point, and |u| ≤ max_sddot
+//    on every interval (a method's speed program: a trapezoid's acceleration).
 // The law is the optimum of its grid under these constraints: no check and no re-solve follow.
 // docs/time_optimal.md has the method and its measured accuracy.
 #pragma once
@@ -42,6 +43,7 @@ struct PathGrid {
   std::vector<Vec3> first;               //!< m per unit s, dL/ds at each grid point
   std::vector<Vec3> second;              //!< m per unit s², d²L/ds² at each grid point
   std::vector<double> max_sdot_squared;  //!< extra upper bound on ṡ² per point; empty = none
+  std::vector<double> max_sddot;  //!< extra bound on |s̈| per interval (one fewer); empty = none
 };
 
 //! The shortest time law along `path` under `limits`, from ṡ = start_sdot to ṡ = end_sdot
