@@ -46,7 +46,7 @@ TEST(Ptp1, TimeIsDividedByTheConventionalSpeeds) {
   EXPECT_EQ(plan.summary.path,
             "work-space polyline through 3 nodal points, 1.000 m, corners rounded within 1 mm of "
             "each node");
-  EXPECT_TRUE(plan.summary.lowered_nodes.empty());
+  EXPECT_TRUE(plan.summary.slowed.empty());
   const auto& rows = plan.table.rows;
   const auto& middle = rows[800];
   EXPECT_NEAR(middle.t, 8.0, 1e-12);
@@ -77,7 +77,7 @@ TEST(Ptp1Errors, OutOfReachNode) {
   EXPECT_EQ(load_error("  - {x: 5.0, y: 0.0, speed: 0.2, heading: 3.1416, cutting_angle: 0.3}\n"
                        "  - {x: 1.6, y: -1.1, speed: 0.2, heading: 3.1416, cutting_angle: 0.3}\n"),
             "p.yaml:5: points[0]: node 0 at (5, 0) m is out of reach: out of reach: the bucket pin "
-            "would be 5.544207 m from the boom foot, and boom and arm reach only [1.000000, "
+            "would be 5.473523 m from the boom foot, and boom and arm reach only [1.000000, "
             "3.100000] m");
 }
 
@@ -93,14 +93,16 @@ TEST(Ptp1Errors, CuttingAngleTheBucketCannotTakeNamesTheNearestFeasible) {
   const auto at = error.find("the nearest feasible cutting angle there is ");
   ASSERT_NE(at, std::string::npos) << error;
   // That nearest angle is reachable, and a little beyond it is not.
+  // The cutting angle is referred to the direction of motion, node 0 to node 1.
   const double nearest = std::stod(error.substr(at + 44));
+  const double direction = std::atan2(-1.1 + 0.3, 1.6 - 2.6);
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   exmo::Vec3 joints;
-  EXPECT_TRUE(
-      kinematics
-          .joints_from_tool({2.6, -0.3, -2.1 + nearest - 1e-4 * (nearest < 2.5 ? 1 : -1)}, joints)
-          .ok());
-  EXPECT_FALSE(kinematics.joints_from_tool({2.6, -0.3, -2.1 + 2.5}, joints).ok());
+  EXPECT_TRUE(kinematics
+                  .joints_from_tool(
+                      {2.6, -0.3, direction + nearest - 1e-4 * (nearest < 2.5 ? 1 : -1)}, joints)
+                  .ok());
+  EXPECT_FALSE(kinematics.joints_from_tool({2.6, -0.3, direction + 2.5}, joints).ok());
 }
 
 TEST(Ptp1Errors, NonPositiveSpeed) {
@@ -118,8 +120,8 @@ TEST(Ptp1Errors, TotalTimeTooShortNamesTheMinimum) {
   } catch (const exmo::PlanError& error) {
     const std::string message = error.what();
     const std::string prefix =
-        "total_time 0.500 s is shorter than the limits allow for the programmed conventional "
-        "speeds: the minimum feasible time is ";
+        "total_time 0.500 s is shorter than the limits allow along this path: the minimum "
+        "feasible time is ";
     ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
     EXPECT_EQ(error.key(), "total_time");
     ASSERT_TRUE(error.context().limit);
@@ -129,42 +131,47 @@ TEST(Ptp1Errors, TotalTimeTooShortNamesTheMinimum) {
   }
 }
 
-// Whether a table passes is not monotonic in the total time: on the Fig. 1 example 21.863 s
-// plans, below the minimum the search finds (21.864 s), and 22.491 s above it does not. The
-// refusal of such a time says so instead of calling it shorter than the minimum.
-TEST(Ptp1Errors, ATimeAboveTheMinimumThatBreaksALimitSaysSo) {
+// Every total time from the minimum up plans, and none below it: the law is continuous in time,
+// so where the samples fall decides nothing.
+TEST(Ptp1Errors, EveryTimeFromTheMinimumUpPlans) {
   auto program = exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/ptp1-fig1.yaml");
-  program.ptp1().total_time = 21.863;
-  EXPECT_NO_THROW(exmo::plan(program));
-  program.ptp1().total_time = 22.491;
-  try {
-    exmo::plan(program);
-    FAIL() << "22.491 s planned";
-  } catch (const exmo::PlanError& error) {
-    EXPECT_EQ(std::string(error.what()),
-              "total_time 22.491 s breaks the limits for the programmed conventional speeds and "
-              "the corners where its samples fall, though the minimum feasible time, 21.864 s, "
-              "is shorter");
-    EXPECT_EQ(error.key(), "total_time");
+  program.ptp1().minimum_time = true;
+  const double minimum = exmo::plan(program).summary.duration;
+  program.ptp1().minimum_time = false;
+  for (const double factor : {1.0, 1.0001, 1.01, 1.3, 2.0}) {
+    program.ptp1().total_time = std::ceil(minimum * factor * 1e3) / 1e3;
+    EXPECT_NO_THROW(exmo::plan(program)) << program.ptp1().total_time;
   }
+  program.ptp1().total_time = minimum * 0.99;
+  EXPECT_THROW(exmo::plan(program), exmo::PlanError);
 }
 
-TEST(Ptp1Errors, ASharpCornerTakenFastNeedsAFarLongerTime) {
+// A sharp corner (tolerance 0) is a stop: it costs the braking into it and the speed gathered
+// after it, not a slower motion everywhere.
+TEST(Ptp1Errors, ASharpCornerIsAStop) {
   auto program = ptp1_program(
-      {{2.6, -0.3, 0.3, -2.1, 0.1}, {2.2, -1.1, 0.3, pi, 0.9}, {1.6, -1.1, 0.3, pi, 0.9}}, 12.0);
+      {{2.6, -0.3, 0.3, -2.03, 0.03}, {2.2, -1.1, 0.3, -2.59, 0.35}, {1.6, -1.1, 0.3, pi, 0.9}},
+      12.0);
   program.ptp1().node_tolerance = 0.0;
-  try {
-    exmo::plan(program);
-    FAIL();
-  } catch (const exmo::PlanError& error) {
-    const std::string message = error.what();
-    EXPECT_NE(message.find("the minimum feasible time is"), std::string::npos) << message;
-    EXPECT_GT(*error.context().limit, 24.0) << message;
-    EXPECT_NE(message.find("node_tolerance > 0 rounds them"), std::string::npos) << message;
+  const exmo::Plan plan = exmo::plan(program);
+  EXPECT_NEAR(plan.summary.duration, 12.0, 0.01);
+  // The tool rests at the corner: the row nearest it moves at most one period's braking.
+  double nearest = 1e9;
+  std::size_t at = 0;
+  for (std::size_t r = 0; r < plan.table.rows.size(); ++r) {
+    const double distance =
+        std::hypot(plan.table.rows[r].tool.x - 2.2, plan.table.rows[r].tool.y + 1.1);
+    if (distance < nearest) nearest = distance, at = r;
   }
-  // Rounded within the default tolerance, the same corner plans in the programmed time.
+  EXPECT_LT(nearest, 1e-4);
+  EXPECT_LT(plan.table.rows[at].cylinder_rates.norm(), 0.02);
+  // Its minimum is far below the 24 s and more that only a velocity jump within one period
+  // allowed before; rounded, the corner is passed faster still.
+  program.ptp1().minimum_time = true;
+  const double sharp = exmo::plan(program).summary.duration;
+  EXPECT_LT(sharp, 8.0);
   program.ptp1().node_tolerance = exmo::default_node_tolerance;
-  EXPECT_NEAR(exmo::plan(program).summary.duration, 12.0, 0.01);
+  EXPECT_LT(exmo::plan(program).summary.duration, sharp);
 }
 
 // A straight line between two reachable nodes that leaves the bucket cylinder's stroke on the way:
@@ -183,7 +190,7 @@ TEST(Ptp1Errors, APathOffTheWorkspaceNamesTheNearestNode) {
     } catch (const exmo::PlanError& error) {
       EXPECT_EQ(std::string(error.what()),
                 "points[0]: ptp1's path leaves the workspace between node 0 and node 1, 0.296 m "
-                "along it: bucket cylinder would be 0.839875 m, outside its stroke [0.840000, "
+                "along it: bucket cylinder would be 0.839872 m, outside its stroke [0.840000, "
                 "1.260000] m")
           << total_time;
       EXPECT_EQ(error.key(), "points[0]") << total_time;
@@ -194,37 +201,29 @@ TEST(Ptp1Errors, APathOffTheWorkspaceNamesTheNearestNode) {
   }
 }
 
-// The Fig. 1 example with node 6's cutting angle changed, as the fuzzer changes it: a velocity
-// jump needs some 180 s. 22 s, far below PTP1's closed-form bound, is refused naming the same
-// minimum that `total_time: min` plans in, which plans, and a time just under it is refused.
-TEST(Ptp1Errors, AVelocityJumpsMinimumIsTheOneMinPlansIn) {
-  std::ifstream file(EXMO_SOURCE_DIR "/examples/ptp1-fig1.yaml");
-  std::string text{std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
-  const std::string node = "{x: 1.50, y: -1.10, speed: 0.01, heading: 0.63, cutting_angle: 3.41}";
-  text.replace(text.find(node), node.size(),
-               "{x: 1.50, y: -1.10, speed: 0.01, heading: 0.63, cutting_angle: -2.63}");
-  const auto with_time = [&](const std::string& total_time) {
-    std::string program = text;
-    program.replace(program.find("total_time: 22 s"), 16, "total_time: " + total_time);
-    return exmo::parse_program(program, EXMO_SOURCE_DIR "/examples", "p.yaml");
+// The straight drag: nodes 1–3 on y = −0.9, node 2 with no corner. Its bucket angle
+// kinks there (the cutting angle's rate changes), and is blended: so it plans within 1.15× of its
+// twin with node 2 moved 0.5 mm off the line, and its minimum does not depend on the sample time.
+TEST(Ptp1, ACollinearNodeSlowsNoMoreThanACorner) {
+  const auto drag = [](double node2_y, const std::string& sample_time) {
+    return exmo::parse_program(
+        fmt::format("machine: exact\nmethod: ptp1\nsample_time: {}\ntotal_time: min\n"
+                    "node_tolerance: 5 mm\npoints:\n"
+                    "  - {{x: 2.8, y: -0.2, speed: 0.3, heading: -2.1, cutting_angle: 0.5}}\n"
+                    "  - {{x: 2.4, y: -0.9, speed: 0.1, heading: -2.1, cutting_angle: 0.5}}\n"
+                    "  - {{x: 2.3, y: {}, speed: 0.1, heading: -3.14159, cutting_angle: 0.5}}\n"
+                    "  - {{x: 1.6, y: -0.9, speed: 0.3, heading: -3.14159, cutting_angle: 0.5}}\n",
+                    sample_time, node2_y),
+        EXMO_SOURCE_DIR, "p.yaml");
   };
-  const auto named_minimum = [&](const std::string& total_time) {
-    try {
-      exmo::plan(with_time(total_time));
-    } catch (const exmo::PlanError& error) {
-      EXPECT_EQ(error.key(), "total_time") << error.what();
-      return error.context().limit.value_or(0.0);
-    }
-    return 0.0;
-  };
-  const double minimum = named_minimum("22 s");
-  EXPECT_GT(minimum, 100.0);
-  const exmo::Plan fastest = exmo::plan(with_time("min"));
-  EXPECT_NEAR(fastest.summary.duration, minimum, 0.01);
-  const exmo::Program program = with_time(fmt::format("{:.3f} s", minimum));
-  EXPECT_NO_THROW(
-      exmo::validate(exmo::plan(program).table, program.machine, exmo::limits_of(program)));
-  EXPECT_EQ(named_minimum(fmt::format("{:.3f} s", minimum - 0.002)), minimum);
+  const double straight = exmo::plan(drag(-0.9, "10 ms")).summary.duration;
+  const double twin = exmo::plan(drag(-0.9005, "10 ms")).summary.duration;
+  EXPECT_LE(straight, 1.15 * twin) << straight << " s against " << twin << " s";
+  for (const std::string sample_time : {"2 ms", "5 ms", "20 ms"}) {
+    const exmo::Plan plan = exmo::plan(drag(-0.9, sample_time));
+    EXPECT_NEAR(plan.summary.duration, straight, 0.01 * straight) << sample_time;
+    EXPECT_NO_THROW(exmo::validate(plan.table, plan.machine, plan.summary.limits)) << sample_time;
+  }
 }
 
 TEST(Ptp1, RandomProgramsGiveValidTablesOrNamedErrors) {
@@ -248,6 +247,7 @@ TEST(Ptp1, RandomProgramsGiveValidTablesOrNamedErrors) {
     for (const double f : {0.0, 0.5, 1.0}) {
       const double x = start.x + f * (end.x - start.x), y = start.y + f * (end.y - start.y);
       const double phi = start.phi + f * (end.phi - start.phi);
+      // The cutting angle is referred to the direction of motion, here the chord's.
       nodes.push_back({x, y, 0.05 + 0.2 * unit(random), heading, phi - heading});
     }
     try {

@@ -323,6 +323,17 @@ ToolPath ToolPath::rounded_polyline(std::vector<Vec2> points, double node_tolera
   return path;
 }
 
+ToolPath ToolPath::with_heading_turns(const std::vector<double>& half_lengths) const {
+  ToolPath path = *this;
+  const std::vector<double>& l = cumulative_;
+  path.turn_half_lengths_.assign(vertices_.size(), 0.0);
+  for (std::size_t k = 1; k + 1 < vertices_.size() && k < half_lengths.size(); ++k) {
+    const double room = 0.5 * std::min(l[k] - l[k - 1], l[k + 1] - l[k]);
+    path.turn_half_lengths_[k] = std::min(room, std::max(half_lengths[k], corner_half_length(k)));
+  }
+  return path;
+}
+
 ToolPath ToolPath::line(const Vec2& from, const Vec2& to) { return polyline({from, to}); }
 
 ToolPath ToolPath::arc(const Vec2& center, double radius, double from_angle, double to_angle) {
@@ -406,14 +417,14 @@ std::vector<double> ToolPath::blend_ends() const {
 Vec3 ToolPath::held_heading(double l, Side side) const {
   const Point point = at(l, side);
   const Vec3 own(std::atan2(point.tangent.y(), point.tangent.x()), point.curvature, 0.0);
-  if (is_arc_ || half_lengths_.empty()) return own;
+  if (is_arc_ || (half_lengths_.empty() && turn_half_lengths_.empty())) return own;
   l = std::clamp(l, 0.0, length());
   const auto after = std::upper_bound(cumulative_.begin() + 1, cumulative_.end() - 1, l);
   std::size_t k = static_cast<std::size_t>(after - cumulative_.begin()) - 1;
   if (side == Side::Before && k > 0 && l == cumulative_[k]) --k;
   const bool leaving = side == Side::After;
   for (const std::size_t j : {k, k + 1}) {
-    const double w = corner_half_length(j);
+    const double w = heading_turn_half_length(j);
     if (w == 0.0 || j == 0 || j + 1 >= vertices_.size()) continue;
     const double u = l - cumulative_[j];
     if (!(leaving ? (u >= -w && u < w) : (u > -w && u <= w))) continue;

@@ -68,11 +68,13 @@ void write_csv(const SetPointTable& table, std::ostream& out) {
 }
 
 nlohmann::json summary_json(const PlanSummary& s) {
-  nlohmann::json lowered = nlohmann::json::array();
-  for (const LoweredNode& node : s.lowered_nodes) {
-    lowered.push_back({{"node", node.node},
-                       {"programmed_speed", node.programmed_speed},
-                       {"planned_speed", node.planned_speed}});
+  nlohmann::json slowed = nlohmann::json::array();
+  for (const SlowedSummary& stretch : s.slowed) {
+    slowed.push_back({{"from", stretch.from},
+                      {"to", stretch.to},
+                      {"at", stretch.at},
+                      {"limit", stretch.limit},
+                      {"added_s", stretch.added}});
   }
   // A measure that means nothing for the path (a chord on a closed one) is left out.
   nlohmann::json tool_path = nlohmann::json::object();
@@ -97,7 +99,7 @@ nlohmann::json summary_json(const PlanSummary& s) {
                                {"planning_limits", limits_json(s.planning_limits)},
                                {"tool_path", tool_path},
                                {"dilation", s.dilation},
-                               {"lowered_nodes", lowered},
+                               {"slowed", slowed},
                                {"warnings", s.warnings}};
   return json;
 }

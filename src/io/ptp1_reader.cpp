@@ -30,20 +30,61 @@ double nearest_in(const std::vector<AngleInterval>& intervals, double angle) {
   return best;
 }
 
-}  // namespace
-
-Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
-                      const Kinematics& kinematics) {
-  reader.expect_keys(root, "", {"machine", "method", "points", "total_time"},
-                     {"sample_time", "limits", "utilization", "faults", "simulation", "control",
-                      "node_tolerance"});
-  Ptp1Program ptp1;
+//! `total_time` (a time or `min`) for the conventional law, or `timing: {mode: trapezoid, speed,
+//! acceleration}` or `timing: {mode: time_optimal}`; `timing: {mode: conventional}` is the default.
+void read_ptp1_timing(const YamlReader& reader, const YAML::Node& root, Ptp1Program& ptp1) {
+  if (const YAML::Node timing = root["timing"]; timing) {
+    if (!timing.IsMap() || !timing["mode"]) {
+      reader.fail(timing, "timing",
+                  "expected {mode: conventional}, {mode: trapezoid, speed, acceleration} or "
+                  "{mode: time_optimal}");
+    }
+    const std::string mode = reader.string(timing["mode"], "timing.mode");
+    if (mode == "conventional") {
+      reader.expect_keys(timing, "timing", {"mode"}, {});
+    } else if (mode == "time_optimal") {
+      reader.expect_keys(timing, "timing", {"mode"}, {});
+      ptp1.timing = Ptp1Timing::TimeOptimal;
+    } else if (mode == "trapezoid") {
+      reader.expect_keys(timing, "timing", {"mode", "speed", "acceleration"}, {});
+      ptp1.timing = Ptp1Timing::Trapezoid;
+      ptp1.speed = reader.positive(timing["speed"], "timing.speed", Dimension::Speed);
+      ptp1.acceleration =
+          reader.positive(timing["acceleration"], "timing.acceleration", Dimension::Acceleration);
+    } else {
+      reader.fail(timing["mode"], "timing.mode",
+                  fmt::format("expected conventional, trapezoid or time_optimal for a ptp1 "
+                              "polyline, got '{}'",
+                              mode));
+    }
+  }
   const YAML::Node total_time = root["total_time"];
+  if (ptp1.timing != Ptp1Timing::Conventional) {
+    if (total_time) {
+      reader.fail(total_time, "total_time",
+                  fmt::format("timing mode {} takes no total_time: it goes as fast as its "
+                              "program and the limits allow",
+                              name(ptp1.timing)));
+    }
+    return;
+  }
+  if (!total_time) reader.fail(root, "total_time", "missing required key", ErrorKind::Key);
   if (total_time.IsScalar() && total_time.Scalar() == "min") {
     ptp1.minimum_time = true;
   } else {
     ptp1.total_time = reader.positive(total_time, "total_time", Dimension::Time);
   }
+}
+
+}  // namespace
+
+Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
+                      const Kinematics& kinematics) {
+  reader.expect_keys(root, "", {"machine", "method", "points"},
+                     {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "node_tolerance", "total_time", "timing"});
+  Ptp1Program ptp1;
+  read_ptp1_timing(reader, root, ptp1);
   const YAML::Node points = root["points"];
   if (!points.IsSequence() || points.size() < 2) {
     reader.fail(points, "points",
@@ -66,9 +107,19 @@ Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
                               "tool starts and ends at rest by itself)",
                               k, node.speed));
     }
-    // The node must be reachable, with the bucket at the angle it programs.
+    if (k > 0 && node.x == ptp1.points.back().x && node.y == ptp1.points.back().y) {
+      reader.fail(point, key, fmt::format("node {} is at the same place as node {}", k, k - 1));
+    }
+    ptp1.points.push_back(node);
+  }
+  // Each node must be reachable, with the bucket at the cutting angle to the direction of motion.
+  const std::vector<double> directions = ptp1_node_directions(ptp1.points);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::string key = fmt::format("points[{}]", k);
+    const YAML::Node point = points[k];
+    const Ptp1Node& node = ptp1.points[k];
     Vec3 joints;
-    const double phi = bucket_angle_of(node, kinematics.machine());
+    const double phi = directions[k] + node.cutting_angle - kinematics.machine().teeth_angle;
     const KinematicsResult result = kinematics.joints_from_tool({node.x, node.y, phi}, joints);
     if (!result.ok()) {
       const auto intervals = kinematics.bucket_angle_intervals(node.x, node.y);
@@ -85,10 +136,6 @@ Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
                       k, node.cutting_angle, node.x, node.y, describe(result),
                       node.cutting_angle + (nearest - phi)));
     }
-    if (k > 0 && node.x == ptp1.points.back().x && node.y == ptp1.points.back().y) {
-      reader.fail(point, key, fmt::format("node {} is at the same place as node {}", k, k - 1));
-    }
-    ptp1.points.push_back(node);
   }
   std::vector<double> segment_lengths;
   for (std::size_t k = 0; k + 1 < ptp1.points.size(); ++k) {

@@ -93,6 +93,21 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
   if (nodes && !closed) summary.tool_deviation_from_chord = from_chord;
 }
 
+void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,
+                 const std::function<std::string(double)>& where) {
+  for (const SlowedStretch& stretch : stretches) {
+    SlowedSummary slowed{stretch.from_time, stretch.to_time, where(stretch.worst_s), stretch.limit,
+                         stretch.added_time};
+    plan.summary.warnings.push_back(fmt::format(
+        "slowed from {:.3f} to {:.3f} s around {} by the {} limit: {:.3f} s longer than "
+        "programmed",
+        slowed.from, slowed.to, slowed.at, slowed.limit, slowed.added));
+    plan.marks.stretches.push_back(
+        {slowed.from, slowed.to, fmt::format("slowed at {}: {}", slowed.at, slowed.limit)});
+    plan.summary.slowed.push_back(std::move(slowed));
+  }
+}
+
 double table_rows(double duration, double sample_time) {
   return std::ceil(duration / sample_time) + 1.0;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "exmo/core/timing.hpp"
+#include "exmo/core/timing/timed_path.hpp"
 #include "exmo/methods/plan.hpp"
 #include "exmo/methods/program.hpp"
 
@@ -50,6 +51,11 @@ using BreakDescription = std::function<PlanError(const ValidationError&)>;
 //! nodes' tip positions for the deviations, and the report's nodes (`plan.marks`).
 void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescription& describe,
                  const std::vector<Vec2>& node_tips = {});
+
+//! Notes the stretches a TimedPath's law was slowed on: in the summary (`slowed`, with `where`
+//! naming each by its s: "node 2"), as one warning each, and as the report's stretches.
+void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,
+                 const std::function<std::string(double)>& where);
 
 //! Fills the table's statistics into the summary (peaks, duration, tool-path deviation).
 void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_tips,

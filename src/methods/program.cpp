@@ -15,6 +15,11 @@ std::string_view name(CpcTiming timing) {
   return names[static_cast<int>(timing)];
 }
 
+std::string_view name(Ptp1Timing timing) {
+  constexpr std::array<std::string_view, 3> names{"conventional", "trapezoid", "time_optimal"};
+  return names[static_cast<int>(timing)];
+}
+
 std::string_view name(TeachInReproduce reproduce) {
   return reproduce == TeachInReproduce::Cubic ? "cubic" : "linear";
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "exmo/core/timing/timed_path.hpp"
 #include "methods/planning.hpp"
 
 namespace exmo {
@@ -22,6 +23,132 @@ std::string validation_hint(const Ptp2Program& program, const ValidationError& e
            "changes abruptly: give speed 0 at the ends and at the corners of a linear path)";
   }
   return "";
+}
+
+//! The nodes in cylinder lengths (a joint-space program's converted).
+std::vector<Vec3> cylinder_nodes(const std::vector<Vec3>& nodes, Space space,
+                                 const Kinematics& kinematics) {
+  if (space == Space::Cylinders) return nodes;
+  std::vector<Vec3> lengths;
+  for (const Vec3& node : nodes) {
+    Vec3 cylinders = node;
+    if (const KinematicsResult result = kinematics.cylinders_from_joints(node, cylinders);
+        !result.ok()) {
+      throw PlanError(fmt::format("nodal point {}: {}", lengths.size(), describe(result)),
+                      ErrorKind::Unreachable);
+    }
+    lengths.push_back(cylinders);
+  }
+  return lengths;
+}
+
+//! The trapezoid as a speed program: on each segment the cruise and the ramp its chord in
+//! cylinder lengths allows (straight_caps), or, with total_time, the ramp that takes
+//! `ramp_fraction` of the segment's time at that cruise. Where the path bends (a rounded node, a
+//! cubic) the solver slows the stretch the limits need.
+SpeedProgram trapezoid_program(const ConfigurationPath& path, const std::vector<Vec3>& lengths,
+                               const CylinderLimits& limits, const TimingSpec& timing) {
+  SpeedProgram program;
+  const double f = timing.ramp_fraction;
+  for (int k = 0; k < path.segments(); ++k) {
+    const StraightCaps caps = straight_caps(lengths[k + 1] - lengths[k], limits);
+    const double span = path.knot(k + 1) - path.knot(k);
+    const double cruise = caps.max_sdot;
+    const double ramp =
+        timing.total_time ? cruise * cruise * (1.0 - f) / (f * span) : caps.max_sddot;
+    program.knots.insert(program.knots.end(), {path.knot(k), path.knot(k + 1)});
+    program.sdot.insert(program.sdot.end(), {cruise, cruise});
+    program.sddot.insert(program.sddot.end(), {ramp, ramp});
+  }
+  program.sddot.pop_back();  // one per stretch between knots, the zero-length steps included
+  return program;
+}
+
+//! The conventional law as a speed program: at each node ṡ makes |dq/dt| its conventional
+//! speed (a linear path's rate on either side is its chord's, a smooth one's |dq/ds| there),
+//! ramping from rest over the first tenth of the first segment and back over the last's.
+SpeedProgram conventional_program(const ConfigurationPath& path, const TimingSpec& timing) {
+  const std::vector<Vec3>& nodes = path.nodes();
+  const int last = path.segments();
+  if (timing.node_speeds.size() != nodes.size()) {
+    throw PlanError(fmt::format("timing.speeds: {} given for {} nodal points",
+                                timing.node_speeds.size(), nodes.size()),
+                    ErrorKind::Value, ErrorContext::at_key("timing.speeds"));
+  }
+  for (int k = 0; k < last; ++k) {
+    if (!(timing.node_speeds[k] + timing.node_speeds[k + 1] > 0.0)) {
+      throw PlanError(
+          fmt::format(
+              "timing.speeds: segment {} has zero conventional speed at both its nodes ({} and {})",
+              k, k, k + 1),
+          ErrorKind::Value, ErrorContext::at_key("timing.speeds"));
+    }
+  }
+  const auto sdot_of = [&](int k, int segment) {
+    const double chord = (nodes[segment + 1] - nodes[segment]).norm();
+    const double rate = path.stops_at_nodes() ? chord : path.at(path.knot(k)).dq.norm();
+    return timing.node_speeds[k] / (rate > 1e-9 * chord ? rate : chord);
+  };
+  std::vector<double> knots, before(nodes.size()), after(nodes.size());
+  for (int k = 0; k <= last; ++k) {
+    knots.push_back(path.knot(k));
+    if (k > 0) before[k] = sdot_of(k, k - 1);
+    if (k < last) after[k] = sdot_of(k, k);
+  }
+  constexpr double ramp_share = 0.1;
+  return SpeedProgram::conventional(knots, before, after,
+                                    ramp_share * (path.knot(1) - path.knot(0)),
+                                    ramp_share * (path.knot(last) - path.knot(last - 1)));
+}
+
+//! The time law of every offline mode but proportional: the method's speed program timed under
+//! the limits by the shared pipeline; the stretches the limits slowed go into the summary.
+TimeLaw ptp2_law(const Ptp2Program& ptp2, const ConfigurationPath& path, const DrivePath& drive,
+                 const Kinematics& kinematics, const CylinderLimits& limits, Plan& plan) {
+  const TimingSpec& timing = ptp2.timing;
+  if (timing.mode == TimingMode::Proportional) {
+    const TimeLaw law = proportional_law(drive, *timing.total_time);
+    detail::require_feasible_total_time(law, drive, limits, *timing.total_time, "timing.total_time",
+                                        "timing mode proportional");
+    return law;
+  }
+  if (timing.mode == TimingMode::TimeOptimal) {
+    return time_optimal_law(drive, limits, timing.grid_points);
+  }
+  // cylinder_speed leaves the pump out (the validator still holds it).
+  CylinderLimits timed_limits = limits;
+  if (timing.mode == TimingMode::CylinderSpeed) timed_limits.pump_flow_m3s = 0.0;
+  const SpeedProgram program =
+      timing.mode == TimingMode::Conventional ? conventional_program(path, timing)
+      : timing.mode == TimingMode::Trapezoid
+          ? trapezoid_program(path, cylinder_nodes(path.nodes(), ptp2.space, kinematics), limits,
+                              timing)
+          : SpeedProgram::none(drive.length());
+  const TimedPath timed(drive, timed_limits, program, timing.grid_points);
+  TimedPath::Fitted fitted{};
+  if (timing.total_time) {
+    std::optional<TimedPath::Fitted> found = timed.fit(*timing.total_time);
+    if (!found) {
+      const double minimum = std::ceil(timed.fastest().duration() * 1e3) / 1e3;
+      ErrorContext context = ErrorContext::of_value(*timing.total_time, minimum);
+      context.key = "timing.total_time";
+      throw PlanError(fmt::format("timing.total_time {:.3f} s is shorter than the limits allow "
+                                  "for timing mode {}: the minimum feasible time is {:.3f} s",
+                                  *timing.total_time, name(timing.mode), minimum),
+                      ErrorKind::Limit, std::move(context));
+    }
+    fitted = std::move(*found);
+  } else {
+    fitted = {timed.law(), 1.0};
+  }
+  detail::note_slowed(timed.slowed(fitted.law, fitted.factor), plan, [&](double s) {
+    int nearest = 0;
+    for (int k = 1; k <= path.segments(); ++k) {
+      if (std::abs(path.knot(k) - s) < std::abs(path.knot(nearest) - s)) nearest = k;
+    }
+    return fmt::format("node {}", nearest);
+  });
+  return std::move(fitted.law);
 }
 
 }  // namespace
@@ -100,26 +227,7 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
       states.push_back(output.state);
       plan.table = sample_table(kinematics, drive, states, program.sample_time);
     } else {
-      const TimeLaw law = [&] {
-        switch (timing.mode) {
-          case TimingMode::Proportional:
-            return proportional_law(drive, *timing.total_time);
-          case TimingMode::Conventional:
-            return conventional_law(path, *timing.total_time, timing.node_speeds);
-          case TimingMode::Trapezoid:
-            return trapezoid_law(drive, limits, timing.total_time, timing.ramp_fraction);
-          case TimingMode::CylinderSpeed:
-            return cylinder_speed_law(drive, limits);
-          default:
-            break;
-        }
-        return time_optimal_law(drive, limits, timing.grid_points);
-      }();
-      if (timing.total_time) {
-        detail::require_feasible_total_time(law, drive, limits, *timing.total_time,
-                                            "timing.total_time",
-                                            fmt::format("timing mode {}", name(timing.mode)));
-      }
+      const TimeLaw law = ptp2_law(ptp2, path, drive, kinematics, limits, plan);
       detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
                                  timing.total_time ? "timing.total_time" : "points");
       plan.table = sample_table(kinematics, drive, law, program.sample_time);

@@ -181,12 +181,22 @@ class ToolPath {
   double corner_half_length(std::size_t k) const {
     return k < half_lengths_.size() ? half_lengths_[k] : 0.0;
   }
+  //! The same path with held_heading() turning at each interior vertex k over
+  //! [l_k − w_k, l_k + w_k], w_k = max(half_lengths[k], the corner's own half-length), at most
+  //! half of either segment: so that the bucket turns through a sharp corner too, where the tip
+  //! comes to rest (PTP1), rather than its angle jumping there.
+  ToolPath with_heading_turns(const std::vector<double>& half_lengths) const;
+  //! The half-length over which held_heading() turns at vertex k.
+  double heading_turn_half_length(std::size_t k) const {
+    return k < turn_half_lengths_.size() ? turn_half_lengths_[k] : corner_half_length(k);
+  }
 
  private:
   ToolPath() = default;
-  std::vector<Vec2> vertices_;        //!< line and polyline
-  std::vector<double> cumulative_;    //!< length at each vertex (arc: {0, length})
-  std::vector<double> half_lengths_;  //!< rounded polyline: per vertex, 0 at the ends
+  std::vector<Vec2> vertices_;             //!< line and polyline
+  std::vector<double> cumulative_;         //!< length at each vertex (arc: {0, length})
+  std::vector<double> half_lengths_;       //!< rounded polyline: per vertex, 0 at the ends
+  std::vector<double> turn_half_lengths_;  //!< with_heading_turns: per vertex, 0 at the ends
   bool is_arc_{false};
   Vec2 center_{Vec2::Zero()};
   double radius_{0.0}, from_angle_{0.0}, direction_{1.0};  //!< arc

@@ -19,12 +19,13 @@ namespace exmo {
 //! m; a path whose last node's tip is this close to its first's is closed, and has no chord.
 inline constexpr double closed_path_tolerance{1e-3};
 
-//! A PTP1 node passed slower than its conventional speed asked, so that the rounded corner there
-//! stays within the limits (m/s along the path).
-struct LoweredNode {
-  int node{0};
-  double programmed_speed{0.0};  //!< the node's speed, scaled as the others to the total time
-  double planned_speed{0.0};
+//! A stretch of the motion a local obstacle slowed below the method's speed program: a corner,
+//! an attitude kink, a tight blend, a stretch of a recording too fast for the cylinders.
+struct SlowedSummary {
+  double from{0.0}, to{0.0};  //!< s, the stretch's times in the table
+  std::string at;             //!< where: "node 2", "recorded row 153", "0.412 m along the path"
+  std::string limit;          //!< what binds there: "arm acceleration", "boom speed", "pump flow"
+  double added{0.0};          //!< s, the time it takes beyond what the program asked
 };
 
 //! What `summary.json` says of a plan.
@@ -52,7 +53,7 @@ struct PlanSummary {
   //! ≥ 1: how much CPC's time_optimal law was stretched in time so that its table breaks no
   //! limit at the sample time (where the held cutting angle changes); 1 for every other plan.
   double dilation{1.0};
-  std::vector<LoweredNode> lowered_nodes;  //!< PTP1: the nodes slowed for their corners
+  std::vector<SlowedSummary> slowed;  //!< the stretches the limits slowed, in time order
   std::vector<std::string> warnings;
 };
 

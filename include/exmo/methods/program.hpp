@@ -61,10 +61,22 @@ struct Ptp1Node {
   double cutting_angle{0.0};  //!< rad, f
 };
 
+//! How PTP1 times the tool along its polyline (`timing: {mode: …}`).
+enum class Ptp1Timing {
+  Conventional,  //!< the paper's law: the nodes' speeds, scaled together to total_time
+  Trapezoid,     //!< the tool at `speed`, changing it at `acceleration` (m/s, m/s² along the path)
+  TimeOptimal    //!< as fast as the limits allow
+};
+//! "conventional", "trapezoid" or "time_optimal".
+std::string_view name(Ptp1Timing timing);
+
 //! A PTP1 program: nodal points in the work space and the motion's total time.
 struct Ptp1Program {
   std::vector<Ptp1Node> points;
-  double total_time{0.0};    //!< s
+  Ptp1Timing timing{Ptp1Timing::Conventional};
+  double speed{0.0};         //!< m/s, trapezoid
+  double acceleration{0.0};  //!< m/s², trapezoid
+  double total_time{0.0};    //!< s, conventional
   bool minimum_time{false};  //!< `total_time: min`: the shortest time the limits allow
   //! m of tool position: each interior node is passed within it, its corner rounded
   double node_tolerance{default_node_tolerance};

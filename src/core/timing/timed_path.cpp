@@ -31,6 +31,27 @@ SpeedProgram SpeedProgram::constant(double length, double sdot, double sddot) {
   return {{0.0, length}, {sdot, sdot}, {sddot}};
 }
 
+SpeedProgram SpeedProgram::conventional(const std::vector<double>& node_knots,
+                                        const std::vector<double>& sdot_before,
+                                        const std::vector<double>& sdot_after, double ramp_in,
+                                        double ramp_out) {
+  SpeedProgram program;
+  const std::size_t last = node_knots.size() - 1;
+  const auto add = [&program](double s, double sdot) {
+    program.knots.push_back(s);
+    program.sdot.push_back(sdot);
+  };
+  add(0.0, 0.0);
+  if (sdot_after[0] > 0.0) add(ramp_in, sdot_after[0]);
+  for (std::size_t k = 1; k < last; ++k) {
+    add(node_knots[k], sdot_before[k]);
+    if (sdot_after[k] != sdot_before[k]) add(node_knots[k], sdot_after[k]);
+  }
+  if (sdot_before[last] > 0.0) add(node_knots[last] - ramp_out, sdot_before[last]);
+  add(node_knots[last], 0.0);
+  return program;
+}
+
 double SpeedProgram::sdot_squared_at(double s, Side side) const {
   // The stretch [knots[j], knots[j + 1]] containing s; at a knot, the one `side` says.
   const auto after = side == Side::After ? std::upper_bound(knots.begin(), knots.end(), s)

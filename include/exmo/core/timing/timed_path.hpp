@@ -35,6 +35,15 @@ struct SpeedProgram {
   static SpeedProgram none(double length);
   //! One speed (and acceleration) cap over the whole path.
   static SpeedProgram constant(double length, double sdot, double sddot);
+  //! The paper's conventional law as a program: ṡ at each node, with a value for either side
+  //! (they differ where the path's rate |dq/ds| jumps), changing linearly in time between nodes
+  //! (ṡ² linear in s); from rest over `ramp_in` at the start to node 0's speed, and from the last
+  //! node's speed back to rest over `ramp_out`. A node speed of 0 is a stop there; at an end it
+  //! needs no ramp. `node_knots` are the nodes' s, from 0 to the path's length.
+  static SpeedProgram conventional(const std::vector<double>& node_knots,
+                                   const std::vector<double>& sdot_before,
+                                   const std::vector<double>& sdot_after, double ramp_in,
+                                   double ramp_out);
   //! The cap on ṡ² at s (`side` chooses at a step), unscaled.
   double sdot_squared_at(double s, Side side) const;
   //! The cap on |s̈| on the stretch containing s, unscaled.
