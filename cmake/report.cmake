@@ -80,13 +80,14 @@ function(exmo_add_report_browser_test)
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.DrawsAJointMachine PROPERTIES TIMEOUT 180)
-  # Fig. 1: the nodes, the polyline through them and the programmed velocities at them.
+  # Fig. 1: the nodes, the polyline through them and the programmed velocities at them, and the
+  # stretches the limits slowed (its corners).
   add_test(NAME ReportBrowser.MarksPtp1NodesAndVelocities
     COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
       --exmo "$<TARGET_FILE:exmo_cli>"
       --program "${PROJECT_SOURCE_DIR}/examples/ptp1-fig1.yaml"
       --out "${PROJECT_BINARY_DIR}/report-ptp1-test"
-      --method ptp1 --nodes 8 --arrows 8
+      --method ptp1 --nodes 8 --arrows 8 --stretches slowed
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.MarksPtp1NodesAndVelocities PROPERTIES TIMEOUT 180)

@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <iostream>
@@ -212,25 +213,20 @@ TEST(CpcErrors, NoAngleInTheRangeNamesThePlace) {
   }
 }
 
-TEST(CpcErrors, TooFastNamesTheHighestFeasibleSpeed) {
+// A speed too fast for the cylinders is no error: the stretch where a limit binds is slowed, and
+// a warning says where, by which limit, and what it costs.
+TEST(Cpc, TooFastIsSlowedWhereTheLimitBindsAndSaysSo) {
   auto program =
       cpc_program(exmo::ToolPath::line({2.0, -1.157}, {1.5, -1.157}), 2.0, 0.3, 0.05, 0.0, 1.2);
-  try {
-    exmo::plan(program);
-    FAIL();
-  } catch (const exmo::PlanError& error) {
-    const std::string message = error.what();
-    const std::string prefix =
-        "speed 2.0000 m/s is more than the cylinders allow along this path: at most ";
-    ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
-    EXPECT_EQ(error.kind(), exmo::ErrorKind::Limit);
-    EXPECT_EQ(error.key(), "speed");
-    ASSERT_TRUE(error.context().limit);
-    EXPECT_NE(message.find(fmt::format("at most {:.4f} m/s", *error.context().limit)),
-              std::string::npos);
-    program.cpc().speed = *error.context().limit;
-    EXPECT_NO_THROW(exmo::plan(program));
-  }
+  const exmo::Plan plan = exmo::plan(program);
+  EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
+  ASSERT_FALSE(plan.summary.slowed.empty());
+  const bool warned = std::any_of(plan.summary.warnings.begin(), plan.summary.warnings.end(),
+                                  [](const std::string& warning) {
+                                    return warning.rfind("slowed from ", 0) == 0 &&
+                                           warning.find(" limit: ") != std::string::npos;
+                                  });
+  EXPECT_TRUE(warned);
 }
 
 TEST(CpcErrors, ProgramFileErrors) {

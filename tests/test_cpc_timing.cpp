@@ -26,30 +26,24 @@ exmo::Program line_program(exmo::CpcTiming timing, double speed, double accelera
   return program;
 }
 
-//! The highest constant speed CPC accepts on the line, from its own refusal.
-double fastest_constant_speed() {
-  try {
-    exmo::plan(line_program(exmo::CpcTiming::ConstantSpeed, 5.0));
-  } catch (const exmo::PlanError& error) {
-    return *error.context().limit;
-  }
-  ADD_FAILURE() << "5 m/s was accepted";
-  return 0.0;
-}
-
-TEST(CpcTiming, TimeOptimalIsFasterThanTheFastestConstantSpeed) {
-  const double fastest = fastest_constant_speed();
-  ASSERT_GT(fastest, 0.0);
-  const exmo::Plan constant = exmo::plan(line_program(exmo::CpcTiming::ConstantSpeed, fastest));
+// A set speed the cylinders cannot follow everywhere is a cap: the stretches where a limit binds
+// are slowed and listed, the rest runs at the speed. Far too fast, the cut is the time-optimal one
+// but for the program's own ramps; time_optimal is never slower.
+TEST(CpcTiming, ATooFastSpeedIsSlowedWhereTheLimitsBind) {
+  const exmo::Program program = line_program(exmo::CpcTiming::ConstantSpeed, 5.0);
+  const exmo::Plan constant = exmo::plan(program);
   const exmo::Plan optimal = exmo::plan(line_program(exmo::CpcTiming::TimeOptimal, 0.0));
-  std::cout << "the 0.5 m drag: constant speed at most " << fastest << " m/s takes "
-            << constant.summary.duration << " s; time_optimal " << optimal.summary.duration
-            << " s\n";
   EXPECT_EQ(constant.summary.timing, "constant speed");
   EXPECT_EQ(optimal.summary.timing, "time_optimal");
-  EXPECT_LT(optimal.summary.duration, constant.summary.duration)
-      << "time_optimal " << optimal.summary.duration << " s, constant speed "
-      << constant.summary.duration << " s at " << fastest << " m/s";
+  EXPECT_NO_THROW(exmo::validate(constant.table, program.machine, exmo::limits_of(program)));
+  ASSERT_FALSE(constant.summary.slowed.empty());
+  for (const exmo::SlowedSummary& slowed : constant.summary.slowed) {
+    EXPECT_GT(slowed.added, 0.0);
+    EXPECT_NE(slowed.at.find("m along the path"), std::string::npos) << slowed.at;
+  }
+  EXPECT_LE(optimal.summary.duration, constant.summary.duration + 1e-9);
+  EXPECT_LT(constant.summary.duration, 1.2 * optimal.summary.duration)
+      << constant.summary.duration << " s against " << optimal.summary.duration << " s";
   // The cutting angle is held as at constant speed, where eq. (7) leaves it alone.
   for (const exmo::SetPoint& row : optimal.table.rows) {
     if (row.t > 0.1 && row.t < optimal.summary.duration - 0.1) {
@@ -79,19 +73,15 @@ TEST(CpcTiming, TrapezoidRampsFromTheAcceleration) {
   EXPECT_NEAR(triangle.summary.duration, 4.4721, 0.011);
 }
 
-TEST(CpcTiming, ATooFastTrapezoidIsRefusedWithWhatIsFeasible) {
-  try {
-    exmo::plan(line_program(exmo::CpcTiming::Trapezoid, 2.0, 20.0));
-    FAIL();
-  } catch (const exmo::PlanError& error) {
-    const std::string message = error.what();
-    EXPECT_EQ(message.rfind("timing: speed 2.0000 m/s with acceleration 20.0000 m/s² is more "
-                            "than the cylinders allow along this path (",
-                            0),
-              0u)
-        << message;
-    EXPECT_NE(message.find("% of a limit): at most "), std::string::npos) << message;
-  }
+// A trapezoid too fast for the cylinders is slowed where they need it, never below
+// time_optimal's duration.
+TEST(CpcTiming, ATooFastTrapezoidIsSlowedWhereTheLimitsBind) {
+  const exmo::Program program = line_program(exmo::CpcTiming::Trapezoid, 2.0, 20.0);
+  const exmo::Plan plan = exmo::plan(program);
+  EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
+  EXPECT_FALSE(plan.summary.slowed.empty());
+  const exmo::Plan optimal = exmo::plan(line_program(exmo::CpcTiming::TimeOptimal, 0.0));
+  EXPECT_GE(plan.summary.duration, optimal.summary.duration - 1e-9);
 }
 
 std::string load_error(const std::string& body) {

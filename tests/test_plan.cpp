@@ -49,7 +49,7 @@ TEST(Validator, RejectsACylinderBeyondItsStroke) {
   EXPECT_EQ(error,
             "set point 40 at t = 0.400 s: bucket cylinder length 1.270000 m is outside its "
             "stroke [0.840000, 1.260000] m; every break: bucket length at t = 0.400 s, bucket "
-            "step 75.7× at t = 0.400 s");
+            "step 73.1× at t = 0.400 s");
 }
 
 TEST(Validator, RejectsASpeedAboveTheLimit) {

@@ -518,23 +518,36 @@ TEST(TeachInErrors, ProgramFileValues) {
   EXPECT_EQ(program.teach_in().space, exmo::Space::Cylinders);
 }
 
-TEST(TeachInErrors, RecordingsThatBreakALimit) {
-  // Too fast: the boom moves 0.2 m in 0.4 s (a smoothstep peaks at 0.75 m/s).
-  exmo::Program fast = teach_program(cubic_recording(0.4));
-  EXPECT_EQ(
-      teach_in_plan_error(fast).rfind("the teach-in table breaks a limit at recorded sample ", 0),
-      0u)
-      << teach_in_plan_error(fast);
-  EXPECT_NE(
-      teach_in_plan_error(fast).find("(every sample is kept, so the recording itself breaks it)"),
-      std::string::npos);
-  // Not at rest at its ends: the recording begins and ends in mid-motion, either end named.
+// A recording faster than the limits is retimed where it is too fast, along its own path: the
+// stretches are named by their recorded rows, and every recorded sample is still passed.
+TEST(TeachIn, ARecordingTooFastIsRetimedLocallyAlongItsPath) {
+  // The boom moves 0.2 m in 0.4 s (a smoothstep peaks at 0.75 m/s).
+  const exmo::Program fast = teach_program(cubic_recording(0.4));
+  const exmo::Plan plan = exmo::plan_teach_in(fast);
+  EXPECT_NO_THROW(exmo::validate(plan.table, fast.machine, exmo::limits_of(fast)));
+  const std::vector<Vec3>& recorded = fast.teach_in().positions;
+  EXPECT_GT(plan.summary.duration, (recorded.size() - 1) * ts);
+  ASSERT_FALSE(plan.summary.slowed.empty());
+  EXPECT_EQ(plan.summary.slowed.front().at.rfind("recorded row ", 0), 0u)
+      << plan.summary.slowed.front().at;
+  // The path is the recording's: each row lies between the recorded samples around its s.
+  for (const exmo::SetPoint& row : plan.table.rows) {
+    const std::size_t before = std::min(static_cast<std::size_t>(row.s / ts), recorded.size() - 2);
+    const Vec3 low = recorded[before].cwiseMin(recorded[before + 1]);
+    const Vec3 high = recorded[before].cwiseMax(recorded[before + 1]);
+    EXPECT_TRUE(((row.q - low).array() >= -1e-3).all() && ((high - row.q).array() >= -1e-3).all())
+        << "t = " << row.t;
+  }
+  // A recording that begins and ends in mid-motion is brought from rest and back to it.
   std::vector<Vec3> moving;
   for (int k = 0; k < 50; ++k) moving.push_back(Vec3(1.1 + 0.001 * k, 1.3, 1.0));
-  const std::string at_ends = teach_in_plan_error(teach_program(moving));
-  EXPECT_TRUE(at_ends.find("(the table must start at rest)") != std::string::npos ||
-              at_ends.find("(the table must end at rest)") != std::string::npos)
-      << at_ends;
+  const exmo::Program at_ends = teach_program(moving);
+  const exmo::Plan brought = exmo::plan_teach_in(at_ends);
+  EXPECT_NO_THROW(exmo::validate(brought.table, at_ends.machine, exmo::limits_of(at_ends)));
+  EXPECT_EQ(brought.table.rows.front().cylinder_rates, Vec3::Zero());
+}
+
+TEST(TeachInErrors, RecordingsThatBreakALimit) {
   // Programs built in code are checked too.
   exmo::Program reversed = teach_program(cubic_recording());
   reversed.teach_in().times[7] = reversed.teach_in().times[6];
@@ -643,9 +656,9 @@ TEST(TeachInProperty, RandomRecordingsPlanValidOrAreRefused) {
       ++refused;
     }
   }
+  // A recording too fast for the limits is retimed where it is, not refused: every one plans.
   std::cout << fmt::format("{} valid tables, {} refused\n", valid, refused);
-  EXPECT_GT(valid, 20);
-  EXPECT_GT(refused, 20);
+  EXPECT_EQ(valid, 200);
 }
 
 }  // namespace

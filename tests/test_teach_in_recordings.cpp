@@ -42,11 +42,14 @@ TEST(TeachInRecordings, NoisyRecordingAtRestAtBothEndsReplaysAtNOne) {
     recording.positions.push_back(rest_move_rest(k * 0.01) +
                                   Vec3(noise(random), noise(random), noise(random)));
   }
+  // The sensors' noise makes the cubics through the samples bend between them, which the limits
+  // hold exactly: a few short stretches are slowed, by at most a few periods in all.
   const exmo::Plan plan = exmo::plan_teach_in(teach_program(recording));
-  ASSERT_EQ(plan.table.rows.size(), recording.times.size());
-  for (std::size_t k = 0; k < recording.times.size(); ++k) {
-    EXPECT_LT((plan.table.rows[k].q - recording.positions[k]).cwiseAbs().maxCoeff(), 0.5e-3)
-        << "row " << k;
+  EXPECT_GE(plan.table.rows.size(), recording.times.size());
+  EXPECT_LE(plan.table.rows.size(), recording.times.size() + 10);
+  for (const exmo::SetPoint& row : plan.table.rows) {
+    const auto k = static_cast<std::size_t>(std::lround(row.s / 0.01));
+    EXPECT_LT((row.q - recording.positions[k]).cwiseAbs().maxCoeff(), 0.5e-3) << "t = " << row.t;
   }
   EXPECT_EQ(plan.table.rows.front().q_rate, Vec3::Zero()) << "at rest within its noise";
   EXPECT_EQ(plan.table.rows.back().q_rate, Vec3::Zero());
@@ -61,25 +64,25 @@ TEST(TeachInRecordings, ExmosOwnNoisyRecordingReplaysAtNOne) {
       plant, exmo::dig_cycle_levers(plant, exmo::CylinderLimits::from(machine), start), start,
       0.01);
   const exmo::Plan plan = exmo::plan_teach_in(teach_program(recording));
-  EXPECT_EQ(plan.table.rows.size(), recording.times.size());
+  EXPECT_GE(plan.table.rows.size(), recording.times.size());
+  EXPECT_LE(plan.summary.duration, 1.1 * recording.times.back()) << plan.summary.duration;
 }
 
-TEST(TeachInRecordings, ARecordingThatStartsAtSpeedIsStillRefused) {
-  // No noise and a steady 0.1 m/s from the first row: not at rest, so the speed is kept and the
-  // validator refuses the start.
+TEST(TeachInRecordings, ARecordingThatStartsAtSpeedIsBroughtFromRest) {
+  // No noise and a steady 0.1 m/s from the first row: not at rest, so the table gathers that
+  // speed from rest along the recorded path, the stretch named by its recorded row.
   exmo::Recording recording;
   for (int k = 0; k <= 100; ++k) {
     const double t = k * 0.01;
     recording.times.push_back(t);
     recording.positions.push_back(rest_move_rest(t) + Vec3(0.1 * std::min(t, 0.5), 0.0, 0.0));
   }
-  try {
-    exmo::plan_teach_in(teach_program(recording));
-    FAIL() << "a start at 0.1 m/s was accepted";
-  } catch (const exmo::PlanError& error) {
-    EXPECT_NE(std::string(error.what()).find("(the table must start at rest)"), std::string::npos)
-        << error.what();
-  }
+  const exmo::Program program = teach_program(recording);
+  const exmo::Plan plan = exmo::plan_teach_in(program);
+  EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)));
+  EXPECT_EQ(plan.table.rows.front().cylinder_rates, Vec3::Zero());
+  ASSERT_FALSE(plan.summary.slowed.empty());
+  EXPECT_EQ(plan.summary.slowed.front().at, "recorded row 0");
 }
 
 //! The largest cylinder distance of the table's rows from the motion sampled.

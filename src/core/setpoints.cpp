@@ -27,18 +27,23 @@ constexpr int periods_per_move = 4;
 constexpr double two_pi = 2.0 * std::numbers::pi;
 constexpr double inverse_two_pi = 1.0 / two_pi;
 
-//! s, the time of the shortest move between two rests of the law (ṡ = 0 at a grid point inside
-//! it, or at its ends); the whole duration when it never rests inside.
-double shortest_move(const TimeLaw& law) {
-  const std::vector<double>& x = law.sdot_squared();
+//! s, the time of the shortest move between two rests of the motion: the path's stops and its
+//! ends (the law need not rest elsewhere where it reaches ṡ = 0 for a moment, at a point where
+//! the cylinders hardly move); the whole duration when the path has no stop.
+double shortest_move(const TimeLaw& law, const DrivePath& path) {
+  const std::vector<double>& grid = law.grid();
   const std::vector<double>& times = law.times();
   double shortest = law.duration();
   double rest_time = 0.0;
-  for (std::size_t k = 1; k < x.size(); ++k) {
-    if (x[k] != 0.0 && k + 1 < x.size()) continue;
-    if (times[k] > rest_time) shortest = std::min(shortest, times[k] - rest_time);
-    rest_time = times[k];
+  for (const double stop : path.stops()) {
+    // The time the law reaches the stop: at its first grid point there.
+    const auto at = std::lower_bound(grid.begin(), grid.end(), stop);
+    if (at == grid.end()) break;
+    const double time = times[static_cast<std::size_t>(at - grid.begin())];
+    if (time > rest_time) shortest = std::min(shortest, time - rest_time);
+    rest_time = time;
   }
+  if (law.duration() > rest_time) shortest = std::min(shortest, law.duration() - rest_time);
   return shortest;
 }
 
@@ -50,13 +55,14 @@ SetPointTable sample_table(const Kinematics& kinematics, const DrivePath& path, 
     throw Error(ErrorKind::Value, fmt::format("sample_time {} s must be positive", sample_time));
   }
   // Coarser periods would hide a move between two rows at rest, and with it whatever it breaks.
-  const double largest_period = shortest_move(law) / periods_per_move;
+  const double shortest = shortest_move(law, path);
+  const double largest_period = shortest / periods_per_move;
   if (sample_time > largest_period) {
     throw Error(ErrorKind::Value,
                 fmt::format("sample_time {} s is too coarse for this motion: its shortest move "
                             "between rests takes {:.4f} s and must span {} sample periods; the "
                             "largest sample_time allowed is {:.6f} s",
-                            sample_time, shortest_move(law), periods_per_move,
+                            sample_time, shortest, periods_per_move,
                             std::floor(largest_period * 1e6) / 1e6));
   }
   const auto samples = static_cast<std::size_t>(std::ceil(law.duration() / sample_time - 1e-9));

@@ -98,7 +98,6 @@ nlohmann::json summary_json(const PlanSummary& s) {
                                {"limits", limits_json(s.limits)},
                                {"planning_limits", limits_json(s.planning_limits)},
                                {"tool_path", tool_path},
-                               {"dilation", s.dilation},
                                {"slowed", slowed},
                                {"warnings", s.warnings}};
   return json;

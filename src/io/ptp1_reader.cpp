@@ -112,28 +112,33 @@ Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
     }
     ptp1.points.push_back(node);
   }
-  // Each node must be reachable, with the bucket at the cutting angle to the direction of motion.
+  // Each node must be reachable, with the bucket at the cutting angle to the direction of motion
+  // there: first every node's place (a node out of reach is named before a cutting angle that
+  // the next node's direction makes infeasible), then its cutting angle.
   const std::vector<double> directions = ptp1_node_directions(ptp1.points);
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const std::string key = fmt::format("points[{}]", k);
-    const YAML::Node point = points[k];
-    const Ptp1Node& node = ptp1.points[k];
-    Vec3 joints;
-    const double phi = directions[k] + node.cutting_angle - kinematics.machine().teeth_angle;
-    const KinematicsResult result = kinematics.joints_from_tool({node.x, node.y, phi}, joints);
-    if (!result.ok()) {
+  for (const bool angles : {false, true}) {
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const std::string key = fmt::format("points[{}]", k);
+      const YAML::Node point = points[k];
+      const Ptp1Node& node = ptp1.points[k];
+      Vec3 joints;
+      const double phi = directions[k] + node.cutting_angle - kinematics.machine().teeth_angle;
+      const KinematicsResult result = kinematics.joints_from_tool({node.x, node.y, phi}, joints);
+      if (result.ok()) continue;
       const auto intervals = kinematics.bucket_angle_intervals(node.x, node.y);
       if (result.status == KinematicsStatus::OutOfReach || intervals.empty()) {
         reader.fail(point, key,
                     fmt::format("node {} at ({}, {}) m is out of reach: {}", k, node.x, node.y,
                                 describe(result)));
       }
+      if (!angles) continue;
       const double nearest = nearest_in(intervals, phi);
       reader.fail(
           point["cutting_angle"], key + ".cutting_angle",
           fmt::format("node {}: the bucket cannot take cutting angle {:.4f} rad at ({}, {}) "
-                      "m ({}); the nearest feasible cutting angle there is {:.4f} rad",
-                      k, node.cutting_angle, node.x, node.y, describe(result),
+                      "m ({}) to the direction of motion there ({:.4f} rad); the nearest "
+                      "feasible cutting angle there is {:.4f} rad",
+                      k, node.cutting_angle, node.x, node.y, describe(result), directions[k],
                       node.cutting_angle + (nearest - phi)));
     }
   }

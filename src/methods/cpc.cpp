@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "exmo/core/deadline.hpp"
+#include "exmo/core/timing/timed_path.hpp"
 #include "methods/planning.hpp"
 
 namespace exmo {
@@ -129,80 +130,44 @@ ReturnRun return_out_of_the_cut(const Kinematics& kinematics, const CylinderLimi
   return run;
 }
 
-//! Grid points along the path for CPC's time-optimal law.
-constexpr int cpc_time_optimal_grid{1000};
+//! Grid points of the timing pipeline along the path.
+constexpr int cpc_grid_points{1000};
 
-//! The time law along the path by the program's timing; a speed (or a speed and acceleration)
-//! that the cylinders cannot follow is refused with the highest feasible one. Scaling a law's
-//! time by r scales its speed by 1/r and its acceleration by 1/r², and keeps the ramps' length.
-TimeLaw cpc_law(const CpcProgram& cpc, const DrivePath& drive, const CylinderLimits& limits,
-                double ramp) {
-  const double length = drive.length();
-  if (cpc.timing == CpcTiming::TimeOptimal) {
-    return time_optimal_law(drive, limits, cpc_time_optimal_grid);
+//! The speed program of CPC's timing: the set speed, gathered from rest over `ramp` and lost over
+//! as much; the trapezoid's speed and acceleration; or none (time_optimal). The pipeline slows
+//! the stretches where the cylinders cannot follow it.
+SpeedProgram cpc_speed_program(const CpcProgram& cpc, double length, double ramp) {
+  switch (cpc.timing) {
+    case CpcTiming::TimeOptimal:
+      return SpeedProgram::none(length);
+    case CpcTiming::Trapezoid:
+      return SpeedProgram::constant(length, cpc.speed, cpc.acceleration);
+    case CpcTiming::ConstantSpeed:
+      break;
   }
-  const double v2 = cpc.speed * cpc.speed;
-  const TimeLaw law =
-      2.0 * ramp < length
-          ? TimeLaw::from_grid({0.0, ramp, length - ramp, length}, {0.0, v2, v2, 0.0})
-          : TimeLaw::from_grid({0.0, 0.5 * length, length}, {0.0, cpc.acceleration * length, 0.0});
-  const double ratio = detail::limit_ratio(law, drive, limits);
-  if (ratio <= 1.0 + validation_tolerance) return law;
-  const double highest = std::floor(cpc.speed / ratio * 1e4) / 1e4;
-  if (cpc.timing == CpcTiming::ConstantSpeed) {
-    ErrorContext context = ErrorContext::of_value(cpc.speed, highest);
-    context.key = "speed";
-    throw PlanError(
-        fmt::format(
-            "speed {:.4f} m/s is more than the cylinders allow along this path: at most {:.4f} "
-            "m/s",
-            cpc.speed, highest),
-        ErrorKind::Limit, std::move(context));
-  }
-  const double acceleration = std::floor(cpc.acceleration / (ratio * ratio) * 1e4) / 1e4;
-  ErrorContext context = ErrorContext::of_value(ratio, 1.0);
-  context.key = "timing";
-  throw PlanError(fmt::format("timing: speed {:.4f} m/s with acceleration {:.4f} m/s² is more "
-                              "than the cylinders allow along this path ({:.0f}% of a limit): at "
-                              "most {:.4f} m/s with {:.4f} m/s², or time_optimal",
-                              cpc.speed, cpc.acceleration, 100.0 * ratio, highest, acceleration),
-                  ErrorKind::Limit, std::move(context));
+  return SpeedProgram{{0.0, ramp, length - ramp, length}, {0.0, cpc.speed, cpc.speed, 0.0}, {}};
 }
 
-//! How many times CPC's time-optimal law may be slowed for its table to pass the validator.
-constexpr int cpc_time_optimal_slowdowns{40};
-
-//! The table of `law`, slowed uniformly (ṡ² / c²) until it passes the validator at the sample
-//! time: where the held cutting angle changes, the bucket-angle knots make dq/dl jump, and the
-//! table's change of velocity across one period can exceed what the law's own accelerations
-//! are. `slowed` is the factor c. Throws PlanError naming the limit when it does not settle.
-SetPointTable sampled_within_limits(const Kinematics& kinematics, const DrivePath& drive,
-                                    const TimeLaw& law, const CylinderLimits& limits,
-                                    const Program& program, double& slowed) {
-  std::vector<double> sdot_squared = law.sdot_squared();
-  for (int attempt = 0;; ++attempt) {
-    for (std::size_t k = 0; k < sdot_squared.size(); ++k) {
-      sdot_squared[k] = law.sdot_squared()[k] / (slowed * slowed);
-    }
-    SetPointTable table = sample_table(
-        kinematics, drive, TimeLaw::from_grid(law.grid(), sdot_squared), program.sample_time);
-    try {
-      validate(table, program.machine, limits);
-      return table;
-    } catch (const ValidationError& error) {
-      const bool slowing_helps = error.quantity == "speed" || error.quantity == "acceleration" ||
-                                 error.quantity == "pump flow" || error.quantity == "step";
-      if (!slowing_helps || attempt == cpc_time_optimal_slowdowns) {
-        throw PlanError(fmt::format("cpc: time_optimal breaks a limit at the sample time even "
-                                    "slowed by {:.3f}: {}",
-                                    slowed, error.what()),
-                        error);
-      }
-      // A speed or a jump of velocity falls as 1/c, an acceleration as 1/c²: the ratio is
-      // enough for either, and at most doubles the time in one step.
-      slowed *= std::clamp(std::abs(error.value) / error.limit, 1.001, 2.0);
-    }
+//! The held cutting angle as the bucket-angle offsets of a ToolDrivePath: the knots where its
+//! slope changes, each blended over half a grid step on either side, so that δ(l) is smooth
+//! (C¹) and the bucket's rate never jumps.
+struct SmoothOffsets {
+  std::vector<double> knots, offsets, blends;
+};
+SmoothOffsets smooth_offsets(const CuttingAnglePlan& angles, double teeth_angle) {
+  SmoothOffsets out;
+  const std::vector<double>& l = angles.lengths;
+  const std::vector<double>& delta = angles.angles;
+  const std::size_t last = l.size() - 1;
+  const auto slope = [&](std::size_t j) { return (delta[j + 1] - delta[j]) / (l[j + 1] - l[j]); };
+  for (std::size_t j = 0; j <= last; ++j) {
+    const bool end = j == 0 || j == last;
+    if (!end && std::abs(slope(j) - slope(j - 1)) <= 1e-12) continue;
+    out.knots.push_back(l[j]);
+    out.offsets.push_back(delta[j] - teeth_angle);
+    out.blends.push_back(end ? 0.0 : 0.5 * std::min(l[j] - l[j - 1], l[j + 1] - l[j]));
   }
+  return out;
 }
 
 }  // namespace
@@ -376,9 +341,8 @@ Plan plan_cpc(const Program& program) {
                                cpc.timing == CpcTiming::Trapezoid ? "timing.speed" : "speed");
   }
   const CuttingAnglePlan angles = plan_cutting_angle(cpc, kinematics);
-  std::vector<double> offsets;
-  for (const double delta : angles.angles) offsets.push_back(delta - program.machine.teeth_angle);
-  const ToolDrivePath drive(kinematics, path, angles.lengths, offsets, true);
+  const SmoothOffsets offsets = smooth_offsets(angles, program.machine.teeth_angle);
+  const ToolDrivePath drive(kinematics, path, offsets.knots, offsets.offsets, true, offsets.blends);
 
   Plan plan = detail::begin_plan(program, limits, std::string(name(cpc.timing)));
   PlanSummary& summary = plan.summary;
@@ -418,22 +382,16 @@ Plan plan_cpc(const Program& program) {
 
   SetPointTable cut;  // the table without the closing run, for the path's deviation
   try {
-    const TimeLaw law = cpc_law(cpc, drive, limits, ramp);
-    if (cpc.timing == CpcTiming::TimeOptimal) {
-      detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
-                                 "timing");
-      double slowed = 1.0;
-      plan.table = sampled_within_limits(kinematics, drive, law, limits, program, slowed);
-      summary.dilation = slowed;
-      if (slowed > 1.001) {
-        summary.warnings.push_back(fmt::format(
-            "time_optimal slowed by {:.4f} so that the table breaks no limit at the {} s sample "
-            "time (where the held cutting angle changes, its velocity jumps between samples)",
-            slowed, program.sample_time));
-      }
-    } else {
-      plan.table = sample_table(kinematics, drive, law, program.sample_time);
-    }
+    const TimedPath timed(drive, limits, cpc_speed_program(cpc, path.length(), ramp),
+                          cpc_grid_points);
+    const TimeLaw law = timed.law();
+    detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
+                               cpc.timing == CpcTiming::TimeOptimal ? "timing"
+                               : cpc.timing == CpcTiming::Trapezoid ? "timing.speed"
+                                                                    : "speed");
+    detail::note_slowed(timed.slowed(law, 1.0), plan,
+                        [](double along) { return fmt::format("{:.3f} m along the path", along); });
+    plan.table = sample_table(kinematics, drive, law, program.sample_time);
     cut = plan.table;
     if (cpc.close_cycle) {
       const ReturnRun back = return_out_of_the_cut(kinematics, limits, path, plan.table);

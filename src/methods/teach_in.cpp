@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "exmo/core/timing/timed_path.hpp"
 #include "methods/planning.hpp"
 #include "methods/teach_in_reduction.hpp"
 
@@ -51,14 +52,47 @@ Plan plan_teach_in(const Program& program) {
   summary.nodal_points = static_cast<int>(result.kept.size());
 
   int closing_rows = 0;
+  std::size_t recorded_rows = 0;  // the table's rows before the close_cycle supplement
+  // The recorded row at path parameter s (the recording's own time, from its first sample).
+  const auto recorded_row = [ts, n](double s) {
+    return std::clamp(static_cast<int>(std::lround(s / ts)), 0, n - 1);
+  };
   try {
-    // Between kept samples the reproduction with s = t (the cubics of eq. (3), or straight
-    // segments with rounded corners), so the recorded timing is kept.
+    // Between kept samples the reproduction with s = the recorded time (the cubics of eq. (3),
+    // or straight segments with rounded corners). Its speed program is the recording's own pace,
+    // ṡ ≤ 1: the shared pipeline keeps it wherever the limits allow and slows only the stretches
+    // the recording took faster than the cylinders may, so the path stays the recorded one.
     const ConfigurationDrivePath path(kinematics, *reproduced.path, teach_in.space);
     detail::require_table_rows(n, program, "recording");
-    std::vector<TimeLaw::Sample> states(n);
-    for (int k = 0; k < n; ++k) states[k] = {k * ts, 1.0, 0.0};
-    plan.table = sample_table(kinematics, path, states, ts);
+    const double length = reproduced.path->length();
+    const TimedPath timed(path, limits, SpeedProgram{{0.0, length}, {1.0, 1.0}, {}}, 1000);
+    // A recording at rest at an end (within what one period at the acceleration limit gathers,
+    // as the validator holds a table's first and last rows) keeps its own pace there; one at
+    // speed is brought from and to rest. Where the limits cannot take the recording's pace at an
+    // end, it starts from rest too.
+    const auto pace_at = [&](double s) {
+      DrivePoint point;
+      const bool rests =
+          path.evaluate(s, point).ok() &&
+          (point.cylinders.dq.cwiseAbs().array() <= (limits.max_acceleration * ts).array()).all();
+      return rests ? 1.0 : 0.0;
+    };
+    const TimeLaw law = [&] {
+      const double start = pace_at(0.0), end = pace_at(length);
+      if (start > 0.0 || end > 0.0) {
+        try {
+          return timed.law(1.0, start, end);
+        } catch (const Error&) {
+          // The recording's pace cannot be held from its first row: from rest instead.
+        }
+      }
+      return timed.law();
+    }();
+    detail::require_table_rows(detail::table_rows(law.duration(), ts), program, "recording");
+    detail::note_slowed(timed.slowed(law, 1.0), plan,
+                        [&](double s) { return fmt::format("recorded row {}", recorded_row(s)); });
+    plan.table = sample_table(kinematics, path, law, ts);
+    recorded_rows = plan.table.rows.size();
     const Vec3& last = samples.back();
     const Vec3& first = samples.front();
     if (teach_in.close_cycle && (last - first).cwiseAbs().maxCoeff() <= closed_cycle_gap) {
@@ -68,12 +102,13 @@ Plan plan_teach_in(const Program& program) {
       const ConfigurationDrivePath closing(kinematics, ConfigurationPath::linear({last, first}),
                                            teach_in.space);
       const TimeLaw law = trapezoid_law(closing, limits, std::nullopt, 0.25);
-      detail::require_table_rows(n + detail::table_rows(law.duration(), ts), program,
-                                 "close_cycle");
+      detail::require_table_rows(
+          static_cast<double>(recorded_rows) + detail::table_rows(law.duration(), ts), program,
+          "close_cycle");
       const SetPointTable supplement = sample_table(kinematics, closing, law, ts);
       const double recorded_duration = plan.table.duration();
       for (SetPoint row : supplement.rows) {
-        row.t = (n + closing_rows) * ts;
+        row.t = static_cast<double>(recorded_rows + closing_rows) * ts;
         row.s += recorded_duration;
         plan.table.rows.push_back(row);
         ++closing_rows;
@@ -94,18 +129,18 @@ Plan plan_teach_in(const Program& program) {
   }
   if (closing_rows > 0) node_tips.push_back(node_tips.front());  // the closing segment's chord
   const auto describe = [&](const ValidationError& error) {
-    const bool recorded_part = closing_rows == 0 || error.sample < n;
+    const auto sample = static_cast<std::size_t>(error.sample);
+    const bool recorded_part = sample < recorded_rows;
+    const int row = recorded_part ? recorded_row(plan.table.rows[sample].s) : 0;
     const std::string where =
-        !recorded_part ? "in the close_cycle set points"
-        : error.sample < n
-            ? reproduced.resampled
-                  ? fmt::format("at resampled sample {} (t = {:.3f} s of the recording)",
-                                error.sample, teach_in.times.front() + error.sample * ts)
-              : program.teach_in().recording.empty()
-                  ? fmt::format("at recorded sample {}", error.sample)
-                  : fmt::format("at recorded sample {} (line {} of {})", error.sample,
-                                error.sample + 2, csv_name(program))
-            : "after the recording's last sample";
+        !recorded_part ? closing_rows > 0 ? "in the close_cycle set points"
+                                          : "after the recording's last sample"
+        : reproduced.resampled
+            ? fmt::format("at resampled sample {} (t = {:.3f} s of the recording)", row,
+                          teach_in.times.front() + row * ts)
+        : program.teach_in().recording.empty()
+            ? fmt::format("at recorded sample {}", row)
+            : fmt::format("at recorded sample {} (line {} of {})", row, row + 2, csv_name(program));
     const std::string hint =
         !recorded_part ? ""
         : result.kept.size() == static_cast<std::size_t>(n)
@@ -121,7 +156,8 @@ Plan plan_teach_in(const Program& program) {
   };
   detail::finish_plan(plan, limits_of(program), describe, node_tips);
   if (closing_rows > 0) {
-    plan.marks.stretches.push_back({(n - 1) * ts, plan.table.duration(),
+    plan.marks.stretches.push_back({static_cast<double>(recorded_rows - 1) * ts,
+                                    plan.table.duration(),
                                     "close_cycle supplement, back to the first position"});
   }
   const std::string reduction =

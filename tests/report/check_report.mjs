@@ -134,7 +134,7 @@ try {
     'velocity arrows at the nodes: ' + marks.arrows + ', expected ' + (args.arrows ?? 0));
   const kinds = (args.stretches ?? '').split(',').filter(Boolean).sort();
   const stretches = drawn.data.marks.stretches;
-  const kindOf = (what) => (what.startsWith('eq. (7)') ? 'eq7' : 'supplement');
+  const kindOf = (what) => (what.startsWith('eq. (7)') ? 'eq7' : what.startsWith('slowed') ? 'slowed' : 'supplement');
   check(JSON.stringify([...new Set(stretches.map((s) => kindOf(s.what)))].sort()) === JSON.stringify(kinds),
     'the marked stretches are ' + (kinds.join(', ') || 'none') + ': ' + stretches.map((s) => s.what).join('; '));
   const timeCharts = drawn.figures.map((figure, k) => k).filter((k) => !drawn.figures[k].title.startsWith('Tool path') &&

@@ -48,13 +48,20 @@ export async function addPtp1Node(p: Point): Promise<void> {
   let heading = -Math.PI / 2, wanted = 0.4;
   if (previous) {
     heading = round(Math.atan2(p[1] - numeric(previous.y), p[0] - numeric(previous.x)), 3);
-    // The previous node now leads here: it takes this heading at the same bucket angle
-    // (f + g is the teeth direction). Its speed stays: the planner rounds the corner within
-    // node_tolerance and lowers the speed there to what the limits allow, naming the node.
-    const g = numeric(previous.heading), f = numeric(previous.cutting_angle);
-    if (Number.isFinite(g) && Number.isFinite(f)) {
-      previous.cutting_angle = round(wrapAngle(f + g - heading), 3);
-      previous.heading = heading;
+    // The cutting angle is referred to the direction of motion: at the previous node, now
+    // passed on the way here, halfway round its turn from the segment before. Its cutting angle
+    // is kept where the bucket can take it there; its speed stays (the planner slows the
+    // stretch around the corner where the limits need it, naming the node).
+    const before = nodes.length >= 2
+      ? Math.atan2(numeric(previous.y) - numeric(nodes[nodes.length - 2].y),
+        numeric(previous.x) - numeric(nodes[nodes.length - 2].x))
+      : heading;
+    const direction = round(before + 0.5 * wrapAngle(heading - before), 3);
+    const f = numeric(previous.cutting_angle);
+    if (Number.isFinite(f)) {
+      previous.cutting_angle = round(await feasibleCuttingAngle(
+        [numeric(previous.x), numeric(previous.y)], direction, f), 3);
+      previous.heading = direction;
       wanted = numeric(previous.cutting_angle);
     }
   }

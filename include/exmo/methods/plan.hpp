@@ -50,9 +50,6 @@ struct PlanSummary {
   std::optional<double> tool_deviation_from_chord;
   //! m, from the polyline through the nodes' tip positions; none without nodes (cycles).
   std::optional<double> tool_deviation_from_nodes;
-  //! ≥ 1: how much CPC's time_optimal law was stretched in time so that its table breaks no
-  //! limit at the sample time (where the held cutting angle changes); 1 for every other plan.
-  double dilation{1.0};
   std::vector<SlowedSummary> slowed;  //!< the stretches the limits slowed, in time order
   std::vector<std::string> warnings;
 };

@@ -16,6 +16,8 @@ constexpr double infinity = std::numeric_limits<double>::infinity();
 constexpr double slowed_share = 0.99 * 0.99;
 //! Relative accuracy of fit()'s total time.
 constexpr double fit_tolerance = 1e-7;
+//! What binding_limit() names the program's own |s̈| cap.
+constexpr const char* programmed_acceleration = "programmed acceleration";
 
 //! Where the grid must have a point: a stop, a break of the path or a knot of the program.
 struct Event {
@@ -178,7 +180,7 @@ TimedPath::TimedPath(const DrivePath& path, const CylinderLimits& limits, SpeedP
   if (!program.sddot.empty()) grid_.max_sddot.assign(n - 1, infinity);
 }
 
-TimeLaw TimedPath::law(double factor) const {
+TimeLaw TimedPath::law(double factor, double start_sdot, double end_sdot) const {
   PathGrid grid = grid_;
   const double factor_squared = factor * factor;
   const auto scaled = [factor_squared](double cap) {
@@ -190,7 +192,7 @@ TimeLaw TimedPath::law(double factor) const {
   for (std::size_t k = 0; k < grid.max_sddot.size(); ++k) {
     grid.max_sddot[k] = scaled(program_u_[k]);
   }
-  return time_optimal(grid, limits_);
+  return time_optimal(grid, limits_, start_sdot, end_sdot);
 }
 
 std::optional<TimedPath::Fitted> TimedPath::fit(double total_time) const {
@@ -207,7 +209,9 @@ std::optional<TimedPath::Fitted> TimedPath::fit(double total_time) const {
   // Where no limit binds, c = programmed / total_time is exact; a limit that binds only slows.
   double low = programmed / total_time;
   TimeLaw at_low = law(low);
-  if (at_low.duration() <= total_time * (1.0 + fit_tolerance)) return Fitted{at_low, low};
+  // Nothing binds at `low`: the program itself (never longer than asked, not even by rounding,
+  // which would add a row).
+  if (at_low.duration() <= total_time) return Fitted{at_low, low};
   double high = 2.0 * low;
   TimeLaw at_high = law(high);
   for (int doubling = 0; at_high.duration() > total_time; ++doubling) {
@@ -230,33 +234,39 @@ std::optional<TimedPath::Fitted> TimedPath::fit(double total_time) const {
   return Fitted{at_high, high};
 }
 
-std::string TimedPath::binding_limit(const TimeLaw& law, std::size_t k) const {
+std::string TimedPath::binding_limit(const TimeLaw& law, std::size_t k, double factor) const {
+  if (stop_[k]) return "stop at a sharp corner";
   const double x = law.sdot_squared()[k];
   const double sdot = std::sqrt(x);
   const Vec3& first = grid_.first[k];
   const Vec3& second = grid_.second[k];
-  std::string name_of = "speed program";
+  std::string binding = programmed_acceleration;
   double worst = 0.0;
   const auto consider = [&](double ratio, std::string what) {
     if (ratio > worst) {
       worst = ratio;
-      name_of = std::move(what);
+      binding = std::move(what);
     }
   };
-  for (const Drive drive : drives) {
-    const int i = index(drive);
-    consider(std::abs(first[i]) * sdot / limits_.max_speed[i],
-             fmt::format("{} speed", name(drive)));
-    for (const std::size_t interval : {k == 0 ? k : k - 1, std::min(k, law.sddot().size() - 1)}) {
-      const double u = law.sddot()[interval];
+  const std::size_t last_interval = law.sddot().size() - 1;
+  for (const std::size_t interval : {k == 0 ? k : k - 1, std::min(k, last_interval)}) {
+    const double u = law.sddot()[interval];
+    consider(std::abs(u) / (factor * factor * program_u_[interval]), programmed_acceleration);
+    for (const Drive drive : drives) {
+      const int i = index(drive);
       consider(std::abs(first[i] * u + second[i] * x) / limits_.max_acceleration[i],
                fmt::format("{} acceleration", name(drive)));
     }
   }
+  for (const Drive drive : drives) {
+    const int i = index(drive);
+    consider(std::abs(first[i]) * sdot / limits_.max_speed[i],
+             fmt::format("{} speed", name(drive)));
+  }
   if (limits_.pump_flow_m3s > 0.0) {
     consider(limits_.flow(first * sdot) / limits_.pump_flow_m3s, "pump flow");
   }
-  return name_of;
+  return binding;
 }
 
 std::vector<SlowedStretch> TimedPath::slowed(const TimeLaw& law, double factor) const {
@@ -275,23 +285,24 @@ std::vector<SlowedStretch> TimedPath::slowed(const TimeLaw& law, double factor) 
       continue;
     }
     std::size_t end = k;
-    bool rests = false;
     std::size_t worst = k;
     while (end < n && std::isfinite(cap(end)) && x[end] < slowed_share * cap(end)) {
-      rests = rests || x[end] == 0.0;
       if (x[end] * cap(worst) < x[worst] * cap(end)) worst = end;
       ++end;
     }
-    // [k, end) is slowed; a stretch that touches a rest is a ramp to or from it.
+    // [k, end) is slowed, unless by the program's own acceleration (its ramps to and from rest).
     const std::size_t first = k > 0 ? k - 1 : k, last = std::min(end, n - 1);
-    if (!rests && first > 0 && x[first] > 0.0 && x[last] > 0.0) {
+    std::string limit = binding_limit(law, worst, factor);
+    if (limit != programmed_acceleration) {
       double programmed = 0.0;
       for (std::size_t j = first; j < last; ++j) {
         const double span = grid_.s[j + 1] - grid_.s[j];
-        if (span > 0.0) programmed += 2.0 * span / (std::sqrt(cap(j)) + std::sqrt(cap(j + 1)));
+        if (span > 0.0 && cap(j) + cap(j + 1) > 0.0) {
+          programmed += 2.0 * span / (std::sqrt(cap(j)) + std::sqrt(cap(j + 1)));
+        }
       }
       stretches.push_back({grid_.s[first], grid_.s[last], times[first], times[last], grid_.s[worst],
-                           binding_limit(law, worst), times[last] - times[first] - programmed});
+                           std::move(limit), times[last] - times[first] - programmed});
     }
     k = end;
   }

@@ -74,8 +74,9 @@ class TimedPath {
             int grid_points = 1000);
 
   //! The shortest law within the limits and `factor` × the program (infinity: the program's
-  //! shape is dropped but for its zeros, which stay stops).
-  TimeLaw law(double factor = 1.0) const;
+  //! shape is dropped but for its zeros, which stay stops), from ṡ = start_sdot to ṡ = end_sdot
+  //! (a path that is itself at rest at an end may start or end it at speed: teach-in's recording).
+  TimeLaw law(double factor = 1.0, double start_sdot = 0.0, double end_sdot = 0.0) const;
   //! The fastest the limits allow along the path (factor infinity): the shortest total time.
   TimeLaw fastest() const { return law(infinity_factor); }
 
@@ -90,7 +91,9 @@ class TimedPath {
   std::optional<Fitted> fit(double total_time) const;
 
   //! The stretches where `law` (solved at `factor`) falls below factor × the program by more
-  //! than 1%, away from its rests: the ramps to and from rest are the motion's own.
+  //! than 1%, each with the limit that binds most where it falls furthest: a cylinder's speed or
+  //! acceleration, the pump, or a stop at a sharp corner. Those only the program's own
+  //! acceleration binds (its ramps to and from rest) are not slowed.
   std::vector<SlowedStretch> slowed(const TimeLaw& law, double factor) const;
 
   const PathGrid& grid() const { return grid_; }
@@ -98,8 +101,10 @@ class TimedPath {
   static constexpr double infinity_factor = std::numeric_limits<double>::infinity();
 
  private:
-  //! The limit that binds most at grid point k under law (x, u on either side): its name.
-  std::string binding_limit(const TimeLaw& law, std::size_t k) const;
+  //! The limit that binds most at grid point k under `law` at `factor` (x there, u on either
+  //! side): "arm acceleration", "pump flow", "stop at a sharp corner", or the program's own
+  //! "programmed acceleration".
+  std::string binding_limit(const TimeLaw& law, std::size_t k, double factor) const;
 
   CylinderLimits limits_;
   PathGrid grid_;                  //!< the path; its caps are set per law()
