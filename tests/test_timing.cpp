@@ -47,9 +47,6 @@ constexpr double exact_tolerance = 1e-9;
 constexpr double optimum_tolerance = 0.005;
 //! Relative slack on the stepper's limits (rounding only).
 constexpr double stepper_slack = 1e-9;
-//! The offline laws' widening of sampled bounds (timing.hpp): none on these straight paths,
-//! whose sections take their chord's caps exactly.
-constexpr double bound_margin = 1.0;
 
 // The preset's areas and pump, by hand from bore and rod.
 const double boom_piston = std::numbers::pi / 4.0 * 0.063 * 0.063;  // 3.11725e-3 m²
@@ -180,7 +177,7 @@ TEST(TimingProportional, NonPositiveTotalTimeIsAnError) {
 // ----------------------------------------------------------------------------------------------
 // conventional
 
-TEST(TimingConventional, NodeTimesFollowChordOverMeanSpeed) {
+TEST(TimedPathConventional, NodeTimesFollowChordOverMeanSpeed) {
   // Nodes q0, q0 + e, q0 + 3e, q0 + 4e with e = (0.05, 0.05, 0.05), |e| = c = 0.0866025 m:
   // chords c, 2c, c. Node speeds (0, 0.04, 0.02, 0) m/s give mean speeds 0.02, 0.03, 0.01 and
   // weights w = c/0.02, 2c/0.03, c/0.01 = 4.3301, 5.7735, 8.6603 s (Σw = 18.7639 s).
@@ -192,14 +189,21 @@ TEST(TimingConventional, NodeTimesFollowChordOverMeanSpeed) {
   const Vec3 e{0.05, 0.05, 0.05};
   const ConfigurationDrivePath path =
       cylinder_path({start_a, start_a + e, start_a + 3.0 * e, start_a + 4.0 * e});
-  const TimeLaw law = exmo::conventional_law(path.path(), 13.0, {0.0, 0.04, 0.02, 0.0});
-  EXPECT_NEAR(law.duration(), 13.0, 1e-12);
-  ASSERT_EQ(law.grid().size(), 6u);  // two grid points per segment
+  // The program: ṡ at each node on either side, chord speed / chord (node 0 and 3 at rest, so
+  // no ramps); no limit binds, so fit() finds the paper's division exactly.
+  const double c = e.norm();
+  const exmo::SpeedProgram program = exmo::SpeedProgram::conventional(
+      {0.0, 1.0, 2.0, 3.0}, {0.0, 0.04 / c, 0.02 / (2.0 * c), 0.0},
+      {0.0, 0.04 / (2.0 * c), 0.02 / c, 0.0}, 0.1, 0.1);
+  const exmo::TimedPath timed(path, limits(), program);
+  const std::optional<exmo::TimedPath::Fitted> fitted = timed.fit(13.0);
+  ASSERT_TRUE(fitted);
+  const TimeLaw& law = fitted->law;
+  EXPECT_NEAR(law.duration(), 13.0, 1e-9);
+  EXPECT_TRUE(timed.slowed(law, fitted->factor).empty());
   const std::vector<double> node_times{0.0, 3.0, 7.0, 13.0};
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_NEAR(law.times()[2 * k], node_times[k], 1e-12) << "segment " << k;
-    EXPECT_NEAR(law.times()[2 * k + 1], node_times[k + 1], 1e-12) << "segment " << k;
-    EXPECT_NEAR(law.evaluate(node_times[k] + 1e-9).s, k, 1e-8) << "node " << k;
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(law.evaluate(node_times[k]).s, k, 1e-9) << "node " << k;
   }
   // ṡ at both ends of each segment, and linear in time in between (constant s̈).
   const std::vector<std::pair<double, double>> ends{
@@ -208,12 +212,10 @@ TEST(TimingConventional, NodeTimesFollowChordOverMeanSpeed) {
     const double t0 = node_times[k];
     const double t1 = node_times[k + 1];
     const auto [start, end] = ends[k];
-    EXPECT_NEAR(std::sqrt(law.sdot_squared()[2 * k]), start, 1e-12) << "segment " << k;
-    EXPECT_NEAR(std::sqrt(law.sdot_squared()[2 * k + 1]), end, 1e-12) << "segment " << k;
-    EXPECT_NEAR(law.sddot()[2 * k], (end - start) / (t1 - t0), 1e-12) << "segment " << k;
-    for (const double fraction : {0.1, 0.25, 0.5, 0.8}) {
+    for (const double fraction : {0.0, 0.1, 0.25, 0.5, 0.8, 1.0}) {
       const double t = t0 + fraction * (t1 - t0);
-      EXPECT_NEAR(law.evaluate(t).sdot, start + fraction * (end - start), 1e-12)
+      const double side = fraction == 0.0 ? 1e-9 : fraction == 1.0 ? -1e-9 : 0.0;
+      EXPECT_NEAR(law.evaluate(t + side).sdot, start + fraction * (end - start), 1e-6)
           << "segment " << k << " at t = " << t;
     }
   }
@@ -227,186 +229,81 @@ TEST(TimingConventional, NodeTimesFollowChordOverMeanSpeed) {
   expect_valid_table(path, law, limits());
 }
 
-TEST(TimingConventional, SpeedErrorsAreNamed) {
-  const ConfigurationDrivePath path = cylinder_path({start_a, end_a, end_b});
-  try {
-    exmo::conventional_law(path.path(), 10.0, {0.1, 0.2});
-    ADD_FAILURE() << "no error for 2 speeds on 3 nodes";
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("2 given for 3 nodal points"), std::string::npos)
-        << error.what();
-  }
-  try {
-    exmo::conventional_law(path.path(), 10.0, {0.1, 0.0, 0.0});
-    ADD_FAILURE() << "no error for a segment at rest";
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("segment 1 has zero conventional speed"),
-              std::string::npos)
-        << error.what();
-  }
-}
-
-// ----------------------------------------------------------------------------------------------
-// trapezoid
-
-TEST(TimingTrapezoid, FastestTrapezoidOnAPumpBoundSegment) {
-  // Segment A at its chord's caps: cruise ṡ = 0.461921, ramps at s̈ = 5 over
-  // s = 0.461921²/(2·5) = 0.021337 each.
-  // T = 1/cruise + cruise/s̈ = 1/0.461921 + 0.461921/5 = 2.164872 + 0.092384 = 2.257256 s.
+// A trapezoid's speed and acceleration as caps, scaled as a whole to a total time: segment A in
+// T = 4 s with ramps of f = 25% of it, caps ṡ ≤ v and s̈ ≤ v²(1 − f)/(f·S) (S = 1): each ramp
+// lasts fT = 1 s, the cruise ṡ = S/(T(1 − f)) = 1/3 1/s lasts 2 s, the ramps accelerate at
+// 1/3 1/s². No limit binds there (the pump's cap is 0.46 1/s, the acceleration's 5 1/s²).
+TEST(TimedPathTrapezoid, CapsScaledToATotalTime) {
   const ConfigurationDrivePath path = cylinder_path({start_a, end_a});
-  const TimeLaw law = exmo::trapezoid_law(path, limits(), std::nullopt, 0.25);
-  const double cruise = pump_cap_a / bound_margin;
-  const double ramp = acceleration_cap_a / bound_margin;
-  const double expected = 1.0 / cruise + cruise / ramp;
-  EXPECT_NEAR(expected, 2.257256, 1e-6);
-  EXPECT_NEAR(law.duration(), expected, exact_tolerance * expected);
-  EXPECT_NEAR(law.evaluate(0.5 * law.duration()).sdot, cruise, 1e-12);
-  EXPECT_NEAR(law.evaluate(0.01).sddot, ramp, 1e-9);
-  EXPECT_NEAR(law.evaluate(law.duration() - 0.01).sddot, -ramp, 1e-9);
-  EXPECT_NEAR(law.evaluate(cruise / ramp).sdot, cruise, 1e-9);  // the ramp ends at t = 0.092384
+  const double f = 0.25;
+  const exmo::TimedPath timed(path, limits(),
+                              exmo::SpeedProgram::constant(1.0, 1.0, (1.0 - f) / f));
+  const std::optional<exmo::TimedPath::Fitted> fitted = timed.fit(4.0);
+  ASSERT_TRUE(fitted);
+  const TimeLaw& law = fitted->law;
+  EXPECT_NEAR(law.duration(), 4.0, 1e-6);
+  EXPECT_NEAR(law.evaluate(0.5).sdot, 1.0 / 6.0, 1e-6);
+  EXPECT_NEAR(law.evaluate(0.5).sddot, 1.0 / 3.0, 1e-6);
+  EXPECT_NEAR(law.evaluate(2.0).sdot, 1.0 / 3.0, 1e-6);
+  EXPECT_NEAR(law.evaluate(2.0).sddot, 0.0, 1e-6);
+  EXPECT_NEAR(law.evaluate(3.5).sdot, 1.0 / 6.0, 1e-6);
+  EXPECT_NEAR(law.evaluate(3.5).sddot, -1.0 / 3.0, 1e-6);
   expect_valid_table(path, law, limits());
+  // Below the fastest the limits allow, no fit: the time named then plans.
+  EXPECT_FALSE(timed.fit(0.5 * timed.fastest().duration()));
+  EXPECT_TRUE(timed.fit(std::ceil(timed.fastest().duration() * 1e3) / 1e3));
 }
 
-TEST(TimingTrapezoid, FastestTriangleOnAShortSegment) {
-  // Segment T: s̈ = 50 and a cap of 10.6932 that is never reached: the peak at s = 1/2 is
-  // √(s̈·1) = 7.0711 1/s, and T = 2/√(s̈) = 2·√(1/50) = 0.282843 s.
-  const ConfigurationDrivePath path = cylinder_path({start_a, end_t});
-  const TimeLaw law = exmo::trapezoid_law(path, limits(), std::nullopt, 0.25);
-  const double ramp = acceleration_cap_t / bound_margin;
-  const double expected = 2.0 / std::sqrt(ramp);
-  EXPECT_NEAR(expected, 0.282843, 1e-6);
-  EXPECT_NEAR(law.duration(), expected, exact_tolerance * expected);
-  EXPECT_NEAR(law.evaluate(0.5 * law.duration()).sdot, std::sqrt(ramp), 1e-9);
-  EXPECT_NEAR(law.evaluate(0.5 * law.duration()).s, 0.5, 1e-9);
-  expect_valid_table(path, law, limits());
-}
-
-TEST(TimingTrapezoid, TotalTimeSetsRampsAndCruise) {
-  // Segment A in T = 4 s with ramps of f = 25% of it: each ramp lasts fT = 1 s, the cruise
-  // ṡ = S/(T(1 − f)) = 1/3 1/s lasts 2 s, the ramps accelerate at (1/3)/1 = 1/3 1/s² over
-  // s = 1/6 each. The grid points are s = 0, 1/6, 5/6, 1 at t = 0, 1, 3, 4.
-  const ConfigurationDrivePath path = cylinder_path({start_a, end_a});
-  const TimeLaw law = exmo::trapezoid_law(path, limits(), 4.0, 0.25);
-  EXPECT_NEAR(law.duration(), 4.0, 1e-12);
-  ASSERT_EQ(law.times().size(), 4u);
-  const std::vector<double> times{0.0, 1.0, 3.0, 4.0};
-  const std::vector<double> grid{0.0, 1.0 / 6.0, 5.0 / 6.0, 1.0};
-  for (std::size_t k = 0; k < 4; ++k) {
-    EXPECT_NEAR(law.times()[k], times[k], 1e-12) << k;
-    EXPECT_NEAR(law.grid()[k], grid[k], 1e-12) << k;
-  }
-  EXPECT_NEAR(law.evaluate(0.5).sdot, 1.0 / 6.0, 1e-12);
-  EXPECT_NEAR(law.evaluate(0.5).sddot, 1.0 / 3.0, 1e-12);
-  EXPECT_NEAR(law.evaluate(2.0).sdot, 1.0 / 3.0, 1e-12);
-  EXPECT_EQ(law.evaluate(2.0).sddot, 0.0);
-  EXPECT_NEAR(law.evaluate(3.5).sdot, 1.0 / 6.0, 1e-12);
-  EXPECT_NEAR(law.evaluate(3.5).sddot, -1.0 / 3.0, 1e-12);
-  expect_valid_table(path, law, limits());
-}
-
-TEST(TimingTrapezoid, TotalTimeIsSharedBySectionsInProportionToTheirMinimum) {
-  // Segments A then B, f = 0.25. Each section's minimum is the larger of
-  //   speed: 1/((1 − f)·cap) and acceleration: max_i √(|d_i|/(f(1 − f)a_i)).
-  // A: cap 0.461921 (pump) → 2.886495 s; acceleration max √(0.2/0.1875/1) = 1.032796 s.
-  // B: cap min(1, 0.629880 pump) = 0.629880 → 1/(0.75·0.629880) = 2.116805 s; acceleration:
-  //    arm √(0.3/0.1875/1.2) = 1.154701 s. Total minimum 5.003300 s; with T = 10 s the
-  //    sections take 10·2.886495/5.003300 = 5.769182 s and 4.230818 s.
-  const ConfigurationDrivePath path = cylinder_path({start_a, end_a, end_b});
-  const double pump_cap_b = pump / (0.4 * boom_annulus + 0.1 * bucket_piston);
-  EXPECT_NEAR(pump_cap_b, 0.629880, 1e-6);
-  const double minimum_a = bound_margin / (0.75 * pump_cap_a);
-  const double minimum_b = bound_margin / (0.75 * pump_cap_b);
-  const TimeLaw law = exmo::trapezoid_law(path, limits(), 10.0, 0.25);
-  EXPECT_NEAR(law.duration(), 10.0, 1e-12);
-  const auto stop = std::find(law.grid().begin(), law.grid().end(), 1.0);
-  ASSERT_NE(stop, law.grid().end());
-  const std::size_t k = static_cast<std::size_t>(stop - law.grid().begin());
-  EXPECT_EQ(law.sdot_squared()[k], 0.0);
-  EXPECT_NEAR(law.times()[k], 10.0 * minimum_a / (minimum_a + minimum_b), 1e-12);
-  EXPECT_NEAR(law.times()[k], 5.769182, 1e-6);
-  expect_valid_table(path, law, limits());
-}
-
-TEST(TimingTrapezoid, TooShortTotalTimeNamesTheMinimum) {
-  // Segment A, f = 0.25: the minimum is 1/(0.75·0.461921) = 2.886495 s (see above), named
-  // rounded up to the millisecond, 2.887 s, so that the time the message names is feasible.
-  const ConfigurationDrivePath path = cylinder_path({start_a, end_a});
-  const double minimum = bound_margin / (0.75 * pump_cap_a);
-  EXPECT_NEAR(minimum, 2.886495, 1e-6);
-  try {
-    exmo::trapezoid_law(path, limits(), 2.5, 0.25);
-    ADD_FAILURE() << "no error for total_time 2.5 s < 2.887 s";
-  } catch (const std::invalid_argument& error) {
-    const std::string message = error.what();
-    EXPECT_NE(message.find("timing.total_time 2.500 s is shorter than the limits allow"),
-              std::string::npos)
-        << message;
-    EXPECT_NE(message.find("ramping for 25% of each section"), std::string::npos) << message;
-    EXPECT_NE(message.find("the minimum feasible time is 2.887 s"), std::string::npos) << message;
-  }
-  // The time named is feasible, and its table passes; just below the true minimum is not.
-  const TimeLaw law = exmo::trapezoid_law(path, limits(), 2.887, 0.25);
-  EXPECT_NEAR(law.duration(), 2.887, 1e-12);
-  expect_valid_table(path, law, limits());
-  EXPECT_THROW(exmo::trapezoid_law(path, limits(), minimum * (1.0 - 1e-6), 0.25),
-               std::invalid_argument);
-}
-
-TEST(TimingTrapezoid, RampFractionOutsideRangeIsAnError) {
-  const ConfigurationDrivePath path = cylinder_path({start_a, end_a});
-  for (const double f : {0.0, -0.1, 0.6}) {
-    try {
-      exmo::trapezoid_law(path, limits(), 10.0, f);
-      ADD_FAILURE() << "no error for ramp_fraction " << f;
-    } catch (const std::invalid_argument& error) {
-      EXPECT_NE(std::string(error.what()).find("is outside (0, 0.5]"), std::string::npos)
-          << error.what();
+// A corner slows only the stretch around it: through a tight rounded corner at a constant cap,
+// the law is at the cap in the middle of both segments and below it at the corner, which the
+// stretch names with the limit that binds.
+TEST(TimedPathSlowed, ACornerSlowsOnlyTheStretchAroundIt) {
+  const ConfigurationDrivePath path(
+      kinematics(), ConfigurationPath::rounded({start_a, end_a, end_b}, 0.001),
+      exmo::Space::Cylinders);
+  const double cap = 0.3;
+  const exmo::TimedPath timed(path, limits(), exmo::SpeedProgram::constant(2.0, cap, 1e9));
+  const TimeLaw law = timed.law();
+  const auto sdot_at = [&](double s) {
+    for (std::size_t k = 0; k < law.grid().size(); ++k) {
+      if (law.grid()[k] >= s) return std::sqrt(law.sdot_squared()[k]);
     }
-  }
+    return 0.0;
+  };
+  EXPECT_NEAR(sdot_at(0.5), cap, 1e-9);
+  EXPECT_NEAR(sdot_at(1.5), cap, 1e-9);
+  EXPECT_LT(sdot_at(1.0), 0.9 * cap);
+  const std::vector<exmo::SlowedStretch> slowed = timed.slowed(law, 1.0);
+  ASSERT_EQ(slowed.size(), 1u);
+  EXPECT_LT(slowed[0].from_s, 1.0);
+  EXPECT_GT(slowed[0].to_s, 1.0);
+  EXPECT_GT(slowed[0].from_s, 0.5);
+  EXPECT_LT(slowed[0].to_s, 1.5);
+  EXPECT_GT(slowed[0].added_time, 0.0);
+  EXPECT_NE(slowed[0].limit.find("acceleration"), std::string::npos) << slowed[0].limit;
+  expect_valid_table(path, law, limits());
 }
 
-// ----------------------------------------------------------------------------------------------
-// cylinder_speed
-
-TEST(TimingCylinderSpeed, StopsAtEveryNodeAndIgnoresThePump) {
-  // Segments A then B, pump ignored, at their chords' caps:
-  //   A: ṡ ≤ 1.25 (boom speed), s̈ ≤ 5: T_A = 1/1.25 + 1.25/5 = 0.8 + 0.25 = 1.05 s
-  //      (cap²/a = 0.3125 < 1: a trapezoid);
-  //   B: ṡ ≤ 1 (arm speed), s̈ ≤ 4: T_B = 1/1 + 1/4 = 1.25 s (cap²/a = 0.25).
-  // Total 2.3 s, at rest at s = 1 (t = 1.05 s).
-  // The pump would bind on both: A at ṡ = 1.25 draws 1.44325e-3·1.25 = 1.804e-3 m³/s,
-  // B at ṡ = 1 draws 1.05840e-3 m³/s, against Q = 6.667e-4 m³/s.
+// cylinder_speed: each segment as fast as its slowest cylinder allows, the pump left out.
+// Segments A then B at their chords' caps: A: ṡ ≤ 1.25, s̈ ≤ 5: 0.8 + 0.25 = 1.05 s; B: ṡ ≤ 1,
+// s̈ ≤ 4: 1 + 0.25 = 1.25 s; at rest at s = 1. The pump would bind on both; the validator sees it.
+TEST(TimedPathCylinderSpeed, WithoutThePumpStopsAtEveryNode) {
   const ConfigurationDrivePath path = cylinder_path({start_a, end_a, end_b});
-  const TimeLaw law = exmo::cylinder_speed_law(path, limits());
-  const double time_a = bound_margin / speed_cap_a + speed_cap_a / acceleration_cap_a;
-  const double time_b = bound_margin / speed_cap_b + speed_cap_b / acceleration_cap_b;
-  EXPECT_NEAR(time_a, 1.05, 1e-12);
-  EXPECT_NEAR(time_b, 1.25, 1e-12);
-  EXPECT_NEAR(law.duration(), time_a + time_b, exact_tolerance * 2.3);
+  CylinderLimits no_pump = limits();
+  no_pump.pump_flow_m3s = 0.0;
+  const TimeLaw law = exmo::TimedPath(path, no_pump, exmo::SpeedProgram::none(2.0)).law();
+  EXPECT_GE(law.duration(), 2.3 * (1.0 - 1e-9));
+  EXPECT_LE(law.duration(), 2.3 * (1.0 + optimum_tolerance));
   const auto stop = std::find(law.grid().begin(), law.grid().end(), 1.0);
   ASSERT_NE(stop, law.grid().end());
-  const std::size_t k = static_cast<std::size_t>(stop - law.grid().begin());
-  EXPECT_EQ(law.sdot_squared()[k], 0.0);
-  EXPECT_NEAR(law.times()[k], time_a, exact_tolerance);
-  EXPECT_NEAR(law.evaluate(time_a).s, 1.0, 1e-12);
-  EXPECT_NEAR(law.evaluate(time_a).sdot, 0.0, 1e-9);
-  EXPECT_NEAR(law.evaluate(0.5 * time_a).sdot, speed_cap_a / bound_margin, 1e-12);
-  EXPECT_NEAR(law.evaluate(time_a + 0.5 * time_b).sdot, speed_cap_b / bound_margin, 1e-12);
-  // Faster than the pump allows, as documented: the validator catches it...
+  EXPECT_EQ(law.sdot_squared()[static_cast<std::size_t>(stop - law.grid().begin())], 0.0);
   const exmo::SetPointTable table = exmo::sample_table(kinematics(), path, law, sample_time);
-  double peak_flow = 0.0;
-  for (const exmo::SetPoint& row : table.rows) peak_flow = std::max(peak_flow, row.pump_flow);
-  EXPECT_NEAR(peak_flow, 1.44325e-3 * speed_cap_a / bound_margin, 1e-8);
-  EXPECT_GT(peak_flow, 2.0 * pump);
   try {
     exmo::validate(table, machine(), limits());
-    ADD_FAILURE() << "the validator let a pump flow of " << peak_flow << " m³/s pass";
+    ADD_FAILURE() << "the validator let the pump's flow pass";
   } catch (const exmo::ValidationError& error) {
     EXPECT_EQ(error.quantity, "pump flow") << error.what();
   }
-  // ...and without a pump limit the table is valid.
-  CylinderLimits no_pump = limits();
-  no_pump.pump_flow_m3s = 0.0;
   expect_valid_table(path, law, no_pump);
 }
 
@@ -423,8 +320,6 @@ TEST(TimingTimeOptimal, PumpBoundTrapezoidMatchesTheClosedForm) {
   EXPECT_GE(law.duration(), optimum * (1.0 - 1e-9));
   EXPECT_LE(law.duration(), optimum * (1.0 + optimum_tolerance));
   EXPECT_NEAR(law.evaluate(0.5 * law.duration()).sdot, pump_cap_a, 1e-3 * pump_cap_a);
-  const TimeLaw trapezoid = exmo::trapezoid_law(path, limits(), std::nullopt, 0.25);
-  EXPECT_LE(law.duration(), trapezoid.duration());
   expect_valid_table(path, law, limits());
 }
 
@@ -436,7 +331,6 @@ TEST(TimingTimeOptimal, ShortSegmentIsATriangle) {
   const TimeLaw law = exmo::time_optimal_law(path, limits(), 1000);
   EXPECT_GE(law.duration(), optimum * (1.0 - 1e-9));
   EXPECT_LE(law.duration(), optimum * (1.0 + optimum_tolerance));
-  EXPECT_LE(law.duration(), exmo::trapezoid_law(path, limits(), std::nullopt, 0.25).duration());
   expect_valid_table(path, law, limits());
 }
 
@@ -454,7 +348,6 @@ TEST(TimingTimeOptimal, StopsAtCornersOfALinearPath) {
   const auto stop = std::find(law.grid().begin(), law.grid().end(), 1.0);
   ASSERT_NE(stop, law.grid().end());
   EXPECT_EQ(law.sdot_squared()[static_cast<std::size_t>(stop - law.grid().begin())], 0.0);
-  EXPECT_LE(law.duration(), exmo::trapezoid_law(path, limits(), std::nullopt, 0.25).duration());
   expect_valid_table(path, law, limits());
 }
 

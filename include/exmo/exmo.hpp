@@ -11,6 +11,7 @@
 #include "exmo/core/setpoints.hpp"
 #include "exmo/core/timing.hpp"
 #include "exmo/core/timing/time_optimal.hpp"
+#include "exmo/core/timing/timed_path.hpp"
 #include "exmo/core/units.hpp"
 #include "exmo/core/workspace_grid.hpp"
 

@@ -72,6 +72,9 @@ std::vector<double> cutting_angle_candidates(const CpcProgram& cpc) {
   return candidates;
 }
 
+//! Grid points of the timing pipeline along the path.
+constexpr int cpc_grid_points{1000};
+
 //! m; how far over the cut's highest point the tip returns, so that the teeth clear the floor.
 constexpr double cpc_return_clearance{0.1};
 //! m; a leg of the return shorter than this is left out (the tip is already there).
@@ -87,7 +90,7 @@ struct ReturnRun {
 //! to cpc_return_clearance over the cut's highest point, holding the bucket angle it ended
 //! with; straight across to above the start, turning the bucket to the angle it started with;
 //! straight down to the start. Every point of the return is at or above the cut where it is
-//! over it. Each leg runs rest to rest by the trapezoid law within the limits. Throws PlanError
+//! over it. Each leg runs rest to rest, as fast as the limits allow. Throws PlanError
 //! with the reason when the tool cannot take the return (out of reach, a stroke end).
 ReturnRun return_out_of_the_cut(const Kinematics& kinematics, const CylinderLimits& limits,
                                 const ToolPath& path, const SetPointTable& cut) {
@@ -122,16 +125,13 @@ ReturnRun return_out_of_the_cut(const Kinematics& kinematics, const CylinderLimi
       end.x, end.y, run.height, start.x, start.x, start.y);
   try {
     const ToolDrivePath drive(kinematics, ToolPath::polyline(corners), knots, angles, false);
-    const TimeLaw law = trapezoid_law(drive, limits, std::nullopt, 0.25);
+    const TimeLaw law = time_optimal_law(drive, limits, cpc_grid_points);
     run.table = sample_table(kinematics, drive, law, cut.sample_time);
   } catch (const std::invalid_argument& error) {
     throw PlanError(fmt::format("cpc: {} cannot be taken: {}", route, error.what()));
   }
   return run;
 }
-
-//! Grid points of the timing pipeline along the path.
-constexpr int cpc_grid_points{1000};
 
 //! The speed program of CPC's timing: the set speed, gathered from rest over `ramp` and lost over
 //! as much; the trapezoid's speed and acceleration; or none (time_optimal). The pipeline slows
@@ -408,7 +408,7 @@ Plan plan_cpc(const Program& program) {
       summary.warnings.push_back(fmt::format(
           "the cycle is closed in {:.2f} s out of the cut: the tip lifted straight up to y = "
           "{:.3f} m ({:.2f} m over the cut's highest point), across to above the start and down "
-          "to it, each at rest to rest by the trapezoid law",
+          "to it, each rest to rest as fast as the limits allow",
           back.table.duration(), back.height, cpc_return_clearance));
     }
   } catch (const std::invalid_argument& error) {

@@ -101,7 +101,7 @@ Plan plan_teach_in(const Program& program) {
     } else if (teach_in.close_cycle) {
       const ConfigurationDrivePath closing(kinematics, ConfigurationPath::linear({last, first}),
                                            teach_in.space);
-      const TimeLaw law = trapezoid_law(closing, limits, std::nullopt, 0.25);
+      const TimeLaw law = time_optimal_law(closing, limits, 1000);
       detail::require_table_rows(
           static_cast<double>(recorded_rows) + detail::table_rows(law.duration(), ts), program,
           "close_cycle");
@@ -114,7 +114,7 @@ Plan plan_teach_in(const Program& program) {
         ++closing_rows;
       }
       summary.warnings.push_back(fmt::format(
-          "close_cycle: {} supplementary set points ({:.3f} s, trapezoid law) from the last back "
+          "close_cycle: {} supplementary set points ({:.3f} s, as fast as the limits allow) from the last back "
           "to the first position, starting at rest one period after the recording",
           closing_rows, closing_rows * ts));
     }

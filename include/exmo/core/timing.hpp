@@ -73,37 +73,12 @@ class TimeLaw {
   std::vector<double> grid_, sdot_squared_, sddot_, times_;
 };
 
-// The offline laws below come to rest at the path's ends and at its stops (the corners of a
-// linear path), except `proportional`, which moves at one pace from start to end. Bounds of a
-// section (the path between stops) are its largest |dL/ds|, |d²L/ds²| and pump coefficient,
-// sampled at 256 points per unit s and widened by 1% for what lies between the samples; on a
-// path straight in cylinder lengths they are its chord's, exactly.
+// The offline laws below. `proportional` moves at one pace from start to end; every other mode
+// is the shared pipeline of timing/timed_path.hpp, the method's speed program timed under the
+// limits, of which `time_optimal` is the program with no cap.
 
 //! `proportional`: s = S·t/T, the paper's "proportional dependence between parameter l and t".
 TimeLaw proportional_law(const DrivePath& path, double total_time);
-
-//! ṡ given at grid points up to a common factor, changing linearly in time between them, and
-//! scaled so that the motion takes total_time. The law behind `conventional` and PTP1.
-TimeLaw paced_law(std::vector<double> grid, const std::vector<double>& sdot, double total_time);
-
-//! `conventional`: total_time plus a conventional speed at each node (per second, in the path's
-//! coordinates). At each node ṡ makes the path speed |dq/dt| equal its conventional speed; ṡ
-//! changes linearly in time between nodes; all speeds are scaled together so that the motion
-//! takes total_time, so segments share it about as chord / mean speed.
-TimeLaw conventional_law(const ConfigurationPath& path, double total_time,
-                         const std::vector<double>& node_speeds);
-
-//! `trapezoid`: rectangular acceleration and trapezoidal ṡ on every section between stops. Without
-//! total_time each section is the fastest trapezoid the speed, acceleration and pump limits allow
-//! (bounds taken over the section); with it the sections share total_time in proportion to their
-//! fastest times, each ramping for `ramp_fraction` of its time at both ends. Throws
-//! std::invalid_argument naming the minimum feasible total time when total_time is too short.
-TimeLaw trapezoid_law(const DrivePath& path, const CylinderLimits& limits,
-                      std::optional<double> total_time, double ramp_fraction);
-
-//! `cylinder_speed`: each section as fast as its slowest cylinder's speed and acceleration limit
-//! allow, all cylinders arriving together. The pump is not considered (the validator still is).
-TimeLaw cylinder_speed_law(const DrivePath& path, const CylinderLimits& limits);
 
 //! `time_optimal` on a DrivePath. A path straight in cylinder lengths (straight_in_cylinders())
 //! gets each section's optimum in closed form: rest-to-rest bang–coast–bang at the
