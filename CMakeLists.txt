@@ -155,7 +155,15 @@ add_subdirectory(python)
 if(EXMO_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB_RECURSE EXMO_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+  # bench/quality/ holds programs of their own, with their own main(), not Google Benchmarks.
+  list(FILTER EXMO_BENCH_SOURCES EXCLUDE REGEX "/bench/quality/")
   add_executable(exmo_bench ${EXMO_BENCH_SOURCES})
   target_link_libraries(exmo_bench PRIVATE exmo::exmo benchmark::benchmark_main)
   target_compile_options(exmo_bench PRIVATE ${EXMO_WARNINGS})
+
+  # How close each method's planned duration comes to a lower bound on its own path
+  # (docs/performance.md, "Planned durations against a lower bound").
+  add_executable(exmo_duration_bounds bench/quality/duration_bounds.cpp)
+  target_link_libraries(exmo_duration_bounds PRIVATE exmo::exmo fmt::fmt)
+  target_compile_options(exmo_duration_bounds PRIVATE ${EXMO_WARNINGS})
 endif()
