@@ -166,4 +166,10 @@ if(EXMO_BUILD_BENCH)
   add_executable(exmo_duration_bounds bench/quality/duration_bounds.cpp)
   target_link_libraries(exmo_duration_bounds PRIVATE exmo::exmo fmt::fmt)
   target_compile_options(exmo_duration_bounds PRIVATE ${EXMO_WARNINGS})
+  if(EXMO_BUILD_TESTS)
+    # A short fixed-seed run: it plans, and no plan beats a bound that holds it (--check).
+    add_test(NAME DurationBounds.Smoke
+      COMMAND exmo_duration_bounds --count 5 --seed 1 --check)
+    set_tests_properties(DurationBounds.Smoke PROPERTIES TIMEOUT 60)
+  endif()
 endif()
