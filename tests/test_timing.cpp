@@ -178,53 +178,38 @@ TEST(TimingProportional, NonPositiveTotalTimeIsAnError) {
 // conventional
 
 TEST(TimedPathConventional, NodeTimesFollowChordOverMeanSpeed) {
-  // Nodes q0, q0 + e, q0 + 3e, q0 + 4e with e = (0.05, 0.05, 0.05), |e| = c = 0.0866025 m:
-  // chords c, 2c, c. Node speeds (0, 0.04, 0.02, 0) m/s give mean speeds 0.02, 0.03, 0.01 and
-  // weights w = c/0.02, 2c/0.03, c/0.01 = 4.3301, 5.7735, 8.6603 s (Σw = 18.7639 s).
-  // With T = 13 s the segments take 13·w/Σw = 3, 4 and 6 s: nodes at t = 0, 3, 7, 13.
-  // The common scale is Σw/T = 1.44338, so the chord speeds at the nodes are
-  // 1.44338·(0, 0.04, 0.02, 0) m/s and ṡ = chord speed / chord:
-  //   segment 0: 0 → 2/3 1/s; segment 1: 1/3 → 1/6; segment 2: 1/3 → 0
-  // (each averages 1/duration, as one unit of s must take the segment's time).
+  // Nodes q0, q0 + e, q0 + 3e, q0 + 4e with e = (0.05, 0.05, 0.05), |e| = c = 0.0866025 m, on one
+  // straight path s ∈ [0, 1] (nodes at s = 0, 1/4, 3/4, 1): chords c, 2c, c. Node speeds
+  // (0, 0.04, 0.02, 0) m/s give mean speeds 0.02, 0.03, 0.01 and weights w = c/0.02, 2c/0.03,
+  // c/0.01 = 4.3301, 5.7735, 8.6603 s (Σw = 18.7639 s). With T = 13 s the segments take
+  // 13·w/Σw = 3, 4 and 6 s: nodes at t = 0, 3, 7, 13. The common scale is Σw/T = 1.44338, so the
+  // speeds at the nodes are 1.44338·(0, 0.04, 0.02, 0) m/s and ṡ = speed / 4c:
+  //   segment 0: 0 → 1/6 1/s; segment 1: 1/6 → 1/12; segment 2: 1/12 → 0,
+  // linear in time in each (the paper's conventional law). No limit binds.
   const Vec3 e{0.05, 0.05, 0.05};
-  const ConfigurationDrivePath path =
-      cylinder_path({start_a, start_a + e, start_a + 3.0 * e, start_a + 4.0 * e});
-  // The program: ṡ at each node on either side, chord speed / chord (node 0 and 3 at rest, so
-  // no ramps); no limit binds, so fit() finds the paper's division exactly.
-  const double c = e.norm();
-  const exmo::SpeedProgram program = exmo::SpeedProgram::conventional(
-      {0.0, 1.0, 2.0, 3.0}, {0.0, 0.04 / c, 0.02 / (2.0 * c), 0.0},
-      {0.0, 0.04 / (2.0 * c), 0.02 / c, 0.0}, 0.1, 0.1);
+  const ConfigurationDrivePath path = cylinder_path({start_a, start_a + 4.0 * e});
+  const double per_speed = 1.0 / (4.0 * e.norm());  // ṡ per m/s of speed
+  const std::vector<double> speeds{0.0, 0.04 * per_speed, 0.02 * per_speed, 0.0};
+  const exmo::SpeedProgram program =
+      exmo::SpeedProgram::conventional({0.0, 0.25, 0.75, 1.0}, speeds, speeds, 0.1, 0.1);
   const exmo::TimedPath timed(path, limits(), program);
   const std::optional<exmo::TimedPath::Fitted> fitted = timed.fit(13.0);
   ASSERT_TRUE(fitted);
   const TimeLaw& law = fitted->law;
   EXPECT_NEAR(law.duration(), 13.0, 1e-9);
   EXPECT_TRUE(timed.slowed(law, fitted->factor).empty());
-  const std::vector<double> node_times{0.0, 3.0, 7.0, 13.0};
-  for (int k = 0; k < 4; ++k) {
-    EXPECT_NEAR(law.evaluate(node_times[k]).s, k, 1e-9) << "node " << k;
-  }
-  // ṡ at both ends of each segment, and linear in time in between (constant s̈).
+  const std::vector<double> node_times{0.0, 3.0, 7.0, 13.0}, node_s{0.0, 0.25, 0.75, 1.0};
   const std::vector<std::pair<double, double>> ends{
-      {0.0, 2.0 / 3.0}, {1.0 / 3.0, 1.0 / 6.0}, {1.0 / 3.0, 0.0}};
+      {0.0, 1.0 / 6.0}, {1.0 / 6.0, 1.0 / 12.0}, {1.0 / 12.0, 0.0}};
   for (int k = 0; k < 3; ++k) {
-    const double t0 = node_times[k];
-    const double t1 = node_times[k + 1];
+    EXPECT_NEAR(law.evaluate(node_times[k]).s, node_s[k], 1e-9) << "node " << k;
+    const double t0 = node_times[k], t1 = node_times[k + 1];
     const auto [start, end] = ends[k];
     for (const double fraction : {0.0, 0.1, 0.25, 0.5, 0.8, 1.0}) {
       const double t = t0 + fraction * (t1 - t0);
-      const double side = fraction == 0.0 ? 1e-9 : fraction == 1.0 ? -1e-9 : 0.0;
-      EXPECT_NEAR(law.evaluate(t + side).sdot, start + fraction * (end - start), 1e-6)
+      EXPECT_NEAR(law.evaluate(t).sdot, start + fraction * (end - start), 1e-9)
           << "segment " << k << " at t = " << t;
     }
-  }
-  // The cylinders' velocity is continuous through the nodes: at node 1, (2/3)·e from segment 0
-  // and (1/3)·2e from segment 1; at node 2, (1/6)·2e and (1/3)·e.
-  for (const double t : {3.0, 7.0}) {
-    const Vec3 before = law.evaluate(t - 1e-9).sdot * path.path().at(law.evaluate(t - 1e-9).s).dq;
-    const Vec3 after = law.evaluate(t + 1e-9).sdot * path.path().at(law.evaluate(t + 1e-9).s).dq;
-    EXPECT_LT((before - after).norm(), 1e-9) << "t = " << t;
   }
   expect_valid_table(path, law, limits());
 }
@@ -258,9 +243,9 @@ TEST(TimedPathTrapezoid, CapsScaledToATotalTime) {
 // the law is at the cap in the middle of both segments and below it at the corner, which the
 // stretch names with the limit that binds.
 TEST(TimedPathSlowed, ACornerSlowsOnlyTheStretchAroundIt) {
-  const ConfigurationDrivePath path(
-      kinematics(), ConfigurationPath::rounded({start_a, end_a, end_b}, 0.001),
-      exmo::Space::Cylinders);
+  const ConfigurationDrivePath path(kinematics(),
+                                    ConfigurationPath::rounded({start_a, end_a, end_b}, 0.001),
+                                    exmo::Space::Cylinders);
   const double cap = 0.3;
   const exmo::TimedPath timed(path, limits(), exmo::SpeedProgram::constant(2.0, cap, 1e9));
   const TimeLaw law = timed.law();
@@ -273,14 +258,19 @@ TEST(TimedPathSlowed, ACornerSlowsOnlyTheStretchAroundIt) {
   EXPECT_NEAR(sdot_at(0.5), cap, 1e-9);
   EXPECT_NEAR(sdot_at(1.5), cap, 1e-9);
   EXPECT_LT(sdot_at(1.0), 0.9 * cap);
+  // Three stretches: the ramps from and to rest (this program has none of its own, so the
+  // acceleration limits make them) and the corner's, which lies within the corner's segments.
   const std::vector<exmo::SlowedStretch> slowed = timed.slowed(law, 1.0);
-  ASSERT_EQ(slowed.size(), 1u);
-  EXPECT_LT(slowed[0].from_s, 1.0);
-  EXPECT_GT(slowed[0].to_s, 1.0);
-  EXPECT_GT(slowed[0].from_s, 0.5);
-  EXPECT_LT(slowed[0].to_s, 1.5);
-  EXPECT_GT(slowed[0].added_time, 0.0);
-  EXPECT_NE(slowed[0].limit.find("acceleration"), std::string::npos) << slowed[0].limit;
+  ASSERT_EQ(slowed.size(), 3u);
+  EXPECT_EQ(slowed[0].from_s, 0.0);
+  EXPECT_EQ(slowed[2].to_s, 2.0);
+  const exmo::SlowedStretch& corner = slowed[1];
+  EXPECT_LT(corner.from_s, 1.0);
+  EXPECT_GT(corner.to_s, 1.0);
+  EXPECT_GT(corner.from_s, 0.5);
+  EXPECT_LT(corner.to_s, 1.5);
+  EXPECT_GT(corner.added_time, 0.0);
+  EXPECT_NE(corner.limit.find("acceleration"), std::string::npos) << corner.limit;
   expect_valid_table(path, law, limits());
 }
 

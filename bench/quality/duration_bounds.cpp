@@ -271,8 +271,9 @@ bool reachable(const Context& context, double x, double y, double phi) {
 }
 
 //! PTP1: 2 to 5 nodes at reachable tool poses (drawn from cylinder lengths), consecutive tips at
-//! least 0.15 m apart, every node and 20 points of each segment (φ linear, the short way round,
-//! as PTP1 interpolates it) checked by the inverse kinematics; total_time: min.
+//! least 0.15 m apart, every node and 20 points of each segment (φ linear between the poses)
+//! checked by the inverse kinematics; each node's cutting angle, referred to the direction of
+//! motion there, keeps its drawn pose; total_time: min.
 std::string ptp1_program(Rng& rng, const Context& context) {
   struct Node {
     double x, y, phi, speed, heading, cutting_angle;
@@ -306,6 +307,16 @@ std::string ptp1_program(Rng& rng, const Context& context) {
       if (!ok) continue;
     }
     nodes.push_back({pose.x, pose.y, phi, rng.uniform(0.05, 0.5), heading, cutting});
+  }
+  // The cutting angle is referred to the direction of motion at each node (halfway round an
+  // interior node's turn): it keeps each node's drawn pose.
+  std::vector<exmo::Ptp1Node> programmed;
+  for (const Node& n : nodes) programmed.push_back({n.x, n.y, n.speed, n.heading, n.cutting_angle});
+  const std::vector<double> directions = exmo::ptp1_node_directions(programmed);
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    nodes[k].heading = directions[k];
+    nodes[k].cutting_angle =
+        std::remainder(nodes[k].phi - directions[k] + context.machine.teeth_angle, 2.0 * pi);
   }
   std::string yaml = header(context, "ptp1") + "total_time: min\n" +
                      fmt::format("node_tolerance: {:.4f}\npoints:\n", rng.uniform(0.002, 0.005));

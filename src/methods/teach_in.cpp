@@ -113,10 +113,11 @@ Plan plan_teach_in(const Program& program) {
         plan.table.rows.push_back(row);
         ++closing_rows;
       }
-      summary.warnings.push_back(fmt::format(
-          "close_cycle: {} supplementary set points ({:.3f} s, as fast as the limits allow) from the last back "
-          "to the first position, starting at rest one period after the recording",
-          closing_rows, closing_rows * ts));
+      summary.warnings.push_back(
+          fmt::format("close_cycle: {} supplementary set points ({:.3f} s, as fast as the limits "
+                      "allow) from the last back "
+                      "to the first position, starting at rest one period after the recording",
+                      closing_rows, closing_rows * ts));
     }
   } catch (const std::invalid_argument& error) {
     throw PlanError(fmt::format("teach-in: {}", error.what()), error);
