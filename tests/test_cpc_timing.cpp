@@ -104,7 +104,10 @@ TEST(CpcTiming, ProgramFileKeys) {
             "c.yaml:5: speed: give the speed in timing (timing: {mode: trapezoid, speed, "
             "acceleration}), or speed without timing");
   EXPECT_EQ(load_error("timing: {mode: pump}\n"),
-            "c.yaml:5: timing.mode: expected trapezoid or time_optimal for a cpc path, got 'pump'");
+            "c.yaml:5: timing.mode: expected conventional, trapezoid or time_optimal for a cpc "
+            "path, got 'pump'");
+  // conventional is the set speed, as `speed` alone.
+  EXPECT_EQ(load_error("timing: {mode: conventional, speed: 0.2}\n"), "(no error)");
   EXPECT_EQ(load_error("timing: {mode: trapezoid, speed: 0.2}\n")
                 .rfind("c.yaml:5: timing.acceleration: missing required key", 0),
             0u)

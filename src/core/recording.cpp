@@ -19,6 +19,21 @@ RecordingFault stroke_failure(const KinematicsResult& result, Space space, const
   return {column, fmt::format("{:.6f} m is {}", result.value, stroke)};
 }
 
+int clamp_to_strokes(std::vector<Vec3>& positions, Space space, const Machine& machine) {
+  if (space != Space::Cylinders) return 0;
+  const Vec3 low = machine.min_lengths(), high = machine.max_lengths();
+  int clamped = 0;
+  for (Vec3& position : positions) {
+    for (int i = 0; i < 3; ++i) {
+      const double value = position[i];
+      if (value < low[i] && value >= low[i] - end_stop_noise) position[i] = low[i];
+      if (value > high[i] && value <= high[i] + end_stop_noise) position[i] = high[i];
+      clamped += position[i] != value ? 1 : 0;
+    }
+  }
+  return clamped;
+}
+
 std::optional<RecordingFault> next_sample_fault(const Recording& recording, double t,
                                                 const Vec3& position, Space space,
                                                 const Kinematics& kinematics) {
@@ -28,10 +43,12 @@ std::optional<RecordingFault> next_sample_fault(const Recording& recording, doub
                          "sorted by time",
                          t, recording.times.back())};
   }
+  std::vector<Vec3> clamped{position};
+  clamp_to_strokes(clamped, space, kinematics.machine());
   Vec3 other;
   const KinematicsResult result = space == Space::Cylinders
-                                      ? kinematics.joints_from_cylinders(position, other)
-                                      : kinematics.cylinders_from_joints(position, other);
+                                      ? kinematics.joints_from_cylinders(clamped[0], other)
+                                      : kinematics.cylinders_from_joints(clamped[0], other);
   if (!result.ok()) return stroke_failure(result, space, position);
   return std::nullopt;
 }

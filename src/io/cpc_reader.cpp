@@ -70,8 +70,8 @@ ToolPath read_path(const YamlReader& reader, const YAML::Node& root) {
               fmt::format("expected line, polyline or arc, got '{}'", type));
 }
 
-//! `speed` alone (constant speed), or `timing: {mode: trapezoid, speed, acceleration}` or
-//! `timing: {mode: time_optimal}`.
+//! `speed` alone or `timing: {mode: conventional, speed}` (the set speed, constant), or
+//! `timing: {mode: trapezoid, speed, acceleration}` or `timing: {mode: time_optimal}`.
 void read_cpc_timing(const YamlReader& reader, const YAML::Node& root, CpcProgram& cpc) {
   const YAML::Node timing = root["timing"];
   if (!timing) {
@@ -86,11 +86,14 @@ void read_cpc_timing(const YamlReader& reader, const YAML::Node& root, CpcProgra
   }
   if (!timing.IsMap() || !timing["mode"]) {
     reader.fail(timing, "timing",
-                "expected {mode: trapezoid, speed, acceleration} or {mode: "
-                "time_optimal}");
+                "expected {mode: conventional, speed}, {mode: trapezoid, speed, acceleration} "
+                "or {mode: time_optimal}");
   }
   const std::string mode = reader.string(timing["mode"], "timing.mode");
-  if (mode == "time_optimal") {
+  if (mode == "conventional") {
+    reader.expect_keys(timing, "timing", {"mode", "speed"}, {});
+    cpc.speed = reader.positive(timing["speed"], "timing.speed", Dimension::Speed);
+  } else if (mode == "time_optimal") {
     reader.expect_keys(timing, "timing", {"mode"}, {});
     cpc.timing = CpcTiming::TimeOptimal;
   } else if (mode == "trapezoid") {
@@ -101,7 +104,9 @@ void read_cpc_timing(const YamlReader& reader, const YAML::Node& root, CpcProgra
         reader.positive(timing["acceleration"], "timing.acceleration", Dimension::Acceleration);
   } else {
     reader.fail(timing["mode"], "timing.mode",
-                fmt::format("expected trapezoid or time_optimal for a cpc path, got '{}'", mode));
+                fmt::format("expected conventional, trapezoid or time_optimal for a cpc path, got "
+                            "'{}'",
+                            mode));
   }
 }
 

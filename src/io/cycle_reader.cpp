@@ -71,13 +71,12 @@ CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
   } else if (!root["grade"]) {
     reader.fail(root, "grade", "missing required key: kind slope needs the face's grade");
   }
-  reader.expect_keys(
-      root, "",
-      {"machine", "method", "kind", "depth", "depth_per_pass", "from_x", "to_x", "speed",
-       "cutting_angle"},
-      {"sample_time", "limits", "utilization", "faults", "simulation", "control", "grade",
-       "cutting_angle_step", "cutting_angle_range", "clearance", "travel", "stations",
-       "node_tolerance"});
+  reader.expect_keys(root, "",
+                     {"machine", "method", "kind", "depth", "depth_per_pass", "from_x", "to_x",
+                      "speed", "cutting_angle"},
+                     {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "grade", "cutting_angle_step", "cutting_angle_range", "clearance", "travel",
+                      "stations", "node_tolerance"});
   if (root["grade"]) cycle.grade = read_grade(reader, root["grade"]);
   cycle.depth = reader.positive(root["depth"], "depth", Dimension::Length);
   cycle.depth_per_pass =

@@ -51,6 +51,12 @@ Plan plan_teach_in(const Program& program) {
   summary.interpolation = linear ? Interpolation::Linear : Interpolation::Cubic;
   summary.nodal_points = static_cast<int>(result.kept.size());
 
+  if (reproduced.clamped > 0) {
+    summary.warnings.push_back(fmt::format(
+        "teach-in: {} readings up to {:g} mm past a stroke end (the sensors' noise at an end "
+        "stop) clamped to it",
+        reproduced.clamped, end_stop_noise * 1e3));
+  }
   int closing_rows = 0;
   std::size_t recorded_rows = 0;  // the table's rows before the close_cycle supplement
   // The recorded row at path parameter s (the recording's own time, from its first sample).

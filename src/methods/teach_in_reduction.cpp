@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -118,10 +119,23 @@ CubicCoefficients segment_cubic(const std::vector<Vec3>& q, int a, int b, double
   return cubic_coefficients(q[a][i], q[b][i], da, db, (b - a) * ts);
 }
 
+//! The strokes (cylinder space) a reproduction must stay in between its samples; unbounded in
+//! joint space, whose samples the kinematics checks.
+struct Strokes {
+  Vec3 low{Vec3::Constant(-std::numeric_limits<double>::infinity())};
+  Vec3 high{Vec3::Constant(std::numeric_limits<double>::infinity())};
+};
+Strokes strokes_of(const Kinematics& kinematics, Space space) {
+  if (space != Space::Cylinders) return {};
+  return {kinematics.machine().min_lengths(), kinematics.machine().max_lengths()};
+}
+
 //! Whether the cubic of coordinate i keeps every sample between a and b inside the range the
-//! recording spans there: the "no overshoot" of the node derivatives.
+//! recording spans there (the "no overshoot" of the node derivatives), and stays within the
+//! stroke between the samples too, at its turning points: the timing evaluates the reproduction
+//! everywhere, and a recording at an end stop would otherwise bulge past it.
 bool stays_in_range(const std::vector<Vec3>& q, int a, int b, double da, double db, int i,
-                    double ts) {
+                    double ts, const Strokes& strokes) {
   double low = q[a][i], high = q[a][i];
   for (int k = a + 1; k <= b; ++k) {
     low = std::min(low, q[k][i]);
@@ -132,18 +146,38 @@ bool stays_in_range(const std::vector<Vec3>& q, int a, int b, double da, double 
     const double value = cubic_value(cubic, (k - a) * ts);
     if (value < low - range_slack || value > high + range_slack) return false;
   }
+  const auto inside = [&](double l) {
+    const double value = cubic_value(cubic, l);
+    return value >= strokes.low[i] - range_slack && value <= strokes.high[i] + range_slack;
+  };
+  // The turning points: a1 + 2 a2 l + 3 a3 l² = 0 inside (0, (b − a)·ts).
+  const double span = (b - a) * ts;
+  const double qa = 3.0 * cubic.a3, qb = 2.0 * cubic.a2, qc = cubic.a1;
+  std::array<double, 2> roots{-1.0, -1.0};
+  if (qa != 0.0) {
+    const double discriminant = qb * qb - 4.0 * qa * qc;
+    if (discriminant >= 0.0) {
+      const double root = std::sqrt(discriminant);
+      roots = {(-qb - root) / (2.0 * qa), (-qb + root) / (2.0 * qa)};
+    }
+  } else if (qb != 0.0) {
+    roots[0] = -qc / qb;
+  }
+  for (const double l : roots) {
+    if (l > 0.0 && l < span && !inside(l)) return false;
+  }
   return true;
 }
 
 //! The largest common factor c ∈ [0, 1] of both node derivatives that keeps the segment in its
 //! range. c = 0 always does: the cubic then runs monotonically from one node to the other.
 double limit_factor(const std::vector<Vec3>& q, int a, int b, double da, double db, int i,
-                    double ts) {
-  if (stays_in_range(q, a, b, da, db, i, ts)) return 1.0;
+                    double ts, const Strokes& strokes) {
+  if (stays_in_range(q, a, b, da, db, i, ts, strokes)) return 1.0;
   double good = 0.0, bad = 1.0;
   for (int iteration = 0; iteration < 30; ++iteration) {
     const double middle = 0.5 * (good + bad);
-    (stays_in_range(q, a, b, middle * da, middle * db, i, ts) ? good : bad) = middle;
+    (stays_in_range(q, a, b, middle * da, middle * db, i, ts, strokes) ? good : bad) = middle;
   }
   return good;
 }
@@ -151,17 +185,21 @@ double limit_factor(const std::vector<Vec3>& q, int a, int b, double da, double 
 //! The node derivatives for the kept samples: the recording's estimates, shrunk segment by
 //! segment until no segment overshoots (a node shared by two segments takes the smaller).
 std::vector<Vec3> limited_derivatives(const std::vector<Vec3>& q, const std::vector<int>& kept,
-                                      const std::vector<Vec3>& estimates, double ts) {
+                                      const std::vector<Vec3>& estimates, double ts,
+                                      const Strokes& strokes) {
   std::vector<Vec3> d(kept.size());
   for (std::size_t j = 0; j < kept.size(); ++j) d[j] = estimates[kept[j]];
   for (int pass = 0;; ++pass) {
     bool changed = false;
     for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
       for (int i = 0; i < 3; ++i) {
-        if (stays_in_range(q, kept[j], kept[j + 1], d[j][i], d[j + 1][i], i, ts)) continue;
-        const double factor = pass < limiting_passes ? limit_factor(q, kept[j], kept[j + 1],
-                                                                    d[j][i], d[j + 1][i], i, ts)
-                                                     : 0.0;
+        if (stays_in_range(q, kept[j], kept[j + 1], d[j][i], d[j + 1][i], i, ts, strokes)) {
+          continue;
+        }
+        const double factor =
+            pass < limiting_passes
+                ? limit_factor(q, kept[j], kept[j + 1], d[j][i], d[j + 1][i], i, ts, strokes)
+                : 0.0;
         d[j][i] *= factor;
         d[j + 1][i] *= factor;
         changed = true;
@@ -207,7 +245,7 @@ double segment_deviation(const Kinematics& kinematics, TeachInReproduce reproduc
   std::array<CubicCoefficients, 3> cubics;
   for (int i = 0; i < 3 && !linear; ++i) {
     const double da = estimates[a][i], db = estimates[b][i];
-    const double factor = limit_factor(q, a, b, da, db, i, ts);
+    const double factor = limit_factor(q, a, b, da, db, i, ts, strokes_of(kinematics, space));
     cubics[i] = segment_cubic(q, a, b, factor * da, factor * db, i, ts);
   }
   double deviation = 0.0;
@@ -274,9 +312,9 @@ struct KeptReproduction {
 
 KeptReproduction reproduce_kept(const TeachInProgram& teach_in, const std::vector<Vec3>& q,
                                 const std::vector<int>& kept, const std::vector<Vec3>& estimates,
-                                double ts) {
+                                double ts, const Strokes& strokes) {
   if (teach_in.reproduce == TeachInReproduce::Cubic) {
-    std::vector<Vec3> derivatives = limited_derivatives(q, kept, estimates, ts);
+    std::vector<Vec3> derivatives = limited_derivatives(q, kept, estimates, ts, strokes);
     std::vector<Vec3> samples = reproduce_samples(q, kept, derivatives, ts);
     std::vector<Vec3> nodes;
     for (const int k : kept) nodes.push_back(q[k]);
@@ -343,9 +381,10 @@ std::vector<int> tolerance_nodes(const Kinematics& kinematics, const TeachInProg
     a = b;
   }
   while (true) {
-    const std::vector<double> deviations =
-        segment_deviations(kinematics, space, kept,
-                           reproduce_kept(teach_in, q, kept, estimates, ts).samples, recorded);
+    const std::vector<double> deviations = segment_deviations(
+        kinematics, space, kept,
+        reproduce_kept(teach_in, q, kept, estimates, ts, strokes_of(kinematics, space)).samples,
+        recorded);
     std::vector<int> refined;
     for (std::size_t j = 0; j + 1 < kept.size(); ++j) {
       refined.push_back(kept[j]);
@@ -403,6 +442,7 @@ Reproduced reproduce(const Program& program, const Kinematics& kinematics) {
   out.resampled = !on_sampling_grid(teach_in.times, ts);
   out.samples = out.resampled ? resample({teach_in.times, teach_in.positions}, ts).positions
                               : teach_in.positions;
+  out.clamped = clamp_to_strokes(out.samples, teach_in.space, program.machine);
   const std::vector<Vec3>& q = out.samples;
   const int n = static_cast<int>(q.size());
   out.recorded = drives_of(kinematics, teach_in.space, q);
@@ -413,7 +453,8 @@ Reproduced reproduce(const Program& program, const Kinematics& kinematics) {
           ? tolerance_nodes(kinematics, teach_in, q, out.recorded, estimates, ts,
                             *teach_in.tolerance)
           : decimated_nodes(n, teach_in.decimate, teach_in.reproduce == TeachInReproduce::Linear);
-  KeptReproduction reproduction = reproduce_kept(teach_in, q, result.kept, estimates, ts);
+  KeptReproduction reproduction = reproduce_kept(teach_in, q, result.kept, estimates, ts,
+                                                 strokes_of(kinematics, teach_in.space));
   result.derivatives = std::move(reproduction.derivatives);
   result.positions = std::move(reproduction.samples);
   out.path.emplace(std::move(reproduction.path));

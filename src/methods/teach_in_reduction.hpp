@@ -23,6 +23,7 @@ struct RecordedDrives {
 struct Reproduced {
   std::vector<Vec3> samples;  //!< the recording on the sampling grid, in the program's space
   bool resampled{false};      //!< whether the recording was off the grid and resampled onto it
+  int clamped{0};             //!< readings within end_stop_noise past a stroke end, clamped
   TeachInReproduction result;
   std::optional<ConfigurationPath> path;  //!< the reproduction, s the time from the first row
   RecordedDrives recorded;                //!< of `samples`

@@ -24,6 +24,16 @@ constexpr double recording_time_tolerance{1e-6};
 //! around it are too far apart to be one recording interpolated across.
 constexpr double recording_gap_ratio{4.0};
 
+//! m; a cylinder reading this far outside a stroke end is the sensors' noise at an end stop, not a
+//! position outside the stroke: it is clamped to the end (exmo's own sensors read 0.01 mm of
+//! noise; recordings at a hard stop were seen 0.02–0.04 mm past it).
+constexpr double end_stop_noise{1e-4};
+
+//! Clamps each cylinder reading within end_stop_noise outside its stroke to the stroke's end, in
+//! a recording of cylinder lengths (a joint-space one is left as it is); the number of readings
+//! it clamped.
+int clamp_to_strokes(std::vector<Vec3>& positions, Space space, const Machine& machine);
+
 //! What is wrong with a recorded sample: the column at fault (`t`, `boom`, …) and why.
 struct RecordingFault {
   std::string column;
@@ -34,7 +44,8 @@ struct RecordingFault {
 RecordingFault stroke_failure(const KinematicsResult& result, Space space, const Vec3& position);
 
 //! What is wrong with the sample (t, position) recorded next after `recording`'s, or nothing.
-//! Time must go forward; the position must lie inside the strokes.
+//! Time must go forward; the position must lie inside the strokes, or within end_stop_noise of
+//! them (teach-in clamps it).
 std::optional<RecordingFault> next_sample_fault(const Recording& recording, double t,
                                                 const Vec3& position, Space space,
                                                 const Kinematics& kinematics);

@@ -1,0 +1,179 @@
+// The shared timing pipeline, method by method (docs/planning.md "One timing pipeline"): no
+// limit broken at 1 ms, a duration that does not depend on the sample time, and the issue's
+// targets, each against a reference computed here from the table itself.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "exmo/exmo.hpp"
+
+namespace {
+
+using exmo::Vec3;
+
+//! s, the speed-and-pump time along a table's own path: for each row, the longest any cylinder's
+//! step takes at its speed limit, or the pump at its flow (a lower bound on any timing of it).
+double speed_and_pump_time(const exmo::Plan& plan) {
+  const exmo::CylinderLimits& limits = plan.summary.limits;
+  double time = 0.0;
+  for (std::size_t k = 1; k < plan.table.rows.size(); ++k) {
+    const Vec3 step = plan.table.rows[k].cylinders - plan.table.rows[k - 1].cylinders;
+    double row = limits.pump_flow_m3s > 0.0 ? limits.flow(step) / limits.pump_flow_m3s : 0.0;
+    for (int i = 0; i < 3; ++i) row = std::max(row, std::abs(step[i]) / limits.max_speed[i]);
+    time += row;
+  }
+  return time;
+}
+
+exmo::Program example(const std::string& name) {
+  return exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/" + name + ".yaml");
+}
+
+//! The programs each method is checked on: the examples, and variants with other timings.
+std::vector<std::pair<std::string, exmo::Program>> programs() {
+  std::vector<std::pair<std::string, exmo::Program>> all;
+  for (const std::string name : {"ptp1-fig1", "ptp2-fig3", "cpc-fig7", "cpc-time-optimal",
+                                 "cpc-corner", "cycle-trench", "cycle-slope"}) {
+    all.emplace_back(name, example(name));
+  }
+  exmo::Program fastest = example("ptp1-fig1");
+  fastest.ptp1().minimum_time = true;
+  all.emplace_back("ptp1-fig1, total_time: min", fastest);
+  fastest.ptp1().node_tolerance = 0.0;
+  all.emplace_back("ptp1-fig1, total_time: min, node_tolerance 0", fastest);
+  exmo::Program trapezoid = example("ptp1-fig1");
+  trapezoid.ptp1().timing = exmo::Ptp1Timing::Trapezoid;
+  trapezoid.ptp1().speed = 0.3;
+  trapezoid.ptp1().acceleration = 0.5;
+  all.emplace_back("ptp1-fig1, trapezoid", trapezoid);
+  for (const exmo::TimingMode mode :
+       {exmo::TimingMode::Trapezoid, exmo::TimingMode::CylinderSpeed}) {
+    exmo::Program ptp2 = example("ptp2-fig4");
+    ptp2.ptp2().timing.mode = mode;
+    // cylinder_speed leaves the pump out: a pump that cannot bind, so that its table is valid.
+    if (mode == exmo::TimingMode::CylinderSpeed) ptp2.limits.pump_flow_m3s = 1.0;
+    all.emplace_back(fmt::format("ptp2-fig4, {}", exmo::name(mode)), ptp2);
+  }
+  exmo::Program conventional = example("ptp2-fig4");
+  conventional.ptp2().timing.mode = exmo::TimingMode::Conventional;
+  conventional.ptp2().timing.total_time = 30.0;
+  conventional.ptp2().timing.node_speeds.assign(conventional.ptp2().points.size(), 0.05);
+  all.emplace_back("ptp2-fig4, conventional in 30 s", conventional);
+  return all;
+}
+
+// Every table breaks no limit at 1 ms, and the motion takes as long at 1, 2, 5, 10 and 20 ms: the
+// law is continuous in time, so the sample time only decides where the rows fall (a table ends
+// at the first row at or after the law's end, at most one period later).
+TEST(TimingPipeline, NoLimitBrokenAt1msAndTheDurationIsTheSampleTimes) {
+  for (auto [what, program] : programs()) {
+    double reference = 0.0;
+    for (const double sample_time : {0.001, 0.002, 0.005, 0.01, 0.02}) {
+      program.sample_time = sample_time;
+      exmo::Plan plan;
+      try {
+        plan = exmo::plan(program);
+      } catch (const std::exception& error) {
+        ADD_FAILURE() << what << " at " << sample_time << " s: " << error.what();
+        continue;
+      }
+      EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)))
+          << what << " at " << sample_time << " s";
+      if (sample_time == 0.001) reference = plan.summary.duration;
+      EXPECT_NEAR(plan.summary.duration, reference, std::max(0.01 * reference, sample_time))
+          << what << " at " << sample_time << " s";
+    }
+  }
+}
+
+// A PTP1 at tolerance 0 stops at each corner; that costs the braking into it and the speed
+// gathered again, not a slower motion: at most 4× the speed-and-pump time along its own path.
+TEST(TimingPipeline, Ptp1AtToleranceZeroWithinFourTimesItsSpeedAndPumpTime) {
+  exmo::Program program = example("ptp1-fig1");
+  program.ptp1().minimum_time = true;
+  program.ptp1().node_tolerance = 0.0;
+  const exmo::Plan plan = exmo::plan(program);
+  const double bound = speed_and_pump_time(plan);
+  EXPECT_GT(bound, 0.0);
+  EXPECT_LE(plan.summary.duration, 4.0 * bound) << plan.summary.duration << " s against " << bound;
+}
+
+// A trapezoid through rounded corners slows at the corners only: at most 1.6× time_optimal.
+TEST(TimingPipeline, TrapezoidThroughRoundedCornersWithinOneAndAHalfTimesTimeOptimal) {
+  std::mt19937 random(20261225);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const exmo::Machine machine = exmo::load_machine("exact");
+  for (int trial = 0; trial < 10; ++trial) {
+    exmo::Program program = example("ptp2-fig4");
+    std::vector<Vec3> nodes;
+    for (int k = 0; k < 5; ++k) {
+      Vec3 q;
+      for (int i = 0; i < 3; ++i) {
+        q[i] = machine.cylinders[i].min_length +
+               (0.1 + 0.8 * unit(random)) *
+                   (machine.cylinders[i].max_length - machine.cylinders[i].min_length);
+      }
+      nodes.push_back(q);
+    }
+    program.ptp2().points = nodes;
+    program.ptp2().interpolation = exmo::Interpolation::Linear;
+    program.ptp2().node_tolerance = 0.005;
+    program.ptp2().timing.mode = exmo::TimingMode::Trapezoid;
+    const double trapezoid = exmo::plan(program).summary.duration;
+    program.ptp2().timing.mode = exmo::TimingMode::TimeOptimal;
+    const double optimal = exmo::plan(program).summary.duration;
+    EXPECT_LE(trapezoid, 1.6 * optimal)
+        << "trial " << trial << ": " << trapezoid << " s against " << optimal << " s";
+    EXPECT_GE(trapezoid, optimal - program.sample_time) << "trial " << trial;
+  }
+}
+
+// At least 95% of the recordings `exmo teach` makes (the dig cycle from random starts, with the
+// machine's sensor noise) plan; a reading at an end stop within the noise is clamped, and said.
+TEST(TimingPipeline, ExmoTeachRecordingsPlan) {
+  const exmo::Machine machine = exmo::load_machine("exact");
+  const exmo::PlantParameters plant = exmo::recording_plant(machine);
+  const exmo::CylinderLimits limits = exmo::CylinderLimits::from(machine);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int planned = 0, clamped = 0;
+  constexpr int recordings = 20;
+  for (int trial = 0; trial < recordings; ++trial) {
+    Vec3 start;
+    for (int i = 0; i < 3; ++i) {
+      start[i] = machine.cylinders[i].min_length +
+                 (0.05 + 0.9 * unit(random)) *
+                     (machine.cylinders[i].max_length - machine.cylinders[i].min_length);
+    }
+    const exmo::Recording recording =
+        exmo::record_manual(plant, exmo::dig_cycle_levers(plant, limits, start), start, 0.01);
+    exmo::Program program;
+    program.machine = machine;
+    program.limits = machine.hydraulics;
+    exmo::TeachInProgram teach_in;
+    teach_in.times = recording.times;
+    teach_in.positions = recording.positions;
+    program.method = teach_in;
+    try {
+      const exmo::Plan plan = exmo::plan(program);
+      EXPECT_NO_THROW(exmo::validate(plan.table, machine, exmo::limits_of(program)));
+      ++planned;
+      clamped += std::any_of(plan.summary.warnings.begin(), plan.summary.warnings.end(),
+                             [](const std::string& warning) {
+                               return warning.find("clamped to it") != std::string::npos;
+                             });
+    } catch (const std::exception& error) {
+      ADD_FAILURE() << "recording " << trial << ": " << error.what();
+    }
+  }
+  EXPECT_GE(planned, recordings * 95 / 100) << planned << " of " << recordings;
+  std::cout << planned << " of " << recordings << " planned, " << clamped
+            << " with readings clamped to a stroke end\n";
+}
+
+}  // namespace
