@@ -165,8 +165,9 @@ TEST(Ptp1Errors, ASharpCornerIsAStop) {
   }
   EXPECT_LT(nearest, 1e-4);
   EXPECT_LT(plan.table.rows[at].cylinder_rates.norm(), 0.02);
-  // Its minimum is far below the 24 s and more that only a velocity jump within one period
-  // allowed before; rounded, the corner is passed faster still.
+  // Its minimum is a few seconds, the braking and the start at the corner (before the shared
+  // pipeline a velocity jump within one period forced 24 s and more); rounded, the corner is
+  // passed faster still.
   program.ptp1().minimum_time = true;
   const double sharp = exmo::plan(program).summary.duration;
   EXPECT_LT(sharp, 8.0);

@@ -104,7 +104,7 @@ TEST(TimingPipeline, Ptp1AtToleranceZeroWithinFourTimesItsSpeedAndPumpTime) {
 }
 
 // A trapezoid through rounded corners slows at the corners only: at most 1.6× time_optimal.
-TEST(TimingPipeline, TrapezoidThroughRoundedCornersWithinOneAndAHalfTimesTimeOptimal) {
+TEST(TimingPipeline, TrapezoidThroughRoundedCornersWithinOnePointSixTimesTimeOptimal) {
   std::mt19937 random(20261225);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const exmo::Machine machine = exmo::load_machine("exact");
@@ -172,6 +172,7 @@ TEST(TimingPipeline, ExmoTeachRecordingsPlan) {
     }
   }
   EXPECT_GE(planned, recordings * 95 / 100) << planned << " of " << recordings;
+  EXPECT_GT(clamped, 0) << "some of these dig cycles reach an end stop";
   std::cout << planned << " of " << recordings << " planned, " << clamped
             << " with readings clamped to a stroke end\n";
 }

@@ -31,7 +31,8 @@ std::vector<Case> cases() {
       all.push_back({interpolation, timing});
     }
   }
-  // Conventional speeds at a linear path's corners would make its velocity jump.
+  // Conventional on the smooth paths (a linear one stops at its corners, where its speeds are
+  // what the pipeline brakes from).
   for (const char* interpolation : {"blend", "cubic"}) {
     all.push_back(
         {interpolation, "{mode: conventional, total_time: 40 s, speeds: [0, 0.05, 0.05, 0]}"});

@@ -24,12 +24,12 @@ int clamp_to_strokes(std::vector<Vec3>& positions, Space space, const Machine& m
   const Vec3 low = machine.min_lengths(), high = machine.max_lengths();
   int clamped = 0;
   for (Vec3& position : positions) {
+    const Vec3 read = position;
     for (int i = 0; i < 3; ++i) {
-      const double value = position[i];
-      if (value < low[i] && value >= low[i] - end_stop_noise) position[i] = low[i];
-      if (value > high[i] && value <= high[i] + end_stop_noise) position[i] = high[i];
-      clamped += position[i] != value ? 1 : 0;
+      if (read[i] < low[i] && read[i] >= low[i] - end_stop_noise) position[i] = low[i];
+      if (read[i] > high[i] && read[i] <= high[i] + end_stop_noise) position[i] = high[i];
     }
+    clamped += position != read ? 1 : 0;
   }
   return clamped;
 }

@@ -293,7 +293,18 @@ CyclePlan plan_cycle_parts(const Program& program) {
       listed, surface, station_time));
   for (int k = 0; k < passes; ++k) {
     for (const std::string& warning : cuts[k].summary.warnings) {
-      summary.warnings.push_back(fmt::format("pass {} ({:.3f} m): {}", k + 1, depths[k], warning));
+      summary.warnings.push_back(
+          fmt::format("pass {} ({:.3f} m, times within the pass): {}", k + 1, depths[k], warning));
+    }
+  }
+  // Each cut's slowed stretches, at their times in the cycle's table.
+  for (const CyclePart& part : result.parts) {
+    if (part.kind != CyclePartKind::Pass || part.pass < 1 || part.pass > passes) continue;
+    for (const SlowedSummary& slowed : cuts[part.pass - 1].summary.slowed) {
+      summary.slowed.push_back(
+          {part.start_time + slowed.from, part.start_time + slowed.to,
+           fmt::format("station {}, pass {}, {}", part.station, part.pass, slowed.at), slowed.limit,
+           slowed.added});
     }
   }
   int travel = 0;

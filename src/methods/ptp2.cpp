@@ -18,10 +18,6 @@ std::string validation_hint(const Ptp2Program& program, const ValidationError& e
            "start and end at rest and be smooth: use interpolation: cubic without derivatives, "
            "or another timing mode)";
   }
-  if (program.timing.mode == TimingMode::Conventional) {
-    return " (with conventional timing the velocity jumps where the chord speed or direction "
-           "changes abruptly: give speed 0 at the ends and at the corners of a linear path)";
-  }
   return "";
 }
 

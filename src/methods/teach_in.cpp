@@ -53,8 +53,8 @@ Plan plan_teach_in(const Program& program) {
 
   if (reproduced.clamped > 0) {
     summary.warnings.push_back(fmt::format(
-        "teach-in: {} readings up to {:g} mm past a stroke end (the sensors' noise at an end "
-        "stop) clamped to it",
+        "teach-in: {} samples with a reading up to {:g} mm past a stroke end (the sensors' noise "
+        "at an end stop) clamped to it",
         reproduced.clamped, end_stop_noise * 1e3));
   }
   int closing_rows = 0;
@@ -112,10 +112,9 @@ Plan plan_teach_in(const Program& program) {
           static_cast<double>(recorded_rows) + detail::table_rows(law.duration(), ts), program,
           "close_cycle");
       const SetPointTable supplement = sample_table(kinematics, closing, law, ts);
-      const double recorded_duration = plan.table.duration();
       for (SetPoint row : supplement.rows) {
         row.t = static_cast<double>(recorded_rows + closing_rows) * ts;
-        row.s += recorded_duration;
+        row.s += reproduced.path->length();
         plan.table.rows.push_back(row);
         ++closing_rows;
       }

@@ -68,7 +68,9 @@ export async function openDesk(args, url, viewport = { width: 1400, height: 1000
     if (!request.url().startsWith(url) && !request.url().startsWith('blob:')) foreign.push(request.url());
   });
   await page.goto(url);
-  await page.waitForSelector('body[data-ready="true"]', { timeout: 20000 });
+  // Under `make check`'s sanitizers, with the other tests running beside it on 2 cores, the
+  // first load (machines, the workspace's shading, a first plan) was seen to take over 20 s.
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 60000 });
   return { browser, page, errors, foreign };
 }
 

@@ -282,8 +282,9 @@ class ConfigurationDrivePath final : public DrivePath {
 //! The tool's pose along a work-space path, as a DrivePath in cylinder space: the tip on a
 //! ToolPath (s is the path's length l) and the bucket angle
 //! φ(l) = (holds_heading ? ToolPath::held_heading(l) : 0) + offset(l), offset piecewise linear in l
-//! between knots. PTP1 interpolates φ itself (holds_heading false); CPC holds the teeth at a
-//! cutting angle δ to the direction of motion, φ = heading + δ − teeth_angle (holds_heading).
+//! between knots, each knot's corner rounded by its blend. PTP1 and CPC hold the teeth at a
+//! cutting angle δ to the direction of motion, φ = heading + δ − teeth_angle (holds_heading);
+//! CPC's return out of the cut interpolates φ itself (holds_heading false).
 class ToolDrivePath final : public DrivePath {
  public:
   //! `knots` are ascending lengths from 0 to path.length(), `offsets` the offset at each.

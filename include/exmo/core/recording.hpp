@@ -30,8 +30,8 @@ constexpr double recording_gap_ratio{4.0};
 constexpr double end_stop_noise{1e-4};
 
 //! Clamps each cylinder reading within end_stop_noise outside its stroke to the stroke's end, in
-//! a recording of cylinder lengths (a joint-space one is left as it is); the number of readings
-//! it clamped.
+//! a recording of cylinder lengths (a joint-space one is left as it is); the number of samples
+//! it clamped a reading of.
 int clamp_to_strokes(std::vector<Vec3>& positions, Space space, const Machine& machine);
 
 //! What is wrong with a recorded sample: the column at fault (`t`, `boom`, …) and why.

@@ -36,10 +36,11 @@ struct TeachInReproduction {
 TeachInReproduction reproduce_teach_in(const Program& program);
 
 //! Plans a teach-in program: the reproduced recording as set points, t = 0 at the first row,
-//! then with close_cycle a straight segment in the program's space from the last back to the
-//! first position, starting at rest one period after the recording and timed by the trapezoid
-//! law within the limits. The row's `s` is the time within the recording, then the recording's
-//! duration plus the closing segment's parameter (0…1). Validates the whole table and throws
+//! timed by the shared pipeline at the recording's own pace (slower only where the limits need
+//! it), then with close_cycle a straight segment in the program's space from the last back to
+//! the first position, starting at rest one period after the recording, as fast as the limits
+//! allow. The row's `s` is the time within the recording, then the recording's duration plus
+//! the closing segment's parameter (0…1). Validates the whole table and throws
 //! PlanError naming the sample and the limit; never returns a table that breaks a limit. The
 //! summary's warnings give the kept samples and the largest deviations from the recording.
 Plan plan_teach_in(const Program& program);

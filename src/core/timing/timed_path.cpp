@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "exmo/core/error.hpp"
 
@@ -75,23 +76,13 @@ double SpeedProgram::sddot_at(double s) const {
   return sddot[std::min(j, sddot.size() - 1)];
 }
 
-double SpeedProgram::duration() const {
-  double time = 0.0;
-  for (std::size_t j = 0; j + 1 < knots.size(); ++j) {
-    const double span = knots[j + 1] - knots[j];
-    if (span == 0.0) continue;
-    const double speeds = sdot[j] + sdot[j + 1];
-    if (std::isinf(speeds)) return infinity;
-    if (!(speeds > 0.0)) return infinity;
-    time += 2.0 * span / speeds;
-  }
-  return time;
-}
-
 TimedPath::TimedPath(const DrivePath& path, const CylinderLimits& limits, SpeedProgram program,
                      int grid_points)
     : limits_(limits) {
   const double length = path.length();
+  if (!(length > 0.0) || !std::isfinite(length)) {
+    throw Error(ErrorKind::Value, fmt::format("a path of length {} cannot be timed", length));
+  }
   const std::size_t knots = program.knots.size();
   if (knots < 2 || program.sdot.size() != knots ||
       !(program.sddot.empty() || program.sddot.size() + 1 == knots) ||
@@ -131,7 +122,10 @@ TimedPath::TimedPath(const DrivePath& path, const CylinderLimits& limits, SpeedP
     const double s = program.knots[j];
     if (s > 0.0 && s < length) events.push_back({s, false});
   }
-  std::sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.s < b.s; });
+  // Stable, so that a stop stays ahead of a break or knot at the same s (they are added first):
+  // the grid point that ends the piece before it is the stop's.
+  std::stable_sort(events.begin(), events.end(),
+                   [](const Event& a, const Event& b) { return a.s < b.s; });
   events.push_back({length, false});
 
   const std::size_t capacity = static_cast<std::size_t>(grid_points) + 8 * events.size();
@@ -198,6 +192,8 @@ TimeLaw TimedPath::law(double factor, double start_sdot, double end_sdot) const 
 std::optional<TimedPath::Fitted> TimedPath::fit(double total_time) const {
   const TimeLaw quickest = fastest();
   if (total_time < quickest.duration() * (1.0 - fit_tolerance)) return std::nullopt;
+  // Within the tolerance of the fastest: the fastest (longer than asked by at most that much).
+  if (total_time <= quickest.duration()) return Fitted{quickest, infinity_factor};
   // The program's own time at factor 1, on the grid: each factor c divides it by c.
   double programmed = 0.0;
   for (std::size_t k = 0; k + 1 < grid_.s.size(); ++k) {
@@ -235,15 +231,16 @@ std::optional<TimedPath::Fitted> TimedPath::fit(double total_time) const {
 }
 
 std::string TimedPath::binding_limit(const TimeLaw& law, std::size_t k, double factor) const {
-  if (stop_[k]) return "stop at a sharp corner";
   const double x = law.sdot_squared()[k];
   const double sdot = std::sqrt(x);
   const Vec3& first = grid_.first[k];
   const Vec3& second = grid_.second[k];
   std::string binding = programmed_acceleration;
   double worst = 0.0;
+  // A machine limit is named only where it binds more than the program's own acceleration, to
+  // rounding: a trapezoid's ramp at exactly a chord's acceleration limit is the program's.
   const auto consider = [&](double ratio, std::string what) {
-    if (ratio > worst) {
+    if (ratio > worst * (1.0 + 1e-9)) {
       worst = ratio;
       binding = std::move(what);
     }
@@ -275,25 +272,36 @@ std::vector<SlowedStretch> TimedPath::slowed(const TimeLaw& law, double factor) 
   const std::vector<double>& times = law.times();
   const std::size_t n = x.size();
   const double factor_squared = factor * factor;
+  // The path's stops are rests of the program too: braking into one is the motion's own only
+  // where the program's acceleration shapes it.
   const auto cap = [&](std::size_t k) {
-    return program_x_[k] == 0.0 ? 0.0 : factor_squared * program_x_[k];
+    return program_x_[k] == 0.0 || stop_[k] ? 0.0 : factor_squared * program_x_[k];
+  };
+  const auto below = [&](std::size_t k) {
+    return std::isfinite(cap(k)) && x[k] < slowed_share * cap(k);
   };
   std::size_t k = 0;
   while (k < n) {
-    if (!(std::isfinite(cap(k)) && x[k] < slowed_share * cap(k))) {
+    if (!below(k)) {
       ++k;
       continue;
     }
     std::size_t end = k;
-    std::size_t worst = k;
-    while (end < n && std::isfinite(cap(end)) && x[end] < slowed_share * cap(end)) {
-      if (x[end] * cap(worst) < x[worst] * cap(end)) worst = end;
-      ++end;
+    while (end < n && below(end)) ++end;
+    // [k, end) is slowed. Its worst point is the one furthest below the program among those a
+    // machine limit binds at (the rests are no such point, nor the program's own ramps); a
+    // stretch with none is the program's own.
+    std::optional<std::size_t> worst;
+    std::string limit;
+    for (std::size_t j = k; j < end; ++j) {
+      if (!(x[j] > 0.0) || (worst && x[j] * cap(*worst) >= x[*worst] * cap(j))) continue;
+      std::string binding = binding_limit(law, j, factor);
+      if (binding == programmed_acceleration) continue;
+      worst = j;
+      limit = std::move(binding);
     }
-    // [k, end) is slowed, unless by the program's own acceleration (its ramps to and from rest).
     const std::size_t first = k > 0 ? k - 1 : k, last = std::min(end, n - 1);
-    std::string limit = binding_limit(law, worst, factor);
-    if (limit != programmed_acceleration) {
+    if (worst) {
       double programmed = 0.0;
       for (std::size_t j = first; j < last; ++j) {
         const double span = grid_.s[j + 1] - grid_.s[j];
@@ -301,8 +309,9 @@ std::vector<SlowedStretch> TimedPath::slowed(const TimeLaw& law, double factor) 
           programmed += 2.0 * span / (std::sqrt(cap(j)) + std::sqrt(cap(j + 1)));
         }
       }
-      stretches.push_back({grid_.s[first], grid_.s[last], times[first], times[last], grid_.s[worst],
-                           std::move(limit), times[last] - times[first] - programmed});
+      stretches.push_back({grid_.s[first], grid_.s[last], times[first], times[last],
+                           grid_.s[*worst], std::move(limit),
+                           times[last] - times[first] - programmed});
     }
     k = end;
   }

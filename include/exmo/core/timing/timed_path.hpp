@@ -48,9 +48,6 @@ struct SpeedProgram {
   double sdot_squared_at(double s, Side side) const;
   //! The cap on |s̈| on the stretch containing s, unscaled.
   double sddot_at(double s) const;
-  //! s, the time the program takes at factor 1 with no limit binding (infinity where a stretch
-  //! has no cap, and where it rests over a stretch).
-  double duration() const;
 };
 
 //! A stretch the limits slowed below the method's speed program: where it is, which limit binds
@@ -85,15 +82,17 @@ class TimedPath {
     TimeLaw law;
     double factor{1.0};
   };
-  //! The law that takes `total_time`: the program scaled as a whole by c, slowed locally where
-  //! the limits bind, c found by bisection. None when total_time is below fastest()'s duration.
-  //! Where no limit binds it is the program itself, scaled: the paper's division of the time.
+  //! The law that takes `total_time` (to a relative 1e-7, never longer but within that of the
+  //! fastest): the program scaled as a whole by c, slowed locally where the limits bind, c found
+  //! by bisection. None when total_time is below fastest()'s duration. Where no limit binds it
+  //! is the program itself, scaled: the paper's division of the time. A program with no cap on
+  //! some stretch has no shape to scale there: its fit is the fastest law, which may be shorter.
   std::optional<Fitted> fit(double total_time) const;
 
   //! The stretches where `law` (solved at `factor`) falls below factor × the program by more
-  //! than 1%, each with the limit that binds most where it falls furthest: a cylinder's speed or
-  //! acceleration, the pump, or a stop at a sharp corner. Those only the program's own
-  //! acceleration binds (its ramps to and from rest) are not slowed.
+  //! than 1% (the path's stops count as rests of the program), each with the limit that binds
+  //! most where it falls furthest: a cylinder's speed or acceleration, or the pump. Those only
+  //! the program's own acceleration binds (its ramps to and from rest) are not slowed.
   std::vector<SlowedStretch> slowed(const TimeLaw& law, double factor) const;
 
   const PathGrid& grid() const { return grid_; }
@@ -102,8 +101,7 @@ class TimedPath {
 
  private:
   //! The limit that binds most at grid point k under `law` at `factor` (x there, u on either
-  //! side): "arm acceleration", "pump flow", "stop at a sharp corner", or the program's own
-  //! "programmed acceleration".
+  //! side): "arm acceleration", "pump flow", or the program's own "programmed acceleration".
   std::string binding_limit(const TimeLaw& law, std::size_t k, double factor) const;
 
   CylinderLimits limits_;
