@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -175,6 +177,94 @@ TEST(TimingPipeline, ExmoTeachRecordingsPlan) {
   EXPECT_GT(clamped, 0) << "some of these dig cycles reach an end stop";
   std::cout << planned << " of " << recordings << " planned, " << clamped
             << " with readings clamped to a stroke end\n";
+}
+
+//! Random but sensible programs of each method, as YAML: drags and cuts near the ground in front
+//! of the machine, and PTP2 moves between random cylinder lengths.
+std::string random_program(const std::string& method, std::mt19937& random) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto between = [&](double low, double high) { return low + (high - low) * unit(random); };
+  if (method == "ptp1") {
+    std::string points;
+    const double y = between(-1.1, -0.8), f = between(0.6, 1.0);
+    for (int k = 0; k < 4; ++k) {
+      points += fmt::format(
+          "  - {{x: {:.4f}, y: {:.4f}, speed: {:.3f}, heading: 3.1416, cutting_angle: {:.3f}}}\n",
+          2.3 - 0.3 * k, y + between(-0.05, 0.05), between(0.05, 0.4), f);
+    }
+    return fmt::format(
+        "machine: exact\nmethod: ptp1\ntotal_time: min\nnode_tolerance: {:.4f}\n"
+        "points:\n{}",
+        between(0.0, 0.005), points);
+  }
+  if (method == "cpc") {
+    const double y = between(-1.2, -0.8);
+    return fmt::format(
+        "machine: exact\nmethod: cpc\npath: {{type: line, from: [{:.3f}, {:.3f}], to: [{:.3f}, "
+        "{:.3f}]}}\n{}cutting_angle: 0.3\ncutting_angle_range: [0.0, 1.2]\n",
+        between(2.4, 2.7), y, between(1.5, 1.8), y + between(-0.1, 0.1),
+        unit(random) < 0.5 ? fmt::format("speed: {:.3f}\n", between(0.05, 0.6))
+                           : std::string("timing: {mode: time_optimal}\n"));
+  }
+  const exmo::Machine machine = exmo::load_machine("exact");
+  std::string points;
+  for (int k = 0; k < 4; ++k) {
+    points += "  - [";
+    for (int i = 0; i < 3; ++i) {
+      const exmo::Cylinder& cylinder = machine.cylinders[i];
+      points += fmt::format(
+          "{}{:.4f}", i ? ", " : "",
+          cylinder.min_length + between(0.1, 0.9) * (cylinder.max_length - cylinder.min_length));
+    }
+    points += "]\n";
+  }
+  const char* modes[] = {"{mode: trapezoid}", "{mode: time_optimal}",
+                         "{mode: conventional, total_time: 30 s, speeds: [0, 0.05, 0.05, 0]}"};
+  return fmt::format(
+      "machine: exact\nmethod: ptp2\nspace: cylinders\ninterpolation: linear\nnode_tolerance: "
+      "{:.4f}\ntiming: {}\npoints:\n{}",
+      between(0.0, 0.004), modes[static_cast<int>(unit(random) * 3) % 3], points);
+}
+
+// Random programs of each method: every one that plans breaks no limit at 1 ms, and takes as long
+// at 1 ms as at 10 ms; a refusal is a named node or path out of reach, never a limit.
+TEST(TimingPipeline, RandomProgramsOfEachMethodHoldAt1msWhateverTheSampleTime) {
+  std::mt19937 random(20261225);
+  for (const std::string method : {"ptp1", "cpc", "ptp2"}) {
+    int planned = 0;
+    constexpr int programs = 6;
+    for (int trial = 0; trial < programs; ++trial) {
+      const std::string text = random_program(method, random);
+      std::vector<double> durations;
+      for (const char* sample_time : {"1 ms", "10 ms"}) {
+        try {
+          const exmo::Program program = exmo::parse_program(
+              "sample_time: " + std::string(sample_time) + "\n" + text, EXMO_SOURCE_DIR, "p.yaml");
+          const exmo::Plan plan = exmo::plan(program);
+          EXPECT_NO_THROW(exmo::validate(plan.table, program.machine, exmo::limits_of(program)))
+              << method << " " << trial << " at " << sample_time;
+          durations.push_back(plan.summary.duration);
+        } catch (const exmo::ProgramError& error) {  // a node the bucket cannot take
+          if (std::getenv("EXMO_VERBOSE")) std::cout << error.what() << "\n";
+          EXPECT_TRUE(std::string(error.what()).find("out of reach") != std::string::npos ||
+                      std::string(error.what()).find("cannot take") != std::string::npos)
+              << method << " " << trial << ": " << error.what();
+        } catch (const exmo::PlanError& error) {
+          if (std::getenv("EXMO_VERBOSE")) std::cout << error.what() << "\n";
+          EXPECT_EQ(error.kind(), exmo::ErrorKind::Unreachable)
+              << method << " " << trial << ": " << error.what() << "\n"
+              << text;
+        }
+      }
+      if (durations.size() == 2) {
+        ++planned;
+        EXPECT_NEAR(durations[1], durations[0], std::max(0.01 * durations[0], 0.01))
+            << method << " " << trial << "\n"
+            << text;
+      }
+    }
+    EXPECT_GE(planned, programs / 2) << method;
+  }
 }
 
 }  // namespace
