@@ -267,4 +267,79 @@ TEST(TimingPipeline, RandomProgramsOfEachMethodHoldAt1msWhateverTheSampleTime) {
   }
 }
 
+// A total time below the fastest the limits allow is refused naming the key and the minimum,
+// rounded up to the millisecond; that minimum plans (PTP2 conventional and trapezoid).
+TEST(TimingPipeline, ATooShortTotalTimeNamesTheMinimumThatPlans) {
+  for (const exmo::TimingMode mode :
+       {exmo::TimingMode::Conventional, exmo::TimingMode::Trapezoid}) {
+    exmo::Program program = example("ptp2-fig4");
+    program.ptp2().timing.mode = mode;
+    program.ptp2().timing.total_time = 0.2;
+    program.ptp2().timing.node_speeds.assign(program.ptp2().points.size(), 0.05);
+    try {
+      exmo::plan(program);
+      ADD_FAILURE() << exmo::name(mode) << ": 0.2 s planned";
+    } catch (const exmo::PlanError& error) {
+      const std::string message = error.what();
+      const std::string prefix = fmt::format(
+          "timing.total_time 0.200 s is shorter than the limits allow for timing mode {}: the "
+          "minimum feasible time is ",
+          exmo::name(mode));
+      ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
+      EXPECT_EQ(error.key(), "timing.total_time");
+      ASSERT_TRUE(error.context().limit);
+      EXPECT_EQ(message.substr(prefix.size()), fmt::format("{:.3f} s", *error.context().limit));
+      program.ptp2().timing.total_time = *error.context().limit;
+      EXPECT_NO_THROW(exmo::plan(program)) << exmo::name(mode);
+    }
+  }
+}
+
+// PTP1's timing key: each mode's own keys, and total_time only for conventional.
+TEST(TimingPipeline, Ptp1TimingKeysAreChecked) {
+  const auto error_of = [](const std::string& keys) {
+    try {
+      exmo::parse_program(
+          "machine: exact\nmethod: ptp1\n" + keys +
+              "points:\n"
+              "  - {x: 2.3, y: -1.0, speed: 0.2, heading: 3.1416, cutting_angle: 0.8}\n"
+              "  - {x: 1.7, y: -1.0, speed: 0.2, heading: 3.1416, cutting_angle: 0.8}\n",
+          EXMO_SOURCE_DIR, "p.yaml");
+    } catch (const exmo::ProgramError& error) {
+      return std::string(error.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(error_of("timing: {mode: time_optimal}\n"), "(no error)");
+  EXPECT_EQ(error_of("timing: {mode: trapezoid, speed: 0.2, acceleration: 0.5}\n"), "(no error)");
+  EXPECT_EQ(error_of("timing: {mode: conventional}\ntotal_time: 10 s\n"), "(no error)");
+  EXPECT_EQ(error_of("timing: {mode: time_optimal}\ntotal_time: 10 s\n"),
+            "p.yaml:4: total_time: timing mode time_optimal takes no total_time: it goes as fast "
+            "as its program and the limits allow");
+  EXPECT_EQ(error_of("timing: {mode: pump}\n"),
+            "p.yaml:3: timing.mode: expected conventional, trapezoid or time_optimal for a ptp1 "
+            "polyline, got 'pump'");
+  EXPECT_EQ(error_of("").rfind("p.yaml:1: total_time: missing required key", 0), 0u)
+      << error_of("");
+  EXPECT_EQ(error_of("timing: {mode: trapezoid, speed: 0.2}\n")
+                .rfind("p.yaml:3: timing.acceleration: missing required key", 0),
+            0u)
+      << error_of("timing: {mode: trapezoid, speed: 0.2}\n");
+  // The trapezoid plans, no faster than its speed anywhere along the path.
+  const exmo::Plan plan = exmo::plan(exmo::parse_program(
+      "machine: exact\nmethod: ptp1\nsample_time: 1 ms\n"
+      "timing: {mode: trapezoid, speed: 0.2, acceleration: 0.5}\npoints:\n"
+      "  - {x: 2.3, y: -1.0, speed: 0.2, heading: 3.1416, cutting_angle: 0.8}\n"
+      "  - {x: 1.7, y: -1.0, speed: 0.2, heading: 3.1416, cutting_angle: 0.8}\n",
+      EXMO_SOURCE_DIR, "p.yaml"));
+  EXPECT_EQ(plan.summary.timing, "trapezoid");
+  for (std::size_t k = 1; k < plan.table.rows.size(); ++k) {
+    const auto& a = plan.table.rows[k - 1].tool;
+    const auto& b = plan.table.rows[k].tool;
+    EXPECT_LE(std::hypot(b.x - a.x, b.y - a.y) / 0.001, 0.2 * (1.0 + 1e-6)) << k;
+  }
+  // 0.6 m at 0.2 m/s with ramps of 0.04 m at 0.5 m/s²: 0.6/0.2 + 0.2/0.5 = 3.4 s.
+  EXPECT_NEAR(plan.summary.duration, 3.4, 0.002);
+}
+
 }  // namespace
