@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace exmo::detail {
 namespace {
@@ -91,6 +92,26 @@ void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_t
   }
   if (nodes) summary.tool_deviation_from_nodes = from_nodes;
   if (nodes && !closed) summary.tool_deviation_from_chord = from_chord;
+}
+
+TimedPath::Fitted fit_total_time(const TimedPath& timed, double total_time, std::string_view key,
+                                 std::string_view what, std::string_view hint) {
+  if (std::optional<TimedPath::Fitted> fitted = timed.fit(total_time)) return std::move(*fitted);
+  const double minimum = std::ceil(timed.fastest().duration() * 1e3) / 1e3;
+  ErrorContext context = ErrorContext::of_value(total_time, minimum);
+  context.key = std::string(key);
+  throw PlanError(fmt::format("{} {:.3f} s is shorter than the limits allow {}: the minimum "
+                              "feasible time is {:.3f} s{}",
+                              key, total_time, what, minimum, hint),
+                  ErrorKind::Limit, std::move(context));
+}
+
+std::size_t nearest_knot(const std::vector<double>& knots, double s) {
+  std::size_t nearest = 0;
+  for (std::size_t k = 1; k < knots.size(); ++k) {
+    if (std::abs(knots[k] - s) < std::abs(knots[nearest] - s)) nearest = k;
+  }
+  return nearest;
 }
 
 void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,

@@ -52,6 +52,16 @@ using BreakDescription = std::function<PlanError(const ValidationError&)>;
 void finish_plan(Plan& plan, const CylinderLimits& limits, const BreakDescription& describe,
                  const std::vector<Vec2>& node_tips = {});
 
+//! The law of `timed` that takes `total_time` (TimedPath::fit). A time below the fastest the
+//! limits allow is refused: PlanError naming `key`, the time and the minimum, rounded up to the
+//! millisecond so that it plans itself: "{key} 3.000 s is shorter than the limits allow {what}:
+//! the minimum feasible time is 4.120 s{hint}".
+TimedPath::Fitted fit_total_time(const TimedPath& timed, double total_time, std::string_view key,
+                                 std::string_view what, std::string_view hint = "");
+
+//! The index of the knot nearest to s (a node's s, for naming where a stretch is).
+std::size_t nearest_knot(const std::vector<double>& knots, double s);
+
 //! Notes the stretches a TimedPath's law was slowed on: in the summary (`slowed`, with `where`
 //! naming each by its s: "node 2"), as one warning each, and as the report's stretches.
 void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,

@@ -104,13 +104,7 @@ Plan plan_ptp1(const Program& program) {
     }
   }
 
-  const auto nearest_node = [&](double along) {
-    std::size_t nearest = 0;
-    for (std::size_t k = 1; k < n; ++k) {
-      if (std::abs(knots[k] - along) < std::abs(knots[nearest] - along)) nearest = k;
-    }
-    return nearest;
-  };
+  const auto nearest_node = [&](double along) { return detail::nearest_knot(knots, along); };
   // Where the path first leaves the workspace, scanned along each segment (its nodes are in it,
   // the path between them need not be), named by the nearest node; none if the scan misses it.
   const auto off_workspace = [&]() -> std::optional<PlanError> {
@@ -158,21 +152,12 @@ Plan plan_ptp1(const Program& program) {
       fitted = {timed.fastest(), TimedPath::infinity_factor};
       summary.warnings.push_back(
           fmt::format("total_time: min planned the motion in {:.3f} s", fitted.law.duration()));
-    } else if (std::optional<TimedPath::Fitted> found = timed.fit(ptp1.total_time); found) {
-      fitted = std::move(*found);
     } else {
-      // The minimum named is rounded up to the millisecond, so that it plans itself.
-      const double minimum = std::ceil(timed.fastest().duration() * 1e3) / 1e3;
-      ErrorContext context = ErrorContext::of_value(ptp1.total_time, minimum);
-      context.key = "total_time";
-      throw PlanError(fmt::format("total_time {:.3f} s is shorter than the limits allow along "
-                                  "this path: the minimum feasible time is {:.3f} s{}",
-                                  ptp1.total_time, minimum,
-                                  path.corners().empty() ? ""
-                                                         : " (the tool stops at each sharp "
-                                                           "corner: node_tolerance > 0 rounds "
-                                                           "them)"),
-                      ErrorKind::Limit, std::move(context));
+      fitted = detail::fit_total_time(
+          timed, ptp1.total_time, "total_time", "along this path",
+          path.corners().empty()
+              ? ""
+              : " (the tool stops at each sharp corner: node_tolerance > 0 rounds them)");
     }
     detail::require_table_rows(detail::table_rows(fitted.law.duration(), program.sample_time),
                                program,

@@ -121,30 +121,17 @@ TimeLaw ptp2_law(const Ptp2Program& ptp2, const ConfigurationPath& path, const D
                               timing)
           : SpeedProgram::none(drive.length());
   const TimedPath timed(drive, timed_limits, program, timing.grid_points);
-  TimedPath::Fitted fitted{};
-  if (timing.total_time) {
-    std::optional<TimedPath::Fitted> found = timed.fit(*timing.total_time);
-    if (!found) {
-      const double minimum = std::ceil(timed.fastest().duration() * 1e3) / 1e3;
-      ErrorContext context = ErrorContext::of_value(*timing.total_time, minimum);
-      context.key = "timing.total_time";
-      throw PlanError(fmt::format("timing.total_time {:.3f} s is shorter than the limits allow "
-                                  "for timing mode {}: the minimum feasible time is {:.3f} s",
-                                  *timing.total_time, name(timing.mode), minimum),
-                      ErrorKind::Limit, std::move(context));
-    }
-    fitted = std::move(*found);
-  } else {
-    fitted = {timed.law(), 1.0};
-  }
+  const TimedPath::Fitted fitted =
+      timing.total_time
+          ? detail::fit_total_time(timed, *timing.total_time, "timing.total_time",
+                                   fmt::format("for timing mode {}", name(timing.mode)))
+          : TimedPath::Fitted{timed.law(), 1.0};
+  std::vector<double> knots;
+  for (int k = 0; k <= path.segments(); ++k) knots.push_back(path.knot(k));
   detail::note_slowed(timed.slowed(fitted.law, fitted.factor), plan, [&](double s) {
-    int nearest = 0;
-    for (int k = 1; k <= path.segments(); ++k) {
-      if (std::abs(path.knot(k) - s) < std::abs(path.knot(nearest) - s)) nearest = k;
-    }
-    return fmt::format("node {}", nearest);
+    return fmt::format("node {}", detail::nearest_knot(knots, s));
   });
-  return std::move(fitted.law);
+  return fitted.law;
 }
 
 }  // namespace
