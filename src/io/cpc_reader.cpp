@@ -97,11 +97,8 @@ void read_cpc_timing(const YamlReader& reader, const YAML::Node& root, CpcProgra
     reader.expect_keys(timing, "timing", {"mode"}, {});
     cpc.timing = CpcTiming::TimeOptimal;
   } else if (mode == "trapezoid") {
-    reader.expect_keys(timing, "timing", {"mode", "speed", "acceleration"}, {});
     cpc.timing = CpcTiming::Trapezoid;
-    cpc.speed = reader.positive(timing["speed"], "timing.speed", Dimension::Speed);
-    cpc.acceleration =
-        reader.positive(timing["acceleration"], "timing.acceleration", Dimension::Acceleration);
+    read_trapezoid(reader, timing, cpc.speed, cpc.acceleration);
   } else {
     reader.fail(timing["mode"], "timing.mode",
                 fmt::format("expected conventional, trapezoid or time_optimal for a cpc path, got "

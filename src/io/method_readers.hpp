@@ -23,6 +23,10 @@ Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine
 //! segment], named in the error; without one, the default, no more than that half.
 double read_node_tolerance(const YamlReader& reader, const YAML::Node& root,
                            const std::vector<double>& segment_lengths, Dimension dimension);
+//! `timing: {mode: trapezoid, speed, acceleration}` of a work-space path (PTP1, CPC): checks its
+//! keys and reads both, positive, into `speed` (m/s) and `acceleration` (m/s²).
+void read_trapezoid(const YamlReader& reader, const YAML::Node& timing, double& speed,
+                    double& acceleration);
 Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics);
 Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,

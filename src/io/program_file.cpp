@@ -542,6 +542,14 @@ Space read_space(const YamlReader& reader, const YAML::Node& root, const Machine
   return Space::Cylinders;
 }
 
+void read_trapezoid(const YamlReader& reader, const YAML::Node& timing, double& speed,
+                    double& acceleration) {
+  reader.expect_keys(timing, "timing", {"mode", "speed", "acceleration"}, {});
+  speed = reader.positive(timing["speed"], "timing.speed", Dimension::Speed);
+  acceleration =
+      reader.positive(timing["acceleration"], "timing.acceleration", Dimension::Acceleration);
+}
+
 double read_node_tolerance(const YamlReader& reader, const YAML::Node& root,
                            const std::vector<double>& segment_lengths, Dimension dimension) {
   double shortest = std::numeric_limits<double>::infinity();

@@ -46,11 +46,8 @@ void read_ptp1_timing(const YamlReader& reader, const YAML::Node& root, Ptp1Prog
       reader.expect_keys(timing, "timing", {"mode"}, {});
       ptp1.timing = Ptp1Timing::TimeOptimal;
     } else if (mode == "trapezoid") {
-      reader.expect_keys(timing, "timing", {"mode", "speed", "acceleration"}, {});
       ptp1.timing = Ptp1Timing::Trapezoid;
-      ptp1.speed = reader.positive(timing["speed"], "timing.speed", Dimension::Speed);
-      ptp1.acceleration =
-          reader.positive(timing["acceleration"], "timing.acceleration", Dimension::Acceleration);
+      read_trapezoid(reader, timing, ptp1.speed, ptp1.acceleration);
     } else {
       reader.fail(timing["mode"], "timing.mode",
                   fmt::format("expected conventional, trapezoid or time_optimal for a ptp1 "
