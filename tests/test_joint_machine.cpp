@@ -136,8 +136,10 @@ TEST(JointMachineValidation, NamesJointsInRadians) {
     row.q = row.cylinders = row.joints = Vec3(0.3, -1.2, -1.0);
     table.rows.push_back(row);
   }
+  // The arm moves 0.05 mrad, at 5 mrad/s at its middle row: its positions agree with its rates.
   table.rows[1].cylinder_rates = Vec3(0.0, 0.005, 0.0);
-  table.rows[1].cylinders[1] += 0.00005;
+  table.rows[1].cylinders[1] += 0.000025;
+  table.rows[2].cylinders[1] += 0.00005;
   exmo::validate(table, machine, limits);  // slow enough
 
   table.rows[2].cylinders[0] = 1.2;
@@ -147,8 +149,9 @@ TEST(JointMachineValidation, NamesJointsInRadians) {
   } catch (const exmo::ValidationError& error) {
     EXPECT_STREQ(error.what(),
                  "set point 2 at t = 0.020 s: boom joint angle 1.200000 rad is outside its "
-                 "limits [-0.473736, 1.092264] rad; every break: boom length at t = 0.020 s, "
-                 "boom step 200× at t = 0.020 s");
+                 "limits [-0.473736, 1.092264] rad; every break: boom acceleration 1.12e+04× "
+                 "at t = 0.010 s, boom length at t = 0.020 s, boom step 200× at t = 0.020 s, "
+                 "boom rate 4.5e+04× at t = 0.020 s");
   }
   table.rows[2].cylinders[0] = 0.3;
   table.rows[1].cylinder_rates[1] = 0.61;

@@ -48,8 +48,9 @@ TEST(Validator, RejectsACylinderBeyondItsStroke) {
   const std::string error = validation_error(plan.table, base_program());
   EXPECT_EQ(error,
             "set point 40 at t = 0.400 s: bucket cylinder length 1.270000 m is outside its "
-            "stroke [0.840000, 1.260000] m; every break: bucket length at t = 0.400 s, bucket "
-            "step 73.1× at t = 0.400 s");
+            "stroke [0.840000, 1.260000] m; every break: bucket acceleration 3.4e+03× at t = "
+            "0.400 s, bucket length at t = 0.400 s, bucket step 73.1× at t = 0.400 s, bucket "
+            "rate 6.81e+03× at t = 0.400 s");
 }
 
 TEST(Validator, RejectsASpeedAboveTheLimit) {
@@ -71,6 +72,78 @@ TEST(Validator, RejectsAVelocityJump) {
   EXPECT_NE(validation_error(plan.table, base_program())
                 .find("set point 30 at t = 0.300 s: arm cylinder velocity changes by"),
             std::string::npos);
+}
+
+// A table is checked as a motion: positions that no motion within the acceleration limit makes
+// are refused, even where every column holds its limit.
+TEST(Validator, RejectsPositionsTheRatesAndLimitsCannotExplain) {
+  const exmo::Program program = base_program();
+  const exmo::CylinderLimits limits = exmo::limits_of(program);
+  const double ts = 0.01;
+  // Where a drive accelerates hardest (0.9 times its limit), its length is moved back by
+  // 0.9 a·Ts²/4: each period still agrees with the trapezoid of its rates within a·Ts²/4, but the
+  // second difference of the lengths now implies 0.45 times the limit more.
+  auto plan = valid_plan();
+  std::size_t hardest = 1;
+  int drive = 0;
+  for (std::size_t k = 1; k + 1 < plan.table.rows.size(); ++k) {
+    for (int i = 0; i < 3; ++i) {
+      const double ratio =
+          std::abs(plan.table.rows[k].cylinder_accelerations[i]) / limits.max_acceleration[i];
+      const double best = std::abs(plan.table.rows[hardest].cylinder_accelerations[drive]) /
+                          limits.max_acceleration[drive];
+      if (ratio > best) hardest = k, drive = i;
+    }
+  }
+  exmo::SetPoint& row = plan.table.rows[hardest];
+  const double a = row.cylinder_accelerations[drive];
+  const double expected = std::abs(a) / limits.max_acceleration[drive] + 0.45;
+  ASSERT_GT(expected, 1.3);
+  row.cylinders[drive] -= std::copysign(0.9 * limits.max_acceleration[drive] * ts * ts / 4.0, a);
+  try {
+    exmo::validate(plan.table, program.machine, limits);
+    FAIL() << "the dent passed";
+  } catch (const exmo::ValidationError& error) {
+    const std::string message = error.what();
+    EXPECT_EQ(error.quantity, "acceleration");
+    EXPECT_EQ(exmo::index(error.drive), drive);
+    EXPECT_NEAR(error.value / error.limit, expected, 0.02) << message;
+    EXPECT_NE(message.find("positions around this row imply"), std::string::npos) << message;
+  }
+  // A 0.2 mm bulge of the arm's length at one row, its rate column unchanged: the period before
+  // moves 8 times farther from the trapezoid of its rates than a·Ts²/4, and the lengths' second
+  // difference implies 4 times the limit.
+  plan = valid_plan();
+  plan.table.rows[50].cylinders[1] += 2.0 * limits.max_acceleration[1] * ts * ts;
+  try {
+    exmo::validate(plan.table, program.machine, limits);
+    FAIL() << "the bulge passed";
+  } catch (const exmo::ValidationError& error) {
+    const std::string message = error.what();
+    EXPECT_EQ(error.drive, exmo::Drive::Arm);
+    EXPECT_EQ(error.quantity, "rate");
+    EXPECT_NE(message.find("arm cylinder moves 0.000591 m in one period, but its rate column"),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find("arm acceleration 4×"), std::string::npos) << message;
+    EXPECT_NE(message.find("arm rate 8×"), std::string::npos) << message;
+  }
+  // The boom's rate column says 5% more than its lengths move, where its changes stay within a
+  // doubled acceleration limit: the positions disagree with the rates.
+  plan = valid_plan();
+  for (exmo::SetPoint& each : plan.table.rows) each.cylinder_rates[0] *= 1.05;
+  exmo::CylinderLimits generous = limits;
+  generous.max_acceleration *= 2.0;
+  generous.max_speed *= 2.0;
+  try {
+    exmo::validate(plan.table, program.machine, generous);
+    FAIL() << "the rates passed";
+  } catch (const exmo::ValidationError& error) {
+    const std::string message = error.what();
+    EXPECT_EQ(error.drive, exmo::Drive::Boom);
+    EXPECT_EQ(error.quantity, "rate");
+    EXPECT_NE(message.find("boom cylinder moves "), std::string::npos) << message;
+  }
 }
 
 TEST(Validator, RejectsATableThatDoesNotStartOrEndAtRest) {

@@ -22,6 +22,8 @@ namespace {
 constexpr double resting_tool_speed = 1e-6;
 //! m; rounding allowance on the stroke ends.
 constexpr double length_slack = 1e-9;
+//! m; rounding allowance on the positions' agreement with the rates and the acceleration limit.
+constexpr double position_slack = 1e-12;
 //! A move between rests is shown to the validator with at least this many sample periods.
 constexpr int periods_per_move = 4;
 constexpr double two_pi = 2.0 * std::numbers::pi;
@@ -217,6 +219,13 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
     throw ValidationError(static_cast<int>(k), time_of(k), Drive::Boom, quantity, value, limit,
                           fmt::format("set point {} at t = {:.3f} s: {}", k, time_of(k), what));
   };
+  // Whether the rate columns change by more than the acceleration limit allows from row k − 1 to
+  // row k (from rest before the first row, to rest after the last).
+  const auto rates_jump = [&](std::size_t k, int i) {
+    const double from = k > 0 ? table.rows[k - 1].cylinder_rates[i] : 0.0;
+    const double to = k < table.rows.size() ? table.rows[k].cylinder_rates[i] : 0.0;
+    return std::abs(to - from) / ts > limits.max_acceleration[i] * (1.0 + validation_tolerance);
+  };
   Breaks breaks;
   Vec3 previous_rates = Vec3::Zero();
   for (std::size_t k = 0; k <= table.rows.size(); ++k) {
@@ -287,6 +296,41 @@ void validate(const SetPointTable& table, const Machine& machine, const Cylinder
                 "{} {} moves {:.6f} {} in one period, more than its speed limit "
                 "allows ({:.6f} {})",
                 name(drive), drive_kind, step, unit, max_step, unit);
+          });
+        }
+      }
+      const double max_acceleration = limits.max_acceleration[i];
+      // The positions themselves, not only the rate columns, must be a motion within the
+      // acceleration limit: their second difference over Ts² is a weighted mean of the
+      // acceleration around the row (rest before the first row and after the last), and no motion
+      // whose acceleration stays within the limit moves farther from the trapezoid of its end
+      // rates in one period than a·Ts²/4. Each is its own break only where the rate columns are
+      // within the limit: otherwise it is the same break, already noted as the acceleration.
+      const double before = table.rows[k > 0 ? k - 1 : 0].cylinders[i];
+      const double after = table.rows[std::min(k + 1, table.rows.size() - 1)].cylinders[i];
+      const double implied = std::abs(after - 2.0 * length + before) / (ts * ts);
+      if (!rates_jump(k, i) && !rates_jump(k + 1, i) &&
+          implied > max_acceleration * (1.0 + validation_tolerance) + position_slack / (ts * ts)) {
+        breaks.note(k, time, drive, "acceleration", implied, max_acceleration, [&] {
+          return fmt::format(
+              "{} {} positions around this row imply {:.4f} {}/s² (their second difference "
+              "over the sample time squared), more than its acceleration limit {:.4f} {}/s²",
+              name(drive), drive_kind, implied, unit, max_acceleration, unit);
+        });
+      }
+      if (k > 0 && !rates_jump(k, i)) {
+        const double moved = length - before;
+        const double trapezoid =
+            0.5 * ts * (row.cylinder_rates[i] + table.rows[k - 1].cylinder_rates[i]);
+        const double off = std::abs(moved - trapezoid);
+        const double max_off = max_acceleration * ts * ts / 4.0;
+        if (off > max_off * (1.0 + validation_tolerance) + position_slack) {
+          breaks.note(k, time, drive, "rate", off, max_off, [&] {
+            return fmt::format(
+                "{} {} moves {:.6f} {} in one period, but its rate column ({:.6f} and "
+                "{:.6f} {}/s) implies {:.6f} ± {:.6f} {} within its acceleration limit",
+                name(drive), drive_kind, moved, unit, table.rows[k - 1].cylinder_rates[i],
+                row.cylinder_rates[i], unit, trapezoid, max_off, unit);
           });
         }
       }

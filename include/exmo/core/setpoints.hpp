@@ -66,17 +66,20 @@ class ValidationError : public Error {
   int sample;
   double time;  //!< s
   Drive drive;
-  std::string quantity;  //!< "length", "speed", "acceleration", "pump flow", "step", "time"
+  //! "length", "speed", "acceleration", "pump flow", "step", "rate", "time", "finite"
+  std::string quantity;
   double value;
   double limit;
 };
 
 //! Checks every row: cylinder lengths within their strokes; speeds, accelerations (the change
 //! of velocity between samples, from rest before the first and to rest after the last) and the
-//! pump flow within `limits`; position steps no longer than the speed limit allows; uniform
-//! time; finite values. Throws ValidationError for a broken time or value at once; otherwise,
-//! after every row, for the worst break (a stroke first, then the largest ratio of value to
-//! limit), its message listing every drive and quantity that breaks with its worst ratio.
+//! pump flow within `limits`; position steps no longer than the speed limit allows; positions
+//! that a motion within the acceleration limit makes (their second difference, and each period's
+//! move against the trapezoid of its rates); uniform time; finite values. Throws ValidationError
+//! for a broken time or value at once; otherwise, after every row, for the worst break (a stroke
+//! first, then the largest ratio of value to limit), its message listing every drive and quantity
+//! that breaks with its worst ratio.
 void validate(const SetPointTable& table, const Machine& machine, const CylinderLimits& limits);
 
 //! Relative slack the validator allows for rounding, on speed, acceleration and pump limits.
