@@ -31,7 +31,7 @@ FUZZ_TARGETS  := program_yaml machine_yaml recording_csv urdf api_json
 
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 
-.PHONY: deps configure build run test bench check fuzz format clean
+.PHONY: deps configure build run test bench check docs fuzz format clean
 
 deps:
 	@missing=""; for p in $(DEBIAN_PACKAGES); do \
@@ -73,6 +73,11 @@ test: build
 
 bench: build
 	./$(BUILD)/exmo_bench
+
+# Rewrites the command outputs quoted in README.md and docs/ that the binary no longer prints
+# (tools/docs_check.py; `make test` fails while one is stale).
+docs: build
+	python3 tools/docs_check.py --build $(BUILD) --write
 
 # The whole suite under AddressSanitizer and UBSan, in a build tree of its own. Sanitized code is
 # many times slower, so every randomized run takes 20 programs (same seeds): the 10,000 random
