@@ -59,4 +59,11 @@ function(exmo_add_web_browser_test)
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(WebBrowser.DeskStates PROPERTIES TIMEOUT 120)
+  add_test(NAME WebBrowser.DeskUnits
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/web/check_desk_units.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --out "${PROJECT_BINARY_DIR}/web-units-test"
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(WebBrowser.DeskUnits PROPERTIES TIMEOUT 120)
 endfunction()

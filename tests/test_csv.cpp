@@ -2,6 +2,7 @@
 // lever script saved by Excel (a byte-order mark, a quoted header, CRLF, blanks) reads as the
 // plain file does, and every table exmo writes has one number of decimals per column, in
 // fixed-point, with no `-0`.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -78,12 +79,89 @@ TEST(Csv, QuotesDoNotHideABadValue) {
     return std::string("(no error)");
   };
   EXPECT_EQ(error_of("\"t\",\"boom\",\"arm\"\r\n0,1.2,1.2\r\n"),
-            "taught.csv:1: bucket: missing column (the header must name t, boom, arm and bucket)");
+            "taught.csv:1: bucket: missing column (the header must name t, boom, arm and bucket; "
+            "it names t, boom, arm)");
   EXPECT_EQ(error_of("t,boom,arm,bucket\r\n0,1.2,1.2,1.0\r\n0.01,\"1.2x\",1.2,1.0\r\n"),
             "taught.csv:3: boom: '1.2x' is not a finite number");
   // A comma inside quotes is part of the field, not a separator.
   EXPECT_EQ(error_of("t,boom,arm,bucket\n0,\"1,2\",1.2,1.0\n"),
             "taught.csv:2: boom: '1,2' is not a finite number");
+}
+
+//! `csv` as a spreadsheet of a decimal-comma locale saves it: semicolons between the fields and
+//! a decimal comma in every number.
+std::string with_semicolons(const std::string& csv) {
+  std::string out;
+  for (const char c : csv) out += c == ',' ? ';' : c == '.' ? ',' : c;
+  return out;
+}
+
+//! The recording's positions in mm, its header giving its units as spreadsheets write them.
+std::string in_mm(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  std::getline(in, line);
+  out = "t [s],boom (mm),arm [mm],bucket [mm]\n";
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string t, value;
+    std::getline(row, t, ',');
+    out += t;
+    while (std::getline(row, value, ',')) out += fmt::format(",{:.3f}", std::stod(value) * 1e3);
+    out += '\n';
+  }
+  return out;
+}
+
+void expect_same_recording(const exmo::Recording& read, const exmo::Recording& expected,
+                           double tolerance) {
+  ASSERT_EQ(read.times.size(), expected.times.size());
+  for (std::size_t k = 0; k < read.times.size(); ++k) {
+    EXPECT_EQ(read.times[k], expected.times[k]) << k;
+    EXPECT_LE((read.positions[k] - expected.positions[k]).cwiseAbs().maxCoeff(), tolerance) << k;
+  }
+}
+
+TEST(Csv, ARecordingWithSemicolonsAndDecimalCommasReadsAsThePlainFile) {
+  const exmo::Kinematics kinematics(exmo::load_machine("exact"));
+  const std::string plain = read_text(examples / "teach-in-cycle.csv");
+  const std::string semicolons = with_semicolons(plain);
+  ASSERT_TRUE(semicolons.starts_with("t;boom;arm;bucket\n0,00;1,202496;"));
+  expect_same_recording(read_recording(semicolons, kinematics), read_recording(plain, kinematics),
+                        0.0);
+}
+
+TEST(Csv, AHeaderGivesItsColumnsUnits) {
+  const exmo::Kinematics kinematics(exmo::load_machine("exact"));
+  const std::string plain = read_text(examples / "teach-in-cycle.csv");
+  const std::string mm = in_mm(plain);
+  ASSERT_TRUE(mm.starts_with("t [s],boom (mm),arm [mm],bucket [mm]\n0.00,1202.496,"));
+  expect_same_recording(read_recording(mm, kinematics), read_recording(plain, kinematics), 1e-12);
+  // With a semicolon, the units and the decimal comma together.
+  expect_same_recording(read_recording(with_semicolons(mm), kinematics),
+                        read_recording(plain, kinematics), 1e-12);
+}
+
+TEST(Csv, ARecordingInMmWithoutUnitsGetsAHint) {
+  const exmo::Kinematics kinematics(exmo::load_machine("exact"));
+  const auto error_of = [&](const std::string& text) {
+    try {
+      read_recording(text, kinematics);
+    } catch (const exmo::Error& error) {
+      return std::string(error.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(error_of("t,boom,arm,bucket\n0,1202.496,1286.704,1001.872\n"),
+            "taught.csv:2: boom: 1202.496000 m is outside its stroke [0.905000, 1.305000] m; did "
+            "you mean 1202.5 mm? A column whose header gives no unit is in m: name it `boom [mm]`");
+  // A reading far out in any unit gets no hint.
+  EXPECT_EQ(error_of("t,boom,arm,bucket\n0,7,1.2,1.0\n"),
+            "taught.csv:2: boom: 7.000000 m is outside its stroke [0.905000, 1.305000] m");
+  // A unit the column's quantity has not is refused by its header.
+  EXPECT_EQ(error_of("t,boom [furlong],arm,bucket\n0,1.2,1.2,1.0\n"),
+            "taught.csv:1: boom: header `boom [furlong]`: unknown unit 'furlong' in '1 furlong': "
+            "expected a length (a number in SI, or a string with a unit: mm, cm, m, in, ft)");
 }
 
 TEST(Csv, ALeverScriptSavedByExcelReadsAsThePlainFile) {

@@ -126,7 +126,7 @@ TEST(MachineFileErrors, NotANumber) {
 TEST(MachineFileErrors, UnknownUnit) {
   expect_error("boom:   {length: 2.050,", "boom:   {length: 2 furlong,", 10, "boom.length",
                "unknown unit 'furlong' in '2 furlong': expected a length (a number in SI, or a "
-               "string with a unit: mm, cm, m)");
+               "string with a unit: mm, cm, m, in, ft)");
 }
 
 TEST(MachineFileErrors, NonPositiveLength) {

@@ -168,6 +168,12 @@ TEST(Server, SchemaListsTheLibrarysNames) {
   ASSERT_EQ(schema["error_kinds"].size(), 6u);
   EXPECT_EQ(schema["error_kinds"][1], json({{"name", "key"}, {"infeasible", false}}));
   EXPECT_EQ(schema["error_kinds"][5], json({{"name", "limit"}, {"infeasible", true}}));
+  // The units, as the readers take them, for the desk to read "2700 mm" as the files do.
+  EXPECT_DOUBLE_EQ(schema["units"]["quantities"]["length"]["units"]["mm"].get<double>(), 1e-3);
+  EXPECT_DOUBLE_EQ(schema["units"]["quantities"]["flow"]["units"]["lpm"].get<double>(), 1e-3 / 60);
+  EXPECT_EQ(schema["units"]["quantities"]["angle"]["description"],
+            "an angle (a number in SI, or a string with a unit: deg, rad)");
+  EXPECT_EQ(schema["units"]["spellings"][0], json({"°", "deg"}));
   // The names are the library's: each one is what the readers take back.
   for (const auto& kind : schema["fault_kinds"]) {
     EXPECT_TRUE(exmo::fault_kind(kind.get<std::string>())) << kind;
@@ -521,7 +527,7 @@ TEST(Server, BadRequestsGetAJsonErrorAndTheServerStaysUp) {
   EXPECT_EQ(
       message_at(client.Post("/api/fk", R"({"cylinders": [1.2, 1.2]})", "application/json"), 400),
       "cylinders: expected a list of 3 values, each a length (a number in SI, or a string with "
-      "a unit: mm, cm, m)");
+      "a unit: mm, cm, m, in, ft)");
   EXPECT_EQ(
       message_at(client.Post("/api/fk", R"({"cylinders": [1.2, "x", 1.2]})", "application/json"),
                  400)
@@ -530,7 +536,8 @@ TEST(Server, BadRequestsGetAJsonErrorAndTheServerStaysUp) {
   EXPECT_EQ(
       message_at(client.Post("/api/fk", R"({"cylinders": [1.2, null, 1.2]})", "application/json"),
                  400),
-      "cylinders[1]: expected a length (a number in SI, or a string with a unit: mm, cm, m), "
+      "cylinders[1]: expected a length (a number in SI, or a string with a unit: mm, cm, m, in, "
+      "ft), "
       "got null");
   EXPECT_EQ(
       message_at(client.Post("/api/fk", R"({"cylinder": [1, 1, 1]})", "application/json"), 400),

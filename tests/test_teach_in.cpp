@@ -377,7 +377,8 @@ TEST(TeachInErrors, ReadsAValidRecording) {
 
 TEST(TeachInErrors, MissingColumn) {
   EXPECT_EQ(csv_error("t,boom,bucket\n0,1.1,1.0\n"),
-            "taught.csv:1: arm: missing column (the header must name t, boom, arm and bucket)");
+            "taught.csv:1: arm: missing column (the header must name t, boom, arm and bucket; it "
+            "names t, boom, bucket)");
   EXPECT_EQ(csv_error("t,boom,arm,arm,bucket\n"),
             "taught.csv:1: arm: the column is named twice in the header");
   EXPECT_EQ(csv_error(csv_with(5, "0.03,1.1,1.3")),

@@ -39,6 +39,15 @@ TEST(Units, SpellingsPeopleWriteReadAsTheirUnits) {
            Spelling{"500 mm/s²", Dimension::Acceleration, 0.5},
            Spelling{"150 mm/s", Dimension::Speed, 0.15},
            Spelling{"250 bar", Dimension::Pressure, 250e5},
+           Spelling{"30 degrees", Dimension::Angle, 30 * degree},
+           Spelling{"1 degree", Dimension::Angle, degree},
+           Spelling{"150 lpm", Dimension::Flow, 150e-3 / 60},
+           Spelling{"0.3 m/sec", Dimension::Speed, 0.3},
+           Spelling{"300 mm/sec", Dimension::Speed, 0.3},
+           Spelling{"20 deg/sec", Dimension::AngularSpeed, 20 * degree},
+           Spelling{"2 sec", Dimension::Time, 2.0},
+           Spelling{"10 in", Dimension::Length, 0.254},
+           Spelling{"3 ft", Dimension::Length, 0.9144},
        }) {
     EXPECT_DOUBLE_EQ(parse_quantity(s.text, s.dimension), s.si) << s.text;
   }
@@ -61,9 +70,29 @@ TEST(Units, AUnitOfAnotherQuantityIsRefusedAsTyped) {
             "with a unit: mm/s, m/s)");
   EXPECT_EQ(message_of("30°", Dimension::Length),
             "unknown unit '°' in '30°': expected a length (a number in SI, or a string with a "
-            "unit: mm, cm, m)");
+            "unit: mm, cm, m, in, ft)");
   // Case still matters where it means something: milli-pascal is no unit here.
   EXPECT_EQ(message_of("2 mpa", Dimension::Pressure).substr(0, 25), "unknown unit 'mpa' in '2 ");
+}
+
+// The table the desk reads units by (GET /api/schema's `units`) is parse_quantity's own: every
+// symbol it lists, after its spellings, reads as its factor.
+TEST(Units, TheTableForOtherReadersIsTheParsersOwn) {
+  for (const Dimension dimension : {Dimension::Length, Dimension::Angle, Dimension::Flow,
+                                    Dimension::Speed, Dimension::AngularAcceleration}) {
+    const auto units = exmo::units_of(dimension);
+    ASSERT_FALSE(units.empty());
+    for (const exmo::UnitSymbol& unit : units) {
+      EXPECT_DOUBLE_EQ(parse_quantity("2 " + std::string(unit.symbol), dimension), 2 * unit.to_si)
+          << unit.symbol;
+    }
+  }
+  EXPECT_TRUE(exmo::units_of(Dimension::Dimensionless).empty());
+  bool degree_sign = false;
+  for (const auto& [written, read] : exmo::unit_spellings()) {
+    degree_sign = degree_sign || (written == "°" && read == "deg");
+  }
+  EXPECT_TRUE(degree_sign);
 }
 
 }  // namespace

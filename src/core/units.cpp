@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "exmo/core/error.hpp"
 
@@ -19,43 +20,51 @@ namespace {
 struct Unit {
   std::string_view symbol;
   double to_si;
+  //! Another spelling of a unit before it in the list, read but not listed in messages.
+  bool alias{false};
 };
 
 struct DimensionInfo {
   std::string_view name;
-  std::array<Unit, 4> units;  // empty symbols pad the list
+  std::array<Unit, 8> units;  // empty symbols pad the list
 };
 
 constexpr double degree = std::numbers::pi / 180.0;
+constexpr double inch = 0.0254, foot = 0.3048;
 
 constexpr DimensionInfo info(Dimension dimension) {
   switch (dimension) {
     case Dimension::Length:
-      return {"a length", {{{"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}, {"", 0}}}};
+      return {"a length", {{{"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}, {"in", inch}, {"ft", foot}}}};
     case Dimension::Angle:
-      return {"an angle", {{{"deg", degree}, {"rad", 1.0}, {"", 0}, {"", 0}}}};
+      return {
+          "an angle",
+          {{{"deg", degree}, {"rad", 1.0}, {"degree", degree, true}, {"degrees", degree, true}}}};
     case Dimension::Time:
-      return {"a time", {{{"ms", 1e-3}, {"s", 1.0}, {"", 0}, {"", 0}}}};
+      return {"a time", {{{"ms", 1e-3}, {"s", 1.0}, {"sec", 1.0, true}}}};
     case Dimension::Flow:
-      return {"a flow", {{{"l/min", 1e-3 / 60.0}, {"m3/s", 1.0}, {"", 0}, {"", 0}}}};
+      return {"a flow", {{{"l/min", 1e-3 / 60.0}, {"m3/s", 1.0}, {"lpm", 1e-3 / 60.0, true}}}};
     case Dimension::Pressure:
       return {"a pressure", {{{"bar", 1e5}, {"MPa", 1e6}, {"kPa", 1e3}, {"Pa", 1.0}}}};
     case Dimension::Speed:
-      return {"a speed", {{{"mm/s", 1e-3}, {"m/s", 1.0}, {"", 0}, {"", 0}}}};
+      return {"a speed",
+              {{{"mm/s", 1e-3}, {"m/s", 1.0}, {"mm/sec", 1e-3, true}, {"m/sec", 1.0, true}}}};
     case Dimension::Acceleration:
-      return {"an acceleration", {{{"mm/s2", 1e-3}, {"m/s2", 1.0}, {"", 0}, {"", 0}}}};
+      return {"an acceleration", {{{"mm/s2", 1e-3}, {"m/s2", 1.0}}}};
     case Dimension::AngularSpeed:
-      return {"an angular speed", {{{"deg/s", degree}, {"rad/s", 1.0}, {"", 0}, {"", 0}}}};
+      return {
+          "an angular speed",
+          {{{"deg/s", degree}, {"rad/s", 1.0}, {"deg/sec", degree, true}, {"rad/sec", 1.0, true}}}};
     case Dimension::AngularAcceleration:
-      return {"an angular acceleration", {{{"deg/s2", degree}, {"rad/s2", 1.0}, {"", 0}, {"", 0}}}};
+      return {"an angular acceleration", {{{"deg/s2", degree}, {"rad/s2", 1.0}}}};
     case Dimension::Mass:
-      return {"a mass", {{{"kg", 1.0}, {"t", 1e3}, {"", 0}, {"", 0}}}};
+      return {"a mass", {{{"kg", 1.0}, {"t", 1e3}}}};
     case Dimension::ForcePerLength:
-      return {"a force per length", {{{"N/m", 1.0}, {"kN/m", 1e3}, {"", 0}, {"", 0}}}};
+      return {"a force per length", {{{"N/m", 1.0}, {"kN/m", 1e3}}}};
     case Dimension::Dimensionless:
       break;
   }
-  return {"a number", {{{"", 0}, {"", 0}, {"", 0}, {"", 0}}}};
+  return {"a number", {}};
 }
 
 std::string_view trim(std::string_view text) {
@@ -67,9 +76,10 @@ std::string_view trim(std::string_view text) {
 
 //! The symbol as the table above spells it: the spellings people also write, `L/min` for l/min,
 //! `°` for deg, `m/s^2` and `m/s²` for m/s2, `m³/s` for m3/s, folded onto it.
+constexpr std::array<std::pair<std::string_view, std::string_view>, 5> spellings{
+    {{"°", "deg"}, {"²", "2"}, {"³", "3"}, {"^", ""}, {"L", "l"}}};
+
 std::string canonical_symbol(std::string_view symbol) {
-  constexpr std::array<std::pair<std::string_view, std::string_view>, 5> spellings{
-      {{"°", "deg"}, {"²", "2"}, {"³", "3"}, {"^", ""}, {"L", "l"}}};
   std::string canonical;
   for (std::size_t k = 0; k < symbol.size();) {
     const auto* found = std::find_if(spellings.begin(), spellings.end(), [&](const auto& spelling) {
@@ -91,7 +101,7 @@ std::string describe(Dimension dimension) {
   const DimensionInfo dim = info(dimension);
   std::string units;
   for (const Unit& unit : dim.units) {
-    if (unit.symbol.empty()) continue;
+    if (unit.symbol.empty() || unit.alias) continue;
     units += units.empty() ? "" : ", ";
     units += unit.symbol;
   }
@@ -119,6 +129,18 @@ double parse_quantity(std::string_view text, Dimension dimension) {
   throw Error(ErrorKind::Value,
               fmt::format("unknown unit '{}' in '{}': expected {}", std::string(symbol),
                           std::string(text), describe(dimension)));
+}
+
+std::vector<UnitSymbol> units_of(Dimension dimension) {
+  std::vector<UnitSymbol> units;
+  for (const Unit& unit : info(dimension).units) {
+    if (!unit.symbol.empty()) units.push_back({unit.symbol, unit.to_si});
+  }
+  return units;
+}
+
+std::vector<std::pair<std::string_view, std::string_view>> unit_spellings() {
+  return {spellings.begin(), spellings.end()};
 }
 
 }  // namespace exmo

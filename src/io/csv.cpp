@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <istream>
@@ -20,7 +21,7 @@ std::string_view trim(std::string_view text) {
 
 }  // namespace
 
-std::vector<std::string> split_csv_line(std::string_view line) {
+std::vector<std::string> split_csv_line(std::string_view line, char separator) {
   std::vector<std::string> fields;
   std::size_t k = 0;
   while (true) {
@@ -28,7 +29,8 @@ std::vector<std::string> split_csv_line(std::string_view line) {
     std::string field;
     if (k < line.size() && line[k] == '"') {
       // A quoted field: up to the closing quote, a doubled quote standing for one; what follows
-      // it up to the comma is kept as it is, so that a stray character still shows in an error.
+      // it up to the separator is kept as it is, so that a stray character still shows in an
+      // error.
       for (++k; k < line.size(); ++k) {
         if (line[k] != '"') {
           field += line[k];
@@ -41,11 +43,11 @@ std::vector<std::string> split_csv_line(std::string_view line) {
         }
       }
     }
-    const std::size_t comma = line.find(',', k);
-    field += trim(line.substr(k, comma == std::string_view::npos ? comma : comma - k));
+    const std::size_t end = line.find(separator, k);
+    field += trim(line.substr(k, end == std::string_view::npos ? end : end - k));
     fields.push_back(std::move(field));
-    if (comma == std::string_view::npos) return fields;
-    k = comma + 1;
+    if (end == std::string_view::npos) return fields;
+    k = end + 1;
   }
 }
 
@@ -56,12 +58,28 @@ bool CsvReader::next(std::vector<std::string>& fields) {
   std::string_view view(text);
   if (line_ == 1 && view.starts_with(byte_order_mark)) view.remove_prefix(byte_order_mark.size());
   fields.clear();
-  if (!trim(view).empty()) fields = split_csv_line(view);
+  if (trim(view).empty()) return true;
+  if (separator_ == 0) {
+    const bool semicolons =
+        view.find(';') != std::string_view::npos && view.find(',') == std::string_view::npos;
+    separator_ = semicolons ? ';' : ',';
+  }
+  fields = split_csv_line(view, separator_);
   return true;
 }
 
-std::optional<double> csv_number(std::string_view field) {
+std::optional<double> CsvReader::number(std::string_view field) const {
+  return csv_number(field, separator_ == ';');
+}
+
+std::optional<double> csv_number(std::string_view field, bool decimal_comma) {
   if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  std::string with_point;
+  if (decimal_comma && field.find(',') != std::string_view::npos) {
+    with_point = field;
+    std::replace(with_point.begin(), with_point.end(), ',', '.');
+    field = with_point;
+  }
   double value = 0.0;
   const char* end = field.data() + field.size();
   const auto [stop, error] = std::from_chars(field.data(), end, value);

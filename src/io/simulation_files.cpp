@@ -143,7 +143,7 @@ LeverScript load_lever_script(const std::filesystem::path& file) {
         throw ProgramError(
             fmt::format("{}:{}: column {} is missing", file.string(), row, columns[c]));
       }
-      const std::optional<double> value = detail::csv_number(fields[c]);
+      const std::optional<double> value = reader.number(fields[c]);
       if (!value) {
         throw ProgramError(fmt::format("{}:{}: column {}: '{}' is not a number", file.string(), row,
                                        columns[c], fields[c]));

@@ -5,6 +5,7 @@
 
 #include "exmo/core/error.hpp"
 #include "exmo/core/path.hpp"
+#include "exmo/core/units.hpp"
 #include "exmo/methods/program.hpp"
 #include "exmo/sim/hydraulics.hpp"
 
@@ -26,7 +27,34 @@ std::vector<std::string> method_names_of(std::index_sequence<Index...>) {
   return {std::string(method_name(MethodProgram(std::in_place_index<Index>)))...};
 }
 
+//! The quantities a file's values have, by the names the program schema gives them ($defs).
+constexpr std::pair<Dimension, std::string_view> quantity_names[] = {
+    {Dimension::Length, "length"},
+    {Dimension::Angle, "angle"},
+    {Dimension::Time, "time"},
+    {Dimension::Flow, "flow"},
+    {Dimension::Pressure, "pressure"},
+    {Dimension::Speed, "speed"},
+    {Dimension::Acceleration, "acceleration"},
+    {Dimension::AngularSpeed, "angular_speed"},
+    {Dimension::AngularAcceleration, "angular_acceleration"},
+    {Dimension::Mass, "mass"},
+    {Dimension::ForcePerLength, "force_per_length"}};
+
 }  // namespace
+
+nlohmann::json units_json() {
+  nlohmann::json quantities = nlohmann::json::object();
+  for (const auto& [dimension, quantity] : quantity_names) {
+    nlohmann::json symbols = nlohmann::json::object();
+    for (const UnitSymbol& unit : units_of(dimension))
+      symbols[std::string(unit.symbol)] = unit.to_si;
+    quantities[std::string(quantity)] = {{"description", describe(dimension)}, {"units", symbols}};
+  }
+  nlohmann::json spellings = nlohmann::json::array();
+  for (const auto& [written, read] : unit_spellings()) spellings.push_back({written, read});
+  return {{"quantities", quantities}, {"spellings", spellings}};
+}
 
 std::string_view space_name(Space space) { return space == Space::Joints ? "joints" : "cylinders"; }
 
@@ -75,7 +103,8 @@ nlohmann::json vocabulary_json() {
           {"spaces", space_names()},
           {"fault_kinds", fault_kind_names()},
           {"drives", drive_names()},
-          {"error_kinds", error_kinds}};
+          {"error_kinds", error_kinds},
+          {"units", units_json()}};
 }
 
 }  // namespace exmo

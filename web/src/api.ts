@@ -1,4 +1,5 @@
 // The JSON API of `exmo serve` (docs/web.md): typed calls, and the error the server names.
+import type { Units } from './quantity';
 
 export type Triple = [number, number, number];
 export type Point = [number, number];
@@ -127,7 +128,7 @@ export class ApiError extends Error {
   }
 }
 
-/** The enums a program uses, as the library names them (`GET /api/schema`). */
+/** The enums a program uses, as the library names them, and its units (`GET /api/schema`). */
 export interface Schema {
   methods: string[];
   timing_modes: string[];
@@ -136,6 +137,7 @@ export interface Schema {
   fault_kinds: string[];
   drives: string[];
   error_kinds: { name: string; infeasible: boolean }[];
+  units: Units;
 }
 
 /** What the desk says when the server does not answer at all (stopped, or the network down). */

@@ -1,8 +1,9 @@
 // CPC's panel: a line through two clicked points or an arc through three (start, on, end), its
 // speed and cutting angle, Δδ of eq. (7) and its range.
 import type { Point } from './api';
-import { element, numeric, state, type Value } from './desk';
+import { element, state, type Value } from './desk';
 import { field, nodeTable } from './page';
+import { siValue } from './quantity';
 import { renderPanel } from './panels';
 
 export function cpcPanel(): HTMLElement[] {
@@ -15,7 +16,7 @@ export function cpcPanel(): HTMLElement[] {
   close.checked = s.close_cycle;
   close.addEventListener('change', () => { s.close_cycle = close.checked; });
   const rows = s.points.map((point, k) => [0, 1].map((c) =>
-    field(`path.points[${k}][${c}]`, point[c], (v) => { point[c] = numeric(v); })));
+    field(`path.points[${k}][${c}]`, point[c], (v) => { point[c] = siValue(v, 'length'); }, undefined, 'length')));
   return [
     element('p', { class: 'hint' }, ['Click the picture to place the path\'s points, drag them to move them.']),
     element('label', {}, ['Path ', type]),
@@ -29,12 +30,12 @@ export function cpcPanel(): HTMLElement[] {
  * and its range. */
 export function cutFields(cut: { speed: Value; cutting_angle: Value; cutting_angle_step: Value; range: [Value, Value] }): HTMLElement[] {
   return [
-    field('speed', cut.speed, (v) => { cut.speed = v; }, 'Speed [m/s]'),
-    field('cutting_angle', cut.cutting_angle, (v) => { cut.cutting_angle = v; }, 'Cutting angle δ₀ [rad]'),
-    field('cutting_angle_step', cut.cutting_angle_step, (v) => { cut.cutting_angle_step = v; }, 'Step Δδ [rad]'),
+    field('speed', cut.speed, (v) => { cut.speed = v; }, 'Speed [m/s]', 'speed'),
+    field('cutting_angle', cut.cutting_angle, (v) => { cut.cutting_angle = v; }, 'Cutting angle δ₀ [rad]', 'angle'),
+    field('cutting_angle_step', cut.cutting_angle_step, (v) => { cut.cutting_angle_step = v; }, 'Step Δδ [rad]', 'angle'),
     element('span', { 'data-key': 'cutting_angle_range' }, [
-      field('cutting_angle_range[0]', cut.range[0], (v) => { cut.range[0] = v; }, 'Range [rad]'),
-      field('cutting_angle_range[1]', cut.range[1], (v) => { cut.range[1] = v; }, '…')]),
+      field('cutting_angle_range[0]', cut.range[0], (v) => { cut.range[0] = v; }, 'Range [rad]', 'angle'),
+      field('cutting_angle_range[1]', cut.range[1], (v) => { cut.range[1] = v; }, '…', 'angle')]),
   ];
 }
 

@@ -2,9 +2,10 @@
 // slope's passes parallel to its face, deeper each time, cut as CPC passes at one or more
 // stations with the machine travelling between them. Every key of the program is a field.
 import { cutFields } from './cpc';
-import { element, numeric, state } from './desk';
+import { element, state } from './desk';
 import { field } from './page';
 import { renderPanel } from './panels';
+import { siValue } from './quantity';
 
 export function cyclePanel(): HTMLElement[] {
   const s = state.cycle;
@@ -22,19 +23,19 @@ export function cyclePanel(): HTMLElement[] {
   // A slope's face: an angle, or a ratio "rise:run"; a trench's passes are level and take none.
   if (s.kind === 'slope') parts.push(field('grade', s.grade, (v) => { s.grade = v; }, 'Grade (angle or "rise:run")'));
   parts.push(
-    field('depth', s.depth, (v) => { s.depth = v; }, 'Depth [m]'),
-    field('depth_per_pass', s.depth_per_pass, (v) => { s.depth_per_pass = v; }, 'Depth per pass [m]'),
-    field('from_x', s.from_x, (v) => { s.from_x = v; }, 'From x [m]'),
-    field('to_x', s.to_x, (v) => { s.to_x = v; }, 'To x [m]'),
-    field('clearance', s.clearance, (v) => { s.clearance = v; }, 'Clearance [m]'),
+    field('depth', s.depth, (v) => { s.depth = v; }, 'Depth [m]', 'length'),
+    field('depth_per_pass', s.depth_per_pass, (v) => { s.depth_per_pass = v; }, 'Depth per pass [m]', 'length'),
+    field('from_x', s.from_x, (v) => { s.from_x = v; }, 'From x [m]', 'length'),
+    field('to_x', s.to_x, (v) => { s.to_x = v; }, 'To x [m]', 'length'),
+    field('clearance', s.clearance, (v) => { s.clearance = v; }, 'Clearance [m]', 'length'),
     ...cutFields(s),
     // The travel fields appear with a second station: one station never travels.
-    field('stations', s.stations, (v) => { s.stations = v; renderPanel(); }, 'Stations'),
+    field('stations', s.stations, (v) => { s.stations = v; renderPanel(); }, 'Stations', 'number'),
   );
   if (travels()) {
     parts.push(element('span', { 'data-key': 'travel' }, [
-      field('travel.distance', s.travel.distance, (v) => { s.travel.distance = v; }, 'Travel [m]'),
-      field('travel.speed', s.travel.speed, (v) => { s.travel.speed = v; }, 'at [m/s]')]));
+      field('travel.distance', s.travel.distance, (v) => { s.travel.distance = v; }, 'Travel [m]', 'length'),
+      field('travel.speed', s.travel.speed, (v) => { s.travel.speed = v; }, 'at [m/s]', 'speed')]));
   }
   return parts;
 }
@@ -42,5 +43,5 @@ export function cyclePanel(): HTMLElement[] {
 /** Whether the machine travels between stations: unless there is one (text that is no number
  * is sent with the travel too, for the server to name what is wrong). */
 export function travels(): boolean {
-  return numeric(state.cycle.stations) !== 1;
+  return siValue(state.cycle.stations, 'number') !== 1;
 }

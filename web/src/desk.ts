@@ -87,11 +87,6 @@ export function valueOf(text: string): Value {
   return trimmed !== '' && Number.isFinite(Number(trimmed)) ? Number(trimmed) : trimmed;
 }
 
-/** A value as a number in SI; NaN for text with a unit, which only the server reads. */
-export function numeric(value: Value): number {
-  return typeof value === 'number' ? value : Number.NaN;
-}
-
 export function round(value: number, digits = 4): number {
   return Number(value.toFixed(digits));
 }

@@ -4,7 +4,7 @@
 // on the picture; an error naming no input the panel shows goes under the Plan button.
 import { ApiError } from './api';
 import { $, element } from './desk';
-import { panel, redrawNodes } from './page';
+import { firstUnreadable, panel, redrawNodes } from './page';
 
 export function clearErrors(): void {
   for (const node of document.querySelectorAll('.field-error')) node.remove();
@@ -66,4 +66,14 @@ export function showError(error: unknown, near?: HTMLElement | null): void {
   }
   const node = target.closest<HTMLElement>('[data-node]')?.dataset.node;
   if (node !== undefined) redrawNodes(new Set([Number(node)]));
+}
+
+/** Shows, beside it, the first field whose text cannot be read, so that nothing is planned or
+ * downloaded from a value the screen does not show; whether there was one. */
+export function showUnreadable(): boolean {
+  const first = firstUnreadable();
+  if (!first) return false;
+  clearErrors();
+  showError(new Error(first.message), inputAt(PROGRAM + first.key));
+  return true;
 }

@@ -24,12 +24,12 @@ export function faultsPanel(): HTMLElement {
       drive.addEventListener('change', () => { fault.drive = drive.value; });
       row.append(drive);
     }
-    row.append(field(`faults[${k}].at`, fault.at, (v) => { fault.at = v; }, 'at [s]'));
+    row.append(field(`faults[${k}].at`, fault.at, (v) => { fault.at = v; }, 'at [s]', 'time'));
     if (fault.fraction !== undefined) {
-      row.append(field(`faults[${k}].fraction`, fault.fraction, (v) => { fault.fraction = v; }, 'fraction'));
+      row.append(field(`faults[${k}].fraction`, fault.fraction, (v) => { fault.fraction = v; }, 'fraction', 'number'));
     }
     if (fault.offset !== undefined) {
-      row.append(field(`faults[${k}].offset`, fault.offset, (v) => { fault.offset = v; }, 'offset'));
+      row.append(field(`faults[${k}].offset`, fault.offset, (v) => { fault.offset = v; }, 'offset', 'length'));
     }
     const remove = element('button', { type: 'button', title: 'remove fault ' + k }, ['✕']);
     remove.addEventListener('click', () => { state.faults.splice(k, 1); renderPanel(); });

@@ -9,10 +9,11 @@ import YAML from 'yaml';
 import { api } from './api';
 import { $, DESK_METHODS, element, METHOD_LABELS, state, type Method } from './desk';
 import { LEVER_KEYS } from './drive';
+import { showUnreadable } from './errors';
 import { download, loadFile } from './files';
 import { selectMachine } from './machine';
 import { nodeEvents, nodeKey } from './nodes';
-import { view } from './page';
+import { unreadable, view } from './page';
 import { renderPanel } from './panels';
 import { cancelRun, markStale, run, showPlan } from './plan';
 import { play, seek, stopPlayback } from './playback';
@@ -69,6 +70,7 @@ $('method').addEventListener('change', (event) => {
   state.method = (event.target as HTMLSelectElement).value as Method;
   state.selected = null;
   state.extra = {};
+  unreadable.clear();
   showPlan(null);
   renderPanel();
 });
@@ -84,7 +86,9 @@ $('download-tracking').addEventListener('click', () => {
 $('play').addEventListener('click', play);
 $('scrub').addEventListener('input', (event) => { stopPlayback(); seek(Number((event.target as HTMLInputElement).value)); });
 $('download-csv').addEventListener('click', () => { if (state.plan) download('setpoints.csv', state.plan.table, 'text/csv'); });
-$('download-yaml').addEventListener('click', () => download('program.yaml', YAML.stringify(program()), 'application/yaml'));
+$('download-yaml').addEventListener('click', () => {
+  if (!showUnreadable()) download('program.yaml', YAML.stringify(program()), 'application/yaml');
+});
 $('load').addEventListener('change', (event) => {
   const file = (event.target as HTMLInputElement).files?.[0];
   if (file) void loadFile(file);

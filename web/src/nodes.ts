@@ -3,7 +3,7 @@
 import type { Point } from './api';
 import { round, state } from './desk';
 import { addCpcPoint } from './cpc';
-import { nodePoints, panel, pointKey, redrawNodes, view } from './page';
+import { nodePoints, panel, pointKey, redrawNodes, unreadable, view } from './page';
 import { renderPanel } from './panels';
 import { markStale } from './plan';
 import { addPtp1Node } from './ptp1';
@@ -31,7 +31,13 @@ export const nodeEvents: NodeEvents = {
     }
     const row = panel.querySelector(`[data-key="${pointKey(index)}"]`);
     row?.querySelectorAll<HTMLInputElement>('input').forEach((input, column) => {
-      if (column < 2) input.value = String(p[column]);
+      if (column >= 2) return;
+      // The point dragged replaces what was typed there, readable or not.
+      input.value = String(p[column]);
+      unreadable.delete(input.dataset.key!);
+      input.classList.remove('unreadable');
+      input.removeAttribute('aria-invalid');
+      input.title = '';
     });
     markStale();
     redrawNodes();

@@ -2,7 +2,7 @@
 // the picture, the charts, and for a simulation the closed loop's runs, metrics and events.
 import { api, type PlanAnswer, type Point, type SimulateAnswer } from './api';
 import { $, coordinateNames, element, shownOf, state, wrapAngle } from './desk';
-import { clearErrors, showError } from './errors';
+import { clearErrors, showError, showUnreadable } from './errors';
 import { charts, view } from './page';
 import { seek, stopPlayback } from './playback';
 import { DRIVES, DRIVE_COLORS } from './plots';
@@ -18,6 +18,7 @@ export function zipPath([xs, ys]: [number[], number[]]): Point[] {
  * ones, are dimmed. A cancelled request keeps them. */
 export async function run(simulate: boolean): Promise<void> {
   clearErrors();
+  if (showUnreadable()) return;
   state.running?.abort();
   const running = new AbortController();
   state.running = running;

@@ -1,13 +1,16 @@
 // PTP1's panel: nodal points in the work space, placed by clicking the picture (each gets the
 // heading that reaches it and a cutting angle the bucket can take there) and edited in a table.
 import { api, type Point } from './api';
-import { element, numeric, round, state, wrapAngle } from './desk';
+import { element, round, state, wrapAngle } from './desk';
 import { field, nodeTable } from './page';
+import { siValue, type Quantity } from './quantity';
 
 export function ptp1Panel(): HTMLElement[] {
   const s = state.ptp1;
+  const quantities: Record<keyof typeof s.points[number], Quantity> =
+    { x: 'length', y: 'length', speed: 'speed', heading: 'angle', cutting_angle: 'angle' };
   const rows = s.points.map((node, k) => (['x', 'y', 'speed', 'heading', 'cutting_angle'] as const)
-    .map((name) => field(`points[${k}].${name}`, node[name], (v) => { node[name] = v; })));
+    .map((name) => field(`points[${k}].${name}`, node[name], (v) => { node[name] = v; }, undefined, quantities[name])));
   return [
     element('p', { class: 'hint' }, ['Click the picture to place a nodal point, drag one to move it; edit them below. ' +
       'Heading g and cutting angle f in rad, speed r in m/s (units such as "30 deg" work too). ' +
@@ -47,22 +50,22 @@ export async function addPtp1Node(p: Point): Promise<void> {
   const previous = nodes[nodes.length - 1];
   let heading = -Math.PI / 2, wanted = 0.4;
   if (previous) {
-    heading = round(Math.atan2(p[1] - numeric(previous.y), p[0] - numeric(previous.x)), 3);
+    heading = round(Math.atan2(p[1] - siValue(previous.y, 'length'), p[0] - siValue(previous.x, 'length')), 3);
     // The cutting angle is referred to the direction of motion: at the previous node, now
     // passed on the way here, halfway round its turn from the segment before. Its cutting angle
     // is kept where the bucket can take it there; its speed stays (the planner slows the
     // stretch around the corner where the limits need it, naming the node).
     const before = nodes.length >= 2
-      ? Math.atan2(numeric(previous.y) - numeric(nodes[nodes.length - 2].y),
-        numeric(previous.x) - numeric(nodes[nodes.length - 2].x))
+      ? Math.atan2(siValue(previous.y, 'length') - siValue(nodes[nodes.length - 2].y, 'length'),
+        siValue(previous.x, 'length') - siValue(nodes[nodes.length - 2].x, 'length'))
       : heading;
     const direction = round(before + 0.5 * wrapAngle(heading - before), 3);
-    const f = numeric(previous.cutting_angle);
+    const f = siValue(previous.cutting_angle, 'angle');
     if (Number.isFinite(f)) {
       previous.cutting_angle = round(await feasibleCuttingAngle(
-        [numeric(previous.x), numeric(previous.y)], direction, f), 3);
+        [siValue(previous.x, 'length'), siValue(previous.y, 'length')], direction, f), 3);
       previous.heading = direction;
-      wanted = numeric(previous.cutting_angle);
+      wanted = siValue(previous.cutting_angle, 'angle');
     }
   }
   const cutting = await feasibleCuttingAngle(p, heading, Number.isFinite(wanted) ? wanted : 0.4);

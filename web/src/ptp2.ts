@@ -1,10 +1,11 @@
 // PTP2's panel: nodal points stored from the fixture's present position (moved by the sliders,
 // the keys or a gamepad), their interpolation and timing.
 import type { Triple } from './api';
-import { coordinateNames, coordinateUnit, element, numeric, round, state, TIMED_MODES } from './desk';
+import { coordinateNames, coordinateUnit, element, jointMachine, round, state, TIMED_MODES } from './desk';
 import { cylinderControls } from './machine';
 import { field, nodeTable } from './page';
 import { renderPanel } from './panels';
+import { siValue } from './quantity';
 
 export function ptp2Panel(): HTMLElement[] {
   const s = state.ptp2;
@@ -18,8 +19,9 @@ export function ptp2Panel(): HTMLElement[] {
     state.schema!.timing_modes.map((name) => element('option', { value: name }, [name])));
   mode.value = s.mode;
   mode.addEventListener('change', () => { s.mode = mode.value; renderPanel(); });
+  const coordinate = jointMachine() ? 'angle' : 'length';
   const rows = s.points.map((point, k) => [0, 1, 2].map((c) =>
-    field(`points[${k}][${c}]`, point[c], (v) => { point[c] = numeric(v); })));
+    field(`points[${k}][${c}]`, point[c], (v) => { point[c] = siValue(v, coordinate); }, undefined, coordinate)));
   const parts: HTMLElement[] = [
     element('p', { class: 'hint' }, ['Move the fixture with the sliders or hold the keys, then store the pose as a nodal point ' +
       '(the paper\'s "tracing the fixture\'s current position").']),
@@ -28,7 +30,7 @@ export function ptp2Panel(): HTMLElement[] {
     element('label', {}, ['Timing ', mode]),
   ];
   if (TIMED_MODES.includes(s.mode)) {
-    parts.push(field('timing.total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]'));
+    parts.push(field('timing.total_time', s.total_time, (v) => { s.total_time = v; }, 'Total time [s]', 'time'));
   }
   const unit = coordinateUnit();
   // On a machine imported from URDF, the poses are the URDF's joint positions q, by joint name.

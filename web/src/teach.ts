@@ -1,7 +1,7 @@
 // Teach-in's panel: record while driving the fixture by hand; on stop the levers drive the
 // simulated valves on the server, whose sensors' readings are the recording; then replay it.
 import { api } from './api';
-import { $, angleOf, element, numeric, state } from './desk';
+import { $, angleOf, element, state } from './desk';
 import type { Recording, Session } from './drive';
 import { showError } from './errors';
 import { cylinderControls, showPose } from './machine';
@@ -9,6 +9,7 @@ import { field } from './page';
 import { renderPanel } from './panels';
 import { run, zipPath } from './plan';
 import { play } from './playback';
+import { siValue } from './quantity';
 
 export function teachPanel(): HTMLElement[] {
   const s = state.teach;
@@ -40,7 +41,7 @@ export function teachPanel(): HTMLElement[] {
       'sensors\' readings are the recording. Then plan to replay it decimated, the cycle closed.']),
     cylinderControls(), record,
     element('p', { id: 'recorded', 'data-key': 'recording' }, [`${samples} samples recorded${source} (${(samples * 0.01).toFixed(2)} s)`]),
-    field('decimate', s.decimate, (v) => { s.decimate = numeric(v); }, 'Keep every N-th sample'),
+    field('decimate', s.decimate, (v) => { s.decimate = siValue(v, 'number'); }, 'Keep every N-th sample', 'number'),
     element('label', {}, [close, ' close the cycle']),
     replay,
   ];

@@ -3,19 +3,21 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace exmo {
 
 //! The physical kind of a quantity, which decides the units it accepts.
 enum class Dimension {
-  Length,               //!< m; accepts mm, cm, m
-  Angle,                //!< rad; accepts deg, rad
-  Time,                 //!< s; accepts ms, s
-  Flow,                 //!< m³/s; accepts l/min, m3/s
+  Length,               //!< m; accepts mm, cm, m, in, ft
+  Angle,                //!< rad; accepts deg (degree, degrees), rad
+  Time,                 //!< s; accepts ms, s (sec)
+  Flow,                 //!< m³/s; accepts l/min (lpm), m3/s
   Pressure,             //!< Pa; accepts bar, MPa, kPa, Pa
-  Speed,                //!< m/s; accepts mm/s, m/s
+  Speed,                //!< m/s; accepts mm/s, m/s (mm/sec, m/sec)
   Acceleration,         //!< m/s²; accepts mm/s2, m/s2
-  AngularSpeed,         //!< rad/s; accepts deg/s, rad/s
+  AngularSpeed,         //!< rad/s; accepts deg/s, rad/s (deg/sec, rad/sec)
   AngularAcceleration,  //!< rad/s²; accepts deg/s2, rad/s2
   Mass,                 //!< kg; accepts kg, t
   ForcePerLength,       //!< N/m; accepts N/m, kN/m
@@ -29,5 +31,17 @@ std::string describe(Dimension dimension);
 //! write them: `L/min`, `°`, `°/s`, `m/s^2`, `m/s²`, `m³/s`. Throws std::invalid_argument with a
 //! message naming the text and the accepted units; rejects NaN and Inf.
 double parse_quantity(std::string_view text, Dimension dimension);
+
+//! One symbol a quantity accepts, with its factor to SI.
+struct UnitSymbol {
+  std::string_view symbol;
+  double to_si;
+};
+//! Every symbol `dimension` accepts as parse_quantity reads it (after unit_spellings()), its other
+//! spellings (`degrees`, `lpm`, `m/sec`) included; none for a plain number.
+std::vector<UnitSymbol> units_of(Dimension dimension);
+//! The replacements parse_quantity makes in a symbol before it looks it up: `°` → `deg`,
+//! `²` → `2`, `³` → `3`, `^` → nothing, `L` → `l`; for readers of its table elsewhere (the desk).
+std::vector<std::pair<std::string_view, std::string_view>> unit_spellings();
 
 }  // namespace exmo

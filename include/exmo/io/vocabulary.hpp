@@ -24,8 +24,14 @@ std::vector<std::string> fault_kind_names();     //!< `faults[k].kind`: "pump_dr
 std::vector<std::string> drive_names();          //!< "boom", "arm", "bucket"
 std::vector<std::string> error_kind_names();     //!< exmo::Error's kinds: "syntax", …, "limit"
 
+//! The units values may carry, as units.hpp reads them: {quantities: {length: {description,
+//! units: {mm: 0.001, …}}, angle: …}, spellings: [["°", "deg"], …]}, for a front end to read
+//! "2700 mm" as the files do.
+nlohmann::json units_json();
+
 //! All of them: {methods, timing_modes, interpolations, spaces, fault_kinds, drives,
-//! error_kinds}, each a list of names; error_kinds as {name, infeasible}.
+//! error_kinds, units}, each a list of names; error_kinds as {name, infeasible}; units as
+//! units_json().
 nlohmann::json vocabulary_json();
 
 }  // namespace exmo
