@@ -57,6 +57,31 @@ TEST(Cli, UnreachablePoseExitsTwoNamingTheArgumentAndTheReach) {
             "from the boom foot, and boom and arm reach only [1.000000, 3.100000] m\n");
 }
 
+// Numbers from a drawing, in mm or degrees, typed bare: out of reach as m or rad, so the message
+// says what they would be in reach as.
+TEST(Cli, ValuesOutOfReachAsSiButNotInMmOrDegreesGetAHint) {
+  CliRun run = exmo_cli("fk --joints 30,-70,-60");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err,
+            "exmo: --joints: boom joint angle 30.000000 rad is outside [-0.473748, 1.092276] rad, "
+            "the range its cylinder's stroke allows; did you mean \"30 deg,-70 deg,-60 deg\"? A "
+            "bare number is in rad\n");
+  run = exmo_cli("fk --cylinders 1200,1200,1200");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("; did you mean \"1200 mm,1200 mm,1200 mm\"? A bare number is in m\n"),
+            std::string::npos)
+      << run.err;
+  run = exmo_cli("ik --tip 2650,-300 --bucket-angle -2");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("; did you mean \"2650 mm,-300 mm\"? A bare number is in m\n"),
+            std::string::npos)
+      << run.err;
+  // A value out of reach in any unit gets no hint (the test above: --tip 5,0).
+  run = exmo_cli("fk --joints 1.5,-1.2,-1.0");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err.find("did you mean"), std::string::npos) << run.err;
+}
+
 TEST(Cli, CylinderOutsideStrokeExitsTwo) {
   const CliRun run = exmo_cli("fk --cylinders 1.2,1.2,2.0");
   EXPECT_EQ(run.exit_code, 2);

@@ -76,7 +76,7 @@ TEST(Ptp1, TheFig1ExamplePlansAValidTable) {
 TEST(Ptp1Errors, OutOfReachNode) {
   EXPECT_EQ(load_error("  - {x: 5.0, y: 0.0, speed: 0.2, heading: 3.1416, cutting_angle: 0.3}\n"
                        "  - {x: 1.6, y: -1.1, speed: 0.2, heading: 3.1416, cutting_angle: 0.3}\n"),
-            "p.yaml:5: points[0]: node 0 at (5, 0) m is out of reach: out of reach: the bucket pin "
+            "p.yaml:5: points[0]: node 0 at (5, 0) m: out of reach: the bucket pin "
             "would be 5.473523 m from the boom foot, and boom and arm reach only [1.000000, "
             "3.100000] m");
 }

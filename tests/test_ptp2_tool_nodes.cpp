@@ -116,9 +116,9 @@ TEST(Ptp2ToolNodes, AnUnreachableNodeIsNamedWithTheNearestAngle) {
   const exmo::ToolPose turned{reachable.x, reachable.y, intervals.front().high + 0.3};
   const std::string error =
       load_error(head + "points:\n  - " + node(reachable) + "\n  - " + node(turned) + "\n");
-  const std::string start = fmt::format(
-      "p.yaml:7: points[1]: nodal point 1 ({:.3f}, {:.3f}) m at {:.3f} rad is out of reach: ",
-      turned.x, turned.y, turned.phi);
+  const std::string start =
+      fmt::format("p.yaml:7: points[1]: nodal point 1 ({:.3f}, {:.3f}) m at {:.3f} rad: ", turned.x,
+                  turned.y, turned.phi);
   ASSERT_EQ(error.rfind(start, 0), 0u) << error;
   const std::string marker = "the nearest bucket angle that reaches it is ";
   const auto at = error.find(marker);

@@ -434,7 +434,7 @@ TEST(Server, ProgramErrorsAreTheLibrarysMessagesWith4xx) {
     expected = error.what();
   }
   EXPECT_EQ(message_of(result), expected);
-  EXPECT_NE(expected.find("points[1]: node 1 at (6, -0.9) m is out of reach"), std::string::npos)
+  EXPECT_NE(expected.find("points[1]: node 1 at (6, -0.9) m: out of reach"), std::string::npos)
       << expected;
   // The key path from the request's root, the line the message names (the program's JSON text
   // is one line) and the kind, as the library gave them.

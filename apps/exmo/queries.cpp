@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <numbers>
 #include <string>
 
 #include "errors.hpp"
@@ -11,6 +12,28 @@
 namespace exmo::app {
 
 using nlohmann::json;
+
+namespace {
+
+//! For values out of reach read as m (or rad) that would be in reach as mm (or degrees): the
+//! hint a user who typed a drawing's numbers needs. Angles only when one is beyond a turn, which
+//! no angle in rad is.
+template <int N>
+std::string unit_hint(const Eigen::Matrix<double, N, 1>& values, bool angles,
+                      const auto& in_reach) {
+  if (angles && values.cwiseAbs().maxCoeff() <= 2.0 * std::numbers::pi) return "";
+  if (!in_reach(Eigen::Matrix<double, N, 1>(values * (angles ? std::numbers::pi / 180.0 : 1e-3)))) {
+    return "";
+  }
+  const char* unit = angles ? "deg" : "mm";
+  std::string typed;
+  for (int k = 0; k < N; ++k) {
+    typed += fmt::format("{}{:g} {}", k > 0 ? "," : "", values[k], unit);
+  }
+  return fmt::format("; did you mean \"{}\"? A bare number is in {}", typed, angles ? "rad" : "m");
+}
+
+}  // namespace
 
 json pose_json(const Machine& machine, const Vec3& joints, const ToolPose& pose,
                const Vec3& lengths) {
@@ -34,21 +57,36 @@ json forward_from_cylinders(const Kinematics& kinematics, const Vec3& lengths,
   Vec3 joints;
   ToolPose pose;
   const auto result = kinematics.tool_from_cylinders(lengths, joints, pose);
-  if (!result.ok()) throw UsageError(fmt::format("{}: {}", input, describe(result)));
+  if (!result.ok()) {
+    const std::string hint = unit_hint(lengths, false, [&](const Vec3& scaled) {
+      return kinematics.tool_from_cylinders(scaled, joints, pose).ok();
+    });
+    throw UsageError(fmt::format("{}: {}{}", input, describe(result), hint));
+  }
   return pose_json(kinematics.machine(), joints, pose, lengths);
 }
 
 json forward_from_joints(const Kinematics& kinematics, const Vec3& joints, std::string_view input) {
   Vec3 lengths;
   const auto result = kinematics.cylinders_from_joints(joints, lengths);
-  if (!result.ok()) throw UsageError(fmt::format("{}: {}", input, describe(result)));
+  if (!result.ok()) {
+    const std::string hint = unit_hint(joints, true, [&](const Vec3& scaled) {
+      return kinematics.cylinders_from_joints(scaled, lengths).ok();
+    });
+    throw UsageError(fmt::format("{}: {}{}", input, describe(result), hint));
+  }
   return pose_json(kinematics.machine(), joints, kinematics.tool_from_joints(joints), lengths);
 }
 
 json inverse(const Kinematics& kinematics, const ToolPose& pose, std::string_view input) {
   Vec3 joints, lengths;
   const auto result = kinematics.joints_from_tool(pose, joints);
-  if (!result.ok()) throw UsageError(fmt::format("{}: {}", input, describe(result)));
+  if (!result.ok()) {
+    const std::string hint = unit_hint(Vec2(pose.x, pose.y), false, [&](const Vec2& scaled) {
+      return kinematics.joints_from_tool({scaled.x(), scaled.y(), pose.phi}, joints).ok();
+    });
+    throw UsageError(fmt::format("{}: {}{}", input, describe(result), hint));
+  }
   kinematics.cylinders_from_joints(joints, lengths);
   return pose_json(kinematics.machine(), joints, pose, lengths);
 }

@@ -439,9 +439,8 @@ Vec3 tool_node(const YamlReader& reader, const YAML::Node& node, std::size_t k, 
       }
     }
     reader.fail(node, key,
-                fmt::format("nodal point {} ({:.3f}, {:.3f}) m at {:.3f} rad is out of reach: "
-                            "{}; {}",
-                            k, pose.x, pose.y, pose.phi, describe(result), nearest));
+                fmt::format("nodal point {} ({:.3f}, {:.3f}) m at {:.3f} rad: {}; {}", k, pose.x,
+                            pose.y, pose.phi, describe(result), nearest));
   }
   if (space == Space::Joints) return joints;
   kinematics.cylinders_from_joints(joints, cylinders);

@@ -125,8 +125,7 @@ Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
       const auto intervals = kinematics.bucket_angle_intervals(node.x, node.y);
       if (result.status == KinematicsStatus::OutOfReach || intervals.empty()) {
         reader.fail(point, key,
-                    fmt::format("node {} at ({}, {}) m is out of reach: {}", k, node.x, node.y,
-                                describe(result)));
+                    fmt::format("node {} at ({}, {}) m: {}", k, node.x, node.y, describe(result)));
       }
       if (!angles) continue;
       const double nearest = nearest_in(intervals, phi);

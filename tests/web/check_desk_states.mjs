@@ -110,7 +110,7 @@ try {
   const rowError = page.locator('tr[data-key="points[1]"] + tr.field-error');
   const rowText = (await rowError.count()) ? await rowError.textContent() : '';
   const phrases = rowText.split(': ');
-  check(/^node 1 at \(6, -[\d.]+\) m is out of reach: the bucket pin/.test(rowText) &&
+  check(/^node 1 at \(6, -[\d.]+\) m: out of reach: the bucket pin/.test(rowText) &&
     phrases.every((p, k) => k === 0 || !phrases[k - 1].endsWith(p)),
     'the unreachable point\'s error is in its row, with no "program:1:" and nothing said twice: ' + rowText);
   await shoot(page, 'desk-error.png');

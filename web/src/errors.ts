@@ -33,14 +33,11 @@ export function inputAt(key: string | null): HTMLElement | null {
 }
 
 /** A message as the desk shows it: without the file and line of the program (`program:1: `,
- * meaningless for the program the desk sent), without the key when it stands beside that key's
- * input, and with a phrase said once where the library repeated it ("is out of reach: out of reach"). */
+ * meaningless for the program the desk sent), and without the key when it stands beside that
+ * key's input. */
 export function deskMessage(message: string, shownAt: string | null): string {
-  let text = message.replace(/^program:\d+: /, '');
-  if (shownAt && text.startsWith(shownAt + ': ')) text = text.slice(shownAt.length + 2);
-  // "node 1 is out of reach: out of reach: the bucket pin …": a part its predecessor ends with.
-  const parts = text.split(': ');
-  return parts.filter((part, k) => k === 0 || !parts[k - 1].endsWith(part)).join(': ');
+  const text = message.replace(/^program:\d+: /, '');
+  return shownAt && text.startsWith(shownAt + ': ') ? text.slice(shownAt.length + 2) : text;
 }
 
 /** Shows an error next to `near`, or next to the input its key names (an ApiError's), or under
