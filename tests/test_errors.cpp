@@ -44,6 +44,24 @@ TEST(Errors, AnUnknownKeyCarriesItsPathFileAndLine) {
       << error.what();
 }
 
+// A key one typo away from a known one is named as the likely meaning; one far from every known
+// key is not guessed at.
+TEST(Errors, AnUnknownKeyNearAKnownOneGetsADidYouMean) {
+  const std::string typo = program_error(ptp2_program + "sampel_time: 10 ms\n").what();
+  EXPECT_EQ(typo.rfind("test.yaml:5: sampel_time: unknown key (did you mean sample_time? expected "
+                       "one of: machine, method, points, ",
+                       0),
+            0u)
+      << typo;
+  EXPECT_EQ(std::string(program_error(ptp2_program + "colour: red\n").what()).find("did you mean"),
+            std::string::npos);
+  EXPECT_EQ(exmo::nearest_name("cuting_angle", {"cutting_angle", "cutting_angle_step"}),
+            "cutting_angle");
+  EXPECT_EQ(exmo::nearest_name("speed", {"sped", "speeds"}), "sped");
+  EXPECT_EQ(exmo::nearest_name("x", {"y", "z"}), "y");  // one letter: one edit allowed
+  EXPECT_EQ(exmo::nearest_name("depth", {"width", "stations"}), "");
+}
+
 TEST(Errors, ANestedKeyIsNamedByItsPath) {
   const auto error = program_error(
       "machine: exact\nmethod: ptp2\npoints: [[1.00, 1.20, 1.00], [1.20, 1.40, 9.0]]\n"

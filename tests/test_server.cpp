@@ -541,7 +541,8 @@ TEST(Server, BadRequestsGetAJsonErrorAndTheServerStaysUp) {
       "got null");
   EXPECT_EQ(
       message_at(client.Post("/api/fk", R"({"cylinder": [1, 1, 1]})", "application/json"), 400),
-      "cylinder: unknown key (expected one of: machine, cylinders, joints)");
+      "cylinder: unknown key (did you mean cylinders? expected one of: machine, cylinders, "
+      "joints)");
   EXPECT_EQ(message_at(client.Post("/api/ik", R"({"tip": [2, 0]})", "application/json"), 400),
             "bucket_angle: missing required key");
   EXPECT_EQ(message_at(client.Post("/api/plan", R"({"program": 3})", "application/json"), 400),

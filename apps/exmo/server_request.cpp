@@ -195,18 +195,19 @@ void expect_keys(const json& body, std::initializer_list<std::string_view> requi
   const auto path = [&](std::string_view key) {
     return prefix.empty() ? std::string(key) : fmt::format("{}.{}", prefix, key);
   };
-  std::string known;
-  for (const auto list : {required, optional}) {
-    for (const auto key : list) known += (known.empty() ? "" : ", ") + std::string(key);
-  }
+  std::vector<std::string_view> known;
+  for (const auto list : {required, optional}) known.insert(known.end(), list.begin(), list.end());
   for (const auto& item : body.items()) {
     const std::string& key = item.key();  // a variable, not a binding: clang 14 cannot capture one
     const auto listed = [&](std::initializer_list<std::string_view> list) {
       return std::find(list.begin(), list.end(), key) != list.end();
     };
     if (!listed(required) && !listed(optional)) {
+      const std::string_view nearest = nearest_name(key, known);
       fail(ErrorKind::Key, path(key),
-           fmt::format("{}: unknown key (expected one of: {})", key, known));
+           fmt::format("{}: unknown key ({}expected one of: {})", key,
+                       nearest.empty() ? "" : fmt::format("did you mean {}? ", nearest),
+                       fmt::join(known, ", ")));
     }
   }
   for (const auto key : required) {

@@ -62,12 +62,14 @@ void YamlReader::expect_keys(const YAML::Node& node, const std::string& key,
   for (const auto& entry : node) {
     const std::string child = entry.first.Scalar();
     if (!known(child)) {
-      std::string expected;
-      for (const auto& list : {required, optional}) {
-        for (const char* name : list)
-          expected += (expected.empty() ? "" : ", ") + std::string(name);
-      }
-      fail(entry.first, prefix + child, fmt::format("unknown key (expected one of: {})", expected),
+      std::vector<std::string_view> names;
+      for (const auto& list : {required, optional})
+        names.insert(names.end(), list.begin(), list.end());
+      const std::string_view nearest = nearest_name(child, names);
+      fail(entry.first, prefix + child,
+           fmt::format("unknown key ({}expected one of: {})",
+                       nearest.empty() ? "" : fmt::format("did you mean {}? ", nearest),
+                       fmt::join(names, ", ")),
            ErrorKind::Key);
     }
   }

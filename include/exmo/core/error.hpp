@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 namespace exmo {
 
@@ -26,6 +27,11 @@ enum class ErrorKind {
 std::string_view name(ErrorKind kind);
 //! Whether the input was read and is infeasible (Unreachable, Limit) rather than unreadable.
 bool is_infeasible(ErrorKind kind);
+
+//! The name nearest `typed` by edit distance (Levenshtein), when it is near enough to be a typo
+//! of it: at most a third of the letters of the longer differ, and at least one; empty otherwise.
+//! For an unknown key's "did you mean".
+std::string_view nearest_name(std::string_view typed, const std::vector<std::string_view>& names);
 
 //! Where an error lies in its input, and what broke which limit; every field is optional.
 struct ErrorContext {
