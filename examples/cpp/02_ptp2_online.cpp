@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string_view>
 
-#include "exmo/core/timing.hpp"
+#include "exmo/core/timing/online_stepper.hpp"
 #include "exmo/io/machine_file.hpp"
 
 int main() {

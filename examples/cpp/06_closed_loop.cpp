@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdio>
 
+#include "exmo/core/timing/online_stepper.hpp"
 #include "exmo/io/machine_file.hpp"
 #include "exmo/sim/control.hpp"
 #include "exmo/sim/hydraulics.hpp"

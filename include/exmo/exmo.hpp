@@ -10,6 +10,7 @@
 #include "exmo/core/recording.hpp"
 #include "exmo/core/setpoints.hpp"
 #include "exmo/core/timing.hpp"
+#include "exmo/core/timing/online_stepper.hpp"
 #include "exmo/core/timing/time_optimal.hpp"
 #include "exmo/core/timing/timed_path.hpp"
 #include "exmo/core/units.hpp"

@@ -11,7 +11,7 @@
 #include <tuple>
 
 #include "exmo/core/kinematics.hpp"
-#include "exmo/core/timing.hpp"
+#include "exmo/core/timing/online_stepper.hpp"
 #include "exmo/io/machine_file.hpp"
 #include "exmo/io/urdf.hpp"
 #include "exmo/sim/control.hpp"

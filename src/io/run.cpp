@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "exmo/core/timing/online_stepper.hpp"
 #include "exmo/methods/ptp2.hpp"
 #include "exmo/sim/control.hpp"
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "exmo/core/timing/online_stepper.hpp"
 #include "exmo/core/timing/timed_path.hpp"
 #include "methods/planning.hpp"
 

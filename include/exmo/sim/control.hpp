@@ -6,6 +6,7 @@
 #include <array>
 
 #include "exmo/core/setpoints.hpp"
+#include "exmo/core/timing/online_stepper.hpp"
 #include "exmo/sim/hydraulics.hpp"
 
 namespace exmo {

@@ -1,10 +1,10 @@
-// PTP2's online stepper (timing.hpp's OnlineStepper): the paper's 4.1 real-time law, one
+// PTP2's online stepper (timing/online_stepper.hpp): the paper's 4.1 real-time law, one
 // sampling period per step() with no allocation.
+#include "exmo/core/timing/online_stepper.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include "exmo/core/timing.hpp"
 
 namespace exmo {
 namespace {
