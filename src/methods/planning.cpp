@@ -114,6 +114,14 @@ std::size_t nearest_knot(const std::vector<double>& knots, double s) {
   return nearest;
 }
 
+std::vector<double> polyline_knots(const std::vector<Vec2>& points) {
+  std::vector<double> knots{0.0};
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    knots.push_back(knots.back() + (points[k] - points[k - 1]).norm());
+  }
+  return knots;
+}
+
 void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,
                  const std::function<std::string(double)>& where) {
   for (const SlowedStretch& stretch : stretches) {
@@ -127,6 +135,26 @@ void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,
         {slowed.from, slowed.to, fmt::format("slowed at {}: {}", slowed.at, slowed.limit)});
     plan.summary.slowed.push_back(std::move(slowed));
   }
+}
+
+void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,
+                 const std::vector<double>& node_knots) {
+  note_slowed(stretches, plan,
+              [&](double s) { return fmt::format("node {}", nearest_knot(node_knots, s)); });
+}
+
+SetPointTable sample_law(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
+                         const Program& program, std::string_view key) {
+  require_table_rows(table_rows(law.duration(), program.sample_time), program, key);
+  return sample_table(kinematics, path, law, program.sample_time);
+}
+
+void throw_plan_error(const std::invalid_argument& error, std::string_view prefix,
+                      const Locate& locate) {
+  if (locate) {
+    if (std::optional<PlanError> located = locate(error)) throw *located;
+  }
+  throw PlanError(fmt::format("{}{}", prefix, error.what()), error);
 }
 
 double table_rows(double duration, double sample_time) {

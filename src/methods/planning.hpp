@@ -3,8 +3,12 @@
 #pragma once
 
 #include <functional>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "exmo/core/timing.hpp"
@@ -62,10 +66,43 @@ TimedPath::Fitted fit_total_time(const TimedPath& timed, double total_time, std:
 //! The index of the knot nearest to s (a node's s, for naming where a stretch is).
 std::size_t nearest_knot(const std::vector<double>& knots, double s);
 
+//! The length along a polyline at each of its points, from 0.
+std::vector<double> polyline_knots(const std::vector<Vec2>& points);
+
 //! Notes the stretches a TimedPath's law was slowed on: in the summary (`slowed`, with `where`
 //! naming each by its s: "node 2"), as one warning each, and as the report's stretches.
 void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,
                  const std::function<std::string(double)>& where);
+//! The same, each stretch named by the node nearest to it ("node 2"); `node_knots` are the
+//! nodes' s.
+void note_slowed(const std::vector<SlowedStretch>& stretches, Plan& plan,
+                 const std::vector<double>& node_knots);
+
+//! The table of `law` on `path` at the program's sample time, the tail of every timed method;
+//! refused before it is sampled when it would be too long (require_table_rows, naming `key`).
+SetPointTable sample_law(const Kinematics& kinematics, const DrivePath& path, const TimeLaw& law,
+                         const Program& program, std::string_view key);
+
+//! Says where a planning step's refusal happened in the method's words (PTP1: the node nearest
+//! to where its path leaves the workspace), or nothing, when it is reported as it is.
+using Locate = std::function<std::optional<PlanError>(const std::invalid_argument&)>;
+
+//! Throws `error`, a planning step's refusal, as a PlanError: the one `locate` gives, else its
+//! message after `prefix`, with its kind and context.
+[[noreturn]] void throw_plan_error(const std::invalid_argument& error, std::string_view prefix,
+                                   const Locate& locate);
+
+//! What `step` (a path, a law, a table) returns; a std::invalid_argument it throws (a path off
+//! the workspace, a law the limits cannot make) is thrown as a PlanError (throw_plan_error).
+template <typename Step>
+std::invoke_result_t<Step> as_plan_error(Step&& step, std::string_view prefix = {},
+                                         const Locate& locate = {}) {
+  try {
+    return std::forward<Step>(step)();
+  } catch (const std::invalid_argument& error) {
+    throw_plan_error(error, prefix, locate);
+  }
+}
 
 //! Fills the table's statistics into the summary (peaks, duration, tool-path deviation).
 void summarize_table(const SetPointTable& table, const std::vector<Vec2>& node_tips,

@@ -22,6 +22,12 @@ std::string validation_hint(const Ptp2Program& program, const ValidationError& e
   return "";
 }
 
+PlanError limit_break(const Ptp2Program& ptp2, const ValidationError& error) {
+  return PlanError(fmt::format("the {} timing breaks a limit: {}{}", name(ptp2.timing.mode),
+                               error.what(), validation_hint(ptp2, error)),
+                   error);
+}
+
 //! The nodes in cylinder lengths (a joint-space program's converted).
 std::vector<Vec3> cylinder_nodes(const std::vector<Vec3>& nodes, Space space,
                                  const Kinematics& kinematics) {
@@ -98,6 +104,25 @@ SpeedProgram conventional_program(const ConfigurationPath& path, const TimingSpe
                                     ramp_share * (path.knot(last) - path.knot(last - 1)));
 }
 
+//! The speed program of a pipeline mode: the conventional speeds, the trapezoid, or none.
+SpeedProgram speed_program(const Ptp2Program& ptp2, const ConfigurationPath& path,
+                           const DrivePath& drive, const Kinematics& kinematics,
+                           const CylinderLimits& limits) {
+  const TimingSpec& timing = ptp2.timing;
+  if (timing.mode == TimingMode::Conventional) return conventional_program(path, timing);
+  if (timing.mode == TimingMode::Trapezoid) {
+    return trapezoid_program(path, cylinder_nodes(path.nodes(), ptp2.space, kinematics), limits,
+                             timing);
+  }
+  return SpeedProgram::none(drive.length());
+}
+
+std::vector<double> node_knots(const ConfigurationPath& path) {
+  std::vector<double> knots;
+  for (int k = 0; k <= path.segments(); ++k) knots.push_back(path.knot(k));
+  return knots;
+}
+
 //! The time law of every offline mode but proportional: the method's speed program timed under
 //! the limits by the shared pipeline; the stretches the limits slowed go into the summary.
 TimeLaw ptp2_law(const Ptp2Program& ptp2, const ConfigurationPath& path, const DrivePath& drive,
@@ -115,24 +140,117 @@ TimeLaw ptp2_law(const Ptp2Program& ptp2, const ConfigurationPath& path, const D
   // cylinder_speed leaves the pump out (the validator still holds it).
   CylinderLimits timed_limits = limits;
   if (timing.mode == TimingMode::CylinderSpeed) timed_limits.pump_flow_m3s = 0.0;
-  const SpeedProgram program =
-      timing.mode == TimingMode::Conventional ? conventional_program(path, timing)
-      : timing.mode == TimingMode::Trapezoid
-          ? trapezoid_program(path, cylinder_nodes(path.nodes(), ptp2.space, kinematics), limits,
-                              timing)
-          : SpeedProgram::none(drive.length());
-  const TimedPath timed(drive, timed_limits, program, timing.grid_points);
+  const TimedPath timed(drive, timed_limits, speed_program(ptp2, path, drive, kinematics, limits),
+                        timing.grid_points);
   const TimedPath::Fitted fitted =
       timing.total_time
           ? detail::fit_total_time(timed, *timing.total_time, "timing.total_time",
                                    fmt::format("for timing mode {}", name(timing.mode)))
           : TimedPath::Fitted{timed.law(), 1.0};
-  std::vector<double> knots;
-  for (int k = 0; k <= path.segments(); ++k) knots.push_back(path.knot(k));
-  detail::note_slowed(timed.slowed(fitted.law, fitted.factor), plan, [&](double s) {
-    return fmt::format("node {}", detail::nearest_knot(knots, s));
-  });
+  detail::note_slowed(timed.slowed(fitted.law, fitted.factor), plan, node_knots(path));
   return fitted.law;
+}
+
+//! The nodes, the fixture's present position first with start: current.
+std::vector<Vec3> ptp2_nodes(const Ptp2Program& ptp2, const std::optional<Vec3>& current,
+                             const Kinematics& kinematics) {
+  std::vector<Vec3> nodes = ptp2.points;
+  if (!ptp2.start_current) return nodes;
+  if (!current) {
+    throw PlanError(
+        "start: current needs the fixture's present position (exmo plan --current b,a,k)");
+  }
+  Vec3 other;
+  const KinematicsResult result = ptp2.space == Space::Cylinders
+                                      ? kinematics.joints_from_cylinders(*current, other)
+                                      : kinematics.cylinders_from_joints(*current, other);
+  if (!result.ok()) throw PlanError("current position: " + describe(result));
+  nodes.insert(nodes.begin(), *current);
+  return nodes;
+}
+
+void describe_path(const Ptp2Program& ptp2, const std::vector<Vec3>& nodes, PlanSummary& summary) {
+  summary.space = ptp2.space;
+  summary.interpolation = ptp2.interpolation;
+  summary.nodal_points = static_cast<int>(nodes.size());
+  summary.path = fmt::format("{} space, {} interpolation, {} nodal points",
+                             ptp2.space == Space::Cylinders ? "cylinder" : "joint",
+                             name(ptp2.interpolation), nodes.size());
+  if (ptp2.interpolation != Interpolation::Cubic && nodes.size() > 2) {
+    summary.path +=
+        ptp2.node_tolerance > 0.0
+            ? fmt::format(", passed within {:g} {} of each node", ptp2.node_tolerance * 1000.0,
+                          ptp2.space == Space::Cylinders ? "mm" : "mrad")
+            : ", through every node exactly";
+  }
+  if (ptp2.start_current)
+    summary.warnings.push_back("the first nodal point is the fixture's present position");
+}
+
+ConfigurationPath ptp2_path(const Ptp2Program& ptp2, const std::vector<Vec3>& nodes) {
+  switch (ptp2.interpolation) {
+    case Interpolation::Blend:
+      if (ptp2.node_tolerance == 0.0) break;
+      return ConfigurationPath::blend(nodes, ptp2.blend, ptp2.node_tolerance);
+    case Interpolation::Cubic:
+      return ConfigurationPath::cubic(nodes, ptp2.derivatives);
+    case Interpolation::Linear:
+      break;
+  }
+  return ConfigurationPath::rounded(nodes, ptp2.node_tolerance);
+}
+
+//! The pump mode's table: the states of the online stepper, period by period.
+SetPointTable pump_table(const Program& program, const Kinematics& kinematics,
+                         const CylinderLimits& limits, const DrivePath& drive,
+                         const std::vector<Vec3>& nodes) {
+  OnlineStepper stepper(limits, program.sample_time);
+  std::vector<TimeLaw::Sample> states{TimeLaw::Sample{}};
+  const StepperResult started =
+      stepper.start(nodes.front(), std::span(nodes).subspan(1), program.ptp2().node_tolerance);
+  if (started == StepperResult::TooManyNodes) {
+    throw PlanError(fmt::format("the online stepper holds at most {} nodal points, got {}",
+                                OnlineStepper::max_nodes, nodes.size()));
+  }
+  if (failed(started)) {
+    throw PlanError(fmt::format("the online stepper cannot start this motion ({}): {}",
+                                name(started), describe(started)),
+                    ErrorKind::Value);
+  }
+  StepperOutput output;
+  while (stepper.step(output) == StepperResult::Working) {
+    states.push_back(output.state);
+    // The stepper's motion has no duration known beforehand: counted as it runs.
+    detail::require_table_rows(static_cast<double>(states.size() + 1), program, "points");
+  }
+  states.push_back(output.state);
+  return sample_table(kinematics, drive, states, program.sample_time);
+}
+
+//! The path through the nodes, timed by the program's mode and sampled.
+SetPointTable ptp2_table(const Program& program, const Kinematics& kinematics,
+                         const CylinderLimits& limits, const std::vector<Vec3>& nodes, Plan& plan) {
+  const Ptp2Program& ptp2 = program.ptp2();
+  const ConfigurationPath path = ptp2_path(ptp2, nodes);
+  const ConfigurationDrivePath drive(kinematics, path, ptp2.space);
+  if (ptp2.timing.mode == TimingMode::Pump) {
+    return pump_table(program, kinematics, limits, drive, nodes);
+  }
+  const TimeLaw law = ptp2_law(ptp2, path, drive, kinematics, limits, plan);
+  return detail::sample_law(kinematics, drive, law, program,
+                            ptp2.timing.total_time ? "timing.total_time" : "points");
+}
+
+std::vector<Vec2> node_tips(const Ptp2Program& ptp2, const std::vector<Vec3>& nodes,
+                            const Kinematics& kinematics) {
+  std::vector<Vec2> tips;
+  for (const Vec3& node : nodes) {
+    Vec3 joints = node;
+    if (ptp2.space == Space::Cylinders) kinematics.joints_from_cylinders(node, joints);
+    const ToolPose tip = kinematics.tool_from_joints(joints);
+    tips.emplace_back(tip.x, tip.y);
+  }
+  return tips;
 }
 
 }  // namespace
@@ -141,100 +259,15 @@ Plan plan_ptp2(const Program& program, const std::optional<Vec3>& current) {
   const Ptp2Program& ptp2 = program.ptp2();
   const Kinematics kinematics(program.machine);
   const CylinderLimits limits = planning_limits_of(program);
-  std::vector<Vec3> nodes = ptp2.points;
-  if (ptp2.start_current) {
-    if (!current) {
-      throw PlanError(
-          "start: current needs the fixture's present position (exmo plan --current b,a,k)");
-    }
-    Vec3 other;
-    const KinematicsResult result = ptp2.space == Space::Cylinders
-                                        ? kinematics.joints_from_cylinders(*current, other)
-                                        : kinematics.cylinders_from_joints(*current, other);
-    if (!result.ok()) throw PlanError("current position: " + describe(result));
-    nodes.insert(nodes.begin(), *current);
-  }
-
+  const std::vector<Vec3> nodes = ptp2_nodes(ptp2, current, kinematics);
   Plan plan = detail::begin_plan(program, limits, std::string(name(ptp2.timing.mode)));
-  PlanSummary& summary = plan.summary;
-  summary.space = ptp2.space;
-  summary.interpolation = ptp2.interpolation;
-  summary.nodal_points = static_cast<int>(nodes.size());
-  const double tolerance = ptp2.node_tolerance;
-  summary.path = fmt::format("{} space, {} interpolation, {} nodal points",
-                             ptp2.space == Space::Cylinders ? "cylinder" : "joint",
-                             name(ptp2.interpolation), nodes.size());
-  if (ptp2.interpolation != Interpolation::Cubic && nodes.size() > 2) {
-    summary.path += tolerance > 0.0
-                        ? fmt::format(", passed within {:g} {} of each node", tolerance * 1000.0,
-                                      ptp2.space == Space::Cylinders ? "mm" : "mrad")
-                        : ", through every node exactly";
-  }
-  if (ptp2.start_current)
-    summary.warnings.push_back("the first nodal point is the fixture's present position");
-
-  try {
-    const ConfigurationPath path = [&] {
-      switch (ptp2.interpolation) {
-        case Interpolation::Blend:
-          if (tolerance == 0.0) break;
-          return ConfigurationPath::blend(nodes, ptp2.blend, tolerance);
-        case Interpolation::Cubic:
-          return ConfigurationPath::cubic(nodes, ptp2.derivatives);
-        case Interpolation::Linear:
-          break;
-      }
-      return ConfigurationPath::rounded(nodes, tolerance);
-    }();
-    const ConfigurationDrivePath drive(kinematics, path, ptp2.space);
-    const TimingSpec& timing = ptp2.timing;
-    if (timing.mode == TimingMode::Pump) {
-      OnlineStepper stepper(limits, program.sample_time);
-      std::vector<TimeLaw::Sample> states{TimeLaw::Sample{}};
-      const StepperResult started =
-          stepper.start(nodes.front(), std::span(nodes).subspan(1), tolerance);
-      if (started == StepperResult::TooManyNodes) {
-        throw PlanError(fmt::format("the online stepper holds at most {} nodal points, got {}",
-                                    OnlineStepper::max_nodes, nodes.size()));
-      }
-      if (failed(started)) {
-        throw PlanError(fmt::format("the online stepper cannot start this motion ({}): {}",
-                                    name(started), describe(started)),
-                        ErrorKind::Value);
-      }
-      StepperOutput output;
-      while (stepper.step(output) == StepperResult::Working) {
-        states.push_back(output.state);
-        // The stepper's motion has no duration known beforehand: counted as it runs.
-        detail::require_table_rows(static_cast<double>(states.size() + 1), program, "points");
-      }
-      states.push_back(output.state);
-      plan.table = sample_table(kinematics, drive, states, program.sample_time);
-    } else {
-      const TimeLaw law = ptp2_law(ptp2, path, drive, kinematics, limits, plan);
-      detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
-                                 timing.total_time ? "timing.total_time" : "points");
-      plan.table = sample_table(kinematics, drive, law, program.sample_time);
-    }
-  } catch (const std::invalid_argument& error) {
-    throw PlanError(error.what(), error);
-  }
-
-  std::vector<Vec2> node_tips;
-  for (const Vec3& node : nodes) {
-    Vec3 joints = node;
-    if (ptp2.space == Space::Cylinders) kinematics.joints_from_cylinders(node, joints);
-    const ToolPose tip = kinematics.tool_from_joints(joints);
-    node_tips.emplace_back(tip.x, tip.y);
-  }
+  describe_path(ptp2, nodes, plan.summary);
+  plan.table =
+      detail::as_plan_error([&] { return ptp2_table(program, kinematics, limits, nodes, plan); });
   detail::finish_plan(
       plan, limits_of(program),
-      [&](const ValidationError& error) {
-        return PlanError(fmt::format("the {} timing breaks a limit: {}{}", name(ptp2.timing.mode),
-                                     error.what(), validation_hint(ptp2, error)),
-                         error);
-      },
-      node_tips);
+      [&ptp2](const ValidationError& error) { return limit_break(ptp2, error); },
+      node_tips(ptp2, nodes, kinematics));
   return plan;
 }
 
