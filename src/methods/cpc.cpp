@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string_view>
 
 #include "exmo/core/deadline.hpp"
 #include "exmo/core/timing/timed_path.hpp"
@@ -115,10 +116,7 @@ ReturnRun return_out_of_the_cut(const Kinematics& kinematics, const CylinderLimi
   add({end.x, run.height}, end.phi);
   add({start.x, run.height}, start.phi);
   add({start.x, start.y}, start.phi);
-  std::vector<double> knots{0.0};
-  for (std::size_t k = 1; k < corners.size(); ++k) {
-    knots.push_back(knots.back() + (corners[k] - corners[k - 1]).norm());
-  }
+  const std::vector<double> knots = detail::polyline_knots(corners);
   const std::string route = fmt::format(
       "close_cycle: the return out of the cut (up from ({:.3f}, {:.3f}) m to y = {:.3f} m, "
       "across to x = {:.3f} m and down to ({:.3f}, {:.3f}) m)",
@@ -321,31 +319,67 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
   return plan;
 }
 
-Plan plan_cpc(const Program& program) {
-  const CpcProgram& cpc = program.cpc();
-  const Kinematics kinematics(program.machine);
-  const CylinderLimits limits = planning_limits_of(program);
-  const ToolPath& path = *cpc.path;
-  // Constant speed: rest, a ramp at constant acceleration over cpc_ramp_length (twice the time
-  // at speed), the speed held, a ramp back: (length + 2·ramp) / speed in all. The trapezoid's
-  // ramps are speed² / 2·acceleration long (a triangle when they would meet).
-  const double ramp =
-      cpc.timing == CpcTiming::Trapezoid
-          ? std::min(cpc.speed * cpc.speed / (2.0 * cpc.acceleration), 0.5 * path.length())
-          : std::min(cpc_ramp_length, 0.25 * path.length());
-  if (cpc.timing != CpcTiming::TimeOptimal) {
-    const double duration = 2.0 * ramp < path.length()
-                                ? (path.length() + 2.0 * ramp) / cpc.speed
-                                : 2.0 * std::sqrt(path.length() / cpc.acceleration);
-    detail::require_table_rows(detail::table_rows(duration, program.sample_time), program,
-                               cpc.timing == CpcTiming::Trapezoid ? "timing.speed" : "speed");
-  }
-  const CuttingAnglePlan angles = plan_cutting_angle(cpc, kinematics);
-  const SmoothOffsets offsets = smooth_offsets(angles, program.machine.teeth_angle);
-  const ToolDrivePath drive(kinematics, path, offsets.knots, offsets.offsets, true, offsets.blends);
+namespace {
 
-  Plan plan = detail::begin_plan(program, limits, std::string(name(cpc.timing)));
-  PlanSummary& summary = plan.summary;
+//! m; constant speed: rest, a ramp at constant acceleration over cpc_ramp_length (twice the time
+//! at speed), the speed held, a ramp back: (length + 2·ramp) / speed in all. The trapezoid's
+//! ramps are speed² / 2·acceleration long (a triangle when they would meet).
+double ramp_length(const CpcProgram& cpc) {
+  const double length = cpc.path->length();
+  return cpc.timing == CpcTiming::Trapezoid
+             ? std::min(cpc.speed * cpc.speed / (2.0 * cpc.acceleration), 0.5 * length)
+             : std::min(cpc_ramp_length, 0.25 * length);
+}
+
+//! What makes a cut's table long, named when it is too long.
+std::string_view rows_key(CpcTiming timing) {
+  switch (timing) {
+    case CpcTiming::TimeOptimal:
+      return "timing";
+    case CpcTiming::Trapezoid:
+      return "timing.speed";
+    case CpcTiming::ConstantSpeed:
+      break;
+  }
+  return "speed";
+}
+
+//! A cut at a set speed is refused before its cutting angle is planned when its programmed time
+//! alone makes the table too long.
+void require_programmed_rows(const Program& program, double ramp) {
+  const CpcProgram& cpc = program.cpc();
+  const double length = cpc.path->length();
+  const double duration = 2.0 * ramp < length ? (length + 2.0 * ramp) / cpc.speed
+                                              : 2.0 * std::sqrt(length / cpc.acceleration);
+  detail::require_table_rows(detail::table_rows(duration, program.sample_time), program,
+                             rows_key(cpc.timing));
+}
+
+ToolDrivePath cpc_drive(const CpcProgram& cpc, const Kinematics& kinematics,
+                        const CuttingAnglePlan& angles) {
+  const SmoothOffsets offsets = smooth_offsets(angles, kinematics.machine().teeth_angle);
+  return ToolDrivePath(kinematics, *cpc.path, offsets.knots, offsets.offsets, true, offsets.blends);
+}
+
+//! rad; how far the held direction departs from the tip's own, on a 0.5 mm grid of the path:
+//! only in a rounded corner that turns.
+double held_heading_departure(const ToolPath& path) {
+  double departure = 0.0;
+  if (path.blend_ends().empty()) return departure;
+  const int samples = std::max(200, static_cast<int>(std::ceil(path.length() / 5e-4)));
+  for (int j = 0; j <= samples; ++j) {
+    const double length = path.length() * j / samples;
+    const Vec2 tangent = path.at(length).tangent;
+    departure = std::max(departure,
+                         std::abs(std::remainder(path.held_heading(length)[0] - heading_of(tangent),
+                                                 2.0 * std::numbers::pi)));
+  }
+  return departure;
+}
+
+void describe_cut(const CpcProgram& cpc, const CuttingAnglePlan& angles, double departure,
+                  PlanSummary& summary) {
+  const ToolPath& path = *cpc.path;
   summary.path =
       cpc.timing == CpcTiming::TimeOptimal
           ? fmt::format("work-space path of {:.3f} m, time-optimal, cutting angle {:.3f} rad",
@@ -353,19 +387,6 @@ Plan plan_cpc(const Program& program) {
           : fmt::format("work-space path of {:.3f} m at {:.3f} m/s, cutting angle {:.3f} rad",
                         path.length(), cpc.speed, cpc.cutting_angle);
   summary.nodal_points = 0;
-  // How far the held direction departs from the tip's own, on a 0.5 mm grid of the path: only
-  // in a rounded corner that turns.
-  double departure = 0.0;
-  if (!path.blend_ends().empty()) {
-    const int samples = std::max(200, static_cast<int>(std::ceil(path.length() / 5e-4)));
-    for (int j = 0; j <= samples; ++j) {
-      const double length = path.length() * j / samples;
-      const Vec2 tangent = path.at(length).tangent;
-      departure = std::max(
-          departure, std::abs(std::remainder(path.held_heading(length)[0] - heading_of(tangent),
-                                             2.0 * std::numbers::pi)));
-    }
-  }
   if (departure > 1e-9) {
     summary.warnings.push_back(fmt::format(
         "cpc: the polyline's corners are rounded within node_tolerance; through each the bucket "
@@ -379,74 +400,113 @@ Plan plan_cpc(const Program& program) {
         "{:.3f} m along the path",
         cpc.cutting_angle, change.held_angle, change.steps, change.from_length, change.to_length));
   }
+}
 
-  SetPointTable cut;  // the table without the closing run, for the path's deviation
-  try {
-    const TimedPath timed(drive, limits, cpc_speed_program(cpc, path.length(), ramp),
-                          cpc_grid_points);
-    const TimeLaw law = timed.law();
-    detail::require_table_rows(detail::table_rows(law.duration(), program.sample_time), program,
-                               cpc.timing == CpcTiming::TimeOptimal ? "timing"
-                               : cpc.timing == CpcTiming::Trapezoid ? "timing.speed"
-                                                                    : "speed");
-    detail::note_slowed(timed.slowed(law, 1.0), plan,
-                        [](double along) { return fmt::format("{:.3f} m along the path", along); });
-    plan.table = sample_table(kinematics, drive, law, program.sample_time);
-    cut = plan.table;
-    if (cpc.close_cycle) {
-      const ReturnRun back = return_out_of_the_cut(kinematics, limits, path, plan.table);
-      detail::require_table_rows(
-          static_cast<double>(plan.table.rows.size() + back.table.rows.size()), program,
-          "close_cycle");
-      const double start = plan.table.duration();
-      for (std::size_t k = 1; k < back.table.rows.size(); ++k) {
-        SetPoint row = back.table.rows[k];
-        row.t = start + k * program.sample_time;
-        row.s += path.length();
-        plan.table.rows.push_back(row);
-      }
-      summary.warnings.push_back(fmt::format(
-          "the cycle is closed in {:.2f} s out of the cut: the tip lifted straight up to y = "
-          "{:.3f} m ({:.2f} m over the cut's highest point), across to above the start and down "
-          "to it, each rest to rest as fast as the limits allow",
-          back.table.duration(), back.height, cpc_return_clearance));
-    }
-  } catch (const std::invalid_argument& error) {
-    throw PlanError(error.what(), error);
+std::string along_the_path(double along) { return fmt::format("{:.3f} m along the path", along); }
+
+//! The cut's table: its speed program timed by the pipeline, slowed where the limits bind.
+SetPointTable cut_table(const Program& program, const Kinematics& kinematics,
+                        const CylinderLimits& limits, const ToolDrivePath& drive, double ramp,
+                        Plan& plan) {
+  const CpcProgram& cpc = program.cpc();
+  const TimedPath timed(drive, limits, cpc_speed_program(cpc, drive.length(), ramp),
+                        cpc_grid_points);
+  const TimeLaw law = timed.law();
+  detail::note_slowed(timed.slowed(law, 1.0), plan, along_the_path);
+  return detail::sample_law(kinematics, drive, law, program, rows_key(cpc.timing));
+}
+
+//! close_cycle: the return out of the cut appended to the cut's table.
+void append_return(const Program& program, const Kinematics& kinematics,
+                   const CylinderLimits& limits, Plan& plan) {
+  const ToolPath& path = *program.cpc().path;
+  const ReturnRun back = return_out_of_the_cut(kinematics, limits, path, plan.table);
+  detail::require_table_rows(static_cast<double>(plan.table.rows.size() + back.table.rows.size()),
+                             program, "close_cycle");
+  const double start = plan.table.duration();
+  for (std::size_t k = 1; k < back.table.rows.size(); ++k) {
+    SetPoint row = back.table.rows[k];
+    row.t = start + k * program.sample_time;
+    row.s += path.length();
+    plan.table.rows.push_back(row);
   }
-  const bool rounded = departure > 1e-9;
-  detail::finish_plan(plan, limits_of(program), [rounded](const ValidationError& error) {
-    return PlanError(
-        fmt::format("cpc breaks a limit: {}{}", error.what(),
-                    rounded ? " (the bucket turns with the path through each rounded corner: a "
-                              "larger node_tolerance turns it over a longer stretch)"
-                            : ""),
-        error);
-  });
+  plan.summary.warnings.push_back(fmt::format(
+      "the cycle is closed in {:.2f} s out of the cut: the tip lifted straight up to y = "
+      "{:.3f} m ({:.2f} m over the cut's highest point), across to above the start and down "
+      "to it, each rest to rest as fast as the limits allow",
+      back.table.duration(), back.height, cpc_return_clearance));
+}
+
+PlanError limit_break(const ValidationError& error, bool rounded) {
+  return PlanError(
+      fmt::format("cpc breaks a limit: {}{}", error.what(),
+                  rounded ? " (the bucket turns with the path through each rounded corner: a "
+                            "larger node_tolerance turns it over a longer stretch)"
+                          : ""),
+      error);
+}
+
+//! The tool path's deviation, of the cut alone: the return leaves the path on purpose.
+void note_cut_deviation(const SetPointTable& cut, const ToolPath& path, PlanSummary& summary) {
   PlanSummary of_cut;
   detail::summarize_table(cut, {path.at(0.0).position, path.at(path.length()).position}, of_cut);
   summary.tool_deviation_from_chord = of_cut.tool_deviation_from_chord;
   summary.tool_deviation_from_nodes = of_cut.tool_deviation_from_nodes;
+}
 
+//! When the cut reaches `length`: its rows run along the path (s is the length along it) from
+//! rest to rest.
+double time_at(const SetPointTable& cut, double length) {
+  for (const SetPoint& row : cut.rows) {
+    if (row.s >= length) return row.t;
+  }
+  return cut.duration();
+}
+
+//! The report's planned path, eq. (7)'s changes and the close_cycle supplement.
+void mark_cut(const CpcProgram& cpc, const CuttingAnglePlan& angles, const SetPointTable& cut,
+              Plan& plan) {
+  const ToolPath& path = *cpc.path;
   constexpr int path_points = 200;
   for (int k = 0; k <= path_points; ++k) {
     plan.marks.planned_path.push_back(path.at(path.length() * k / path_points).position);
   }
-  // The cut's rows run along the path (s is the length along it) from rest to rest.
-  const auto time_at = [&cut](double length) {
-    const auto row = std::find_if(cut.rows.begin(), cut.rows.end(),
-                                  [length](const SetPoint& r) { return r.s >= length; });
-    return row == cut.rows.end() ? cut.duration() : row->t;
-  };
   for (const CuttingAngleChange& change : angles.changes) {
     plan.marks.stretches.push_back(
-        {time_at(change.from_length), time_at(change.to_length),
+        {time_at(cut, change.from_length), time_at(cut, change.to_length),
          fmt::format("eq. (7): δ {:.3f} → {:.3f} rad", cpc.cutting_angle, change.held_angle)});
   }
   if (plan.table.duration() > cut.duration()) {
     plan.marks.stretches.push_back(
         {cut.duration(), plan.table.duration(), "close_cycle supplement, a cosine run back"});
   }
+}
+
+}  // namespace
+
+Plan plan_cpc(const Program& program) {
+  const CpcProgram& cpc = program.cpc();
+  const Kinematics kinematics(program.machine);
+  const CylinderLimits limits = planning_limits_of(program);
+  const double ramp = ramp_length(cpc);
+  if (cpc.timing != CpcTiming::TimeOptimal) require_programmed_rows(program, ramp);
+  const CuttingAnglePlan angles = plan_cutting_angle(cpc, kinematics);
+  const ToolDrivePath drive = cpc_drive(cpc, kinematics, angles);
+  Plan plan = detail::begin_plan(program, limits, std::string(name(cpc.timing)));
+  const double departure = held_heading_departure(*cpc.path);
+  describe_cut(cpc, angles, departure, plan.summary);
+  const SetPointTable cut = detail::as_plan_error(
+      [&] { return cut_table(program, kinematics, limits, drive, ramp, plan); });
+  plan.table = cut;
+  if (cpc.close_cycle) {
+    detail::as_plan_error([&] { append_return(program, kinematics, limits, plan); });
+  }
+  const bool rounded = departure > 1e-9;
+  detail::finish_plan(plan, limits_of(program), [rounded](const ValidationError& error) {
+    return limit_break(error, rounded);
+  });
+  note_cut_deviation(cut, *cpc.path, plan.summary);
+  mark_cut(cpc, angles, cut, plan);
   return plan;
 }
 

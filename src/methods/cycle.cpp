@@ -54,6 +54,16 @@ Vec3 lifted_pose(const Kinematics& kinematics, const Vec2& position, double phi,
       position.x(), position.y(), what));
 }
 
+//! The fastest rest-to-rest run of the cylinders along straight lines through `nodes`, its
+//! corners rounded within `node_tolerance`.
+SetPointTable fastest_run(const Kinematics& kinematics, const CylinderLimits& limits,
+                          std::vector<Vec3> nodes, double node_tolerance, double sample_time) {
+  const ConfigurationDrivePath path(
+      kinematics, ConfigurationPath::rounded(std::move(nodes), node_tolerance), Space::Cylinders);
+  const TimeLaw law = time_optimal_law(path, limits, move_grid_points);
+  return sample_table(kinematics, path, law, sample_time);
+}
+
 //! A rest-to-rest move of the cylinders along straight lines through `nodes`, its corners
 //! rounded within `node_tolerance` (m of cylinder, at most half the move's shortest segment) so
 //! that it stops only at its ends, in the shortest time the limits allow.
@@ -62,14 +72,11 @@ SetPointTable move_table(const Kinematics& kinematics, const CylinderLimits& lim
                          const std::string& what) {
   for (std::size_t k = 0; k + 1 < nodes.size(); ++k)
     node_tolerance = std::min(node_tolerance, 0.5 * (nodes[k + 1] - nodes[k]).norm());
-  try {
-    const ConfigurationDrivePath path(
-        kinematics, ConfigurationPath::rounded(std::move(nodes), node_tolerance), Space::Cylinders);
-    const TimeLaw law = time_optimal_law(path, limits, move_grid_points);
-    return sample_table(kinematics, path, law, sample_time);
-  } catch (const std::invalid_argument& error) {
-    throw PlanError(fmt::format("cycle: {}: {}", what, error.what()), error);
-  }
+  return detail::as_plan_error(
+      [&] {
+        return fastest_run(kinematics, limits, std::move(nodes), node_tolerance, sample_time);
+      },
+      fmt::format("cycle: {}: ", what));
 }
 
 //! m; how near the cut's ends a move may run below the bottom dug so far: it lifts out of the
@@ -167,138 +174,176 @@ double cycle_travel_time(const CycleProgram& cycle, double sample_time) {
   return std::max(0.0, samples) * sample_time;
 }
 
-CyclePlan plan_cycle_parts(const Program& program) {
-  const CycleProgram& cycle = program.cycle();
-  const Kinematics kinematics(program.machine);
-  const CylinderLimits limits = planning_limits_of(program);
-  const double ts = program.sample_time;
-  const double ground_y = program.machine.ground_y;
-  const std::vector<double> depths = cycle_pass_depths(cycle);
-  const int passes = static_cast<int>(depths.size());
-  const std::string_view surface = name(cycle.kind);
+namespace {
 
-  // The cuts, the same at every station: one CPC plan per pass.
+//! Pass k + 1 of the cut, planned by CPC; a refusal names the pass.
+Plan plan_pass(const Program& program, const std::vector<double>& depths, std::size_t k) {
+  const CycleProgram& cycle = program.cycle();
+  Program pass = program;
+  pass.method = CpcProgram{};
+  pass.cpc() = cycle.cut;
+  pass.cpc().path = cycle_pass_path(cycle, program.machine.ground_y, depths[k]);
+  pass.cpc().close_cycle = false;
+  try {
+    return plan_cpc(pass);
+  } catch (const PlanError& error) {
+    throw PlanError(fmt::format("cycle: pass {} of {}, {:.3f} m below the {}: {}", k + 1,
+                                depths.size(), depths[k], name(cycle.kind), error.what()),
+                    error);
+  }
+}
+
+//! The cuts, the same at every station: one CPC plan per pass.
+std::vector<Plan> plan_cuts(const Program& program, const std::vector<double>& depths) {
   std::vector<Plan> cuts;
   double cut_rows = 0.0;
-  for (int k = 0; k < passes; ++k) {
-    Program pass = program;
-    pass.method = CpcProgram{};
-    pass.cpc() = cycle.cut;
-    pass.cpc().path = cycle_pass_path(cycle, ground_y, depths[k]);
-    pass.cpc().close_cycle = false;
-    try {
-      cuts.push_back(plan_cpc(pass));
-    } catch (const PlanError& error) {
-      throw PlanError(fmt::format("cycle: pass {} of {}, {:.3f} m below the {}: {}", k + 1, passes,
-                                  depths[k], surface, error.what()),
-                      error);
-    }
+  for (std::size_t k = 0; k < depths.size(); ++k) {
+    cuts.push_back(plan_pass(program, depths, k));
     cut_rows += static_cast<double>(cuts.back().table.rows.size());
     detail::require_table_rows(cut_rows, program, "depth_per_pass");
   }
+  return cuts;
+}
+
+//! The moves, the same at every station: from pass k − 1 into pass k (lift, carry, lower), out of
+//! the last pass, and from there into the first pass after travel.
+struct Moves {
+  std::vector<SetPointTable> into;  //!< into pass k, from k = 1
+  SetPointTable lift_out;
+  SetPointTable after_travel;  //!< none with one station
+};
+
+Moves plan_moves(const Program& program, const Kinematics& kinematics, const CylinderLimits& limits,
+                 const std::vector<Plan>& cuts) {
+  const CycleProgram& cycle = program.cycle();
+  const double ground_y = program.machine.ground_y, ts = program.sample_time;
+  const int passes = static_cast<int>(cuts.size());
   // Where the bucket is held out of the cut: `clearance` over the surface above each pass's
   // end and start, at the bucket angle it ends or starts the pass with (or the nearest the
   // bucket can take there).
   const Vec2 above_end(cycle.to_x, surface_y(cycle, ground_y, cycle.to_x) + cycle.clearance);
   const Vec2 above_start(cycle.from_x, surface_y(cycle, ground_y, cycle.from_x) + cycle.clearance);
-  std::vector<Vec3> lifted, over;
+  std::vector<Vec3> lifted, over, start, end;
   for (int k = 0; k < passes; ++k) {
     const SetPointTable& table = cuts[k].table;
     lifted.push_back(lifted_pose(kinematics, above_end, table.rows.back().tool.phi,
                                  fmt::format("over the end of pass {}", k + 1)));
     over.push_back(lifted_pose(kinematics, above_start, table.rows.front().tool.phi,
                                fmt::format("over the start of pass {}", k + 1)));
+    start.push_back(table.rows.front().cylinders);
+    end.push_back(table.rows.back().cylinders);
   }
-  const auto start_of = [&](int k) { return cuts[k].table.rows.front().cylinders; };
-  const auto end_of = [&](int k) { return cuts[k].table.rows.back().cylinders; };
-  // The moves, the same at every station: from pass k − 1 into pass k (lift, carry, lower),
-  // out of the last pass, and from there into the first pass after travel.
-  std::vector<SetPointTable> into(passes);
+  Moves moves;
+  moves.into.resize(passes);
   for (int k = 1; k < passes; ++k) {
-    into[k] = move_table(kinematics, limits, {end_of(k - 1), lifted[k - 1], over[k], start_of(k)},
-                         cycle.node_tolerance, ts,
-                         fmt::format("the move from pass {} into pass {}", k, k + 1));
+    moves.into[k] = move_table(kinematics, limits, {end[k - 1], lifted[k - 1], over[k], start[k]},
+                               cycle.node_tolerance, ts,
+                               fmt::format("the move from pass {} into pass {}", k, k + 1));
   }
-  const SetPointTable lift_out =
-      move_table(kinematics, limits, {end_of(passes - 1), lifted[passes - 1]}, cycle.node_tolerance,
+  moves.lift_out =
+      move_table(kinematics, limits, {end[passes - 1], lifted[passes - 1]}, cycle.node_tolerance,
                  ts, fmt::format("the lift out of pass {}", passes));
-  SetPointTable after_travel;
   if (cycle.stations > 1) {
-    after_travel = move_table(kinematics, limits, {lifted[passes - 1], over[0], start_of(0)},
-                              cycle.node_tolerance, ts, "the move into pass 1 after travel");
+    moves.after_travel = move_table(kinematics, limits, {lifted[passes - 1], over[0], start[0]},
+                                    cycle.node_tolerance, ts, "the move into pass 1 after travel");
   }
-  // A move may not cut: between the cut's ends it stays above the bottom dug so far.
+  return moves;
+}
+
+//! A move may not cut: between the cut's ends it stays above the bottom dug so far, `dug` below
+//! the surface. The warning where it runs deeper.
+void check_dip(const SetPointTable& move, const Program& program, double dug,
+               const std::string& what, std::vector<std::string>& dips) {
+  const Dip dip = deepest_dip(move, program.cycle(), program.machine.ground_y, dug);
+  if (dip.depth > dip_tolerance) {
+    dips.push_back(fmt::format(
+        "{} runs {:.3f} m below the bottom dug so far at x = {:.3f} m, so it cuts there; raise "
+        "clearance",
+        what, dip.depth, dip.x));
+  }
+}
+
+std::vector<std::string> dip_warnings(const Program& program, const Moves& moves,
+                                      const std::vector<double>& depths) {
   std::vector<std::string> dips;
-  const auto check_dip = [&](const SetPointTable& move, double dug, const std::string& what) {
-    const Dip dip = deepest_dip(move, cycle, ground_y, dug);
-    if (dip.depth > dip_tolerance) {
-      dips.push_back(fmt::format(
-          "{} runs {:.3f} m below the bottom dug so far at x = {:.3f} m, so it cuts there; raise "
-          "clearance",
-          what, dip.depth, dip.x));
-    }
-  };
-  for (int k = 1; k < passes; ++k) {
-    check_dip(into[k], depths[k - 1], fmt::format("the move into pass {}", k + 1));
+  for (std::size_t k = 1; k < depths.size(); ++k) {
+    check_dip(moves.into[k], program, depths[k - 1], fmt::format("the move into pass {}", k + 1),
+              dips);
   }
-  check_dip(lift_out, depths.back(), fmt::format("the lift out of pass {}", passes));
-  if (cycle.stations > 1) check_dip(after_travel, 0.0, "the move into pass 1 after travel");
-  const double travel_time = cycle_travel_time(cycle, ts);
+  check_dip(moves.lift_out, program, depths.back(),
+            fmt::format("the lift out of pass {}", depths.size()), dips);
+  if (program.cycle().stations > 1) {
+    check_dip(moves.after_travel, program, 0.0, "the move into pass 1 after travel", dips);
+  }
+  return dips;
+}
 
-  // The whole table's rows, before it is put together: each station's cuts, moves and travel.
-  double station_rows = cut_rows + std::round(travel_time / ts) +
-                        static_cast<double>(lift_out.rows.size() + after_travel.rows.size());
-  for (int k = 1; k < passes; ++k) station_rows += static_cast<double>(into[k].rows.size());
-  detail::require_table_rows(station_rows * cycle.stations, program, "stations");
-  const int travel_samples = static_cast<int>(std::lround(travel_time / ts));
+//! The whole table's rows, before it is put together: each station's cuts, moves and travel.
+void require_cycle_rows(const Program& program, const std::vector<Plan>& cuts, const Moves& moves,
+                        double travel_time) {
+  double cut_rows = 0.0;
+  for (const Plan& cut : cuts) cut_rows += static_cast<double>(cut.table.rows.size());
+  double station_rows =
+      cut_rows + std::round(travel_time / program.sample_time) +
+      static_cast<double>(moves.lift_out.rows.size() + moves.after_travel.rows.size());
+  for (std::size_t k = 1; k < cuts.size(); ++k) {
+    station_rows += static_cast<double>(moves.into[k].rows.size());
+  }
+  detail::require_table_rows(station_rows * program.cycle().stations, program, "stations");
+}
 
-  CyclePlan result;
-  Plan& plan = result.plan;
-  CycleTable table(ts, result.parts);
+//! Every station's passes and moves, with the travel between stations.
+void assemble(const CycleProgram& cycle, const std::vector<Plan>& cuts, const Moves& moves,
+              const std::vector<double>& depths, int travel_samples, CycleTable& table) {
+  const int passes = static_cast<int>(cuts.size());
   for (int station = 1; station <= cycle.stations; ++station) {
     for (int k = 0; k < passes; ++k) {
-      if (k > 0) table.append(into[k], {CyclePartKind::Move, station, k + 1, depths[k]});
+      if (k > 0) table.append(moves.into[k], {CyclePartKind::Move, station, k + 1, depths[k]});
       if (k == 0 && station > 1) {
-        table.append(after_travel, {CyclePartKind::Move, station, 1, depths[0]});
+        table.append(moves.after_travel, {CyclePartKind::Move, station, 1, depths[0]});
       }
       table.append(cuts[k].table, {CyclePartKind::Pass, station, k + 1, depths[k]});
     }
-    table.append(lift_out, {CyclePartKind::Move, station, 0, 0.0});
+    table.append(moves.lift_out, {CyclePartKind::Move, station, 0, 0.0});
     if (station < cycle.stations) {
       table.rest(travel_samples, {CyclePartKind::Travel, station, 0, 0.0});
     }
   }
-  plan = detail::begin_plan(program, limits, "constant speed cuts, time_optimal moves");
-  plan.table = std::move(table.table());
-  plan.table.space = plan.table.drives = program.machine.coordinates;
+}
 
-  PlanSummary& summary = plan.summary;
-  summary.path = fmt::format("{} passes at each of {} stations along the design line",
-                             depths.size(), cycle.stations);
-  summary.nodal_points = 0;
+//! The summary's first warning: the stations, the passes and the first station's time.
+std::string cycle_warning(const CycleProgram& cycle, const std::vector<double>& depths,
+                          const std::vector<CyclePart>& parts) {
+  const std::size_t passes = depths.size();
   std::string listed;
   for (const double depth : depths)
     listed += fmt::format("{}{:.3f}", listed.empty() ? "" : ", ", depth);
-  const double station_time =
-      result.parts.empty()
-          ? 0.0
-          : std::find_if(result.parts.begin(), result.parts.end(), [](const CyclePart& part) {
-              return part.kind == CyclePartKind::Move && part.pass == 0;
-            })->end_time;
-  summary.warnings.push_back(fmt::format(
+  double station_time = 0.0;
+  for (const CyclePart& part : parts) {
+    if (part.kind == CyclePartKind::Move && part.pass == 0) {
+      station_time = part.end_time;
+      break;
+    }
+  }
+  return fmt::format(
       "cycle: {} {} station{} of {} pass{} from x = {:.3f} to {:.3f} m, at {} m below the {}; "
       "the first station takes {:.2f} s",
       cycle.stations, cycle.kind == CycleKind::Trench ? "trench" : "slope",
       cycle.stations == 1 ? "" : "s", passes, passes == 1 ? "" : "es", cycle.from_x, cycle.to_x,
-      listed, surface, station_time));
+      listed, name(cycle.kind), station_time);
+}
+
+//! Each cut's warnings, and its slowed stretches at their times in the cycle's table.
+void note_cuts(const std::vector<Plan>& cuts, const std::vector<double>& depths,
+               const std::vector<CyclePart>& parts, PlanSummary& summary) {
+  const int passes = static_cast<int>(cuts.size());
   for (int k = 0; k < passes; ++k) {
     for (const std::string& warning : cuts[k].summary.warnings) {
       summary.warnings.push_back(
           fmt::format("pass {} ({:.3f} m, times within the pass): {}", k + 1, depths[k], warning));
     }
   }
-  // Each cut's slowed stretches, at their times in the cycle's table.
-  for (const CyclePart& part : result.parts) {
+  for (const CyclePart& part : parts) {
     if (part.kind != CyclePartKind::Pass || part.pass < 1 || part.pass > passes) continue;
     for (const SlowedSummary& slowed : cuts[part.pass - 1].summary.slowed) {
       summary.slowed.push_back(
@@ -307,8 +352,12 @@ CyclePlan plan_cycle_parts(const Program& program) {
            slowed.added});
     }
   }
+}
+
+void note_travel(const CycleProgram& cycle, const std::vector<CyclePart>& parts,
+                 PlanSummary& summary) {
   int travel = 0;
-  for (const CyclePart& part : result.parts) {
+  for (const CyclePart& part : parts) {
     if (part.kind != CyclePartKind::Travel) continue;
     summary.warnings.push_back(fmt::format(
         "travel {} of {}: the machine moves {:.3f} m back at {:.3f} m/s; the fixture rests at its "
@@ -317,6 +366,17 @@ CyclePlan plan_cycle_parts(const Program& program) {
         ++travel, cycle.stations - 1, cycle.travel_distance, cycle.travel_speed, part.duration(),
         part.start_time, part.end_time, part.station + 1));
   }
+}
+
+void describe_cycle(const CycleProgram& cycle, const std::vector<double>& depths,
+                    const std::vector<Plan>& cuts, const std::vector<CyclePart>& parts,
+                    const std::vector<std::string>& dips, PlanSummary& summary) {
+  summary.path = fmt::format("{} passes at each of {} stations along the design line",
+                             depths.size(), cycle.stations);
+  summary.nodal_points = 0;
+  summary.warnings.push_back(cycle_warning(cycle, depths, parts));
+  note_cuts(cuts, depths, parts, summary);
+  note_travel(cycle, parts, summary);
   summary.warnings.insert(summary.warnings.end(), dips.begin(), dips.end());
   const double cut_length = cycle.from_x - cycle.to_x;
   if (cycle.kind == CycleKind::Trench && cycle.stations > 1 &&
@@ -326,9 +386,35 @@ CyclePlan plan_cycle_parts(const Program& program) {
         "stations",
         cycle.travel_distance, cut_length, cycle.travel_distance - cut_length));
   }
-  detail::finish_plan(plan, limits_of(program), [](const ValidationError& error) {
-    return PlanError(fmt::format("cycle breaks a limit: {}", error.what()), error);
-  });
+}
+
+PlanError limit_break(const ValidationError& error) {
+  return PlanError(fmt::format("cycle breaks a limit: {}", error.what()), error);
+}
+
+}  // namespace
+
+CyclePlan plan_cycle_parts(const Program& program) {
+  const CycleProgram& cycle = program.cycle();
+  const Kinematics kinematics(program.machine);
+  const CylinderLimits limits = planning_limits_of(program);
+  const double ts = program.sample_time;
+  const std::vector<double> depths = cycle_pass_depths(cycle);
+  const std::vector<Plan> cuts = plan_cuts(program, depths);
+  const Moves moves = plan_moves(program, kinematics, limits, cuts);
+  const std::vector<std::string> dips = dip_warnings(program, moves, depths);
+  const double travel_time = cycle_travel_time(cycle, ts);
+  require_cycle_rows(program, cuts, moves, travel_time);
+
+  CyclePlan result;
+  CycleTable table(ts, result.parts);
+  assemble(cycle, cuts, moves, depths, static_cast<int>(std::lround(travel_time / ts)), table);
+  Plan& plan = result.plan;
+  plan = detail::begin_plan(program, limits, "constant speed cuts, time_optimal moves");
+  plan.table = std::move(table.table());
+  plan.table.space = plan.table.drives = program.machine.coordinates;
+  describe_cycle(cycle, depths, cuts, result.parts, dips, plan.summary);
+  detail::finish_plan(plan, limits_of(program), limit_break);
   return result;
 }
 
