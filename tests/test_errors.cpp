@@ -1,9 +1,14 @@
 // exmo::Error keeps its structure from where it is raised to where it is shown: its kind, the
 // key path, the file and line, and the value and limit, beside the one-line message.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <tuple>
+#include <utility>
 
 #include "errors.hpp"
 #include "exmo/exmo.hpp"
@@ -60,21 +65,32 @@ TEST(Errors, AMissingKeyAndMalformedYamlHaveTheirKinds) {
   EXPECT_GT(syntax.line(), 0);
 }
 
-TEST(Errors, AMachineFileErrorNamesItsKeyAndLine) {
-  const auto directory = std::filesystem::path(testing::TempDir()) / "error-machine";
+namespace {
+
+//! The MachineError of the exact preset with its boom's `min_length: 0.905` made `replaced`,
+//! written as `folder`/m.yaml.
+exmo::MachineError exact_with_boom_min_length(const std::string& replaced,
+                                              const std::string& folder) {
+  const auto directory = std::filesystem::path(testing::TempDir()) / folder;
   std::filesystem::create_directories(directory);
   const auto preset = std::filesystem::path(EXMO_SOURCE_DIR) / "machines" / "exact.yaml";
   std::ifstream in(preset);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string from = "min_length: 0.905";
-  ASSERT_NE(text.find(from), std::string::npos);
-  text.replace(text.find(from), from.size(), "min_length: -0.905");
+  EXPECT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "min_length: " + replaced);
   std::ofstream(directory / "m.yaml") << text;
-  const auto error =
-      thrown_by<exmo::MachineError>([&] { exmo::load_machine_file(directory / "m.yaml"); });
+  return thrown_by<exmo::MachineError>([&] { exmo::load_machine_file(directory / "m.yaml"); });
+}
+
+}  // namespace
+
+TEST(Errors, AMachineFileErrorNamesItsKeyAndLine) {
+  const auto error = exact_with_boom_min_length("-0.905", "error-machine");
   EXPECT_EQ(error.key(), "cylinders.boom.min_length");
   EXPECT_GT(error.line(), 0);
-  EXPECT_EQ(error.file(), (directory / "m.yaml").string());
+  EXPECT_EQ(error.file(),
+            (std::filesystem::path(testing::TempDir()) / "error-machine" / "m.yaml").string());
 }
 
 TEST(Errors, AValidationBreakKeepsItsValueAndLimitThroughThePlanner) {
@@ -116,4 +132,92 @@ TEST(Errors, TheAppsSortErrorsByKind) {
   }
   EXPECT_TRUE(exmo::is_infeasible(exmo::ErrorKind::Unreachable));
   EXPECT_EQ(exmo::name(exmo::ErrorKind::Limit), "limit");
+}
+
+namespace {
+
+const std::string proportional_program = R"(machine: exact
+method: ptp2
+space: cylinders
+points:
+  - [1.089781, 1.194685, 1.052883]
+  - [1.089811, 1.371385, 1.084743]
+)";
+
+}  // namespace
+
+TEST(Errors, ANumberOutOfEveryRangeIsRefusedNamingTheKeyAndTheBound) {
+  // Issue 27: these reached the time law and came out as "time law grid point 0: sdot² = inf".
+  const std::string past =
+      ": '1e308' is outside the range of a time: its size must be at most "
+      "1e+06 s";
+  const std::string near_zero =
+      ": '1e-300' is outside the range of a time: a size below 1e-06 s "
+      "must be 0";
+  for (const char* mode : {"proportional", "trapezoid"}) {
+    for (const auto& [value, message] :
+         {std::pair{"1e308", past}, std::pair{"1e-300", near_zero}}) {
+      const auto error =
+          program_error(proportional_program +
+                        fmt::format("timing: {{mode: {}, total_time: {}}}\n", mode, value));
+      EXPECT_EQ(error.what(), "test.yaml:7: timing.total_time" + message) << mode;
+      EXPECT_EQ(error.key(), "timing.total_time");
+      EXPECT_EQ(error.line(), 7);
+      EXPECT_EQ(error.kind(), exmo::ErrorKind::Value);
+    }
+  }
+  // PTP1's own total_time, and the keys of the other sections: the same check for each.
+  std::ifstream in(std::string(EXMO_SOURCE_DIR) + "/examples/ptp1-fig1.yaml");
+  std::string ptp1((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "total_time: 22 s";
+  ASSERT_NE(ptp1.find(from), std::string::npos);
+  const auto at = ptp1.find(from);
+  const auto ptp1_error = program_error(ptp1.replace(at, from.size(), "total_time: 1e308"));
+  EXPECT_EQ(ptp1_error.key(), "total_time");
+  EXPECT_NE(std::string(ptp1_error.what()).find(": total_time" + past), std::string::npos)
+      << ptp1_error.what();
+  const std::string timed = proportional_program + "timing: {mode: proportional, total_time: 6}\n";
+  for (const auto& [extra, key, bound] :
+       {std::tuple{"simulation: {load: {cutting_resistance: 1e300}}\n",
+                   "simulation.load.cutting_resistance", "its size must be at most 1e+09 N/m"},
+        std::tuple{"faults: [{kind: estop, at: 1e-300}]\n", "faults[0].at",
+                   "a size below 1e-06 s must be 0"},
+        std::tuple{"control: {arm: {Tireg: 1e-300}}\n", "control.arm.Tireg",
+                   "a size below 1e-06 s must be 0"},
+        std::tuple{"simulation: {seed: 1e300}\n", "simulation.seed",
+                   "its size must be at most 1e+09"},
+        std::tuple{"limits: {max_speed: {arm: 1e-300}}\n", "limits.max_speed.arm",
+                   "a size below 1e-09 m/s must be 0"}}) {
+    const auto error = program_error(timed + extra);
+    EXPECT_EQ(error.key(), key) << extra;
+    EXPECT_EQ(error.line(), 8) << extra;
+    const std::string what = error.what();
+    EXPECT_EQ(what.rfind(fmt::format("test.yaml:8: {}: '", key), 0), 0u) << what;
+    EXPECT_NE(what.find(bound), std::string::npos) << what;
+  }
+}
+
+TEST(Errors, AMachineFileNumberOutOfRangeNamesItsKey) {
+  const auto error = exact_with_boom_min_length("1e300", "error-machine-range");
+  EXPECT_EQ(error.key(), "cylinders.boom.min_length");
+  EXPECT_NE(std::string(error.what())
+                .find("cylinders.boom.min_length: '1e300' is outside the range of a length: its "
+                      "size must be at most 10000 m"),
+            std::string::npos)
+      << error.what();
+}
+
+TEST(Errors, ControlCharactersInAnEchoedKeyOrValueAreEscaped) {
+  // A key holding a newline and an escape sequence: echoed on one line, as escapes.
+  const auto key = program_error(ptp2_program + "\"bad\\nkey\\e[31m\\t\": 1\n");
+  const std::string what = key.what();
+  EXPECT_EQ(what.rfind("test.yaml:5: bad\\nkey\\x1b[31m\\t: unknown key (expected one of: ", 0), 0u)
+      << what;
+  EXPECT_EQ(what.find_first_of("\n\r\t\x1b"), std::string::npos) << what;
+  EXPECT_EQ(key.key(), "bad\nkey\x1b[31m\t");  // the context keeps the key as it is
+  // A value echoed in the message likewise.
+  const auto value = program_error("machine: exact\nmethod: \"ptp\\r\\n2\"\n");
+  EXPECT_EQ(std::string(value.what()),
+            "test.yaml:2: method: unknown method 'ptp\\r\\n2' (expected one of: ptp1, ptp2, "
+            "teach_in, cpc, cycle)");
 }

@@ -66,4 +66,40 @@ TEST(Units, AUnitOfAnotherQuantityIsRefusedAsTyped) {
   EXPECT_EQ(message_of("2 mpa", Dimension::Pressure).substr(0, 25), "unknown unit 'mpa' in '2 ");
 }
 
+TEST(Units, ASizeNoExcavatorHasIsRefusedNamingTheBound) {
+  // Past the largest, after the unit is applied (1e306 kN/m would be Inf in SI).
+  EXPECT_EQ(message_of("1e308", Dimension::Time),
+            "'1e308' is outside the range of a time: its size must be at most 1e+06 s");
+  EXPECT_EQ(message_of("-2e4 m", Dimension::Length),
+            "'-2e4 m' is outside the range of a length: its size must be at most 10000 m");
+  EXPECT_EQ(message_of("1e306 kN/m", Dimension::ForcePerLength),
+            "'1e306 kN/m' is outside the range of a force per length: its size must be at most "
+            "1e+09 N/m");
+  EXPECT_EQ(message_of("2e9", Dimension::Dimensionless),
+            "'2e9' is outside the range of a number: its size must be at most 1e+09");
+  // Nonzero and nearer 0 than the smallest.
+  EXPECT_EQ(message_of("1e-300", Dimension::Time),
+            "'1e-300' is outside the range of a time: a size below 1e-06 s must be 0");
+  EXPECT_EQ(message_of("-1e-300 s", Dimension::Time),
+            "'-1e-300 s' is outside the range of a time: a size below 1e-06 s must be 0");
+  EXPECT_EQ(message_of("0.0001 ms", Dimension::Time),
+            "'0.0001 ms' is outside the range of a time: a size below 1e-06 s must be 0");
+  // The bounds themselves, and 0, read.
+  EXPECT_DOUBLE_EQ(parse_quantity("1e6 s", Dimension::Time), 1e6);
+  EXPECT_DOUBLE_EQ(parse_quantity("-1e6", Dimension::Time), -1e6);
+  EXPECT_DOUBLE_EQ(parse_quantity("0.001 ms", Dimension::Time), 1e-6);
+  EXPECT_DOUBLE_EQ(parse_quantity("0", Dimension::Time), 0.0);
+  EXPECT_DOUBLE_EQ(parse_quantity("-0 mm", Dimension::Length), 0.0);
+  EXPECT_DOUBLE_EQ(parse_quantity("1e-9", Dimension::Angle), 1e-9);  // eq. (7)'s step bound
+  // The refusal carries the value and the bound it broke.
+  try {
+    parse_quantity("1e308", Dimension::Time);
+    ADD_FAILURE() << "1e308 s was read";
+  } catch (const exmo::Error& error) {
+    EXPECT_EQ(error.kind(), exmo::ErrorKind::Value);
+    EXPECT_EQ(error.context().value, 1e308);
+    EXPECT_EQ(error.context().limit, 1e6);
+  }
+}
+
 }  // namespace

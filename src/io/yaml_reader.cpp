@@ -8,6 +8,30 @@
 #include <vector>
 
 namespace exmo {
+namespace {
+
+//! `text` with its control characters written as escapes (`\n`, `\t`, `\x1b`), so that a key or
+//! value echoed from the input keeps the message on one line.
+std::string escaped(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte != 0x7f) {
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else {
+      out += fmt::format("\\x{:02x}", byte);
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 YamlReader::YamlReader(std::filesystem::path file, YAML::Node root, Thrower thrower)
     : file_(std::move(file)), root_(std::move(root)), thrower_(std::move(thrower)) {}
@@ -43,8 +67,9 @@ void YamlReader::fail(const YAML::Node& node, const std::string& key, const std:
   int line = 0;
   if (node.IsDefined() && node.Mark().line >= 0) line = node.Mark().line + 1;
   const std::string where = line > 0 ? fmt::format("{}:{}", file_.string(), line) : file_.string();
-  thrower_(key.empty() ? fmt::format("{}: {}", where, message)
-                       : fmt::format("{}: {}: {}", where, key, message),
+  // Keys and values are the input's, echoed: their control characters are escaped.
+  thrower_(escaped(key.empty() ? fmt::format("{}: {}", where, message)
+                               : fmt::format("{}: {}: {}", where, key, message)),
            kind, ErrorContext::in_file(file_.string(), line, key));
   throw std::logic_error("YamlReader thrower returned");
 }

@@ -27,7 +27,9 @@ std::string describe(Dimension dimension);
 
 //! Parses "2650 mm", "30 deg", "120 l/min" or "1.2" to SI; the symbols are also read as people
 //! write them: `L/min`, `°`, `°/s`, `m/s^2`, `m/s²`, `m³/s`. Throws std::invalid_argument with a
-//! message naming the text and the accepted units; rejects NaN and Inf.
+//! message naming the text and the accepted units; rejects NaN and Inf, and a size outside the
+//! kind's range (docs/formats.md "Quantities and units": a time at most 10⁶ s, and 0 or at least
+//! 1 µs, say), naming the bound.
 double parse_quantity(std::string_view text, Dimension dimension);
 
 }  // namespace exmo
