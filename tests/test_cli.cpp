@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -202,6 +204,34 @@ TEST(Cli, SimulateSaysItStoppedAndANominalRunExitsZero) {
   const CliRun bad = exmo_cli("simulate " + program + " --out " + directory + " --controller pid");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--controller"), std::string::npos) << bad.err;
+}
+
+TEST(Cli, SimulateThatEndsShortOfItsLastSetPointExitsThreeNamingTheDrive) {
+  const std::string directory = testing::TempDir() + "exmo_cli_simulate_short";
+  const std::string program = directory + ".yaml";
+  {
+    std::ifstream example(std::string(EXMO_SOURCE_DIR) + "/examples/ptp2-fig4.yaml");
+    std::ofstream out(program);
+    out << example.rdbuf() << "simulation: {settle_time: 0.1 s, controller: pi}\n";
+  }
+  const CliRun run = exmo_cli("simulate " + program + " --out " + directory);
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  EXPECT_NE(run.out.find("not_reached: the run did not reach its end: the arm cylinder ended "),
+            std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("  NOT REACHED: the arm cylinder ended "), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find(" mm from its last set point, more than 10.0 mm: the run did not "
+                         "complete (exit code 3)\n"),
+            std::string::npos)
+      << run.out;
+  std::ifstream file(directory + "/metrics.json");
+  const auto metrics = nlohmann::json::parse(file);
+  EXPECT_FALSE(metrics["stopped"].get<bool>());
+  EXPECT_EQ(metrics["missed_end"]["drive"], "arm");
+  EXPECT_GT(metrics["missed_end"]["distance"].get<double>(), 0.01);
+  EXPECT_DOUBLE_EQ(metrics["missed_end"]["limit"].get<double>(), 0.01);
+  EXPECT_DOUBLE_EQ(metrics["missed_end"]["distance"].get<double>(),
+                   std::abs(metrics["final_error"]["arm"].get<double>()));
 }
 
 TEST(Cli, SimulateBadFaultExitsTwoNamingIt) {

@@ -94,6 +94,43 @@ TEST(Simulation, PlainMotionTracksAndSettles) {
   EXPECT_TRUE(data["simulation"]["series"]["output_percent"].contains("bucket"));
 }
 
+TEST(Simulation, ARunEndingFarFromItsLastSetPointDidNotReachItsEnd) {
+  // The PI alone, given 0.1 s after the last set point: the arm lags 13 mm behind at the end.
+  const std::string text =
+      "machine: exact\nmethod: ptp2\nspace: cylinders\npoints:\n"
+      "  - [1.089781, 1.194685, 1.052883]\n  - [1.089811, 1.371385, "
+      "1.084743]\ntiming: {mode: time_optimal}\n"
+      "simulation: {settle_time: 0.1 s, controller: pi}\n";
+  const Simulated r = run(text);
+  const auto& m = r.result.metrics;
+  EXPECT_FALSE(m.stop_time);
+  ASSERT_TRUE(m.missed_end);
+  EXPECT_EQ(m.missed_end->drive, exmo::Drive::Arm);
+  EXPECT_NEAR(m.missed_end->distance, std::abs(m.final_error[1]), 1e-12);
+  EXPECT_GT(m.missed_end->distance, 0.01);
+  EXPECT_DOUBLE_EQ(m.missed_end->limit, 0.01);  // 10 × the settle tolerance of 1 mm
+  EXPECT_FALSE(exmo::reached_end(m));
+  const auto* event = find_event(r.result, "not_reached");
+  ASSERT_NE(event, nullptr);
+  EXPECT_DOUBLE_EQ(event->time, r.result.samples.back().t);
+  EXPECT_EQ(event->detail,
+            fmt::format("the run did not reach its end: the arm cylinder ended {:.1f} mm from its "
+                        "last set point, more than 10.0 mm (10 × the settle tolerance of 1.0 mm)",
+                        m.missed_end->distance * 1e3));
+  // The bound is ten times the tolerance: at 5 mm the same run ends within its 50 mm.
+  const exmo::ProgramFile file = exmo::parse_program_file(text, EXMO_SOURCE_DIR, "test.yaml");
+  exmo::SimulationOptions loose = file.simulation;
+  loose.settle_tolerance = 5e-3;
+  const auto within = exmo::simulate_program(file.program, r.plan, loose);
+  EXPECT_FALSE(within.metrics.missed_end);
+  EXPECT_TRUE(exmo::reached_end(within.metrics));
+  EXPECT_EQ(find_event(within, "not_reached"), nullptr);
+  // A stopped run is told by its stop, not also as short of its end.
+  const Simulated stopped = run(text, {exmo::Fault{exmo::FaultKind::EmergencyStop, 0.5}});
+  EXPECT_TRUE(stopped.result.metrics.stop_time);
+  EXPECT_FALSE(stopped.result.metrics.missed_end);
+}
+
 TEST(Simulation, FeedforwardTracksCloserThanPiAlone) {
   const Simulated pi = run(moving_program + "simulation: {controller: pi}\n");
   const Simulated ff = run(moving_program);

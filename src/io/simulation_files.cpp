@@ -88,6 +88,10 @@ nlohmann::json metrics_json(const SimulationResult& result) {
               {"final_error", triple(m.final_error)},
               {"stop_time", optional(m.stop_time)},
               {"rest_time", optional(m.rest_time)},
+              {"missed_end", m.missed_end ? json{{"drive", name(m.missed_end->drive)},
+                                                 {"distance", m.missed_end->distance},
+                                                 {"limit", m.missed_end->limit}}
+                                          : json(nullptr)},
               {"stroke_used", {{"min", triple(m.min_length)}, {"max", triple(m.max_length)}}},
               {"gains", gains},
               {"plant",

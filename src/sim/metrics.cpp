@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace exmo::detail {
 
@@ -81,6 +82,29 @@ void measure_settling(SimulationResult& result, std::optional<std::size_t> motio
          fmt::format("every cylinder within {:.1f} mm of its last set point, {:.2f} s after it",
                      tolerance * 1e3, *m.settling_time)});
   }
+}
+
+void measure_end(SimulationResult& result, const Vec3& last, double tolerance) {
+  SimulationMetrics& m = result.metrics;
+  if (m.stop_time || result.samples.empty()) return;
+  const Vec3 distance = (last - result.samples.back().actual).cwiseAbs();
+  const double limit = missed_end_factor * tolerance;
+  int worst = 0;
+  if (!(distance.maxCoeff(&worst) > limit)) return;
+  m.missed_end = MissedEnd{drives[worst], distance[worst], limit};
+  std::string others;
+  for (const Drive drive : drives) {
+    if (drive == drives[worst] || !(distance[index(drive)] > limit)) continue;
+    others += fmt::format("{}the {} {:.1f} mm", others.empty() ? "" : ", ", name(drive),
+                          distance[index(drive)] * 1e3);
+  }
+  if (!others.empty()) others = " (also " + others + ")";
+  result.events.push_back(
+      {result.samples.back().t, "not_reached",
+       fmt::format("the run did not reach its end: the {} cylinder ended {:.1f} mm from its last "
+                   "set point{}, more than {:.1f} mm ({:g} × the settle tolerance of {:.1f} mm)",
+                   name(drives[worst]), distance[worst] * 1e3, others, limit * 1e3,
+                   missed_end_factor, tolerance * 1e3)});
 }
 
 }  // namespace exmo::detail

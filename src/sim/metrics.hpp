@@ -24,4 +24,9 @@ void measure_tracking(SimulationResult& result);
 void measure_settling(SimulationResult& result, std::optional<std::size_t> motion_end,
                       double tolerance);
 
+//! When the run was not stopped: whether a cylinder ended more than missed_end_factor ×
+//! `tolerance` (m) from `last` (the plan's last set point), the furthest in metrics.missed_end,
+//! with a "not_reached" event naming every such cylinder and its distance.
+void measure_end(SimulationResult& result, const Vec3& last, double tolerance);
+
 }  // namespace exmo::detail

@@ -289,6 +289,9 @@ SimulationResult simulate(const Machine& machine, const SetPointTable& table,
 
   detail::measure_tracking(result);
   detail::measure_settling(result, motion_end, options.settle_tolerance);
+  // The set points' last where the clock got there; else the plan's, which the run never reached.
+  detail::measure_end(result, motion_end ? result.samples.back().set_point : rows.back().cylinders,
+                      options.settle_tolerance);
   std::stable_sort(
       result.events.begin(), result.events.end(),
       [](const SimulationEvent& a, const SimulationEvent& b) { return a.time < b.time; });

@@ -15,7 +15,7 @@ struct PlanArguments {
   std::vector<std::string> faults;
   bool no_time_scaling{false};
   bool as_json{false};
-  bool stopped{false};  //!< the simulation ended in a stop (exit code 3)
+  bool stopped{false};  //!< the simulation ended in a stop or short of its end (exit code 3)
   // The ROS export (--format ros|json).
   std::vector<std::string> joint_names, holds;
   std::string ros_controller;
@@ -128,7 +128,7 @@ std::string per_drive_mm(const Vec3& values) {
 }
 
 void print_simulation(const Program& program, const Plan& plan, const SimulationResult& result,
-                      const std::string& out_directory) {
+                      double settle_tolerance, const std::string& out_directory) {
   const auto& m = result.metrics;
   fmt::print("{} on {}: {:.2f} s closed loop, set points {} every {:.0f} ms\n", plan.summary.method,
              plan.summary.machine, result.samples.back().t,
@@ -152,8 +152,13 @@ void print_simulation(const Program& program, const Plan& plan, const Simulation
   }
   if (m.stop_time) {
     fmt::print("  STOPPED at {:.3f} s: the run did not complete (exit code 3)\n", *m.stop_time);
+  } else if (m.missed_end) {
+    fmt::print(
+        "  NOT REACHED: the {} cylinder ended {:.1f} mm from its last set point, more than "
+        "{:.1f} mm: the run did not complete (exit code 3)\n",
+        name(m.missed_end->drive), m.missed_end->distance * 1e3, m.missed_end->limit * 1e3);
   } else if (!m.settling_time) {
-    fmt::print("  not settled within {:.1f} mm: final error {}\n", 1.0,
+    fmt::print("  not settled within {:.1f} mm: final error {}\n", settle_tolerance * 1e3,
                per_drive_mm(m.final_error));
   }
   fmt::print("  -> {0}/tracking.csv, {0}/metrics.json, {0}/report.html\n", out_directory);
@@ -181,9 +186,9 @@ void run_simulate(PlanArguments& a) {
   if (a.as_json) {
     std::cout << metrics_json(result).dump(2) << "\n";
   } else {
-    print_simulation(program, planned, result, a.out_directory);
+    print_simulation(program, planned, result, file.simulation.settle_tolerance, a.out_directory);
   }
-  a.stopped = result.metrics.stop_time.has_value();
+  a.stopped = !reached_end(result.metrics);
 }
 
 }  // namespace

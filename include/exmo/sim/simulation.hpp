@@ -57,6 +57,18 @@ struct SimulationEvent {
   std::string detail;
 };
 
+//! How many times the settle tolerance a cylinder may end from its last set point: further, the
+//! run did not reach its end.
+inline constexpr double missed_end_factor{10.0};
+
+//! A run that ended, unstopped, with a cylinder more than missed_end_factor × the settle
+//! tolerance from the plan's last set point: the one furthest from it.
+struct MissedEnd {
+  Drive drive{Drive::Boom};
+  double distance{0.0};  //!< m, |last set point − actual| at the end
+  double limit{0.0};     //!< m, missed_end_factor × the settle tolerance
+};
+
 struct SimulationMetrics {
   Vec3 rms_error{Vec3::Zero()};    //!< m per cylinder, set point − actual, while tracking
   Vec3 max_error{Vec3::Zero()};    //!< m
@@ -69,6 +81,7 @@ struct SimulationMetrics {
   Vec3 final_error{Vec3::Zero()};       //!< m, at the end of the run
   std::optional<double> stop_time;      //!< s, when the controller began a stop
   std::optional<double> rest_time;      //!< s, when every cylinder was then at rest
+  std::optional<MissedEnd> missed_end;  //!< set when the run did not reach its end unstopped
   double plan_duration{0.0};            //!< s, the planned motion: the table's last set point
   double motion_time{0.0};  //!< s, when the set points reached the plan's last (or the run ended)
   double min_rate{1.0};     //!< the slowest the set-point clock ran
@@ -76,6 +89,12 @@ struct SimulationMetrics {
   Vec3 min_length{Vec3::Zero()};  //!< m, the shortest each cylinder was
   Vec3 max_length{Vec3::Zero()};  //!< m, the longest
 };
+
+//! Whether the run reached its end: no stop, and every cylinder within missed_end_factor × the
+//! settle tolerance of its last set point (`exmo simulate` exits 3 otherwise).
+inline bool reached_end(const SimulationMetrics& metrics) {
+  return !metrics.stop_time && !metrics.missed_end;
+}
 
 struct SimulationResult {
   std::vector<TrackingSample> samples;
