@@ -244,6 +244,7 @@ TEST(Cli, SimulateBadFaultExitsTwoNamingIt) {
 
 TEST(Cli, TeachRecordsADigCycleThatSimulates) {
   const std::string directory = testing::TempDir() + "exmo_cli_teach";
+  std::filesystem::remove_all(directory);  // a folder left by an earlier exmo, without the marker
   const CliRun teach = exmo_cli("teach --machine exact --dig-cycle --out " + directory);
   ASSERT_EQ(teach.exit_code, 0) << teach.err;
   EXPECT_NE(teach.out.find("recording.csv"), std::string::npos);

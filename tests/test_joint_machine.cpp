@@ -187,28 +187,29 @@ TEST(JointMachineCli, ImportsAUrdfAndPlansOnIt) {
   text << imported.rdbuf();
   EXPECT_EQ(text.str(), example_text());
 
-  const CliRun plan = exmo_cli(
-      "plan " + source + "/examples/urdf/cpc-line.yaml --format ros --out " + directory.string());
+  // The plan into a folder of its own: the machine file beside it is not exmo's output.
+  const auto out = directory / "plan";
+  const CliRun plan = exmo_cli("plan " + source +
+                               "/examples/urdf/cpc-line.yaml --format ros --out " + out.string());
   ASSERT_EQ(plan.exit_code, 0) << plan.err;
   EXPECT_NE(plan.out.find("peak joint speeds"), std::string::npos) << plan.out;
-  EXPECT_TRUE(std::filesystem::exists(directory / "trajectory.yaml"));
-  std::ifstream csv(directory / "setpoints.csv");
+  EXPECT_TRUE(std::filesystem::exists(out / "trajectory.yaml"));
+  std::ifstream csv(out / "setpoints.csv");
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header,
             "t,boom,arm,bucket,boom_v,arm_v,bucket_v,boom_a,arm_a,bucket_a,x,y,phi,cutting_angle,"
             "pump_flow");
-  const auto summary = nlohmann::json::parse(std::ifstream(directory / "summary.json"));
+  const auto summary = nlohmann::json::parse(std::ifstream(out / "summary.json"));
   EXPECT_EQ(summary["space"], "joints");
 
-  const CliRun json =
-      exmo_cli("plan " + source + "/examples/urdf/ptp2-joints.yaml --format json --out " +
-               directory.string());
+  const CliRun json = exmo_cli(
+      "plan " + source + "/examples/urdf/ptp2-joints.yaml --format json --out " + out.string());
   ASSERT_EQ(json.exit_code, 0) << json.err;
-  const auto trajectory = nlohmann::json::parse(std::ifstream(directory / "trajectory.json"));
+  const auto trajectory = nlohmann::json::parse(std::ifstream(out / "trajectory.json"));
   EXPECT_EQ(trajectory["joint_names"][0], "boom_joint");
   // One trajectory point per set point.
-  const auto ptp2_summary = nlohmann::json::parse(std::ifstream(directory / "summary.json"));
+  const auto ptp2_summary = nlohmann::json::parse(std::ifstream(out / "summary.json"));
   EXPECT_EQ(ptp2_summary["method"], "ptp2");
   EXPECT_EQ(trajectory["points"].size(), ptp2_summary["samples"].get<std::size_t>());
 }

@@ -1027,8 +1027,8 @@ TEST(UrdfAsItIs, Ptp2JointNodesAndSetpointsCsvAreUrdfPositions) {
   const Vec3 last = exmo::urdf_positions(machine, zx.plan.table.rows.back().q);
   EXPECT_NEAR((first - Vec3(-0.6, -1.5, 1.0)).norm(), 0.0, 1e-9);
   EXPECT_NEAR((last - Vec3(-0.3, -1.0, 0.2)).norm(), 0.0, 1e-9);
-  exmo::write_plan(zx.plan, zx.directory);
-  std::ifstream csv(zx.directory / "setpoints.csv");
+  exmo::write_plan(zx.plan, zx.directory / "plan");  // beside the program, in its own folder
+  std::ifstream csv(zx.directory / "plan" / "setpoints.csv");
   std::string header, row;
   std::getline(csv, header);
   std::getline(csv, row);

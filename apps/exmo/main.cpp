@@ -3,8 +3,13 @@
 // line on stderr and the exit code.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "cli/commands.hpp"
@@ -60,16 +65,41 @@ int run(int argc, char** argv) {
   return 0;
 }
 
+//! Flushes standard output and checks every write to it since the start (std::cout shares
+//! stdout's buffer, fmt::print writes into it): a full disk, a file-size limit or a closed stream
+//! is exit code 2 with the system's reason, `fallback` when the flush itself did not fail.
+//! Returns whether all of it was written.
+bool standard_output_written(const std::string& fallback = "a write failed") {
+  errno = 0;
+  std::cout.flush();  // which flushes stdout, as std::cout shares its buffer
+  const bool flushed = std::fflush(stdout) == 0;
+  const int flush_error = errno;
+  if (flushed && !std::ferror(stdout) && std::cout.good()) return true;
+  std::cerr << "exmo: cannot write standard output: "
+            << (flush_error != 0 ? std::strerror(flush_error) : fallback) << "\n";
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file past the file-size limit (ulimit -f) is a write error that names the file (exit
+  // code 2), not a death by SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
-    return run(argc, argv);
+    const int code = run(argc, argv);
+    return standard_output_written() ? code : 2;
   } catch (const std::exception& error) {
-    if (const auto input = exmo::app::input_error(error)) {
+    const auto input = exmo::app::input_error(error);
+    const auto* system = input ? nullptr : dynamic_cast<const std::system_error*>(&error);
+    const bool written =
+        standard_output_written(system ? system->code().message() : "a write failed");
+    if (input) {
       std::cerr << "exmo: " << input->message << "\n";
       return 2;
     }
+    // fmt::print throws when stdout's buffer cannot be written out: that failure, told above.
+    if (!written && system) return 2;
     std::cerr << "exmo: internal error: " << error.what() << "\n";
     return 1;
   } catch (...) {

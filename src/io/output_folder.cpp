@@ -14,6 +14,9 @@
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
+#include <vector>
+
+#include "exmo/core/error.hpp"
 
 namespace exmo {
 namespace fs = std::filesystem;
@@ -57,6 +60,51 @@ void remove_stale_staging(const fs::path& path) {
   }
 }
 
+//! The names in `directory` that exmo did not write, sorted.
+std::vector<std::string> foreign_files(const fs::path& directory) {
+  std::vector<std::string> foreign;
+  for (const auto& entry : fs::directory_iterator(directory)) {
+    const std::string name = entry.path().filename().string();
+    if (!is_exmo_output(name)) foreign.push_back(entry.is_directory() ? name + "/" : name);
+  }
+  std::sort(foreign.begin(), foreign.end());
+  return foreign;
+}
+
+//! `given` resolved, or a refusal of a folder that a run must not replace, since commit() puts
+//! the new folder in its place whole: no name; the working folder or a folder above it (the
+//! hidden folder beside it would lie inside what it carries over); a folder of someone else's.
+fs::path replaceable(const fs::path& given) {
+  const auto refuse = [&](const std::string& why) {
+    throw Error(ErrorKind::Value,
+                fmt::format("{}: a run replaces its output folder whole; name a new or empty "
+                            "folder, or one exmo wrote (out/run, say)",
+                            why),
+                ErrorContext::in_file(given.string()));
+  };
+  if (given.empty()) refuse("no folder named");
+  const fs::path directory = resolved(given);
+  const fs::path target = fs::weakly_canonical(fs::absolute(directory));
+  const fs::path here = fs::current_path();
+  const auto [left, right] = std::mismatch(target.begin(), target.end(), here.begin(), here.end());
+  if (left == target.end()) {
+    refuse(right == here.end()
+               ? fmt::format("{} is the working folder", given.string())
+               : fmt::format("{} holds the working folder, {}", given.string(), here.string()));
+  }
+  if (!fs::is_directory(directory) || fs::exists(directory / output_marker)) return directory;
+  const std::vector<std::string> foreign = foreign_files(directory);
+  if (!foreign.empty()) {
+    const std::size_t shown = std::min<std::size_t>(foreign.size(), 3);
+    std::string names;
+    for (std::size_t k = 0; k < shown; ++k) names += (k > 0 ? ", " : "") + foreign[k];
+    if (foreign.size() > shown) names += fmt::format(" and {} more", foreign.size() - shown);
+    refuse(fmt::format("{} holds files exmo did not write ({}) and no {}", given.string(), names,
+                       output_marker));
+  }
+  return directory;
+}
+
 std::string reason() { return errno != 0 ? std::strerror(errno) : "an output error"; }
 
 //! Writes `file` with `fill`, checked after its flush and its close; `shown` names it.
@@ -85,7 +133,12 @@ bool is_run_output(std::string_view file_name) {
   return std::find(names.begin(), names.end(), file_name) != names.end();
 }
 
-OutputFolder::OutputFolder(fs::path directory) : directory_(resolved(std::move(directory))) {
+bool is_exmo_output(std::string_view file_name) {
+  return is_run_output(file_name) || file_name == "recording.csv" || file_name == "teach-in.yaml" ||
+         file_name == output_marker;
+}
+
+OutputFolder::OutputFolder(fs::path directory) : directory_(replaceable(directory)) {
   if (fs::exists(directory_) && !fs::is_directory(directory_)) {
     throw std::runtime_error(fmt::format("{} is not a folder", directory_.string()));
   }
@@ -93,6 +146,16 @@ OutputFolder::OutputFolder(fs::path directory) : directory_(resolved(std::move(d
   remove_stale_staging(directory_);
   staging_ = staging_path(directory_);
   fs::create_directory(staging_);
+  try {
+    write(std::string(output_marker), [](std::ostream& out) {
+      out << "exmo wrote this folder. A later exmo plan, simulate or teach into it replaces what "
+             "exmo wrote and keeps the rest.\n";
+    });
+  } catch (...) {  // no destructor runs for an object whose constructor threw
+    std::error_code error;
+    fs::remove_all(staging_, error);
+    throw;
+  }
 }
 
 OutputFolder::~OutputFolder() {

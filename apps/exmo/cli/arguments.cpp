@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <memory>
 #include <stdexcept>
 
 #include "cli/commands.hpp"
@@ -60,13 +61,24 @@ std::optional<Vec3> current_position(const Program& program, const std::string& 
 
 void write_out_folder(const std::string& directory,
                       const std::function<void(OutputFolder&)>& fill) {
+  const auto named = [&](const std::exception& error) {
+    return app::UsageError(
+        fmt::format("--out {}: {}", directory.empty() ? "\"\"" : directory, error.what()),
+        ErrorContext::at_key("--out"));
+  };
+  std::unique_ptr<OutputFolder> folder;
   try {
-    OutputFolder folder(directory);
-    fill(folder);
-    folder.commit();
+    folder = std::make_unique<OutputFolder>(directory);
+  } catch (const Error& error) {  // a folder a run must not replace: `.`, someone else's
+    throw named(error);
+  } catch (const std::runtime_error& error) {
+    throw named(error);
+  }
+  try {
+    fill(*folder);
+    folder->commit();
   } catch (const std::runtime_error& error) {  // the file system's: full, read-only, not a folder
-    throw app::UsageError(fmt::format("--out {}: {}", directory, error.what()),
-                          ErrorContext::at_key("--out"));
+    throw named(error);
   }
 }
 

@@ -20,12 +20,24 @@ using FileFiller = std::function<void(std::ostream&)>;
 //! run does not write are removed, whatever else the folder holds is kept.
 bool is_run_output(std::string_view file_name);
 
+//! The hidden file every folder of outputs holds, `.exmo-output`: it marks the folder as exmo's,
+//! so that a later run may replace it.
+inline constexpr std::string_view output_marker{".exmo-output"};
+
+//! Whether exmo writes a file of this name into a folder of outputs: a run output, teach's
+//! recording.csv and teach-in.yaml, or the marker.
+bool is_exmo_output(std::string_view file_name);
+
 //! A folder of outputs put in place whole by commit(). Until then the files go into a hidden
 //! folder beside `directory`, `.NAME.exmo-PID`, which is removed if commit() is never reached
 //! (or by a later run into the same folder, if this process was killed).
 class OutputFolder {
  public:
-  //! Creates the hidden folder (and `directory`'s parents); throws std::filesystem_error.
+  //! Creates the hidden folder (and `directory`'s parents), with the marker in it; throws
+  //! std::filesystem_error. Before anything is written it refuses, with an exmo::Error of kind
+  //! `value`, a folder that a run must not replace: an empty name, the working folder or a folder
+  //! above it, or an existing folder that holds files exmo did not write (one that holds the
+  //! marker, or only files exmo writes, is exmo's, and the user's files in it are kept).
   explicit OutputFolder(std::filesystem::path directory);
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
