@@ -54,18 +54,6 @@ std::string message_of(const char* text, Dimension dimension) {
   return "(accepted)";
 }
 
-TEST(Units, AUnitOfAnotherQuantityIsRefusedAsTyped) {
-  // An acceleration is not a speed, whichever way it is spelled; the message quotes the text.
-  EXPECT_EQ(message_of("0.5 m/s²", Dimension::Speed),
-            "unknown unit 'm/s²' in '0.5 m/s²': expected a speed (a number in SI, or a string "
-            "with a unit: mm/s, m/s)");
-  EXPECT_EQ(message_of("30°", Dimension::Length),
-            "unknown unit '°' in '30°': expected a length (a number in SI, or a string with a "
-            "unit: mm, cm, m)");
-  // Case still matters where it means something: milli-pascal is no unit here.
-  EXPECT_EQ(message_of("2 mpa", Dimension::Pressure).substr(0, 25), "unknown unit 'mpa' in '2 ");
-}
-
 TEST(Units, ASizeNoExcavatorHasIsRefusedNamingTheBound) {
   // Past the largest, after the unit is applied (1e306 kN/m would be Inf in SI).
   EXPECT_EQ(message_of("1e308", Dimension::Time),
@@ -100,6 +88,18 @@ TEST(Units, ASizeNoExcavatorHasIsRefusedNamingTheBound) {
     EXPECT_EQ(error.context().value, 1e308);
     EXPECT_EQ(error.context().limit, 1e6);
   }
+}
+
+TEST(Units, AUnitOfAnotherQuantityIsRefusedAsTyped) {
+  // An acceleration is not a speed, whichever way it is spelled; the message quotes the text.
+  EXPECT_EQ(message_of("0.5 m/s²", Dimension::Speed),
+            "unknown unit 'm/s²' in '0.5 m/s²': expected a speed (a number in SI, or a string "
+            "with a unit: mm/s, m/s)");
+  EXPECT_EQ(message_of("30°", Dimension::Length),
+            "unknown unit '°' in '30°': expected a length (a number in SI, or a string with a "
+            "unit: mm, cm, m)");
+  // Case still matters where it means something: milli-pascal is no unit here.
+  EXPECT_EQ(message_of("2 mpa", Dimension::Pressure).substr(0, 25), "unknown unit 'mpa' in '2 ");
 }
 
 }  // namespace

@@ -21,14 +21,9 @@ struct Unit {
   double to_si;
 };
 
-//! A kind of quantity: its units, and the range of sizes exmo reads, in SI. A size above
-//! `largest` or nonzero below `smallest` is no excavator's (a 10 km boom, a 1e-300 s motion);
-//! exmo would overflow or divide by nearly 0 in its use, so the reader refuses it.
 struct DimensionInfo {
   std::string_view name;
   std::array<Unit, 4> units;  // empty symbols pad the list
-  std::string_view si;        // the SI unit's symbol; empty for a number
-  double smallest, largest;
 };
 
 constexpr double degree = std::numbers::pi / 180.0;
@@ -36,55 +31,31 @@ constexpr double degree = std::numbers::pi / 180.0;
 constexpr DimensionInfo info(Dimension dimension) {
   switch (dimension) {
     case Dimension::Length:
-      return {"a length", {{{"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}, {"", 0}}}, "m", 1e-9, 1e4};
+      return {"a length", {{{"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}, {"", 0}}}};
     case Dimension::Angle:
-      return {"an angle", {{{"deg", degree}, {"rad", 1.0}, {"", 0}, {"", 0}}}, "rad", 1e-12, 1e4};
+      return {"an angle", {{{"deg", degree}, {"rad", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::Time:
-      return {"a time", {{{"ms", 1e-3}, {"s", 1.0}, {"", 0}, {"", 0}}}, "s", 1e-6, 1e6};
+      return {"a time", {{{"ms", 1e-3}, {"s", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::Flow:
-      return {"a flow",
-              {{{"l/min", 1e-3 / 60.0}, {"m3/s", 1.0}, {"", 0}, {"", 0}}},
-              "m3/s",
-              1e-9,
-              10.0};
+      return {"a flow", {{{"l/min", 1e-3 / 60.0}, {"m3/s", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::Pressure:
-      return {"a pressure",
-              {{{"bar", 1e5}, {"MPa", 1e6}, {"kPa", 1e3}, {"Pa", 1.0}}},
-              "Pa",
-              1e-3,
-              1e10};
+      return {"a pressure", {{{"bar", 1e5}, {"MPa", 1e6}, {"kPa", 1e3}, {"Pa", 1.0}}}};
     case Dimension::Speed:
-      return {"a speed", {{{"mm/s", 1e-3}, {"m/s", 1.0}, {"", 0}, {"", 0}}}, "m/s", 1e-9, 1e3};
+      return {"a speed", {{{"mm/s", 1e-3}, {"m/s", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::Acceleration:
-      return {"an acceleration",
-              {{{"mm/s2", 1e-3}, {"m/s2", 1.0}, {"", 0}, {"", 0}}},
-              "m/s2",
-              1e-9,
-              1e5};
+      return {"an acceleration", {{{"mm/s2", 1e-3}, {"m/s2", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::AngularSpeed:
-      return {"an angular speed",
-              {{{"deg/s", degree}, {"rad/s", 1.0}, {"", 0}, {"", 0}}},
-              "rad/s",
-              1e-9,
-              1e3};
+      return {"an angular speed", {{{"deg/s", degree}, {"rad/s", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::AngularAcceleration:
-      return {"an angular acceleration",
-              {{{"deg/s2", degree}, {"rad/s2", 1.0}, {"", 0}, {"", 0}}},
-              "rad/s2",
-              1e-9,
-              1e5};
+      return {"an angular acceleration", {{{"deg/s2", degree}, {"rad/s2", 1.0}, {"", 0}, {"", 0}}}};
     case Dimension::Mass:
-      return {"a mass", {{{"kg", 1.0}, {"t", 1e3}, {"", 0}, {"", 0}}}, "kg", 1e-6, 1e7};
+      return {"a mass", {{{"kg", 1.0}, {"t", 1e3}, {"", 0}, {"", 0}}}};
     case Dimension::ForcePerLength:
-      return {"a force per length",
-              {{{"N/m", 1.0}, {"kN/m", 1e3}, {"", 0}, {"", 0}}},
-              "N/m",
-              1e-6,
-              1e9};
+      return {"a force per length", {{{"N/m", 1.0}, {"kN/m", 1e3}, {"", 0}, {"", 0}}}};
     case Dimension::Dimensionless:
       break;
   }
-  return {"a number", {{{"", 0}, {"", 0}, {"", 0}, {"", 0}}}, "", 1e-9, 1e9};
+  return {"a number", {{{"", 0}, {"", 0}, {"", 0}, {"", 0}}}};
 }
 
 std::string_view trim(std::string_view text) {
@@ -114,21 +85,62 @@ std::string canonical_symbol(std::string_view symbol) {
   return canonical;
 }
 
-//! Refuses a size outside the range that `dim` gives, naming the text and the bound.
-void check_size(std::string_view text, double value, const DimensionInfo& dim) {
-  const std::string unit = dim.si.empty() ? "" : fmt::format(" {}", dim.si);
-  if (std::abs(value) > dim.largest) {
+//! The range of sizes exmo reads of a kind of quantity, in SI. A size above `largest` or nonzero
+//! below `smallest` is no excavator's (a 10 km boom, a 1e-300 s motion): exmo would overflow or
+//! divide by nearly 0 in its use, so the reader refuses it.
+struct SizeRange {
+  std::string_view si;  //!< the SI unit's symbol; empty for a number
+  double smallest, largest;
+};
+
+constexpr SizeRange size_range(Dimension dimension) {
+  switch (dimension) {
+    case Dimension::Length:
+      return {"m", 1e-9, 1e4};
+    case Dimension::Angle:
+      return {"rad", 1e-12, 1e4};
+    case Dimension::Time:
+      return {"s", 1e-6, 1e6};
+    case Dimension::Flow:
+      return {"m3/s", 1e-9, 10.0};
+    case Dimension::Pressure:
+      return {"Pa", 1e-3, 1e10};
+    case Dimension::Speed:
+      return {"m/s", 1e-9, 1e3};
+    case Dimension::Acceleration:
+      return {"m/s2", 1e-9, 1e5};
+    case Dimension::AngularSpeed:
+      return {"rad/s", 1e-9, 1e3};
+    case Dimension::AngularAcceleration:
+      return {"rad/s2", 1e-9, 1e5};
+    case Dimension::Mass:
+      return {"kg", 1e-6, 1e7};
+    case Dimension::ForcePerLength:
+      return {"N/m", 1e-6, 1e9};
+    case Dimension::Dimensionless:
+      break;
+  }
+  return {"", 1e-9, 1e9};
+}
+
+//! `value` (SI), or a refusal of a size outside its kind's range naming the text and the bound.
+double checked_size(std::string_view text, double value, Dimension dimension) {
+  const SizeRange range = size_range(dimension);
+  const std::string_view name = info(dimension).name;
+  const std::string unit = range.si.empty() ? "" : fmt::format(" {}", range.si);
+  if (std::abs(value) > range.largest) {
     throw Error(ErrorKind::Value,
                 fmt::format("'{}' is outside the range of {}: its size must be at most {:g}{}",
-                            std::string(text), dim.name, dim.largest, unit),
-                ErrorContext::of_value(value, dim.largest));
+                            std::string(text), name, range.largest, unit),
+                ErrorContext::of_value(value, range.largest));
   }
-  if (value != 0.0 && std::abs(value) < dim.smallest) {
+  if (value != 0.0 && std::abs(value) < range.smallest) {
     throw Error(ErrorKind::Value,
                 fmt::format("'{}' is outside the range of {}: a size below {:g}{} must be 0",
-                            std::string(text), dim.name, dim.smallest, unit),
-                ErrorContext::of_value(value, dim.smallest));
+                            std::string(text), name, range.smallest, unit),
+                ErrorContext::of_value(value, range.smallest));
   }
+  return value;
 }
 
 }  // namespace
@@ -157,21 +169,16 @@ double parse_quantity(std::string_view text, Dimension dimension) {
     throw Error(ErrorKind::Value, fmt::format("'{}' is not finite", std::string(text)));
   }
   const std::string_view symbol = trim(body.substr(static_cast<std::size_t>(end - body.data())));
-  const DimensionInfo dim = info(dimension);
-  if (!symbol.empty()) {
-    const std::string canonical = canonical_symbol(symbol);
-    const auto* unit = std::find_if(dim.units.begin(), dim.units.end(), [&](const Unit& candidate) {
-      return !candidate.symbol.empty() && candidate.symbol == canonical;
-    });
-    if (unit == dim.units.end()) {
-      throw Error(ErrorKind::Value,
-                  fmt::format("unknown unit '{}' in '{}': expected {}", std::string(symbol),
-                              std::string(text), describe(dimension)));
+  if (symbol.empty()) return checked_size(text, value, dimension);
+  const std::string canonical = canonical_symbol(symbol);
+  for (const Unit& unit : info(dimension).units) {
+    if (!unit.symbol.empty() && unit.symbol == canonical) {
+      return checked_size(text, value * unit.to_si, dimension);
     }
-    value *= unit->to_si;
   }
-  check_size(text, value, dim);
-  return value;
+  throw Error(ErrorKind::Value,
+              fmt::format("unknown unit '{}' in '{}': expected {}", std::string(symbol),
+                          std::string(text), describe(dimension)));
 }
 
 }  // namespace exmo
