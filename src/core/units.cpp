@@ -95,6 +95,64 @@ std::string canonical_symbol(std::string_view symbol) {
   return canonical;
 }
 
+//! The range of sizes exmo reads of a kind of quantity, in SI. A size above `largest` or nonzero
+//! below `smallest` is no excavator's (a 10 km boom, a 1e-300 s motion): exmo would overflow or
+//! divide by nearly 0 in its use, so the reader refuses it.
+struct SizeRange {
+  std::string_view si;  //!< the SI unit's symbol; empty for a number
+  double smallest, largest;
+};
+
+constexpr SizeRange size_range(Dimension dimension) {
+  switch (dimension) {
+    case Dimension::Length:
+      return {"m", 1e-9, 1e4};
+    case Dimension::Angle:
+      return {"rad", 1e-12, 1e4};
+    case Dimension::Time:
+      return {"s", 1e-6, 1e6};
+    case Dimension::Flow:
+      return {"m3/s", 1e-9, 10.0};
+    case Dimension::Pressure:
+      return {"Pa", 1e-3, 1e10};
+    case Dimension::Speed:
+      return {"m/s", 1e-9, 1e3};
+    case Dimension::Acceleration:
+      return {"m/s2", 1e-9, 1e5};
+    case Dimension::AngularSpeed:
+      return {"rad/s", 1e-9, 1e3};
+    case Dimension::AngularAcceleration:
+      return {"rad/s2", 1e-9, 1e5};
+    case Dimension::Mass:
+      return {"kg", 1e-6, 1e7};
+    case Dimension::ForcePerLength:
+      return {"N/m", 1e-6, 1e9};
+    case Dimension::Dimensionless:
+      break;
+  }
+  return {"", 1e-9, 1e9};
+}
+
+//! `value` (SI), or a refusal of a size outside its kind's range naming the text and the bound.
+double checked_size(std::string_view text, double value, Dimension dimension) {
+  const SizeRange range = size_range(dimension);
+  const std::string_view name = info(dimension).name;
+  const std::string unit = range.si.empty() ? "" : fmt::format(" {}", range.si);
+  if (std::abs(value) > range.largest) {
+    throw Error(ErrorKind::Value,
+                fmt::format("'{}' is outside the range of {}: its size must be at most {:g}{}",
+                            std::string(text), name, range.largest, unit),
+                ErrorContext::of_value(value, range.largest));
+  }
+  if (value != 0.0 && std::abs(value) < range.smallest) {
+    throw Error(ErrorKind::Value,
+                fmt::format("'{}' is outside the range of {}: a size below {:g}{} must be 0",
+                            std::string(text), name, range.smallest, unit),
+                ErrorContext::of_value(value, range.smallest));
+  }
+  return value;
+}
+
 }  // namespace
 
 std::string describe(Dimension dimension) {
@@ -121,10 +179,12 @@ double parse_quantity(std::string_view text, Dimension dimension) {
     throw Error(ErrorKind::Value, fmt::format("'{}' is not finite", std::string(text)));
   }
   const std::string_view symbol = trim(body.substr(static_cast<std::size_t>(end - body.data())));
-  if (symbol.empty()) return value;
+  if (symbol.empty()) return checked_size(text, value, dimension);
   const std::string canonical = canonical_symbol(symbol);
   for (const Unit& unit : info(dimension).units) {
-    if (!unit.symbol.empty() && unit.symbol == canonical) return value * unit.to_si;
+    if (!unit.symbol.empty() && unit.symbol == canonical) {
+      return checked_size(text, value * unit.to_si, dimension);
+    }
   }
   throw Error(ErrorKind::Value,
               fmt::format("unknown unit '{}' in '{}': expected {}", std::string(symbol),
