@@ -14,6 +14,13 @@ option(EXMO_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(EXMO_BUILD_EXAMPLES "Build the numbered examples in examples/cpp" ON)
 option(EXMO_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(EXMO_FUZZ "Build the libFuzzer targets in fuzz/ (clang; `make fuzz`)" OFF)
+# Off, only the library and the Python module are built: what `pip install .` builds (setup.py),
+# without the desk and so without Vite (the report's uPlot is still embedded into the library).
+option(EXMO_BUILD_CLI "Build the command line and server `exmo` (the desk needs web/node_modules)" ON)
+if(NOT EXMO_BUILD_CLI AND (EXMO_BUILD_TESTS OR EXMO_FUZZ))
+  message(FATAL_ERROR "the tests and the fuzz targets need the CLI: configure with "
+                      "-DEXMO_BUILD_TESTS=OFF -DEXMO_FUZZ=OFF, or -DEXMO_BUILD_CLI=ON")
+endif()
 
 # The Python binding (python/, docs/python.md), on when pybind11 is found. Its interpreter is
 # Debian's, for which `make deps` installs numpy and pytest, unless -DPython3_EXECUTABLE says.
@@ -65,8 +72,10 @@ endif()
 set(EXMO_PRESET_DIRS "${PROJECT_SOURCE_DIR}/machines:${CMAKE_INSTALL_FULL_DATADIR}/exmo/machines")
 
 include(cmake/report.cmake)
-include(cmake/web.cmake)
-include(cmake/schema.cmake)
+if(EXMO_BUILD_CLI)
+  include(cmake/web.cmake)
+  include(cmake/schema.cmake)
+endif()
 
 # The library in four layers (docs/architecture.md), each a target with its own folders
 # src/<layer>/ and include/exmo/<layer>/. The link dependencies are the only way one layer
@@ -102,23 +111,25 @@ add_library(exmo INTERFACE)
 add_library(exmo::exmo ALIAS exmo)
 target_link_libraries(exmo INTERFACE exmo_core exmo_methods exmo_sim exmo_io)
 
-# The CLI's and the server's code, in a library of its own so that the tests can serve from it.
-file(GLOB EXMO_APP_SOURCES CONFIGURE_DEPENDS apps/exmo/*.cpp)
-list(REMOVE_ITEM EXMO_APP_SOURCES "${PROJECT_SOURCE_DIR}/apps/exmo/main.cpp")
-add_library(exmo_app STATIC ${EXMO_APP_SOURCES} ${EXMO_WEB_ASSETS_SOURCE}
-  ${EXMO_SCHEMA_ASSETS_SOURCE})
-target_include_directories(exmo_app PUBLIC ${PROJECT_SOURCE_DIR}/apps/exmo)
-target_link_libraries(exmo_app PUBLIC exmo::exmo nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt PkgConfig::HTTPLIB)
-target_compile_options(exmo_app PRIVATE ${EXMO_WARNINGS})
+if(EXMO_BUILD_CLI)
+  # The CLI's and the server's code, in a library of its own so that the tests can serve from it.
+  file(GLOB EXMO_APP_SOURCES CONFIGURE_DEPENDS apps/exmo/*.cpp)
+  list(REMOVE_ITEM EXMO_APP_SOURCES "${PROJECT_SOURCE_DIR}/apps/exmo/main.cpp")
+  add_library(exmo_app STATIC ${EXMO_APP_SOURCES} ${EXMO_WEB_ASSETS_SOURCE}
+    ${EXMO_SCHEMA_ASSETS_SOURCE})
+  target_include_directories(exmo_app PUBLIC ${PROJECT_SOURCE_DIR}/apps/exmo)
+  target_link_libraries(exmo_app PUBLIC exmo::exmo nlohmann_json::nlohmann_json
+    PRIVATE fmt::fmt PkgConfig::HTTPLIB)
+  target_compile_options(exmo_app PRIVATE ${EXMO_WARNINGS})
 
-# The command line: one file per subcommand in apps/exmo/cli/.
-file(GLOB EXMO_CLI_SOURCES CONFIGURE_DEPENDS apps/exmo/cli/*.cpp)
-add_executable(exmo_cli apps/exmo/main.cpp ${EXMO_CLI_SOURCES})
-set_target_properties(exmo_cli PROPERTIES OUTPUT_NAME exmo RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(exmo_cli PRIVATE exmo_app CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_options(exmo_cli PRIVATE ${EXMO_WARNINGS})
-target_compile_definitions(exmo_cli PRIVATE EXMO_VERSION="${PROJECT_VERSION}")
+  # The command line: one file per subcommand in apps/exmo/cli/.
+  file(GLOB EXMO_CLI_SOURCES CONFIGURE_DEPENDS apps/exmo/cli/*.cpp)
+  add_executable(exmo_cli apps/exmo/main.cpp ${EXMO_CLI_SOURCES})
+  set_target_properties(exmo_cli PROPERTIES OUTPUT_NAME exmo RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  target_link_libraries(exmo_cli PRIVATE exmo_app CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+  target_compile_options(exmo_cli PRIVATE ${EXMO_WARNINGS})
+  target_compile_definitions(exmo_cli PRIVATE EXMO_VERSION="${PROJECT_VERSION}")
+endif()
 
 include(cmake/install.cmake)
 

@@ -5,7 +5,9 @@ include(CMakePackageConfigHelpers)
 
 set(EXMO_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/exmo")
 install(TARGETS exmo exmo_core exmo_methods exmo_sim exmo_io EXPORT exmoTargets INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
-install(TARGETS exmo_cli)
+if(EXMO_BUILD_CLI)
+  install(TARGETS exmo_cli)
+endif()
 install(DIRECTORY include/exmo DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 install(DIRECTORY machines/ DESTINATION "${CMAKE_INSTALL_DATADIR}/exmo/machines"
         FILES_MATCHING PATTERN "*.yaml")
