@@ -2,7 +2,8 @@
 # ${PROJECT_BINARY_DIR}/python/exmo/ (importable with PYTHONPATH=build/python) and installed into
 # the interpreter's platform site-packages.
 
-set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples test_install)
+set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples test_install
+    test_package)
 
 if(NOT EXMO_BUILD_PYTHON)
   # Without pybind11 there is no module: the tests say so and are skipped, not failed.
@@ -35,6 +36,7 @@ pybind11_add_module(_exmo
   src/planning.cpp)
 target_link_libraries(_exmo PRIVATE exmo::exmo)
 target_compile_options(_exmo PRIVATE ${EXMO_WARNINGS})
+target_compile_definitions(_exmo PRIVATE EXMO_VERSION="${PROJECT_VERSION}")
 set_target_properties(_exmo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${EXMO_PYTHON_PACKAGE_DIR}")
 
 # The pure-Python part of the package, copied beside the module.

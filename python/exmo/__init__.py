@@ -11,15 +11,19 @@ position control.
     plan.table["boom"], plan.summary["duration"]
     run = exmo.simulate("examples/ptp1-fig1.yaml", faults=[{"kind": "estop", "at": "3 s"}])
 
-Every error the input causes is an exmo.Error (a ValueError) naming the key at fault.
+Every error the input causes is an exmo.Error (a ValueError) naming the key at fault; a file that
+cannot be opened raises the OSError Python's open() does (FileNotFoundError, IsADirectoryError).
 """
 
 from __future__ import annotations
 
-import functools
-import json
-import os
-from typing import Any, Iterable, Mapping, Optional, Sequence, Union
+# Private names, so that dir(exmo) shows exmo's API and nothing it happens to use.
+import functools as _functools
+import json as _json
+import os as _os
+import typing as _t
+
+del annotations  # the __future__ feature's name; the import has done its work
 
 __all__ = [
     "Error",
@@ -45,9 +49,9 @@ class Error(ValueError):
         value, limit: the value at fault and the limit it broke (SI), or None.
     """
 
-    def __init__(self, message: str, kind: str = "value", key: Optional[str] = None,
-                 file: Optional[str] = None, line: Optional[int] = None,
-                 value: Optional[float] = None, limit: Optional[float] = None) -> None:
+    def __init__(self, message: str, kind: str = "value", key: _t.Optional[str] = None,
+                 file: _t.Optional[str] = None, line: _t.Optional[int] = None,
+                 value: _t.Optional[float] = None, limit: _t.Optional[float] = None) -> None:
         super().__init__(message)
         self.kind = kind
         self.key = key
@@ -66,6 +70,8 @@ from . import _exmo  # noqa: E402  (Error must exist first: the module raises it
 
 _exmo._set_error_type(Error)
 
+__version__: str = _exmo.__version__  # CMakeLists.txt's project(exmo VERSION ...)
+
 Machine = _exmo.Machine
 
 
@@ -74,28 +80,31 @@ def preset_names() -> list:
     return _exmo.preset_names()
 
 
-def load_machine(name_or_path: Union[str, os.PathLike]) -> Machine:
-    """Loads a preset by name ("exact") or a machine file (a path, or a name ending in .yaml)."""
+def load_machine(name_or_path: _t.Union[str, _os.PathLike]) -> Machine:
+    """Loads a preset by name ("exact") or a machine file (a path, or a name ending in .yaml).
+
+    Raises exmo.Error for an unknown preset or a bad file, FileNotFoundError for a missing one.
+    """
     return _exmo.Machine(name_or_path)
 
 
-def _source(program: Any) -> Any:
+def _source(program: _t.Any) -> _t.Any:
     """A program as the C++ side reads it: a path, or a dict as JSON text (machine paths
     relative to the working directory)."""
-    if isinstance(program, (str, os.PathLike)):
-        return _exmo._Source(os.fspath(program), False)
-    if isinstance(program, Mapping):
+    if isinstance(program, (str, _os.PathLike)):
+        return _exmo._Source(_os.fspath(program), False)
+    if isinstance(program, _t.Mapping):
         try:
-            text = json.dumps(program, allow_nan=False, default=_json_default)
+            text = _json.dumps(program, allow_nan=False, default=_json_default)
         except (TypeError, ValueError) as error:
             raise Error(f"program: cannot be written as JSON: {error}", kind="syntax",
                         key=None, file="program") from None
-        return _exmo._Source(text, True, os.getcwd())
+        return _exmo._Source(text, True, _os.getcwd())
     raise Error("program: expected a dict with a program file's keys or a path",
                 kind="syntax", file="program")
 
 
-def _json_default(value: Any) -> Any:
+def _json_default(value: _t.Any) -> _t.Any:
     # numpy scalars and arrays, as their Python values
     if hasattr(value, "tolist"):
         return value.tolist()
@@ -110,33 +119,34 @@ class Plan:
         summary: a dict, as summary.json.
     """
 
-    def __init__(self, core: Any) -> None:
+    def __init__(self, core: _t.Any) -> None:
         self._core = core
 
-    @functools.cached_property
+    @_functools.cached_property
     def table(self) -> dict:
         return self._core.table
 
-    @functools.cached_property
+    @_functools.cached_property
     def summary(self) -> dict:
-        return json.loads(self._core.summary_json)
+        return _json.loads(self._core.summary_json)
 
     @property
     def columns(self) -> list:
         """setpoints.csv's column names, in order."""
         return list(self.table)
 
-    def to_dataframe(self) -> Any:
+    def to_dataframe(self) -> _t.Any:
         """The table as a pandas DataFrame (needs pandas)."""
         import pandas  # only when asked for
 
         return pandas.DataFrame(self.table)
 
-    def write(self, directory: Union[str, os.PathLike], format: Optional[str] = None) -> None:
+    def write(self, directory: _t.Union[str, _os.PathLike],
+              format: _t.Optional[str] = None) -> None:
         """Writes what `exmo plan --out DIR [--format ros|json]` writes: setpoints.csv,
         summary.json, report.html and, with format "ros" or "json", trajectory.yaml or
         trajectory.json."""
-        self._core.write(os.fspath(directory), format)
+        self._core.write(_os.fspath(directory), format)
 
     def __repr__(self) -> str:
         s = self.summary
@@ -155,63 +165,66 @@ class Simulation:
         events: a list of dicts {time, kind, detail}, as metrics.json's events.
     """
 
-    def __init__(self, core: Any) -> None:
+    def __init__(self, core: _t.Any) -> None:
         self._core = core
         self.plan = Plan(core.plan)
 
-    @functools.cached_property
+    @_functools.cached_property
     def tracking(self) -> dict:
         return self._core.tracking
 
-    @functools.cached_property
+    @_functools.cached_property
     def metrics(self) -> dict:
-        return json.loads(self._core.metrics_json)
+        return _json.loads(self._core.metrics_json)
 
-    @functools.cached_property
+    @_functools.cached_property
     def events(self) -> list:
         return self._core.events
 
-    def to_dataframe(self) -> Any:
+    def to_dataframe(self) -> _t.Any:
         """The tracking table as a pandas DataFrame (needs pandas)."""
         import pandas
 
         return pandas.DataFrame(self.tracking)
 
-    def write(self, directory: Union[str, os.PathLike]) -> None:
+    def write(self, directory: _t.Union[str, _os.PathLike]) -> None:
         """Writes what `exmo simulate --out DIR` writes: the plan's files with Fig. 6 in the
         report, tracking.csv and metrics.json."""
-        self._core.write(os.fspath(directory))
+        self._core.write(_os.fspath(directory))
 
     def __repr__(self) -> str:
         return f"<exmo.Simulation of {self.plan!r}, {len(self.events)} events>"
 
 
-def plan(program: Union[Mapping, str, os.PathLike],
-         current: Optional[Sequence[Union[float, str]]] = None) -> Plan:
+def plan(program: _t.Union[_t.Mapping, str, _os.PathLike],
+         current: _t.Optional[_t.Sequence[_t.Union[float, str]]] = None) -> Plan:
     """Plans a program by its method, as `exmo plan` does.
 
     program: a dict with a program file's keys (docs/formats.md; machine paths relative to the
     working directory) or the path of a program file (YAML or JSON). current: the fixture's
     present position b, a, k in the program's space, for PTP2's `start: current` (numbers in SI,
-    or strings with units). The GIL is released while planning. Raises exmo.Error.
+    or strings with units). The GIL is released while planning. Raises exmo.Error (placed by
+    its key path in a dict, by its line in a file), or an OSError for a file that cannot be
+    opened.
     """
     return Plan(_exmo._plan(_source(program), current))
 
 
-def _fault_text(fault: Any, i: int) -> str:
+def _fault_text(fault: _t.Any, i: int) -> str:
     if isinstance(fault, str):
         return fault
-    if isinstance(fault, Mapping):
+    if isinstance(fault, _t.Mapping):
         try:
-            return json.dumps(fault, default=_json_default)
+            return _json.dumps(fault, default=_json_default)
         except (TypeError, ValueError) as error:
             raise Error(f"faults[{i}]: {error}", key=f"faults[{i}]") from None
     raise Error(f"faults[{i}]: expected a dict such as {{'kind': 'estop', 'at': '3 s'}}",
                 key=f"faults[{i}]")
 
 
-def simulate(program: Union[Mapping, str, os.PathLike], faults: Iterable[Any] = (),
-             current: Optional[Sequence[Union[float, str]]] = None, **options: Any) -> Simulation:
+def simulate(program: _t.Union[_t.Mapping, str, _os.PathLike], faults: _t.Iterable[_t.Any] = (),
+             current: _t.Optional[_t.Sequence[_t.Union[float, str]]] = None,
+             **options: _t.Any) -> Simulation:
     """Plans a program and runs it through the simulated drives under PI control, as
     `exmo simulate` does.
 

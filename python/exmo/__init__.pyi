@@ -6,13 +6,16 @@ import numpy as np
 import numpy.typing as npt
 
 _Array = npt.NDArray[np.float64]
-_ArrayLike = npt.ArrayLike
+_ArrayLike = npt.ArrayLike  # numbers in SI, or strings with units ("30 deg", "1200 mm")
 _Program = Union[Mapping[str, Any], str, os.PathLike[str]]
 _Quantity = Union[float, str]
 _Errors = Literal["raise", "nan"]
 _Drives = TypedDict("_Drives", {"boom": float, "arm": float, "bucket": float})
 _Ranges = TypedDict("_Ranges", {"boom": tuple[float, float], "arm": tuple[float, float],
                                 "bucket": tuple[float, float]})
+
+__version__: str
+__all__: list[str]
 
 class Limits(TypedDict):
     coordinates: Literal["cylinders", "joints"]
@@ -75,6 +78,7 @@ class Machine:
     def ik(self, tip: _ArrayLike, bucket_angle: _ArrayLike, errors: _Errors = "raise") -> Poses: ...
     def workspace(self, samples_per_cylinder: int = 41) -> Workspace: ...
     def bucket_angles(self, x: float, y: float) -> list[tuple[float, float]]: ...
+    def __repr__(self) -> str: ...
 
 class Plan:
     @property

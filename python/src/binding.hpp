@@ -22,4 +22,11 @@ void bind_planning(py::module_& m);
   throw Error(kind, key + ": " + message, ErrorContext::at_key(key));
 }
 
+//! Opens `path` with Python's open() and closes it again, so that a file that cannot be read
+//! raises the OSError Python users expect (FileNotFoundError, IsADirectoryError,
+//! PermissionError) rather than an exmo.Error. Needs the GIL.
+inline void require_readable(const std::string& path) {
+  py::module_::import("builtins").attr("open")(path, "rb").attr("close")();
+}
+
 }  // namespace exmo::python

@@ -4,8 +4,10 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "binding.hpp"
@@ -25,12 +27,45 @@ struct Rows {
   bool single{false};
 };
 
-Rows rows_of(const py::object& value, const std::string& key, py::ssize_t width) {
+//! `value` with every string in it read as a quantity of `dimension` ("30 deg", "1200 mm"), as
+//! the CLI reads its options; lists and tuples item by item, anything else as it is.
+py::object quantities(const py::handle& value, const std::string& key, Dimension dimension) {
+  if (py::isinstance<py::str>(value)) {
+    try {
+      return py::float_(parse_quantity(value.cast<std::string>(), dimension));
+    } catch (const std::invalid_argument& error) {
+      argument_error(key, error.what());
+    }
+  }
+  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+    py::list out;
+    for (const py::handle item : value) out.append(quantities(item, key, dimension));
+    return out;
+  }
+  return py::reinterpret_borrow<py::object>(value);
+}
+
+//! `value` as an array of doubles: numbers in SI, or strings with units (`quantities`).
+Array numbers_of(const py::object& value, const std::string& key, Dimension dimension,
+                 const char* expected) {
   Array array = Array::ensure(value);
   if (!array) {
     PyErr_Clear();
-    argument_error(key, "expected an array of numbers");
+    array = Array::ensure(quantities(value, key, dimension));
   }
+  if (!array) {
+    PyErr_Clear();
+    argument_error(key, std::string("expected ") + expected +
+                            ": numbers in SI or strings with "
+                            "units, " +
+                            describe(dimension));
+  }
+  return array;
+}
+
+Rows rows_of(const py::object& value, const std::string& key, py::ssize_t width,
+             Dimension dimension) {
+  Array array = numbers_of(value, key, dimension, "an array");
   Rows rows{array, 0, false};
   if (array.ndim() == 1 && array.shape(0) == width) {
     rows.count = 1;
@@ -56,13 +91,18 @@ bool nan_rows(const py::object& errors) {
 
 //! A preset's name or a machine file's path (str or os.PathLike).
 std::string machine_argument(const py::object& name_or_path) {
+  std::string text;
   try {
-    return py::module_::import("os").attr("fspath")(name_or_path).cast<std::string>();
+    text = py::module_::import("os").attr("fspath")(name_or_path).cast<std::string>();
   } catch (const py::error_already_set&) {
   } catch (const py::cast_error&) {
   }
-  argument_error("name_or_path", "expected a preset name or a machine file's path, got " +
-                                     std::string(py::repr(name_or_path)));
+  if (text.empty()) {
+    argument_error("name_or_path", "expected a preset name or a machine file's path, got " +
+                                       std::string(py::repr(name_or_path)));
+  }
+  if (names_a_file(text)) require_readable(text);
+  return text;
 }
 
 //! The output arrays of fk and ik, filled row by row.
@@ -167,7 +207,8 @@ class PyMachine {
                          "' is driven in joint angles and has no cylinders; give joints=",
                      ErrorKind::Unsupported);
     }
-    const Rows rows = rows_of(from_cylinders ? cylinders : joints, key, 3);
+    const Rows rows = rows_of(from_cylinders ? cylinders : joints, key, 3,
+                              from_cylinders ? Dimension::Length : Dimension::Angle);
     Poses out(rows.count);
     Failure failure;
     {
@@ -220,12 +261,9 @@ class PyMachine {
   py::dict ik(const py::object& tip, const py::object& bucket_angle,
               const py::object& errors) const {
     const bool nan_mode = nan_rows(errors);
-    const Rows tips = rows_of(tip, "tip", 2);
-    Array angles = Array::ensure(bucket_angle);
-    if (!angles) {
-      PyErr_Clear();
-      argument_error("bucket_angle", "expected a number or an array of numbers");
-    }
+    const Rows tips = rows_of(tip, "tip", 2, Dimension::Length);
+    const Array angles =
+        numbers_of(bucket_angle, "bucket_angle", Dimension::Angle, "a number or an array");
     const bool scalar_angle = angles.ndim() == 0 || (angles.ndim() == 1 && angles.shape(0) == 1);
     if (!scalar_angle && !(angles.ndim() == 1 && angles.shape(0) == tips.count)) {
       argument_error("bucket_angle", "expected a number or shape (" + std::to_string(tips.count) +
@@ -320,6 +358,21 @@ class PyMachine {
     return out;
   }
 
+  //! <exmo.Machine 'exact': 3 cylinders, pump 120 l/min, exact.yaml>
+  std::string repr() const {
+    const Machine& m = machine();
+    std::ostringstream out;
+    out << "<exmo.Machine '" << m.name << "': 3 "
+        << (m.coordinates == Space::Cylinders ? "cylinders" : "joints");
+    if (urdf_) out << " in URDF positions";
+    if (m.hydraulics.given && m.coordinates == Space::Cylinders) {
+      out << ", pump " << std::setprecision(4) << m.hydraulics.pump_flow_m3s * 60000.0 << " l/min";
+    }
+    if (!m.file.empty()) out << ", " << m.file.filename().string();
+    out << ">";
+    return out.str();
+  }
+
   py::list bucket_angles(double x, double y) const {
     py::list out;
     for (const AngleInterval& interval : kinematics_->bucket_angle_intervals(x, y)) {
@@ -377,6 +430,7 @@ bucket_angles(x, y) the intervals of bucket angles at which the tip can be at (x
       .def_property_readonly("ground_y",
                              [](const PyMachine& self) { return self.machine().ground_y; })
       .def_property_readonly("limits", &PyMachine::limits)
+      .def("__repr__", &PyMachine::repr)
       .def("fk", &PyMachine::fk, py::arg("cylinders") = py::none(), py::arg("joints") = py::none(),
            py::arg("errors") = py::str("raise"),
            "Forward kinematics of one configuration (3,) or N (N, 3), from cylinder lengths (m) "

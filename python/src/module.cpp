@@ -61,6 +61,7 @@ PYBIND11_MODULE(_exmo, m) {
   namespace py = pybind11;
   using namespace exmo::python;
   m.doc() = "exmo's C++ library, bound for Python; use the package exmo, not this module.";
+  m.attr("__version__") = EXMO_VERSION;  // CMakeLists.txt's project(exmo VERSION …)
   m.def(
       "_set_error_type",
       [](py::object type) {

@@ -25,9 +25,48 @@ struct Source {
   std::string base_directory;  //!< where a text's `machine` path is relative to
 };
 
+//! The file name a dict's program is read under, as errors name it.
+const std::string dict_origin = "program";
+
 ProgramFile load(const Source& source) {
-  if (source.is_text) return parse_program_file(source.text_or_path, source.base_directory);
+  if (source.is_text) {
+    return parse_program_file(source.text_or_path, source.base_directory, dict_origin);
+  }
   return load_program_file(source.text_or_path);
+}
+
+//! An error's message without the "file:line: " its reader put first: the lines of a text the
+//! binding made from Python values (a dict's JSON, a fault's) mean nothing to the user.
+std::string without_line(const Error& error) {
+  const ErrorContext& context = error.context();
+  const std::string message = error.what();
+  const std::string prefix = context.file + ":" + std::to_string(context.line) + ": ";
+  if (context.line > 0 && message.rfind(prefix, 0) == 0) return message.substr(prefix.size());
+  return message;
+}
+
+//! Runs `step` (reading, planning or simulating `source`) with the GIL released. An error in a
+//! dict's program is placed by its key path ("program: points[2].x: …"), not by a line of the
+//! JSON text it was handed over as.
+template <typename Step>
+auto run_released(const Source& source, const Step& step) {
+  try {
+    py::gil_scoped_release release;
+    return step();
+  } catch (const Error& error) {
+    const ErrorContext& context = error.context();
+    // (A machine file the dict names keeps its own file and line.)
+    if (!source.is_text || context.line == 0 || context.file != dict_origin) throw;
+    ErrorContext place = context;
+    place.line = 0;
+    throw Error(error.kind(), context.file + ": " + without_line(error), place);
+  }
+}
+
+//! A program file (its OSError if it cannot be opened, as Python's open() raises it) or a dict.
+ProgramFile read_program(const Source& source) {
+  if (!source.is_text) require_readable(source.text_or_path);
+  return run_released(source, [&] { return load(source); });
 }
 
 //! `current`: three numbers in the program's space (SI) or quantities with units ("1.2 m").
@@ -213,17 +252,10 @@ struct PySimulation {
 };
 
 PyPlan plan_program(const Source& source, const py::object& current) {
-  ProgramFile file;
-  {
-    py::gil_scoped_release release;
-    file = load(source);
-  }
+  const ProgramFile file = read_program(source);
   const std::optional<Vec3> position = current_of(file.program, current);
-  auto result = std::make_shared<Plan>();
-  {
-    py::gil_scoped_release release;
-    *result = plan(file.program, position);
-  }
+  auto result =
+      std::make_shared<Plan>(run_released(source, [&] { return plan(file.program, position); }));
   return PyPlan{std::move(result)};
 }
 
@@ -270,11 +302,7 @@ void apply_options(SimulationOptions& options, const py::dict& kwargs) {
 PySimulation simulate_program_source(const Source& source, const py::object& current,
                                      const std::vector<std::string>& faults,
                                      const py::dict& options) {
-  ProgramFile file;
-  {
-    py::gil_scoped_release release;
-    file = load(source);
-  }
+  ProgramFile file = read_program(source);
   for (std::size_t i = 0; i < faults.size(); ++i) {
     try {
       file.simulation.faults.push_back(parse_fault(faults[i]));
@@ -282,10 +310,9 @@ PySimulation simulate_program_source(const Source& source, const py::object& cur
       // parse_fault reads its text as the file "--fault" with keys under "fault"; here the key
       // is the argument's, faults[i].drive.
       const ErrorContext& context = error.context();
-      std::string message = error.what();
-      const std::string prefix =
-          context.file + ":" + std::to_string(context.line) + ": " + context.key + ": ";
-      if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+      std::string message = without_line(error);
+      const std::string key = context.key + ": ";
+      if (message.rfind(key, 0) == 0) message = message.substr(key.size());
       std::string inner = context.key;
       if (inner.rfind("fault", 0) == 0) inner = inner.substr(5);
       ErrorContext place = ErrorContext::at_key("faults[" + std::to_string(i) + "]" + inner);
@@ -296,13 +323,11 @@ PySimulation simulate_program_source(const Source& source, const py::object& cur
   }
   apply_options(file.simulation, options);
   const std::optional<Vec3> position = current_of(file.program, current);
-  auto planned = std::make_shared<Plan>();
-  auto result = std::make_shared<SimulationResult>();
-  {
-    py::gil_scoped_release release;
-    *planned = plan(file.program, position);
+  auto planned =
+      std::make_shared<Plan>(run_released(source, [&] { return plan(file.program, position); }));
+  auto result = std::make_shared<SimulationResult>(run_released(source, [&] {
     try {
-      *result = simulate_program(file.program, *planned, file.simulation);
+      return simulate_program(file.program, *planned, file.simulation);
     } catch (const Error&) {
       throw;
     } catch (const std::invalid_argument& error) {
@@ -312,7 +337,7 @@ PySimulation simulate_program_source(const Source& source, const py::object& cur
       if (message.rfind("simulation.", 0) == 0) key = message.substr(0, message.find(' '));
       throw Error(ErrorKind::Value, message, ErrorContext::at_key(key));
     }
-  }
+  }));
   return PySimulation{std::move(planned), std::move(result)};
 }
 

@@ -5,6 +5,7 @@ import csv
 import json
 import os
 import pathlib
+import re
 import subprocess
 import threading
 
@@ -15,6 +16,12 @@ SOURCE_DIR = pathlib.Path(os.environ.get("EXMO_SOURCE_DIR",
                                          pathlib.Path(__file__).resolve().parents[2]))
 CLI = os.environ.get("EXMO_CLI", str(SOURCE_DIR / "build" / "exmo"))
 EXAMPLES = SOURCE_DIR / "examples"
+
+
+def project_version():
+    """CMakeLists.txt's project(exmo VERSION ...), the one source of the version."""
+    text = (SOURCE_DIR / "CMakeLists.txt").read_text()
+    return re.search(r"project\(exmo VERSION ([0-9.]+)", text).group(1)
 
 
 def run_cli(*args, check=True):

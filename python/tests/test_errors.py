@@ -70,9 +70,8 @@ def test_machines_and_files_that_do_not_exist(tmp_path):
     with pytest.raises(exmo.Error) as raised:
         exmo.load_machine("nonesuch")
     assert str(raised.value) == cli_error("machine", "show", "nonesuch")
-    with pytest.raises(exmo.Error) as raised:
+    with pytest.raises(FileNotFoundError):  # test_package.py has the other OSErrors
         exmo.plan(tmp_path / "missing.yaml")
-    assert raised.value.kind == "syntax"
     with pytest.raises(exmo.Error):
         exmo.plan(dict(FIG3, machine="nonesuch"))
     with pytest.raises(exmo.Error):
@@ -153,12 +152,17 @@ def test_odd_inputs_raise_errors_not_crashes():
             machine.ik(value, value)
         except exmo.Error:
             pass
-    for program in [{}, {"machine": None}, {"machine": "exact", "method": 5}, [], "",
+    for program in [{}, {"machine": None}, {"machine": "exact", "method": 5}, [],
                     {"machine": "exact", "method": "ptp2", "points": "x", "timing": "y"},
                     {"machine": "exact", "method": "cpc"}, {"machine": "exact", "method": "cycle"},
                     {"machine": "exact", "method": "teach_in", "recording": "missing.csv"}]:
         with pytest.raises(exmo.Error):
             exmo.plan(program)
-    for machine_name in ("", "nonesuch.yaml", 5, None):
+    for machine_name in ("", 5, None):
         with pytest.raises(exmo.Error):
             exmo.load_machine(machine_name)
+    # Paths that name no file are Python's FileNotFoundError (test_package.py).
+    with pytest.raises(FileNotFoundError):
+        exmo.plan("")
+    with pytest.raises(FileNotFoundError):
+        exmo.load_machine("nonesuch.yaml")
