@@ -4,6 +4,10 @@
 
 set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples test_install
     test_package)
+# python/tests/test_pip.py, one ctest test per case: `pip install .` packaging this build tree's
+# module (seconds), and building its own in the source's build-pip/ as a user's does (label slow:
+# its first run compiles the library).
+set(EXMO_PIP_TESTS from_the_build_tree fresh_build)
 
 if(NOT EXMO_BUILD_PYTHON)
   # Without pybind11 there is no module: the tests say so and are skipped, not failed.
@@ -18,6 +22,11 @@ if(NOT EXMO_BUILD_PYTHON)
       add_test(NAME Python.${test}
         COMMAND "${CMAKE_COMMAND}" -E echo "SKIPPED: the Python module is not built (${reason})")
       set_tests_properties(Python.${test} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
+    endforeach()
+    foreach(test ${EXMO_PIP_TESTS})
+      add_test(NAME Python.test_pip.${test}
+        COMMAND "${CMAKE_COMMAND}" -E echo "SKIPPED: the Python module is not built (${reason})")
+      set_tests_properties(Python.test_pip.${test} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
     endforeach()
   endif()
   return()
@@ -99,4 +108,16 @@ if(EXMO_BUILD_TESTS)
       WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
     set_tests_properties(Python.${test} PROPERTIES TIMEOUT ${timeout} ENVIRONMENT "${environment}")
   endforeach()
+  if(NOT EXMO_SANITIZE)
+    # Both pip-install the source tree, whose build-pip/ setuptools writes: one at a time.
+    foreach(test ${EXMO_PIP_TESTS})
+      add_test(NAME Python.test_pip.${test}
+        COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+                "${CMAKE_CURRENT_SOURCE_DIR}/tests/test_pip.py::test_${test}"
+        WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
+      set_tests_properties(Python.test_pip.${test} PROPERTIES TIMEOUT 300 RESOURCE_LOCK pip
+                           ENVIRONMENT "${environment}")
+    endforeach()
+    set_tests_properties(Python.test_pip.fresh_build PROPERTIES TIMEOUT 3600 LABELS slow)
+  endif()
 endif()
