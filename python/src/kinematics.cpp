@@ -55,9 +55,7 @@ Array numbers_of(const py::object& value, const std::string& key, Dimension dime
   }
   if (!array) {
     PyErr_Clear();
-    argument_error(key, std::string("expected ") + expected +
-                            ": numbers in SI or strings with "
-                            "units, " +
+    argument_error(key, std::string("expected ") + expected + " of numbers or strings, each " +
                             describe(dimension));
   }
   return array;
@@ -434,11 +432,13 @@ bucket_angles(x, y) the intervals of bucket angles at which the tip can be at (x
       .def("fk", &PyMachine::fk, py::arg("cylinders") = py::none(), py::arg("joints") = py::none(),
            py::arg("errors") = py::str("raise"),
            "Forward kinematics of one configuration (3,) or N (N, 3), from cylinder lengths (m) "
-           "or joint angles (rad): a dict of cylinders, joints, tip and bucket_angle.")
+           "or joint angles (rad), or strings with units (\"30 deg\"): a dict of cylinders, "
+           "joints, tip and bucket_angle.")
       .def("ik", &PyMachine::ik, py::arg("tip"), py::arg("bucket_angle"),
            py::arg("errors") = py::str("raise"),
            "Inverse kinematics of one tip (2,) or N (N, 2) (m) at a bucket angle (rad; one, or "
-           "one per tip): a dict of cylinders, joints, tip and bucket_angle.")
+           "one per tip), or strings with units: a dict of cylinders, joints, tip and "
+           "bucket_angle.")
       .def("workspace", &PyMachine::workspace, py::arg("samples_per_cylinder") = 41,
            "Reach, depth, height and bucket-angle range, sampled on a grid over the strokes.")
       .def("bucket_angles", &PyMachine::bucket_angles, py::arg("x"), py::arg("y"),
