@@ -2,7 +2,12 @@
 # ${PROJECT_BINARY_DIR}/python/exmo/ (importable with PYTHONPATH=build/python) and installed into
 # the interpreter's platform site-packages.
 
-set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples test_install)
+set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples test_install
+    test_package)
+# python/tests/test_pip.py, one ctest test per case: `pip install .` packaging this build tree's
+# module (seconds), and building its own in the source's build-pip/ as a user's does (label slow:
+# its first run compiles the library).
+set(EXMO_PIP_TESTS from_the_build_tree fresh_build)
 
 if(NOT EXMO_BUILD_PYTHON)
   # Without pybind11 there is no module: the tests say so and are skipped, not failed.
@@ -17,6 +22,11 @@ if(NOT EXMO_BUILD_PYTHON)
       add_test(NAME Python.${test}
         COMMAND "${CMAKE_COMMAND}" -E echo "SKIPPED: the Python module is not built (${reason})")
       set_tests_properties(Python.${test} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
+    endforeach()
+    foreach(test ${EXMO_PIP_TESTS})
+      add_test(NAME Python.test_pip.${test}
+        COMMAND "${CMAKE_COMMAND}" -E echo "SKIPPED: the Python module is not built (${reason})")
+      set_tests_properties(Python.test_pip.${test} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
     endforeach()
   endif()
   return()
@@ -35,6 +45,7 @@ pybind11_add_module(_exmo
   src/planning.cpp)
 target_link_libraries(_exmo PRIVATE exmo::exmo)
 target_compile_options(_exmo PRIVATE ${EXMO_WARNINGS})
+target_compile_definitions(_exmo PRIVATE EXMO_VERSION="${PROJECT_VERSION}")
 set_target_properties(_exmo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${EXMO_PYTHON_PACKAGE_DIR}")
 
 # The pure-Python part of the package, copied beside the module.
@@ -97,4 +108,16 @@ if(EXMO_BUILD_TESTS)
       WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
     set_tests_properties(Python.${test} PROPERTIES TIMEOUT ${timeout} ENVIRONMENT "${environment}")
   endforeach()
+  if(NOT EXMO_SANITIZE)
+    # Both pip-install the source tree, whose build-pip/ setuptools writes: one at a time.
+    foreach(test ${EXMO_PIP_TESTS})
+      add_test(NAME Python.test_pip.${test}
+        COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+                "${CMAKE_CURRENT_SOURCE_DIR}/tests/test_pip.py::test_${test}"
+        WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
+      set_tests_properties(Python.test_pip.${test} PROPERTIES TIMEOUT 300 RESOURCE_LOCK pip
+                           ENVIRONMENT "${environment}")
+    endforeach()
+    set_tests_properties(Python.test_pip.fresh_build PROPERTIES TIMEOUT 3600 LABELS slow)
+  endif()
 endif()
