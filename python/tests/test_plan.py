@@ -64,7 +64,8 @@ def test_plan_write_writes_what_the_cli_writes(format, tmp_path):
     extra = ["--format", format] if format else []
     run_cli("plan", program, "--out", tmp_path / "cli", *extra)
     exmo.plan(program).write(tmp_path / "py", format=format)
-    names = ["setpoints.csv", "summary.json", "report.html"]
+    # .exmo-output marks the folder as exmo's own, so that a later run may replace it
+    names = [".exmo-output", "setpoints.csv", "summary.json", "report.html"]
     if format:
         names.append("trajectory.yaml" if format == "ros" else "trajectory.json")
     assert sorted(p.name for p in (tmp_path / "py").iterdir()) == sorted(names)
