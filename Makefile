@@ -61,7 +61,10 @@ build: configure
 # The main job on the bundled default: the default machine, a worked fk/ik, and the paper's
 # Fig. 1 PTP1 program planned into out/ptp1-fig1/ (set points, summary and report.html), then
 # simulated closed loop into out/ptp1-fig1-sim/ (tracking, metrics, and Fig. 6 in the report).
-run: build
+# It builds the CLI alone (with the report's and the desk's assets it embeds), not the tests
+# and benchmarks that `make build` and `make test` build too.
+run: configure
+	cmake --build $(BUILD) -j $(JOBS) --target exmo_cli
 	./$(BUILD)/exmo machine show exact
 	./$(BUILD)/exmo fk --machine exact --cylinders 1.2,1.2,1.2
 	./$(BUILD)/exmo ik --machine exact --tip "2207.879 mm,127.090 mm" --bucket-angle -2.340554838

@@ -154,9 +154,9 @@ TEST(Cpc, CloseCycleLiftsOutOfTheCutAndReturnsAboveIt) {
     ASSERT_LE(tip.x, 2.0 + 1e-9) << "row " << k;
   }
   EXPECT_NEAR(highest, -1.057, 1e-9);
-  EXPECT_NE(plan.summary.warnings.back().find("to y = -1.057 m (0.10 m over the cut's highest"),
+  EXPECT_NE(plan.summary.notes.back().find("to y = -1.057 m (0.10 m over the cut's highest"),
             std::string::npos)
-      << plan.summary.warnings.back();
+      << plan.summary.notes.back();
 }
 
 TEST(Cpc, TheFig7ReturnStaysOutOfTheSoil) {

@@ -140,8 +140,8 @@ TEST(Cycle, TrenchExampleIsThePassesMovesAndTravelsInOrder) {
     EXPECT_NEAR(table.rows[first].tool.y, ground + 0.2, 1e-9);
   }
   int travel_lines = 0;
-  for (const auto& warning : cycle.plan.summary.warnings) {
-    travel_lines += warning.find(
+  for (const auto& note : cycle.plan.summary.notes) {
+    travel_lines += note.find(
                         "the machine moves 1.000 m back at 0.500 m/s; the fixture rests "
                         "at its set points for 2.00 s") != std::string::npos;
   }

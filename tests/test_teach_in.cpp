@@ -164,10 +164,10 @@ TEST(TeachInReproduction, WithoutDecimationTheRecordingIsTheTable) {
     EXPECT_NEAR(plan.table.rows[k].t, k * ts, 1e-12);
   }
   EXPECT_EQ(plan.summary.nodal_points, plan.summary.samples);
-  EXPECT_NE(plan.summary.warnings.back().find("boom 0.000, arm 0.000, bucket 0.000 mm of "
-                                              "cylinder; tool tip 0.000 mm"),
+  EXPECT_NE(plan.summary.notes.back().find("boom 0.000, arm 0.000, bucket 0.000 mm of "
+                                           "cylinder; tool tip 0.000 mm"),
             std::string::npos)
-      << plan.summary.warnings.back();
+      << plan.summary.notes.back();
 }
 
 TEST(TeachInReproduction, ACubicInTimeIsReproducedExactlyByDecimation) {
@@ -283,7 +283,7 @@ TEST(TeachInCloseCycle, EndsAtTheFirstPositionAtRest) {
       EXPECT_GE(step * way, -1e-15);
     }
   }
-  EXPECT_NE(plan.summary.warnings.front().find("close_cycle: "), std::string::npos);
+  EXPECT_NE(plan.summary.notes.front().find("close_cycle: "), std::string::npos);
 }
 
 TEST(TeachInCloseCycle, AClosedRecordingNeedsNoSupplement) {
@@ -294,7 +294,7 @@ TEST(TeachInCloseCycle, AClosedRecordingNeedsNoSupplement) {
   program.teach_in().close_cycle = true;
   const exmo::Plan plan = exmo::plan_teach_in(program);
   EXPECT_EQ(plan.table.rows.size(), there.size());
-  EXPECT_EQ(plan.summary.warnings.front(),
+  EXPECT_EQ(plan.summary.notes.front(),
             "close_cycle: the recording already ends at its first position; nothing was added");
 }
 

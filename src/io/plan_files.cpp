@@ -99,7 +99,8 @@ nlohmann::json summary_json(const PlanSummary& s) {
                                {"planning_limits", limits_json(s.planning_limits)},
                                {"tool_path", tool_path},
                                {"slowed", slowed},
-                               {"warnings", s.warnings}};
+                               {"warnings", s.warnings},
+                               {"notes", s.notes}};
   return json;
 }
 

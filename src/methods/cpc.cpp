@@ -430,7 +430,7 @@ void append_return(const Program& program, const Kinematics& kinematics,
     row.s += path.length();
     plan.table.rows.push_back(row);
   }
-  plan.summary.warnings.push_back(fmt::format(
+  plan.summary.notes.push_back(fmt::format(
       "the cycle is closed in {:.2f} s out of the cut: the tip lifted straight up to y = "
       "{:.3f} m ({:.2f} m over the cut's highest point), across to above the start and down "
       "to it, each rest to rest as fast as the limits allow",

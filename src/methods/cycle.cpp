@@ -311,9 +311,9 @@ void assemble(const CycleProgram& cycle, const std::vector<Plan>& cuts, const Mo
   }
 }
 
-//! The summary's first warning: the stations, the passes and the first station's time.
-std::string cycle_warning(const CycleProgram& cycle, const std::vector<double>& depths,
-                          const std::vector<CyclePart>& parts) {
+//! The summary's first note: the stations, the passes and the first station's time.
+std::string cycle_note(const CycleProgram& cycle, const std::vector<double>& depths,
+                       const std::vector<CyclePart>& parts) {
   const std::size_t passes = depths.size();
   std::string listed;
   for (const double depth : depths)
@@ -338,10 +338,13 @@ void note_cuts(const std::vector<Plan>& cuts, const std::vector<double>& depths,
                const std::vector<CyclePart>& parts, PlanSummary& summary) {
   const int passes = static_cast<int>(cuts.size());
   for (int k = 0; k < passes; ++k) {
+    const auto of_pass = [&](const std::string& text) {
+      return fmt::format("pass {} ({:.3f} m, times within the pass): {}", k + 1, depths[k], text);
+    };
     for (const std::string& warning : cuts[k].summary.warnings) {
-      summary.warnings.push_back(
-          fmt::format("pass {} ({:.3f} m, times within the pass): {}", k + 1, depths[k], warning));
+      summary.warnings.push_back(of_pass(warning));
     }
+    for (const std::string& note : cuts[k].summary.notes) summary.notes.push_back(of_pass(note));
   }
   for (const CyclePart& part : parts) {
     if (part.kind != CyclePartKind::Pass || part.pass < 1 || part.pass > passes) continue;
@@ -359,7 +362,7 @@ void note_travel(const CycleProgram& cycle, const std::vector<CyclePart>& parts,
   int travel = 0;
   for (const CyclePart& part : parts) {
     if (part.kind != CyclePartKind::Travel) continue;
-    summary.warnings.push_back(fmt::format(
+    summary.notes.push_back(fmt::format(
         "travel {} of {}: the machine moves {:.3f} m back at {:.3f} m/s; the fixture rests at its "
         "set points for {:.2f} s, t = {:.2f} to {:.2f} s; station {} cuts the same passes in the "
         "machine frame",
@@ -374,7 +377,7 @@ void describe_cycle(const CycleProgram& cycle, const std::vector<double>& depths
   summary.path = fmt::format("{} passes at each of {} stations along the design line",
                              depths.size(), cycle.stations);
   summary.nodal_points = 0;
-  summary.warnings.push_back(cycle_warning(cycle, depths, parts));
+  summary.notes.push_back(cycle_note(cycle, depths, parts));
   note_cuts(cuts, depths, parts, summary);
   note_travel(cycle, parts, summary);
   summary.warnings.insert(summary.warnings.end(), dips.begin(), dips.end());

@@ -180,7 +180,7 @@ TimedPath::Fitted ptp1_law(const Ptp1Program& ptp1, const TimedPath& timed, cons
   if (ptp1.timing != Ptp1Timing::Conventional) return {timed.law(), 1.0};
   if (ptp1.minimum_time) {
     TimedPath::Fitted fastest{timed.fastest(), TimedPath::infinity_factor};
-    summary.warnings.push_back(
+    summary.notes.push_back(
         fmt::format("total_time: min planned the motion in {:.3f} s", fastest.law.duration()));
     return fastest;
   }

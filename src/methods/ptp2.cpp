@@ -184,7 +184,7 @@ void describe_path(const Ptp2Program& ptp2, const std::vector<Vec3>& nodes, Plan
             : ", through every node exactly";
   }
   if (ptp2.start_current)
-    summary.warnings.push_back("the first nodal point is the fixture's present position");
+    summary.notes.push_back("the first nodal point is the fixture's present position");
 }
 
 ConfigurationPath ptp2_path(const Ptp2Program& ptp2, const std::vector<Vec3>& nodes) {

@@ -106,7 +106,7 @@ int append_closing(const Program& program, const Kinematics& kinematics,
   const Vec3& last = reproduced.samples.back();
   const Vec3& first = reproduced.samples.front();
   if ((last - first).cwiseAbs().maxCoeff() <= closed_cycle_gap) {
-    plan.summary.warnings.push_back(
+    plan.summary.notes.push_back(
         "close_cycle: the recording already ends at its first position; nothing was added");
     return 0;
   }
@@ -125,7 +125,7 @@ int append_closing(const Program& program, const Kinematics& kinematics,
     plan.table.rows.push_back(row);
     ++closing_rows;
   }
-  plan.summary.warnings.push_back(
+  plan.summary.notes.push_back(
       fmt::format("close_cycle: {} supplementary set points ({:.3f} s, as fast as the limits "
                   "allow) from the last back "
                   "to the first position, starting at rest one period after the recording",
@@ -198,7 +198,7 @@ void describe_reproduction(const TeachInProgram& teach_in, const detail::Reprodu
           ? fmt::format("the nodes a tolerance of {:.3f} mm needs", *teach_in.tolerance * 1e3)
       : teach_in.decimate > 1 ? fmt::format("every {}th and the last", teach_in.decimate)
                               : std::string("all: the recording is the table");
-  summary.warnings.push_back(
+  summary.notes.push_back(
       fmt::format("teach-in: {} of {} recorded samples kept as nodal points ({}), reproduced {}",
                   result.kept.size(), reproduced.samples.size(), reduction,
                   teach_in.reproduce == TeachInReproduce::Linear
@@ -207,7 +207,7 @@ void describe_reproduction(const TeachInProgram& teach_in, const detail::Reprodu
                                     teach_in.node_tolerance * 1e3,
                                     teach_in.space == Space::Cylinders ? "mm" : "mrad")
                       : std::string("by the cubics of eq. (1)-(3)")));
-  summary.warnings.push_back(fmt::format(
+  summary.notes.push_back(fmt::format(
       "teach-in: largest deviation from the recording: boom {:.3f}, arm {:.3f}, bucket {:.3f} mm "
       "of cylinder; tool tip {:.3f} mm",
       result.cylinder_deviation[0] * 1e3, result.cylinder_deviation[1] * 1e3,

@@ -98,6 +98,9 @@
     if (summary.warnings.length) {
       root.append(element('ul', { class: 'warnings' }, summary.warnings.map((w) => element('li', {}, w))));
     }
+    if (summary.notes.length) {
+      root.append(element('ul', { class: 'notes' }, summary.notes.map((n) => element('li', {}, 'Note: ' + n))));
+    }
   }
 
   // ---- Charts ----

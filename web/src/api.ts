@@ -62,6 +62,7 @@ export interface Summary {
   peak_speeds: PerDrive; peak_pump_flow: number;
   limits: { pump_flow: number; max_speed: PerDrive };
   warnings: string[];
+  notes: string[];
 }
 
 export interface PlanAnswer {

@@ -105,6 +105,7 @@ export function showPlan(answer: PlanAnswer | null): void {
     ...(s.limits.pump_flow > 0 ? [['Peak pump flow',
       `${s.peak_pump_flow.toPrecision(3)} of ${s.limits.pump_flow.toPrecision(3)} m³/s`] as [string, string]] : []),
     ...s.warnings.map((w) => ['Warning', w] as [string, string]),
+    ...s.notes.map((n) => ['Note', n] as [string, string]),
   ];
   for (const [term, value] of entries) summary.append(element('dt', {}, [term]), element('dd', {}, [value]));
 

@@ -109,6 +109,7 @@ void print_plan(const Plan& plan, const PlanArguments& a,
     fmt::print("\n");
   }
   for (const auto& warning : s.warnings) fmt::print("  warning: {}\n", warning);
+  for (const auto& note : s.notes) fmt::print("  note: {}\n", note);
 }
 
 void run_plan(const PlanArguments& a) {

@@ -51,7 +51,12 @@ struct PlanSummary {
   //! m, from the polyline through the nodes' tip positions; none without nodes (cycles).
   std::optional<double> tool_deviation_from_nodes;
   std::vector<SlowedSummary> slowed;  //!< the stretches the limits slowed, in time order
+  //! What the user should act on: a stretch slowed below the program, a heading or a reading
+  //! that was not taken as given, a cut that departs from its programmed angle.
   std::vector<std::string> warnings;
+  //! What the planner did that needs no action: the minimum time found, the samples a
+  //! reproduction kept and how close it came, a cycle closed or a supplement added.
+  std::vector<std::string> notes;
 };
 
 //! A stretch of the table that is not the motion as programmed, marked in the report.

@@ -42,7 +42,7 @@ TeachInReproduction reproduce_teach_in(const Program& program);
 //! allow. The row's `s` is the time within the recording, then the recording's duration plus
 //! the closing segment's parameter (0…1). Validates the whole table and throws
 //! PlanError naming the sample and the limit; never returns a table that breaks a limit. The
-//! summary's warnings give the kept samples and the largest deviations from the recording.
+//! summary's notes give the kept samples and the largest deviations from the recording.
 Plan plan_teach_in(const Program& program);
 
 //! One line of the decimation study.
