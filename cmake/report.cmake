@@ -71,6 +71,18 @@ function(exmo_add_report_browser_test)
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.DrawsFig6OfASimulation PROPERTIES TIMEOUT 180)
+  # A run the controller stops: the header says so first and Fig. 6 greys the time after it.
+  add_test(NAME ReportBrowser.SaysAStoppedRunFirst
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --command simulate
+      --program "${PROJECT_SOURCE_DIR}/examples/ptp2-fig4.yaml"
+      --fault "{kind: sensor_freeze, drive: arm, at: 0.5 s}"
+      --out "${PROJECT_BINARY_DIR}/report-stopped-test"
+      --nodes 6
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ReportBrowser.SaysAStoppedRunFirst PROPERTIES TIMEOUT 180)
   add_test(NAME ReportBrowser.DrawsAJointMachine
     COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
       --exmo "$<TARGET_FILE:exmo_cli>"

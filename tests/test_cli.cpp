@@ -218,7 +218,13 @@ TEST(Cli, SimulateSaysItStoppedAndANominalRunExitsZero) {
   const CliRun stopped = exmo_cli("simulate " + program + " --out " + directory +
                                   " --fault \"{kind: sensor_freeze, drive: arm, at: 0.5 s}\"");
   EXPECT_EQ(stopped.exit_code, 3) << stopped.err;
-  EXPECT_NE(stopped.out.find("STOPPED at"), std::string::npos) << stopped.out;
+  // The first line says it, with the time and the cause, so that a stop cannot be missed.
+  const std::string first_line = stopped.out.substr(0, stopped.out.find('\n'));
+  EXPECT_EQ(first_line.rfind("ptp2 on eXact arm: STOPPED at ", 0), 0u) << first_line;
+  EXPECT_NE(first_line.find(" s planned, controlled stop (stale_sensor); set points from"),
+            std::string::npos)
+      << first_line;
+  EXPECT_NE(stopped.out.find("  STOPPED at"), std::string::npos) << stopped.out;
   EXPECT_TRUE(std::ifstream(directory + "/tracking.csv").good());
   const CliRun nominal = exmo_cli("simulate " + program + " --out " + directory + " --json");
   EXPECT_EQ(nominal.exit_code, 0) << nominal.err;
@@ -229,6 +235,31 @@ TEST(Cli, SimulateSaysItStoppedAndANominalRunExitsZero) {
   const CliRun bad = exmo_cli("simulate " + program + " --out " + directory + " --controller pid");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--controller"), std::string::npos) << bad.err;
+}
+
+// Events that repeat through a long run are summed up in one line each; metrics.json keeps them.
+TEST(Cli, SimulateSumsUpRepeatedEvents) {
+  const std::string program = std::string(EXMO_SOURCE_DIR) + "/examples/cycle-trench.yaml";
+  const std::string directory = testing::TempDir() + "exmo_cli_simulate_events";
+  const CliRun run = exmo_cli("simulate " + program + " --out " + directory);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto lines_with = [&](const std::string& text) {
+    std::size_t count = 0;
+    for (std::size_t at = run.out.find(text); at != std::string::npos;
+         at = run.out.find(text, at + 1)) {
+      ++count;
+    }
+    return count;
+  };
+  EXPECT_EQ(lines_with("  flow_sharing: "), 1u) << run.out;
+  EXPECT_EQ(lines_with("  time_scaling: "), 1u) << run.out;
+  EXPECT_NE(run.out.find("times, the last at "), std::string::npos) << run.out;
+  EXPECT_EQ(run.out.find("losing 0.00 s"), std::string::npos) << run.out;
+  std::ifstream metrics_file(directory + "/metrics.json");
+  const auto metrics = nlohmann::json::parse(metrics_file);
+  std::size_t sharing = 0;
+  for (const auto& event : metrics["events"]) sharing += event["kind"] == "flow_sharing";
+  EXPECT_GT(sharing, 3u);
 }
 
 TEST(Cli, SimulateThatEndsShortOfItsLastSetPointExitsThreeNamingTheDrive) {

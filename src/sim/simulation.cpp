@@ -212,9 +212,9 @@ void ClosedLoop::close_slow_interval(double now) {
   result_.events.push_back(
       {*slow_since_, "time_scaling",
        fmt::format("until {:.2f} s the set points slowed to {:.0f}% of the plan's pace at the "
-                   "least ({}), losing {:.2f} s",
+                   "least ({}), losing {:.0f} ms",
                    now, slow_min_ * 100.0, name(slow_cause_),
-                   std::max(0.0, behind - behind_at_slow_start_))});
+                   std::max(0.0, behind - behind_at_slow_start_) * 1e3)});
   slow_since_.reset();
 }
 

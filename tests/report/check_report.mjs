@@ -44,7 +44,14 @@ function check(condition, message) {
 const args = options(process.argv);
 rmSync(args.out, { recursive: true, force: true });
 mkdirSync(args.out, { recursive: true });
-execFileSync(args.exmo, [args.command, args.program, '--out', args.out], { stdio: 'inherit' });
+// A faulted simulation stops and exits 3, and still writes its report.
+const faulted = args.fault !== undefined;
+try {
+  execFileSync(args.exmo, [args.command, args.program, '--out', args.out,
+    ...(faulted ? ['--fault', args.fault] : [])], { stdio: 'inherit' });
+} catch (error) {
+  if (!faulted || error.status !== 3) throw error;
+}
 const report = path.resolve(args.out, 'report.html');
 check(existsSync(report), 'exmo ' + args.command + ' wrote ' + report);
 const simulated = args.command === 'simulate';
@@ -92,6 +99,8 @@ try {
         };
       }),
       summary: document.querySelector('dl.summary') ? document.querySelector('dl.summary').textContent : '',
+      run: document.querySelector('p.run') ? { text: document.querySelector('p.run').textContent,
+        incomplete: document.querySelector('p.run').classList.contains('incomplete') } : null,
       marks: window.exmoReport.marks,
       data: JSON.parse(document.getElementById('exmo-report-data').textContent),
       mainWidth: document.getElementById('report').clientWidth,
@@ -166,6 +175,20 @@ try {
     check(figure.canvases === 1 && figure.width > 0 && figure.height > 0,
       figure.title + ': one uPlot canvas, ' + figure.width + 'x' + figure.height);
     check(figure.inked > 1000, figure.title + ': drawn (' + figure.inked + ' inked pixels)');
+  }
+  if (simulated) {
+    // The outcome is said above the summary: a stop, with its time and cause, and the time after
+    // it greyed on Fig. 6; or a run through.
+    const m = drawn.data.simulation.metrics;
+    if (faulted) {
+      check(m.stopped && drawn.run && drawn.run.incomplete && drawn.run.text.startsWith('STOPPED at ' + m.stop_time.toFixed(3) + ' s') &&
+        drawn.run.text.includes('by controlled stop ('), 'the header says STOPPED first: ' + (drawn.run && drawn.run.text));
+      check(marks.greyedAfter === m.stop_time, 'Fig. 6 greys the time after the stop at ' + m.stop_time + ' s (' + marks.greyedAfter + ')');
+    } else {
+      check(drawn.run && !drawn.run.incomplete && drawn.run.text.includes('ran through'), 'the header says the run went through: ' +
+        (drawn.run && drawn.run.text));
+      check(marks.greyedAfter === undefined, 'nothing is greyed in a run with no stop');
+    }
   }
   const machineName = args.machine || 'eXact arm';
   const method = args.method || 'ptp2';

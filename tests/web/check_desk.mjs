@@ -113,6 +113,11 @@ try {
   const events = await page.locator('#events tbody tr').allTextContents();
   check(!(await page.locator('#events').isHidden()) && events.some((e) => e.includes('valve_stuck')),
     'the fault is among the events: ' + events.join(' | '));
+  // A stop is said above the metrics; a run without one has no banner.
+  const stopEvent = events.find((e) => /^[\d.]+\s*stop/.test(e));
+  const banner = await page.locator('#run-banner').allTextContents();
+  check(stopEvent ? banner.length === 1 && banner[0].startsWith('STOPPED at ') && banner[0].includes(' by controlled stop')
+    : banner.length === 0, 'the stop banner matches the events (' + (stopEvent ?? 'no stop') + '): ' + banner.join(' | '));
   const actualPath = await page.locator('#view .actual-path').getAttribute('points');
   check(actualPath && actualPath.split(' ').length > 50, 'the simulated tool path is drawn over the planned one');
   const [tracking] = await Promise.all([page.waitForEvent('download'), page.click('#download-tracking')]);

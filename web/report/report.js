@@ -72,6 +72,24 @@
     return parts.length ? parts.join(', ') : 'no nodes to measure it from';
   }
 
+  // A simulation's outcome, said first in the header so that a stop cannot be missed; null for a
+  // plan alone.
+  function closedLoopResult() {
+    const m = data.simulation && data.simulation.metrics;
+    if (!m) return null;
+    if (m.stopped) {
+      const stop = m.events.find((e) => e.kind === 'stop' || e.kind === 'estop');
+      const cause = stop ? stop.detail.split(':')[0] : 'a stop';
+      return { complete: false, text: 'STOPPED at ' + fixed(m.stop_time, 3) + ' s of the ' + fixed(summary.duration, 2) +
+        ' s planned, by ' + cause + ': the run did not complete (exmo simulate exits 3). The charts are greyed after it.' };
+    }
+    if (m.missed_end) {
+      return { complete: false, text: 'NOT REACHED: the ' + m.missed_end.drive + ' cylinder ended ' +
+        fixed(m.missed_end.distance * 1e3, 1) + ' mm from its last set point (exmo simulate exits 3)' };
+    }
+    return { complete: true, text: 'Closed loop: ran through to the end, no stop' };
+  }
+
   // ---- The header: the summary of the plan ----
   function header() {
     const limits = summary.limits;
@@ -79,7 +97,7 @@
     const rows = [
       ['Method', summary.method],
       ['Machine', summary.machine + (data.machine.source ? ' (' + data.machine.source + ')' : '')],
-      ['Timing', summary.timing + (summary.dilation > 1 ? ', slowed ×' + fixed(summary.dilation, 4) : '')],
+      ['Timing', summary.timing],
       ['Path', summary.path],
       ['Duration', fixed(summary.duration, 3) + ' s, ' + summary.samples + ' set points every ' +
         fixed(summary.sample_time * 1e3, 0) + ' ms'],
@@ -94,6 +112,8 @@
     ];
     const list = element('dl', { class: 'summary' },
       rows.map(([term, value]) => element('div', {}, [element('dt', {}, term), element('dd', {}, value)])));
+    const run = closedLoopResult();
+    if (run) root.append(element('p', { class: run.complete ? 'run complete' : 'run incomplete', role: 'status' }, run.text));
     root.append(list);
     if (summary.warnings.length) {
       root.append(element('ul', { class: 'warnings' }, summary.warnings.map((w) => element('li', {}, w))));
@@ -417,6 +437,16 @@
     }
   }
 
+  // Greys the time after a stop, where the errors are the drives coming to rest, not tracking.
+  function greyAfterStop(u) {
+    const x0 = u.valToPos(data.simulation.metrics.stop_time, 'x', true);
+    u.ctx.save();
+    u.ctx.fillStyle = 'rgba(120, 120, 120, 0.22)';
+    u.ctx.fillRect(x0, u.bbox.top, Math.max(0, u.bbox.left + u.bbox.width - x0), u.bbox.height);
+    u.ctx.restore();
+    drawn.greyedAfter = data.simulation.metrics.stop_time;
+  }
+
   // ---- The closed loop (exmo simulate): the paper's Fig. 6, metrics and events ----
   function simulationSection() {
     const sim = data.simulation;
@@ -424,11 +454,12 @@
     const m = sim.metrics;
     const grid = section('Closed loop: set point, actual length, error and controller output (the paper’s Fig. 6)', true);
     const t = sim.series.t;
+    const measured = m.stopped ? ' (up to the stop at ' + fixed(m.stop_time, 3) + ' s; greyed after it, where the drives come to rest)' : '';
     for (const drive of DRIVES) {
       const g = sim.gains[drive];
       const caption = 'PI: Kreg = ' + fixed(g.Kreg, 2) + ', Tireg = ' + fixed(g.Tireg, 3) + ' s, Tdreg = ' +
         fixed(g.Tdreg, 3) + ' s; error rms ' + fixed(m.rms_error[drive] * 1e3, 2) + ' mm, max ' +
-        fixed(m.max_error[drive] * 1e3, 2) + ' mm. The set point is drawn dashed over the actual length; ' +
+        fixed(m.max_error[drive] * 1e3, 2) + ' mm' + measured + '. The set point is drawn dashed over the actual length; ' +
         'the error, set point less actual, is on its own axis in mm';
       const setPoint = sim.series.set_point[drive], actual = sim.series.actual[drive];
       const error = setPoint.map((value, k) => (value - actual[k]) * 1e3);
@@ -436,6 +467,7 @@
         title: drive + ' cylinder: set point, actual, error, controller output',
         width,
         height,
+        hooks: m.stopped ? { drawClear: [greyAfterStop] } : {},
         cursor: { sync: { key: SYNC_KEY } },
         scales: { x: { time: false }, u: { range: [-100, 100] } },
         axes: [

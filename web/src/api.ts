@@ -91,6 +91,9 @@ export interface SimulateAnswer extends PlanAnswer {
     rms_error: PerDrive; max_error: PerDrive; path_deviation_max: number; peak_pump_flow: number;
     flow_sharing: { periods: number; min_ratio: number };
     settling_time?: number | null;
+    stopped: boolean;
+    stop_time?: number | null;
+    missed_end?: { drive: string; distance: number; limit: number } | null;
     events: SimEvent[];
   };
   /** tracking.csv's text. */

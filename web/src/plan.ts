@@ -78,6 +78,7 @@ export function showPlan(answer: PlanAnswer | null): void {
   delete document.body.dataset.stale;
   $('stale').hidden = true;
   state.simulation = null;
+  document.getElementById('run-banner')?.remove();
   $<HTMLButtonElement>('download-tracking').disabled = true;
   view.setActualPath([]);
   const events = $<HTMLTableElement>('events');
@@ -135,6 +136,21 @@ export function showPlan(answer: PlanAnswer | null): void {
 
 /** The closed loop over the plan: actual against set point, the valve commands, the metrics and
  * the events, and the actual tool path on the picture. */
+/** What a run that did not complete says first: its stop with the time and cause, or the drive
+ * that did not reach its end; null for a run that did. */
+function runOutcome(m: SimulateAnswer['metrics']): string | null {
+  if (m.stopped) {
+    const stop = m.events.find((e) => e.kind === 'stop' || e.kind === 'estop');
+    return `STOPPED at ${(m.stop_time ?? 0).toFixed(3)} s by ${stop ? stop.detail.split(':')[0] : 'a stop'}: ` +
+      'the run did not complete (the events below say why)';
+  }
+  if (m.missed_end) {
+    return `NOT REACHED: the ${m.missed_end.drive} cylinder ended ${(m.missed_end.distance * 1e3).toFixed(1)} mm ` +
+      'from its last set point';
+  }
+  return null;
+}
+
 function showSimulation(answer: SimulateAnswer): void {
   state.simulation = answer;
   $<HTMLButtonElement>('download-tracking').disabled = false;
@@ -151,6 +167,9 @@ function showSimulation(answer: SimulateAnswer): void {
   const metres = (v: { boom: number; arm: number; bucket: number }) =>
     DRIVES.map((d) => `${d} ${v[d].toFixed(5)}`).join(', ') + ' m';
   const summary = $('summary');
+  // A run that did not complete says so above everything else, so that it cannot be missed.
+  const outcome = runOutcome(m);
+  if (outcome) summary.before(element('p', { id: 'run-banner', class: 'run-banner', role: 'alert' }, [outcome]));
   for (const [term, value] of [
     ['Tracking error rms', metres(m.rms_error)],
     ['Tracking error max', metres(m.max_error)],

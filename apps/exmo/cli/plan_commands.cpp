@@ -1,8 +1,11 @@
 // exmo plan and exmo simulate.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "cli/commands.hpp"
 #include "errors.hpp"
@@ -128,11 +131,54 @@ std::string per_drive_mm(const Vec3& values) {
                      values[2] * 1e3);
 }
 
+//! Events of a kind that comes more often than this are summarized in one line (metrics.json
+//! keeps each).
+constexpr int listed_events_per_kind{3};
+
+//! The events, each on its line, but a kind that repeats (flow sharing, time scaling) in one.
+void print_events(const std::vector<SimulationEvent>& events) {
+  const auto count = [&](const std::string& kind) {
+    return std::count_if(events.begin(), events.end(),
+                         [&](const SimulationEvent& e) { return e.kind == kind; });
+  };
+  std::vector<std::string> summarized;
+  for (const SimulationEvent& event : events) {
+    const auto times = count(event.kind);
+    if (times <= listed_events_per_kind) {
+      fmt::print("  {:8.3f} s  {}: {}\n", event.time, event.kind, event.detail);
+    } else if (std::find(summarized.begin(), summarized.end(), event.kind) == summarized.end()) {
+      summarized.push_back(event.kind);
+      const auto last = std::find_if(events.rbegin(), events.rend(), [&](const SimulationEvent& e) {
+        return e.kind == event.kind;
+      });
+      fmt::print(
+          "  {:8.3f} s  {}: {} times, the last at {:.3f} s (metrics.json lists each); the "
+          "first {}\n",
+          event.time, event.kind, times, last->time, event.detail);
+    }
+  }
+}
+
+//! The stop's cause, as its event names it: "controlled stop (stale_sensor)".
+std::string stop_cause(const std::vector<SimulationEvent>& events) {
+  for (const SimulationEvent& event : events) {
+    if (event.kind == "stop" || event.kind == "estop") {
+      return event.detail.substr(0, event.detail.find(':'));
+    }
+  }
+  return "a stop";
+}
+
 void print_simulation(const Program& program, const Plan& plan, const SimulationResult& result,
                       double settle_tolerance, const std::string& out_directory) {
   const auto& m = result.metrics;
-  fmt::print("{} on {}: {:.2f} s closed loop, set points {} every {:.0f} ms\n", plan.summary.method,
-             plan.summary.machine, result.samples.back().t,
+  // A stopped run says so first, so that it cannot be taken for a run that completed.
+  const std::string run =
+      m.stop_time ? fmt::format("STOPPED at {:.3f} s of the {:.2f} s planned, {};", *m.stop_time,
+                                m.plan_duration, stop_cause(result.events))
+                  : fmt::format("{:.2f} s closed loop,", result.samples.back().t);
+  fmt::print("{} on {}: {} set points {} every {:.0f} ms\n", plan.summary.method,
+             plan.summary.machine, run,
              runs_online(program) ? "from the online stepper" : "from the table",
              result.sample_time * 1e3);
   fmt::print("  tracking error rms {}; max {}\n", per_drive_mm(m.rms_error),
@@ -148,9 +194,7 @@ void print_simulation(const Program& program, const Plan& plan, const Simulation
         "pace at the least\n",
         m.motion_time, m.plan_duration, m.min_rate * 100.0);
   }
-  for (const auto& event : result.events) {
-    fmt::print("  {:8.3f} s  {}: {}\n", event.time, event.kind, event.detail);
-  }
+  print_events(result.events);
   if (m.stop_time) {
     fmt::print("  STOPPED at {:.3f} s: the run did not complete (exit code 3)\n", *m.stop_time);
   } else if (m.missed_end) {
