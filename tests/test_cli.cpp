@@ -59,6 +59,14 @@ TEST(Cli, UnreachablePoseExitsTwoNamingTheArgumentAndTheReach) {
             "from the boom foot, and boom and arm reach only [1.000000, 3.100000] m\n");
 }
 
+TEST(Cli, AFolderGivenAsTheProgramIsNamedAsOne) {
+  const CliRun run = exmo_cli("plan " + std::string(EXMO_SOURCE_DIR) + "/examples --out " +
+                              testing::TempDir() + "exmo_cli_folder_program");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err,
+            "exmo: " + std::string(EXMO_SOURCE_DIR) + "/examples: is a folder, not a file\n");
+}
+
 // Numbers from a drawing, in mm or degrees, typed bare: out of reach as m or rad, so the message
 // says what they would be in reach as.
 TEST(Cli, ValuesOutOfReachAsSiButNotInMmOrDegreesGetAHint) {

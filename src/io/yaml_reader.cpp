@@ -37,6 +37,10 @@ YamlReader::YamlReader(std::filesystem::path file, YAML::Node root, Thrower thro
     : file_(std::move(file)), root_(std::move(root)), thrower_(std::move(thrower)) {}
 
 YamlReader YamlReader::open(const std::filesystem::path& file, Thrower thrower) {
+  if (std::error_code error; std::filesystem::is_directory(file, error)) {
+    thrower(fmt::format("{}: is a folder, not a file", file.string()), ErrorKind::Syntax,
+            ErrorContext::in_file(file.string()));
+  }
   try {
     return YamlReader(file, YAML::LoadFile(file.string()), thrower);
   } catch (const YAML::BadFile&) {
