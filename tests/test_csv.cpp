@@ -54,6 +54,16 @@ exmo::Recording read_recording(const std::string& text, const exmo::Kinematics& 
   return exmo::read_recording_csv(in, "taught.csv", exmo::Space::Cylinders, kinematics);
 }
 
+//! The message reading `text` as a recording on `exact` fails with; "(no error)" if it reads.
+std::string error_of(const std::string& text) {
+  try {
+    read_recording(text, exmo::Kinematics(exmo::load_machine("exact")));
+  } catch (const exmo::Error& error) {
+    return error.what();
+  }
+  return "(no error)";
+}
+
 TEST(Csv, ARecordingSavedByExcelReadsAsThePlainFile) {
   const exmo::Kinematics kinematics(exmo::load_machine("exact"));
   const std::string plain = read_text(examples / "teach-in-cycle.csv");
@@ -69,15 +79,6 @@ TEST(Csv, ARecordingSavedByExcelReadsAsThePlainFile) {
 }
 
 TEST(Csv, QuotesDoNotHideABadValue) {
-  const exmo::Kinematics kinematics(exmo::load_machine("exact"));
-  const auto error_of = [&](const std::string& text) {
-    try {
-      read_recording(text, kinematics);
-    } catch (const exmo::Error& error) {
-      return std::string(error.what());
-    }
-    return std::string("(no error)");
-  };
   EXPECT_EQ(error_of("\"t\",\"boom\",\"arm\"\r\n0,1.2,1.2\r\n"),
             "taught.csv:1: bucket: missing column (the header must name t, boom, arm and bucket; "
             "it names t, boom, arm)");
@@ -143,15 +144,6 @@ TEST(Csv, AHeaderGivesItsColumnsUnits) {
 }
 
 TEST(Csv, ARecordingInMmWithoutUnitsGetsAHint) {
-  const exmo::Kinematics kinematics(exmo::load_machine("exact"));
-  const auto error_of = [&](const std::string& text) {
-    try {
-      read_recording(text, kinematics);
-    } catch (const exmo::Error& error) {
-      return std::string(error.what());
-    }
-    return std::string("(no error)");
-  };
   EXPECT_EQ(error_of("t,boom,arm,bucket\n0,1202.496,1286.704,1001.872\n"),
             "taught.csv:2: boom: 1202.496000 m is outside its stroke [0.905000, 1.305000] m; did "
             "you mean 1202.5 mm? A column whose header gives no unit is in m: name it `boom [mm]`");

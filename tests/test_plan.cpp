@@ -37,6 +37,17 @@ std::string validation_error(const exmo::SetPointTable& table, const exmo::Progr
   return "(valid)";
 }
 
+//! The break `validate` finds in `table`; a ValidationError of quantity "none" if it passes.
+exmo::ValidationError break_in(const exmo::SetPointTable& table, const exmo::Machine& machine,
+                               const exmo::CylinderLimits& limits) {
+  try {
+    exmo::validate(table, machine, limits);
+  } catch (const exmo::ValidationError& error) {
+    return error;
+  }
+  return {0, 0.0, exmo::Drive::Boom, "none", 0.0, 0.0, "(valid)"};
+}
+
 TEST(Validator, AcceptsAPlannedTable) {
   const auto plan = valid_plan();
   EXPECT_EQ(validation_error(plan.table, base_program()), "(valid)");
@@ -100,12 +111,10 @@ TEST(Validator, RejectsPositionsTheRatesAndLimitsCannotExplain) {
   const double expected = std::abs(a) / limits.max_acceleration[drive] + 0.45;
   ASSERT_GT(expected, 1.3);
   row.cylinders[drive] -= std::copysign(0.9 * limits.max_acceleration[drive] * ts * ts / 4.0, a);
-  try {
-    exmo::validate(plan.table, program.machine, limits);
-    FAIL() << "the dent passed";
-  } catch (const exmo::ValidationError& error) {
+  {
+    const exmo::ValidationError error = break_in(plan.table, program.machine, limits);
     const std::string message = error.what();
-    EXPECT_EQ(error.quantity, "acceleration");
+    EXPECT_EQ(error.quantity, "acceleration") << message;
     EXPECT_EQ(exmo::index(error.drive), drive);
     EXPECT_NEAR(error.value / error.limit, expected, 0.02) << message;
     EXPECT_NE(message.find("positions around this row imply"), std::string::npos) << message;
@@ -115,13 +124,11 @@ TEST(Validator, RejectsPositionsTheRatesAndLimitsCannotExplain) {
   // difference implies 4 times the limit.
   plan = valid_plan();
   plan.table.rows[50].cylinders[1] += 2.0 * limits.max_acceleration[1] * ts * ts;
-  try {
-    exmo::validate(plan.table, program.machine, limits);
-    FAIL() << "the bulge passed";
-  } catch (const exmo::ValidationError& error) {
+  {
+    const exmo::ValidationError error = break_in(plan.table, program.machine, limits);
     const std::string message = error.what();
     EXPECT_EQ(error.drive, exmo::Drive::Arm);
-    EXPECT_EQ(error.quantity, "rate");
+    EXPECT_EQ(error.quantity, "rate") << message;
     EXPECT_NE(message.find("arm cylinder moves 0.000591 m in one period, but its rate column"),
               std::string::npos)
         << message;
@@ -135,15 +142,11 @@ TEST(Validator, RejectsPositionsTheRatesAndLimitsCannotExplain) {
   exmo::CylinderLimits generous = limits;
   generous.max_acceleration *= 2.0;
   generous.max_speed *= 2.0;
-  try {
-    exmo::validate(plan.table, program.machine, generous);
-    FAIL() << "the rates passed";
-  } catch (const exmo::ValidationError& error) {
-    const std::string message = error.what();
-    EXPECT_EQ(error.drive, exmo::Drive::Boom);
-    EXPECT_EQ(error.quantity, "rate");
-    EXPECT_NE(message.find("boom cylinder moves "), std::string::npos) << message;
-  }
+  const exmo::ValidationError error = break_in(plan.table, program.machine, generous);
+  EXPECT_EQ(error.drive, exmo::Drive::Boom);
+  EXPECT_EQ(error.quantity, "rate") << error.what();
+  EXPECT_NE(std::string(error.what()).find("boom cylinder moves "), std::string::npos)
+      << error.what();
 }
 
 TEST(Validator, RejectsATableThatDoesNotStartOrEndAtRest) {
