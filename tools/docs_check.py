@@ -50,17 +50,17 @@ def matches(expected, actual):
 
 def rewritten(expected, actual):
     """The expected lines brought up to date, keeping their ellipses where they still fit."""
-    if "..." not in (line.strip() for line in expected):
-        return [
-            e if e.endswith("...") and a.startswith(e[:-3]) else a
-            for e, a in zip(expected, actual)
-        ] + actual[len(expected):] if len(expected) == len(actual) else actual
-    first = [line.strip() for line in expected].index("...")
-    last = len(expected) - 1 - [line.strip() for line in reversed(expected)].index("...")
+    stripped = [line.strip() for line in expected]
+    if "..." not in stripped:
+        if len(expected) != len(actual):
+            return actual
+        return [e if e.endswith("...") and a.startswith(e[:-3]) else a
+                for e, a in zip(expected, actual)]
+    first = stripped.index("...")
+    last = len(expected) - 1 - stripped[::-1].index("...")
     head, tail = expected[:first], expected[last + 1:]
-    new_head = actual[: len(head)]
     new_tail = actual[len(actual) - len(tail):] if tail else []
-    return new_head + expected[first: last + 1] + new_tail
+    return actual[: len(head)] + expected[first: last + 1] + new_tail
 
 
 class Session:
