@@ -129,8 +129,8 @@ CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
         reader.list(root["cutting_angle_range"], "cutting_angle_range", 2, Dimension::Angle);
     if (!(range[0] <= cpc.cutting_angle && cpc.cutting_angle <= range[1])) {
       reader.fail(root["cutting_angle_range"], "cutting_angle_range",
-                  fmt::format("[{}, {}] rad must contain the cutting angle {} rad", range[0],
-                              range[1], cpc.cutting_angle));
+                  fmt::format("[{:.6g}, {:.6g}] rad must contain the cutting angle {:.6g} rad",
+                              range[0], range[1], cpc.cutting_angle));
     }
     cpc.min_cutting_angle = range[0];
     cpc.max_cutting_angle = range[1];
@@ -153,7 +153,7 @@ CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
   if (!reachable) {
     reader.fail(root["path"], "path",
                 fmt::format("its start ({}, {}) m is out of reach at every cutting angle in "
-                            "[{}, {}] rad",
+                            "[{:.6g}, {:.6g}] rad",
                             start.position.x(), start.position.y(), cpc.min_cutting_angle,
                             cpc.max_cutting_angle));
   }

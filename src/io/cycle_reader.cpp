@@ -111,8 +111,8 @@ CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
         reader.list(root["cutting_angle_range"], "cutting_angle_range", 2, Dimension::Angle);
     if (!(range[0] <= cut.cutting_angle && cut.cutting_angle <= range[1])) {
       reader.fail(root["cutting_angle_range"], "cutting_angle_range",
-                  fmt::format("[{}, {}] rad must contain the cutting angle {} rad", range[0],
-                              range[1], cut.cutting_angle));
+                  fmt::format("[{:.6g}, {:.6g}] rad must contain the cutting angle {:.6g} rad",
+                              range[0], range[1], cut.cutting_angle));
     }
     cut.min_cutting_angle = range[0];
     cut.max_cutting_angle = range[1];
@@ -150,7 +150,7 @@ CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
       if (!holdable_cutting_angle(cut, kinematics, point.position, point.tangent)) {
         reader.fail(root["depth"], "depth",
                     fmt::format("pass {} of {}, {:.3f} m below the {}: its {} ({:.3f}, {:.3f}) m "
-                                "is out of reach at every cutting angle in [{}, {}] rad",
+                                "is out of reach at every cutting angle in [{:.6g}, {:.6g}] rad",
                                 k + 1, depths.size(), depths[k], name(cycle.kind),
                                 length == 0.0 ? "start" : "end", point.position.x(),
                                 point.position.y(), cut.min_cutting_angle, cut.max_cutting_angle));

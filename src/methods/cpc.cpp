@@ -177,15 +177,16 @@ std::optional<CuttingAngleSearchExcess> cutting_angle_search_excess(const CpcPro
   if (!(width <= 2.0 * std::numbers::pi)) {
     return CuttingAngleSearchExcess{
         "cutting_angle_range",
-        fmt::format("[{}, {}] rad is wider than a full turn (2π rad), which eq. (7) never needs",
-                    cpc.min_cutting_angle, cpc.max_cutting_angle),
+        fmt::format(
+            "[{:.6g}, {:.6g}] rad is wider than a full turn (2π rad), which eq. (7) never needs",
+            cpc.min_cutting_angle, cpc.max_cutting_angle),
         width, 2.0 * std::numbers::pi};
   }
   if (!(candidates <= max_cutting_angle_candidates)) {
     return CuttingAngleSearchExcess{
         "cutting_angle_step",
-        fmt::format("{} rad: eq. (7) would try {:.0f} cutting angles at each point of the path "
-                    "across [{}, {}] rad, more than {:.0f}; take a larger step",
+        fmt::format("{:.6g} rad: eq. (7) would try {:.0f} cutting angles at each point of the path "
+                    "across [{:.6g}, {:.6g}] rad, more than {:.0f}; take a larger step",
                     cpc.cutting_angle_step, candidates, cpc.min_cutting_angle,
                     cpc.max_cutting_angle, max_cutting_angle_candidates),
         candidates, max_cutting_angle_candidates};
@@ -256,11 +257,12 @@ CuttingAnglePlan plan_cutting_angle(const CpcProgram& cpc, const Kinematics& kin
         holdable_cutting_angle(cpc, kinematics, at.position, direction(length));
     if (!found) {
       const ToolPath::Point point = path.at(length);
-      throw PlanError(fmt::format(
-          "cpc: at {:.3f} m along the path, ({:.3f}, {:.3f}) m, no cutting angle in [{}, {}] rad "
-          "can be held: the bucket cannot take any of them there",
-          length, point.position.x(), point.position.y(), cpc.min_cutting_angle,
-          cpc.max_cutting_angle));
+      throw PlanError(
+          fmt::format("cpc: at {:.3f} m along the path, ({:.3f}, {:.3f}) m, no cutting angle in "
+                      "[{:.6g}, {:.6g}] rad "
+                      "can be held: the bucket cannot take any of them there",
+                      length, point.position.x(), point.position.y(), cpc.min_cutting_angle,
+                      cpc.max_cutting_angle));
     }
     const double deviation = delta0 - *found;  // n·Δδ, signed
     up[j] = std::max(0.0, deviation);
