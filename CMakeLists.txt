@@ -173,6 +173,8 @@ if(EXMO_BUILD_BENCH)
   add_executable(exmo_bench ${EXMO_BENCH_SOURCES})
   target_link_libraries(exmo_bench PRIVATE exmo::exmo benchmark::benchmark_main)
   target_compile_options(exmo_bench PRIVATE ${EXMO_WARNINGS})
+  # The fences benchmark plans the bundled examples.
+  target_compile_definitions(exmo_bench PRIVATE EXMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
   # How close each method's planned duration comes to a lower bound on its own path
   # (docs/performance.md, "Planned durations against a lower bound").

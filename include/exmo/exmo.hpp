@@ -4,6 +4,7 @@
 // core
 #include "exmo/core/deadline.hpp"
 #include "exmo/core/error.hpp"
+#include "exmo/core/fences.hpp"
 #include "exmo/core/kinematics.hpp"
 #include "exmo/core/machine.hpp"
 #include "exmo/core/path.hpp"

@@ -113,7 +113,8 @@ CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root,
                     const Kinematics& kinematics) {
   reader.expect_keys(
       root, "", {"machine", "method", "path", "cutting_angle"},
-      {"sample_time", "limits", "utilization", "faults", "simulation", "control", "speed", "timing",
+      {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "fences", "fence_margin", "guard", "speed", "timing",
        "cutting_angle_step", "cutting_angle_range", "close_cycle", "node_tolerance"});
   CpcProgram cpc;
   cpc.path = read_path(reader, root);

@@ -75,6 +75,7 @@ CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
                      {"machine", "method", "kind", "depth", "depth_per_pass", "from_x", "to_x",
                       "speed", "cutting_angle"},
                      {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "fences", "fence_margin", "guard",
                       "grade", "cutting_angle_step", "cutting_angle_range", "clearance", "travel",
                       "stations", "node_tolerance"});
   if (root["grade"]) cycle.grade = read_grade(reader, root["grade"]);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <set>
 
+#include "exmo/core/fences.hpp"
 #include "exmo/core/kinematics.hpp"
 #include "exmo/core/units.hpp"
 #include "io/control_reader.hpp"
@@ -15,6 +16,20 @@
 namespace exmo {
 
 namespace {
+
+//! `bucket.outline`: the bucket's outline in the bucket frame, 2 to max_bucket_outline points.
+std::vector<Vec2> read_outline(const YamlReader& reader, const YAML::Node& node) {
+  if (!node.IsSequence() || node.size() < 2 || node.size() > max_bucket_outline) {
+    reader.fail(node, "bucket.outline",
+                fmt::format("expected an outline of 2 to {} points [x, y] in the bucket frame",
+                            max_bucket_outline));
+  }
+  std::vector<Vec2> outline;
+  for (std::size_t k = 0; k < node.size(); ++k) {
+    outline.push_back(reader.point(node[k], fmt::format("bucket.outline[{}]", k)));
+  }
+  return outline;
+}
 
 Assembly read_assembly(const YamlReader& reader, const YAML::Node& node, const std::string& key) {
   const std::string text = reader.string(node, key);
@@ -137,11 +152,12 @@ Machine parse_joint_machine(const YamlReader& reader, const YAML::Node& root) {
   reader.expect_keys(root["arm"], "arm", {"length"}, {});
   m.arm_length = reader.positive(root["arm"]["length"], "arm.length", Dimension::Length);
   const YAML::Node bucket = root["bucket"];
-  reader.expect_keys(bucket, "bucket", {"length"}, {"teeth_angle"});
+  reader.expect_keys(bucket, "bucket", {"length"}, {"teeth_angle", "outline"});
   m.bucket_length = reader.positive(bucket["length"], "bucket.length", Dimension::Length);
   if (bucket["teeth_angle"]) {
     m.teeth_angle = reader.quantity(bucket["teeth_angle"], "bucket.teeth_angle", Dimension::Angle);
   }
+  if (bucket["outline"]) m.bucket_outline = read_outline(reader, bucket["outline"]);
   const YAML::Node joints = root["joints"];
   reader.expect_keys(joints, "joints", {"boom", "arm", "bucket"}, {});
   for (const Drive drive : drives) {
@@ -210,12 +226,13 @@ Machine parse_machine(const YamlReader& reader, const YAML::Node& root) {
   m.rocker_pivot = reader.point(arm["rocker_pivot"], "arm.rocker_pivot");
 
   const YAML::Node bucket = root["bucket"];
-  reader.expect_keys(bucket, "bucket", {"length", "link_pin"}, {"teeth_angle"});
+  reader.expect_keys(bucket, "bucket", {"length", "link_pin"}, {"teeth_angle", "outline"});
   m.bucket_length = reader.positive(bucket["length"], "bucket.length", Dimension::Length);
   m.link_pin = reader.point(bucket["link_pin"], "bucket.link_pin");
   if (bucket["teeth_angle"]) {
     m.teeth_angle = reader.quantity(bucket["teeth_angle"], "bucket.teeth_angle", Dimension::Angle);
   }
+  if (bucket["outline"]) m.bucket_outline = read_outline(reader, bucket["outline"]);
 
   const YAML::Node linkage = root["linkage"];
   reader.expect_keys(linkage, "linkage", {"rocker_length", "link_length"}, {});

@@ -82,25 +82,35 @@ nlohmann::json summary_json(const PlanSummary& s) {
     tool_path["deviation_from_chord_max"] = *s.tool_deviation_from_chord;
   if (s.tool_deviation_from_nodes)
     tool_path["deviation_from_nodes_max"] = *s.tool_deviation_from_nodes;
-  const nlohmann::json json = {{"method", s.method},
-                               {"machine", s.machine},
-                               {"timing", s.timing},
-                               {"path", s.path},
-                               {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
-                               {"interpolation", name(s.interpolation)},
-                               {"nodal_points", s.nodal_points},
-                               {"sample_time", s.sample_time},
-                               {"duration", s.duration},
-                               {"samples", s.samples},
-                               {"peak_speeds", triple(s.peak_speeds)},
-                               {"peak_accelerations", triple(s.peak_accelerations)},
-                               {"peak_pump_flow", s.peak_pump_flow},
-                               {"limits", limits_json(s.limits)},
-                               {"planning_limits", limits_json(s.planning_limits)},
-                               {"tool_path", tool_path},
-                               {"slowed", slowed},
-                               {"warnings", s.warnings},
-                               {"notes", s.notes}};
+  // Each fence's closest approach over the table's continuous motion (docs/fences.md).
+  nlohmann::json fences = nlohmann::json::array();
+  for (const FenceApproach& approach : s.fences) {
+    fences.push_back({{"fence", approach.fence},
+                      {"part", name(approach.part)},
+                      {"clearance", approach.clearance},
+                      {"t", approach.t},
+                      {"tip", {approach.tip.x(), approach.tip.y()}}});
+  }
+  nlohmann::json json = {{"method", s.method},
+                         {"machine", s.machine},
+                         {"timing", s.timing},
+                         {"path", s.path},
+                         {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
+                         {"interpolation", name(s.interpolation)},
+                         {"nodal_points", s.nodal_points},
+                         {"sample_time", s.sample_time},
+                         {"duration", s.duration},
+                         {"samples", s.samples},
+                         {"peak_speeds", triple(s.peak_speeds)},
+                         {"peak_accelerations", triple(s.peak_accelerations)},
+                         {"peak_pump_flow", s.peak_pump_flow},
+                         {"limits", limits_json(s.limits)},
+                         {"planning_limits", limits_json(s.planning_limits)},
+                         {"tool_path", tool_path},
+                         {"slowed", slowed},
+                         {"warnings", s.warnings},
+                         {"notes", s.notes}};
+  if (!s.fences.empty()) json["fences"] = fences;
   return json;
 }
 

@@ -16,6 +16,7 @@
 #include "exmo/io/urdf.hpp"
 #include "exmo/sim/control.hpp"
 #include "io/control_reader.hpp"
+#include "io/fences_reader.hpp"
 #include "io/method_readers.hpp"
 #include "io/yaml_reader.hpp"
 
@@ -390,6 +391,7 @@ ProgramFile parse(const YamlReader& reader, const std::filesystem::path& base_di
   }
   program.limits = read_limits(reader, root, program.machine);
   program.utilization = read_utilization(reader, root);
+  program.fences = read_fences(reader, root, base_directory);
   read_simulation(reader, root, program.machine, parsed.simulation);
   const Kinematics kinematics(program.machine);
   if (method == "ptp1") program.method = read_ptp1(reader, root, kinematics);
@@ -579,6 +581,7 @@ Ptp2Program read_ptp2(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "points", "timing"},
                      {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "fences", "fence_margin", "guard",
                       "space", "interpolation", "derivatives", "blend", "node_tolerance", "start"});
   Ptp2Program ptp2;
   const bool tool_nodes =

@@ -79,6 +79,7 @@ Ptp1Program read_ptp1(const YamlReader& reader, const YAML::Node& root,
                       const Kinematics& kinematics) {
   reader.expect_keys(root, "", {"machine", "method", "points"},
                      {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "fences", "fence_margin", "guard",
                       "node_tolerance", "total_time", "timing"});
   Ptp1Program ptp1;
   read_ptp1_timing(reader, root, ptp1);

@@ -175,12 +175,20 @@ void write_recording_csv(const Recording& recording, std::ostream& out) {
 }
 
 std::string teach_in_program_yaml(const std::string& machine, const std::string& recording_file,
-                                  int decimate, const std::string& recorded_from) {
+                                  int decimate, const std::string& recorded_from,
+                                  const std::string& fences_file) {
+  // Double-quoted, so that a path with ": " or "#" in it stays one YAML string.
+  std::string quoted;
+  for (const char c : fences_file) {
+    if (c == '"' || c == '\\') quoted += '\\';
+    quoted += c;
+  }
+  const std::string fences = fences_file.empty() ? "" : fmt::format("fences: \"{}\"\n", quoted);
   return fmt::format(
       "# Recorded by `exmo teach` from {}: the operator drove the valves, the sensors were\n"
       "# sampled every 10 ms. Reproduce it with `exmo simulate teach-in.yaml --out DIR`.\n"
-      "machine: {}\nmethod: teach_in\nrecording: {}\ndecimate: {}\nclose_cycle: true\n",
-      recorded_from, machine, recording_file, decimate);
+      "machine: {}\nmethod: teach_in\nrecording: {}\ndecimate: {}\nclose_cycle: true\n{}",
+      recorded_from, machine, recording_file, decimate, fences);
 }
 
 }  // namespace exmo

@@ -58,7 +58,8 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
                              const std::filesystem::path& base_directory) {
   reader.expect_keys(
       root, "", {"machine", "method", "recording"},
-      {"sample_time", "limits", "utilization", "faults", "simulation", "control", "space",
+      {"sample_time", "limits", "utilization", "faults", "simulation", "control",
+                      "fences", "fence_margin", "guard", "space",
        "decimate", "tolerance", "close_cycle", "reproduce", "node_tolerance"});
   TeachInProgram teach_in;
   teach_in.space = read_space(reader, root, kinematics.machine());

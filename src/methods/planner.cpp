@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <limits>
+#include <string>
 #include <type_traits>
 #include <variant>
 
@@ -12,6 +15,44 @@
 #include "exmo/methods/teach_in.hpp"
 
 namespace exmo {
+
+namespace {
+
+//! The times at which the tip passes each node: each node's nearest row after the last node's.
+std::vector<double> node_times(const SetPointTable& table, const std::vector<Vec2>& node_tips) {
+  std::vector<double> times;
+  std::size_t from = 0;
+  for (const Vec2& node : node_tips) {
+    std::size_t nearest = from;
+    double distance = std::numeric_limits<double>::infinity();
+    for (std::size_t i = from; i < table.rows.size(); ++i) {
+      const double d = (Vec2(table.rows[i].tool.x, table.rows[i].tool.y) - node).norm();
+      if (d < distance) {
+        distance = d;
+        nearest = i;
+      }
+    }
+    times.push_back(table.rows[nearest].t);
+    from = nearest;
+  }
+  return times;
+}
+
+//! Where a fence break is in the program's words: at a node or between two, else where the
+//! teeth were.
+std::string where_in_program(const Plan& plan, const FenceApproach& approach) {
+  const std::vector<double> times = node_times(plan.table, plan.marks.node_tips);
+  const double near = 2.0 * plan.table.sample_time;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    if (std::abs(approach.t - times[k]) <= near) return fmt::format(", at node {}", k);
+    if (k + 1 < times.size() && approach.t < times[k + 1]) {
+      return fmt::format(", between node {} and node {}", k, k + 1);
+    }
+  }
+  return fmt::format(", with the teeth at ({:.3f}, {:.3f}) m", approach.tip.x(), approach.tip.y());
+}
+
+}  // namespace
 
 Plan plan(const Program& program, const std::optional<Vec3>& current) {
   // The present position is honoured only where a program starts from it; elsewhere it is
@@ -40,6 +81,15 @@ Plan plan(const Program& program, const std::optional<Vec3>& current) {
       },
       program.method);
   result.machine = program.machine;
+  if (!program.fences.empty()) {
+    try {
+      result.summary.fences = check_fences(
+          Kinematics(program.machine), result.table, program.fences,
+          [&](const FenceApproach& approach) { return where_in_program(result, approach); });
+    } catch (const FenceError& error) {
+      throw PlanError(fmt::format("{}: {}", program.method_name(), error.what()), error);
+    }
+  }
   // The table's space decides; on a joint machine it is joints whatever the method planned in.
   result.summary.space = result.table.space;
   return result;

@@ -89,7 +89,7 @@ LeverScript dig_cycle_levers(const PlantParameters& plant, const CylinderLimits&
 }
 
 Recording record_manual(const PlantParameters& plant, const LeverScript& script, const Vec3& start,
-                        double sample_time, unsigned seed) {
+                        double sample_time, unsigned seed, LeverGuard* guard) {
   const int substeps = integration_steps_per_sample(plant, sample_time);
   HydraulicPlant hydraulics(plant, start);
   PositionSensors sensors(plant, seed);
@@ -102,8 +102,10 @@ Recording record_manual(const PlantParameters& plant, const LeverScript& script,
     const double t = static_cast<double>(k) * sample_time;
     recording.times.push_back(t);
     recording.positions.push_back(sensors.read(hydraulics.lengths()));
+    if (guard) guard->sense(recording.positions.back());
     for (int step = 0; step < substeps; ++step) {
-      hydraulics.step(script.at(t + step * plant.integration_step));
+      const Vec3 levers = script.at(t + step * plant.integration_step);
+      hydraulics.step(guard ? guard->levers(levers) : levers);
     }
   }
   return recording;

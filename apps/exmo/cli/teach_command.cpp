@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include "cli/commands.hpp"
 #include "errors.hpp"
@@ -14,7 +15,7 @@ namespace {
 
 struct TeachArguments {
   std::string machine{"exact"};
-  std::string levers_file, start, out_directory;
+  std::string levers_file, start, out_directory, fences_file;
   bool dig_cycle{false};
   int decimate{4};
 };
@@ -35,14 +36,22 @@ void run_teach(const TeachArguments& a) {
   const LeverScript script = a.dig_cycle
                                  ? dig_cycle_levers(plant, CylinderLimits::from(machine), start)
                                  : load_lever_script(a.levers_file);
-  const Recording recording = record_manual(plant, script, start, Program{}.sample_time);
+  // With fences, the levers pass through the guard, and the teach-in program keeps the fences.
+  std::optional<LeverGuard> guard;
+  if (!a.fences_file.empty()) {
+    guard.emplace(machine, load_fences(a.fences_file), plant, Program{}.sample_time);
+  }
+  const Recording recording =
+      record_manual(plant, script, start, Program{}.sample_time, 1, guard ? &*guard : nullptr);
   const std::string machine_ref =
       names_a_file(a.machine) ? std::filesystem::absolute(a.machine).string() : a.machine;
   write_out_folder(a.out_directory, [&](OutputFolder& folder) {
     folder.write("recording.csv", [&](std::ostream& out) { write_recording_csv(recording, out); });
     folder.write("teach-in.yaml", [&](std::ostream& out) {
-      out << teach_in_program_yaml(machine_ref, "recording.csv", a.decimate,
-                                   a.dig_cycle ? "a generated dig cycle" : a.levers_file);
+      out << teach_in_program_yaml(
+          machine_ref, "recording.csv", a.decimate,
+          a.dig_cycle ? "a generated dig cycle" : a.levers_file,
+          a.fences_file.empty() ? "" : std::filesystem::absolute(a.fences_file).string());
     });
   });
   fmt::print("recorded {:.2f} s ({} samples) on {} -> {}/recording.csv, {}/teach-in.yaml\n",
@@ -61,6 +70,8 @@ Command add_teach(CLI::App& app) {
                     "CSV of lever positions t,boom,arm,bucket in [-1, 1]");
   teach->add_flag("--dig-cycle", a->dig_cycle, "a generated dig cycle instead of a lever script");
   teach->add_option("--start", a->start, "cylinder lengths b,a,k to start from (mid-stroke)");
+  teach->add_option("--fences", a->fences_file,
+                    "a fences file: the levers are held back before every fence (docs/fences.md)");
   teach->add_option("--decimate", a->decimate, "the teach-in program's decimate")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

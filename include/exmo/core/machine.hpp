@@ -117,6 +117,8 @@ struct Machine {
   double bucket_length{0.0};                //!< m, bucket pin to teeth tip
   Vec2 link_pin{Vec2::Zero()};              //!< bucket frame, K
   double teeth_angle{0.0};    //!< rad, teeth direction relative to the bucket's x axis
+  //! m, bucket frame: the outline the fences guard (`bucket.outline`); empty: the pins and teeth
+  std::vector<Vec2> bucket_outline;
   double rocker_length{0.0};  //!< m, J to H
   double link_length{0.0};    //!< m, H to K
 

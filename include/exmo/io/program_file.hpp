@@ -36,6 +36,10 @@ ProgramFile load_program_file(const std::filesystem::path& file);
 ProgramFile parse_program_file(const std::string& text, const std::filesystem::path& base_directory,
                                const std::string& origin = "program");
 
+//! A fences file (docs/fences.md): `fences` and `fence_margin`, as a program gives them. Throws
+//! ProgramError naming the file, the line and the key.
+Fences load_fences(const std::filesystem::path& file);
+
 //! The program of a file, without what it says about simulating it.
 Program load_program(const std::filesystem::path& file);
 Program parse_program(const std::string& text, const std::filesystem::path& base_directory,

@@ -29,8 +29,10 @@ void write_recording_csv(const Recording& recording, std::ostream& out);
 
 //! The teach-in program that reproduces a recording file (decimated, the cycle closed), as
 //! `exmo teach` writes it beside the recording: `machine` is a preset name or an absolute path,
-//! `recorded_from` says in the comment what drove the valves.
+//! `recorded_from` says in the comment what drove the valves; a `fences_file` (an absolute
+//! path) is kept as the program's `fences`.
 std::string teach_in_program_yaml(const std::string& machine, const std::string& recording_file,
-                                  int decimate, const std::string& recorded_from);
+                                  int decimate, const std::string& recorded_from,
+                                  const std::string& fences_file = "");
 
 }  // namespace exmo

@@ -51,6 +51,8 @@ struct PlanSummary {
   //! m, from the polyline through the nodes' tip positions; none without nodes (cycles).
   std::optional<double> tool_deviation_from_nodes;
   std::vector<SlowedSummary> slowed;  //!< the stretches the limits slowed, in time order
+  //! Each of the program's fences' closest approach by the motion, in the fences' order.
+  std::vector<FenceApproach> fences;
   //! What the user should act on: a stretch slowed below the program, a heading or a reading
   //! that was not taken as given, a cut that departs from its programmed angle.
   std::vector<std::string> warnings;

@@ -9,6 +9,7 @@
 #include <variant>
 #include <vector>
 
+#include "exmo/core/fences.hpp"
 #include "exmo/core/machine.hpp"
 #include "exmo/core/path.hpp"
 #include "exmo/core/timing.hpp"
@@ -182,6 +183,7 @@ struct Program {
   double max_table_rows{default_max_table_rows};
   Hydraulics limits;        //!< the machine's hydraulics, tightened by the program's `limits`
   Utilization utilization;  //!< the share of `limits` that planning may use
+  Fences fences;            //!< what no guarded part may cross (docs/fences.md)
   MethodProgram method{Ptp2Program{}};
 
   std::string_view method_name() const { return exmo::method_name(method); }

@@ -7,6 +7,7 @@
 
 #include "exmo/core/recording.hpp"
 #include "exmo/core/timing.hpp"
+#include "exmo/sim/fence_guard.hpp"
 #include "exmo/sim/hydraulics.hpp"
 
 namespace exmo {
@@ -35,8 +36,9 @@ PlantParameters recording_plant(const Machine& machine);
 Vec3 mid_stroke(const Machine& machine);
 
 //! Drives the plant from `start` by the script (no controller), sampling the sensors every
-//! `sample_time` until the script ends: what they read is a teach-in Recording.
+//! `sample_time` until the script ends: what they read is a teach-in Recording. With a `guard`,
+//! the levers pass through it, which senses the fixture every sample (the E-Fence under levers).
 Recording record_manual(const PlantParameters& plant, const LeverScript& script, const Vec3& start,
-                        double sample_time, unsigned seed = 1);
+                        double sample_time, unsigned seed = 1, LeverGuard* guard = nullptr);
 
 }  // namespace exmo
