@@ -178,6 +178,10 @@ if(EXMO_BUILD_BENCH)
 
   # How close each method's planned duration comes to a lower bound on its own path
   # (docs/performance.md, "Planned durations against a lower bound").
+  # Random programs with random fences: refused naming a fence, or clear at 1 ms (docs/fences.md).
+  add_executable(exmo_fence_audit bench/quality/fence_audit.cpp)
+  target_link_libraries(exmo_fence_audit PRIVATE exmo::exmo fmt::fmt)
+  target_compile_options(exmo_fence_audit PRIVATE ${EXMO_WARNINGS})
   add_executable(exmo_duration_bounds bench/quality/duration_bounds.cpp)
   target_link_libraries(exmo_duration_bounds PRIVATE exmo::exmo fmt::fmt)
   target_compile_options(exmo_duration_bounds PRIVATE ${EXMO_WARNINGS})
@@ -186,5 +190,8 @@ if(EXMO_BUILD_BENCH)
     add_test(NAME DurationBounds.Smoke
       COMMAND exmo_duration_bounds --count 5 --seed 1 --check)
     set_tests_properties(DurationBounds.Smoke PROPERTIES TIMEOUT 60)
+    # A short fixed-seed run: no plan crosses a fence at 1 ms (--check).
+    add_test(NAME FenceAudit.Smoke COMMAND exmo_fence_audit --count 3 --seed 1 --check)
+    set_tests_properties(FenceAudit.Smoke PROPERTIES TIMEOUT 120)
   endif()
 endif()

@@ -3,7 +3,10 @@
 // of each type, that it clears (every period is bounded, the nearest ones searched).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include "exmo/exmo.hpp"
 
@@ -13,18 +16,25 @@ exmo::Program example(const std::string& name) {
   return exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/" + name + ".yaml");
 }
 
-//! One fence of each type, each 2 cm beyond the teeth's farthest reach toward it, so that the
-//! search works where it is hardest: close to every fence.
+//! One fence of each type, each 2 cm beyond the farthest reach toward it of any guarded part
+//! (every one is guarded), so that the search works where it is hardest: close to every fence.
 exmo::Fences near_fences(const exmo::Plan& plan) {
   double top = -1e9, bottom = 1e9, front = -1e9, back = 1e9;
+  const std::vector<exmo::Vec2> outline = exmo::bucket_outline(plan.machine);
+  exmo::FixtureOutline fixture;
   for (const exmo::SetPoint& row : plan.table.rows) {
-    top = std::max(top, row.tool.y);
-    bottom = std::min(bottom, row.tool.y);
-    front = std::max(front, row.tool.x);
-    back = std::min(back, row.tool.x);
+    exmo::fixture_outline(plan.machine, outline, row.joints, fixture);
+    std::vector<exmo::Vec2> points{fixture.arm_pin, fixture.bucket_pin, fixture.teeth};
+    points.insert(points.end(), fixture.bucket.begin(),
+                  fixture.bucket.begin() + static_cast<std::ptrdiff_t>(fixture.bucket_vertices));
+    for (const exmo::Vec2& p : points) {
+      top = std::max(top, p.y());
+      bottom = std::min(bottom, p.y());
+      front = std::max(front, p.x());
+      back = std::min(back, p.x());
+    }
   }
   exmo::Fences fences;
-  fences.guard = {exmo::GuardedPart::Teeth, exmo::GuardedPart::Bucket};
   fences.fences = {
       {exmo::FenceType::Ceiling, top + 0.02, {}},
       {exmo::FenceType::Floor, bottom - 0.02, {}},

@@ -228,13 +228,6 @@ double clearance(const Fence& fence, GuardedPart part, const FixtureOutline& fix
 
 namespace {
 
-//! The rates of the joint angles at a row: the table's own in joint space, else the cylinders'
-//! rates through dθ/dL.
-Vec3 joint_rates(const Kinematics& kinematics, const SetPointTable& table, const SetPoint& row) {
-  if (table.space == Space::Joints) return row.q_rate;
-  return kinematics.joint_jacobian(row.joints) * row.cylinder_rates;
-}
-
 //! The joint angles between two rows, by the cubic Hermite of their angles and rates; u ∈ [0, 1].
 Vec3 hermite(const Vec3& q0, const Vec3& rate0, const Vec3& q1, const Vec3& rate1, double period,
              double u) {
@@ -250,6 +243,16 @@ constexpr double approach_tolerance{1e-6};
 constexpr double relative_tolerance{0.01};
 //! The deepest a period is split: 2^-24 of a period is well below a nanosecond at 10 ms.
 constexpr int max_split_depth{24};
+//! Rows per block: a block whose ends are far enough from a fence for its speed bound is passed
+//! over whole, its rows unevaluated.
+constexpr std::size_t block_periods{16};
+
+//! What bounds the motion over one period: the speed and acceleration of any guarded point, in
+//! m per period and per period².
+struct PeriodBound {
+  double speed{0.0};
+  double acceleration{0.0};
+};
 
 }  // namespace
 
@@ -279,11 +282,60 @@ std::vector<FenceApproach> closest_approaches(const Kinematics& kinematics,
   };
 
   const std::size_t rows = table.rows.size();
-  std::vector<Vec3> rates(rows);
-  for (std::size_t i = 0; i < rows; ++i) rates[i] = joint_rates(kinematics, table, table.rows[i]);
+  const double period = table.sample_time;
+  // The joints' rates at the rows by central differences (one-sided at the ends): with the rows'
+  // angles, the cubic Hermite between them is the continuous motion checked.
+  std::vector<Vec3> rates(rows, Vec3::Zero());
+  for (std::size_t i = 0; i < rows && rows > 1; ++i) {
+    const std::size_t before = i == 0 ? 0 : i - 1, after = std::min(i + 1, rows - 1);
+    rates[i] = (table.rows[after].joints - table.rows[before].joints) /
+               (static_cast<double>(after - before) * period);
+  }
+  // Per period, the speed and acceleration of any guarded point: a point of link k moves with
+  // the summed rates of the joints before it, Σ_k length_k·|φ̇_k| and
+  // Σ_k length_k·(|φ̈_k| + φ̇_k²). The Hermite's rate is (1−u)·r0 + u·r1 + 6u(1−u)·d, d the mean
+  // rate less the ends' mean; its acceleration is linear in u, so largest at an end.
+  std::vector<PeriodBound> bounds(rows > 0 ? rows - 1 : 0);
+  for (std::size_t i = 0; i + 1 < rows; ++i) {
+    const Vec3 &r0 = rates[i], &r1 = rates[i + 1];
+    const Vec3 step = table.rows[i + 1].joints - table.rows[i].joints;
+    const Vec3 rate_bound =
+        r0.cwiseAbs().cwiseMax(r1.cwiseAbs()) + 1.5 * (step / period - 0.5 * (r0 + r1)).cwiseAbs();
+    const Vec3 acceleration_bound =
+        (6.0 * step / period - 4.0 * r0 - 2.0 * r1)
+            .cwiseAbs()
+            .cwiseMax((-6.0 * step / period + 2.0 * r0 + 4.0 * r1).cwiseAbs()) /
+        period;
+    double link_rate = 0.0, link_acceleration = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      link_rate += rate_bound[k];
+      link_acceleration += acceleration_bound[k];
+      bounds[i].speed += link_length[k] * link_rate * period;
+      bounds[i].acceleration +=
+          link_length[k] * (link_acceleration + link_rate * link_rate) * period * period;
+    }
+  }
+  // Blocks of rows, each with the fastest of its periods.
+  struct Block {
+    std::size_t first, last;   // rows
+    double speed{0.0};         // m per period
+    double acceleration{0.0};  // m per period²
+    double lower{0.0};         // the least clearance its ends and bounds allow, per fence
+  };
+  std::vector<Block> blocks;
+  for (std::size_t first = 0; first + 1 < rows; first += block_periods) {
+    Block block{first, std::min(first + block_periods, rows - 1)};
+    for (std::size_t i = block.first; i < block.last; ++i) {
+      block.speed = std::max(block.speed, bounds[i].speed);
+      block.acceleration = std::max(block.acceleration, bounds[i].acceleration);
+    }
+    blocks.push_back(block);
+  }
+
   std::vector<double> at_rows(rows);
   for (std::size_t f = 0; f < fences.fences.size(); ++f) {
     FenceApproach& best = approaches[f];
+    Vec3 best_joints = table.rows.front().joints;
     best.fence = f;
     best.clearance = std::numeric_limits<double>::infinity();
     const auto consider = [&](double c, GuardedPart part, double t, const Vec3& joints) {
@@ -291,48 +343,50 @@ std::vector<FenceApproach> closest_approaches(const Kinematics& kinematics,
       best.clearance = c;
       best.part = part;
       best.t = t;
-      const ToolPose tool = kinematics.tool_from_joints(joints);
-      best.tip = Vec2(tool.x, tool.y);
+      best_joints = joints;
     };
-    for (std::size_t i = 0; i < rows; ++i) {
+    const auto row_clearance = [&](std::size_t i) {
       GuardedPart part{};
       at_rows[i] = nearest_at(table.rows[i].joints, f, part);
       consider(at_rows[i], part, table.rows[i].t, table.rows[i].joints);
-    }
-    // Between rows, by branch and bound. On a stretch of h (in periods) whose ends are c0 and
-    // c1 from the fence, the clearance is a minimum of distances of body points, each of which
-    // changes at most at the points' speed V, so it stays above (c0 + c1 − V·h)/2; where each
-    // also curves at most at their acceleration A, above min(c0, c1) − A·h²/8. Only a stretch
-    // whose bound is below the best approach so far is split, so a crossing between rows is
-    // found.
-    const double period = table.sample_time;
+    };
+    const auto tolerance = [&] {
+      return std::max(approach_tolerance, relative_tolerance * std::abs(best.clearance));
+    };
     // A half-plane's clearance is linear in the points' positions, so it curves no faster than
-    // they accelerate; inside a zone's reflex corner the depth can, so a zone is bounded by the
-    // speed alone.
+    // they accelerate; the distance to a zone's corner curves as sharply as a point passes near
+    // it (v²/d, d the distance).
     const bool curvature_bounded = fences.fences[f].type != FenceType::Zone;
-    for (std::size_t i = 0; i + 1 < rows; ++i) {
+    // Between two evaluated instants h periods apart, whose clearances are c0 and c1, the
+    // clearance is a minimum of distances of body points, each of which changes at most at the
+    // points' speed V, so it stays above (c0 + c1 − V·h)/2; where each also curves at most at
+    // their acceleration A, above min(c0, c1) − A·h²/8. Only a stretch whose bound is below the
+    // best approach so far is looked into, so a crossing between rows is found.
+    // A zone's distance curves at most at A + V²/d where every point is at least d from it, and
+    // the first bound gives such a d for the stretch when it is positive.
+    const auto lower_bound = [&](double c0, double c1, double h, double speed,
+                                 double acceleration) {
+      const double first_order = 0.5 * (c0 + c1 - speed * h);
+      if (!curvature_bounded) {
+        if (first_order <= 0.0) return first_order;
+        acceleration += speed * speed / first_order;
+      }
+      return std::max(first_order, std::min(c0, c1) - acceleration * h * h / 8.0);
+    };
+    row_clearance(0);
+    for (const Block& block : blocks) row_clearance(block.last);
+    for (Block& block : blocks) {
+      block.lower = lower_bound(at_rows[block.first], at_rows[block.last],
+                                static_cast<double>(block.last - block.first), block.speed,
+                                block.acceleration);
+    }
+    // Nearest blocks first, so that the best approach is found early and bounds the rest.
+    std::sort(blocks.begin(), blocks.end(),
+              [](const Block& a, const Block& b) { return a.lower < b.lower; });
+    // Within a period, by halving it, its instants on the Hermite between its rows.
+    const auto period_search = [&](std::size_t i) {
       const Vec3 &q0 = table.rows[i].joints, &q1 = table.rows[i + 1].joints;
       const Vec3 &r0 = rates[i], &r1 = rates[i + 1];
-      const Vec3 step = q1 - q0;
-      // The Hermite's rate is (1−u)·r0 + u·r1 + 6u(1−u)·d, d the mean rate less the ends' mean;
-      // its acceleration is linear in u, so largest at an end.
-      const Vec3 rate_bound = r0.cwiseAbs().cwiseMax(r1.cwiseAbs()) +
-                              1.5 * (step / period - 0.5 * (r0 + r1)).cwiseAbs();
-      const Vec3 acceleration_bound =
-          (6.0 * step / period - 4.0 * r0 - 2.0 * r1)
-              .cwiseAbs()
-              .cwiseMax((-6.0 * step / period + 2.0 * r0 + 4.0 * r1).cwiseAbs()) /
-          period;
-      // A point of link k moves with the summed rates of the joints before it: speed and
-      // acceleration per link, Σ_k length_k·|φ̇_k| and Σ_k length_k·(|φ̈_k| + φ̇_k²), per period.
-      double speed = 0.0, acceleration = 0.0, link_rate = 0.0, link_acceleration = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        link_rate += rate_bound[k];
-        link_acceleration += acceleration_bound[k];
-        speed += link_length[k] * link_rate * period;
-        acceleration +=
-            link_length[k] * (link_acceleration + link_rate * link_rate) * period * period;
-      }
       const auto at = [&](double u) {
         GuardedPart part{};
         const Vec3 joints = hermite(q0, r0, q1, r1, period, u);
@@ -349,22 +403,43 @@ std::vector<FenceApproach> closest_approaches(const Kinematics& kinematics,
       stack[size++] = {0.0, 1.0, at_rows[i], at_rows[i + 1], 0};
       while (size > 0) {
         const Stretch s = stack[--size];
-        const double tolerance =
-            std::max(approach_tolerance, relative_tolerance * std::abs(best.clearance));
-        const double h = s.u1 - s.u0;
-        const double first_order = 0.5 * (s.c0 + s.c1 - speed * h);
         const double lower =
-            curvature_bounded
-                ? std::max(first_order, std::min(s.c0, s.c1) - acceleration * h * h / 8.0)
-                : first_order;
-        if (lower >= best.clearance - tolerance || s.depth == max_split_depth) {
-          continue;
-        }
+            lower_bound(s.c0, s.c1, s.u1 - s.u0, bounds[i].speed, bounds[i].acceleration);
+        if (lower >= best.clearance - tolerance() || s.depth == max_split_depth) continue;
         const double mid = 0.5 * (s.u0 + s.u1), c = at(mid);
         stack[size++] = {s.u0, mid, s.c0, c, s.depth + 1};
         stack[size++] = {mid, s.u1, c, s.c1, s.depth + 1};
       }
+    };
+    for (const Block& block : blocks) {
+      if (block.lower >= best.clearance - tolerance()) break;
+      // Rows first..last, their ends evaluated; a range is passed over when its ends and its
+      // fastest period keep it from the best approach, else split at its middle row.
+      std::array<std::pair<std::size_t, std::size_t>, 2 * block_periods> ranges{};
+      std::size_t size = 0;
+      ranges[size++] = {block.first, block.last};
+      while (size > 0) {
+        const auto [first, last] = ranges[--size];
+        double speed = 0.0, acceleration = 0.0;
+        for (std::size_t i = first; i < last; ++i) {
+          speed = std::max(speed, bounds[i].speed);
+          acceleration = std::max(acceleration, bounds[i].acceleration);
+        }
+        const double lower = lower_bound(at_rows[first], at_rows[last],
+                                         static_cast<double>(last - first), speed, acceleration);
+        if (lower >= best.clearance - tolerance()) continue;
+        if (last - first == 1) {
+          period_search(first);
+          continue;
+        }
+        const std::size_t middle = (first + last) / 2;
+        row_clearance(middle);
+        ranges[size++] = {middle, last};
+        ranges[size++] = {first, middle};
+      }
     }
+    const ToolPose tool = kinematics.tool_from_joints(best_joints);
+    best.tip = Vec2(tool.x, tool.y);
   }
   return approaches;
 }

@@ -98,10 +98,11 @@ struct FenceApproach {
 };
 
 //! The closest approach to each fence of the guarded parts over the table's continuous motion:
-//! the joint angles are interpolated between rows by the cubic Hermite of their positions and
-//! rates, and every period whose Lipschitz bound (from the rows' joint rates and the parts'
-//! distances from their pivots) admits a nearer approach than the rows show is searched, so a
-//! crossing between two samples is found. One per fence, in the fences' order.
+//! the joint angles are interpolated between rows by the cubic Hermite of their angles and their
+//! rates by central differences, and only the stretches whose bounds (from the parts' speed and
+//! acceleration and the clearances at their ends) admit a nearer approach than found so far are
+//! looked into, down to instants within a period, so a crossing between two samples is found.
+//! One per fence, in the fences' order.
 std::vector<FenceApproach> closest_approaches(const Kinematics& kinematics,
                                               const SetPointTable& table, const Fences& fences);
 
