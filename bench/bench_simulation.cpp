@@ -73,7 +73,8 @@ void BM_FixtureControllerStep(benchmark::State& state) {
   const exmo::Vec3 set_points(1.1, 1.3, 1.05);
   exmo::Vec3 measured(1.1, 1.3, 1.05);
   for (auto _ : state) {
-    measured[1] += 1e-7;  // a reading that moves, so the stale check does not trip
+    // A reading that changes by a quantum within its noise, so that no check trips.
+    measured[1] = measured[1] == 1.3 ? 1.3 + 2e-5 : 1.3;
     benchmark::DoNotOptimize(controller.step(set_points, measured, false));
   }
 }

@@ -11,6 +11,7 @@
 
 #include "allocation_counter.hpp"
 #include "exmo/exmo.hpp"
+#include "random_programs.hpp"
 
 namespace {
 
@@ -158,128 +159,17 @@ TEST(ExecutablePlans, EveryExampleRunsThrough) {
   }
 }
 
-//! Random PTP2 nodes inside the strokes, or PTP1 and CPC cuts in the work space.
-class RandomRuns : public ::testing::Test {
- protected:
-  exmo::Machine machine{exmo::load_machine("exact")};
-  exmo::Kinematics kinematics{machine};
-  std::mt19937_64 random{2026};
-  std::uniform_real_distribution<double> unit{0.0, 1.0};
-
-  Vec3 random_lengths() {
-    const Vec3 low = machine.min_lengths(), span = machine.max_lengths() - low;
-    return low + 0.05 * span +
-           0.9 * span.cwiseProduct(Vec3(unit(random), unit(random), unit(random)));
-  }
-  exmo::ToolPose tool_at(const Vec3& lengths) {
-    Vec3 joints;
-    exmo::ToolPose pose;
-    kinematics.tool_from_cylinders(lengths, joints, pose);
-    return pose;
-  }
-  exmo::Program base() {
-    exmo::Program program;
-    program.machine = machine;
-    program.limits = machine.hydraulics;
-    // Half the programs with a smaller pump, where it is the pump that limits.
-    if (unit(random) < 0.5) program.limits.pump_flow_m3s *= 0.4 + 0.6 * unit(random);
-    return program;
-  }
-
-  exmo::Program random_ptp2(exmo::TimingMode mode) {
-    exmo::Program program = base();
-    exmo::Ptp2Program ptp2;
-    ptp2.timing.mode = mode;
-    const int nodes = 2 + static_cast<int>(unit(random) * 4);
-    for (int k = 0; k < nodes; ++k) ptp2.points.push_back(random_lengths());
-    const double pick = unit(random);
-    if (mode != exmo::TimingMode::Pump) {
-      ptp2.interpolation = pick < 0.4   ? exmo::Interpolation::Linear
-                           : pick < 0.7 ? exmo::Interpolation::Blend
-                                        : exmo::Interpolation::Cubic;
-    }
-    if (mode == exmo::TimingMode::Proportional || mode == exmo::TimingMode::Conventional) {
-      ptp2.interpolation = exmo::Interpolation::Cubic;
-      ptp2.timing.total_time = 1.0;  // raised below to the minimum feasible
-    }
-    program.method = ptp2;
-    return program;
-  }
-
-  exmo::Program random_ptp1() {
-    exmo::Program program = base();
-    exmo::Ptp1Program ptp1;
-    const exmo::ToolPose start = tool_at(random_lengths()), end = tool_at(random_lengths());
-    const double heading = std::atan2(end.y - start.y, end.x - start.x);
-    for (const double f : {0.0, 0.5, 1.0}) {
-      const double phi = start.phi + f * (end.phi - start.phi);
-      ptp1.points.push_back({start.x + f * (end.x - start.x), start.y + f * (end.y - start.y),
-                             0.05 + 0.3 * unit(random), heading, phi - heading});
-    }
-    ptp1.total_time = 1.0;  // raised below to the minimum feasible
-    program.method = ptp1;
-    return program;
-  }
-
-  exmo::Program random_cpc() {
-    exmo::Program program = base();
-    exmo::CpcProgram cpc;
-    const double y = -1.3 + 0.7 * unit(random), from = 1.7 + 0.9 * unit(random);
-    const double to = from - 0.3 - 0.5 * unit(random);
-    cpc.path = exmo::ToolPath::line({from, y}, {to, y});
-    cpc.speed = 0.05 + 0.3 * unit(random);
-    cpc.cutting_angle = 0.2 + 0.4 * unit(random);
-    program.method = cpc;
-    return program;
-  }
-
-  //! Plans `program`; a total time too short is raised to the minimum the planner names, so the
-  //! plan is at its limits. Nothing when the program cannot be planned at all.
-  std::optional<exmo::Plan> plan_at_limits(exmo::Program& program) {
-    for (int attempt = 0; attempt < 2; ++attempt) {
-      try {
-        return exmo::plan(program);
-      } catch (const exmo::PlanError& error) {
-        const exmo::ErrorContext& context = error.context();
-        if (attempt > 0 || !context.limit || context.key.find("total_time") == std::string::npos)
-          return std::nullopt;
-        if (auto* ptp1 = std::get_if<exmo::Ptp1Program>(&program.method))
-          ptp1->total_time = *context.limit;
-        if (auto* ptp2 = std::get_if<exmo::Ptp2Program>(&program.method))
-          ptp2->timing.total_time = *context.limit;
-      }
-    }
-    return std::nullopt;
-  }
-};
+//! The random programs of tests/random_programs.hpp, seed 2026.
+class RandomRuns : public ::testing::Test, protected exmo::testing::RandomPrograms {};
 
 TEST_F(RandomRuns, ProgramsAtTheirLimitsRunThroughWithNoStop) {
   const int count = random_runs();
   int simulated = 0;
   for (int n = 0; n < count; ++n) {
-    const double pick = unit(random);
-    exmo::Program program;
-    if (pick < 0.6) {
-      constexpr exmo::TimingMode modes[] = {
-          exmo::TimingMode::TimeOptimal,  exmo::TimingMode::Pump,
-          exmo::TimingMode::Trapezoid,    exmo::TimingMode::CylinderSpeed,
-          exmo::TimingMode::Proportional, exmo::TimingMode::Conventional};
-      program = random_ptp2(modes[n % 6]);
-    } else if (pick < 0.8) {
-      program = random_ptp1();
-    } else {
-      program = random_cpc();
-    }
+    exmo::Program program = pick(n);
     const auto plan = plan_at_limits(program);
     if (!plan) continue;
-    std::string what = "run " + std::to_string(n) + " (" + std::string(program.method_name()) +
-                       ", " + plan->summary.timing + ", " + plan->summary.path + ")";
-    if (const auto* ptp2 = std::get_if<exmo::Ptp2Program>(&program.method)) {
-      for (const Vec3& p : ptp2->points)
-        what += fmt::format(" [{:.6f},{:.6f},{:.6f}]", p[0], p[1], p[2]);
-      what += fmt::format(" pump {:.6f} l/min", program.limits.pump_flow_m3s * 60e3);
-    }
-    expect_followed(*plan, run(program, *plan), what);
+    expect_followed(*plan, run(program, *plan), describe(n, program, *plan));
     ++simulated;
   }
   EXPECT_GE(simulated, count / 2);

@@ -127,32 +127,37 @@ TEST(FaultsAtRest, WithoutSensorNoiseAFrozenReadingIsCaughtByTheMotionItHides) {
   }
 }
 
-TEST(FaultsAtRest, AJumpIsCaughtAboveItsStatedThresholdAndNotBelow) {
-  // The threshold is max_sensor_step: a 3 mm jump is under it on every drive of `exact`.
+TEST(FaultsAtRest, AJumpIsNamedAboveItsStatedThresholdAndCaughtBelow) {
+  // Above max_sensor_step no valve can have taken the cylinder there in one sample: a sensor
+  // jump. Below it the drive model still sees a reading its valve does not explain (issue 27),
+  // but cannot tell it from a valve that moved the cylinder: valve_stuck. 3 mm is under the
+  // threshold on every drive of `exact`.
   const exmo::Machine machine = exmo::load_machine("exact");
   const exmo::SupervisionLimits limits = exmo::default_supervision(
       exmo::plant_parameters(machine), exmo::CylinderLimits::from(machine), 0.01);
   for (const exmo::Drive drive : exmo::drives) {
     const double threshold = limits.max_sensor_step[exmo::index(drive)];
-    std::printf("%s: a jump is implausible above %.2f mm\n", std::string(exmo::name(drive)).c_str(),
-                threshold * 1e3);
+    std::printf("%s: a jump is a sensor_jump above %.2f mm\n",
+                std::string(exmo::name(drive)).c_str(), threshold * 1e3);
     EXPECT_GT(threshold, 0.003);
-    for (const double share : {0.8, 1.2}) {
+    for (const double offset : {0.003, 0.8 * threshold, 1.2 * threshold}) {
       exmo::Fault jump;
       jump.kind = exmo::FaultKind::SensorJump;
       jump.drive = drive;
       jump.at = 1.0;
-      jump.offset = share * threshold;
+      jump.offset = offset;
       exmo::SimulationOptions options;
       options.faults = {jump};
       const Vec3 middle = 0.5 * (machine.min_lengths() + machine.max_lengths());
       const exmo::SimulationResult result = exmo::simulate(
           machine, holding(machine, middle, 2.0), exmo::CylinderLimits::from(machine), options);
-      const bool implausible =
-          std::any_of(result.events.begin(), result.events.end(), [](const auto& e) {
-            return e.kind == "stop" && e.detail.find("implausible_sensor") != std::string::npos;
-          });
-      EXPECT_EQ(implausible, share > 1.0) << exmo::name(drive) << " jump of " << jump.offset;
+      const auto stop = std::find_if(result.events.begin(), result.events.end(),
+                                     [](const auto& e) { return e.kind == "stop"; });
+      const std::string what = fmt::format("{} jump of {:.2f} mm", exmo::name(drive), offset * 1e3);
+      ASSERT_NE(stop, result.events.end()) << what;
+      EXPECT_DOUBLE_EQ(stop->time, 1.0) << what;
+      const char* cause = offset > threshold ? "(sensor_jump)" : "(valve_stuck)";
+      EXPECT_NE(stop->detail.find(cause), std::string::npos) << what << ": " << stop->detail;
     }
   }
 }

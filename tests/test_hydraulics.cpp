@@ -185,7 +185,7 @@ TEST(Control, EmergencyStopClosesAtOnceAndStaleSensorStops) {
   limits.max_sensor_step = Vec3::Constant(0.01);
   exmo::FixtureController estop(exmo::default_gains(p), p, limits, 0.01);
   const Vec3 here(1.1, 1.3, 1.0);
-  estop.step(here + Vec3(0.02, 0, 0), here, false);
+  estop.step(here, here, false);  // the first set point is where the fixture stands
   EXPECT_GT(estop.step(here + Vec3(0.02, 0, 0), here, false).commands[0], 0.0);
   const exmo::ControlOutput& out = estop.step(here + Vec3(0.02, 0, 0), here, true);
   EXPECT_EQ(out.commands, Vec3::Zero());
@@ -193,6 +193,7 @@ TEST(Control, EmergencyStopClosesAtOnceAndStaleSensorStops) {
   EXPECT_EQ(estop.stop_cause(), exmo::StopCause::EmergencyStop);
 
   exmo::FixtureController stale(exmo::default_gains(p), p, limits, 0.01);
+  stale.step(here, here, false);
   int periods = 0;
   while (stale.state() == exmo::ControllerState::Running && periods < 100) {
     stale.step(here + Vec3(0.0, 0.04, 0.0), here, false);  // the arm valve opens, nothing moves
@@ -200,7 +201,21 @@ TEST(Control, EmergencyStopClosesAtOnceAndStaleSensorStops) {
   }
   EXPECT_EQ(stale.stop_cause(), exmo::StopCause::StaleSensor);
   EXPECT_EQ(stale.stop_drive(), Drive::Arm);
-  EXPECT_LE(periods, 12) << "0.1 s of an open valve and an unchanged reading";
+  EXPECT_LE(periods, 14) << "0.1 s of a reading that stays while the valve moves the cylinder";
+}
+
+TEST(Control, AReadingTheFirstSetPointRulesOutIsASensorJump) {
+  const exmo::PlantParameters p = exmo::plant_parameters(exmo::load_machine("exact"));
+  const exmo::SupervisionLimits limits =
+      exmo::default_supervision(p, exmo::CylinderLimits::from(exmo::load_machine("exact")), 0.01);
+  const Vec3 here(1.1, 1.3, 1.0);
+  exmo::FixtureController near(exmo::default_gains(p), p, limits, 0.01);
+  near.step(here, here + Vec3(0.0, 1.9 * limits.reading_bound, 0.0), false);
+  EXPECT_EQ(near.state(), exmo::ControllerState::Running);
+  exmo::FixtureController off(exmo::default_gains(p), p, limits, 0.01);
+  off.step(here, here + Vec3(0.0, 2.1 * limits.reading_bound, 0.0), false);
+  EXPECT_EQ(off.stop_cause(), exmo::StopCause::SensorJump);
+  EXPECT_EQ(off.stop_drive(), Drive::Arm);
 }
 
 TEST(Control, StepsAllocateNothing) {
@@ -211,10 +226,12 @@ TEST(Control, StepsAllocateNothing) {
       0.01, true);
   exmo::HydraulicPlant plant(p, (p.min_length + p.max_length) / 2);
   exmo::PositionSensors sensors(p, 3);
-  const Vec3 target = plant.lengths() + Vec3(0.01, -0.01, 0.02);
+  const Vec3 start = plant.lengths(), target = start + Vec3(0.01, -0.01, 0.02);
   const std::size_t before = exmo::testing::allocations();
   for (int k = 0; k < 1000; ++k) {
-    const exmo::ControlOutput& out = controller.step(target, sensors.read(plant.lengths()), false);
+    // The first set point is where the fixture stands; then a step to the target.
+    const exmo::ControlOutput& out =
+        controller.step(k == 0 ? start : target, sensors.read(plant.lengths()), false);
     for (int s = 0; s < 10; ++s) plant.step(out.commands);
   }
   EXPECT_EQ(exmo::testing::allocations(), before);

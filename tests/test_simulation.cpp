@@ -273,15 +273,16 @@ TEST(Faults, EmergencyStopClosesTheValvesAtOnce) {
   expect_safe(r);
 }
 
-TEST(Faults, StuckValveIsStoppedByTrackingAndThePumpUnloaded) {
+TEST(Faults, StuckValveIsCaughtByItsDriveModelAndThePumpUnloaded) {
   const Simulated r =
       run(moving_program, {fault(exmo::FaultKind::ValveStuck, 2.0, exmo::Drive::Bucket)});
   const auto* stop = find_event(r.result, "stop");
   ASSERT_TRUE(stop) << "a stuck valve must end in a stop";
-  EXPECT_NE(stop->detail.find("tracking_error"), std::string::npos) << stop->detail;
-  // The spool stuck open keeps the bucket going at its speed of 2 s; it passes its tracking bound
-  // (42 mm) once the set point brakes at the end of the motion, before it can reach the stroke.
-  EXPECT_LE(stop->time, 6.5);
+  EXPECT_NE(stop->detail.find("(valve_stuck)"), std::string::npos) << stop->detail;
+  // The spool stuck open keeps the bucket at its speed of 2 s while the set point speeds up:
+  // the cylinder falls behind what its valve's command should give, long before the tracking
+  // bound (42 mm, reached only at 6.2 s).
+  EXPECT_LE(stop->time - 2.0, 1.0);
   ASSERT_TRUE(r.result.metrics.rest_time);
   EXPECT_LE(*r.result.metrics.rest_time - stop->time, 0.26 + 0.011) << "the stop ramp, then rest";
   expect_safe(r);
@@ -299,13 +300,13 @@ TEST(Faults, FrozenSensorIsStaleAndStops) {
   expect_safe(r);
 }
 
-TEST(Faults, JumpingSensorIsImplausibleAndStops) {
+TEST(Faults, JumpingSensorIsASensorJumpAndStops) {
   exmo::Fault jump = fault(exmo::FaultKind::SensorJump, 2.0, exmo::Drive::Boom);
   jump.offset = 0.05;
   const Simulated r = run(moving_program, {jump});
   const auto* stop = find_event(r.result, "stop");
   ASSERT_TRUE(stop);
-  EXPECT_NE(stop->detail.find("implausible_sensor"), std::string::npos) << stop->detail;
+  EXPECT_NE(stop->detail.find("(sensor_jump)"), std::string::npos) << stop->detail;
   EXPECT_DOUBLE_EQ(stop->time, 2.0);
   expect_safe(r);
 }

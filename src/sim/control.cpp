@@ -77,7 +77,8 @@ SupervisionLimits default_supervision(const PlantParameters& plant, const Cylind
         2.0 * fastest * sample_time + 10.0 * plant.sensor_noise + 2.0 * plant.sensor_resolution;
     brake_time = std::max(brake_time, limits.max_speed[i] / limits.max_acceleration[i]);
   }
-  s.stale_time = 0.1 + plant.transport_delay;
+  // Rounding puts a reading at most half a quantum off, the noise 6σ with a chance of 2·10⁻⁹.
+  s.reading_bound = 0.5 * plant.sensor_resolution + 6.0 * std::max(plant.sensor_noise, 0.0);
   // With noise of half a quantum, a reading stays in one quantum with probability 0.68 at most
   // per sample: 0.68^45 ≈ 3e-8, 45 samples (0.45 s at 10 ms).
   if (plant.sensor_noise > 0.0 && plant.sensor_noise >= 0.5 * plant.sensor_resolution) {
@@ -95,8 +96,12 @@ std::string_view name(StopCause cause) {
       return "tracking_error";
     case StopCause::StaleSensor:
       return "stale_sensor";
-    case StopCause::ImplausibleSensor:
-      return "implausible_sensor";
+    case StopCause::SensorJump:
+      return "sensor_jump";
+    case StopCause::ValveStuck:
+      return "valve_stuck";
+    case StopCause::PumpDrop:
+      return "pump_drop";
     case StopCause::EmergencyStop:
       return "estop";
     case StopCause::Stalled:
@@ -118,7 +123,9 @@ FixtureController::FixtureController(const std::array<PidGains, 3>& gains,
       velocity_feedforward_(velocity_feedforward),
       feedforward_lead_(plant.valve_time_constant + plant.transport_delay + sample_time),
       limits_(limits),
-      sample_time_(sample_time) {}
+      sample_time_(sample_time),
+      model_(plant),
+      substeps_(integration_steps_per_sample(plant, sample_time)) {}
 
 double FixtureController::feedforward(int i, double speed) const {
   if (speed == 0.0) return 0.0;
@@ -127,71 +134,123 @@ double FixtureController::feedforward(int i, double speed) const {
   return std::copysign(plant_.valve_dead_band + opening * (1.0 - plant_.valve_dead_band), speed);
 }
 
-double FixtureController::speed_of(int i, double command) const {
-  const double opening =
-      std::max(0.0, std::abs(command) - plant_.valve_dead_band) / (1.0 - plant_.valve_dead_band);
-  const double area = command > 0.0 ? plant_.extend_area[i] : plant_.retract_area[i];
-  return std::copysign(opening * plant_.valve_flow[i] / area, command);
-}
-
-double FixtureController::frozen_sensor_time(int i, const Vec3& measured) {
-  if (!started_ || measured[i] != last_measured_[i]) {
-    unchanged_for_[i] = unseen_motion_[i] = 0.0;
-    return 0.0;
+void FixtureController::model_period(const DriveConditions& seen, Vec3& least, Vec3& most) {
+  // The pump's sharing scales every valve's flow alike, and a load's pressure can only take
+  // flow away (up to its measured share); neither turns a cylinder against its valve. The
+  // margin allows for a valve whose flow is off its rating.
+  const double dt = plant_.integration_step;
+  least.setZero();
+  most.setZero();
+  for (int step = 0; step < substeps_; ++step) {
+    model_.step(output_.commands);
+    const Vec3 v = model_.velocities();
+    for (int i = 0; i < 3; ++i) {
+      const double slowest =
+          v[i] * dt * seen.least_pump_share * seen.load_share[i] * (1.0 - limits_.valve_margin);
+      const double fastest = v[i] * dt * seen.most_pump_share * (1.0 + limits_.valve_margin);
+      least[i] += std::min(slowest, fastest);
+      most[i] += std::max(slowest, fastest);
+    }
   }
-  unchanged_for_[i] += sample_time_;
-  // A cylinder held at its end of stroke reads the same however its valve is commanded.
-  constexpr double end_margin{1e-3};
-  const double command = output_.commands[i];
-  const bool at_end = command > 0.0 ? measured[i] >= plant_.max_length[i] - end_margin
-                                    : measured[i] <= plant_.min_length[i] + end_margin;
-  if (!at_end) unseen_motion_[i] += std::abs(speed_of(i, command)) * sample_time_;
-  const bool hides_motion = unseen_motion_[i] > limits_.stale_motion;
-  const bool noise_gone =
-      limits_.frozen_time > 0.0 && unchanged_for_[i] >= limits_.frozen_time - 1e-9;
-  return hides_motion || noise_gone ? unchanged_for_[i] : 0.0;
 }
 
-void FixtureController::begin_stop(StopCause cause, Drive drive, double value) {
+void FixtureController::supervise(const Vec3& set_points, const Vec3& measured,
+                                  const DriveConditions& seen) {
+  // A rounding of the plant's sum of steps, not a tolerance of the model.
+  const double bound = limits_.reading_bound + 1e-9;
+  if (!started_) {
+    // The fixture stands at the first set point, so its first reading can be no further off.
+    for (int i = 0; i < 3; ++i) {
+      const double off = std::abs(measured[i] - set_points[i]);
+      if (off > 2.0 * bound) {
+        begin_stop(StopCause::SensorJump, StopEvidence::FirstReading, drives[i], off, 2.0 * bound);
+        return;
+      }
+    }
+    band_low_ = measured.array() - bound;
+    band_high_ = measured.array() + bound;
+    return;
+  }
+  pump_lost_for_ =
+      seen.most_pump_share < limits_.min_pump_share ? pump_lost_for_ + sample_time_ : 0.0;
+  if (pump_lost_for_ >= limits_.pump_lost_time - 1e-9) {
+    begin_stop(StopCause::PumpDrop, StopEvidence::NoPumpFlow, Drive::Boom, seen.most_pump_share,
+               limits_.min_pump_share);
+    return;
+  }
+  Vec3 least, most;
+  model_period(seen, least, most);
+  for (int i = 0; i < 3; ++i) {
+    const Drive drive = drives[i];
+    unchanged_for_[i] = measured[i] == last_measured_[i] ? unchanged_for_[i] + sample_time_ : 0.0;
+    // Where the cylinder can be now: the band moved by the valve's flows, held by the hard
+    // stops.
+    const double low =
+        std::clamp(band_low_[i] + least[i], plant_.min_length[i], plant_.max_length[i]);
+    const double high =
+        std::clamp(band_high_[i] + most[i], plant_.min_length[i], plant_.max_length[i]);
+    const double beyond = std::max(low - bound - measured[i], measured[i] - high - bound);
+    if (beyond > 0.0) {
+      if (unchanged_for_[i] > 0.0) {
+        // A reading that has not changed while the model moved the cylinder away from it:
+        // a frozen sensor once it has stayed so long, else a valve that let nothing through.
+        if (unchanged_for_[i] >= limits_.stale_time - 1e-9) {
+          begin_stop(StopCause::StaleSensor, StopEvidence::BeyondValve, drive, beyond, 0.0);
+          return;
+        }
+        band_low_[i] = low;
+        band_high_[i] = high;
+        continue;
+      }
+      const bool jump = beyond > limits_.max_sensor_step[i];
+      begin_stop(jump ? StopCause::SensorJump : StopCause::ValveStuck, StopEvidence::BeyondValve,
+                 drive, beyond, jump ? limits_.max_sensor_step[i] : 0.0);
+      return;
+    }
+    band_low_[i] = std::max(low, measured[i] - bound);
+    band_high_[i] = std::min(high, measured[i] + bound);
+    if (limits_.frozen_time > 0.0 && unchanged_for_[i] >= limits_.frozen_time - 1e-9) {
+      begin_stop(StopCause::StaleSensor, StopEvidence::NoNoise, drive, unchanged_for_[i],
+                 limits_.frozen_time);
+      return;
+    }
+    const double error = std::abs(set_points[i] - measured[i]);
+    if (error > limits_.max_tracking_error[i]) {
+      begin_stop(StopCause::TrackingError, StopEvidence::TrackingBound, drive, error,
+                 limits_.max_tracking_error[i]);
+      return;
+    }
+  }
+}
+
+void FixtureController::begin_stop(StopCause cause, StopEvidence evidence, Drive drive,
+                                   double value, double limit) {
   cause_ = cause;
+  evidence_ = evidence;
   stop_drive_ = drive;
   stop_value_ = value;
+  stop_limit_ = limit;
+  stop_unchanged_for_ = unchanged_for_[index(drive)];
   stop_from_ = output_.commands;
   stopping_for_ = 0.0;
   output_.state = ControllerState::Stopping;
 }
 
 void FixtureController::stop(StopCause cause, Drive drive, double value) {
-  if (output_.state == ControllerState::Running) begin_stop(cause, drive, value);
+  if (output_.state == ControllerState::Running) {
+    begin_stop(cause, StopEvidence::HeldClock, drive, value, 0.0);
+  }
 }
 
 const ControlOutput& FixtureController::step(const Vec3& set_points, const Vec3& measured,
-                                             bool emergency_stop) {
+                                             bool emergency_stop, const DriveConditions& seen) {
   if (emergency_stop && cause_ != StopCause::EmergencyStop) {
     cause_ = StopCause::EmergencyStop;
+    evidence_ = StopEvidence::None;
     stop_value_ = 0.0;
     output_.state = ControllerState::Stopped;
   }
-  if (output_.state == ControllerState::Running) {
-    for (int i = 0; i < 3 && output_.state == ControllerState::Running; ++i) {
-      const Drive drive = drives[i];
-      const double sensor_step = std::abs(measured[i] - last_measured_[i]);
-      const bool open = std::abs(output_.commands[i]) > limits_.stale_command;
-      stale_for_[i] =
-          started_ && open && measured[i] == last_measured_[i] ? stale_for_[i] + sample_time_ : 0.0;
-      const double error = std::abs(set_points[i] - measured[i]);
-      const double frozen_for = frozen_sensor_time(i, measured);
-      if (started_ && sensor_step > limits_.max_sensor_step[i]) {
-        begin_stop(StopCause::ImplausibleSensor, drive, sensor_step);
-      } else if (stale_for_[i] >= limits_.stale_time - 1e-9) {
-        begin_stop(StopCause::StaleSensor, drive, stale_for_[i]);
-      } else if (frozen_for > 0.0) {
-        begin_stop(StopCause::StaleSensor, drive, frozen_for);
-      } else if (error > limits_.max_tracking_error[i]) {
-        begin_stop(StopCause::TrackingError, drive, error);
-      }
-    }
-  }
+  if (output_.state == ControllerState::Running) supervise(set_points, measured, seen);
   last_measured_ = measured;
   const bool had_started = started_;
   started_ = true;

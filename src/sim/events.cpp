@@ -14,28 +14,49 @@ constexpr double to_l_min{60e3};
 //! What the supervision found, for a stop other than the emergency stop.
 std::string stop_detail(const FixtureController& controller, const SupervisionLimits& supervision) {
   const std::string drive(name(controller.stop_drive()));
-  const int i = index(controller.stop_drive());
   const double value = controller.stop_value();
-  switch (controller.stop_cause()) {
-    case StopCause::TrackingError:
+  const double limit = controller.stop_limit();
+  switch (controller.stop_evidence()) {
+    case StopEvidence::TrackingBound:
       return fmt::format("the {} tracking error {:.1f} mm passed its bound {:.1f} mm", drive,
-                         value * 1e3, supervision.max_tracking_error[i] * 1e3);
-    case StopCause::StaleSensor:
+                         value * 1e3, limit * 1e3);
+    case StopEvidence::FirstReading:
       return fmt::format(
-          "the {} sensor read the same for {:.2f} s while its valve was open, its commands "
-          "would have moved it, or its noise should have changed the reading",
-          drive, value);
-    case StopCause::ImplausibleSensor:
+          "the {} sensor's first reading is {:.1f} mm from the first set point, where the "
+          "fixture stands (more than {:.2f} mm)",
+          drive, value * 1e3, limit * 1e3);
+    case StopEvidence::BeyondValve:
+      if (controller.stop_cause() == StopCause::SensorJump) {
+        return fmt::format(
+            "the {} sensor read {:.1f} mm beyond where its valve's flow lets the cylinder be, "
+            "more than any valve can move it in one sample ({:.1f} mm)",
+            drive, value * 1e3, limit * 1e3);
+      }
+      if (controller.stop_cause() == StopCause::StaleSensor) {
+        return fmt::format(
+            "the {} sensor read the same for {:.2f} s while its valve's flow moved the cylinder "
+            "{:.2f} mm beyond the reading",
+            drive, controller.stop_unchanged_for(), value * 1e3);
+      }
       return fmt::format(
-          "the {} sensor moved {:.1f} mm in one sample, more than the cylinder can ({:.1f} mm)",
-          drive, value * 1e3, supervision.max_sensor_step[i] * 1e3);
-    case StopCause::Stalled:
+          "the {} cylinder was {:.2f} mm beyond where its valve's command lets it be (its flow "
+          "within {:.0f}%, the pump's share, the load's pressure and the readings' {:.2f} mm)",
+          drive, value * 1e3, supervision.valve_margin * 100.0, supervision.reading_bound * 1e3);
+    case StopEvidence::NoNoise:
+      return fmt::format(
+          "the {} sensor read exactly the same for {:.2f} s, which its noise rules out (after "
+          "{:.2f} s)",
+          drive, value, limit);
+    case StopEvidence::NoPumpFlow:
+      return fmt::format(
+          "the pump gave {:.0f}% of the flow the valves asked for, less than {:.0f}%, for {:.2f} s",
+          value * 100.0, limit * 100.0, supervision.pump_lost_time);
+    case StopEvidence::HeldClock:
       return fmt::format(
           "the {} did not follow its set points: time scaling held them, and its error stayed at "
           "{:.1f} mm",
           drive, value * 1e3);
-    case StopCause::EmergencyStop:
-    case StopCause::None:
+    case StopEvidence::None:
       break;
   }
   return "";

@@ -52,8 +52,7 @@ double flow_sharing_ratio(const Vec3& demanded_flows, double available_flow) {
   return std::max(available_flow, 0.0) / total;
 }
 
-HydraulicPlant::HydraulicPlant(const PlantParameters& parameters, const Vec3& lengths)
-    : parameters_(parameters), lengths_(lengths) {
+Valves::Valves(const PlantParameters& parameters) : parameters_(parameters) {
   delayed_.fill(Vec3::Zero());  // Eigen leaves a default-constructed vector uninitialized
   if (!(parameters.integration_step > 0.0)) {
     throw std::invalid_argument(
@@ -69,28 +68,55 @@ HydraulicPlant::HydraulicPlant(const PlantParameters& parameters, const Vec3& le
   }
 }
 
-void HydraulicPlant::step(const Vec3& commands) {
+void Valves::step(const Vec3& commands) {
   Vec3 command = commands;
   if (delay_steps_ > 0) {
     command = delayed_[delay_head_];
     delayed_[delay_head_] = commands;
     delay_head_ = (delay_head_ + 1) % delay_steps_;
   }
-  const PlantParameters& p = parameters_;
-  Vec3 demand;
   for (int i = 0; i < 3; ++i) {
     if (!stuck_[i]) spools_[i] += spool_blend_ * (std::clamp(command[i], -1.0, 1.0) - spools_[i]);
+  }
+}
+
+Vec3 Valves::flows() const {
+  const PlantParameters& p = parameters_;
+  Vec3 flows;
+  for (int i = 0; i < 3; ++i) {
     const double open =
         std::max(0.0, std::abs(spools_[i]) - p.valve_dead_band) / (1.0 - p.valve_dead_band);
-    const bool extending = spools_[i] > 0.0;
-    // A load against the motion takes pressure; the nearer it is to the relief setting, the
-    // less flow the pump can push through the valve (orifice law at the relief pressure). An
-    // overrunning load is held by the counterbalance valve and does not speed the cylinder.
-    const double opposing = extending ? std::max(0.0, loads_[i]) / p.extend_area[i]
-                                      : std::max(0.0, -loads_[i]) / p.retract_area[i];
-    const double pressure_share = std::sqrt(std::max(0.0, 1.0 - opposing / p.max_pressure));
-    demand[i] = (extending ? 1.0 : -1.0) * open * p.valve_flow[i] * pressure_share;
+    flows[i] = std::copysign(open * p.valve_flow[i], spools_[i]);
   }
+  return flows;
+}
+
+Vec3 Valves::velocities() const {
+  const Vec3 q = flows();
+  Vec3 v;
+  for (int i = 0; i < 3; ++i) {
+    v[i] = q[i] / (q[i] > 0.0 ? parameters_.extend_area[i] : parameters_.retract_area[i]);
+  }
+  return v;
+}
+
+double load_flow_share(const PlantParameters& plant, int i, double force, bool extending) {
+  // A load against the motion takes pressure; the nearer it is to the relief setting, the less
+  // flow the pump can push through the valve.
+  const double opposing = extending ? std::max(0.0, force) / plant.extend_area[i]
+                                    : std::max(0.0, -force) / plant.retract_area[i];
+  return std::sqrt(std::max(0.0, 1.0 - opposing / plant.max_pressure));
+}
+
+HydraulicPlant::HydraulicPlant(const PlantParameters& parameters, const Vec3& lengths)
+    : parameters_(parameters), valves_(parameters), lengths_(lengths) {}
+
+void HydraulicPlant::step(const Vec3& commands) {
+  valves_.step(commands);
+  const PlantParameters& p = parameters_;
+  const Vec3& spools = valves_.spools();
+  Vec3 demand = valves_.flows();
+  for (int i = 0; i < 3; ++i) demand[i] *= load_flow_share(p, i, loads_[i], spools[i] > 0.0);
   sharing_ratio_ = flow_sharing_ratio(demand, available_flow());
   pump_flow_ = 0.0;
   for (int i = 0; i < 3; ++i) {

@@ -40,14 +40,14 @@ CylinderForces cylinder_loads(const Machine& machine, const PlantParameters& pla
   return -generalized.cwiseQuotient(state.length_rates);
 }
 
-void SampledLoads::apply(const LinkageState& state, HydraulicPlant& hydraulics) {
-  const Vec2 tip(state.tool.x, state.tool.y);
-  if (load_.gravity || load_.cutting_resistance > 0.0) {
-    const Vec2 tip_velocity = first_ ? Vec2::Zero() : Vec2((tip - last_tip_) / sample_time_);
-    hydraulics.set_loads(cylinder_loads(machine_, plant_, load_, state, tip_velocity));
-  }
-  last_tip_ = tip;
-  first_ = false;
+void PlantLoads::apply(HydraulicPlant& hydraulics) {
+  if (!load_.gravity && !(load_.cutting_resistance > 0.0)) return;
+  // Outside the workspace the loads stay as they were; the run stops there at the next sample.
+  if (!kinematics_.state_from_cylinders(hydraulics.lengths(), state_).ok()) return;
+  // θ̇_i = L̇_i / (dL_i/dθ_i), and the tip moves with the first two rows of the tool Jacobian.
+  const Vec3 joint_rates = hydraulics.valves().velocities().cwiseQuotient(state_.length_rates);
+  const Vec2 tip_velocity = state_.tool_jacobian.topRows<2>() * joint_rates;
+  hydraulics.set_loads(cylinder_loads(kinematics_.machine(), plant_, load_, state_, tip_velocity));
 }
 
 }  // namespace exmo::detail

@@ -1,5 +1,5 @@
 // The load model of a simulation (not installed): the forces the fixture's weight and the cutting
-// resistance put on the cylinders, sample by sample.
+// resistance put on the cylinders, at every integration step of the plant.
 #pragma once
 
 #include "exmo/core/kinematics.hpp"
@@ -16,23 +16,23 @@ CylinderForces cylinder_loads(const Machine& machine, const PlantParameters& pla
                               const LoadModel& load, const LinkageState& state,
                               const Vec2& tip_velocity);
 
-//! The loads of one run: each sample, from the fixture's state and the tip's velocity since the
-//! last sample (zero at the first), set on the plant. Nothing is set when the model is off.
-class SampledLoads {
+//! The loads of one run, set on the plant before each of its integration steps from the plant's
+//! own state: gravity from its lengths, and the cutting resistance against the tip's motion that
+//! its valves drive (Valves::velocities, through the linkage), so that a resistance that stalls
+//! the tip still holds it, instead of vanishing with the motion it stopped. Nothing is set when
+//! the model is off. apply() allocates nothing.
+class PlantLoads {
  public:
-  SampledLoads(const Machine& machine, const PlantParameters& plant, const LoadModel& load,
-               double sample_time)
-      : machine_(machine), plant_(plant), load_(load), sample_time_(sample_time) {}
+  PlantLoads(const Machine& machine, const PlantParameters& plant, const LoadModel& load)
+      : kinematics_(machine), plant_(plant), load_(load) {}
 
-  void apply(const LinkageState& state, HydraulicPlant& hydraulics);
+  void apply(HydraulicPlant& hydraulics);
 
  private:
-  const Machine& machine_;
+  Kinematics kinematics_;
   const PlantParameters& plant_;
   const LoadModel& load_;
-  double sample_time_;
-  Vec2 last_tip_{Vec2::Zero()};
-  bool first_{true};
+  LinkageState state_;
 };
 
 }  // namespace exmo::detail

@@ -58,7 +58,7 @@ class ClosedLoop {
         controller_(result.gains, result.plant, supervision_, sample_time_,
                     options.velocity_feedforward),
         faults_(options.faults),
-        loads_(machine, result.plant, options.load, sample_time_),
+        loads_(machine, result.plant, options.load),
         scaling_(options.time_scaling, supervision.max_tracking_error, sample_time_),
         held_time_(options.time_scaling.held_time) {}
 
@@ -103,11 +103,12 @@ class ClosedLoop {
   PositionSensors sensors_;
   FixtureController controller_;
   detail::FaultSchedule faults_;
-  detail::SampledLoads loads_;
+  detail::PlantLoads loads_;
   detail::FlowSharingEvents sharing_;
   TimeScaling scaling_;
   double held_time_;
   double sharing_ratio_{1.0};  //!< the last period's lowest
+  DriveConditions seen_;       //!< the last period's, for the supervision's drive model
   LinkageState state_;
   //! The open interval of a slow clock: since when, how slow at most, and why then.
   std::optional<double> slow_since_;
@@ -122,7 +123,7 @@ void ClosedLoop::control(TrackingSample& sample) {
   sample.measured = sensors_.read(sample.actual);
   const bool was_running = controller_.state() == ControllerState::Running;
   const ControlOutput& output =
-      controller_.step(sample.set_point, sample.measured, faults_.emergency_stop());
+      controller_.step(sample.set_point, sample.measured, faults_.emergency_stop(), seen_);
   sample.command = output.commands;
   if (was_running && output.state != ControllerState::Running) {
     result_.metrics.stop_time = sample.t;
@@ -131,7 +132,7 @@ void ClosedLoop::control(TrackingSample& sample) {
   if (output.unload_pump) hydraulics_.unload_pump();
 }
 
-//! The actual and the planned tool pose, and the loads at the actual one.
+//! The actual and the planned tool pose.
 void ClosedLoop::locate(TrackingSample& sample) {
   const double t = sample.t;
   if (!kinematics_.state_from_cylinders(sample.actual, state_).ok()) {
@@ -141,24 +142,37 @@ void ClosedLoop::locate(TrackingSample& sample) {
         t, sample.actual[0], sample.actual[1], sample.actual[2]));
   }
   sample.tool = state_.tool;
-  loads_.apply(state_, hydraulics_);
   Vec3 joints;
   if (!kinematics_.tool_from_cylinders(sample.set_point, joints, sample.planned_tool).ok()) {
     throw std::runtime_error(fmt::format("simulation: set point at {:.3f} s is out of reach", t));
   }
 }
 
-//! The plant's integration steps over the period, with the flow, the strokes and flow sharing.
+//! The plant's integration steps over the period, each with the loads of its state, with the
+//! flow, the strokes and flow sharing.
 void ClosedLoop::integrate(TrackingSample& sample) {
   SimulationMetrics& m = result_.metrics;
   double lowest_ratio = 1.0;
+  seen_.most_pump_share = 0.0;
+  seen_.load_share.setOnes();
   for (int step = 0; step < substeps_; ++step) {
+    loads_.apply(hydraulics_);
+    // What pressure transducers at the cylinders would give: the share of flow the load lets
+    // through against it.
+    for (int i = 0; i < 3; ++i) {
+      const double force = hydraulics_.loads()[i];
+      seen_.load_share[i] =
+          std::min({seen_.load_share[i], load_flow_share(result_.plant, i, force, true),
+                    load_flow_share(result_.plant, i, force, false)});
+    }
     hydraulics_.step(sample.command);
     sample.pump_flow = std::max(sample.pump_flow, hydraulics_.pump_flow());
     lowest_ratio = std::min(lowest_ratio, hydraulics_.sharing_ratio());
+    seen_.most_pump_share = std::max(seen_.most_pump_share, hydraulics_.sharing_ratio());
     m.min_length = m.min_length.cwiseMin(hydraulics_.lengths());
     m.max_length = m.max_length.cwiseMax(hydraulics_.lengths());
   }
+  seen_.least_pump_share = lowest_ratio;
   sample.flow_shared = lowest_ratio < 1.0 - 1e-12 && !hydraulics_.pump_unloaded();
   sharing_ratio_ = hydraulics_.pump_unloaded() ? 1.0 : lowest_ratio;
   if (sample.flow_shared) {

@@ -49,11 +49,47 @@ double flow_sharing_ratio(const Vec3& demanded_flows, double available_flow);
 //! simulation sets it from the fixture's pose; it costs flow through the pressure it takes.
 using CylinderForces = Vec3;
 
-//! The valves, the pump and the cylinders. step() is O(1) and allocates nothing.
-class HydraulicPlant {
+//! The share of drive i's valve flow that a load of `force` (N, + extends) lets through when the
+//! cylinder moves `extending` or not: against the load √(1 − p_load/p_max), the orifice law at
+//! the relief pressure (0 past it); with it 1, as the counterbalance valve holds an overrunning
+//! load and it does not speed the cylinder.
+double load_flow_share(const PlantParameters& plant, int i, double force, bool extending);
+
+//! The proportional valves: each command through the transport delay into its spool's
+//! first-order lag, and the flow the spool opens past its dead band. The plant steps one set for
+//! its valves; the supervision steps a set of its own as the model of what the commands should
+//! give (FixtureController). step() is O(1) and allocates nothing.
+class Valves {
  public:
   //! Transport delays up to this many integration steps can be held.
   constexpr static int max_delay_steps{512};
+
+  //! Throws std::invalid_argument for a delay longer than max_delay_steps integration steps.
+  explicit Valves(const PlantParameters& parameters);
+
+  //! One integration step with `commands` in [-1, 1]; a stuck spool stays where it is.
+  void step(const Vec3& commands);
+  const Vec3& spools() const { return spools_; }
+  //! m³/s each valve lets through at full pressure and pump, + extends: opening·Q_valve.
+  Vec3 flows() const;
+  //! m/s each cylinder moves at flows(), over the piston area extending, the annulus retracting.
+  Vec3 velocities() const;
+  void stick(Drive drive) { stuck_[index(drive)] = true; }
+
+ private:
+  PlantParameters parameters_;
+  double spool_blend_{0.0};  //!< share of the command reached per step, 1 − exp(−dt/τ)
+  int delay_steps_{0};
+  std::array<Vec3, max_delay_steps> delayed_{};  //!< ring buffer of commands in flight
+  int delay_head_{0};
+  Vec3 spools_{Vec3::Zero()};
+  std::array<bool, 3> stuck_{false, false, false};
+};
+
+//! The valves, the pump and the cylinders. step() is O(1) and allocates nothing.
+class HydraulicPlant {
+ public:
+  constexpr static int max_delay_steps{Valves::max_delay_steps};
 
   //! Throws std::invalid_argument for a delay longer than max_delay_steps integration steps.
   HydraulicPlant(const PlantParameters& parameters, const Vec3& lengths);
@@ -63,7 +99,8 @@ class HydraulicPlant {
 
   const Vec3& lengths() const { return lengths_; }
   const Vec3& velocities() const { return velocities_; }
-  const Vec3& spools() const { return spools_; }
+  const Vec3& spools() const { return valves_.spools(); }
+  const Valves& valves() const { return valves_; }
   //! m³/s the valves drew in the last step (after sharing).
   double pump_flow() const { return pump_flow_; }
   //! The sharing ratio of the last step; below 1 when the pump limited the motion.
@@ -80,20 +117,16 @@ class HydraulicPlant {
   void unload_pump() { pump_unloaded_ = true; }
   bool pump_unloaded() const { return pump_unloaded_; }
   //! The spool of `drive` stays where it is, whatever it is commanded.
-  void stick_valve(Drive drive) { stuck_[index(drive)] = true; }
+  void stick_valve(Drive drive) { valves_.stick(drive); }
   void set_loads(const CylinderForces& forces) { loads_ = forces; }
+  const CylinderForces& loads() const { return loads_; }
 
  private:
   PlantParameters parameters_;
-  double spool_blend_{0.0};  //!< share of the command reached per step, 1 − exp(−dt/τ)
-  int delay_steps_{0};
-  std::array<Vec3, max_delay_steps> delayed_{};  //!< ring buffer of commands in flight
-  int delay_head_{0};
+  Valves valves_;
   Vec3 lengths_;
   Vec3 velocities_{Vec3::Zero()};
-  Vec3 spools_{Vec3::Zero()};
   Vec3 loads_{Vec3::Zero()};
-  std::array<bool, 3> stuck_{false, false, false};
   double pump_fraction_{1.0};
   bool pump_unloaded_{false};
   double pump_flow_{0.0};
