@@ -71,12 +71,17 @@ void BM_FixtureControllerStep(benchmark::State& state) {
       exmo::default_gains(plant), plant,
       exmo::default_supervision(plant, exmo::CylinderLimits::from(machine), 0.01), 0.01);
   const exmo::Vec3 set_points(1.1, 1.3, 1.05);
-  exmo::Vec3 measured(1.1, 1.3, 1.05);
+  const exmo::Vec3 half_quantum = exmo::Vec3::Constant(0.5 * plant.sensor_resolution);
+  exmo::Vec3 measured = set_points;
+  bool up = false;
   for (auto _ : state) {
-    // A reading that changes by a quantum within its noise, so that no check trips.
-    measured[1] = measured[1] == 1.3 ? 1.3 + 2e-5 : 1.3;
+    // Readings that change by a quantum about the set points, as their noise makes them: the
+    // integral does not wind up, and no check trips.
+    up = !up;
+    measured = up ? exmo::Vec3(set_points + half_quantum) : exmo::Vec3(set_points - half_quantum);
     benchmark::DoNotOptimize(controller.step(set_points, measured, false));
   }
+  if (controller.state() != exmo::ControllerState::Running) state.SkipWithError("it stopped");
 }
 BENCHMARK(BM_FixtureControllerStep);
 
