@@ -119,7 +119,7 @@ if(EXMO_BUILD_CLI)
     ${EXMO_SCHEMA_ASSETS_SOURCE})
   target_include_directories(exmo_app PUBLIC ${PROJECT_SOURCE_DIR}/apps/exmo)
   target_link_libraries(exmo_app PUBLIC exmo::exmo nlohmann_json::nlohmann_json
-    PRIVATE fmt::fmt PkgConfig::HTTPLIB)
+    PRIVATE fmt::fmt Boost::headers Threads::Threads)
   target_compile_options(exmo_app PRIVATE ${EXMO_WARNINGS})
 
   # The command line: one file per subcommand in apps/exmo/cli/.
@@ -139,7 +139,7 @@ if(EXMO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB_RECURSE EXMO_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
   add_executable(exmo_tests ${EXMO_TEST_SOURCES})
-  target_link_libraries(exmo_tests PRIVATE exmo::exmo exmo_app PkgConfig::HTTPLIB GTest::gtest_main
+  target_link_libraries(exmo_tests PRIVATE exmo::exmo exmo_app Boost::headers Threads::Threads GTest::gtest_main
     nlohmann_json::nlohmann_json fmt::fmt yaml-cpp)
   target_compile_options(exmo_tests PRIVATE ${EXMO_WARNINGS})
   target_compile_definitions(exmo_tests PRIVATE
@@ -149,6 +149,9 @@ if(EXMO_BUILD_TESTS)
   add_dependencies(exmo_tests exmo_cli)
   include(GoogleTest)
   gtest_discover_tests(exmo_tests DISCOVERY_TIMEOUT 60)
+  # The server's long stress (tests/test_server_hardening.cpp), only with ctest -L slow.
+  add_test(NAME server_stress COMMAND exmo_tests --gtest_filter=ServerStress.*)
+  set_tests_properties(server_stress PROPERTIES LABELS slow ENVIRONMENT EXMO_STRESS=1 TIMEOUT 1800)
   exmo_add_report_browser_test()
   exmo_add_web_browser_test()
   exmo_add_schema_test()

@@ -4,8 +4,9 @@
 # web/package-lock.json) into build/web-dist at build time. cmake/embed.cmake then embeds the built
 # index.html, app.js and app.css into the server, so `exmo serve` needs no file at run time.
 
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The server: Boost.Beast over Asio, header-only (docs/reliability.md says why).
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
 find_program(EXMO_NPM npm)
 if(NOT EXMO_NPM OR NOT EXISTS "${EXMO_WEB_DIR}/node_modules/.bin/vite")
   message(FATAL_ERROR

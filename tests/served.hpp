@@ -2,11 +2,10 @@
 // test's lifetime.
 #pragma once
 
-#include <httplib.h>
-
 #include <chrono>
 #include <thread>
 
+#include "http_client.hpp"
 #include "server.hpp"
 
 class Served {
@@ -29,11 +28,8 @@ class Served {
   int port() const { return port_; }
   //! A client of it; the default read timeout leaves room for a sanitized build, which
   //! rasterizes the workspace slowly.
-  httplib::Client client(std::chrono::seconds read_timeout = std::chrono::seconds(120)) const {
-    httplib::Client client("127.0.0.1", port_);
-    client.set_connection_timeout(5, 0);
-    client.set_read_timeout(read_timeout.count(), 0);
-    return client;
+  HttpClient client(std::chrono::seconds timeout = std::chrono::seconds(120)) const {
+    return HttpClient("127.0.0.1", port_, timeout);
   }
 
  private:

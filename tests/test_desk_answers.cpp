@@ -35,7 +35,7 @@ struct Timed {
 
 //! The fastest of `repeats` POSTs of `body` to `path` offering `accept` (so that a stall of the
 //! loaded test machine does not decide), with the answer's encoding and size.
-Timed fastest_post(httplib::Client& client, const std::string& path, const std::string& body,
+Timed fastest_post(HttpClient& client, const std::string& path, const std::string& body,
                    const std::string& accept, int repeats) {
   Timed best{1e9, "", 0};
   for (int k = 0; k < repeats; ++k) {
@@ -55,7 +55,6 @@ Timed fastest_post(httplib::Client& client, const std::string& path, const std::
 TEST(DeskAnswers, AnEncodingABrowserOffersCostsAtMostThreeTimesThePlainAnswer) {
   const Served served;
   auto client = served.client();
-  client.set_decompress(false);  // the server's time, not the client's
   const std::string body = json{{"program", fig1_program}}.dump();
   const Timed plain = fastest_post(client, "/api/plan", body, "identity", 3);
   ASSERT_GT(plain.bytes, 100'000u) << "a plan's answer is large enough for compression to tell";
@@ -71,7 +70,6 @@ TEST(DeskAnswers, AnEncodingABrowserOffersCostsAtMostThreeTimesThePlainAnswer) {
 TEST(DeskAnswers, TheDeskFilesAreSentAsTheyAre) {
   const Served served;
   auto client = served.client();
-  client.set_decompress(false);
   for (const char* path : {"/", "/app.js", "/app.css", "/api/schema"}) {
     const auto result = client.Get(path, {{"Accept-Encoding", "br, gzip"}});
     ASSERT_TRUE(result) << path;

@@ -25,22 +25,18 @@
 #include "cli_run.hpp"
 #include "errors.hpp"
 #include "exmo/exmo.hpp"
-#include "server.hpp"
-
-// After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
-#include <httplib.h>
-
 #include "served.hpp"
+#include "server.hpp"
 
 namespace {
 
 using nlohmann::json;
 
-json body_of(const httplib::Result& result) { return json::parse(result->body); }
+json body_of(const HttpResult& result) { return json::parse(result->body); }
 
 //! An error answer's error: {"error": {"message", "kind", "key", "line"}}.
-json error_of(const httplib::Result& result) { return body_of(result)["error"]; }
-std::string message_of(const httplib::Result& result) {
+json error_of(const HttpResult& result) { return body_of(result)["error"]; }
+std::string message_of(const HttpResult& result) {
   return error_of(result)["message"].get<std::string>();
 }
 
@@ -272,11 +268,20 @@ TEST(Server, PlansAProgramGivenAsJson) {
   const json answer = body_of(result);
   const json& summary = answer["summary"];
   EXPECT_EQ(summary["method"], "ptp1");
-  // The table is setpoints.csv as `exmo plan` writes it: a header, then one row per sample.
-  const std::string table = answer["table"];
+  // The charts at most 2,000 instants of the 1,201 samples: all of them here.
+  EXPECT_EQ(answer["plot"]["series"]["t"].size(), summary["samples"].get<std::size_t>());
+  EXPECT_FALSE(answer.contains("table"));
+  // The table is setpoints.csv as `exmo plan` writes it, streamed in chunks: a header, then one
+  // row per sample.
+  const auto csv = client.Post("/api/plan/setpoints.csv", json{{"program", ptp1_program}}.dump(),
+                               "application/json");
+  ASSERT_TRUE(csv);
+  ASSERT_EQ(csv->status, 200) << csv->body;
+  EXPECT_EQ(csv->get_header_value("Transfer-Encoding"), "chunked");
+  EXPECT_EQ(csv->get_header_value("Content-Type"), "text/csv; charset=utf-8");
+  const std::string& table = csv->body;
   EXPECT_TRUE(table.starts_with("t,boom,arm,bucket,boom_v,arm_v,bucket_v,"));
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), summary["samples"].get<int>() + 1);
-  EXPECT_EQ(answer["plot"]["series"]["t"].size(), summary["samples"].get<std::size_t>());
   EXPECT_NEAR(summary["duration"].get<double>(), 12.0, 0.011);
   // The animation: at most 400 poses and the last, from t = 0 to the end.
   const json& times = answer["animation"]["t"];
@@ -291,7 +296,7 @@ TEST(Server, PlansAProgramGivenAsJson) {
       exmo::plan(exmo::parse_program(ptp1_program.dump(), std::filesystem::path(), "program"));
   EXPECT_EQ(summary["samples"].get<int>(), direct.summary.samples);
 
-  const auto current = client.Post("/api/plan",
+  const auto current = client.Post("/api/plan/setpoints.csv",
                                    json{{"program",
                                          {{"machine", "exact"},
                                           {"method", "ptp2"},
@@ -303,8 +308,7 @@ TEST(Server, PlansAProgramGivenAsJson) {
                                    "application/json");
   ASSERT_TRUE(current);
   ASSERT_EQ(current->status, 200) << current->body;
-  EXPECT_NE(body_of(current)["table"].get<std::string>().find("\n0.000,1.000000000,1.200000000,"),
-            std::string::npos);
+  EXPECT_NE(current->body.find("\n0.000,1.000000000,1.200000000,"), std::string::npos);
 }
 
 TEST(Server, SimulatesAsExmoSimulateDoes) {
@@ -318,14 +322,16 @@ TEST(Server, SimulatesAsExmoSimulateDoes) {
   ASSERT_EQ(result->status, 200) << result->body;
   const json answer = body_of(result);
   EXPECT_EQ(answer["summary"]["method"], "ptp1");
-  const std::string tracking = answer["tracking"];
-  EXPECT_TRUE(
-      tracking.starts_with("t,boom_set,arm_set,bucket_set,boom,arm,bucket,boom_u,arm_u,bucket_u,"));
+  EXPECT_FALSE(answer.contains("tracking"));
   const json& series = answer["simulation"];
   const std::size_t samples = series["t"].size();
-  EXPECT_EQ(std::count(tracking.begin(), tracking.end(), '\n'), samples + 1);
   EXPECT_EQ(series["actual"]["arm"].size(), samples);
   EXPECT_EQ(series["command"]["bucket"].size(), samples);
+  const auto tracking = client.Post("/api/simulate/tracking.csv", json{{"program", program}}.dump(),
+                                    "application/json");
+  ASSERT_TRUE(tracking);
+  ASSERT_EQ(tracking->status, 200) << tracking->body;
+  EXPECT_EQ(tracking->get_header_value("Transfer-Encoding"), "chunked");
   // The same run as `exmo simulate` of the same program, metrics and events.
   const auto dir = std::filesystem::path(testing::TempDir()) / "server-simulate";
   std::filesystem::create_directories(dir);
@@ -343,6 +349,12 @@ TEST(Server, SimulatesAsExmoSimulateDoes) {
   EXPECT_EQ(answer["metrics"], metrics);
   ASSERT_FALSE(metrics["events"].empty());
   EXPECT_EQ(answer["metrics"]["events"][0]["kind"], "fault");
+  // The streamed tracking.csv is the CLI's, byte for byte; the charts show all of its rows here.
+  std::ifstream tracking_file(dir / "out" / "tracking.csv");
+  const std::string cli_tracking((std::istreambuf_iterator<char>(tracking_file)),
+                                 std::istreambuf_iterator<char>());
+  EXPECT_EQ(tracking->body, cli_tracking);
+  EXPECT_EQ(std::count(cli_tracking.begin(), cli_tracking.end(), '\n'), samples + 1);
 
   json bad_fault = ptp1_program;
   bad_fault["faults"] = {{{"kind", "valve_stuck"}, {"drive", "stick"}, {"at", "3 s"}}};
@@ -506,14 +518,14 @@ TEST(Server, BadRequestsGetAJsonErrorAndTheServerStaysUp) {
   options.max_body_bytes = 4096;
   const Served served(options);
   auto client = served.client();
-  const auto message_at = [&](const httplib::Result& result, int status) {
+  const auto message_at = [&](const HttpResult& result, int status) {
     EXPECT_TRUE(result);
     if (!result) return std::string();
     EXPECT_EQ(result->status, status) << result->body;
     return message_of(result);
   };
   //! The error's kind and key, [kind, key].
-  const auto fault_of = [&](const httplib::Result& result) {
+  const auto fault_of = [&](const HttpResult& result) {
     if (!result) return json();
     return json{error_of(result)["kind"], error_of(result)["key"]};
   };
@@ -633,9 +645,7 @@ TEST(Server, DropsAClientThatStallsMidRequest) {
   ASSERT_NE(body, std::string::npos) << answer;
   EXPECT_EQ(json::parse(answer.substr(body + 4)),
             json({{"error",
-                   {{"message",
-                     "POST /api/fk: the request could not be read (malformed, or not complete "
-                     "within 1 s)"},
+                   {{"message", "POST /api/fk: the request's body was not complete within 1 s"},
                     {"kind", "syntax"},
                     {"key", nullptr},
                     {"line", nullptr}}}}));
@@ -645,10 +655,10 @@ TEST(Server, DropsAClientThatStallsMidRequest) {
 
 //! One request of client `c`'s `r`-th turn, cycling through the routes with values of its own;
 //! what is wrong with the answer, or nothing.
-std::string request_and_check(httplib::Client& client, int c, int r) {
+std::string request_and_check(HttpClient& client, int c, int r) {
   const double boom = 1.0 + 0.01 * c + 0.0001 * r;
-  const auto failed = [](const httplib::Result& result, int status) -> std::string {
-    if (!result) return "no answer: " + httplib::to_string(result.error());
+  const auto failed = [](const HttpResult& result, int status) -> std::string {
+    if (!result) return "no answer: " + result.error();
     if (result->status != status) return fmt::format("status {}: {}", result->status, result->body);
     return "";
   };
@@ -676,10 +686,8 @@ std::string request_and_check(httplib::Client& client, int c, int r) {
       const auto result =
           client.Post("/api/plan", json{{"program", program}}.dump(), "application/json");
       if (auto wrong = failed(result, 200); !wrong.empty()) return wrong;
-      const std::string first_row = fmt::format("\n0.000,{:.9f},", boom);
-      return body_of(result)["table"].get<std::string>().find(first_row) != std::string::npos
-                 ? ""
-                 : "plan of another request";
+      const double first = body_of(result)["plot"]["series"]["cylinders"]["boom"][0];
+      return std::abs(first - boom) < 1e-6 ? "" : "plan of another request";
     }
     default:
       return failed(client.Post("/api/fk", "{bad", "application/json"), 400);

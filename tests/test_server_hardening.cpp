@@ -1,6 +1,8 @@
 // The reproducers of issue 19 (docs/reliability.md): each one a request that killed, stalled or
 // misled `exmo serve`, answered now with a 4xx, and the server still answers GET /api/machines
-// afterwards. Raw sockets on 127.0.0.1 only; every loop is bounded in count and in time.
+// afterwards; and those of issue 27 (idle clients, memory, framing). Raw sockets on loopback
+// addresses only (127.0.0.1 and a few others of 127.0.0.0/8); every loop is bounded in count and
+// in time.
 #include <arpa/inet.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -9,10 +11,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -20,12 +25,8 @@
 #include <vector>
 
 #include "exmo/exmo.hpp"
-#include "server.hpp"
-
-// After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
-#include <httplib.h>
-
 #include "served.hpp"
+#include "server.hpp"
 
 namespace {
 
@@ -43,15 +44,20 @@ void expect_up(const Served& served) {
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 2.0);
 }
 
-//! A raw TCP connection to the server on 127.0.0.1.
+//! A raw TCP connection to the server on 127.0.0.1, from the loopback address `from`.
 class Raw {
  public:
-  explicit Raw(int port) : socket_(::socket(AF_INET, SOCK_STREAM, 0)) {
+  explicit Raw(int port, const char* from = "127.0.0.1")
+      : socket_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in source{};
+    source.sin_family = AF_INET;
+    inet_pton(AF_INET, from, &source.sin_addr);
     sockaddr_in address{};
     address.sin_family = AF_INET;
     address.sin_port = htons(static_cast<uint16_t>(port));
     inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
     connected_ = socket_ >= 0 &&
+                 ::bind(socket_, reinterpret_cast<sockaddr*>(&source), sizeof(source)) == 0 &&
                  connect(socket_, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0;
   }
   ~Raw() {
@@ -79,6 +85,12 @@ class Raw {
   bool answers_within(double seconds) {
     pollfd wait{socket_, POLLIN, 0};
     return poll(&wait, 1, static_cast<int>(seconds * 1000)) == 1;
+  }
+  //! The server closed the connection (or answered on it) within `seconds`.
+  bool closed_within(double seconds) {
+    if (!answers_within(seconds)) return false;
+    std::array<char, 256> buffer{};
+    return recv(socket_, buffer.data(), buffer.size(), MSG_PEEK) <= 0;
   }
   //! Everything the server sends until it closes, at most `seconds`.
   std::string receive(double seconds = 5.0) {
@@ -344,7 +356,7 @@ TEST(ServerHardening, PostsMustBeJsonFromThisServersOwnPage) {
   ASSERT_TRUE(charset);
   EXPECT_EQ(charset->status, 200);
 
-  const auto with = [&](const httplib::Headers& headers) {
+  const auto with = [&](const HttpHeaders& headers) {
     const auto result = client.Post("/api/fk", headers, body, "application/json");
     return result ? result->status : 0;
   };
@@ -370,7 +382,7 @@ TEST(ServerHardening, PostsMustBeJsonFromThisServersOwnPage) {
 }
 
 // 6. Sixteen connections each sending a header line every few seconds kept the server
-// unreachable: httplib's timeout is per read.
+// unreachable: the old server's (cpp-httplib's) timeout was per read.
 TEST(ServerHardening, SlowClientsAreDroppedAtTheirDeadlineAndOthersServed) {
   exmo::app::ServerOptions options;
   options.socket_timeout = std::chrono::seconds(2);
@@ -407,8 +419,9 @@ TEST(ServerHardening, SlowClientsAreDroppedAtTheirDeadlineAndOthersServed) {
   expect_up(served);
 }
 
-// 6. One client address holds at most so many connections, and all clients together so many;
-// the others are refused at once with 503 instead of waiting for a worker.
+// 6. One client address holds at most so many connections, and all clients together so many.
+// Connections whose requests are under way are never closed for another: past a cap, a new one
+// is refused at once with 503 and Retry-After instead of waiting.
 TEST(ServerHardening, ConnectionsAreBoundedPerClientAndInAll) {
   for (const auto& [per_client, total] : {std::pair{3, 100}, std::pair{100, 3}}) {
     exmo::app::ServerOptions options;
@@ -416,23 +429,26 @@ TEST(ServerHardening, ConnectionsAreBoundedPerClientAndInAll) {
     options.max_connections_per_client = per_client;
     options.max_connections = total;
     const Served served(options);
-    std::vector<std::unique_ptr<Raw>> idle;
+    // Three requests whose bodies are still arriving.
+    std::vector<std::unique_ptr<Raw>> busy;
     for (int k = 0; k < 3; ++k) {
-      idle.push_back(std::make_unique<Raw>(served.port()));
-      ASSERT_TRUE(idle.back()->connected());
-      ASSERT_TRUE(idle.back()->send_all("GET /api/machines HTTP/1.1\r\n"));
+      busy.push_back(std::make_unique<Raw>(served.port()));
+      ASSERT_TRUE(busy.back()->connected());
+      ASSERT_TRUE(busy.back()->send_all(post_head(served, "/api/fk", "\r\nContent-Length: 100") +
+                                        "\r\n\r\n{"));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     const auto start = Clock::now();
     const std::string refused = ask(
         served, fmt::format("GET /api/machines HTTP/1.1\r\nHost: {}", host_of(served)), "", 2.0);
     EXPECT_EQ(status_of(refused), 503) << refused;
+    EXPECT_NE(refused.find("\r\nRetry-After: 1\r\n"), std::string::npos) << refused;
     EXPECT_EQ(error_in(refused)["message"],
               fmt::format("too many connections (at most {} in all, {} from one address); try "
                           "again",
                           total, per_client));
     EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 1.0);
-    idle.clear();
+    busy.clear();
     // Their slots are free again once they close.
     bool served_again = false;
     for (int attempt = 0; attempt < 20 && !served_again; ++attempt) {
@@ -443,6 +459,130 @@ TEST(ServerHardening, ConnectionsAreBoundedPerClientAndInAll) {
     }
     EXPECT_TRUE(served_again);
   }
+}
+
+// Issue 27: 32 half-open connections from one address turned away every other client of that
+// address, and 64 from 2-4 other addresses turned away 127.0.0.1. Now idle and slow connections
+// (nothing sent, or a request line and headers trickling in) give way to new ones: the oldest
+// waiting connection of the same address is closed, or at the total cap one of the address
+// holding the most. The caps here are small (8 per address, 32 in all) so that 16 connections
+// each from 127.0.0.2-.5, half idle and half slow, are four times the total.
+TEST(ServerHardening, IdleAndSlowClientsOfOtherAddressesLockOutNoOne) {
+  exmo::app::ServerOptions options;
+  options.max_connections_per_client = 8;
+  options.max_connections = 32;
+  const Served served(options);
+  std::vector<std::unique_ptr<Raw>> held;
+  for (const char* from : {"127.0.0.2", "127.0.0.3", "127.0.0.4", "127.0.0.5"}) {
+    for (int k = 0; k < 16; ++k) {
+      held.push_back(std::make_unique<Raw>(served.port(), from));
+      ASSERT_TRUE(held.back()->connected()) << from;
+      if (k % 2 == 1) {
+        ASSERT_TRUE(held.back()->send_all(
+            fmt::format("GET /api/machines HTTP/1.1\r\nHost: {}\r\n", host_of(served))));
+      }
+    }
+  }
+  // Each address keeps its 8 newest: the server closed the other 32 at once.
+  const auto start = Clock::now();
+  int closed = 0;
+  while (closed < 32 && Clock::now() - start < std::chrono::seconds(3)) {
+    closed = 0;
+    for (const auto& raw : held) closed += raw->closed_within(0.0) ? 1 : 0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(closed, 32);
+  // 127.0.0.1 is served at once, though all 32 places are taken, and so is 127.0.0.2 itself,
+  // though it holds its 8.
+  expect_up(served);
+  const std::string again =
+      ask(served, fmt::format("GET /api/machines HTTP/1.1\r\nHost: {}", host_of(served)), "", 2.0);
+  EXPECT_EQ(status_of(again), 200) << again;
+  {
+    Raw own(served.port(), "127.0.0.2");
+    ASSERT_TRUE(own.connected());
+    ASSERT_TRUE(own.send_all(
+        fmt::format("GET /api/machines HTTP/1.1\r\nHost: {}\r\n\r\n", host_of(served))));
+    EXPECT_EQ(status_of(own.receive(2.0)), 200);
+  }
+  // Opened again and again, they lock out no one either.
+  for (int wave = 0; wave < 3; ++wave) {
+    for (int k = 0; k < 16; ++k) {
+      held[static_cast<std::size_t>(k)] = std::make_unique<Raw>(served.port(), "127.0.0.3");
+    }
+    expect_up(served);
+  }
+}
+
+// Issue 27: the server accepted a duplicate Host, an empty Origin, and a NUL byte (and whatever
+// followed it) after the JSON body.
+TEST(ServerHardening, ADuplicateHostAnEmptyOriginAndTrailingBytesAreRefused) {
+  const Served served;
+  const std::string fk = R"({"cylinders": [1.2, 1.2, 1.2]})";
+  const auto post = [&](const std::string& extra, const std::string& body) {
+    return ask(
+        served,
+        post_head(served, "/api/fk", fmt::format("{}\r\nContent-Length: {}", extra, body.size())),
+        body);
+  };
+  EXPECT_EQ(status_of(post("", fk)), 200);
+  const std::string twice = post(fmt::format("\r\nHost: {}", host_of(served)), fk);
+  EXPECT_EQ(status_of(twice), 400) << twice;
+  EXPECT_EQ(error_in(twice)["message"], "Host: given more than once");
+  // Another name beside this server's: a proxy in front might have read either.
+  const std::string other = post("\r\nHost: evil.example", fk);
+  EXPECT_EQ(status_of(other), 400) << other;
+  const std::string empty_origin = post("\r\nOrigin: ", fk);
+  EXPECT_EQ(status_of(empty_origin), 403) << empty_origin;
+  EXPECT_EQ(error_in(empty_origin)["message"], "Origin '': this server answers only its own page");
+
+  const std::string nul = post("", fk + std::string(1, '\0') + "garbage");
+  EXPECT_EQ(status_of(nul), 400) << nul;
+  EXPECT_EQ(error_in(nul)["message"],
+            fmt::format("request body: a NUL byte at byte {}, with 7 more bytes after it; send the "
+                        "JSON text alone",
+                        fk.size()));
+  EXPECT_EQ(error_in(nul)["kind"], "syntax");
+  const std::string text_after = post("", fk + " x");
+  EXPECT_EQ(status_of(text_after), 400) << text_after;
+  EXPECT_NE(error_in(text_after)["message"].get<std::string>().find("malformed JSON"),
+            std::string::npos);
+  // Bytes past the Content-Length are the next request: not HTTP, refused, and the connection
+  // closed.
+  Raw raw(served.port());
+  ASSERT_TRUE(raw.connected());
+  ASSERT_TRUE(
+      raw.send_all(post_head(served, "/api/fk", fmt::format("\r\nContent-Length: {}", fk.size())) +
+                   "\r\n\r\n" + fk + "\x01\x02 junk\r\n\r\n"));
+  std::string both = raw.receive(3.0);
+  for (int k = 0; k < 4 && both.find("HTTP/1.1 400 ") == std::string::npos; ++k) {
+    both += raw.receive(1.0);
+  }
+  EXPECT_EQ(status_of(both), 200) << both;
+  const auto second = both.find("HTTP/1.1 400 ");
+  ASSERT_NE(second, std::string::npos) << both;
+  EXPECT_EQ(error_in(both.substr(second))["message"],
+            "request: not readable as HTTP/1.1 (bad method)");
+  EXPECT_TRUE(raw.closed_within(2.0));
+  expect_up(served);
+}
+
+// Issue 27: the 414 read " : HTTP status 414".
+TEST(ServerHardening, ALongRequestLineIsA414NamingTheLimit) {
+  const Served served;
+  const std::string answer = ask(served, "GET /" + std::string(70000, 'a') + " HTTP/1.1", "", 5.0);
+  EXPECT_EQ(status_of(answer), 414) << answer.substr(0, 300);
+  EXPECT_EQ(error_in(answer)["message"],
+            "request line: longer than the server's limit of 65536 bytes");
+  EXPECT_EQ(error_in(answer)["kind"], "limit");
+  const std::string headers = ask(served,
+                                  fmt::format("GET / HTTP/1.1\r\nHost: {}\r\nX-Long: {}",
+                                              host_of(served), std::string(70000, 'a')),
+                                  "", 5.0);
+  EXPECT_EQ(status_of(headers), 431) << headers.substr(0, 300);
+  EXPECT_EQ(error_in(headers)["message"],
+            "request line and headers: longer than the server's limit of 65536 bytes");
+  expect_up(served);
 }
 
 //! Options for 16 heavy requests and 32 slow clients at once, all from 127.0.0.1.
@@ -476,16 +616,18 @@ std::string long_motion(double seconds) {
       .dump();
 }
 
-//! kB of this process's resident memory (the server runs in it), from /proc/self/status.
-long resident_kilobytes() {
+//! kB of this process's memory (the server runs in it), from /proc/self/status: `field` VmRSS
+//! (resident now) or VmHWM (the peak of resident memory).
+long status_kilobytes(const std::string& field = "VmRSS") {
   std::ifstream status("/proc/self/status");
   std::string line;
   while (std::getline(status, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+    if (line.rfind(field + ":", 0) == 0) return std::stol(line.substr(field.size() + 1));
   }
-  ADD_FAILURE() << "no VmRSS in /proc/self/status";
+  ADD_FAILURE() << "no " << field << " in /proc/self/status";
   return 0;
 }
+long resident_kilobytes() { return status_kilobytes(); }
 
 // The reproducers over and over, at the server's default limits: chunked bodies that would go on
 // for 8 MiB, bodies nested 100,000 deep, plans of 36,000 s. Before, one 500 MB chunked body
@@ -576,7 +718,7 @@ TEST(ServerHardening, HeavyRequestsStopAtTheirCpuDeadlineAndTheMachineListIsAnsw
   // 900 s at 10 ms through the closed loop: about 0.1 s of CPU time each (the closed loop alone
   // runs at about 13,000 times real time, docs/performance.md), past a deadline of 0.02 s.
   const std::string heavy = long_motion(900);
-  std::vector<std::optional<httplib::Result>> results(16);
+  std::vector<std::optional<HttpResult>> results(16);
   std::atomic<int> finished{0};
   std::vector<std::thread> heavies;
   for (auto& result : results) {
@@ -595,8 +737,8 @@ TEST(ServerHardening, HeavyRequestsStopAtTheirCpuDeadlineAndTheMachineListIsAnsw
   for (auto& thread : heavies) thread.join();
   EXPECT_GE(rounds, 1) << "the machine list was not asked for while the heavy requests ran";
   for (const auto& result : results) {
-    ASSERT_TRUE(result && *result) << "a heavy request got no answer: "
-                                   << (result ? httplib::to_string(result->error()) : "not sent");
+    ASSERT_TRUE(result && *result)
+        << "a heavy request got no answer: " << (result ? result->error() : "not sent");
     EXPECT_EQ((*result)->status, 422) << (*result)->body;
     const json error = json::parse((*result)->body)["error"];
     EXPECT_EQ(error["message"],
@@ -605,6 +747,120 @@ TEST(ServerHardening, HeavyRequestsStopAtTheirCpuDeadlineAndTheMachineListIsAnsw
     EXPECT_EQ(error["kind"], "limit");
   }
   slow.clear();
+  expect_up(served);
+}
+
+// Issue 27: heavy requests take one of a bounded number of workers, or wait in a bounded queue;
+// past both, they are answered 503 with Retry-After at once, and the light routes still answer.
+TEST(ServerHardening, AFullWorkerPoolIsA503WithRetryAfter) {
+  exmo::app::ServerOptions options;
+  options.worker_threads = 1;
+  options.max_queued = 1;
+  const Served served(options);
+  // 1,200 s through the closed loop at 10 ms: some 0.1 s of CPU time each, while the six
+  // requests arrive within a few milliseconds.
+  const std::string heavy = long_motion(1200);
+  std::vector<std::unique_ptr<Raw>> sent;
+  for (int k = 0; k < 6; ++k) {
+    sent.push_back(std::make_unique<Raw>(served.port()));
+    ASSERT_TRUE(sent.back()->connected());
+    ASSERT_TRUE(sent.back()->send_all(
+        post_head(served, "/api/simulate", fmt::format("\r\nContent-Length: {}", heavy.size())) +
+        "\r\n\r\n" + heavy));
+  }
+  expect_up(served);
+  int answered = 0, busy = 0;
+  for (const auto& raw : sent) {
+    const std::string answer = raw->receive(60.0);
+    const int status = status_of(answer);
+    EXPECT_TRUE(status == 200 || status == 503) << answer.substr(0, 300);
+    if (status == 200) ++answered;
+    if (status != 503) continue;
+    ++busy;
+    EXPECT_NE(answer.find("\r\nRetry-After: 1\r\n"), std::string::npos) << answer;
+    EXPECT_EQ(error_in(answer)["message"],
+              "server busy: 2 requests are being answered or waiting, the most it takes; try "
+              "again");
+    EXPECT_EQ(error_in(answer)["kind"], "limit");
+  }
+  EXPECT_GE(answered, 2);
+  EXPECT_GE(busy, 1);
+  EXPECT_EQ(answered + busy, 6);
+}
+
+//! Plans of 3,500 s and simulations of 3,000 s at 10 ms (the heaviest of issue 27's probe),
+//! `count` of them at once from as many clients, and each set-point table of `tables` plans
+//! streamed as CSV meanwhile; what went wrong, or nothing.
+std::string heavy_requests(const Served& served, int count, int tables) {
+  const std::string plan = long_motion(3500), simulation = long_motion(3000);
+  std::vector<std::string> failures(static_cast<std::size_t>(count + tables));
+  std::vector<std::thread> clients;
+  for (int k = 0; k < count + tables; ++k) {
+    clients.emplace_back([&, k] {
+      auto client = served.client();
+      const bool table = k >= count;
+      const std::string path = table        ? "/api/plan/setpoints.csv"
+                               : k % 2 == 0 ? "/api/plan"
+                                            : "/api/simulate";
+      const auto result =
+          client.Post(path, table || k % 2 == 0 ? plan : simulation, "application/json");
+      std::string& failed = failures[static_cast<std::size_t>(k)];
+      if (!result) {
+        failed = path + ": no answer: " + result.error();
+      } else if (result->status != 200) {
+        failed = fmt::format("{}: {}: {}", path, result->status, result->body.substr(0, 300));
+      } else if (table && std::count(result->body.begin(), result->body.end(), '\n') != 350002) {
+        failed = path + ": not the 350,001 rows and the header";
+      } else if (!table && result->body.size() > (4u << 20)) {
+        failed = fmt::format(
+            "{}: an answer of {} bytes, more than the 4 MiB expected for 2,000 "
+            "instants",
+            path, result->body.size());
+      }
+    });
+  }
+  for (auto& thread : clients) thread.join();
+  std::string all;
+  for (const auto& failed : failures) all += failed.empty() ? "" : failed + "\n";
+  return all;
+}
+
+// Issue 27: 16 heavy requests at once took the server to 4.32 GB, and one answer was 222 MB of
+// JSON. Now an answer carries the charts at 2,000 instants at most, and a table is streamed as
+// CSV; the process's peak resident memory (the server runs in it) stays under 1 GB.
+TEST(ServerHardening, SixteenHeavyRequestsInFlightStayUnderOneGigabyte) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's quarantine and shadow memory say nothing of the server's";
+#endif
+  exmo::app::ServerOptions options;
+  options.request_cpu_time = std::chrono::seconds(60);  // slow machines finish, too
+  options.worker_threads = 4;  // the most by default, whatever this machine's cores
+  const Served served(options);
+  EXPECT_EQ(heavy_requests(served, 16, 2), "");
+  const long peak = status_kilobytes("VmHWM");
+  std::cout << "peak resident memory " << peak / 1024 << " MB with 16 heavy requests\n";
+  EXPECT_LT(peak, 1024 * 1024) << "kB";
+  expect_up(served);
+}
+
+// The long run behind the `slow` label (ctest -L slow), skipped otherwise: 32 heavy requests at
+// once, eight times over, with four tables streamed each time.
+TEST(ServerStress, RoundsOfThirtyTwoHeavyRequestsStayUnderOneGigabyte) {
+  if (std::getenv("EXMO_STRESS") == nullptr) GTEST_SKIP() << "set EXMO_STRESS=1 (ctest -L slow)";
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's quarantine and shadow memory say nothing of the server's";
+#endif
+  exmo::app::ServerOptions options;
+  options.request_cpu_time = std::chrono::seconds(60);
+  options.worker_threads = 4;
+  const Served served(options);
+  for (int round = 0; round < 8; ++round) {
+    EXPECT_EQ(heavy_requests(served, 32, 4), "") << "round " << round;
+    const long peak = status_kilobytes("VmHWM");
+    std::cout << "round " << round << ": peak resident memory " << peak / 1024 << " MB, now "
+              << resident_kilobytes() / 1024 << " MB\n";
+    EXPECT_LT(peak, 1024 * 1024) << "kB, round " << round;
+  }
   expect_up(served);
 }
 

@@ -14,10 +14,6 @@
 #include "cli_run.hpp"
 #include "exmo/exmo.hpp"
 #include "exmo/io/urdf.hpp"
-
-// After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
-#include <httplib.h>
-
 #include "served.hpp"
 
 namespace {
@@ -48,7 +44,7 @@ class ServerUrdfPositions : public ::testing::Test {
   std::filesystem::path directory_;
 };
 
-json post(httplib::Client& client, const std::string& path, const json& body, int status) {
+json post(HttpClient& client, const std::string& path, const json& body, int status) {
   const auto result = client.Post(path, body.dump(), "application/json");
   EXPECT_TRUE(result);
   if (!result) return {};

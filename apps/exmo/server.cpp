@@ -1,33 +1,38 @@
 #include "server.hpp"
 
-#include <arpa/inet.h>
+// Boost 1.74's Asio uses std::exchange without including <utility>.
+#include <utility>
+//
 #include <fmt/format.h>
+#include <malloc.h>
+#include <sys/resource.h>
 
 #include <algorithm>
-#include <array>
 #include <atomic>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
 #include <cctype>
 #include <functional>
+#include <future>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <semaphore>
+#include <ostream>
 #include <set>
+#include <streambuf>
 #include <string_view>
 #include <thread>
 
 #include "errors.hpp"
 #include "exmo/core/deadline.hpp"
 #include "exmo/exmo.hpp"
+#include "server_guard.hpp"
 #include "server_request.hpp"
 #include "server_routes.hpp"
-
-// After Eigen (through the exmo headers): httplib brings <resolv.h>, whose _res macro breaks Eigen.
-#include <httplib.h>
-
-#include "server_guard.hpp"
 
 // The front end, built by Vite and embedded at build time by cmake/embed.cmake (cmake/web.cmake).
 namespace exmo::web_assets {
@@ -45,401 +50,247 @@ std::string_view machine_schema();
 namespace exmo::app {
 namespace {
 
+namespace net = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+using tcp = net::ip::tcp;
 using nlohmann::json;
 
-//! The kind of an error answer httplib gives before a handler runs: a body over the limit (413),
-//! a request that cannot be read (400); none for an unknown route (404).
-std::optional<ErrorKind> transport_fault(int status) {
-  if (status == 413) return ErrorKind::Limit;
-  if (status == 400) return ErrorKind::Syntax;
-  return std::nullopt;
-}
+//! A request's line and headers together; past it, 414 (the line alone) or 431.
+constexpr std::uint32_t max_head_bytes{64u << 10};
+//! The most workers for plans and simulations by default, for memory: each of the heaviest
+//! requests holds its whole table (and its run) while it works. Four, with the rest of 16 such
+//! requests queued, peaked at 482 MB resident (docs/reliability.md); one per core on a large
+//! machine would not stay under 1 GB.
+constexpr int max_default_workers{4};
+//! A streamed answer is sent in chunks of about this size.
+constexpr std::size_t chunk_bytes{64u << 10};
+//! What a connection whose request was not read to its end still reads (and drops) before it
+//! closes, so that closing with unread bytes does not reset it before the client has the answer.
+constexpr std::size_t max_dropped_bytes{1u << 20};
+constexpr std::chrono::seconds linger{1};
 
-std::string lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
+const std::string internal_error =
+    R"({"error":{"message":"internal error","kind":null,"key":null,"line":null}})";
 
-//! Sets the answer's body, never compressed: httplib compresses a body it holds as the client
-//! offers, with brotli at its slowest setting (a plan answered in 0.10 s took 3.9 s), but sends a
-//! sized provider's bytes as they are. On the loopback the desk talks over, plain is fastest.
-void set_uncompressed(httplib::Response& response, std::string body, const char* type) {
-  auto shared = std::make_shared<const std::string>(std::move(body));
-  response.set_content_provider(
-      shared->size(), type,
-      [shared](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
-        return sink.write(shared->data() + offset, length);
-      });
-}
-
-std::string trimmed(std::string_view text) {
-  const auto first = text.find_first_not_of(" \t");
-  if (first == std::string_view::npos) return {};
-  return std::string(text.substr(first, text.find_last_not_of(" \t") - first + 1));
-}
-
-//! A refusal before the body is read: its status, message and kind.
-struct Refusal {
-  int status;
-  std::string message;
-  std::optional<ErrorKind> kind;
+//! What a route answers.
+struct Answer {
+  int status{200};
+  std::string body;
+  std::string type{"application/json"};
+  bool close{false};        //!< the request's body was left unread: the connection closes
+  bool retry_after{false};  //!< a 503 that a client may retry in a second
+  bool asset{false};        //!< a file of the desk: not cached, its type not sniffed
 };
 
-//! `text` is a numeric IPv4 or IPv6 address.
-bool is_ip_literal(const std::string& text) {
-  std::array<unsigned char, 16> address{};
-  return inet_pton(AF_INET, text.c_str(), address.data()) == 1 ||
-         inet_pton(AF_INET6, text.c_str(), address.data()) == 1;
+Answer error_answer(int status, const std::string& message, std::optional<ErrorKind> kind,
+                    const ErrorContext& context = {}) {
+  return {status, json_text(error_json(message, kind, context))};
 }
 
-bool is_loopback(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.starts_with("127.");
-}
-
-bool is_wildcard(const std::string& host) {
-  return host.empty() || host == "0.0.0.0" || host == "::";
-}
-
-//! Which Host (and Origin) headers name this server: its bound address and port. A browser
-//! sends the name it resolved; a page of another site that makes a name of its own resolve here
-//! (DNS rebinding) sends that name, which is refused.
-class HostCheck {
- public:
-  HostCheck(std::string bound, int port) : bound_(lower(std::move(bound))), port_(port) {}
-
-  //! "127.0.0.1:8080", "[::1]:8080", "localhost:8080".
-  bool allows(std::string_view host_and_port) const {
-    std::string host = lower(std::string(host_and_port));
-    int port = 80;
-    if (host.starts_with("[")) {
-      const auto close = host.find(']');
-      if (close == std::string::npos) return false;
-      const std::string rest = host.substr(close + 1);
-      host = host.substr(1, close - 1);
-      if (!rest.empty() && !parse_port(rest, port)) return false;
-    } else if (const auto colon = host.find(':'); colon != std::string::npos) {
-      if (!parse_port(host.substr(colon), port)) return false;
-      host.resize(colon);
+//! `%41` as `A`; an escape that is not two hex digits stays as it is.
+std::string percent_decoded(std::string_view text) {
+  const auto hex = [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return std::isdigit(u) ? u - '0' : std::tolower(u) - 'a' + 10;
+  };
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    if (text[k] == '%' && k + 2 < text.size() &&
+        std::isxdigit(static_cast<unsigned char>(text[k + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(text[k + 2]))) {
+      out += static_cast<char>(hex(text[k + 1]) * 16 + hex(text[k + 2]));
+      k += 2;
+    } else {
+      out += text[k];
     }
-    if (port != port_) return false;
-    if (host == bound_) return true;
-    if (is_loopback(bound_) && is_loopback(host)) return host == "localhost" || host == bound_;
-    // Bound to every address: any numeric address of this machine, or localhost; never a name.
-    return is_wildcard(bound_) && (host == "localhost" || is_ip_literal(host));
+  }
+  return out;
+}
+
+//! A pool of `threads` workers with room for `queued` more jobs; past that a job is refused,
+//! so that what waits, and what it holds, stays bounded. With `trim`, memory freed by a job is
+//! given back to the system after it.
+class WorkPool {
+ public:
+  WorkPool(int threads, int queued, bool trim)
+      : pool_(static_cast<std::size_t>(threads)), capacity_(threads + queued), trim_(trim) {}
+  //! Runs `job` on a worker (it must not throw), or false when the pool is full.
+  bool try_post(std::function<void()> job) {
+    if (taken_.fetch_add(1) >= capacity_) {
+      taken_.fetch_sub(1);
+      return false;
+    }
+    net::post(pool_, [this, job = std::move(job)] {
+      job();
+      taken_.fetch_sub(1);
+      // A plan's table and its answer are freed into this thread's malloc arena, which glibc
+      // would otherwise keep: resident memory would grow to the sum of the workers' peaks. Only
+      // after heavy jobs: a trim made some 1,500 madvise calls (strace), which cut fk's rate
+      // to a tenth.
+      if (trim_) malloc_trim(0);
+    });
+    return true;
+  }
+  int capacity() const { return capacity_; }
+
+ private:
+  net::thread_pool pool_;
+  std::atomic<int> taken_{0};
+  int capacity_;
+  bool trim_;
+};
+
+//! An output stream's buffer that hands its text on in chunks of chunk_bytes, through `send`
+//! (false once the connection is gone, after which the rest is dropped).
+class ChunkBuffer : public std::streambuf {
+ public:
+  using Send = std::function<bool(std::string text, bool last)>;
+  explicit ChunkBuffer(Send send) : send_(std::move(send)) {}
+  bool started() const { return started_; }
+  //! Sends what is left as the last chunk; false when the connection is gone.
+  bool finish() {
+    if (failed_) return false;
+    started_ = true;
+    return send_(std::move(pending_), true);
+  }
+
+ protected:
+  std::streamsize xsputn(const char* text, std::streamsize size) override {
+    if (failed_) return 0;
+    pending_.append(text, static_cast<std::size_t>(size));
+    if (pending_.size() >= chunk_bytes) {
+      started_ = true;
+      failed_ = !send_(std::exchange(pending_, {}), false);
+    }
+    return failed_ ? 0 : size;
+  }
+  int_type overflow(int_type c) override {
+    if (traits_type::eq_int_type(c, traits_type::eof())) return traits_type::not_eof(c);
+    const char one = traits_type::to_char_type(c);
+    return xsputn(&one, 1) == 1 ? c : traits_type::eof();
   }
 
  private:
-  static bool parse_port(const std::string& text, int& port) {
-    if (text.size() < 2 || text.size() > 6 || text[0] != ':') return false;
-    port = 0;
-    for (std::size_t k = 1; k < text.size(); ++k) {
-      if (!std::isdigit(static_cast<unsigned char>(text[k]))) return false;
-      port = port * 10 + (text[k] - '0');
-    }
-    return true;
-  }
-  std::string bound_;
-  int port_;
+  Send send_;
+  std::string pending_;
+  bool started_{false}, failed_{false};
 };
 
 }  // namespace
 
 struct Server::Impl {
+  class Session;
+  using Route = std::function<json(const json&)>;
+  using CsvRoute = std::function<void(const json&, std::ostream&)>;
+  //! What a route costs: light ones (fk, ik, reach, a machine) run on a small pool of their own;
+  //! heavy ones (teach, plan, simulate) take one of options.worker_threads workers and stop once
+  //! they have used options.request_cpu_time, so that however many plans run, the light routes
+  //! are still answered.
+  enum class Work { Light, Heavy };
+  struct PostRoute {
+    Work work;
+    Route route;   //!< answers JSON
+    CsvRoute csv;  //!< or streams CSV, chunked
+  };
+
   ServerOptions options;
-  GuardedServer http;
-  std::mutex run_mutex;  //!< orders run() and stop(), which may come from different threads
-  bool run_started{false};
-  bool stop_requested{false};
-  std::atomic<bool> run_finished{false};
+  Admission admission;
+  std::map<std::string, PostRoute> post_routes;
+  std::map<std::string, std::pair<std::string_view, const char*>> assets;  //!< GET, by path
   std::mutex machines_mutex;
   std::map<std::string, std::string> machine_answers;  //!< GET /api/machines/{name}, by name
-  std::set<std::string> post_paths;                    //!< the POST routes
-  std::optional<HostCheck> hosts;                      //!< set by bind()
-  std::counting_semaphore<> answering;  //!< heavy routes, options.worker_threads at once
+  std::optional<RequestGuard> guard;                   //!< set by bind()
+  std::atomic<bool> stopping{false};
+  // Destroyed in reverse: the pools' workers first (each finishes its job), then the connections.
+  net::io_context io{1};
+  tcp::acceptor acceptor{io};
+  net::steady_timer accept_pause{io};
+  WorkPool light{2, 256, false};
+  WorkPool heavy;
 
-  static ConnectionLimits limits_of(const ServerOptions& options) {
-    ConnectionLimits limits;
-    limits.request_deadline = options.socket_timeout;
-    limits.io_timeout = options.socket_timeout;
-    // The body, the headers (httplib takes 8 KiB a line) and a chunked body's framing.
-    limits.max_request_bytes = 2 * options.max_body_bytes + (64u << 10);
-    limits.max_connections = options.max_connections;
-    limits.max_connections_per_client = options.max_connections_per_client;
-    return limits;
+  static int workers_of(const ServerOptions& options) {
+    if (options.worker_threads > 0) return options.worker_threads;
+    return static_cast<int>(
+        std::clamp(std::thread::hardware_concurrency(), 1u, unsigned{max_default_workers}));
   }
 
   explicit Impl(ServerOptions chosen)
-      : options(std::move(chosen)), http(limits_of(options)), answering(options.worker_threads) {
-    http.new_task_queue = [threads = http.threads_needed()] {
-      return new httplib::ThreadPool(static_cast<std::size_t>(threads));
-    };
-    // SO_REUSEADDR only: a restart may bind while old connections linger, but a second server on
-    // the same port fails (httplib's default, SO_REUSEPORT, would let both listen and share it).
-    http.set_socket_options([](socket_t socket) {
-      const int yes = 1;
-      setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
-    });
-    http.set_payload_max_length(options.max_body_bytes);
-    const auto seconds = static_cast<time_t>(options.socket_timeout.count());
-    http.set_read_timeout(seconds, 0);
-    http.set_write_timeout(seconds, 0);
-    http.set_keep_alive_timeout(seconds);
-    http.set_error_handler([this](const httplib::Request& request, httplib::Response& response) {
-      // An answer was made already (set_uncompressed leaves the body to its provider).
-      if (!response.body.empty() || response.has_header("Content-Type")) return;
-      try {
-        response.set_content(json_text(error_json(transport_message(request, response.status),
-                                                  transport_fault(response.status))),
-                             "application/json");
-      } catch (...) {
-        response.set_content(R"({"error":{"message":"internal error","kind":null,"key":null,)"
-                             R"("line":null}})",
-                             "application/json");
-      }
-    });
-    // What a route throws that answer() did not catch: exmo's own fault, but an answer still.
-    http.set_exception_handler(
-        [](const httplib::Request&, httplib::Response& response, std::exception_ptr) {
-          response.status = 500;
-          response.set_content(R"({"error":{"message":"internal error","kind":null,"key":null,)"
-                               R"("line":null}})",
-                               "application/json");
-        });
-    http.set_pre_routing_handler(
-        [this](const httplib::Request& request, httplib::Response& response) {
-          std::optional<Refusal> refused;
-          try {
-            refused = refusal(request);
-          } catch (...) {
-            refused = Refusal{500, "internal error", std::nullopt};
-          }
-          if (!refused) return httplib::Server::HandlerResponse::Unhandled;
-          // Its body, if any, is left unread: the connection cannot carry another request.
-          GuardedServer::close_after_answer();
-          response.status = refused->status;
-          response.set_content(json_text(error_json(refused->message, refused->kind)),
-                               "application/json");
-          return httplib::Server::HandlerResponse::Handled;
-        });
-    serve_front_end();
-    http.Get("/api/machines", [this](const httplib::Request&, httplib::Response& response) {
-      answer(response, [] { return json_text(json(preset_names())); });
-    });
-    http.Get("/api/schema", [this](const httplib::Request&, httplib::Response& response) {
-      static const std::string schema = json_text(vocabulary_json());
-      answer(response, [] { return schema; });
-    });
-    http.Get(R"(/api/machines/([^/]+))",
-             [this](const httplib::Request& request, httplib::Response& response) {
-               answer(response, [&] { return cached_machine(request.matches[1]); });
-             });
-    post("/api/fk", fk_answer);
-    post("/api/ik", ik_answer);
-    post("/api/reach", reach_answer);
-    post("/api/teach", teach_answer, Work::Heavy);
+      : options(std::move(chosen)),
+        admission(options.max_connections, options.max_connections_per_client),
+        heavy(workers_of(options), options.max_queued, true) {
+    assets = {
+        {"/", {web_assets::index_html(), "text/html; charset=utf-8"}},
+        {"/index.html", {web_assets::index_html(), "text/html; charset=utf-8"}},
+        {"/app.js", {web_assets::app_js(), "text/javascript; charset=utf-8"}},
+        {"/app.css", {web_assets::app_css(), "text/css; charset=utf-8"}},
+        {"/api/schema/program", {schema_assets::program_schema(), "application/schema+json"}},
+        {"/api/schema/machine", {schema_assets::machine_schema(), "application/schema+json"}}};
     const std::size_t max_samples = options.max_samples;
-    post(
-        "/api/plan", [max_samples](const json& body) { return plan_answer(body, max_samples); },
-        Work::Heavy);
-    post(
-        "/api/simulate",
-        [max_samples](const json& body) { return simulate_answer(body, max_samples); },
-        Work::Heavy);
+    post_routes = {{"/api/fk", {Work::Light, fk_answer, {}}},
+                   {"/api/ik", {Work::Light, ik_answer, {}}},
+                   {"/api/reach", {Work::Light, reach_answer, {}}},
+                   {"/api/teach", {Work::Heavy, teach_answer, {}}},
+                   {"/api/plan",
+                    {Work::Heavy,
+                     [max_samples](const json& body) { return plan_answer(body, max_samples); },
+                     {}}},
+                   {"/api/simulate",
+                    {Work::Heavy,
+                     [max_samples](const json& body) { return simulate_answer(body, max_samples); },
+                     {}}},
+                   {"/api/plan/setpoints.csv",
+                    {Work::Heavy,
+                     {},
+                     [max_samples](const json& body, std::ostream& out) {
+                       plan_table_csv(body, max_samples, out);
+                     }}},
+                   {"/api/simulate/tracking.csv",
+                    {Work::Heavy, {}, [max_samples](const json& body, std::ostream& out) {
+                       simulate_tracking_csv(body, max_samples, out);
+                     }}}};
   }
 
-  std::string transport_message(const httplib::Request& request, int status) const {
-    if (status == 404) return fmt::format("no such resource: {} {}", request.method, request.path);
-    if (status == 413) return body_over_limit();
-    if (status == 400) {
-      return fmt::format(
-          "{} {}: the request could not be read (malformed, or not complete within {} s)",
-          request.method, request.path, options.socket_timeout.count());
-    }
-    return fmt::format("{} {}: HTTP status {}", request.method, request.path, status);
-  }
-
-  std::string body_over_limit() const {
-    return fmt::format("request body: larger than the server's limit of {} bytes",
-                       options.max_body_bytes);
-  }
-
-  //! What is refused once the headers are read, before any body: another host or origin (403),
-  //! a method or POST route the server does not have (404), a POST that is not JSON (415), a
-  //! body it could not bound by its framing (400, 411) or over the limit (413).
-  std::optional<Refusal> refusal(const httplib::Request& request) const {
-    const std::string host = request.get_header_value("Host");
-    if (!hosts || !hosts->allows(host)) {
-      return Refusal{403,
-                     fmt::format("Host '{}': this server answers only requests for its own "
-                                 "address",
-                                 host),
-                     std::nullopt};
-    }
-    if (request.has_header("Origin")) {
-      const std::string origin = request.get_header_value("Origin");
-      if (!lower(origin).starts_with("http://") || !hosts->allows(origin.substr(7))) {
-        return Refusal{403,
-                       fmt::format("Origin '{}': this server answers only its own page", origin),
-                       std::nullopt};
-      }
-    }
-    const bool get = request.method == "GET" || request.method == "HEAD";
-    const bool known_post = request.method == "POST" && post_paths.contains(request.path);
-    if (!get && !known_post) {
-      return Refusal{404, fmt::format("no such resource: {} {}", request.method, request.path),
-                     std::nullopt};
-    }
-    const bool chunked = request.has_header("Transfer-Encoding");
-    const bool sized = request.has_header("Content-Length");
-    if (chunked &&
-        (sized || lower(trimmed(request.get_header_value("Transfer-Encoding"))) != "chunked")) {
-      return Refusal{400,
-                     "Transfer-Encoding: only 'chunked' is read, and not with a Content-Length",
-                     ErrorKind::Syntax};
-    }
-    if (get) {
-      if (chunked || (sized && request.get_header_value("Content-Length") != "0")) {
-        return Refusal{400, fmt::format("{} {}: a GET has no body", request.method, request.path),
-                       ErrorKind::Syntax};
-      }
-      return std::nullopt;
-    }
-    const std::string type = request.get_header_value("Content-Type");
-    if (lower(trimmed(type.substr(0, type.find(';')))) != "application/json") {
-      return Refusal{415,
-                     fmt::format("Content-Type '{}': the request body must be "
-                                 "application/json",
-                                 type),
-                     ErrorKind::Unsupported};
-    }
-    if (request.has_header("Content-Encoding") &&
-        lower(trimmed(request.get_header_value("Content-Encoding"))) != "identity") {
-      return Refusal{415,
-                     fmt::format("Content-Encoding '{}': the body must not be encoded",
-                                 request.get_header_value("Content-Encoding")),
-                     ErrorKind::Unsupported};
-    }
-    if (!chunked && !sized) {
-      return Refusal{411, "request body: a POST needs a Content-Length (or chunked encoding)",
-                     ErrorKind::Syntax};
-    }
-    if (sized) {
-      if (request.get_header_value_count("Content-Length") != 1) {
-        return Refusal{400, "Content-Length: given more than once", ErrorKind::Syntax};
-      }
-      const std::string length = request.get_header_value("Content-Length");
-      if (length.empty() || length.size() > 19 ||
-          !std::all_of(length.begin(), length.end(),
-                       [](unsigned char c) { return std::isdigit(c); })) {
-        return Refusal{400, fmt::format("Content-Length '{}': not a number of bytes", length),
-                       ErrorKind::Syntax};
-      }
-      if (std::stoull(length) > options.max_body_bytes) {
-        return Refusal{413, body_over_limit(), ErrorKind::Limit};
-      }
-    }
-    return std::nullopt;
-  }
-
-  void serve_front_end() {
-    const auto asset = [this](const char* path, std::string_view content, const char* type) {
-      http.Get(path, [content, type](const httplib::Request&, httplib::Response& response) {
-        response.set_header("Cache-Control", "no-cache");
-        response.set_header("X-Content-Type-Options", "nosniff");
-        set_uncompressed(response, std::string(content), type);
-      });
-    };
-    asset("/", web_assets::index_html(), "text/html; charset=utf-8");
-    asset("/index.html", web_assets::index_html(), "text/html; charset=utf-8");
-    asset("/app.js", web_assets::app_js(), "text/javascript; charset=utf-8");
-    asset("/app.css", web_assets::app_css(), "text/css; charset=utf-8");
-    asset("/api/schema/program", schema_assets::program_schema(), "application/schema+json");
-    asset("/api/schema/machine", schema_assets::machine_schema(), "application/schema+json");
-  }
-
-  //! What a route costs: light ones (the machines, the schema, fk, ik, reach) are answered at
-  //! once; heavy ones (teach, plan, simulate) wait for one of options.worker_threads turns, so
-  //! that however many plans run, the light routes are still answered, and stop once they have
-  //! used options.request_cpu_time.
-  enum class Work { Light, Heavy };
-
-  //! Runs `make` and answers with its JSON text, or with {error} and the status the error earns.
+  //! Runs `make` and answers with its text, or with {error} and the status the error earns.
   //! Nothing it throws leaves it: every request gets an answer.
-  void answer(httplib::Response& response, const std::function<std::string()>& make,
-              Work work = Work::Light) {
-    int status = 200;
-    std::string body;
-    const struct Turn {
-      std::counting_semaphore<>* turns;
-      explicit Turn(std::counting_semaphore<>* s) : turns(s) {
-        if (turns) turns->acquire();
-      }
-      ~Turn() {
-        if (turns) turns->release();
-      }
-    } turn(work == Work::Heavy ? &answering : nullptr);
+  Answer answer(const std::function<std::string()>& make, Work work) const {
     try {
       try {
         std::optional<CpuBudget> budget;
         if (work == Work::Heavy) budget.emplace(options.request_cpu_time);
-        body = make();
+        return {200, make()};
       } catch (const DeadlineExceeded& error) {
-        status = 422;
-        body = json_text(error_json(
+        return error_answer(
+            422,
             fmt::format("request: stopped at the server's deadline of {:g} s of CPU time per "
                         "request; `exmo plan`, `exmo simulate` and `exmo teach` have none",
                         error.budget().count() / 1e3),
-            ErrorKind::Limit));
+            ErrorKind::Limit);
       } catch (const HttpError& error) {
-        status = error.status;
-        body = json_text(error_json(error.what(), error.kind));
+        return error_answer(error.status, error.what(), error.kind);
       } catch (const std::exception& error) {
         const auto input = input_error(error);
-        status = !input ? 500 : input->fault == InputFault::Infeasible ? 422 : 400;
-        body = json_text(input ? error_json(input->message, input->kind, input->context)
-                               : error_json(fmt::format("internal error: {}", error.what())));
+        if (!input) return error_answer(500, fmt::format("internal error: {}", error.what()), {});
+        return error_answer(input->fault == InputFault::Infeasible ? 422 : 400, input->message,
+                            input->kind, input->context);
       } catch (...) {
-        status = 500;
-        body = json_text(error_json("internal error: an unknown exception"));
+        return error_answer(500, "internal error: an unknown exception", {});
       }
     } catch (...) {
-      status = 500;
-      body = R"({"error":{"message":"internal error","kind":null,"key":null,"line":null}})";
+      return {500, internal_error};
     }
-    response.status = status;
-    set_uncompressed(response, std::move(body), "application/json");
   }
 
-  //! A POST route: its answer from the request's body, a JSON object. The body is read here,
-  //! chunked or not, and no further than the limit.
-  void post(const char* path, std::function<json(const json&)> handler, Work work = Work::Light) {
-    post_paths.emplace(path);
-    http.Post(path, [this, handler = std::move(handler), work](const httplib::Request&,
-                                                               httplib::Response& response,
-                                                               const httplib::ContentReader& read) {
-      std::string body;
-      bool over = false;
-      const bool complete = read([&](const char* data, std::size_t size) {
-        if (size > options.max_body_bytes - body.size()) {
-          over = true;
-          return false;
-        }
-        body.append(data, size);
-        return true;
-      });
-      if (!complete) {
-        GuardedServer::close_after_answer();
-        response.status = over ? 413 : 400;
-        if (over) {
-          response.set_content(json_text(error_json(body_over_limit(), ErrorKind::Limit)),
-                               "application/json");
-        }
-        return;
-      }
-      answer(
-          response, [&] { return json_text(handler(parse_body(body))); }, work);
-    });
+  Answer busy(const WorkPool& pool) const {
+    Answer refused = error_answer(
+        503,
+        fmt::format("server busy: {} requests are being answered or waiting, the most it takes; "
+                    "try again",
+                    pool.capacity()),
+        ErrorKind::Limit);
+    refused.retry_after = true;
+    return refused;
   }
 
   //! GET /api/machines/{name}, described once per preset.
@@ -455,47 +306,436 @@ struct Server::Impl {
     machine_answers.emplace(name, text);
     return text;
   }
+
+  void accept();
+  void serve(const std::shared_ptr<Session>& session, const RequestHead& head, std::string body);
 };
 
+//! One connection, served on the I/O thread: each request's head and body are read against a
+//! deadline of their own, its answer is computed on a pool, and written back here.
+class Server::Impl::Session : public Connection, public std::enable_shared_from_this<Session> {
+ public:
+  Session(Impl& server, tcp::socket socket, std::string client)
+      : server_(server),
+        stream_(std::move(socket)),
+        read_deadline_(stream_.get_executor()),
+        client_(std::move(client)) {}
+  ~Session() override {
+    if (admitted_) server_.admission.release(client_, this);
+  }
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  void start() {
+    admitted_ = true;
+    read_head();
+  }
+  bool waiting() const override { return waiting_; }
+  void close() override {
+    net::post(stream_.get_executor(), [self = shared_from_this()] { self->stream_.close(); });
+  }
+  //! Over a connection cap: a 503 at once, and closed.
+  void refuse() {
+    Answer refused = error_answer(503, server_.admission.refusal_message(), ErrorKind::Limit);
+    refused.retry_after = true;
+    refused.close = true;
+    respond(std::move(refused));
+  }
+
+  //! Writes `answer`, then reads the next request or closes. On the I/O thread.
+  void respond(Answer answer) {
+    auto response = std::make_shared<http::response<http::string_body>>(
+        static_cast<http::status>(answer.status), version_);
+    response->set(http::field::content_type, answer.type);
+    if (answer.asset) {
+      response->set(http::field::cache_control, "no-cache");
+      response->set("X-Content-Type-Options", "nosniff");
+    }
+    if (answer.retry_after) response->set(http::field::retry_after, "1");
+    const bool close = answer.close || !keep_alive_ || server_.stopping;
+    response->keep_alive(!close);
+    response->body() = std::move(answer.body);
+    response->prepare_payload();
+    if (head_only_) response->body().clear();
+    stream_.expires_after(server_.options.socket_timeout);
+    http::async_write(stream_, *response,
+                      [self = shared_from_this(), response, close, unread = answer.close](
+                          beast::error_code ec, std::size_t) {
+                        if (!ec) self->next(close, unread);
+                      });
+  }
+
+  //! Sends `text` as a chunk of a streamed answer (its head first), from a worker, and waits
+  //! until it is written; false when the connection is gone or the server stops.
+  bool send_chunk(std::string text, bool last) {
+    struct Pending {
+      std::string text;
+      std::promise<bool> written;
+    };
+    auto pending = std::make_shared<Pending>(Pending{std::move(text), {}});
+    auto written = pending->written.get_future();
+    net::post(stream_.get_executor(),
+              [self = shared_from_this(), pending, last] { self->write_chunk(pending, last); });
+    while (written.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+      if (server_.stopping) return false;
+    }
+    return written.get();
+  }
+
+  //! A streamed answer failed after its head was sent: the client sees it cut short.
+  void abort() {
+    net::post(stream_.get_executor(), [self = shared_from_this()] {
+      beast::error_code ignored;
+      self->stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
+    });
+  }
+
+ private:
+  void read_head() {
+    waiting_ = true;
+    parser_.emplace();
+    parser_->header_limit(max_head_bytes);
+    // The body's limit is checked once its framing is known (RequestGuard), naming it.
+    parser_->body_limit(std::numeric_limits<std::uint64_t>::max());
+    arm_read_deadline();
+    http::async_read_header(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_head(ec); });
+  }
+
+  //! A read's deadline, for the whole of a request's head or body (not for each read). Its expiry
+  //! cancels the read and leaves the socket open, so that the client is told why (tcp_stream's
+  //! own expiry would close it).
+  void arm_read_deadline() {
+    timed_out_ = false;
+    stream_.expires_never();
+    read_deadline_.expires_after(server_.options.socket_timeout);
+    read_deadline_.async_wait(
+        [weak = weak_from_this(), generation = ++read_generation_](beast::error_code ec) {
+          const auto self = weak.lock();
+          if (ec || !self || self->read_generation_ != generation) return;
+          self->timed_out_ = true;
+          beast::error_code ignored;
+          self->stream_.socket().cancel(ignored);
+        });
+  }
+  void disarm_read_deadline() {
+    ++read_generation_;
+    read_deadline_.cancel();
+  }
+
+  //! The client went away, or the server closed the connection: nothing to answer.
+  static bool connection_gone(const beast::error_code& ec) {
+    return ec == http::error::end_of_stream || ec == http::error::partial_message ||
+           ec == beast::error::timeout || ec.category() == net::error::get_system_category() ||
+           ec.category() == net::error::get_misc_category();
+  }
+
+  void on_head(beast::error_code ec) {
+    disarm_read_deadline();
+    if (ec) {
+      version_ = 11;
+      // A kept-alive connection that sent nothing more is closed without a word.
+      if (timed_out_ && buffer_.size() > 0) {
+        return respond(unread(
+            error_answer(400,
+                         fmt::format("request: its line and headers were not complete within {} s",
+                                     server_.options.socket_timeout.count()),
+                         ErrorKind::Syntax)));
+      }
+      if (ec == http::error::header_limit) {
+        const auto received = beast::buffers_to_string(buffer_.data());
+        const bool line = received.find("\r\n") == std::string::npos;
+        return respond(unread(
+            error_answer(line ? 414 : 431,
+                         fmt::format("request {}: longer than the server's limit of {} bytes",
+                                     line ? "line" : "line and headers", max_head_bytes),
+                         ErrorKind::Limit)));
+      }
+      return respond(unread(
+          error_answer(400, fmt::format("request: not readable as HTTP/1.1 ({})", ec.message()),
+                       ErrorKind::Syntax)));
+    }
+    waiting_ = false;
+    const auto& request = parser_->get();
+    version_ = request.version();
+    keep_alive_ = request.keep_alive();
+    head_.method = std::string(request.method_string());
+    const std::string_view target(request.target().data(), request.target().size());
+    head_.path = percent_decoded(target.substr(0, target.find('?')));
+    head_.fields.clear();
+    for (const auto& field : request) {
+      std::string name(field.name_string());
+      std::transform(name.begin(), name.end(), name.begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      head_.fields.emplace(std::move(name), std::string(field.value()));
+    }
+    head_only_ = head_.method == "HEAD";
+    std::optional<Refusal> refused;
+    try {
+      refused = server_.guard->refusal(head_);
+    } catch (...) {
+      refused = Refusal{500, "internal error", std::nullopt};
+    }
+    if (refused) {
+      return respond(unread(error_answer(refused->status, refused->message, refused->kind)));
+    }
+    parser_->body_limit(server_.options.max_body_bytes);
+    if (beast::iequals(request[http::field::expect], "100-continue")) {
+      auto go_on =
+          std::make_shared<http::response<http::empty_body>>(http::status::continue_, version_);
+      return http::async_write(
+          stream_, *go_on, [self = shared_from_this(), go_on](beast::error_code ec, std::size_t) {
+            if (!ec) self->read_body();
+          });
+    }
+    read_body();
+  }
+
+  void read_body() {
+    arm_read_deadline();
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_body(ec); });
+  }
+
+  void on_body(beast::error_code ec) {
+    disarm_read_deadline();
+    if (ec && timed_out_) {
+      return respond(unread(error_answer(
+          400,
+          fmt::format("{} {}: the request's body was not complete within {} s", head_.method,
+                      head_.path, server_.options.socket_timeout.count()),
+          ErrorKind::Syntax)));
+    }
+    if (ec == http::error::body_limit) {
+      return respond(unread(error_answer(413, server_.guard->body_over_limit(), ErrorKind::Limit)));
+    }
+    if (ec) {
+      if (connection_gone(ec)) return;
+      return respond(unread(error_answer(
+          400, fmt::format("request body: not readable ({})", ec.message()), ErrorKind::Syntax)));
+    }
+    server_.serve(shared_from_this(), head_, std::move(parser_->get().body()));
+  }
+
+  static Answer unread(Answer answer) {
+    answer.close = true;
+    return answer;
+  }
+
+  void next(bool close, bool unread) {
+    if (!close) return read_head();
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+    if (unread) drop_until_closed();
+  }
+
+  //! Reads and drops what the client still sends, for at most `linger` and max_dropped_bytes.
+  void drop_until_closed() {
+    stream_.expires_after(linger);
+    stream_.async_read_some(net::buffer(drop_),
+                            [self = shared_from_this()](beast::error_code ec, std::size_t size) {
+                              self->dropped_ += size;
+                              if (!ec && self->dropped_ < max_dropped_bytes) {
+                                self->drop_until_closed();
+                              }
+                            });
+  }
+
+  template <class Pending>
+  void write_chunk(const std::shared_ptr<Pending>& pending, bool last) {
+    const auto fail = [pending] { pending->written.set_value(false); };
+    if (server_.stopping) return fail();
+    if (!streaming_) {
+      streaming_ = true;
+      auto head = std::make_shared<http::response<http::empty_body>>(http::status::ok, version_);
+      head->set(http::field::content_type, "text/csv; charset=utf-8");
+      head->chunked(true);
+      head->keep_alive(keep_alive_);
+      auto serializer = std::make_shared<http::response_serializer<http::empty_body>>(*head);
+      stream_.expires_after(server_.options.socket_timeout);
+      return http::async_write_header(stream_, *serializer,
+                                      [self = shared_from_this(), head, serializer, pending, last,
+                                       fail](beast::error_code ec, std::size_t) {
+                                        if (ec) return fail();
+                                        self->write_chunk(pending, last);
+                                      });
+    }
+    stream_.expires_after(server_.options.socket_timeout);
+    const auto written = [self = shared_from_this(), pending, last](beast::error_code ec,
+                                                                    std::size_t) {
+      if (ec) return pending->written.set_value(false);
+      if (!last) return pending->written.set_value(true);
+      self->stream_.expires_after(self->server_.options.socket_timeout);
+      net::async_write(self->stream_, http::make_chunk_last(),
+                       [self, pending](beast::error_code ec, std::size_t) {
+                         pending->written.set_value(!ec);
+                         if (ec) return;
+                         self->streaming_ = false;
+                         self->next(!self->keep_alive_ || self->server_.stopping, false);
+                       });
+    };
+    if (pending->text.empty()) return written({}, 0);
+    net::async_write(stream_, http::make_chunk(net::buffer(pending->text)), written);
+  }
+
+  Impl& server_;
+  beast::tcp_stream stream_;
+  net::steady_timer read_deadline_;
+  unsigned read_generation_{0};
+  bool timed_out_{false};
+  std::string client_;
+  bool admitted_{false};
+  std::atomic<bool> waiting_{true};
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  RequestHead head_;
+  unsigned version_{11};
+  bool keep_alive_{false};
+  bool head_only_{false};
+  bool streaming_{false};
+  std::array<char, 4096> drop_{};
+  std::size_t dropped_{0};
+};
+
+void Server::Impl::accept() {
+  acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
+    if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
+    if (ec) {
+      // Out of descriptors, most likely: the connections waiting are accepted once some close.
+      accept_pause.expires_after(std::chrono::milliseconds(50));
+      return accept_pause.async_wait([this](beast::error_code) { accept(); });
+    }
+    beast::error_code ignored;
+    // An answer's head and body may go in separate writes: with Nagle's algorithm, the body would
+    // wait for the client's delayed acknowledgement (about 40 ms) on a kept-alive connection.
+    socket.set_option(tcp::no_delay(true), ignored);
+    std::string client = socket.remote_endpoint(ignored).address().to_string();
+    auto session = std::make_shared<Session>(*this, std::move(socket), client);
+    if (admission.admit(client, session)) {
+      session->start();
+    } else {
+      session->refuse();
+    }
+    accept();
+  });
+}
+
+void Server::Impl::serve(const std::shared_ptr<Session>& session, const RequestHead& head,
+                         std::string body) {
+  const auto reply = [this, session](Answer answer) {
+    net::post(io, [session, answer = std::move(answer)]() mutable {
+      session->respond(std::move(answer));
+    });
+  };
+  if (head.method != "POST") {
+    if (const auto asset = assets.find(head.path); asset != assets.end()) {
+      Answer answer{200, std::string(asset->second.first), asset->second.second};
+      answer.asset = true;
+      return session->respond(std::move(answer));
+    }
+    if (head.path == "/api/machines") {
+      return session->respond(answer([] { return json_text(json(preset_names())); }, Work::Light));
+    }
+    if (head.path == "/api/schema") {
+      static const std::string schema = json_text(vocabulary_json());
+      return session->respond({200, schema});
+    }
+    if (head.path.starts_with("/api/machines/") &&
+        head.path.find('/', std::string_view("/api/machines/").size()) == std::string::npos) {
+      const std::string name = head.path.substr(std::string_view("/api/machines/").size());
+      if (!light.try_post([this, reply, name] {
+            reply(answer([&] { return cached_machine(name); }, Work::Light));
+          })) {
+        session->respond(busy(light));
+      }
+      return;
+    }
+    return session->respond(error_answer(
+        404, fmt::format("no such resource: {} {}", head.method, head.path), std::nullopt));
+  }
+  const PostRoute& route = post_routes.at(head.path);
+  WorkPool& pool = route.work == Work::Heavy ? heavy : light;
+  std::function<void()> job;
+  if (route.route) {
+    job = [this, reply, &route, body = std::move(body)] {
+      reply(answer([&] { return json_text(route.route(parse_body(body))); }, route.work));
+    };
+  } else {
+    job = [this, reply, session, &route, body = std::move(body)] {
+      ChunkBuffer chunks([&session](std::string text, bool last) {
+        return session->send_chunk(std::move(text), last);
+      });
+      std::ostream out(&chunks);
+      const Answer answer = this->answer(
+          [&] {
+            route.csv(parse_body(body), out);
+            if (!chunks.finish()) throw std::runtime_error("the client went away");
+            return std::string();
+          },
+          route.work);
+      if (!chunks.started()) {
+        reply(answer);
+      } else if (answer.status != 200) {
+        session->abort();
+      }
+    };
+  }
+  if (!pool.try_post(std::move(job))) session->respond(busy(pool));
+}
+
 Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
-Server::~Server() = default;
+Server::~Server() { stop(); }
 
 int Server::bind() {
-  const auto& options = impl_->options;
-  const int port = options.port == 0 ? impl_->http.bind_to_any_port(options.host)
-                   : impl_->http.bind_to_port(options.host, options.port) ? options.port
-                                                                          : -1;
-  if (port > 0) impl_->hosts.emplace(options.host, port);
-  if (port <= 0 || !impl_->http.widen_listen_backlog()) {
-    throw UsageError(fmt::format("--host {} --port {}: cannot listen there (the port is in use, or "
-                                 "the address is not this machine's)",
-                                 options.host, options.port),
-                     ErrorContext::at_key("--port"));
+  Impl& impl = *impl_;
+  const auto& options = impl.options;
+  const auto refused = [&](const std::string& why) {
+    return UsageError(fmt::format("--host {} --port {}: cannot listen there ({})", options.host,
+                                  options.port, why),
+                      ErrorContext::at_key("--port"));
+  };
+  beast::error_code ec;
+  tcp::resolver resolver(impl.io);
+  const auto endpoints =
+      resolver.resolve(options.host, std::to_string(options.port),
+                       tcp::resolver::passive | tcp::resolver::numeric_service, ec);
+  if (ec || endpoints.empty()) throw refused(ec ? ec.message() : "no such address");
+  const tcp::endpoint endpoint = *endpoints.begin();
+  impl.acceptor.open(endpoint.protocol(), ec);
+  // SO_REUSEADDR only: a restart may bind while old connections linger, but a second server on
+  // the same port fails.
+  if (!ec) impl.acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
+  if (!ec) impl.acceptor.bind(endpoint, ec);
+  if (!ec) impl.acceptor.listen(net::socket_base::max_listen_connections, ec);
+  if (ec) throw refused("the port is in use, or the address is not this machine's");
+  const int port = impl.acceptor.local_endpoint().port();
+  std::set<std::string> post_paths;
+  for (const auto& [path, route] : impl.post_routes) post_paths.insert(path);
+  impl.guard.emplace(options.host, port, std::move(post_paths), options.max_body_bytes);
+  // Each connection holds a descriptor: let the process have enough for the cap.
+  rlimit files{};
+  if (getrlimit(RLIMIT_NOFILE, &files) == 0) {
+    const auto wanted = static_cast<rlim_t>(options.max_connections) + 256;
+    if (files.rlim_cur < wanted) {
+      files.rlim_cur = std::min(wanted, files.rlim_max);
+      setrlimit(RLIMIT_NOFILE, &files);
+    }
   }
+  impl.accept();
   return port;
 }
 
-void Server::run() {
-  {
-    const std::lock_guard lock(impl_->run_mutex);
-    if (impl_->stop_requested) return;
-    impl_->run_started = true;
-  }
-  impl_->http.listen_after_bind();
-  impl_->run_finished = true;
-}
+void Server::run() { impl_->io.run(); }
 
 void Server::stop() {
-  {
-    const std::lock_guard lock(impl_->run_mutex);
-    impl_->stop_requested = true;
-    if (!impl_->run_started) return;
-  }
-  // httplib forgets a stop that comes before its loop runs: wait for the loop (or its end).
-  while (!impl_->http.is_running() && !impl_->run_finished) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  impl_->http.stop();
+  impl_->stopping = true;
+  net::post(impl_->io, [impl = impl_.get()] {
+    beast::error_code ignored;
+    impl->acceptor.close(ignored);
+  });
+  impl_->io.stop();
 }
 
 }  // namespace exmo::app

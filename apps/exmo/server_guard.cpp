@@ -2,242 +2,229 @@
 
 #include <arpa/inet.h>
 #include <fmt/format.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
+#include <cctype>
 
 namespace exmo::app {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-//! Threads beyond the admitted connections, that refuse the others at once.
-constexpr int spare_threads{4};
-//! How often a wait checks whether the server is stopping.
-constexpr std::chrono::milliseconds stop_check{50};
-
-//! Per connection: set while one is served on this thread.
-struct ConnectionState {
-  bool close_after_answer{false};
-};
-thread_local ConnectionState* current_connection = nullptr;
-
-//! Waits until `socket` is ready for `events` or `until` passes; false on a timeout or an error.
-bool wait_for(socket_t socket, short events, Clock::time_point until) {
-  while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
-    if (left.count() <= 0) return false;
-    pollfd wait{socket, events, 0};
-    const int ready = poll(&wait, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
-    if (ready > 0) return true;
-    if (ready < 0 && errno != EINTR) return false;
-  }
+std::string lower(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text;
 }
 
-void address_of(const sockaddr_storage& address, std::string& ip, int& port) {
-  std::array<char, INET6_ADDRSTRLEN> text{};
-  if (address.ss_family == AF_INET) {
-    const auto* v4 = reinterpret_cast<const sockaddr_in*>(&address);
-    inet_ntop(AF_INET, &v4->sin_addr, text.data(), text.size());
-    port = ntohs(v4->sin_port);
-  } else if (address.ss_family == AF_INET6) {
-    const auto* v6 = reinterpret_cast<const sockaddr_in6*>(&address);
-    inet_ntop(AF_INET6, &v6->sin6_addr, text.data(), text.size());
-    port = ntohs(v6->sin6_port);
-  }
-  ip = text.data();
+std::string trimmed(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  return std::string(text.substr(first, text.find_last_not_of(" \t") - first + 1));
 }
 
-//! A connection's socket, read against one deadline per request and a cap on its bytes, written
-//! with a timeout per piece.
-class DeadlineStream : public httplib::Stream {
- public:
-  DeadlineStream(socket_t socket, Clock::time_point deadline, std::size_t max_bytes,
-                 std::chrono::milliseconds write_timeout)
-      : socket_(socket),
-        deadline_(deadline),
-        max_bytes_(max_bytes),
-        write_timeout_(write_timeout) {}
-
-  bool is_readable() const override {
-    return buffered_ < filled_ || wait_for(socket_, POLLIN, deadline_);
-  }
-  bool is_writable() const override {
-    return wait_for(socket_, POLLOUT, Clock::now() + write_timeout_);
-  }
-  ssize_t read(char* out, size_t size) override {
-    if (buffered_ == filled_) {
-      if (received_ >= max_bytes_ || !wait_for(socket_, POLLIN, deadline_)) return -1;
-      const std::size_t room = std::min(buffer_.size(), max_bytes_ - received_);
-      const ssize_t got = recv(socket_, buffer_.data(), room, 0);
-      if (got <= 0) return got;
-      received_ += static_cast<std::size_t>(got);
-      buffered_ = 0;
-      filled_ = static_cast<std::size_t>(got);
-    }
-    const std::size_t count = std::min(size, filled_ - buffered_);
-    std::copy_n(buffer_.data() + buffered_, count, out);
-    buffered_ += count;
-    return static_cast<ssize_t>(count);
-  }
-  ssize_t write(const char* data, size_t size) override {
-    if (!is_writable()) return -1;
-    return send(socket_, data, size, MSG_NOSIGNAL);
-  }
-  void get_remote_ip_and_port(std::string& ip, int& port) const override {
-    sockaddr_storage address{};
-    socklen_t length = sizeof(address);
-    if (getpeername(socket_, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
-      address_of(address, ip, port);
-    }
-  }
-  void get_local_ip_and_port(std::string& ip, int& port) const override {
-    sockaddr_storage address{};
-    socklen_t length = sizeof(address);
-    if (getsockname(socket_, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
-      address_of(address, ip, port);
-    }
-  }
-  socket_t socket() const override { return socket_; }
-
-  //! Bytes received but not read yet: the start of the next request on this connection.
-  bool has_buffered() const { return buffered_ < filled_; }
-
- private:
-  socket_t socket_;
-  Clock::time_point deadline_;
-  std::size_t max_bytes_;
-  std::chrono::milliseconds write_timeout_;
-  std::array<char, 4096> buffer_{};
-  std::size_t buffered_{0}, filled_{0};
-  std::size_t received_{0};
-};
-
-//! Closes a connection whose request was not read to its end: first its sending side, then it
-//! reads (and drops) what the client still sends, at most 1 MiB for `linger`, so that closing
-//! with unread bytes does not reset the connection before the client has read its answer.
-void close_unread(socket_t socket, std::chrono::milliseconds linger) {
-  shutdown(socket, SHUT_WR);
-  const auto until = Clock::now() + linger;
-  std::array<char, 4096> drop{};
-  for (int k = 0; k < 256 && (linger.count() == 0 || wait_for(socket, POLLIN, until)); ++k) {
-    if (recv(socket, drop.data(), drop.size(), MSG_DONTWAIT) <= 0) break;
-  }
-  close(socket);
+//! `text` is a numeric IPv4 or IPv6 address.
+bool is_ip_literal(const std::string& text) {
+  std::array<unsigned char, 16> address{};
+  return inet_pton(AF_INET, text.c_str(), address.data()) == 1 ||
+         inet_pton(AF_INET6, text.c_str(), address.data()) == 1;
 }
 
-//! Sends `answer` and closes, dropping only what the client has sent already: a refused
-//! connection must not hold a thread.
-void answer_and_close(socket_t socket, const std::string& answer) {
-  const auto until = Clock::now() + std::chrono::milliseconds(500);
-  std::size_t sent = 0;
-  while (sent < answer.size() && wait_for(socket, POLLOUT, until)) {
-    const ssize_t n = send(socket, answer.data() + sent, answer.size() - sent, MSG_NOSIGNAL);
-    if (n <= 0) break;
-    sent += static_cast<std::size_t>(n);
-  }
-  close_unread(socket, std::chrono::milliseconds(0));
+bool is_loopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.starts_with("127.");
 }
 
-std::string refusal(const std::string& message) {
-  // The same shape as every error answer (server_request.hpp's error_json): ASCII only.
-  const std::string body = fmt::format(
-      R"({{"error":{{"message":"{}","kind":"limit","key":null,"line":null}}}})", message);
-  return fmt::format(
-      "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\nContent-Length: "
-      "{}\r\nConnection: close\r\nRetry-After: 1\r\n\r\n{}",
-      body.size(), body);
+bool is_wildcard(const std::string& host) {
+  return host.empty() || host == "0.0.0.0" || host == "::";
+}
+
+bool parse_port(const std::string& text, int& port) {
+  if (text.size() < 2 || text.size() > 6 || text[0] != ':') return false;
+  port = 0;
+  for (std::size_t k = 1; k < text.size(); ++k) {
+    if (!std::isdigit(static_cast<unsigned char>(text[k]))) return false;
+    port = port * 10 + (text[k] - '0');
+  }
+  return true;
 }
 
 }  // namespace
 
-GuardedServer::GuardedServer(ConnectionLimits limits) : limits_(limits) {}
-
-void GuardedServer::close_after_answer() {
-  if (current_connection) current_connection->close_after_answer = true;
+std::string RequestHead::value(const std::string& name) const {
+  const auto found = fields.find(name);
+  return found == fields.end() ? std::string() : found->second;
 }
 
-int GuardedServer::threads_needed() const { return limits_.max_connections + spare_threads; }
+RequestGuard::RequestGuard(std::string host, int port, std::set<std::string> post_paths,
+                           std::size_t max_body_bytes)
+    : host_(lower(std::move(host))),
+      port_(port),
+      post_paths_(std::move(post_paths)),
+      max_body_bytes_(max_body_bytes) {}
 
-bool GuardedServer::widen_listen_backlog() {
-  // listen() again on a listening socket only sets its backlog (to at most net.core.somaxconn).
-  return ::listen(svr_sock_, SOMAXCONN) == 0;
+std::string RequestGuard::body_over_limit() const {
+  return fmt::format("request body: larger than the server's limit of {} bytes", max_body_bytes_);
 }
 
-bool GuardedServer::admit(const std::string& client) {
-  const std::lock_guard lock(mutex_);
-  int& from_client = open_by_client_[client];
-  if (open_ >= limits_.max_connections || from_client >= limits_.max_connections_per_client) {
-    if (from_client == 0) open_by_client_.erase(client);
-    return false;
+// A browser sends the name it resolved; a page of another site that makes a name of its own
+// resolve here (DNS rebinding) sends that name, which is refused.
+bool RequestGuard::names_this_server(const std::string& host_and_port) const {
+  std::string host = lower(host_and_port);
+  int port = 80;
+  if (host.starts_with("[")) {
+    const auto close = host.find(']');
+    if (close == std::string::npos) return false;
+    const std::string rest = host.substr(close + 1);
+    host = host.substr(1, close - 1);
+    if (!rest.empty() && !parse_port(rest, port)) return false;
+  } else if (const auto colon = host.find(':'); colon != std::string::npos) {
+    if (!parse_port(host.substr(colon), port)) return false;
+    host.resize(colon);
   }
-  ++open_;
-  ++from_client;
+  if (port != port_) return false;
+  if (host == host_) return true;
+  if (is_loopback(host_) && is_loopback(host)) return host == "localhost" || host == host_;
+  // Bound to every address: any numeric address of this machine, or localhost; never a name.
+  return is_wildcard(host_) && (host == "localhost" || is_ip_literal(host));
+}
+
+std::optional<Refusal> RequestGuard::refusal(const RequestHead& head) const {
+  // Two Host fields could name two servers: a proxy in front may have read the other one.
+  if (head.count("host") > 1) {
+    return Refusal{400, "Host: given more than once", ErrorKind::Syntax};
+  }
+  const std::string host = head.value("host");
+  if (!names_this_server(host)) {
+    return Refusal{
+        403, fmt::format("Host '{}': this server answers only requests for its own address", host),
+        std::nullopt};
+  }
+  if (head.count("origin") > 0) {
+    const std::string origin = head.value("origin");
+    if (head.count("origin") > 1 || !lower(origin).starts_with("http://") ||
+        !names_this_server(origin.substr(7))) {
+      return Refusal{403,
+                     fmt::format("Origin '{}': this server answers only its own page{}", origin,
+                                 head.count("origin") > 1 ? " (and one Origin)" : ""),
+                     std::nullopt};
+    }
+  }
+  const bool get = head.method == "GET" || head.method == "HEAD";
+  const bool known_post = head.method == "POST" && post_paths_.contains(head.path);
+  if (!get && !known_post) {
+    return Refusal{404, fmt::format("no such resource: {} {}", head.method, head.path),
+                   std::nullopt};
+  }
+  const bool chunked = head.count("transfer-encoding") > 0;
+  const bool sized = head.count("content-length") > 0;
+  if (chunked && (sized || head.count("transfer-encoding") > 1 ||
+                  lower(trimmed(head.value("transfer-encoding"))) != "chunked")) {
+    return Refusal{400, "Transfer-Encoding: only 'chunked' is read, and not with a Content-Length",
+                   ErrorKind::Syntax};
+  }
+  if (head.count("content-length") > 1) {
+    return Refusal{400, "Content-Length: given more than once", ErrorKind::Syntax};
+  }
+  if (get) {
+    if (chunked || (sized && head.value("content-length") != "0")) {
+      return Refusal{400, fmt::format("{} {}: a GET has no body", head.method, head.path),
+                     ErrorKind::Syntax};
+    }
+    return std::nullopt;
+  }
+  const std::string type = head.value("content-type");
+  if (lower(trimmed(type.substr(0, type.find(';')))) != "application/json") {
+    return Refusal{
+        415, fmt::format("Content-Type '{}': the request body must be application/json", type),
+        ErrorKind::Unsupported};
+  }
+  if (head.count("content-encoding") > 0 &&
+      lower(trimmed(head.value("content-encoding"))) != "identity") {
+    return Refusal{415,
+                   fmt::format("Content-Encoding '{}': the body must not be encoded",
+                               head.value("content-encoding")),
+                   ErrorKind::Unsupported};
+  }
+  if (!chunked && !sized) {
+    return Refusal{411, "request body: a POST needs a Content-Length (or chunked encoding)",
+                   ErrorKind::Syntax};
+  }
+  if (sized) {
+    const std::string length = head.value("content-length");
+    if (length.empty() || length.size() > 19 ||
+        !std::all_of(length.begin(), length.end(),
+                     [](unsigned char c) { return std::isdigit(c); })) {
+      return Refusal{400, fmt::format("Content-Length '{}': not a number of bytes", length),
+                     ErrorKind::Syntax};
+    }
+    if (std::stoull(length) > max_body_bytes_) {
+      return Refusal{413, body_over_limit(), ErrorKind::Limit};
+    }
+  }
+  return std::nullopt;
+}
+
+bool Admission::make_room(std::list<Held>& held,
+                          std::vector<std::shared_ptr<Connection>>& closing) {
+  for (auto it = held.begin(); it != held.end(); ++it) {
+    auto connection = it->connection.lock();
+    // One already destroyed releases its own room.
+    if (!connection || !connection->waiting()) continue;
+    closing.push_back(std::move(connection));
+    held.erase(it);
+    --open_;
+    return true;
+  }
+  return false;
+}
+
+bool Admission::admit(const std::string& client, const std::shared_ptr<Connection>& connection) {
+  // Declared before the lock, so destroyed after it: the last owner of a closed connection may
+  // be this list, and its destructor releases, which locks.
+  std::vector<std::shared_ptr<Connection>> closing;
+  {
+    const std::lock_guard lock(mutex_);
+    std::list<Held>& own = by_client_[client];
+    bool room = static_cast<int>(own.size()) < max_per_client_ || make_room(own, closing);
+    if (room && open_ >= max_connections_) {
+      room = make_room(own, closing);
+      // The address holding the most gives up its oldest waiting connection.
+      std::vector<std::list<Held>*> by_size;
+      for (auto& [address, held] : by_client_) by_size.push_back(&held);
+      std::sort(by_size.begin(), by_size.end(),
+                [](const auto* a, const auto* b) { return a->size() > b->size(); });
+      for (auto* held : by_size) {
+        if (room) break;
+        room = make_room(*held, closing);
+      }
+    }
+    if (room) {
+      own.push_back({connection.get(), connection});
+      ++open_;
+    } else if (own.empty()) {
+      by_client_.erase(client);
+    }
+    if (!room) return false;
+  }
+  for (const auto& closed : closing) closed->close();
   return true;
 }
 
-void GuardedServer::release(const std::string& client) {
+void Admission::release(const std::string& client, const Connection* connection) {
   const std::lock_guard lock(mutex_);
+  const auto found = by_client_.find(client);
+  if (found == by_client_.end()) return;
+  std::list<Held>& held = found->second;
+  const auto it =
+      std::find_if(held.begin(), held.end(), [&](const Held& h) { return h.key == connection; });
+  if (it == held.end()) return;
+  held.erase(it);
   --open_;
-  if (--open_by_client_[client] <= 0) open_by_client_.erase(client);
+  if (held.empty()) by_client_.erase(found);
 }
 
-bool GuardedServer::process_and_close_socket(socket_t sock) {
-  std::string client;
-  {
-    sockaddr_storage address{};
-    socklen_t length = sizeof(address);
-    int port = 0;
-    if (getpeername(sock, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
-      address_of(address, client, port);
-    }
-  }
-  if (!admit(client)) {
-    answer_and_close(
-        sock, refusal(fmt::format("too many connections (at most {} in all, {} from one address); "
-                                  "try again",
-                                  limits_.max_connections, limits_.max_connections_per_client)));
-    return false;
-  }
-  // An answer's headers and body go in separate writes: with Nagle's algorithm, the body would
-  // wait for the client's delayed acknowledgement (about 40 ms) on a kept-alive connection.
-  const int no_delay = 1;
-  setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &no_delay, sizeof(no_delay));
-  ConnectionState state;
-  current_connection = &state;
-  bool served = true;
-  for (std::size_t left = keep_alive_max_count_; left > 0; --left) {
-    // Wait for the next request (the first one too) no longer than the idle timeout, checking
-    // whether the server stops meanwhile.
-    const auto idle_until = Clock::now() + limits_.io_timeout;
-    bool readable = false;
-    while (!readable && svr_sock_ != INVALID_SOCKET && Clock::now() < idle_until) {
-      readable = wait_for(sock, POLLIN, std::min(idle_until, Clock::now() + stop_check));
-    }
-    if (!readable) break;
-    DeadlineStream stream(sock, Clock::now() + limits_.request_deadline, limits_.max_request_bytes,
-                          limits_.io_timeout);
-    bool closed = false;
-    const bool last = left == 1 || svr_sock_ == INVALID_SOCKET;
-    served = process_request(stream, last, closed, nullptr);
-    // Pipelined bytes would be read under a fresh deadline: serve one request at a time.
-    if (!served || closed || last || state.close_after_answer || stream.has_buffered()) break;
-  }
-  current_connection = nullptr;
-  if (state.close_after_answer) {
-    close_unread(sock, std::chrono::seconds(1));
-  } else {
-    shutdown(sock, SHUT_RDWR);
-    close(sock);
-  }
-  release(client);
-  return served;
+std::string Admission::refusal_message() const {
+  return fmt::format("too many connections (at most {} in all, {} from one address); try again",
+                     max_connections_, max_per_client_);
 }
 
 }  // namespace exmo::app

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <optional>
-#include <sstream>
+#include <ostream>
+#include <vector>
 
 #include "server_request.hpp"
 #include "server_routes.hpp"
@@ -16,6 +17,20 @@ namespace {
 
 //! How many fixture poses a plan's answer carries for the animation, evenly spaced in time.
 constexpr std::size_t animation_frames{400};
+//! How many instants a JSON answer's charts carry, at most, evenly spaced with the last one: the
+//! desk draws no more than a screen's width, and so an answer's size is bounded before it is
+//! built, whatever the plan's length. The full tables are streamed as CSV (plan_table_csv).
+constexpr std::size_t display_points{2000};
+
+//! Every stride-th of `count` indices, and the last: at most display_points of them.
+std::vector<std::size_t> shown_indices(std::size_t count) {
+  std::vector<std::size_t> shown;
+  if (count == 0) return shown;
+  const std::size_t stride = (count + display_points - 2) / (display_points - 1);
+  for (std::size_t k = 0; k < count - 1; k += std::max<std::size_t>(1, stride)) shown.push_back(k);
+  shown.push_back(count - 1);
+  return shown;
+}
 
 //! A program given in a request, checked for what only the server forbids, then read by the
 //! library exactly as a file would be.
@@ -41,12 +56,6 @@ ProgramFile program_of(const json& value) {
       [&] { return parse_program_file(value.dump(), std::filesystem::path(), "program"); });
 }
 
-std::string csv_text(const SetPointTable& table) {
-  std::ostringstream out;
-  write_csv(table, out);
-  return out.str();
-}
-
 //! The fixture at up to `animation_frames` instants, evenly spaced, with the last sample.
 json animation_json(const Plan& plan) {
   const Kinematics kinematics(plan.machine);
@@ -62,10 +71,9 @@ json animation_json(const Plan& plan) {
   return {{"t", times}, {"fixture", poses}};
 }
 
-//! The closed loop's runs against time, per drive: set point, actual length and controller output
-//! (tracking.csv's columns), and the actual tool path, at most max_path_points of it.
+//! The closed loop's runs against time, per drive, at display_points instants at most: set point,
+//! actual length and controller output (tracking.csv's columns), and the actual tool path.
 json simulation_series(const SimulationResult& result) {
-  constexpr std::size_t max_path_points{2000};
   json t = json::array(), set = json::object(), actual = json::object(), command = json::object();
   for (const Drive drive : drives) {
     const std::string key(name(drive));
@@ -73,7 +81,9 @@ json simulation_series(const SimulationResult& result) {
     actual[key] = json::array();
     command[key] = json::array();
   }
-  for (const TrackingSample& sample : result.samples) {
+  json xs = json::array(), ys = json::array();
+  for (const std::size_t k : shown_indices(result.samples.size())) {
+    const TrackingSample& sample = result.samples[k];
     t.push_back(rounded(sample.t, 6));
     for (const Drive drive : drives) {
       const std::string key(name(drive));
@@ -81,13 +91,8 @@ json simulation_series(const SimulationResult& result) {
       actual[key].push_back(rounded(sample.actual[index(drive)], 7));
       command[key].push_back(rounded(sample.command[index(drive)], 5));
     }
-  }
-  json xs = json::array(), ys = json::array();
-  const std::size_t stride =
-      std::max<std::size_t>(1, (result.samples.size() + max_path_points - 1) / max_path_points);
-  for (std::size_t k = 0; k < result.samples.size(); k += stride) {
-    xs.push_back(rounded(result.samples[k].tool.x, 5));
-    ys.push_back(rounded(result.samples[k].tool.y, 5));
+    xs.push_back(rounded(sample.tool.x, 5));
+    ys.push_back(rounded(sample.tool.y, 5));
   }
   return {{"t", t},
           {"set_point", set},
@@ -144,23 +149,23 @@ Planned plan_request(const json& body, std::size_t max_samples) {
   return {std::move(file), std::move(result)};
 }
 
+//! The plan for the desk: its charts at display_points instants at most, the animation, the
+//! summary of the whole. The table itself is offered as setpoints.csv (plan_table_csv).
 json plan_json(const Plan& result) {
+  Plan shown{{result.table.space, result.table.drives, result.table.sample_time, {}},
+             result.summary,
+             result.machine,
+             result.marks};
+  for (const std::size_t k : shown_indices(result.table.rows.size())) {
+    shown.table.rows.push_back(result.table.rows[k]);
+  }
   return {{"summary", summary_json(result.summary)},
-          {"table", csv_text(result.table)},
-          {"plot", report_data_json(result)},
+          {"plot", report_data_json(shown)},
           {"animation", animation_json(result)}};
 }
 
-}  // namespace
-
-json plan_answer(const json& body, std::size_t max_samples) {
-  return plan_json(plan_request(body, max_samples).plan);
-}
-
-//! The plan, then the closed loop as `exmo simulate` runs it: metrics.json, tracking.csv, and
-//! the runs to plot over the set points.
-json simulate_answer(const json& body, std::size_t max_samples) {
-  const Planned planned = plan_request(body, max_samples);
+//! The closed loop as `exmo simulate` runs it.
+SimulationResult simulation_of(const Planned& planned, std::size_t max_samples) {
   SimulationResult result;
   try {
     result = in_program([&] {
@@ -172,13 +177,32 @@ json simulate_answer(const json& body, std::size_t max_samples) {
   require_answerable(max_samples, result.samples.size(),
                      fmt::format("the simulation has {} samples", result.samples.size()),
                      result.sample_time, "exmo simulate");
+  return result;
+}
+
+}  // namespace
+
+json plan_answer(const json& body, std::size_t max_samples) {
+  return plan_json(plan_request(body, max_samples).plan);
+}
+
+void plan_table_csv(const json& body, std::size_t max_samples, std::ostream& out) {
+  write_csv(plan_request(body, max_samples).plan.table, out);
+}
+
+void simulate_tracking_csv(const json& body, std::size_t max_samples, std::ostream& out) {
+  write_tracking_csv(simulation_of(plan_request(body, max_samples), max_samples), out);
+}
+
+//! The plan, then the closed loop as `exmo simulate` runs it: metrics.json, and the runs to plot
+//! over the set points (tracking.csv is simulate_tracking_csv's).
+json simulate_answer(const json& body, std::size_t max_samples) {
+  const Planned planned = plan_request(body, max_samples);
+  const SimulationResult result = simulation_of(planned, max_samples);
   json out = plan_json(planned.plan);
   out["metrics"] = metrics_json(result);
   // As `exmo simulate`'s exit code 3: the run ended in a stop.
   out["stopped"] = result.metrics.stop_time.has_value();
-  std::ostringstream tracking;
-  write_tracking_csv(result, tracking);
-  out["tracking"] = tracking.str();
   out["simulation"] = simulation_series(result);
   return out;
 }

@@ -130,6 +130,16 @@ json parse_body(const std::string& text) {
                                  *bad, static_cast<unsigned char>(text[*bad])),
                      {}, ErrorKind::Syntax);
   }
+  // The JSON parser takes a NUL byte for the end of its input and would ignore what follows; JSON
+  // has no raw NUL (not even in a string), so any is refused, naming what it would have hidden.
+  if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    throw UsageError(
+        fmt::format("request body: a NUL byte at byte {}{}; send the JSON text alone", nul,
+                    nul + 1 < text.size()
+                        ? fmt::format(", with {} more bytes after it", text.size() - nul - 1)
+                        : std::string()),
+        {}, ErrorKind::Syntax);
+  }
   check_depth(text);
   // Where the parser is, for a number it cannot hold (`1e999` throws out_of_range): one frame
   // per open array or object, with the key or the count of elements read so far.

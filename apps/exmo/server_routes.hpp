@@ -1,10 +1,12 @@
 // The answers of `exmo serve`'s routes (docs/web.md), each from the request's body as JSON, by
 // route: kinematics and machines (server_kinematics.cpp), teach (server_teach.cpp), plan and
-// simulate (server_plan.cpp). server.cpp serves them; server_request.hpp reads their fields.
+// simulate with their CSV tables (server_plan.cpp). server.cpp serves them; server_request.hpp
+// reads their fields.
 #pragma once
 
 #include <cstddef>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 
 namespace exmo::app {
@@ -23,5 +25,10 @@ nlohmann::json teach_answer(const nlohmann::json& body);
 nlohmann::json plan_answer(const nlohmann::json& body, std::size_t max_samples);
 //! POST /api/simulate: the same, then the closed loop; so is a run of more than `max_samples`.
 nlohmann::json simulate_answer(const nlohmann::json& body, std::size_t max_samples);
+//! POST /api/plan/setpoints.csv: the same body as /api/plan; the whole table, as `exmo plan`
+//! writes setpoints.csv, into `out` (streamed to the client as it is written).
+void plan_table_csv(const nlohmann::json& body, std::size_t max_samples, std::ostream& out);
+//! POST /api/simulate/tracking.csv: the same body as /api/simulate; tracking.csv into `out`.
+void simulate_tracking_csv(const nlohmann::json& body, std::size_t max_samples, std::ostream& out);
 
 }  // namespace exmo::app

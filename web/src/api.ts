@@ -67,8 +67,7 @@ export interface Summary {
 
 export interface PlanAnswer {
   summary: Summary;
-  /** The set-point table, exactly as `exmo plan` writes setpoints.csv. */
-  table: string;
+  /** The charts at 2,000 instants at most (the whole table is `api.table('setpoints.csv', …)`). */
   plot: {
     series: {
       t: number[];
@@ -96,8 +95,7 @@ export interface SimulateAnswer extends PlanAnswer {
     missed_end?: { drive: string; distance: number; limit: number } | null;
     events: SimEvent[];
   };
-  /** tracking.csv's text. */
-  tracking: string;
+  /** The closed loop's runs at 2,000 instants at most (tracking.csv is `api.table`'s). */
   simulation: {
     t: number[];
     set_point: Record<'boom' | 'arm' | 'bucket', number[]>;
@@ -169,6 +167,26 @@ async function call<T>(method: 'GET' | 'POST', path: string, body?: unknown, sig
   return answer as T;
 }
 
+/** A table as `exmo plan` or `exmo simulate` writes it, streamed by the server as CSV: a long
+ * plan's table would make its JSON answer too large to build. */
+async function table(name: 'setpoints.csv' | 'tracking.csv', program: object): Promise<string> {
+  const path = name === 'setpoints.csv' ? '/api/plan/setpoints.csv' : '/api/simulate/tracking.csv';
+  let response: Response;
+  try {
+    response = await fetch(path, {
+      method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ program }),
+    });
+  } catch {
+    throw new ApiError(0, { message: UNREACHABLE, kind: null, key: null, line: null });
+  }
+  if (!response.ok) {
+    const answer = await response.json().catch(() => null);
+    throw new ApiError(response.status, answer?.error ??
+      { message: `the server answered ${response.status} ${response.statusText} without a readable body`, kind: null, key: null, line: null });
+  }
+  return response.text();
+}
+
 export const api = {
   schema: () => call<Schema>('GET', '/api/schema'),
   machines: () => call<string[]>('GET', '/api/machines'),
@@ -189,4 +207,5 @@ export const api = {
   plan: (program: object, signal?: AbortSignal) => call<PlanAnswer>('POST', '/api/plan', { program }, signal),
   simulate: (program: object, signal?: AbortSignal) =>
     call<SimulateAnswer>('POST', '/api/simulate', { program }, signal),
+  table,
 };

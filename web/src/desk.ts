@@ -58,6 +58,8 @@ export const state = {
   selected: null as number | null,
   plan: null as PlanAnswer | null,
   simulation: null as SimulateAnswer | null,
+  /** The program of the plan (or simulation) shown, as sent: its tables are downloaded from it. */
+  planned: null as object | null,
   /** The levers moving the fixture by hand (PTP2, teach-in), made with the first machine. */
   drive: null as HandDrive | null,
   /** The tip's positions drawn while recording. */

@@ -1,6 +1,7 @@
 // Files: the set points, the tracking table and the program downloaded; a program (YAML or JSON)
 // or a teach-in recording (CSV) loaded into the desk.
 import YAML from 'yaml';
+import { api } from './api';
 import { $, element, state } from './desk';
 import { clearErrors, showError } from './errors';
 import { selectMachine } from './machine';
@@ -15,6 +16,17 @@ export function download(name: string, text: string, type: string): void {
   link.click();
   link.remove();
   setTimeout(() => URL.revokeObjectURL(link.href), 1000);
+}
+
+/** setpoints.csv or tracking.csv of the plan shown, which the server streams from its program. */
+export async function downloadTable(name: 'setpoints.csv' | 'tracking.csv'): Promise<void> {
+  if (!state.planned) return;
+  clearErrors();
+  try {
+    download(name, await api.table(name, state.planned), 'text/csv');
+  } catch (error) {
+    showError(error);
+  }
 }
 
 export async function loadFile(file: File): Promise<void> {

@@ -10,7 +10,7 @@ import { api } from './api';
 import { $, DESK_METHODS, element, METHOD_LABELS, state, type Method } from './desk';
 import { LEVER_KEYS } from './drive';
 import { showUnreadable } from './errors';
-import { download, loadFile } from './files';
+import { download, downloadTable, loadFile } from './files';
 import { selectMachine } from './machine';
 import { nodeEvents, nodeKey } from './nodes';
 import { unreadable, view } from './page';
@@ -80,12 +80,10 @@ $('cancel').addEventListener('click', cancelRun);
 // Any edit in the panel makes the results on screen stale (renderPanel and the picture's edits too).
 $('method-panel').addEventListener('change', markStale);
 $('simulate').addEventListener('click', () => { void run(true); });
-$('download-tracking').addEventListener('click', () => {
-  if (state.simulation) download('tracking.csv', state.simulation.tracking, 'text/csv');
-});
+$('download-tracking').addEventListener('click', () => { void downloadTable('tracking.csv'); });
 $('play').addEventListener('click', play);
 $('scrub').addEventListener('input', (event) => { stopPlayback(); seek(Number((event.target as HTMLInputElement).value)); });
-$('download-csv').addEventListener('click', () => { if (state.plan) download('setpoints.csv', state.plan.table, 'text/csv'); });
+$('download-csv').addEventListener('click', () => { void downloadTable('setpoints.csv'); });
 $('download-yaml').addEventListener('click', () => {
   if (!showUnreadable()) download('program.yaml', YAML.stringify(program()), 'application/yaml');
 });

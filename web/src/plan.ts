@@ -33,13 +33,15 @@ export async function run(simulate: boolean): Promise<void> {
   busy.hidden = false;
   document.body.dataset.busy = 'true';
   try {
+    const sent = checkProgram(program());
     if (simulate) {
-      const answer = await api.simulate(checkProgram(program()), running.signal);
+      const answer = await api.simulate(sent, running.signal);
       showPlan(answer);
       showSimulation(answer);
     } else {
-      showPlan(await api.plan(checkProgram(program()), running.signal));
+      showPlan(await api.plan(sent, running.signal));
     }
+    state.planned = sent;
   } catch (error) {
     if (running.signal.aborted) {
       showError(new Error(`${what.toLowerCase()} cancelled; the results shown are the last plan's`));
