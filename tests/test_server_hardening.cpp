@@ -92,6 +92,15 @@ class Raw {
     std::array<char, 256> buffer{};
     return recv(socket_, buffer.data(), buffer.size(), MSG_PEEK) <= 0;
   }
+  //! Up to `size` bytes the server sends within `seconds`; empty once it closes or is silent.
+  std::string some(std::size_t size, double seconds) {
+    pollfd wait{socket_, POLLIN, 0};
+    if (poll(&wait, 1, static_cast<int>(seconds * 1000)) != 1) return {};
+    std::string text(size, '\0');
+    const ssize_t n = recv(socket_, text.data(), size, 0);
+    text.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    return text;
+  }
   //! Everything the server sends until it closes, at most `seconds`.
   std::string receive(double seconds = 5.0) {
     const auto until = Clock::now() + std::chrono::duration<double>(seconds);
@@ -788,6 +797,47 @@ TEST(ServerHardening, AFullWorkerPoolIsA503WithRetryAfter) {
   EXPECT_EQ(answered + busy, 6);
 }
 
+//! The lines of a chunked answer to `body` posted to `path`, counted as they arrive and not kept
+//! (so that the process's memory is the server's, not this client's); -1 when it is not a
+//! complete chunked 200.
+long streamed_lines(const Served& served, const std::string& path, const std::string& body) {
+  Raw raw(served.port());
+  if (!raw.send_all(post_head(served, path, fmt::format("\r\nContent-Length: {}", body.size())) +
+                        "\r\n\r\n" + body,
+                    10.0)) {
+    return -1;
+  }
+  std::string pending;
+  const auto more = [&] {
+    const std::string got = raw.some(1 << 16, 60.0);
+    pending += got;
+    return !got.empty();
+  };
+  while (pending.find("\r\n\r\n") == std::string::npos) {
+    if (!more()) return -1;
+  }
+  const auto head_end = pending.find("\r\n\r\n");
+  if (status_of(pending) != 200 ||
+      pending.substr(0, head_end).find("Transfer-Encoding: chunked") == std::string::npos) {
+    return -1;
+  }
+  pending.erase(0, head_end + 4);
+  long lines = 0;
+  while (true) {
+    while (pending.find("\r\n") == std::string::npos) {
+      if (!more()) return -1;
+    }
+    const std::size_t size = std::stoul(pending, nullptr, 16);
+    pending.erase(0, pending.find("\r\n") + 2);
+    while (pending.size() < size + 2) {
+      if (!more()) return -1;
+    }
+    lines += std::count(pending.begin(), pending.begin() + static_cast<long>(size), '\n');
+    pending.erase(0, size + 2);
+    if (size == 0) return lines;
+  }
+}
+
 //! Plans of 3,500 s and simulations of 3,000 s at 10 ms (the heaviest of issue 27's probe),
 //! `count` of them at once from as many clients, and each set-point table of `tables` plans
 //! streamed as CSV meanwhile; what went wrong, or nothing.
@@ -797,21 +847,23 @@ std::string heavy_requests(const Served& served, int count, int tables) {
   std::vector<std::thread> clients;
   for (int k = 0; k < count + tables; ++k) {
     clients.emplace_back([&, k] {
-      auto client = served.client();
-      const bool table = k >= count;
-      const std::string path = table        ? "/api/plan/setpoints.csv"
-                               : k % 2 == 0 ? "/api/plan"
-                                            : "/api/simulate";
-      const auto result =
-          client.Post(path, table || k % 2 == 0 ? plan : simulation, "application/json");
       std::string& failed = failures[static_cast<std::size_t>(k)];
+      if (k >= count) {
+        const long lines = streamed_lines(served, "/api/plan/setpoints.csv", plan);
+        if (lines != 350002) {
+          failed =
+              fmt::format("setpoints.csv: {} lines, not the 350,001 rows and the header", lines);
+        }
+        return;
+      }
+      auto client = served.client();
+      const std::string path = k % 2 == 0 ? "/api/plan" : "/api/simulate";
+      const auto result = client.Post(path, k % 2 == 0 ? plan : simulation, "application/json");
       if (!result) {
         failed = path + ": no answer: " + result.error();
       } else if (result->status != 200) {
         failed = fmt::format("{}: {}: {}", path, result->status, result->body.substr(0, 300));
-      } else if (table && std::count(result->body.begin(), result->body.end(), '\n') != 350002) {
-        failed = path + ": not the 350,001 rows and the header";
-      } else if (!table && result->body.size() > (4u << 20)) {
+      } else if (result->body.size() > (4u << 20)) {
         failed = fmt::format(
             "{}: an answer of {} bytes, more than the 4 MiB expected for 2,000 "
             "instants",

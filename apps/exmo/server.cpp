@@ -60,8 +60,8 @@ using nlohmann::json;
 constexpr std::uint32_t max_head_bytes{64u << 10};
 //! The most workers for plans and simulations by default, for memory: each of the heaviest
 //! requests holds its whole table (and its run) while it works. Four, with the rest of 16 such
-//! requests queued, peaked at 482 MB resident (docs/reliability.md); one per core on a large
-//! machine would not stay under 1 GB.
+//! requests queued, peaked under 500 MB resident (docs/reliability.md); one per core on a large
+//! machine could pass 1 GB.
 constexpr int max_default_workers{4};
 //! A streamed answer is sent in chunks of about this size.
 constexpr std::size_t chunk_bytes{64u << 10};
