@@ -284,11 +284,31 @@ TEST(UrdfImport, ErrorsNameTheJointAndTheRule) {
   EXPECT_NE(import_error(urdf_text(slow)).find("has velocity limit 0 rad/s"), std::string::npos);
 
   const std::string malformed = import_error("<robot name=\"x\"><link name=\"a\"></robot>");
+  // TinyXML's error, at the line and column where it stopped.
   EXPECT_EQ(malformed.rfind((std::filesystem::path(testing::TempDir()) / "exmo_bad.urdf").string() +
-                                ": not a valid URDF: ",
+                                ":1:",
                             0),
             0u)
       << malformed;
+  EXPECT_NE(malformed.find(": not a valid URDF: "), std::string::npos) << malformed;
+  const std::string on_line_3 =
+      import_error("<robot name=\"x\">\n  <link name=\"a\"/>\n  <joint name=\"j\" <parent/>\n</robot>");
+  EXPECT_NE(on_line_3.find("exmo_bad.urdf:3:"), std::string::npos) << on_line_3;
+
+  // A chain of 2,000 joints is refused by its count, at once and in one short line.
+  std::string chain = "<robot name=\"long\">\n<link name=\"l0\"/>\n";
+  for (int k = 1; k <= 2000; ++k) {
+    chain += fmt::format(
+        "<link name=\"l{0}\"/><joint name=\"j{0}\" type=\"revolute\"><parent link=\"l{1}\"/>"
+        "<child link=\"l{0}\"/><axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" "
+        "velocity=\"1\" effort=\"1\"/></joint>\n",
+        k, k - 1);
+  }
+  chain += "</robot>\n";
+  const std::string too_long = import_error(chain);
+  EXPECT_NE(too_long.find(": 2000 joints, more than the 256 an import reads"), std::string::npos)
+      << too_long.substr(0, 300);
+  EXPECT_LT(too_long.size(), 200u);
 
   // Two leaves equally deep: the tip has to be named.
   auto two_tips = joints;

@@ -499,8 +499,13 @@ struct JointLinks {
 void check_tree(const std::string& text, const std::string& file) {
   TiXmlDocument document;
   document.Parse(text.c_str());
+  if (document.Error()) {
+    throw UrdfError(fmt::format("{}:{}:{}: not a valid URDF: {}", file, document.ErrorRow(),
+                                document.ErrorCol(), document.ErrorDesc()),
+                    ErrorKind::Syntax);
+  }
   const TiXmlElement* robot = document.FirstChildElement("robot");
-  if (document.Error() || !robot) return;  // urdfdom refuses it too, before it links anything
+  if (!robot) return;  // urdfdom refuses it too, before it links anything
   const auto link_of = [](const TiXmlElement& joint, const char* end) {
     const TiXmlElement* element = joint.FirstChildElement(end);
     const char* link = element ? element->Attribute("link") : nullptr;
@@ -513,6 +518,13 @@ void check_tree(const std::string& text, const std::string& file) {
     JointLinks links{name ? name : "", link_of(*joint, "parent"), link_of(*joint, "child")};
     // urdfdom refuses a joint without both links before it links that joint.
     if (!links.parent.empty() && !links.child.empty()) joints.push_back(std::move(links));
+  }
+  // The tip's search and the chain's checks grow with the joints: a cap keeps a refusal quick.
+  if (joints.size() > max_urdf_joints) {
+    throw UrdfError(fmt::format("{}: {} joints, more than the {} an import reads; an excavator's "
+                                "description has a few dozen",
+                                file, joints.size(), max_urdf_joints),
+                    ErrorKind::Limit);
   }
   for (const JointLinks& joint : joints) {
     if (joint.parent == joint.child) {

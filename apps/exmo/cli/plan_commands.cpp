@@ -100,6 +100,11 @@ void print_plan(const Plan& plan, const PlanArguments& a,
         "polyline through the nodes\n",
         *s.tool_deviation_from_chord * 1e3, *s.tool_deviation_from_nodes * 1e3);
   }
+  // Each fence's closest approach, so that how near the plan comes is seen without the report.
+  for (const FenceApproach& approach : s.fences) {
+    fmt::print("  fences[{}]: cleared by {:.1f} mm at the least ({}, at {:.2f} s)\n",
+               approach.fence, approach.clearance * 1e3, name(approach.part), approach.t);
+  }
   fmt::print("  report: {}/report.html\n", a.out_directory);
   if (trajectory) {
     fmt::print("  trajectory: {}/trajectory.{}, {} joints, {} of {} set points", a.out_directory,

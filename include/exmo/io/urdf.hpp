@@ -44,6 +44,8 @@ class UrdfError : public Error {
 //! How deep a URDF's XML elements may nest: its reader recurses once per level, so deeper files
 //! are refused before it reads them.
 inline constexpr std::size_t max_urdf_depth{64};
+//! The most joints a URDF may have: a whole excavator with its tracks and cab has a few dozen.
+inline constexpr std::size_t max_urdf_joints{256};
 
 //! A URDF import: the machine, and what the user should know about it.
 struct UrdfImport {
@@ -60,8 +62,9 @@ struct UrdfImport {
 //! onto the plane, joint and velocity limits, and per joint θ = urdf_sign·q_urdf + urdf_offset.
 //! The machine's ground is the URDF root link's z = 0 (base_footprint, say), with every joint
 //! above the boom at zero. Throws UrdfError, also for a file that is not UTF-8 or holds a NUL
-//! byte (naming the first such byte), XML nested deeper than max_urdf_depth, a joint whose parent
-//! is its child, and joints that close a loop.
+//! byte (naming the first such byte), XML nested deeper than max_urdf_depth, XML that does not
+//! parse (naming its line and column), more than max_urdf_joints joints, a joint whose parent is
+//! its child, and joints that close a loop.
 //! Of the movable joints above the tip, the boom, arm and bucket are the named ones, else the
 //! three that turn about one axis (more than three, or none, is an error asking to name them);
 //! every other is held at 0.
