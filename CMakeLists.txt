@@ -55,6 +55,8 @@ find_package(CLI11 REQUIRED)
 find_package(urdfdom REQUIRED)
 # The XML parser urdfdom reads with: the URDF's joints are checked with it before urdfdom links them.
 find_library(EXMO_TINYXML tinyxml REQUIRED)
+# LandXML design surfaces (src/io/landxml.cpp).
+find_package(pugixml REQUIRED)
 
 set(EXMO_WARNINGS -Wall -Wextra -Wpedantic)
 if(EXMO_SANITIZE)
@@ -104,7 +106,7 @@ target_link_libraries(exmo_sim PUBLIC exmo_core PRIVATE fmt::fmt)
 
 exmo_layer(io ${EXMO_REPORT_ASSETS_SOURCE})
 target_link_libraries(exmo_io PUBLIC exmo_core exmo_methods exmo_sim nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp fmt::fmt urdfdom::urdfdom_model ${EXMO_TINYXML})
+  PRIVATE yaml-cpp fmt::fmt urdfdom::urdfdom_model ${EXMO_TINYXML} pugixml::pugixml)
 target_compile_definitions(exmo_io PRIVATE EXMO_PRESET_DIRS="${EXMO_PRESET_DIRS}")
 
 add_library(exmo INTERFACE)

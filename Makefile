@@ -4,13 +4,13 @@ CHECK_BUILD ?= build-check
 JOBS        ?= $(shell nproc)
 
 # Debian packages the build, the tests and the benchmarks need (cpp-httplib for `exmo serve`,
-# urdfdom for `exmo machine import-urdf`; pybind11, numpy, pytest, matplotlib and pandas for the
-# Python module, docs/python.md, with venv, pip, setuptools and wheel for its `pip install .`;
-# curl for the README's curl examples, which the docs check runs).
+# urdfdom for `exmo machine import-urdf`, pugixml for LandXML design surfaces; pybind11, numpy,
+# pytest, matplotlib and pandas for the Python module, docs/python.md, with venv, pip, setuptools
+# and wheel for its `pip install .`; curl for the README's curl examples, which the docs check runs).
 DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config curl \
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev \
   libgtest-dev libgmock-dev libbenchmark-dev clang-format \
-  libcpp-httplib-dev liburdfdom-dev libtinyxml-dev \
+  libcpp-httplib-dev liburdfdom-dev libtinyxml-dev libpugixml-dev \
   python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib python3-pandas \
   python3-venv python3-pip python3-setuptools python3-wheel
 # Debian packages the report and the desk need: node and npm to install web/'s packages (uPlot,

@@ -3,7 +3,7 @@
 # the interpreter's platform site-packages.
 
 set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples test_install
-    test_package)
+    test_package test_site)
 # python/tests/test_pip.py, one ctest test per case: `pip install .` packaging this build tree's
 # module (seconds), and building its own in the source's build-pip/ as a user's does (label slow:
 # its first run compiles the library).
@@ -42,7 +42,8 @@ set(EXMO_PYTHON_PACKAGE_DIR "${PROJECT_BINARY_DIR}/python/exmo")
 pybind11_add_module(_exmo
   src/module.cpp
   src/kinematics.cpp
-  src/planning.cpp)
+  src/planning.cpp
+  src/site.cpp)
 target_link_libraries(_exmo PRIVATE exmo::exmo)
 target_compile_options(_exmo PRIVATE ${EXMO_WARNINGS})
 target_compile_definitions(_exmo PRIVATE EXMO_VERSION="${PROJECT_VERSION}")

@@ -40,7 +40,8 @@ TEST(CliHelp, BareExmoAndHelpListEverySubcommandOnOneLine) {
   EXPECT_EQ(bare.out, help.out);
   EXPECT_EQ(bare.out.find("A subcommand is required"), std::string::npos);
   const auto lines = subcommand_lines(help.out);
-  for (const char* name : {"fk", "ik", "machine", "plan", "simulate", "teach", "serve", "help"}) {
+  for (const char* name :
+       {"fk", "ik", "machine", "plan", "simulate", "teach", "serve", "site", "help"}) {
     const auto found = std::find_if(lines.begin(), lines.end(), [&](const std::string& line) {
       std::istringstream words(line);
       std::string first, second;
@@ -49,7 +50,7 @@ TEST(CliHelp, BareExmoAndHelpListEverySubcommandOnOneLine) {
     });
     EXPECT_NE(found, lines.end()) << name << " is not listed with a description:\n" << help.out;
   }
-  EXPECT_EQ(lines.size(), 8u) << help.out;
+  EXPECT_EQ(lines.size(), 9u) << help.out;
 }
 
 TEST(CliHelp, HelpOnASubcommandDescribesItAndAnUnknownOneIsNamed) {

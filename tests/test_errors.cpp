@@ -237,5 +237,5 @@ TEST(Errors, ControlCharactersInAnEchoedKeyOrValueAreEscaped) {
   const auto value = program_error("machine: exact\nmethod: \"ptp\\r\\n2\"\n");
   EXPECT_EQ(std::string(value.what()),
             "test.yaml:2: method: unknown method 'ptp\\r\\n2' (expected one of: ptp1, ptp2, "
-            "teach_in, cpc, cycle)");
+            "teach_in, cpc, cycle, grade)");
 }

@@ -128,7 +128,7 @@ TEST(ProgramErrors, UnknownKeyMethodAndInterpolation) {
             std::string::npos);
   EXPECT_EQ(program_error(replaced("method: ptp2", "method: ptp3")),
             "test.yaml:3: method: unknown method 'ptp3' (expected one of: ptp1, ptp2, teach_in, "
-            "cpc, cycle)");
+            "cpc, cycle, grade)");
   EXPECT_EQ(program_error(replaced("interpolation: linear", "interpolation: spline")),
             "test.yaml:6: interpolation: expected linear, blend or cubic, got 'spline'");
 }

@@ -168,6 +168,9 @@ TEST(Schema, ProgramKeysAreTheReadersKeys) {
            "{type: arc, center: [1, -1], radius: 1, from_angle: 0, to_angle: 1, not_a_key: 1}")},
       {"examples/cycle-trench.yaml", "/$defs/cycle", at({})},
       {"examples/cycle-trench.yaml", "/$defs/cycle/properties/travel", at({"travel"})},
+      {"examples/site/grade.yaml", "/$defs/grade", at({})},
+      {"examples/site/grade.yaml", "/$defs/site", at({"site"})},
+      {"examples/site/grade.yaml", "/$defs/site/properties/machine", at({"site", "machine"})},
   };
   for (const Place& place : places) expect_agreement(program, place, program_refusal(place));
 }

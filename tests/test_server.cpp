@@ -157,7 +157,7 @@ TEST(Server, SchemaListsTheLibrarysNames) {
   ASSERT_TRUE(result);
   ASSERT_EQ(result->status, 200);
   const json schema = body_of(result);
-  EXPECT_EQ(schema["methods"], json({"ptp1", "ptp2", "teach_in", "cpc", "cycle"}));
+  EXPECT_EQ(schema["methods"], json({"ptp1", "ptp2", "teach_in", "cpc", "cycle", "grade"}));
   EXPECT_EQ(schema["timing_modes"], json({"proportional", "conventional", "trapezoid",
                                           "cylinder_speed", "pump", "time_optimal"}));
   EXPECT_EQ(schema["interpolations"], json({"linear", "blend", "cubic"}));

@@ -40,7 +40,7 @@ exmo::Program example(const std::string& name) {
 std::vector<std::pair<std::string, exmo::Program>> programs() {
   std::vector<std::pair<std::string, exmo::Program>> all;
   for (const std::string name : {"ptp1-fig1", "ptp2-fig3", "cpc-fig7", "cpc-time-optimal",
-                                 "cpc-corner", "cycle-trench", "cycle-slope"}) {
+                                 "cpc-corner", "cycle-trench", "cycle-slope", "site/grade"}) {
     all.emplace_back(name, example(name));
   }
   exmo::Program fastest = example("ptp1-fig1");

@@ -48,6 +48,9 @@ TEST(Units, SpellingsPeopleWriteReadAsTheirUnits) {
            Spelling{"2 sec", Dimension::Time, 2.0},
            Spelling{"10 in", Dimension::Length, 0.254},
            Spelling{"3 ft", Dimension::Length, 0.9144},
+           // A site coordinate in US survey feet, 1200/3937 m, 2 ppm longer than the foot.
+           Spelling{"3937 usft", Dimension::Coordinate, 1200.0},
+           Spelling{"8765.2 m", Dimension::Coordinate, 8765.2},
        }) {
     EXPECT_DOUBLE_EQ(parse_quantity(s.text, s.dimension), s.si) << s.text;
   }
@@ -72,6 +75,10 @@ TEST(Units, ASizeNoExcavatorHasIsRefusedNamingTheBound) {
   EXPECT_EQ(message_of("1e306 kN/m", Dimension::ForcePerLength),
             "'1e306 kN/m' is outside the range of a force per length: its size must be at most "
             "1e+09 N/m");
+  // A national grid's northing is far beyond a length, but not beyond a coordinate.
+  EXPECT_DOUBLE_EQ(parse_quantity("5000000 m", Dimension::Coordinate), 5e6);
+  EXPECT_EQ(message_of("2e8 m", Dimension::Coordinate),
+            "'2e8 m' is outside the range of a site coordinate: its size must be at most 1e+08 m");
   EXPECT_EQ(message_of("2e9", Dimension::Dimensionless),
             "'2e9' is outside the range of a number: its size must be at most 1e+09");
   // Nonzero and nearer 0 than the smallest.

@@ -27,6 +27,7 @@ int run(int argc, char** argv) {
   commands.push_back(exmo::cli::add_simulate(app));
   commands.push_back(exmo::cli::add_teach(app));
   commands.push_back(exmo::cli::add_serve(app));
+  for (auto& command : exmo::cli::add_site(app)) commands.push_back(std::move(command));
   auto* help = app.add_subcommand("help", "list the subcommands, or describe one (exmo help plan)");
   std::string topic;
   help->add_option("subcommand", topic, "the subcommand to describe");

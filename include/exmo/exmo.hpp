@@ -3,12 +3,15 @@
 
 // core
 #include "exmo/core/deadline.hpp"
+#include "exmo/core/design_profile.hpp"
+#include "exmo/core/design_surface.hpp"
 #include "exmo/core/error.hpp"
 #include "exmo/core/kinematics.hpp"
 #include "exmo/core/machine.hpp"
 #include "exmo/core/path.hpp"
 #include "exmo/core/recording.hpp"
 #include "exmo/core/setpoints.hpp"
+#include "exmo/core/site.hpp"
 #include "exmo/core/timing.hpp"
 #include "exmo/core/timing/online_stepper.hpp"
 #include "exmo/core/timing/time_optimal.hpp"
@@ -19,6 +22,7 @@
 // methods
 #include "exmo/methods/cpc.hpp"
 #include "exmo/methods/cycle.hpp"
+#include "exmo/methods/grade.hpp"
 #include "exmo/methods/plan.hpp"
 #include "exmo/methods/planner.hpp"
 #include "exmo/methods/program.hpp"
@@ -35,6 +39,7 @@
 
 // io
 #include "exmo/io/joint_trajectory.hpp"
+#include "exmo/io/landxml.hpp"
 #include "exmo/io/lever_script.hpp"
 #include "exmo/io/machine_file.hpp"
 #include "exmo/io/output_folder.hpp"
@@ -44,6 +49,7 @@
 #include "exmo/io/report.hpp"
 #include "exmo/io/run.hpp"
 #include "exmo/io/simulation_files.hpp"
+#include "exmo/io/site_file.hpp"
 #include "exmo/io/urdf.hpp"
 #include "exmo/io/utf8.hpp"
 #include "exmo/io/vocabulary.hpp"

@@ -10,6 +10,8 @@ position control.
     plan = exmo.plan("examples/ptp1-fig1.yaml")         # or a dict with the file's keys
     plan.table["boom"], plan.summary["duration"]
     run = exmo.simulate("examples/ptp1-fig1.yaml", faults=[{"kind": "estop", "at": "3 s"}])
+    profile = exmo.site_profile("examples/site/design.xml", "Subgrade", easting="5123.4 m",
+                                northing="8765.2 m", elevation="102.5 m", heading="63 deg")
 
 Every error the input causes is an exmo.Error (a ValueError) naming the key at fault; a file that
 cannot be opened raises the OSError Python's open() does (FileNotFoundError, IsADirectoryError).
@@ -34,6 +36,7 @@ __all__ = [
     "plan",
     "preset_names",
     "simulate",
+    "site_profile",
 ]
 
 
@@ -237,3 +240,25 @@ def simulate(program: _t.Union[_t.Mapping, str, _os.PathLike], faults: _t.Iterab
     """
     texts = [_fault_text(fault, i) for i, fault in enumerate(faults)]
     return Simulation(_exmo._simulate(_source(program), current, texts, options))
+
+
+def site_profile(design: _t.Union[str, _os.PathLike], surface: str, *,
+                 easting: _t.Union[float, str], northing: _t.Union[float, str],
+                 elevation: _t.Union[float, str], heading: _t.Union[float, str],
+                 existing: _t.Optional[str] = None,
+                 from_x: _t.Optional[_t.Union[float, str]] = None,
+                 to_x: _t.Optional[_t.Union[float, str]] = None,
+                 step: _t.Union[float, str] = "0.1 m") -> dict:
+    """The LandXML surface `surface` of `design` cut by the arm plane, as `exmo site profile`
+    prints it (docs/site.md).
+
+    easting, northing, elevation: the boom foot on the site grid; heading: the azimuth of the
+    arm plane's +x, clockwise from north (numbers in SI, or strings with units: "5123.4 m",
+    "16800 usft", "63 deg"). existing: the existing ground's surface in the same file. Stations
+    run from from_x to to_x (default: where the plane enters and leaves the design) every step,
+    and to_x itself. Returns a dict of numpy arrays "x", "design" and "existing", m in the
+    machine frame, NaN where there is no surface. Raises exmo.Error, or an OSError for a file
+    that cannot be opened.
+    """
+    return _exmo._site_profile(_os.fspath(design), surface, easting, northing, elevation,
+                               heading, existing, from_x, to_x, step)

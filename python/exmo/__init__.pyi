@@ -17,6 +17,11 @@ _Ranges = TypedDict("_Ranges", {"boom": tuple[float, float], "arm": tuple[float,
 __version__: str
 __all__: list[str]
 
+class SiteProfile(TypedDict):
+    x: _Array
+    design: _Array
+    existing: _Array
+
 class Limits(TypedDict):
     coordinates: Literal["cylinders", "joints"]
     cylinders: Optional[_Ranges]
@@ -110,3 +115,7 @@ def simulate(program: _Program, faults: Iterable[Union[Mapping[str, Any], str]] 
              feedforward: bool = ..., time_scaling: bool = ..., settle_time: _Quantity = ...,
              seed: int = ...,
              gravity: bool = ..., cutting_resistance: _Quantity = ...) -> Simulation: ...
+def site_profile(design: Union[str, os.PathLike[str]], surface: str, *, easting: _Quantity,
+                 northing: _Quantity, elevation: _Quantity, heading: _Quantity,
+                 existing: Optional[str] = None, from_x: Optional[_Quantity] = None,
+                 to_x: Optional[_Quantity] = None, step: _Quantity = "0.1 m") -> SiteProfile: ...

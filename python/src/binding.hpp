@@ -15,6 +15,8 @@ namespace py = pybind11;
 void bind_kinematics(py::module_& m);
 //! plan and simulate, their results and files (planning.cpp).
 void bind_planning(py::module_& m);
+//! site_profile, a LandXML design surface cut by the arm plane (site.cpp).
+void bind_site(py::module_& m);
 
 //! A bad argument to the binding itself, as an exmo::Error naming it.
 [[noreturn]] inline void argument_error(const std::string& key, const std::string& message,

@@ -73,4 +73,5 @@ PYBIND11_MODULE(_exmo, m) {
   m.def("preset_names", &exmo::preset_names, "The names of the bundled machine presets, sorted.");
   bind_kinematics(m);
   bind_planning(m);
+  bind_site(m);
 }

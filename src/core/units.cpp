@@ -30,7 +30,7 @@ struct DimensionInfo {
 };
 
 constexpr double degree = std::numbers::pi / 180.0;
-constexpr double inch = 0.0254, foot = 0.3048;
+constexpr double inch = 0.0254, foot = 0.3048, us_survey_foot = 1200.0 / 3937.0;
 
 constexpr DimensionInfo info(Dimension dimension) {
   switch (dimension) {
@@ -61,6 +61,14 @@ constexpr DimensionInfo info(Dimension dimension) {
       return {"a mass", {{{"kg", 1.0}, {"t", 1e3}}}};
     case Dimension::ForcePerLength:
       return {"a force per length", {{{"N/m", 1.0}, {"kN/m", 1e3}}}};
+    case Dimension::Coordinate:
+      return {"a site coordinate",
+              {{{"mm", 1e-3},
+                {"cm", 1e-2},
+                {"m", 1.0},
+                {"in", inch},
+                {"ft", foot},
+                {"usft", us_survey_foot}}}};
     case Dimension::Dimensionless:
       break;
   }
@@ -127,6 +135,8 @@ constexpr SizeRange size_range(Dimension dimension) {
       return {"kg", 1e-6, 1e7};
     case Dimension::ForcePerLength:
       return {"N/m", 1e-6, 1e9};
+    case Dimension::Coordinate:  // a national grid's northing reaches 10^7 m
+      return {"m", 1e-9, 1e8};
     case Dimension::Dimensionless:
       break;
   }

@@ -54,6 +54,29 @@ double read_grade(const YamlReader& reader, const YAML::Node& node) {
 
 }  // namespace
 
+CpcProgram read_pass_cut(const YamlReader& reader, const YAML::Node& root) {
+  CpcProgram cut;
+  cut.speed = reader.positive(root["speed"], "speed", Dimension::Speed);
+  cut.cutting_angle = reader.quantity(root["cutting_angle"], "cutting_angle", Dimension::Angle);
+  if (root["cutting_angle_step"]) {
+    cut.cutting_angle_step =
+        reader.positive(root["cutting_angle_step"], "cutting_angle_step", Dimension::Angle);
+  }
+  cut.min_cutting_angle = cut.max_cutting_angle = cut.cutting_angle;
+  if (root["cutting_angle_range"]) {
+    const auto range =
+        reader.list(root["cutting_angle_range"], "cutting_angle_range", 2, Dimension::Angle);
+    if (!(range[0] <= cut.cutting_angle && cut.cutting_angle <= range[1])) {
+      reader.fail(root["cutting_angle_range"], "cutting_angle_range",
+                  fmt::format("[{:.6g}, {:.6g}] rad must contain the cutting angle {:.6g} rad",
+                              range[0], range[1], cut.cutting_angle));
+    }
+    cut.min_cutting_angle = range[0];
+    cut.max_cutting_angle = range[1];
+  }
+  return cut;
+}
+
 CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
                         const Kinematics& kinematics) {
   if (!root["kind"]) reader.fail(root, "kind", "missing required key (trench or slope)");
@@ -98,25 +121,8 @@ CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
     cycle.clearance = reader.positive(root["clearance"], "clearance", Dimension::Length);
   }
 
-  CpcProgram& cut = cycle.cut;
-  cut.speed = reader.positive(root["speed"], "speed", Dimension::Speed);
-  cut.cutting_angle = reader.quantity(root["cutting_angle"], "cutting_angle", Dimension::Angle);
-  if (root["cutting_angle_step"]) {
-    cut.cutting_angle_step =
-        reader.positive(root["cutting_angle_step"], "cutting_angle_step", Dimension::Angle);
-  }
-  cut.min_cutting_angle = cut.max_cutting_angle = cut.cutting_angle;
-  if (root["cutting_angle_range"]) {
-    const auto range =
-        reader.list(root["cutting_angle_range"], "cutting_angle_range", 2, Dimension::Angle);
-    if (!(range[0] <= cut.cutting_angle && cut.cutting_angle <= range[1])) {
-      reader.fail(root["cutting_angle_range"], "cutting_angle_range",
-                  fmt::format("[{:.6g}, {:.6g}] rad must contain the cutting angle {:.6g} rad",
-                              range[0], range[1], cut.cutting_angle));
-    }
-    cut.min_cutting_angle = range[0];
-    cut.max_cutting_angle = range[1];
-  }
+  cycle.cut = read_pass_cut(reader, root);
+  const CpcProgram& cut = cycle.cut;
 
   if (root["stations"]) {
     cycle.stations = reader.positive_integer(root["stations"], "stations");

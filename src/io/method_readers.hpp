@@ -38,5 +38,11 @@ TeachInProgram read_teach_in(const YamlReader& reader, const YAML::Node& root,
 CpcProgram read_cpc(const YamlReader& reader, const YAML::Node& root, const Kinematics& kinematics);
 CycleProgram read_cycle(const YamlReader& reader, const YAML::Node& root,
                         const Kinematics& kinematics);
+//! The cut of every pass of a cycle or a grade: `speed`, `cutting_angle` and eq. (7)'s
+//! `cutting_angle_step` and `cutting_angle_range`.
+CpcProgram read_pass_cut(const YamlReader& reader, const YAML::Node& root);
+//! `base_directory` resolves the site's design file.
+GradeProgram read_grade(const YamlReader& reader, const YAML::Node& root,
+                        const Kinematics& kinematics, const std::filesystem::path& base_directory);
 
 }  // namespace exmo

@@ -127,9 +127,9 @@ bool exchange(const fs::path& a, const fs::path& b) {
 }  // namespace
 
 bool is_run_output(std::string_view file_name) {
-  static constexpr std::array<std::string_view, 7> names{
-      "setpoints.csv",   "summary.json", "report.html", "trajectory.yaml",
-      "trajectory.json", "tracking.csv", "metrics.json"};
+  static constexpr std::array<std::string_view, 8> names{
+      "setpoints.csv",   "summary.json", "report.html",  "trajectory.yaml",
+      "trajectory.json", "tracking.csv", "metrics.json", "profile.csv"};
   return std::find(names.begin(), names.end(), file_name) != names.end();
 }
 

@@ -4,6 +4,7 @@
 #include <fmt/ostream.h>
 
 #include <cmath>
+#include <optional>
 #include <ostream>
 
 #include "csv.hpp"
@@ -21,6 +22,42 @@ nlohmann::json limits_json(const CylinderLimits& limits) {
   return {{"pump_flow", limits.pump_flow_m3s},
           {"max_speed", triple(limits.max_speed)},
           {"max_acceleration", triple(limits.max_acceleration)}};
+}
+
+//! y of the runs at x, linear between their vertices; none outside them.
+std::optional<double> runs_y(const std::vector<std::vector<Vec2>>& runs, double x) {
+  for (const std::vector<Vec2>& run : runs) {
+    for (std::size_t k = 1; k < run.size(); ++k) {
+      if (x >= run[k - 1].x() && x <= run[k].x()) {
+        const double span = run[k].x() - run[k - 1].x();
+        return run[k - 1].y() +
+               (span > 0.0 ? (x - run[k - 1].x()) / span : 0.0) * (run[k].y() - run[k - 1].y());
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+//! profile.csv: the design profile's vertices with the existing ground's y there, and a row
+//! with no design in the middle of each gap between its runs.
+void write_profile_csv(const PlanMarks& marks, std::ostream& out) {
+  out << "x,design_y,existing_y\n";
+  std::string line;
+  const auto row = [&](double x, std::optional<double> design) {
+    line.clear();
+    detail::append_csv_number(line, x, detail::csv_si_decimals);
+    line += ',';
+    if (design) detail::append_csv_number(line, *design, detail::csv_si_decimals);
+    line += ',';
+    if (const auto existing = runs_y(marks.existing, x)) {
+      detail::append_csv_number(line, *existing, detail::csv_si_decimals);
+    }
+    out << line << '\n';
+  };
+  for (std::size_t r = 0; r < marks.design.size(); ++r) {
+    if (r > 0) row(0.5 * (marks.design[r - 1].back().x() + marks.design[r].front().x()), {});
+    for (const Vec2& point : marks.design[r]) row(point.x(), point.y());
+  }
 }
 
 }  // namespace
@@ -82,25 +119,33 @@ nlohmann::json summary_json(const PlanSummary& s) {
     tool_path["deviation_from_chord_max"] = *s.tool_deviation_from_chord;
   if (s.tool_deviation_from_nodes)
     tool_path["deviation_from_nodes_max"] = *s.tool_deviation_from_nodes;
-  const nlohmann::json json = {{"method", s.method},
-                               {"machine", s.machine},
-                               {"timing", s.timing},
-                               {"path", s.path},
-                               {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
-                               {"interpolation", name(s.interpolation)},
-                               {"nodal_points", s.nodal_points},
-                               {"sample_time", s.sample_time},
-                               {"duration", s.duration},
-                               {"samples", s.samples},
-                               {"peak_speeds", triple(s.peak_speeds)},
-                               {"peak_accelerations", triple(s.peak_accelerations)},
-                               {"peak_pump_flow", s.peak_pump_flow},
-                               {"limits", limits_json(s.limits)},
-                               {"planning_limits", limits_json(s.planning_limits)},
-                               {"tool_path", tool_path},
-                               {"slowed", slowed},
-                               {"warnings", s.warnings},
-                               {"notes", s.notes}};
+  nlohmann::json json = {{"method", s.method},
+                         {"machine", s.machine},
+                         {"timing", s.timing},
+                         {"path", s.path},
+                         {"space", s.space == Space::Cylinders ? "cylinders" : "joints"},
+                         {"interpolation", name(s.interpolation)},
+                         {"nodal_points", s.nodal_points},
+                         {"sample_time", s.sample_time},
+                         {"duration", s.duration},
+                         {"samples", s.samples},
+                         {"peak_speeds", triple(s.peak_speeds)},
+                         {"peak_accelerations", triple(s.peak_accelerations)},
+                         {"peak_pump_flow", s.peak_pump_flow},
+                         {"limits", limits_json(s.limits)},
+                         {"planning_limits", limits_json(s.planning_limits)},
+                         {"tool_path", tool_path},
+                         {"slowed", slowed},
+                         {"warnings", s.warnings},
+                         {"notes", s.notes}};
+  if (s.grade) {
+    json["grade"] = {
+        {"grade_tolerance", s.grade->tolerance},
+        {"final_pass",
+         {{"deviation_max", s.grade->max_deviation}, {"deviation_rms", s.grade->rms_deviation}}},
+        {"overdig_max", s.grade->max_overdig},
+        {"pass_areas", s.grade->pass_areas}};
+  }
   return json;
 }
 
@@ -114,6 +159,9 @@ void write_plan(const Plan& plan, OutputFolder& folder) {
   folder.write("summary.json",
                [&](std::ostream& out) { out << summary_json(plan.summary).dump(2) << "\n"; });
   folder.write("report.html", [&](std::ostream& out) { out << report_html(plan); });
+  if (!plan.marks.design.empty()) {
+    folder.write("profile.csv", [&](std::ostream& out) { write_profile_csv(plan.marks, out); });
+  }
 }
 
 void write_plan(const Plan& plan, const std::filesystem::path& directory) {

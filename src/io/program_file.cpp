@@ -366,11 +366,12 @@ ProgramFile parse(const YamlReader& reader, const std::filesystem::path& base_di
   Program& program = parsed.program;
   program.file = reader.file();
   const std::string method = reader.string(root["method"], "method");
-  constexpr std::array<std::string_view, 5> methods{"ptp1", "ptp2", "teach_in", "cpc", "cycle"};
+  constexpr std::array<std::string_view, 6> methods{"ptp1", "ptp2",  "teach_in",
+                                                    "cpc",  "cycle", "grade"};
   if (std::find(methods.begin(), methods.end(), method) == methods.end()) {
     reader.fail(root["method"], "method",
                 fmt::format("unknown method '{}' (expected one of: ptp1, ptp2, teach_in, cpc, "
-                            "cycle)",
+                            "cycle, grade)",
                             method));
   }
   if (!root["machine"]) reader.fail(root, "machine", "missing required key", ErrorKind::Key);
@@ -396,6 +397,7 @@ ProgramFile parse(const YamlReader& reader, const std::filesystem::path& base_di
   if (method == "ptp2") program.method = read_ptp2(reader, root, kinematics);
   if (method == "cpc") program.method = read_cpc(reader, root, kinematics);
   if (method == "cycle") program.method = read_cycle(reader, root, kinematics);
+  if (method == "grade") program.method = read_grade(reader, root, kinematics, base_directory);
   if (method == "teach_in") {
     program.method = read_teach_in(reader, root, kinematics, base_directory);
   }

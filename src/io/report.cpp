@@ -67,9 +67,14 @@ json marks_json(const PlanMarks& marks) {
                          {"end", rounded(stretch.end_time, 6)},
                          {"what", stretch.what}});
   }
+  json design = json::array(), existing = json::array();
+  for (const std::vector<Vec2>& run : marks.design) design.push_back(polyline(run));
+  for (const std::vector<Vec2>& run : marks.existing) existing.push_back(polyline(run));
   return {{"nodes", polyline(marks.node_tips)},
           {"velocities", polyline(marks.node_velocities)},
           {"planned_path", polyline(marks.planned_path)},
+          {"design", design},
+          {"existing", existing},
           {"stretches", stretches}};
 }
 

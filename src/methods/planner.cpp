@@ -7,6 +7,7 @@
 
 #include "exmo/methods/cpc.hpp"
 #include "exmo/methods/cycle.hpp"
+#include "exmo/methods/grade.hpp"
 #include "exmo/methods/ptp1.hpp"
 #include "exmo/methods/ptp2.hpp"
 #include "exmo/methods/teach_in.hpp"
@@ -37,6 +38,7 @@ Plan plan(const Program& program, const std::optional<Vec3>& current) {
         if constexpr (std::is_same_v<Method, TeachInProgram>) return plan_teach_in(program);
         if constexpr (std::is_same_v<Method, CpcProgram>) return plan_cpc(program);
         if constexpr (std::is_same_v<Method, CycleProgram>) return plan_cycle(program);
+        if constexpr (std::is_same_v<Method, GradeProgram>) return plan_grade(program);
       },
       program.method);
   result.machine = program.machine;

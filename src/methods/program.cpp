@@ -27,7 +27,8 @@ std::string_view name(TeachInReproduce reproduce) {
 std::string_view name(CycleKind kind) { return kind == CycleKind::Trench ? "ground" : "face"; }
 
 std::string_view method_name(const MethodProgram& method) {
-  constexpr std::array<std::string_view, 5> names{"ptp1", "ptp2", "teach_in", "cpc", "cycle"};
+  constexpr std::array<std::string_view, 6> names{"ptp1", "ptp2",  "teach_in",
+                                                  "cpc",  "cycle", "grade"};
   return names[method.index()];
 }
 

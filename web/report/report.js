@@ -289,6 +289,10 @@
     }
     add({ label: 'ground', stroke: '#8b5a2b', width: 2 }, [[e.x0, e.x1], [machine.ground_y, machine.ground_y]]);
     add({ label: 'base', stroke: '#444', width: 2 }, machine.base);
+    // A grade's design profile and the existing ground it is cut from, run by run (gaps between).
+    const design = MARKS.design || [], existing = MARKS.existing || [];
+    existing.forEach((run) => add({ label: 'existing ground', stroke: '#b08040', width: 1.5, dash: [3, 3] }, run));
+    design.forEach((run) => add({ label: 'design', stroke: '#1a9850', width: 2 }, run));
     const parts = {
       boom: { stroke: [70, 80, 90], width: 2.5 },
       arm: { stroke: [70, 80, 90], width: 2.5 },
@@ -409,7 +413,9 @@
     const caption = marksCaption + 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
         ' s, lighter when earlier: boom, arm and bucket in grey, ' +
         (JOINTS ? '' : 'the three cylinders in orange, the bucket linkage (rocker and link) in purple, ') +
-        'the base in dark grey, the ground in brown. Equal scales on both axes.';
+        'the base in dark grey, the ground in brown' +
+        (design.length ? '; the design profile in green, the existing ground dashed in light brown' : '') +
+        '. Equal scales on both axes.';
     const plot = addChart(grid, caption, (width, height) => ({
       title: 'Tool path and fixture (machine frame, m)',
       mode: 2,

@@ -31,6 +31,8 @@ Command add_plan(CLI::App& app);
 Command add_simulate(CLI::App& app);
 Command add_teach(CLI::App& app);
 Command add_serve(CLI::App& app);
+//! `exmo site profile`.
+std::vector<Command> add_site(CLI::App& app);
 
 //! "b,a,k" or "x,y" with optional units on each value; `option` names it in errors.
 std::vector<double> parse_list(const std::string& option, const std::string& text,

@@ -21,6 +21,7 @@ enum class Dimension {
   AngularAcceleration,  //!< rad/s²; accepts deg/s2, rad/s2
   Mass,                 //!< kg; accepts kg, t
   ForcePerLength,       //!< N/m; accepts N/m, kN/m
+  Coordinate,           //!< m, a position on a site's survey grid; accepts mm, cm, m, in, ft, usft
   Dimensionless         //!< a plain number
 };
 

@@ -16,8 +16,9 @@ namespace exmo {
 using FileFiller = std::function<void(std::ostream&)>;
 
 //! The files a plan or a simulation writes into its folder (setpoints.csv, summary.json,
-//! report.html, trajectory.yaml or .json, tracking.csv, metrics.json): an earlier run's that a new
-//! run does not write are removed, whatever else the folder holds is kept.
+//! report.html, trajectory.yaml or .json, tracking.csv, metrics.json, a grade's profile.csv): an
+//! earlier run's that a new run does not write are removed, whatever else the folder holds is
+//! kept.
 bool is_run_output(std::string_view file_name);
 
 //! The hidden file every folder of outputs holds, `.exmo-output`: it marks the folder as exmo's,

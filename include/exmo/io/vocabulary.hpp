@@ -16,7 +16,7 @@ namespace exmo {
 //! "cylinders" or "joints", as program and machine files spell a space.
 std::string_view space_name(Space space);
 
-std::vector<std::string> method_names();         //!< "ptp1", "ptp2", "teach_in", "cpc", "cycle"
+std::vector<std::string> method_names();         //!< "ptp1", …, "cycle", "grade"
 std::vector<std::string> timing_mode_names();    //!< `timing.mode`: "proportional", …
 std::vector<std::string> interpolation_names();  //!< "linear", "blend", "cubic"
 std::vector<std::string> space_names();          //!< "cylinders", "joints"

@@ -28,6 +28,15 @@ struct SlowedSummary {
   double added{0.0};          //!< s, the time it takes beyond what the program asked
 };
 
+//! How a grade's passes met the design (summary.json's `grade`).
+struct GradeSummary {
+  double tolerance{0.0};           //!< m, the program's grade_tolerance
+  double max_deviation{0.0};       //!< m, the last pass's largest |tip y − design y|
+  double rms_deviation{0.0};       //!< m, over the last pass's samples
+  double max_overdig{0.0};         //!< m, the deepest any sample goes below the design; 0: none
+  std::vector<double> pass_areas;  //!< m², the area of the arm plane each pass cuts
+};
+
 //! What `summary.json` says of a plan.
 struct PlanSummary {
   std::string method;
@@ -57,6 +66,7 @@ struct PlanSummary {
   //! What the planner did that needs no action: the minimum time found, the samples a
   //! reproduction kept and how close it came, a cycle closed or a supplement added.
   std::vector<std::string> notes;
+  std::optional<GradeSummary> grade;  //!< a grade's
 };
 
 //! A stretch of the table that is not the motion as programmed, marked in the report.
@@ -71,6 +81,9 @@ struct PlanMarks {
   std::vector<Vec2> node_tips;        //!< m, the nodes' tips in order (PTP1, PTP2, teach-in)
   std::vector<Vec2> node_velocities;  //!< m/s, PTP1's programmed velocity (r, g) at each node
   std::vector<Vec2> planned_path;     //!< m, CPC's programmed path
+  //! m, a grade's design profile, its unbroken runs, and the existing ground's (or ground_y)
+  std::vector<std::vector<Vec2>> design;
+  std::vector<std::vector<Vec2>> existing;
   std::vector<PlanStretch> stretches;
 };
 

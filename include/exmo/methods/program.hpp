@@ -9,8 +9,10 @@
 #include <variant>
 #include <vector>
 
+#include "exmo/core/design_profile.hpp"
 #include "exmo/core/machine.hpp"
 #include "exmo/core/path.hpp"
+#include "exmo/core/site.hpp"
 #include "exmo/core/timing.hpp"
 
 namespace exmo {
@@ -149,11 +151,32 @@ struct CycleProgram {
   double node_tolerance{default_node_tolerance};
 };
 
-//! What a program's method plans: one of the paper's four methods, or a work cycle.
-using MethodProgram =
-    std::variant<Ptp1Program, Ptp2Program, TeachInProgram, CpcProgram, CycleProgram>;
+//! m; the default grade_tolerance: how far below the design a grade's teeth may go.
+inline constexpr double default_grade_tolerance{0.005};
 
-//! The method's name as a program file gives it: "ptp1", "ptp2", "teach_in", "cpc" or "cycle".
+//! Grading to a design (docs/site.md): passes from the existing ground down to the design
+//! profile between from_x and to_x, each at most depth_per_pass deeper than the last, the last
+//! one along the design itself; cut, lifted out and carried as a work cycle's.
+struct GradeProgram {
+  Site site;                              //!< the design's file and surfaces, the machine on it
+  DesignProfile design;                   //!< the design surface in the arm plane
+  std::optional<DesignProfile> existing;  //!< the existing ground's; none: the machine's ground_y
+  double depth_per_pass{0.0};             //!< m, how much deeper each pass cuts at most
+  double from_x{0.0};                     //!< m, machine frame; where each pass starts
+  double to_x{0.0};                       //!< m, where it ends, nearer the machine
+  double grade_tolerance{default_grade_tolerance};  //!< m, the deepest a sample may go below
+  double clearance{0.2};  //!< m, the tip's height over the existing ground between passes
+  CpcProgram cut;         //!< speed and cutting angle of every pass (path unset)
+  //! m of cylinder: the moves between passes round their corners within it
+  double node_tolerance{default_node_tolerance};
+};
+
+//! What a program's method plans: one of the paper's four methods, a work cycle or a grade.
+using MethodProgram =
+    std::variant<Ptp1Program, Ptp2Program, TeachInProgram, CpcProgram, CycleProgram, GradeProgram>;
+
+//! The method's name as a program file gives it: "ptp1", "ptp2", "teach_in", "cpc", "cycle" or
+//! "grade".
 std::string_view method_name(const MethodProgram& method);
 
 //! How much of the machine's limits a plan may use (a program's `utilization`): plans are timed
@@ -199,6 +222,8 @@ struct Program {
   CpcProgram& cpc() { return std::get<CpcProgram>(method); }
   const CycleProgram& cycle() const { return std::get<CycleProgram>(method); }
   CycleProgram& cycle() { return std::get<CycleProgram>(method); }
+  const GradeProgram& grade() const { return std::get<GradeProgram>(method); }
+  GradeProgram& grade() { return std::get<GradeProgram>(method); }
 };
 
 //! The cylinder limits of a program: its machine's areas with its (tightened) hydraulics. Every
