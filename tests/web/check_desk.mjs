@@ -25,12 +25,14 @@ try {
     'the reachable workspace is shaded');
   check(await page.locator('#view .fixture .cylinder').count() === 3, 'the fixture is drawn with its three cylinders');
 
-  // The enum lists are the library's (GET /api/schema): every method listed, and offered.
+  // The enum lists are the library's (GET /api/schema): every method listed, and offered but
+  // grade, which the desk has no panel for yet (listed, not offered).
   const schema = await page.evaluate(() => fetch('/api/schema').then((r) => r.json()));
   const methods = await page.locator('#method option').evaluateAll((options) =>
     options.map((o) => ({ value: o.value, disabled: o.disabled })));
   check(JSON.stringify(methods.map((m) => m.value)) === JSON.stringify(schema.methods) &&
-    methods.every((m) => !m.disabled), 'the methods are the schema\'s, each offered: ' + JSON.stringify(methods));
+    methods.every((m) => m.disabled === (m.value === 'grade')),
+    'the methods are the schema\'s, each offered but grade: ' + JSON.stringify(methods));
 
   const { clickAt, plan, fieldErrors } = deskActions(page);
   /** Types `text` into the field of program key `key` and leaves it. */
