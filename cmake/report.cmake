@@ -104,6 +104,16 @@ function(exmo_add_report_browser_test)
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.MarksPtp1NodesAndVelocities PROPERTIES TIMEOUT 180)
   # Fig. 7: eq. (7)'s stretch and the closing supplement marked, the cutting-angle axis on the cut.
+  # A grade: the design profile (15 points, one run) and the existing ground over the fixture.
+  add_test(NAME ReportBrowser.DrawsAGradesDesign
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --program "${PROJECT_SOURCE_DIR}/examples/site/grade.yaml"
+      --out "${PROJECT_BINARY_DIR}/report-grade-test"
+      --method grade --design 15
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ReportBrowser.DrawsAGradesDesign PROPERTIES TIMEOUT 180)
   add_test(NAME ReportBrowser.MarksTheCpcStretches
     COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
       --exmo "$<TARGET_FILE:exmo_cli>"

@@ -139,6 +139,11 @@ try {
       'the x-y view draws the ' + args.nodes + ' nodal points (data ' + nodes + ', drawn ' + marks.nodes + ')');
     check(marks.plannedLine >= 2, 'the x-y view draws the planned line (' + marks.plannedLine + ' points)');
   }
+  // A grade's design profile and existing ground, drawn from its marks (--design: the points of
+  // the design's profile).
+  check(marks.design === Number(args.design ?? 0) && (marks.existing > 0) === (args.design !== undefined),
+    'the x-y view draws the design (' + marks.design + ' points, expected ' + (args.design ?? 0) +
+    ') and the existing ground (' + marks.existing + ' points)');
   check(marks.arrows === Number(args.arrows ?? 0),
     'velocity arrows at the nodes: ' + marks.arrows + ', expected ' + (args.arrows ?? 0));
   const kinds = (args.stretches ?? '').split(',').filter(Boolean).sort();

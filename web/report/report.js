@@ -27,7 +27,7 @@
   const bandColor = (what) => (what.startsWith('eq. (7)') ? 'rgba(46, 160, 67, 0.16)' : 'rgba(255, 152, 0, 0.18)');
   // What the marks' hooks drew, for the browser test: per time chart its bands, and the x–y
   // view's nodes, arrows and planned line.
-  const drawn = { bands: {}, nodes: 0, arrows: 0, plannedLine: 0, cuttingAxis: null };
+  const drawn = { bands: {}, nodes: 0, arrows: 0, plannedLine: 0, design: 0, existing: 0, cuttingAxis: null };
 
   function element(tag, attributes, children) {
     const node = document.createElement(tag);
@@ -293,6 +293,8 @@
     const design = MARKS.design || [], existing = MARKS.existing || [];
     existing.forEach((run) => add({ label: 'existing ground', stroke: '#b08040', width: 1.5, dash: [3, 3] }, run));
     design.forEach((run) => add({ label: 'design', stroke: '#1a9850', width: 2 }, run));
+    drawn.design = design.reduce((points, run) => points + run[0].length, 0);
+    drawn.existing = existing.reduce((points, run) => points + run[0].length, 0);
     const parts = {
       boom: { stroke: [70, 80, 90], width: 2.5 },
       arm: { stroke: [70, 80, 90], width: 2.5 },
