@@ -113,4 +113,14 @@ function(exmo_add_report_browser_test)
       --chromium "${EXMO_CHROMIUM}"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(ReportBrowser.MarksTheCpcStretches PROPERTIES TIMEOUT 180)
+  # docs/fences.md: a ceiling, a wall and a zone drawn hatched, each one's closest approach ringed.
+  add_test(NAME ReportBrowser.DrawsTheFences
+    COMMAND "${EXMO_NODE}" "${PROJECT_SOURCE_DIR}/tests/report/check_report.mjs"
+      --exmo "$<TARGET_FILE:exmo_cli>"
+      --program "${PROJECT_SOURCE_DIR}/examples/ptp2-fences.yaml"
+      --out "${PROJECT_BINARY_DIR}/report-fences-test"
+      --nodes 6 --fences 3
+      --chromium "${EXMO_CHROMIUM}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(ReportBrowser.DrawsTheFences PROPERTIES TIMEOUT 180)
 endfunction()

@@ -107,4 +107,33 @@ TEST(Report, TextFromTheProgramCannotCloseTheDataScript) {
   EXPECT_EQ(data["summary"]["warnings"].back(), "</script><script>alert(1)</script><!--");
 }
 
+TEST(Report, CarriesTheFencesAndWhereEachWasApproachedClosest) {
+  const exmo::Program program =
+      exmo::load_program(std::string(EXMO_SOURCE_DIR) + "/examples/ptp2-fences.yaml");
+  const exmo::Plan plan = exmo::plan(program);
+  const nlohmann::json data = exmo::report_data_json(plan, nullptr);
+  const nlohmann::json& fences = data["fences"];
+  ASSERT_EQ(fences.size(), 3u);
+  ASSERT_EQ(plan.summary.fences.size(), 3u);
+  EXPECT_EQ(fences[0]["type"], "ceiling");
+  EXPECT_EQ(fences[0]["label"], "fences[0] (" + program.fences.fences[0].describe() + ")");
+  EXPECT_DOUBLE_EQ(fences[1]["level"].get<double>(), 3.0);
+  EXPECT_EQ(fences[2]["polygon"][0].size(), 4u);
+  for (std::size_t i = 0; i < fences.size(); ++i) {
+    const exmo::FenceApproach& approach = plan.summary.fences[i];
+    const nlohmann::json& drawn = fences[i]["approach"];
+    EXPECT_EQ(drawn["part"], std::string(exmo::name(approach.part))) << i;
+    EXPECT_NEAR(drawn["clearance"].get<double>(), approach.clearance, 1e-6) << i;
+    // The ringed point is the guarded part's nearest to the fence: as far from it as the
+    // approach says, within what drawing between two rows and along the part may miss.
+    exmo::FixtureOutline probe;
+    probe.teeth = {drawn["point"][0].get<double>(), drawn["point"][1].get<double>()};
+    EXPECT_NEAR(exmo::clearance(program.fences.fences[i], exmo::GuardedPart::Teeth, probe),
+                approach.clearance, 5e-3)
+        << i;
+  }
+  // A program without fences has none to draw.
+  EXPECT_TRUE(exmo::report_data_json(exmo::plan(fig4()), nullptr)["fences"].empty());
+}
+
 }  // namespace

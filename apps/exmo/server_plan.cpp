@@ -155,7 +155,8 @@ json plan_json(const Plan& result) {
   Plan shown{{result.table.space, result.table.drives, result.table.sample_time, {}},
              result.summary,
              result.machine,
-             result.marks};
+             result.marks,
+             result.fences};
   for (const std::size_t k : shown_indices(result.table.rows.size())) {
     shown.table.rows.push_back(result.table.rows[k]);
   }

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "exmo/core/fences.hpp"
 #include "exmo/core/kinematics.hpp"
 #include "exmo/io/output_folder.hpp"
 #include "exmo/io/plan_files.hpp"
@@ -92,6 +93,88 @@ json fixture_outlines(const FixturePoints& p, Space coordinates) {
       {"bucket_cylinder", polyline({p.bucket_cylinder_base, p.rod_eye})},
       {"linkage", polyline({p.rocker_pivot, p.rod_eye, p.link_pin})},
   };
+}
+
+//! The joint angles at time t, linearly between the table's rows: enough to draw where a part was.
+Vec3 joints_at(const std::vector<SetPoint>& rows, double t) {
+  const auto after = std::lower_bound(rows.begin(), rows.end(), t,
+                                      [](const SetPoint& row, double at) { return row.t < at; });
+  if (after == rows.begin()) return rows.front().joints;
+  if (after == rows.end()) return rows.back().joints;
+  const SetPoint& before = *(after - 1);
+  const double share = (t - before.t) / std::max(after->t - before.t, 1e-12);
+  return before.joints + share * (after->joints - before.joints);
+}
+
+//! The point of `part` nearest the fence at the approach's instant, searched along the part's
+//! segments (a body's nearest point to a zone may lie between its ends).
+Vec2 approach_point(const Machine& machine, const std::vector<SetPoint>& rows, const Fence& fence,
+                    const FenceApproach& approach) {
+  FixtureOutline fixture;
+  fixture_outline(machine, bucket_outline(machine), joints_at(rows, approach.t), fixture);
+  // Each candidate is measured as if it were the teeth, a single point.
+  FixtureOutline probe;
+  const auto distance = [&](const Vec2& point) {
+    probe.teeth = point;
+    return clearance(fence, GuardedPart::Teeth, probe);
+  };
+  std::vector<Vec2> chain;
+  switch (approach.part) {
+    case GuardedPart::Teeth:
+      chain = {fixture.teeth};
+      break;
+    case GuardedPart::BucketPin:
+      chain = {fixture.bucket_pin};
+      break;
+    case GuardedPart::ArmPin:
+      chain = {fixture.arm_pin};
+      break;
+    case GuardedPart::Arm:
+      chain = {fixture.arm_pin, fixture.bucket_pin};
+      break;
+    case GuardedPart::Boom:
+      // A fence the foot is beyond guards the boom by its arm pin alone (clearance()).
+      chain = distance(fixture.boom_foot) < 0.0
+                  ? std::vector<Vec2>{fixture.arm_pin}
+                  : std::vector<Vec2>{fixture.boom_foot, fixture.arm_pin};
+      break;
+    case GuardedPart::Bucket:
+      chain.assign(fixture.bucket.begin(), fixture.bucket.begin() + fixture.bucket_vertices);
+      chain.push_back(fixture.bucket.front());
+      break;
+  }
+  constexpr int steps{64};
+  Vec2 best = chain.front();
+  for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
+    for (int i = 0; i <= steps; ++i) {
+      const Vec2 point = chain[k] + (chain[k + 1] - chain[k]) * (static_cast<double>(i) / steps);
+      if (distance(point) < distance(best)) best = point;
+    }
+  }
+  return best;
+}
+
+//! The program's fences as the x–y view draws them, each with its closest approach.
+json fences_json(const Plan& plan) {
+  json out = json::array();
+  for (std::size_t i = 0; i < plan.fences.fences.size(); ++i) {
+    const Fence& fence = plan.fences.fences[i];
+    json item = {{"type", name(fence.type)},
+                 {"label", fmt::format("fences[{}] ({})", i, fence.describe())},
+                 {"level", rounded(fence.level, 6)},
+                 {"polygon", polyline(fence.polygon)}};
+    for (const FenceApproach& approach : plan.summary.fences) {
+      if (approach.fence != i || plan.table.rows.empty()) continue;
+      const Vec2 point = approach_point(plan.machine, plan.table.rows, fence, approach);
+      item["approach"] = {{"part", name(approach.part)},
+                          {"clearance", rounded(approach.clearance, 6)},
+                          {"t", rounded(approach.t, 6)},
+                          {"tip", {rounded(approach.tip.x(), 5), rounded(approach.tip.y(), 5)}},
+                          {"point", {rounded(point.x(), 5), rounded(point.y(), 5)}}};
+    }
+    out.push_back(item);
+  }
+  return out;
 }
 
 json machine_json(const Machine& machine) {
@@ -239,6 +322,7 @@ nlohmann::json report_data_json(const Plan& plan, const SimulationResult* simula
 
   data["marks"] = marks_json(plan.marks);
   data["machine"] = machine_json(machine);
+  data["fences"] = fences_json(plan);
   data["fixture"] = json::array();
   if (!rows.empty()) {
     const Kinematics kinematics(machine);

@@ -81,6 +81,7 @@ Plan plan(const Program& program, const std::optional<Vec3>& current) {
       },
       program.method);
   result.machine = program.machine;
+  result.fences = program.fences;
   if (!program.fences.empty()) {
     try {
       result.summary.fences = check_fences(

@@ -5,11 +5,12 @@
 //   node tests/report/check_report.mjs --exmo build/exmo --program examples/ptp2-fig4.yaml \
 //        --out build/report-test [--command plan|simulate] [--chromium /usr/bin/chromium]
 //        [--screenshot report.png] [--joints true] [--machine NAME] [--method NAME]
-//        [--nodes N] [--arrows N] [--stretches eq7,supplement] [--shots DIR]
+//        [--nodes N] [--arrows N] [--stretches eq7,supplement] [--fences N] [--shots DIR]
 // With --command simulate the report also holds the closed loop: Fig. 6's three charts. With
 // --joints true the program's machine is driven in joint angles; --machine names it. --nodes,
 // --arrows and --stretches are the marks the program's report must draw: its nodal points, PTP1's
-// velocity arrows, and the kinds of stretch marked on the time charts. --shots saves the x–y
+// velocity arrows, and the kinds of stretch marked on the time charts; --fences the program's
+// fences, each drawn hatched with its closest approach marked. --shots saves the x–y
 // view, the cutting angle and Fig. 6 as pictures there.
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, rmSync, existsSync } from 'node:fs';
@@ -170,6 +171,31 @@ try {
     check(low <= from && to <= high && high - low < 2 * (to - from) + 10,
       'the cutting-angle axis shows the cut, ' + from + ' to ' + to + ' deg: ' + low + ' to ' + high);
   }
+  // The fences: as many drawn as the program has, hatched where the hook says, each labelled and
+  // its closest approach ringed in the fences' red, read back from the canvas's pixels.
+  const fences = marks.fences;
+  check(fences.length === Number(args.fences ?? 0) && fences.length === drawn.data.fences.length,
+    'the x-y view draws ' + (args.fences ?? 0) + ' fences: ' + fences.map((f) => f.label).join('; '));
+  const red = await page.evaluate((spots) => {
+    const figure = [...document.querySelectorAll('figure.exmo-chart')].find((f) => f.querySelector('.u-title').textContent.startsWith('Tool path'));
+    const context = figure.querySelector('.uplot canvas').getContext('2d');
+    // How many of the pixels within `r` of the spot are the fences' red (#c62828, antialiased).
+    return spots.map(({ x, y, r }) => {
+      const pixels = context.getImageData(Math.round(x - r), Math.round(y - r), 2 * r + 1, 2 * r + 1).data;
+      let count = 0;
+      for (let i = 0; i < pixels.length; i += 4) if (pixels[i] > 150 && pixels[i + 1] < 110 && pixels[i + 2] < 110) count += 1;
+      return count;
+    });
+  }, fences.flatMap((f) => [{ ...f.inside, r: 6 }, f.approach ? { ...f.approach, r: 8 } : { x: 0, y: 0, r: 0 }]));
+  fences.forEach((fence, i) => {
+    const approach = drawn.data.fences[i].approach;
+    check(fence.label.startsWith('fences[' + i + '] (' + fence.type), fence.label + ': labelled by its index and type');
+    check(red[2 * i] >= 6, fence.label + ': hatched beyond it (' + red[2 * i] + ' red pixels in the hatching)');
+    check(approach && fence.approach && fence.approach.text.startsWith('fences[' + i + ']: ' + approach.part + ' ' +
+      approach.clearance.toFixed(3) + ' m') && red[2 * i + 1] >= 10,
+    fence.label + ': its closest approach ringed (' + red[2 * i + 1] + ' red pixels) and labelled: ' +
+      (fence.approach && fence.approach.text));
+  });
   check(drawn.figures.length === drawn.expected, 'one figure per chart: ' + drawn.figures.length);
   for (const figure of drawn.figures) {
     check(figure.canvases === 1 && figure.width > 0 && figure.height > 0,

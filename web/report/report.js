@@ -26,8 +26,11 @@
   // green.
   const bandColor = (what) => (what.startsWith('eq. (7)') ? 'rgba(46, 160, 67, 0.16)' : 'rgba(255, 152, 0, 0.18)');
   // What the marks' hooks drew, for the browser test: per time chart its bands, and the x–y
-  // view's nodes, arrows and planned line.
-  const drawn = { bands: {}, nodes: 0, arrows: 0, plannedLine: 0, cuttingAxis: null };
+  // view's nodes, arrows, planned line and fences.
+  const drawn = { bands: {}, nodes: 0, arrows: 0, plannedLine: 0, cuttingAxis: null, fences: [] };
+  // The program's fences (docs/fences.md), each with its closest approach when the plan has one.
+  const FENCES = data.fences || [];
+  const FENCE_COLOR = '#c62828';
 
   function element(tag, attributes, children) {
     const node = document.createElement(tag);
@@ -268,6 +271,140 @@
     return e;
   }
 
+  // A tile of diagonal strokes, repeated over what lies beyond a fence.
+  function hatchPattern(context, scale) {
+    const tile = document.createElement('canvas');
+    const size = Math.round(8 * scale);
+    tile.width = tile.height = size;
+    const c = tile.getContext('2d');
+    c.strokeStyle = FENCE_COLOR;
+    c.lineWidth = Math.max(1, scale);
+    c.beginPath();
+    // The diagonal and its two corner ends, so that the strokes run on across tiles.
+    for (const shift of [-size, 0, size]) {
+      c.moveTo(shift, size);
+      c.lineTo(shift + size, 0);
+    }
+    c.stroke();
+    return context.createPattern(tile, 'repeat');
+  }
+
+  // The fences, behind the lines: a ceiling, floor or wall as its line and a hatched band beyond
+  // it, a zone as a hatched polygon.
+  function drawFenceAreas(u) {
+    if (!FENCES.length) return;
+    const context = u.ctx;
+    const scale = devicePixelRatio;
+    const b = u.bbox;
+    const band = 14 * scale;
+    const px = (x) => u.valToPos(x, 'x', true);
+    const py = (y) => u.valToPos(y, 'y', true);
+    context.save();
+    context.beginPath();
+    context.rect(b.left, b.top, b.width, b.height);
+    context.clip();
+    context.fillStyle = hatchPattern(context, scale);
+    context.strokeStyle = FENCE_COLOR;
+    context.lineWidth = 2 * scale;
+    drawn.fences = [];
+    for (const fence of FENCES) {
+      context.beginPath();
+      if (fence.type === 'zone') {
+        const [xs, ys] = fence.polygon;
+        xs.forEach((x, k) => (k ? context.lineTo(px(x), py(ys[k])) : context.moveTo(px(x), py(ys[k]))));
+        context.closePath();
+        context.fill();
+        context.stroke();
+      } else {
+        const vertical = fence.type === 'front_wall' || fence.type === 'cab_wall';
+        const at = vertical ? px(fence.level) : py(fence.level);
+        // Beyond: above a ceiling (up the screen), below a floor, past a front wall, behind a cab wall.
+        const beyond = fence.type === 'ceiling' || fence.type === 'cab_wall' ? -band : band;
+        if (vertical) {
+          context.fillRect(Math.min(at, at + beyond), b.top, band, b.height);
+          context.moveTo(at, b.top);
+          context.lineTo(at, b.top + b.height);
+        } else {
+          context.fillRect(b.left, Math.min(at, at + beyond), b.width, band);
+          context.moveTo(b.left, at);
+          context.lineTo(b.left + b.width, at);
+        }
+        context.stroke();
+      }
+      // A point in the hatching, in canvas pixels, where the browser test looks for it.
+      const inside = fence.type === 'zone'
+        ? { x: px(fence.polygon[0].reduce((sum, x) => sum + x, 0) / fence.polygon[0].length),
+          y: py(fence.polygon[1].reduce((sum, y) => sum + y, 0) / fence.polygon[1].length) }
+        : fence.type === 'ceiling' || fence.type === 'floor'
+          ? { x: b.left + b.width / 2, y: py(fence.level) + (fence.type === 'ceiling' ? -band : band) / 2 }
+          : { x: px(fence.level) + (fence.type === 'cab_wall' ? -band : band) / 2, y: b.top + b.height / 2 };
+      drawn.fences.push({ label: fence.label, type: fence.type, inside, approach: null });
+    }
+    context.restore();
+  }
+
+  // Over the lines: each fence's name beside it, and its closest approach as a ring on the guarded
+  // part's nearest point, a dashed line to a half-plane fence and the clearance.
+  function drawFenceMarks(u) {
+    if (!FENCES.length) return;
+    const context = u.ctx;
+    const scale = devicePixelRatio;
+    const b = u.bbox;
+    const px = (x) => u.valToPos(x, 'x', true);
+    const py = (y) => u.valToPos(y, 'y', true);
+    context.save();
+    context.font = Math.round(11 * scale) + 'px system-ui, sans-serif';
+    context.fillStyle = context.strokeStyle = FENCE_COLOR;
+    context.lineWidth = 1.5 * scale;
+    const pad = 4 * scale;
+    // Text on a white halo, readable over the lines it crosses.
+    const label = (text, x, y) => {
+      context.save();
+      context.strokeStyle = '#fff';
+      context.lineWidth = 3 * scale;
+      context.strokeText(text, x, y);
+      context.restore();
+      context.fillText(text, x, y);
+    };
+    FENCES.forEach((fence, i) => {
+      const name = 'fences[' + i + ']';
+      context.textBaseline = 'bottom';
+      context.textAlign = 'left';
+      if (fence.type === 'zone') {
+        const [xs, ys] = fence.polygon;
+        label(name, px(Math.min(...xs)), py(Math.max(...ys)) - pad);
+      } else if (fence.type === 'ceiling' || fence.type === 'floor') {
+        context.textBaseline = fence.type === 'ceiling' ? 'top' : 'bottom';
+        label(name, b.left + pad, py(fence.level) + (fence.type === 'ceiling' ? pad : -pad));
+      } else {
+        context.textBaseline = 'top';
+        context.textAlign = fence.type === 'front_wall' ? 'right' : 'left';
+        label(name, px(fence.level) + (fence.type === 'front_wall' ? -pad : pad), b.top + pad);
+      }
+      const a = fence.approach;
+      if (!a) return;
+      const x = px(a.point[0]), y = py(a.point[1]);
+      if (fence.type !== 'zone') {
+        const vertical = fence.type === 'front_wall' || fence.type === 'cab_wall';
+        context.setLineDash([4 * scale, 3 * scale]);
+        context.beginPath();
+        context.moveTo(x, y);
+        context.lineTo(vertical ? px(fence.level) : x, vertical ? y : py(fence.level));
+        context.stroke();
+        context.setLineDash([]);
+      }
+      context.beginPath();
+      context.arc(x, y, 5 * scale, 0, 2 * Math.PI);
+      context.stroke();
+      const text = name + ': ' + a.part + ' ' + fixed(a.clearance, 3) + ' m at ' + fixed(a.t, 2) + ' s';
+      context.textAlign = 'left';
+      context.textBaseline = 'middle';
+      label(text, x + 8 * scale, y);
+      drawn.fences[i].approach = { x, y, text };
+    });
+    context.restore();
+  }
+
   function xyView() {
     const grid = section('Tool path in the x–y plane', true);
     const fixture = data.fixture;
@@ -275,9 +412,17 @@
     const polylines = [data.tool_path];
     polylines.push(machine.base);
     for (const instant of fixture) polylines.push(...Object.values(instant.outlines));
+    // The view takes in every fence: a zone's polygon, a half-plane's line.
+    for (const fence of FENCES) if (fence.type === 'zone') polylines.push(fence.polygon);
     const e = extentOf(polylines);
     e.y0 = Math.min(e.y0, machine.ground_y);
     e.y1 = Math.max(e.y1, machine.ground_y);
+    for (const fence of FENCES) {
+      if (fence.type === 'zone') continue;
+      const [low, high] = fence.type === 'ceiling' || fence.type === 'floor' ? ['y0', 'y1'] : ['x0', 'x1'];
+      e[low] = Math.min(e[low], fence.level);
+      e[high] = Math.max(e[high], fence.level);
+    }
     const margin = 0.06 * Math.max(e.x1 - e.x0, e.y1 - e.y0, 0.1);
     e.x0 -= margin; e.x1 += margin; e.y0 -= margin; e.y1 += margin;
 
@@ -406,7 +551,10 @@
       (planned ? 'Dashed black: the planned line (' + (MARKS.planned_path[0].length >= 2 ? 'the programmed path' : 'straight between the nodes') + '). ' : '') +
       (velocities[0].length > 0 && fastest > 0 ? 'Green arrows: the programmed velocities (speed r, heading g) at the nodes, the fastest (' +
         fixed(fastest, 3) + ' m/s) ' + fixed(longest, 2) + ' m long. ' : '');
-    const caption = marksCaption + 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
+    const fencesCaption = FENCES.length ? 'Hatched red: the program\'s fences, hatched on the side no guarded part may enter (' +
+      FENCES.map((f) => f.label).join('; ') + '); the red ring on each is its closest approach, the guarded part\'s nearest point, ' +
+      'with its clearance. ' : '';
+    const caption = marksCaption + fencesCaption + 'Blue: the tool tip’s path (circle: start, square: end). The fixture at t = ' + times +
         ' s, lighter when earlier: boom, arm and bucket in grey, ' +
         (JOINTS ? '' : 'the three cylinders in orange, the bucket linkage (rocker and link) in purple, ') +
         'the base in dark grey, the ground in brown. Equal scales on both axes.';
@@ -422,7 +570,7 @@
         y: { range: (u) => equalRanges(u).y },
       },
       axes: [{ label: 'x, m' }, { label: 'y, m', size: 56 }],
-      hooks: { draw: [drawNodes] },
+      hooks: { drawClear: [drawFenceAreas], draw: [drawNodes, drawFenceMarks] },
       series: [{}].concat(lines),
     }), plotData, heightOf);
     // The plot box is known once the chart is laid out: range the scales again against it.

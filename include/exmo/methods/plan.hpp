@@ -81,6 +81,7 @@ struct Plan {
   PlanSummary summary;
   Machine machine;  //!< the machine it was planned on (for drawing it)
   PlanMarks marks;
+  Fences fences;  //!< the program's fences, which the report draws
 };
 
 //! A program that cannot be planned: which input, and which limit it broke.
