@@ -2,7 +2,8 @@
 // imported from URDF (issue 15): busy while planning and cancellable, results marked stale after
 // an edit, errors beside their input without the program's file prefix, a stopped server said
 // plainly, a machine switch that clears what no longer fits, zoom and pan, no horizontal scroll
-// at 800 px, and an imported (joint) machine drawn, labelled in rad and planned without a pump.
+// at 800 px, an imported (joint) machine drawn, labelled in rad and planned without a pump, and
+// a program's fences drawn, the one a refused plan crosses in red with its message.
 //
 //   node tests/web/check_desk_states.mjs --exmo build/exmo --out build/web-states-test \
 //     [--chromium /usr/bin/chromium] [--screenshots DIR]
@@ -246,6 +247,55 @@ try {
   await page.waitForSelector('label.file + p.field-error');
   check(await page.locator('#load').inputValue() === '', 'a program that does not load is named in its error, and the file input forgets it: ' +
     await page.locator('label.file + p.field-error').textContent());
+
+  // ---- Fences (docs/fences.md): drawn hatched; the one a refused plan crosses red, its message beside it ----
+  const fenced = readFileSync(path.join(sourceDir, 'examples', 'ptp2-fences.yaml'), 'utf8');
+  await page.locator('#load').setInputFiles({ name: 'fenced.yaml', mimeType: 'application/yaml', buffer: Buffer.from(fenced) });
+  await page.waitForFunction(() => document.querySelectorAll('#view g.fence').length === 3);
+  const fences = () => page.evaluate(() => [...document.querySelectorAll('#view g.fence')].map((group) => {
+    const area = group.querySelector('.fence-area').getBoundingClientRect();
+    return { cls: group.getAttribute('class'), fill: group.querySelector('.fence-area').getAttribute('fill'),
+      area: { top: area.top, bottom: area.bottom, left: area.left, right: area.right } };
+  }));
+  const fenceLabels = () => page.locator('#view .fence-label').allTextContents();
+  const drawnFences = await fences();
+  check(JSON.stringify(drawnFences.map((f) => f.cls)) === JSON.stringify(['fence ceiling', 'fence front_wall', 'fence zone']) &&
+    drawnFences.every((f) => f.fill === 'url(#fence-hatch)') &&
+    JSON.stringify(await fenceLabels()) === JSON.stringify(['fences[0]', 'fences[1]', 'fences[2]']),
+  'a program\'s fences are drawn hatched and labelled: ' + drawnFences.map((f) => f.cls + ' ' + f.fill).join(', '));
+  // Where the program puts them: the ceiling's band above y = 0.8 m, the wall's beyond x = 3 m, the zone's corners.
+  const [ceilingAt, wallAt, zoneLow, zoneHigh] = await Promise.all([screen(2, 0.8), screen(3, 0), screen(1.9, -1.5), screen(2.3, -1.3)]);
+  const near = (a, b) => Math.abs(a - b) < 1.5;
+  check(near(drawnFences[0].area.bottom, ceilingAt.y) && drawnFences[0].area.top < ceilingAt.y - 5 &&
+    near(drawnFences[1].area.left, wallAt.x) && drawnFences[1].area.right > wallAt.x + 5 &&
+    near(drawnFences[2].area.left, zoneLow.x) && near(drawnFences[2].area.bottom, zoneLow.y) &&
+    near(drawnFences[2].area.right, zoneHigh.x) && near(drawnFences[2].area.top, zoneHigh.y),
+  'each is drawn where the program puts it, hatched beyond its line');
+  await plan();
+  check((await fieldErrors()).length === 0 && await page.locator('#view g.fence.crossed').count() === 0,
+    'a plan that crosses no fence marks none ' + (await fieldErrors()).join(' | '));
+  // The zone moved onto the path of the teeth (y = -1.1 m): the plan is refused for crossing it.
+  await page.locator('#load').setInputFiles({ name: 'crossed.yaml', mimeType: 'application/yaml',
+    buffer: Buffer.from(fenced.replace('[[1.9, -1.5], [2.3, -1.5], [2.3, -1.3], [1.9, -1.3]]', '[[1.9, -1.2], [2.3, -1.2], [2.3, -1.0], [1.9, -1.0]]')) });
+  await page.waitForFunction(() => document.querySelector('#view g.fence.zone polygon')?.getAttribute('points').includes('-1.0000'));
+  await plan();
+  const refusal = (await fieldErrors()).join(' | ');
+  const crossed = await fences();
+  // The message as drawn, its lines joined.
+  const message = (await page.locator('#view .fence-message tspan').allTextContents()).join(' ');
+  check(refusal.startsWith('ptp2: fences[2] (zone') && crossed[2].cls === 'fence zone crossed' &&
+    crossed[2].fill === 'url(#fence-hatch-crossed)' && crossed.filter((f) => f.cls.includes('crossed')).length === 1,
+  'a plan refused for crossing fences[2] marks it red: ' + refusal);
+  const messageBox = await page.locator('#view .fence-message tspan').first().boundingBox();
+  const picture = await page.locator('#view').boundingBox();
+  check(message.startsWith('fences[2] (zone') && / at \d+\.\d+ s/.test(message) && messageBox &&
+    messageBox.x <= crossed[2].area.left + 5 && messageBox.x + messageBox.width >= crossed[2].area.left &&
+    Math.abs(messageBox.y - crossed[2].area.top) < 60 && messageBox.x >= picture.x && messageBox.x + messageBox.width <= picture.x + picture.width,
+  'and its message stands beside it, inside the picture: ' + message);
+  await shoot(page, 'desk-fence-crossed.png');
+  await page.locator('#load').setInputFiles(path.join(sourceDir, 'examples', 'ptp2-fig4.yaml'));
+  await page.waitForFunction(() => document.querySelectorAll('#view g.fence').length === 0);
+  check(await page.locator('#view .fence-label, #view .fence-message').count() === 0, 'a program without fences draws none');
 
   // The refused connection the test provoked is logged by Chromium, once; nothing else may be.
   const refused = errors.filter((e) => e.includes('net::ERR_CONNECTION_REFUSED'));

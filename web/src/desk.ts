@@ -4,6 +4,7 @@
 import type { Machine, PlanAnswer, Point, Schema, SimulateAnswer, Triple } from './api';
 import { DRIVES } from './plots';
 import type { HandDrive, Recording } from './drive';
+import type { FenceBreak } from './fences';
 
 /** The methods the desk has a panel for; the library's other methods (GET /api/schema) are listed, not offered. */
 export type Method = 'ptp1' | 'ptp2' | 'teach_in' | 'cpc' | 'cycle';
@@ -31,7 +32,7 @@ export const state = {
   machineName: 'exact',
   machine: null as Machine | null,
   method: 'ptp1' as Method,
-  /** Keys of a loaded program that the desk does not edit (sample_time, limits, simulation), sent as loaded. */
+  /** Keys of a loaded program that the desk does not edit (sample_time, limits, simulation, the fences), sent as loaded. */
   extra: {} as Record<string, unknown>,
   // PTP1 starts at the shortest time the limits allow, corners included (its summary lists the nodes slowed).
   ptp1: { total_time: 'min' as Value, points: [] as Ptp1Node[] },
@@ -56,6 +57,8 @@ export const state = {
   /** Faults injected when simulating (program key `faults`): kind, drive, at and fraction. */
   faults: [] as Fault[],
   selected: null as number | null,
+  /** The fences the last plan was refused for crossing, drawn red with its message. */
+  fenceBreak: null as FenceBreak | null,
   plan: null as PlanAnswer | null,
   simulation: null as SimulateAnswer | null,
   /** The program of the plan (or simulation) shown, as sent: its tables are downloaded from it. */

@@ -3,10 +3,15 @@
 // key is that key or holds it (`recording` holds `recording.bucket[12]`), its nodal point marked
 // on the picture; an error naming no input the panel shows goes under the Plan button.
 import { ApiError } from './api';
-import { $, element } from './desk';
+import { $, element, state } from './desk';
+import { fenceBreak } from './fences';
 import { firstUnreadable, panel, redrawNodes } from './page';
 
 export function clearErrors(): void {
+  if (state.fenceBreak) {
+    state.fenceBreak = null;
+    redrawNodes();
+  }
   for (const node of document.querySelectorAll('.field-error')) node.remove();
   for (const node of document.querySelectorAll('.has-error')) node.classList.remove('has-error');
   const general = $('plan-error');
@@ -44,6 +49,12 @@ export function deskMessage(message: string, shownAt: string | null): string {
  * the Plan button. */
 export function showError(error: unknown, near?: HTMLElement | null): void {
   const target = near ?? (error instanceof ApiError ? inputAt(error.key) : null);
+  // A plan refused for crossing a fence: the fence turns red on the picture, the message beside it.
+  const broken = error instanceof ApiError ? fenceBreak(error.message) : null;
+  if (broken) {
+    state.fenceBreak = broken;
+    redrawNodes();
+  }
   const key = error instanceof ApiError && error.key?.startsWith(PROGRAM) ? error.key.slice(PROGRAM.length) : null;
   const message = deskMessage(error instanceof Error ? error.message : String(error), target && !near ? key : null);
   if (!target) {

@@ -2,6 +2,7 @@
 // fields and node tables the panels are made of, and the nodal points drawn on the picture.
 import type { Point } from './api';
 import { $, element, state, valueOf, type Value } from './desk';
+import { programFences } from './fences';
 import { renderPanel } from './panels';
 import { readQuantity, siValue, type Quantity } from './quantity';
 import { Charts } from './plots';
@@ -62,6 +63,7 @@ export function nodePoints(): Point[] {
 
 export function redrawNodes(faulty: Set<number> = new Set()): void {
   view.setNodes(nodePoints().filter((p) => p.every(Number.isFinite)), state.selected, faulty);
+  view.setFences(programFences(), state.fenceBreak);
 }
 
 /** The program key of nodal point `index`, as the server names it in its errors. */

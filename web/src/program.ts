@@ -81,9 +81,11 @@ export function applyProgram(file: Record<string, unknown>): string | null {
     const [last, ...others] = [...DESK_METHODS].reverse();
     throw new Error(`method: the desk edits ${others.reverse().join(', ')} and ${last} programs, not '${String(file.method)}'`);
   }
-  const { machine, method: _method, sample_time, limits, faults, simulation, ...rest } = file;
+  const { machine, method: _method, sample_time, limits, faults, simulation, fences, fence_margin, guard, ...rest } = file;
   void _method;
   state.extra = {};
+  // The fences are drawn on the picture (a list; a fences file is the server's to read) and sent as loaded.
+  for (const [key, value] of Object.entries({ fences, fence_margin, guard })) if (value !== undefined) state.extra[key] = value;
   if (simulation !== undefined) state.extra.simulation = simulation;
   state.faults = Array.isArray(faults) ? faults as Fault[] : [];
   if (sample_time !== undefined) state.extra.sample_time = sample_time;

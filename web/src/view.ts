@@ -1,7 +1,9 @@
 // The fixture drawn to scale in the machine frame (x forward, y up, metres): the reachable
 // workspace shaded, the ground and base, the bodies, the three cylinders and the bucket linkage,
-// the planned tool path and the nodal points, which the mouse places and drags.
+// the program's fences hatched, the planned tool path and the nodal points, which the mouse places
+// and drags.
 import type { Fixture, Machine, Point } from './api';
+import type { Fence, FenceBreak } from './fences';
 
 const SVG = 'http://www.w3.org/2000/svg';
 
@@ -39,6 +41,9 @@ export class FixtureView {
   private readonly workspace: SVGPathElement;
   private readonly smoothing: SVGFEGaussianBlurElement;
   private readonly ground: SVGLineElement;
+  private readonly fences: SVGGElement;
+  /** The hatching's tiles, in metres: the fences', and a crossed fence's. */
+  private readonly hatches: SVGPatternElement[];
   private readonly base: SVGPolygonElement;
   private readonly toolPath: SVGPolylineElement;
   private readonly trail: SVGPolylineElement;
@@ -48,6 +53,11 @@ export class FixtureView {
   /** Not flipped, so that text reads: the axes, their ticks and the nodes' numbers. */
   private readonly axes: SVGGElement;
   private readonly labels: SVGGElement;
+  /** The fences' names beside them and a crossed fence's message, upright. */
+  private readonly fenceLabels: SVGGElement;
+  private fenceList: (Fence | null)[] = [];
+  private fenceBreak: FenceBreak | null = null;
+  private reach = 1;
   /** Under everything in the machine frame: the grid lines of the axes. */
   private readonly gridLines: SVGGElement;
   private nodeRadius = 0.05;
@@ -71,13 +81,21 @@ export class FixtureView {
     this.world = svg('g', { transform: 'scale(1,-1)' }, root);
     // The workspace's grid cells, smoothed: blurred by about a cell and cut at half opacity, which
     // rounds the cells' steps and drops lone cells at the edge.
-    const filter = svg('filter', { id: 'smooth-workspace', 'color-interpolation-filters': 'sRGB' },
-      svg('defs', {}, root));
+    const defs = svg('defs', {}, root);
+    const filter = svg('filter', { id: 'smooth-workspace', 'color-interpolation-filters': 'sRGB' }, defs);
     this.smoothing = svg('feGaussianBlur', { stdDeviation: 0.03 }, filter);
     svg('feComponentTransfer', {}, filter).append(svg('feFuncA', { type: 'discrete', tableValues: '0 1' }));
     this.workspace = svg('path', { class: 'workspace', filter: 'url(#smooth-workspace)' }, this.world);
     this.gridLines = svg('g', { class: 'grid-lines' }, this.world);
     this.ground = svg('line', { class: 'ground' }, this.world);
+    // Diagonal strokes, sized to the machine in setMachine.
+    this.hatches = ['fence-hatch', 'fence-hatch-crossed'].map((id) => {
+      const pattern = svg('pattern', { id, patternUnits: 'userSpaceOnUse', width: 0.05, height: 0.05,
+        patternTransform: 'rotate(45)' }, defs);
+      svg('line', { class: id, x1: 0, y1: 0, x2: 0, y2: 0.05 }, pattern);
+      return pattern;
+    });
+    this.fences = svg('g', { class: 'fences' }, this.world);
     this.base = svg('polygon', { class: 'base' }, this.world);
     this.toolPath = svg('polyline', { class: 'tool-path' }, this.world);
     this.trail = svg('polyline', { class: 'trail' }, this.world);
@@ -86,6 +104,7 @@ export class FixtureView {
     this.nodes = svg('g', { class: 'nodes' }, this.world);
     this.axes = svg('g', { class: 'axes' }, root);
     this.labels = svg('g', { class: 'node-labels' }, root);
+    this.fenceLabels = svg('g', { class: 'fence-labels' }, root);
     root.addEventListener('click', (event) => {
       if (this.pressedNode || this.panned) {
         this.pressedNode = false;
@@ -153,6 +172,14 @@ export class FixtureView {
     this.ground.setAttribute('y2', String(ground));
     this.home = { x: left, y: -top, w: right - left, h: top - bottom };
     this.nodeRadius = machine.reach.max_reach / 70;
+    this.reach = machine.reach.max_reach;
+    const tile = this.reach / 80;
+    for (const pattern of this.hatches) {
+      pattern.setAttribute('width', String(tile));
+      pattern.setAttribute('height', String(tile));
+      pattern.querySelector('line')!.setAttribute('y2', String(tile));
+    }
+    this.drawFences();
     this.links = machine.coordinates === 'joints';
     this.show(this.home);
     this.drawFixture(f);
@@ -222,6 +249,7 @@ export class FixtureView {
     this.root.setAttribute('viewBox', `${box.x} ${box.y} ${box.w} ${box.h}`);
     this.drawAxes();
     this.drawLabels();
+    this.drawFenceLabels();
   }
 
   /** User units per screen pixel (the viewBox is fitted inside the element, centred). */
@@ -273,6 +301,81 @@ export class FixtureView {
     this.nodeList.forEach(([x, y], index) => {
       svg('text', { x: x + this.nodeRadius * 1.1, y: -y - this.nodeRadius * 1.1, 'font-size': font,
         class: 'node-number', 'data-index': index }, this.labels).textContent = String(index);
+    });
+  }
+
+  /** The program's fences by index (null: one that cannot be read), those a refused plan crossed
+   * marked with its message. */
+  setFences(fences: (Fence | null)[], broken: FenceBreak | null): void {
+    this.fenceList = fences;
+    this.fenceBreak = broken;
+    this.drawFences();
+    this.drawFenceLabels();
+  }
+
+  /** A ceiling, floor or wall as its line and a hatched band beyond it, a zone as a hatched
+   * polygon; a crossed one in red. */
+  private drawFences(): void {
+    this.fences.replaceChildren();
+    const far = 100 * this.reach, band = this.reach / 25;
+    this.fenceList.forEach((fence, index) => {
+      if (!fence) return;
+      const crossed = this.fenceBreak?.crossed.includes(index) ?? false;
+      const group = svg('g', { class: 'fence ' + fence.type + (crossed ? ' crossed' : ''), 'data-index': index }, this.fences);
+      const fill = `url(#${crossed ? 'fence-hatch-crossed' : 'fence-hatch'})`;
+      if (fence.type === 'zone') {
+        svg('polygon', { class: 'fence-area', points: points(fence.polygon), fill }, group);
+        return;
+      }
+      const vertical = fence.type === 'front_wall' || fence.type === 'cab_wall';
+      // Beyond: above a ceiling, below a floor, past a front wall, behind a cab wall.
+      const beyond = fence.type === 'ceiling' || fence.type === 'front_wall' ? band : -band;
+      const from = Math.min(fence.level, fence.level + beyond);
+      svg('rect', vertical ? { class: 'fence-area', x: from, y: -far, width: band, height: 2 * far, fill }
+        : { class: 'fence-area', x: -far, y: from, width: 2 * far, height: band, fill }, group);
+      svg('line', vertical ? { class: 'fence-line', x1: fence.level, x2: fence.level, y1: -far, y2: far }
+        : { class: 'fence-line', x1: -far, x2: far, y1: fence.level, y2: fence.level }, group);
+    });
+  }
+
+  /** Each fence's name beside it, on the allowed side, and under the deepest crossed one the
+   * refused plan's message, wrapped. */
+  private drawFenceLabels(): void {
+    this.fenceLabels.replaceChildren();
+    const v = this.visible(), font = 13 * this.unitsPerPixel();
+    this.fenceList.forEach((fence, index) => {
+      if (!fence) return;
+      let x: number, y: number, anchor = 'start';
+      if (fence.type === 'zone') {
+        x = Math.min(...fence.polygon.map((p) => p[0]));
+        y = -Math.max(...fence.polygon.map((p) => p[1])) - 0.4 * font;
+      } else if (fence.type === 'ceiling' || fence.type === 'floor') {
+        x = v.x + 3 * font;
+        y = -fence.level + (fence.type === 'ceiling' ? 1.2 * font : -0.4 * font);
+      } else {
+        x = fence.level + (fence.type === 'front_wall' ? -0.4 * font : 0.4 * font);
+        y = v.y + 3 * font;
+        anchor = fence.type === 'front_wall' ? 'end' : 'start';
+      }
+      const crossed = this.fenceBreak?.crossed.includes(index) ?? false;
+      const label = svg('text', { x, y, 'font-size': font, 'text-anchor': anchor, 'data-index': index,
+        class: 'fence-label' + (crossed ? ' crossed' : '') }, this.fenceLabels);
+      label.textContent = `fences[${index}]`;
+      if (index !== this.fenceBreak?.crossed[0]) return;
+      // About 44 characters a line, broken between words, from the label's left but inside the
+      // picture (a character is about 0.56 em wide).
+      const lines = this.fenceBreak.message.split(' ').reduce<string[]>((out, word) => {
+        if (out.length && (out[out.length - 1] + ' ' + word).length <= 44) out[out.length - 1] += ' ' + word;
+        else out.push(word);
+        return out;
+      }, []);
+      const width = 0.56 * font * Math.max(...lines.map((line) => line.length));
+      const left = anchor === 'end' ? x - 0.56 * font * label.textContent.length : x;
+      const mx = Math.max(v.x + 0.5 * font, Math.min(left, v.x + v.w - width - 0.5 * font));
+      const message = svg('text', { x: mx, y: y + 1.3 * font, 'font-size': font, class: 'fence-message' }, this.fenceLabels);
+      lines.forEach((text, k) => {
+        svg('tspan', { x: mx, dy: k === 0 ? 0 : 1.2 * font }, message).textContent = text;
+      });
     });
   }
 
