@@ -338,7 +338,7 @@ export class FixtureView {
     });
   }
 
-  /** Each fence's name beside it, on the allowed side, and under the deepest crossed one the
+  /** Each fence's name beside it, on the allowed side, and beside the deepest crossed one the
    * refused plan's message, wrapped. */
   private drawFenceLabels(): void {
     this.fenceLabels.replaceChildren();
@@ -372,7 +372,9 @@ export class FixtureView {
       const width = 0.56 * font * Math.max(...lines.map((line) => line.length));
       const left = anchor === 'end' ? x - 0.56 * font * label.textContent.length : x;
       const mx = Math.max(v.x + 0.5 * font, Math.min(left, v.x + v.w - width - 0.5 * font));
-      const message = svg('text', { x: mx, y: y + 1.3 * font, 'font-size': font, class: 'fence-message' }, this.fenceLabels);
+      // Under a zone, so as not to hide it; under the label of a line.
+      const my = fence.type === 'zone' ? -Math.min(...fence.polygon.map((p) => p[1])) + 1.3 * font : y + 1.3 * font;
+      const message = svg('text', { x: mx, y: my, 'font-size': font, class: 'fence-message' }, this.fenceLabels);
       lines.forEach((text, k) => {
         svg('tspan', { x: mx, dy: k === 0 ? 0 : 1.2 * font }, message).textContent = text;
       });
