@@ -274,6 +274,12 @@ try {
   await plan();
   check((await fieldErrors()).length === 0 && await page.locator('#view g.fence.crossed').count() === 0,
     'a plan that crosses no fence marks none ' + (await fieldErrors()).join(' | '));
+  // Each fence's closest approach ringed, labelled with the part and clearance the server's summary gives.
+  const approaches = await page.locator('#view .fence-approach-label').allTextContents();
+  check(await page.locator('#view circle.fence-approach').count() === 3 && approaches.length === 3 &&
+    approaches.every((text, i) => text.startsWith(`fences[${i}]: `)) && approaches[0].startsWith('fences[0]: arm_pin 0.390 m'),
+  'and rings each one\'s closest approach: ' + approaches.join('; '));
+  await shoot(page, 'desk-fences.png');
   // The zone moved onto the path of the teeth (y = -1.1 m): the plan is refused for crossing it.
   await page.locator('#load').setInputFiles({ name: 'crossed.yaml', mimeType: 'application/yaml',
     buffer: Buffer.from(fenced.replace('[[1.9, -1.5], [2.3, -1.5], [2.3, -1.3], [1.9, -1.3]]', '[[1.9, -1.2], [2.3, -1.2], [2.3, -1.0], [1.9, -1.0]]')) });

@@ -78,9 +78,15 @@ export interface PlanAnswer {
     };
     tool_path: [number[], number[]];
     limits: { pump_flow_l_min: number };
+    /** The program's fences, each with its closest approach (docs/fences.md). */
+    fences?: { approach?: FenceApproach }[];
   };
   animation: { t: number[]; fixture: Fixture[] };
 }
+
+/** Where a plan came nearest a fence: the guarded part, its clearance (m), when (s), and the
+ * part's point nearest the fence (m). */
+export interface FenceApproach { part: string; clearance: number; t: number; point: Point }
 
 export interface SimEvent { time: number; kind: string; detail: string }
 

@@ -93,6 +93,7 @@ export function showPlan(answer: PlanAnswer | null): void {
   const summary = $('summary');
   summary.replaceChildren();
   view.setToolPath(answer ? zipPath(answer.plot.tool_path) : []);
+  view.setApproaches(answer?.plot.fences?.map((fence) => fence.approach ?? null) ?? []);
   if (!answer) return;
   const s = answer.summary;
   // A joint machine (imported from URDF) is planned in joint angles, and has no pump.

@@ -2,7 +2,7 @@
 // workspace shaded, the ground and base, the bodies, the three cylinders and the bucket linkage,
 // the program's fences hatched, the planned tool path and the nodal points, which the mouse places
 // and drags.
-import type { Fixture, Machine, Point } from './api';
+import type { FenceApproach, Fixture, Machine, Point } from './api';
 import type { Fence, FenceBreak } from './fences';
 
 const SVG = 'http://www.w3.org/2000/svg';
@@ -57,6 +57,9 @@ export class FixtureView {
   private readonly fenceLabels: SVGGElement;
   private fenceList: (Fence | null)[] = [];
   private fenceBreak: FenceBreak | null = null;
+  /** The plan's closest approach to each fence, ringed, by the fence's index. */
+  private readonly approachRings: SVGGElement;
+  private approaches: (FenceApproach | null)[] = [];
   private reach = 1;
   /** Under everything in the machine frame: the grid lines of the axes. */
   private readonly gridLines: SVGGElement;
@@ -101,6 +104,7 @@ export class FixtureView {
     this.trail = svg('polyline', { class: 'trail' }, this.world);
     this.actualPath = svg('polyline', { class: 'actual-path' }, this.world);
     this.fixture = svg('g', { class: 'fixture' }, this.world);
+    this.approachRings = svg('g', { class: 'fence-approaches' }, this.world);
     this.nodes = svg('g', { class: 'nodes' }, this.world);
     this.axes = svg('g', { class: 'axes' }, root);
     this.labels = svg('g', { class: 'node-labels' }, root);
@@ -313,6 +317,19 @@ export class FixtureView {
     this.drawFenceLabels();
   }
 
+  /** The plan's closest approach to each fence, as a ring on the part's nearest point. */
+  setApproaches(approaches: (FenceApproach | null)[]): void {
+    this.approaches = approaches;
+    this.approachRings.replaceChildren();
+    for (const approach of approaches) {
+      if (approach) {
+        svg('circle', { class: 'fence-approach', cx: approach.point[0], cy: approach.point[1], r: this.nodeRadius * 0.8 },
+          this.approachRings);
+      }
+    }
+    this.drawFenceLabels();
+  }
+
   /** A ceiling, floor or wall as its line and a hatched band beyond it, a zone as a hatched
    * polygon; a crossed one in red. */
   private drawFences(): void {
@@ -343,6 +360,12 @@ export class FixtureView {
   private drawFenceLabels(): void {
     this.fenceLabels.replaceChildren();
     const v = this.visible(), font = 13 * this.unitsPerPixel();
+    this.approaches.forEach((approach, index) => {
+      if (!approach) return;
+      svg('text', { x: approach.point[0] + this.nodeRadius * 1.2, y: -approach.point[1] + 0.35 * font, 'font-size': font,
+        class: 'fence-approach-label' }, this.fenceLabels).textContent =
+        `fences[${index}]: ${approach.part} ${approach.clearance.toFixed(3)} m at ${approach.t.toFixed(2)} s`;
+    });
     this.fenceList.forEach((fence, index) => {
       if (!fence) return;
       let x: number, y: number, anchor = 'start';
