@@ -3,7 +3,7 @@
 # the interpreter's platform site-packages.
 
 set(EXMO_PYTHON_TESTS test_kinematics test_plan test_simulate test_errors test_examples test_install
-    test_package test_site)
+    test_package test_site test_fences)
 # python/tests/test_pip.py, one ctest test per case: `pip install .` packaging this build tree's
 # module (seconds), and building its own in the source's build-pip/ as a user's does (label slow:
 # its first run compiles the library).

@@ -207,7 +207,8 @@ TEST(Grade, BadKeysAreRefusedNamingTheKey) {
   EXPECT_EQ(grade_error(example_with("depth_per_pass: 0.15 m", "depth: 0.15 m")),
             "grade.yaml:17: depth: unknown key (expected one of: "
             "machine, method, site, depth_per_pass, from_x, to_x, speed, cutting_angle, "
-            "sample_time, limits, utilization, faults, simulation, control, cutting_angle_step, "
+            "sample_time, limits, utilization, faults, simulation, control, fences, fence_margin, "
+            "guard, cutting_angle_step, "
             "cutting_angle_range, clearance, grade_tolerance, node_tolerance)");
 }
 

@@ -285,14 +285,13 @@ TEST(UrdfImport, ErrorsNameTheJointAndTheRule) {
 
   const std::string malformed = import_error("<robot name=\"x\"><link name=\"a\"></robot>");
   // TinyXML's error, at the line and column where it stopped.
-  EXPECT_EQ(malformed.rfind((std::filesystem::path(testing::TempDir()) / "exmo_bad.urdf").string() +
-                                ":1:",
-                            0),
+  EXPECT_EQ(malformed.rfind(
+                (std::filesystem::path(testing::TempDir()) / "exmo_bad.urdf").string() + ":1:", 0),
             0u)
       << malformed;
   EXPECT_NE(malformed.find(": not a valid URDF: "), std::string::npos) << malformed;
-  const std::string on_line_3 =
-      import_error("<robot name=\"x\">\n  <link name=\"a\"/>\n  <joint name=\"j\" <parent/>\n</robot>");
+  const std::string on_line_3 = import_error(
+      "<robot name=\"x\">\n  <link name=\"a\"/>\n  <joint name=\"j\" <parent/>\n</robot>");
   EXPECT_NE(on_line_3.find("exmo_bad.urdf:3:"), std::string::npos) << on_line_3;
 
   // A chain of 2,000 joints is refused by its count, at once and in one short line.

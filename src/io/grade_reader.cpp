@@ -60,8 +60,7 @@ GradeProgram read_grade(const YamlReader& reader, const YAML::Node& root,
       {"machine", "method", "site", "depth_per_pass", "from_x", "to_x", "speed", "cutting_angle"},
       {"sample_time", "limits", "utilization", "faults", "simulation", "control", "fences",
        "fence_margin", "guard", "cutting_angle_step", "cutting_angle_range", "clearance",
-       "grade_tolerance",
-       "node_tolerance"});
+       "grade_tolerance", "node_tolerance"});
   GradeProgram grade;
   const YAML::Node site = root["site"];
   grade.site = read_site(reader, site, base_directory);
