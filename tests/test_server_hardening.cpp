@@ -765,6 +765,7 @@ TEST(ServerHardening, AFullWorkerPoolIsA503WithRetryAfter) {
   exmo::app::ServerOptions options;
   options.worker_threads = 1;
   options.max_queued = 1;
+  options.request_cpu_time = std::chrono::seconds(60);  // a sanitized build finishes, too
   const Served served(options);
   // 1,200 s through the closed loop at 10 ms: some 0.1 s of CPU time each, while the six
   // requests arrive within a few milliseconds.
